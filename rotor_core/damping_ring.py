@@ -1,0 +1,45 @@
+"""Rubber damping ring between a bearing outer ring and its support (paper eqs. 9-11).
+
+The paper writes the Kelvin-Voigt complex stiffness ``k1 (1 + i eta)`` in the time domain as a real 2x2 matrix
+acting on ``u = outer ring - support``: ``F = k1 [[1, -eta], [eta, 1]] u`` (force of the ring on the outer ring
+is ``-F``). Its skew part is circulatory: over a forward whirl orbit it takes energy out, over a backward one it
+puts energy in, and over a straight-line (planar) motion it does no net work at all. So it is not a passive
+damper; with enough backward whirl and too little other damping the coupled system can become unstable.
+
+``viscous`` is the passive alternative: the same stiffness k1 and a viscous damper ``c_eq = eta k1 / Omega_ref``
+that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta would.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DampingRing:
+    model: str                 # "skew" | "viscous"
+    stiffness: float           # k1 [N/m]
+    loss_factor: float         # eta [-]
+    reference_hz: float        # Omega_ref / 2 pi for the viscous form [Hz]
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """2x2 stiffness on u = outer ring - support [N/m] (the force on the outer ring is -K u)."""
+        k, e = self.stiffness, self.loss_factor
+        if self.model == "skew":
+            return np.array([[k, -k * e], [k * e, k]])
+        return np.array([[k, 0.0], [0.0, k]])
+
+    def damping_matrix(self) -> np.ndarray:
+        """2x2 damping on du/dt [N s/m]."""
+        if self.model == "skew":
+            return np.zeros((2, 2))
+        return np.eye(2) * self.equivalent_damping
+
+    @property
+    def equivalent_damping(self) -> float:
+        return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
+
+
+def ring_from_params(p) -> DampingRing:
+    return DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz)

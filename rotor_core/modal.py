@@ -1,0 +1,151 @@
+"""Linear modal analysis: eigenvalues of ``M X'' + (C + Omega G) X' + K X = 0``, whirl, stability, Campbell.
+
+The coupled model is linearised about its static equilibrium under gravity, with each bearing replaced by its
+Hertz tangent stiffness averaged over one ball pass (the loaded balls change as the cage turns, so the
+instantaneous tangent is time-varying; its mean is what a linear model can carry).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, asdict
+
+import numpy as np
+import scipy.linalg
+
+from .assembly import CoupledSystem, build_system
+from .shaft import shaft_from_params
+from .statics import StaticState, bearing_tangent, static_equilibrium
+
+
+@dataclass
+class Modes:
+    frequencies_hz: np.ndarray    # damped natural frequencies, ascending, one per whirl-pair member
+    damping_ratios: np.ndarray    # -Re(lambda) / |lambda|; negative: the mode grows
+    whirl: list                   # "forward" | "backward" | "planar" (no clear direction) | "rigid"
+    eigenvalues: np.ndarray       # lambda [1/s], Im >= 0
+    shapes: np.ndarray            # displacement part of the eigenvectors, columns
+    speed_rpm: float
+
+    @property
+    def stable(self) -> bool:
+        """No eigenvalue with a positive real part (beyond round-off)."""
+        scale = max(float(np.max(np.abs(self.eigenvalues))), 1.0)
+        return bool(np.all(self.eigenvalues.real <= 1e-9 * scale))
+
+    def unstable_modes(self) -> list[int]:
+        scale = max(float(np.max(np.abs(self.eigenvalues))), 1.0)
+        return [i for i, lam in enumerate(self.eigenvalues) if lam.real > 1e-9 * scale]
+
+    def to_dict(self, n: int | None = None) -> dict:
+        k = slice(None) if n is None else slice(0, n)
+        return dict(speed_rpm=self.speed_rpm, frequencies_hz=self.frequencies_hz[k].tolist(),
+                    damping_ratios=self.damping_ratios[k].tolist(), whirl=list(self.whirl[k]),
+                    stable=self.stable)
+
+
+def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
+    """Direction of the orbit traced by Re(shape e^{i w t}) at the translational DOFs.
+
+    x = Re(X e^{iwt}), y = Re(Y e^{iwt}) turns from +X towards +Y (with the spin: forward) when
+    Im(conj(X) Y) > 0 ... here with the sign worked out: x y' - y x' averages to -w Im(conj(X) Y).
+    """
+    X, Y = shape[x_idx], shape[y_idx]
+    h = -np.sum(np.imag(np.conj(X) * Y))
+    norm = np.sum(np.abs(X) ** 2 + np.abs(Y) ** 2)
+    if norm == 0 or abs(h) < 1e-3 * norm:
+        return "planar"
+    return "forward" if h > 0 else "backward"
+
+
+def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
+    n = M.shape[0]
+    Minv = scipy.linalg.solve(M, np.eye(n), assume_a="sym")
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ C
+    lam, vec = scipy.linalg.eig(A)
+    scale = float(np.max(np.abs(lam)))
+    zero_tol = 1e-7 * scale
+    rigid = np.abs(lam) < zero_tol
+    osc = (~rigid) & (lam.imag > zero_tol)
+    real_modes = (~rigid) & (np.abs(lam.imag) <= zero_tol)
+    sel_lam, sel_vec, kinds = [], [], []
+    for i in np.flatnonzero(osc):
+        sel_lam.append(lam[i]); sel_vec.append(vec[:n, i]); kinds.append(None)
+    # Real (overdamped) eigenvalues and rigid-body zeros come without partners: two make one mode.
+    for mask, kind in ((real_modes, "overdamped"), (rigid, "rigid")):
+        idx = np.flatnonzero(mask)
+        idx = idx[np.argsort(np.abs(lam[idx]))]
+        for j in idx[::2]:
+            sel_lam.append(complex(0.0, 0.0) if kind == "rigid" else lam[j]); sel_vec.append(vec[:n, j])
+            kinds.append(kind)
+    sel_lam = np.array(sel_lam)
+    freqs = sel_lam.imag / (2 * np.pi)
+    absl = np.abs(sel_lam)
+    zeta = np.where(absl > 0, -sel_lam.real / np.where(absl > 0, absl, 1.0), 0.0)
+    order = np.lexsort((zeta, freqs))
+    shapes = np.array(sel_vec).T[:, order] if sel_vec else np.zeros((n, 0))
+    whirl = []
+    for k, i in enumerate(order):
+        whirl.append("rigid" if kinds[i] == "rigid" else "planar" if kinds[i] == "overdamped"
+                     else _whirl(shapes[:, k], x_idx, y_idx))
+    return Modes(freqs[order], zeta[order], whirl, sel_lam[order], shapes, speed_rpm)
+
+
+@dataclass
+class LinearisedSystem:
+    mass: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray       # structure + averaged bearing tangent
+    gyroscopic: np.ndarray
+    bearing_stiffness: np.ndarray  # 4x4 averaged tangent, (left x, y, right x, y)
+    static: StaticState
+
+
+def linearise(system: CoupledSystem, static: StaticState | None = None) -> LinearisedSystem:
+    static = static or static_equilibrium(system)
+    T = bearing_tangent(system, static.displacement, system.cage_angle0_rad, averaged=True)
+    S = system.selection
+    return LinearisedSystem(system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T,
+                            static)
+
+
+def coupled_modes(p, speed_rpm: float | None = None, system: CoupledSystem | None = None,
+                  lin: LinearisedSystem | None = None) -> Modes:
+    """Modes of the whole coupled system linearised about static equilibrium, at speed_rpm (default p's)."""
+    system = system or build_system(p)
+    lin = lin or linearise(system)
+    rpm = p.speed_rpm if speed_rpm is None else speed_rpm
+    omega = rpm * 2 * np.pi / 60
+    d = system.dofs
+    x_idx = np.array([d.shaft(j, "x") for j in range(p.n_elements + 1)])
+    y_idx = x_idx + 1
+    return modes_of(lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, x_idx, y_idx, rpm)
+
+
+def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
+    """The bare shaft (no rings, no gravity, no damping) on isotropic springs K [N/m] at its end nodes."""
+    sh = shaft_from_params(p)
+    K = sh.stiffness.copy()
+    last = 4 * p.n_elements
+    for i in (0, 1, last, last + 1):
+        K[i, i] += end_stiffness
+    rpm = p.speed_rpm if speed_rpm is None else speed_rpm
+    x_idx = np.arange(0, sh.n_dof, 4)
+    return modes_of(sh.mass, rpm * 2 * np.pi / 60 * sh.gyroscopic, K, x_idx, x_idx + 1, rpm)
+
+
+def campbell(p, speeds_rpm, n_modes: int = 8) -> dict:
+    """Frequencies, damping ratios and whirl of the first n_modes at each speed, plus the verdicts.
+
+    The static equilibrium and bearing linearisation do not depend on speed (gravity only), so they are
+    computed once.
+    """
+    system = build_system(p)
+    lin = linearise(system)
+    rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
+    return dict(speeds_rpm=np.asarray(speeds_rpm, float),
+                frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
+                damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
+                whirl=[m.whirl[:n_modes] for m in rows],
+                stable=np.array([m.stable for m in rows]))

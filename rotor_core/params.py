@@ -1,0 +1,180 @@
+"""Every physical and numerical parameter of the coupled model, with units and bounds.
+
+One ``param.Parameterized`` class, :class:`RotorParams`, holds them all, so the command line, the sweeps,
+the reports and the dashboard share one definition (bounds, units, docs). ``RotorParams.preset("paper")``
+gives the paper's values (MODEL-NOTES section 3). Where the paper is silent, the parameter's doc says what
+default was chosen and why.
+"""
+from __future__ import annotations
+
+import math
+
+import param
+
+GRAVITY_M_S2 = 9.81
+
+
+class RotorParams(param.Parameterized):
+    """Parameters of the rotor - ball bearing - damping ring - support model (SI units)."""
+
+    # ---- shaft (hollow aluminium tube, Timoshenko elements) ----
+    length_m = param.Number(1.4, bounds=(0.05, 20.0), doc="Shaft length L [m].")
+    youngs_modulus_pa = param.Number(6.8e10, bounds=(1e8, 1e12), doc="Young's modulus E [Pa].")
+    poisson = param.Number(0.3, bounds=(0.0, 0.49), doc="Poisson's ratio mu [-].")
+    density_kg_m3 = param.Number(2800.0, bounds=(100.0, 30000.0), doc="Shaft density rho [kg/m^3].")
+    inner_radius_m = param.Number(0.084, bounds=(0.0, 1.0), doc="Tube inner radius r1 [m].")
+    outer_radius_m = param.Number(0.09, bounds=(1e-4, 1.0), doc="Tube outer radius r2 [m].")
+    n_elements = param.Integer(20, bounds=(2, 200), doc="Number of shaft elements NE [-] (not in the paper).")
+    shear_coefficient = param.Number(
+        None, allow_None=True, bounds=(0.1, 1.0),
+        doc="Timoshenko shear coefficient kappa [-]; None: Cowper's formula for a hollow circular section.")
+    rayleigh_xi1 = param.Number(
+        0.01, bounds=(0.0, 0.5),
+        doc="Rotor Rayleigh damping ratio at the first natural frequency [-]. Not given by the paper; 1% is a "
+            "light, typical value for a bolted metallic shaft.")
+    rayleigh_xi2 = param.Number(0.01, bounds=(0.0, 0.5),
+                                doc="Rotor Rayleigh damping ratio at the second natural frequency [-].")
+
+    # ---- ball bearings (one at each shaft end) ----
+    n_balls = param.Integer(8, bounds=(3, 40), doc="Number of balls N [-].")
+    clearance_m = param.Number(20e-6, bounds=(0.0, 1e-3), doc="Radial clearance gamma0 [m].")
+    contact_stiffness = param.Number(7.05e9, bounds=(1e6, 1e12), doc="Hertz contact stiffness kp [N/m^1.5].")
+    inner_race_radius_m = param.Number(0.0401, bounds=(1e-3, 1.0), doc="Inner race radius r [m].")
+    outer_race_radius_m = param.Number(0.0639, bounds=(1e-3, 1.0), doc="Outer race radius R [m].")
+    bearing_damping = param.Number(300.0, bounds=(0.0, 1e6), doc="Bearing viscous damping c [N s/m].")
+    b_n = param.Number(
+        None, allow_None=True, bounds=(0.1, 40.0),
+        doc="VC ratio B_N = f_vc / f_rot [-]; None: from geometry, N r / (r + R). The paper uses 3.2 "
+            "(geometry gives 3.085).")
+    cage_angle0_deg = param.Number(0.0, bounds=(-360.0, 360.0),
+                                   doc="Cage angle at t = 0 [deg] (ball 1 at this angle from +X).")
+    inner_ring_mass_kg = param.Number(
+        0.08, bounds=(0.0, 100.0),
+        doc="Inner ring mass on each end node [kg] (the paper's second 'm_bsl = m_bsr = 0.08 kg').")
+    outer_ring_mass_kg = param.Number(0.05, bounds=(1e-4, 100.0), doc="Outer ring mass m_bw, each side [kg].")
+
+    # ---- rubber damping rings ----
+    ring_model = param.Selector(
+        default="skew", objects=["skew", "viscous"],
+        doc="'skew': the paper's eq. (10), k1 [[1, -eta], [eta, 1]] (circulatory: damps forward whirl, feeds "
+            "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive.")
+    ring_stiffness = param.Number(1.5e6, bounds=(1e2, 1e11), doc="Ring stiffness k1 [N/m].")
+    loss_factor = param.Number(0.12, bounds=(0.0, 2.0), doc="Ring loss factor eta [-].")
+    ring_reference_hz = param.Number(
+        75.0, bounds=(0.1, 1e4),
+        doc="f_ref [Hz] at which the 'viscous' ring matches the hysteretic loss eta k1. Default 75 Hz: the "
+            "coupled system's first (isolation) mode, where the ring's damping matters most.")
+
+    # ---- supports on the foundation ----
+    support_mass_kg = param.Number(10.0, bounds=(1e-3, 1e4), doc="Support mass m_bs, each side [kg].")
+    support_stiffness_x = param.Number(5e8, bounds=(1.0, 1e12), doc="Support-foundation stiffness k_x1 [N/m].")
+    support_stiffness_y = param.Number(5e8, bounds=(1.0, 1e12), doc="Support-foundation stiffness k_y1 [N/m].")
+    support_damping_x = param.Number(1050.0, bounds=(0.0, 1e8), doc="Support-foundation damping c_x1 [N s/m].")
+    support_damping_y = param.Number(1050.0, bounds=(0.0, 1e8), doc="Support-foundation damping c_y1 [N s/m].")
+
+    # ---- operating point and excitation ----
+    speed_rpm = param.Number(4200.0, bounds=(0.0, 60000.0), doc="Shaft speed [rpm] (start speed of a run-up).")
+    angular_accel_rad_s2 = param.Number(
+        0.0, bounds=(0.0, 1e6), doc="Run-up angular acceleration alpha [rad/s^2]; 0: constant speed.")
+    final_speed_rpm = param.Number(20000.0, bounds=(0.0, 60000.0),
+                                   doc="Speed at which a run-up stops accelerating [rpm].")
+    base_amplitude_m = param.Number(0.0, bounds=(0.0, 0.05), doc="Foundation displacement amplitude A [m].")
+    base_frequency_hz = param.Number(0.0, bounds=(0.0, 1e4), doc="Foundation excitation frequency f_base [Hz].")
+    base_direction = param.Selector(default="y", objects=["y", "x", "xy"],
+                                    doc="Direction of the foundation motion (Y vertical; 'xy': both, in phase).")
+    unbalance_kgm = param.Number(0.0, bounds=(0.0, 1.0), doc="Unbalance U [kg m] (paper: 10 g mm = 1e-5).")
+    unbalance_node = param.Integer(None, allow_None=True, bounds=(0, 200),
+                                   doc="Shaft node carrying the unbalance; None: the middle node.")
+    gravity_m_s2 = param.Number(GRAVITY_M_S2, bounds=(0.0, 100.0), doc="Gravity along -Y [m/s^2].")
+
+    # ---- numerics ----
+    steps_per_period = param.Integer(200, bounds=(10, 100000),
+                                     doc="Steps per shortest excitation period (paper: 200).")
+    dt_s = param.Number(None, allow_None=True, bounds=(1e-9, 1e-2),
+                        doc="Time step [s]; None: the paper's rule (1/steps_per_period of the shortest "
+                            "excitation period), capped at max_dt_s.")
+    max_dt_s = param.Number(1e-4, bounds=(1e-9, 1e-2),
+                            doc="Largest step the paper's rule may give [s]: at low speed (300 rpm) it keeps "
+                                "100+ steps in a period of the first modes.")
+    newmark_beta = param.Number(0.25, bounds=(0.0, 0.5), doc="Newmark beta (0.25: average acceleration).")
+    newmark_gamma = param.Number(0.5, bounds=(0.5, 1.0), doc="Newmark gamma (0.5: no numerical damping).")
+    divergence_limit_m = param.Number(
+        0.01, bounds=(1e-6, 10.0),
+        doc="A displacement above this [m] (500 clearances by default) is taken as divergence.")
+
+    PRESETS = {
+        # MODEL-NOTES section 3; B_N = 3.2 as the paper used (geometry gives 3.085).
+        "paper": dict(b_n=3.2),
+        # The same machine with the paper's geometric B_N: for checking what the 3.2 changes.
+        "geometric": dict(b_n=None),
+        # The paper's machine with a passive (equivalent viscous) ring: bounded where the skew form can grow.
+        "passive": dict(b_n=3.2, ring_model="viscous"),
+    }
+
+    @classmethod
+    def preset(cls, name: str = "paper", **overrides) -> "RotorParams":
+        if name not in cls.PRESETS:
+            raise ValueError(f"preset must be one of {sorted(cls.PRESETS)}, got {name!r}")
+        values = dict(cls.PRESETS[name])
+        values.update(overrides)
+        return cls(**values)
+
+    # ---- derived quantities ----
+    @property
+    def b_n_geometric(self) -> float:
+        r, R = self.inner_race_radius_m, self.outer_race_radius_m
+        return self.n_balls * r / (r + R)
+
+    @property
+    def b_n_used(self) -> float:
+        return self.b_n if self.b_n is not None else self.b_n_geometric
+
+    @property
+    def omega_rad_s(self) -> float:
+        return self.speed_rpm * 2.0 * math.pi / 60.0
+
+    @property
+    def f_rot_hz(self) -> float:
+        return self.speed_rpm / 60.0
+
+    @property
+    def f_vc_hz(self) -> float:
+        return self.b_n_used * self.f_rot_hz
+
+    @property
+    def middle_node(self) -> int:
+        return self.n_elements // 2
+
+    @property
+    def unbalance_node_used(self) -> int:
+        return self.middle_node if self.unbalance_node is None else self.unbalance_node
+
+    def check(self) -> None:
+        """Cross-parameter checks that single-parameter bounds cannot express."""
+        if self.inner_radius_m >= self.outer_radius_m:
+            raise ValueError(f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m "
+                             f"({self.outer_radius_m})")
+        if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
+            raise ValueError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), "
+                             f"got {self.unbalance_node}")
+        if self.angular_accel_rad_s2 > 0 and self.final_speed_rpm < self.speed_rpm:
+            raise ValueError("final_speed_rpm must be >= speed_rpm for a run-up")
+
+    def time_step(self) -> float:
+        """The integration step [s]: the paper's rule unless dt_s is set."""
+        if self.dt_s is not None:
+            return self.dt_s
+        top_speed = self.final_speed_rpm if self.angular_accel_rad_s2 > 0 else self.speed_rpm
+        freqs = [self.b_n_used * top_speed / 60.0]
+        if self.unbalance_kgm > 0:
+            freqs.append(top_speed / 60.0)
+        if self.base_amplitude_m > 0:
+            freqs.append(self.base_frequency_hz)
+        f_max = max(freqs)
+        if f_max <= 0:
+            return self.max_dt_s
+        return min(1.0 / (self.steps_per_period * f_max), self.max_dt_s)
+
+    def values(self) -> dict:
+        """Plain dict of every parameter value (for saving with results)."""
+        return {k: v for k, v in self.param.values().items() if k != "name"}

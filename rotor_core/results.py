@@ -1,0 +1,95 @@
+"""A run's recorded signals with its parameters and DOF map, and what can be said of them."""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def settled_between(w1: np.ndarray, w2: np.ndarray, tol: float, floor: float) -> bool:
+    """Two consecutive windows (samples x signals) agree: peak-to-peak and mean within tol of the p-p.
+
+    ``floor`` [m] keeps a tiny response (below round-off of interest) from never counting as settled.
+    """
+    if len(w1) < 2 or len(w2) < 2:
+        return False
+    pp1, pp2 = np.ptp(w1, axis=0), np.ptp(w2, axis=0)
+    ref = np.maximum(np.maximum(pp1, pp2), floor)
+    return bool(np.all(np.abs(pp2 - pp1) <= tol * ref)
+                and np.all(np.abs(w2.mean(axis=0) - w1.mean(axis=0)) <= tol * ref))
+
+
+def divergence_explanation(params_values) -> str:
+    ring = params_values.ring_model if hasattr(params_values, "ring_model") else params_values["ring_model"]
+    if ring == "skew":
+        return ("The ring model is the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10): a circulatory "
+                "stiffness that damps forward whirl but feeds backward whirl and does no net work on planar "
+                "(one-direction) motion, so near resonance the base excitation can pump a backward-whirl mode "
+                "without bound once large amplitudes close the bearing clearance and stiffen the bearings. "
+                "Run `modes` to see the backward modes' damping; ring_model='viscous' (a passive equivalent "
+                "damper) stays bounded.")
+    return ("The ring model is passive; a divergence here points at the time step (try a smaller dt_s) or at "
+            "parameters far outside the physical range.")
+
+
+@dataclass
+class SimulationResult:
+    """Steady-state window of one run: ``values[:, k]`` is DOF ``dof_names[k]`` at times ``t`` [s]."""
+
+    t: np.ndarray
+    values: np.ndarray
+    dof_names: list
+    params: dict
+    node: int
+    dt_s: float
+    n_steps: int
+    discard_s: float
+    settled: bool
+    diverged: bool
+    diverged_at_s: float | None
+    divergence_reason: str | None
+    solver_wall_s: float
+    f_rot_hz: float
+    f_vc_hz: float
+    b_n: float
+    b_n_geometric: float
+    static_displacement: np.ndarray = field(repr=False, default=None)
+    all_dof_names: list = field(repr=False, default_factory=list)
+
+    def signal(self, name: str) -> np.ndarray:
+        try:
+            return self.values[:, self.dof_names.index(name)]
+        except ValueError:
+            raise KeyError(f"{name!r} was not recorded; recorded: {self.dof_names}") from None
+
+    def orbit(self, node: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) of a shaft node over the steady window [m] (absolute, static sag included)."""
+        j = self.node if node is None else node
+        return self.signal(f"shaft[{j}].x"), self.signal(f"shaft[{j}].y")
+
+    def pp(self, name: str) -> float:
+        s = self.signal(name)
+        return float(np.ptp(s)) if len(s) else float("nan")
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return 1.0 / float(np.median(np.diff(self.t))) if len(self.t) > 1 else float("nan")
+
+    def save(self, path) -> None:
+        """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`."""
+        meta = {k: getattr(self, k) for k in ("node", "dt_s", "n_steps", "discard_s", "settled", "diverged",
+                                              "diverged_at_s", "divergence_reason", "solver_wall_s", "f_rot_hz",
+                                              "f_vc_hz", "b_n", "b_n_geometric")}
+        np.savez_compressed(path, t=self.t, values=self.values, dof_names=np.array(self.dof_names),
+                            all_dof_names=np.array(self.all_dof_names),
+                            static_displacement=self.static_displacement,
+                            params_json=json.dumps(self.params), meta_json=json.dumps(meta))
+
+    @classmethod
+    def load(cls, path) -> "SimulationResult":
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta_json"]))
+            return cls(t=z["t"], values=z["values"], dof_names=[str(s) for s in z["dof_names"]],
+                       params=json.loads(str(z["params_json"])), static_displacement=z["static_displacement"],
+                       all_dof_names=[str(s) for s in z["all_dof_names"]], **meta)

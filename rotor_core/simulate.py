@@ -1,0 +1,232 @@
+"""A time simulation of the coupled model: set up once, advance in chunks, stop any time.
+
+>>> from rotor_core import RotorParams, Simulation
+>>> sim = Simulation(RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=80))
+>>> result = sim.run(duration_s=1.0)            # transient discarded until settled, then 1 s recorded
+>>> result.pp("shaft[10].y")                    # steady-state peak-to-peak [m]
+
+For streaming (the dashboard), :meth:`Simulation.advance` runs a given number of steps and returns what was
+recorded, keeping the state so the next call continues where this one stopped.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import contact_kernel
+from .assembly import CoupledSystem, build_system
+from .integrate import (STATUS_DIVERGED, STATUS_NEWTON_FAILED, STATUS_OK, band_lu, band_solve, bandwidth,
+                        run_chunk, to_band)
+from .params import RotorParams
+from .results import SimulationResult, divergence_explanation, settled_between
+from .statics import StaticState, static_equilibrium
+
+
+@dataclass
+class Chunk:
+    """What one :meth:`Simulation.advance` recorded."""
+
+    t: np.ndarray            # [s]
+    values: np.ndarray       # (len(t), len(dof_names)) [m or rad]
+    dof_names: list
+    status: int
+    steps: int
+
+
+class Simulation:
+    """The coupled model set up for time integration from its static equilibrium under gravity.
+
+    ``record``: DOF names (or "all") to keep; ``record_every``: keep every k-th step (decimation).
+    """
+
+    NEWTON_TOL_FRACTION = 1e-9      # Newton stops when |dr| < this x clearance (or 1e-15 m)
+    NEWTON_MAX = 50
+
+    def __init__(self, params: RotorParams, record="node", node: int | None = None, record_every: int = 1,
+                 system: CoupledSystem | None = None, static: StaticState | None = None):
+        self.params = params
+        self.system = system or build_system(params)
+        s = self.system
+        self.node = params.middle_node if node is None else node
+        if not 0 <= self.node <= params.n_elements:
+            raise ValueError(f"node must be in 0..{params.n_elements}, got {self.node}")
+        if record == "all":
+            names = list(s.dofs.names)
+        elif record == "node":
+            names = [f"shaft[{self.node}].x", f"shaft[{self.node}].y"]
+        else:
+            names = list(record)
+        self.dof_names = names
+        self.rec_idx = np.array([s.dofs.index(nm) for nm in names], dtype=np.int64)
+        self.record_every = max(1, int(record_every))
+        self.dt = params.time_step()
+
+        self.bw = bandwidth(s.mass, s.damping, s.gyroscopic, s.stiffness)
+        self._Mb, self._Cb = to_band(s.mass, self.bw), to_band(s.damping, self.bw)
+        self._Gb, self._Kb = to_band(s.gyroscopic, self.bw), to_band(s.stiffness, self.bw)
+        harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
+        self._harm = (harm_dof, harm_sin, harm_cos, np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz))
+        self._rot_dof = np.array([s.dofs.shaft(s.unbalance_node, "x"), s.dofs.shaft(s.unbalance_node, "y")],
+                                 dtype=np.int64)
+        self._nl = contact_kernel.pack(s.bearing.n_balls, s.bearing.clearance_m, s.bearing.contact_stiffness)
+        self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.bearing.clearance_m, 1e-15)
+        self._check_factorisation()
+
+        self.static = static or static_equilibrium(s)
+        self.x = self.static.displacement.copy()
+        self.v = np.zeros_like(self.x)
+        self.a = self._initial_acceleration()
+        self.step = 0
+        self.status = STATUS_OK
+        self.failed_at_s: float | None = None
+        self.wall_s = 0.0
+
+    # ---------------------------------------------------------------- set-up helpers
+    def _check_factorisation(self):
+        """Unpivoted banded LU of K_hat must solve to round-off; check once on a random right-hand side."""
+        p = self.params
+        h = self.dt
+        om = self.system.speed.omega0
+        Khat = (self.system.stiffness + self.system.mass / (p.newmark_beta * h * h)
+                + p.newmark_gamma / (p.newmark_beta * h) * (self.system.damping + om * self.system.gyroscopic))
+        LU = to_band(Khat, self.bw)
+        band_lu(LU, self.bw)
+        b = np.random.default_rng(0).standard_normal(Khat.shape[0])
+        xs = b.copy()
+        band_solve(LU, xs, self.bw)
+        err = np.linalg.norm(Khat @ xs - b) / np.linalg.norm(b)
+        if not err < 1e-8:
+            raise RuntimeError(f"banded factorisation of the effective stiffness is inaccurate ({err:.2g})")
+
+    def _initial_acceleration(self) -> np.ndarray:
+        s = self.system
+        r = s.selection @ self.x
+        g = np.concatenate([s.bearing.force(r[0], r[1], s.cage_angle0_rad),
+                            s.bearing.force(r[2], r[3], s.cage_angle0_rad)])
+        harm_dof, harm_sin, harm_cos, _ = self._harm
+        f = s.gravity_load + s.selection.T @ g - s.stiffness @ self.x
+        np.add.at(f, harm_dof, harm_cos)   # cos(0) = 1, sin(0) = 0
+        if s.unbalance_kgm:
+            om, al = s.speed.omega0, float(s.speed.accel(0.0))
+            f[self._rot_dof] += s.unbalance_kgm * np.array([om**2, -al])
+        return np.linalg.solve(s.mass, f)
+
+    # ---------------------------------------------------------------- stepping
+    @property
+    def t(self) -> float:
+        return self.step * self.dt
+
+    @property
+    def finished_badly(self) -> bool:
+        return self.status != STATUS_OK
+
+    def advance(self, n_steps: int) -> Chunk:
+        """Run up to n_steps steps (fewer if it diverges) and return what was recorded."""
+        n_steps = int(n_steps)
+        cap = n_steps // self.record_every + 2
+        rec = np.empty((cap, len(self.rec_idx)))
+        rec_t = np.empty(cap)
+        if self.status != STATUS_OK or n_steps <= 0:
+            return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
+        p, s = self.params, self.system
+        harm_dof, harm_sin, harm_cos, harm_w = self._harm
+        t0 = time.perf_counter()
+        status, done, n_rec, _ = run_chunk(
+            n_steps, self.step, self.dt, self.x, self.v, self.a,
+            self._Mb, self._Cb, self._Gb, self._Kb, self.bw,
+            s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w,
+            self._rot_dof, float(s.unbalance_kgm),
+            s.speed.omega0, s.speed.alpha, max(s.speed.omega_max, s.speed.omega0),
+            s.selection, s.cage_angle0_rad, s.bearing.cage_ratio, self._nl,
+            p.newmark_beta, p.newmark_gamma,
+            self.rec_idx, self.record_every, rec, rec_t,
+            p.divergence_limit_m, self._newton_tol, self.NEWTON_MAX)
+        self.wall_s += time.perf_counter() - t0
+        self.step += done
+        if status != STATUS_OK:
+            self.status = status
+            self.failed_at_s = self.t
+        return Chunk(rec_t[:n_rec], rec[:n_rec], self.dof_names, status, done)
+
+    def advance_time(self, seconds: float) -> Chunk:
+        return self.advance(int(round(seconds / self.dt)))
+
+    def stream(self, total_s: float, chunk_s: float = 0.05):
+        """Yield chunks until total_s of simulated time or a failure; the caller may stop early."""
+        end_step = self.step + int(round(total_s / self.dt))
+        per = max(1, int(round(chunk_s / self.dt)))
+        while self.step < end_step and self.status == STATUS_OK:
+            yield self.advance(min(per, end_step - self.step))
+
+    # ---------------------------------------------------------------- whole runs
+    def run(self, duration_s: float = 1.0, discard_s: float | str = "auto", max_discard_s: float = 8.0,
+            settle_tol: float = 0.01, progress=None) -> SimulationResult:
+        """Discard a transient, then record ``duration_s`` of steady state.
+
+        ``discard_s="auto"``: advance window by window (each ``duration_s`` long) until two consecutive windows
+        agree (peak-to-peak and mean of every recorded signal within ``settle_tol`` of the peak-to-peak), at most
+        ``max_discard_s``; the last window is the result. A number: discard exactly that long, and the result's
+        ``settled`` compares the steady window's two halves.
+        ``progress(fraction)`` is called after each window.
+        """
+        if duration_s <= 0:
+            raise ValueError(f"duration_s must be > 0, got {duration_s}")
+        floor = 1e-3 * self.system.bearing.clearance_m
+        if discard_s == "auto":
+            prev = None
+            windows = 0
+            max_windows = max(2, int(np.ceil(max_discard_s / duration_s)) + 1)
+            settled = False
+            while True:
+                chunk = self.advance_time(duration_s)
+                windows += 1
+                if progress:
+                    progress(min(1.0, windows / max_windows))
+                if self.status != STATUS_OK:
+                    break
+                if prev is not None and settled_between(prev.values, chunk.values, settle_tol, floor):
+                    settled = True
+                    break
+                if windows >= max_windows:
+                    break
+                prev = chunk
+            discard_used = self.t - duration_s
+        else:
+            discard_s = float(discard_s)
+            if discard_s < 0:
+                raise ValueError(f"discard_s must be >= 0, got {discard_s}")
+            for _ in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
+                pass
+            chunk = self.advance_time(duration_s) if self.status == STATUS_OK else self.advance(0)
+            half = len(chunk.t) // 2
+            settled = (self.status == STATUS_OK and half > 2
+                       and settled_between(chunk.values[:half], chunk.values[half:2 * half], 2 * settle_tol, floor))
+            discard_used = discard_s
+            if progress:
+                progress(1.0)
+        return self._result(chunk, settled, discard_used)
+
+    def _result(self, chunk: Chunk, settled: bool, discard_s: float) -> SimulationResult:
+        p = self.params
+        diverged = self.status != STATUS_OK
+        reason = None
+        if diverged:
+            what = ("a displacement left the bound of %.3g m or became non-finite" % p.divergence_limit_m
+                    if self.status == STATUS_DIVERGED else "the Newton iteration on the bearing forces failed")
+            reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
+        return SimulationResult(
+            t=chunk.t, values=chunk.values, dof_names=list(chunk.dof_names), params=p.values(),
+            node=self.node, dt_s=self.dt, n_steps=self.step, discard_s=max(discard_s, 0.0), settled=settled,
+            diverged=diverged, diverged_at_s=self.failed_at_s if diverged else None, divergence_reason=reason,
+            solver_wall_s=self.wall_s, f_rot_hz=p.f_rot_hz, f_vc_hz=p.f_vc_hz, b_n=p.b_n_used,
+            b_n_geometric=p.b_n_geometric, static_displacement=self.static.displacement.copy(),
+            all_dof_names=list(self.system.dofs.names))
+
+
+def simulate(params: RotorParams, duration_s: float = 1.0, discard_s: float | str = "auto",
+             node: int | None = None, record="node", record_every: int = 1, **run_kw) -> SimulationResult:
+    """One steady-state run; see :meth:`Simulation.run`."""
+    return Simulation(params, record=record, node=node, record_every=record_every).run(
+        duration_s=duration_s, discard_s=discard_s, **run_kw)
