@@ -43,10 +43,10 @@ class Modes:
 
 
 def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
-    """Direction of the orbit traced by Re(shape e^{i w t}) at the translational DOFs.
+    """Direction of the orbit traced by x = Re(X e^{iwt}), y = Re(Y e^{iwt}) at the translational DOFs.
 
-    x = Re(X e^{iwt}), y = Re(Y e^{iwt}) turns from +X towards +Y (with the spin: forward) when
-    Im(conj(X) Y) > 0 ... here with the sign worked out: x y' - y x' averages to -w Im(conj(X) Y).
+    Its angular momentum x y' - y x' averages to -w Im(conj(X) Y): positive means turning from +X towards +Y,
+    with the spin (forward whirl). Orbits whose area is under 0.1% of their size count as planar.
     """
     X, Y = shape[x_idx], shape[y_idx]
     h = -np.sum(np.imag(np.conj(X) * Y))
@@ -56,16 +56,28 @@ def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
     return "forward" if h > 0 else "backward"
 
 
+RIGID_SHIFT_RAD_S = 2 * np.pi * 0.01
+
+
 def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
+    """Modes of M X'' + C X' + K X = 0 from the first-order (state-space) eigenproblem.
+
+    A singular K (free-free: rigid-body modes) makes zero a defective eigenvalue, which LAPACK resolves only
+    to sqrt(round-off) (about 1 Hz here). So K is shifted by sigma^2 M (sigma = 0.01 Hz): the rigid modes move
+    to +-i sigma, distinct and well conditioned, and are reported as 0 Hz; elastic modes move by a relative
+    sigma^2 / (2 omega^2), below 1e-9 for any mode above 1 Hz.
+    """
     n = M.shape[0]
     Minv = scipy.linalg.solve(M, np.eye(n), assume_a="sym")
+    singular = np.linalg.matrix_rank(Minv @ K) < n
+    Ks = K + RIGID_SHIFT_RAD_S**2 * M if singular else K
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ K
+    A[n:, :n] = -Minv @ Ks
     A[n:, n:] = -Minv @ C
     lam, vec = scipy.linalg.eig(A)
     scale = float(np.max(np.abs(lam)))
-    zero_tol = 1e-7 * scale
+    zero_tol = max(1e-7 * scale, 3 * RIGID_SHIFT_RAD_S) if singular else 1e-7 * scale
     rigid = np.abs(lam) < zero_tol
     osc = (~rigid) & (lam.imag > zero_tol)
     real_modes = (~rigid) & (np.abs(lam.imag) <= zero_tol)
@@ -149,3 +161,25 @@ def campbell(p, speeds_rpm, n_modes: int = 8) -> dict:
                 damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
                 whirl=[m.whirl[:n_modes] for m in rows],
                 stable=np.array([m.stable for m in rows]))
+
+
+def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSystem | None = None,
+                           lin: LinearisedSystem | None = None) -> tuple[Modes, float]:
+    """Modes with both bearings isotropic at the stiffest direction of their averaged static tangent.
+
+    At static equilibrium under gravity only the bottom balls touch, so the bearings are stiff in Y and soft in
+    X, and the modes are nearly planar. Large vibration (base excitation near resonance) closes the clearance
+    all round and the bearings act stiff in every direction; this linearisation shows what the ring model does
+    then (the paper's skew ring: backward-whirl modes with negative damping). Returns (modes, k_bearing [N/m]).
+    """
+    system = system or build_system(p)
+    lin = lin or linearise(system)
+    k_b = float(max(np.linalg.eigvalsh(lin.bearing_stiffness[:2, :2]).max(),
+                    np.linalg.eigvalsh(lin.bearing_stiffness[2:, 2:]).max()))
+    S = system.selection
+    rpm = p.speed_rpm if speed_rpm is None else speed_rpm
+    d = system.dofs
+    x_idx = np.array([d.shaft(j, "x") for j in range(p.n_elements + 1)])
+    K = system.stiffness + k_b * S.T @ S
+    return modes_of(system.mass, system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic, K, x_idx, x_idx + 1,
+                    rpm), k_b

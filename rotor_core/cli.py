@@ -1,0 +1,243 @@
+"""Command line: ``python -m rotor_core {modes,simulate,...}`` (also the ``rotor-core`` console script).
+
+A thin layer over the Python API. Exit status: 0 ran, 2 bad input (one line on stderr naming the parameter and
+its allowed range), 3 the simulation diverged (its JSON is still printed), 1 an internal error.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+from .params import RotorParams
+
+PAPER_FIRST_NATURAL_HZ = 85.0
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
+
+
+class BadInput(Exception):
+    """A user input error: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise BadInput(f"{self.prog}: {message}")
+
+
+def _range_text(p: RotorParams, name: str) -> str:
+    lo, hi = p.param[name].bounds
+    return f"[{lo:g}, {hi:g}]"
+
+
+def set_param(p: RotorParams, name: str, value, flag: str) -> None:
+    """Set one parameter, turning any rejection into a one-line BadInput naming the flag and its range."""
+    par = p.param[name]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise BadInput(f"{flag}: must be a finite number, got {value}")
+    bounds = getattr(par, "bounds", None)
+    if bounds is not None and value is not None:
+        lo, hi = bounds
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise BadInput(f"{flag}: {value:g} is outside the allowed range {_range_text(p, name)}"
+                           f" ({par.doc.split('.')[0]})")
+    try:
+        setattr(p, name, value)
+    except ValueError as e:
+        raise BadInput(f"{flag}: {e}") from None
+
+
+def _add_common(sp, speed=True):
+    sp.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS),
+                    help="parameter preset (default: paper)")
+    if speed:
+        sp.add_argument("--speed-rpm", type=float, help="shaft speed [rpm]")
+    sp.add_argument("--elements", type=int, help="number of shaft elements (default 20)")
+    sp.add_argument("--ring", choices=["skew", "viscous"], help="damping ring model (default: skew, the paper's)")
+    sp.add_argument("--eta", type=float, help="ring loss factor [-]")
+    sp.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def _params_from(args) -> RotorParams:
+    p = RotorParams.preset(args.preset)
+    pairs = [("speed_rpm", "speed_rpm", "--speed-rpm"), ("elements", "n_elements", "--elements"),
+             ("ring", "ring_model", "--ring"), ("eta", "loss_factor", "--eta"),
+             ("f_base", "base_frequency_hz", "--f-base"), ("amplitude", "base_amplitude_m", "--amplitude"),
+             ("direction", "base_direction", "--direction"), ("unbalance", "unbalance_kgm", "--unbalance"),
+             ("dt", "dt_s", "--dt")]
+    for attr, name, flag in pairs:
+        value = getattr(args, attr, None)
+        if value is not None:
+            set_param(p, name, value, flag)
+    try:
+        p.check()
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    return p
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="rotor-core", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    m = sub.add_parser("modes", help="natural frequencies, damping, whirl and stability")
+    _add_common(m)
+    m.add_argument("--shaft-only", action="store_true",
+                   help="the bare shaft (no rings, supports, gravity, damping) on springs at its end nodes")
+    m.add_argument("--end-stiffness", type=float, default=0.0,
+                   help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)")
+
+    s = sub.add_parser("simulate", help="one time simulation to steady state, with its spectrum")
+    _add_common(s)
+    s.add_argument("--f-base", type=float, help="foundation excitation frequency [Hz]")
+    s.add_argument("--amplitude", type=float, help="foundation displacement amplitude [m]")
+    s.add_argument("--direction", choices=["y", "x", "xy"], help="foundation motion direction (default y)")
+    s.add_argument("--unbalance", type=float, help="unbalance U [kg m] at the middle node (paper: 1e-5)")
+    s.add_argument("--duration", type=float, default=1.0, help="steady-state window to record [s] (default 1)")
+    s.add_argument("--discard", default="auto",
+                   help="transient to drop [s], or 'auto' (default): until two windows agree")
+    s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
+    s.add_argument("--dt", type=float, help="time step [s] (default: 1/200 of the shortest excitation period)")
+    s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
+    return ap
+
+
+def _modes_command(args) -> int:
+    from .modal import closed_clearance_modes, coupled_modes, shaft_modes
+    p = _params_from(args)
+    if args.end_stiffness < 0 or not math.isfinite(args.end_stiffness):
+        raise BadInput(f"--end-stiffness: must be a finite number >= 0 [N/m], got {args.end_stiffness}")
+    if args.shaft_only:
+        m = shaft_modes(p, args.end_stiffness)
+        out = m.to_dict()
+        out.update(model="shaft-only", end_stiffness_n_m=args.end_stiffness)
+    else:
+        m = coupled_modes(p)
+        cc, k_b = closed_clearance_modes(p)
+        flexible = [f for f in m.frequencies_hz if f > 1.0]
+        out = m.to_dict()
+        out.update(model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",
+                   first_natural_hz=flexible[0] if flexible else None,
+                   paper_first_natural_hz=PAPER_FIRST_NATURAL_HZ,
+                   closed_clearance=dict(cc.to_dict(), bearing_stiffness_n_m=k_b,
+                                         unstable_modes=[dict(freq_hz=float(cc.frequencies_hz[i]),
+                                                              damping_ratio=float(cc.damping_ratios[i]),
+                                                              whirl=cc.whirl[i]) for i in cc.unstable_modes()]))
+    if args.json:
+        print(json.dumps(out))
+        return EXIT_OK
+    print(f"modes of the {out['model']} at {p.speed_rpm:g} rpm")
+    print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
+    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
+        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
+    print("stable" if out["stable"] else "UNSTABLE: modes with negative damping")
+    if not args.shaft_only:
+        print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {PAPER_FIRST_NATURAL_HZ:g} Hz)")
+        cc = out["closed_clearance"]
+        print(f"with the clearance closed (bearings isotropic, {cc['bearing_stiffness_n_m']:.3g} N/m): "
+              + ("stable" if cc["stable"] else "UNSTABLE: " + ", ".join(
+                  f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.4f}" for u in cc["unstable_modes"])))
+    return EXIT_OK
+
+
+def summarise(result, n_peaks: int = 12) -> dict:
+    """The simulate JSON for a result."""
+    from .analysis import amplitude_spectrum, spectral_peaks
+    x, y = result.orbit()
+    out = dict(f_rot_hz=result.f_rot_hz, f_vc_hz=result.f_vc_hz, b_n=result.b_n, b_n_geometric=result.b_n_geometric,
+               node=result.node, pp_x_m=float(np.ptp(x)) if len(x) else None,
+               pp_y_m=float(np.ptp(y)) if len(y) else None)
+    for name, sig in (("peaks_x", x), ("peaks_y", y)):
+        peaks = []
+        if len(sig) >= 8 and np.all(np.isfinite(sig)):
+            f, a = amplitude_spectrum(result.t, sig)
+            peaks = [dict(freq_hz=pk["freq_hz"], amplitude_m=pk["amplitude"])
+                     for pk in spectral_peaks(f, a, max_peaks=n_peaks)]
+        out[name] = peaks
+    out.update(settled=result.settled, diverged=result.diverged, diverged_at_s=result.diverged_at_s,
+               divergence_reason=result.divergence_reason, discard_s=result.discard_s,
+               window_s=float(result.t[-1] - result.t[0]) if len(result.t) > 1 else 0.0,
+               n_steps=result.n_steps, dt_s=result.dt_s, solver_wall_s=result.solver_wall_s,
+               ring_model=result.params["ring_model"])
+    return out
+
+
+def _parse_node(text: str, p: RotorParams) -> int:
+    if text == "mid":
+        return p.middle_node
+    try:
+        node = int(text)
+    except ValueError:
+        raise BadInput(f"--node: must be 'mid' or an integer in [0, {p.n_elements}], got {text!r}") from None
+    if not 0 <= node <= p.n_elements:
+        raise BadInput(f"--node: {node} is outside the allowed range [0, {p.n_elements}]")
+    return node
+
+
+def _simulate_command(args) -> int:
+    from .simulate import Simulation
+    p = _params_from(args)
+    node = _parse_node(args.node, p)
+    if not (math.isfinite(args.duration) and 0 < args.duration <= 100):
+        raise BadInput(f"--duration: {args.duration:g} is outside the allowed range (0, 100] s")
+    discard = args.discard
+    if discard != "auto":
+        try:
+            discard = float(discard)
+        except ValueError:
+            raise BadInput(f"--discard: must be 'auto' or seconds in [0, 100], got {args.discard!r}") from None
+        if not (math.isfinite(discard) and 0 <= discard <= 100):
+            raise BadInput(f"--discard: {discard:g} is outside the allowed range [0, 100] s")
+    if args.out and not args.out.endswith(".npz"):
+        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    sim = Simulation(p, record="all" if args.out else "node", node=node)
+    result = sim.run(duration_s=args.duration, discard_s=discard)
+    out = summarise(result)
+    if args.out:
+        result.save(args.out)
+        out["out"] = args.out
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
+              f"B_N {out['b_n']:g}, geometric {out['b_n_geometric']:.3f}), ring {p.ring_model}, "
+              f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}")
+        if result.diverged:
+            print(result.divergence_reason)
+        else:
+            print(f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "
+                  f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s")
+            for axis in "xy":
+                tones = ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um"
+                                  for pk in out[f"peaks_{axis}"][:8])
+                print(f"  peaks {axis}: {tones}")
+        print(f"{out['n_steps']} steps of {out['dt_s'] * 1e6:.2f} us in {out['solver_wall_s']:.2f} s")
+    return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+COMMANDS = {"modes": _modes_command, "simulate": _simulate_command}
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return COMMANDS[args.command](args)
+    except BadInput as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # an internal error: one line, not a traceback, unless asked for
+        if os.environ.get("ROTOR_CORE_DEBUG"):
+            raise
+        print(f"internal error: {type(e).__name__}: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def console() -> None:
+    sys.exit(main())

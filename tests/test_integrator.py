@@ -1,0 +1,76 @@
+"""The Newmark kernel on linear systems with known answers (it knows no rotordynamics)."""
+import numpy as np
+import pytest
+
+from rotor_core import RotorParams
+from rotor_core.integrate import STATUS_OK, band_lu, band_solve, bandwidth, run_chunk, to_band
+from rotor_core.shaft import shaft_from_params
+
+
+def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, gamma=0.5, v0=None):
+    n = M.shape[0]
+    bw = max(bandwidth(M, C, K), 0)
+    G = np.zeros_like(M)
+    x, v = x0.astype(float).copy(), (np.zeros(n) if v0 is None else v0.copy())
+    f0 = np.zeros(n) if f0 is None else f0
+    hd, hs, hc, hw = harm if harm is not None else (np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0))
+    a = np.linalg.solve(M, f0 - K @ x - C @ v + np.bincount(hd, hc, n))
+    rec_idx = np.arange(n, dtype=np.int64) if rec_idx is None else rec_idx
+    out = np.empty((n_steps + 1, len(rec_idx))); t = np.empty(n_steps + 1)
+    S = np.zeros((0, n))
+    st, done, nrec, _ = run_chunk(n_steps, 0, h, x, v, a, to_band(M, bw), to_band(C, bw), to_band(G, bw),
+                                  to_band(K, bw), bw, f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0,
+                                  0.0, 0.0, 0.0, S, 0.0, 0.0, np.zeros(3), beta, gamma, rec_idx, 1, out, t,
+                                  1e9, 1e-15, 10)
+    assert st == STATUS_OK and done == n_steps
+    return t[:nrec], out[:nrec], x, v
+
+
+def test_band_lu_solves_nonsymmetric_banded_system():
+    rng = np.random.default_rng(0)
+    n, bw = 30, 3
+    A = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - bw), min(n, i + bw + 1)):
+            A[i, j] = rng.normal()
+    A += 10 * np.eye(n)
+    LU = to_band(A, bw); band_lu(LU, bw)
+    b = rng.normal(size=n); x = b.copy(); band_solve(LU, x, bw)
+    np.testing.assert_allclose(A @ x, b, atol=1e-12)
+    with pytest.raises(ValueError):
+        to_band(A, 2)
+
+
+def test_average_acceleration_conserves_energy_of_undamped_shaft():
+    p = RotorParams.preset("paper", n_elements=10)
+    sh = shaft_from_params(p)
+    K = sh.stiffness.copy()
+    for i in (0, 1, sh.n_dof - 4, sh.n_dof - 3):
+        K[i, i] += 1.5e6
+    x0 = np.zeros(sh.n_dof); x0[1::4] = 1e-4 * np.sin(np.pi * sh.node_z_m / p.length_m)
+    v0 = np.zeros(sh.n_dof); v0[0::4] = 0.01
+    M, C = sh.mass, np.zeros_like(sh.mass)
+    e0 = 0.5 * v0 @ M @ v0 + 0.5 * x0 @ K @ x0
+    _, _, x, v = _run(M, C, K, x0, 20000, 2e-5, v0=v0)
+    e1 = 0.5 * v @ M @ v + 0.5 * x @ K @ x
+    assert e1 == pytest.approx(e0, rel=1e-9)
+    # and with stiffness-proportional damping the energy can only fall
+    _, _, x, v = _run(M, 1e-5 * K, K, x0, 2000, 2e-5, v0=v0)
+    assert 0.5 * v @ M @ v + 0.5 * x @ K @ x < 0.99 * e0
+
+
+@pytest.mark.parametrize("ratio", [0.5, 1.0, 1.4, 3.0])
+def test_base_excited_sdof_matches_transmissibility(ratio):
+    m, k, zeta = 2.0, 8e5, 0.05
+    wn = np.sqrt(k / m); c = 2 * zeta * m * wn
+    w = ratio * wn; A = 1e-3
+    M, C, K = np.array([[m]]), np.array([[c]]), np.array([[k]])
+    harm = (np.array([0], np.int64), np.array([k * A]), np.array([c * A * w]), np.array([w]))
+    period = 2 * np.pi / w
+    h = period / 400
+    n = int(round((12.0 / (zeta * wn) + 20 * period) / h))
+    t, out, _, _ = _run(M, C, K, np.zeros(1), n, h, harm=harm)
+    tail = out[t > t[-1] - 10 * period, 0]
+    amp = 0.5 * np.ptp(tail)
+    exact = A * np.sqrt((k**2 + (c * w) ** 2) / ((k - m * w**2) ** 2 + (c * w) ** 2))
+    assert amp == pytest.approx(exact, rel=2e-3)
