@@ -157,7 +157,8 @@ def summarise(result, n_peaks: int = 12) -> dict:
             peaks = [dict(freq_hz=pk["freq_hz"], amplitude_m=pk["amplitude"])
                      for pk in spectral_peaks(f, a, max_peaks=n_peaks)]
         out[name] = peaks
-    out.update(settled=result.settled, diverged=result.diverged, diverged_at_s=result.diverged_at_s,
+    out.update(settled=result.settled, settle_change=result.settle_change if np.isfinite(result.settle_change) else None,
+               diverged=result.diverged, diverged_at_s=result.diverged_at_s,
                divergence_reason=result.divergence_reason, discard_s=result.discard_s,
                window_s=float(result.t[-1] - result.t[0]) if len(result.t) > 1 else 0.0,
                n_steps=result.n_steps, dt_s=result.dt_s, solver_wall_s=result.solver_wall_s,
@@ -209,7 +210,8 @@ def _simulate_command(args) -> int:
             print(result.divergence_reason)
         else:
             print(f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "
-                  f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s")
+                  f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s "
+                  f"(last windows differ by {100 * result.settle_change:.2g}%)")
             for axis in "xy":
                 tones = ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um"
                                   for pk in out[f"peaks_{axis}"][:8])

@@ -7,17 +7,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def settled_between(w1: np.ndarray, w2: np.ndarray, tol: float, floor: float) -> bool:
-    """Two consecutive windows (samples x signals) agree: peak-to-peak and mean within tol of the p-p.
-
-    ``floor`` [m] keeps a tiny response (below round-off of interest) from never counting as settled.
-    """
+def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
+    """How much two consecutive windows (samples x signals) differ: the largest change of any signal's
+    peak-to-peak or mean, relative to its peak-to-peak (``floor`` [m] keeps a vanishing response from
+    counting as unsettled). A periodic steady state gives ~0; a transient or a wandering response more."""
     if len(w1) < 2 or len(w2) < 2:
-        return False
+        return float("inf")
     pp1, pp2 = np.ptp(w1, axis=0), np.ptp(w2, axis=0)
     ref = np.maximum(np.maximum(pp1, pp2), floor)
-    return bool(np.all(np.abs(pp2 - pp1) <= tol * ref)
-                and np.all(np.abs(w2.mean(axis=0) - w1.mean(axis=0)) <= tol * ref))
+    return float(max(np.max(np.abs(pp2 - pp1) / ref), np.max(np.abs(w2.mean(axis=0) - w1.mean(axis=0)) / ref)))
 
 
 def divergence_explanation(params_values) -> str:
@@ -46,6 +44,7 @@ class SimulationResult:
     n_steps: int
     discard_s: float
     settled: bool
+    settle_change: float     # window-to-window change behind `settled` (see window_change)
     diverged: bool
     diverged_at_s: float | None
     divergence_reason: str | None
@@ -78,7 +77,7 @@ class SimulationResult:
 
     def save(self, path) -> None:
         """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`."""
-        meta = {k: getattr(self, k) for k in ("node", "dt_s", "n_steps", "discard_s", "settled", "diverged",
+        meta = {k: getattr(self, k) for k in ("node", "dt_s", "n_steps", "discard_s", "settled", "settle_change", "diverged",
                                               "diverged_at_s", "divergence_reason", "solver_wall_s", "f_rot_hz",
                                               "f_vc_hz", "b_n", "b_n_geometric")}
         np.savez_compressed(path, t=self.t, values=self.values, dof_names=np.array(self.dof_names),

@@ -20,7 +20,7 @@ from .assembly import CoupledSystem, build_system
 from .integrate import (STATUS_DIVERGED, STATUS_NEWTON_FAILED, STATUS_OK, band_lu, band_solve, bandwidth,
                         run_chunk, to_band)
 from .params import RotorParams
-from .results import SimulationResult, divergence_explanation, settled_between
+from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
 
 
@@ -167,18 +167,19 @@ class Simulation:
 
         ``discard_s="auto"``: advance window by window (each ``duration_s`` long) until two consecutive windows
         agree (peak-to-peak and mean of every recorded signal within ``settle_tol`` of the peak-to-peak), at most
-        ``max_discard_s``; the last window is the result. A number: discard exactly that long, and the result's
-        ``settled`` compares the steady window's two halves.
+        ``max_discard_s``; the last window is the result. A number: discard exactly that long, and ``settled``
+        compares the steady window's two halves. ``settle_change`` says by how much the windows differed: a
+        response that keeps wandering (not periodic) is reported as not settled, with its wander.
         ``progress(fraction)`` is called after each window.
         """
         if duration_s <= 0:
             raise ValueError(f"duration_s must be > 0, got {duration_s}")
         floor = 1e-3 * self.system.bearing.clearance_m
+        change = float("inf")
         if discard_s == "auto":
             prev = None
             windows = 0
             max_windows = max(2, int(np.ceil(max_discard_s / duration_s)) + 1)
-            settled = False
             while True:
                 chunk = self.advance_time(duration_s)
                 windows += 1
@@ -186,11 +187,10 @@ class Simulation:
                     progress(min(1.0, windows / max_windows))
                 if self.status != STATUS_OK:
                     break
-                if prev is not None and settled_between(prev.values, chunk.values, settle_tol, floor):
-                    settled = True
-                    break
-                if windows >= max_windows:
-                    break
+                if prev is not None:
+                    change = window_change(prev.values, chunk.values, floor)
+                    if change <= settle_tol or windows >= max_windows:
+                        break
                 prev = chunk
             discard_used = self.t - duration_s
         else:
@@ -201,14 +201,15 @@ class Simulation:
                 pass
             chunk = self.advance_time(duration_s) if self.status == STATUS_OK else self.advance(0)
             half = len(chunk.t) // 2
-            settled = (self.status == STATUS_OK and half > 2
-                       and settled_between(chunk.values[:half], chunk.values[half:2 * half], 2 * settle_tol, floor))
+            if self.status == STATUS_OK and half > 2:
+                change = window_change(chunk.values[:half], chunk.values[half:2 * half], floor)
             discard_used = discard_s
             if progress:
                 progress(1.0)
-        return self._result(chunk, settled, discard_used)
+        settled = self.status == STATUS_OK and change <= settle_tol
+        return self._result(chunk, settled, change, discard_used)
 
-    def _result(self, chunk: Chunk, settled: bool, discard_s: float) -> SimulationResult:
+    def _result(self, chunk: Chunk, settled: bool, change: float, discard_s: float) -> SimulationResult:
         p = self.params
         diverged = self.status != STATUS_OK
         reason = None
@@ -219,6 +220,7 @@ class Simulation:
         return SimulationResult(
             t=chunk.t, values=chunk.values, dof_names=list(chunk.dof_names), params=p.values(),
             node=self.node, dt_s=self.dt, n_steps=self.step, discard_s=max(discard_s, 0.0), settled=settled,
+            settle_change=change,
             diverged=diverged, diverged_at_s=self.failed_at_s if diverged else None, divergence_reason=reason,
             solver_wall_s=self.wall_s, f_rot_hz=p.f_rot_hz, f_vc_hz=p.f_vc_hz, b_n=p.b_n_used,
             b_n_geometric=p.b_n_geometric, static_displacement=self.static.displacement.copy(),
