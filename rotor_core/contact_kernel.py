@@ -1,8 +1,8 @@
 """Compiled Hertzian ball-bearing force for the integrator (the same law as :mod:`rotor_core.bearing`).
 
-``local_force(r, phase, params, g, dg)`` fills ``g`` (force on the shaft at each bearing, pairs (x, y)) and its
-Jacobian ``dg = dg/dr`` for relative displacements ``r`` (pairs, shaft minus outer ring) with the cage at
-``phase`` [rad]. ``params = [N, gamma0, kp, cos(2 pi i / N)..., sin(2 pi i / N)...]`` (see :func:`pack`).
+``local_force(r, cos_phase, sin_phase, params, g, dg)`` fills ``g`` (force on the shaft at each bearing, pairs
+(x, y)) and its Jacobian ``dg = dg/dr`` for relative displacements ``r`` (pairs, shaft minus outer ring) with the
+cage at angle ``phase`` (its cosine and sine are passed: the caller computes them once per step). ``params = [N, gamma0, kp, cos(2 pi i / N)..., sin(2 pi i / N)...]`` (see :func:`pack`).
 """
 from __future__ import annotations
 
@@ -16,12 +16,10 @@ def pack(n_balls: int, clearance_m: float, contact_stiffness: float) -> np.ndarr
 
 
 @njit(cache=True)
-def local_force(r, phase, params, g, dg):
+def local_force(r, c0, s0, params, g, dg):
     nb = int(params[0])
     gap = params[1]
     kp = params[2]
-    c0 = np.cos(phase)
-    s0 = np.sin(phase)
     for p in range(r.shape[0] // 2):
         dx = r[2 * p]
         dy = r[2 * p + 1]

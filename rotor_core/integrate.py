@@ -12,13 +12,19 @@ is :func:`rotor_core.contact_kernel.local_force` (``g`` and its Jacobian for giv
 single seam where the bearing law enters.
 
 Each step is implicit (Newmark, average acceleration by default). Because the nonlinearity lives in
-``m = len(r)`` coordinates only, the step is solved exactly around one banded LU factorisation of the
-effective stiffness ``K_hat`` made once per speed:
+``m = len(r)`` coordinates only, the step is solved exactly around one factorisation of the effective stiffness
+``K_hat = K + a0 M + a1 (C + Omega G)``:
 
     x = x_lin + Z g(r),    r = S x_lin + A g(r),    Z = K_hat^-1 S^T,  A = S Z   (m x m)
 
-Newton works on the m-vector r alone; the full state follows from one rank-m update. At constant speed the
-factorisation is made once; on a speed ramp it is refreshed every step (the gyroscopic term changes).
+Newton works on the m-vector r alone; the full state follows from one rank-m update.
+
+Why a dense inverse: for the ~100 DOFs of this model a dense, contiguous matrix-vector product with K_hat^-1
+(vectorised, ~1 us) beats the banded triangular solves (a dependency chain through every row, ~1.6 us
+measured); the banded products with M and C stay banded (padded to fixed length so they vectorise too).
+The inverse is made once at constant speed. On a speed ramp it is remade whenever the speed has moved by more
+than ``refactor_tol`` (relative) since the last one, so the gyroscopic term uses a speed within that fraction
+of the exact ramp (1e-4 by default: every ~400 steps of the paper's run-up).
 """
 from __future__ import annotations
 
@@ -28,6 +34,9 @@ from numba import njit
 from .contact_kernel import local_force
 
 STATUS_OK, STATUS_DIVERGED, STATUS_NEWTON_FAILED = 0, 1, 2
+# Let LLVM reassociate sums and fuse multiply-adds (vectorised band products); no 'nnan'/'ninf', so the
+# divergence check for non-finite values keeps working.
+_FAST = {"reassoc", "contract"}
 
 
 def to_band(A: np.ndarray, bw: int) -> np.ndarray:
@@ -53,48 +62,6 @@ def bandwidth(*mats: np.ndarray) -> int:
 
 
 @njit(cache=True)
-def band_matvec(B, x, bw, out):
-    n = x.shape[0]
-    for i in range(n):
-        lo = max(0, i - bw)
-        hi = min(n, i + bw + 1)
-        s = 0.0
-        for j in range(lo, hi):
-            s += B[i, j - i + bw] * x[j]
-        out[i] = s
-
-
-@njit(cache=True)
-def band_lu(B, bw):
-    """In-place LU (Doolittle, no pivoting) in band storage. K_hat is dominated by its SPD part (the skew
-    ring and gyroscopic terms are small next to K + M / (beta h^2)), so pivoting is not needed; the caller
-    checks the solve's residual once."""
-    n = B.shape[0]
-    for k in range(n):
-        piv = B[k, bw]
-        for i in range(k + 1, min(n, k + bw + 1)):
-            l = B[i, k - i + bw] / piv
-            B[i, k - i + bw] = l
-            for j in range(k + 1, min(n, k + bw + 1)):
-                B[i, j - i + bw] -= l * B[k, j - k + bw]
-
-
-@njit(cache=True)
-def band_solve(LU, b, bw):
-    n = b.shape[0]
-    for i in range(n):
-        s = b[i]
-        for j in range(max(0, i - bw), i):
-            s -= LU[i, j - i + bw] * b[j]
-        b[i] = s
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, min(n, i + bw + 1)):
-            s -= LU[i, j - i + bw] * b[j]
-        b[i] = s / LU[i, bw]
-
-
-@njit(cache=True)
 def _speed(t, omega0, alpha, omega_max):
     """(Omega, dOmega/dt, angle) of the speed profile at time t."""
     if alpha <= 0.0:
@@ -106,21 +73,24 @@ def _speed(t, omega0, alpha, omega_max):
 
 
 @njit(cache=True)
-def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Khat, S, Z, A):
+def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Kinv, S, Z, A):
+    """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
     n = Mb.shape[0]
     m = S.shape[0]
+    Khat = np.zeros((n, n))
     for i in range(n):
         for k in range(2 * bw + 1):
             Ceff[i, k] = Cb[i, k] + omega * Gb[i, k]
-            Khat[i, k] = Kb[i, k] + a0 * Mb[i, k] + a1 * Ceff[i, k]
-    band_lu(Khat, bw)
-    col = np.empty(n)
-    for c in range(m):
-        for i in range(n):
-            col[i] = S[c, i]
-        band_solve(Khat, col, bw)
-        for i in range(n):
-            Z[i, c] = col[i]
+            j = i + k - bw
+            if 0 <= j < n:
+                Khat[i, j] = Kb[i, k] + a0 * Mb[i, k] + a1 * Ceff[i, k]
+    Kinv[:, :] = np.linalg.inv(Khat)
+    for i in range(n):
+        for c in range(m):
+            s = 0.0
+            for j in range(n):
+                s += Kinv[i, j] * S[c, j]
+            Z[i, c] = s
     for r in range(m):
         for c in range(m):
             s = 0.0
@@ -131,9 +101,8 @@ def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Khat, S, Z, A):
 
 @njit(cache=True)
 def _solve_small(J, b):
-    """Gaussian elimination with partial pivoting on a small dense system (m <= ~8); overwrites b."""
+    """Gaussian elimination with partial pivoting on a small dense system (m <= ~8); overwrites J and b."""
     m = b.shape[0]
-    J = J.copy()
     for k in range(m):
         p = k
         for i in range(k + 1, m):
@@ -156,75 +125,107 @@ def _solve_small(J, b):
 
 
 @njit(cache=True)
+def _selection_rows(S):
+    """Sparse form of S (each row has a few nonzeros): (row pointers, columns, values)."""
+    m, n = S.shape
+    nnz = 0
+    for i in range(m):
+        for j in range(n):
+            if S[i, j] != 0.0:
+                nnz += 1
+    ptr = np.zeros(m + 1, np.int64); col = np.empty(nnz, np.int64); val = np.empty(nnz)
+    q = 0
+    for i in range(m):
+        for j in range(n):
+            if S[i, j] != 0.0:
+                col[q] = j; val[q] = S[i, j]; q += 1
+        ptr[i + 1] = q
+    return ptr, col, val
+
+
+@njit(cache=True, fastmath=_FAST)
 def run_chunk(n_steps, step0, h, x, v, a,
               Mb, Cb, Gb, Kb, bw,
               f0, harm_dof, harm_sin, harm_cos, harm_w,
               rot_dof, rot_u,
               omega0, alpha, omega_max,
-              S, phase0, phase_ratio, nl_params,
+              S, phase0, phase_ratio, nl_params, nl_state,
               beta, gamma,
               rec_idx, rec_every, rec_out, rec_t,
-              limit, newton_tol, newton_max):
+              limit, newton_tol, newton_max, refactor_tol):
     """Advance (x, v, a) in place by up to n_steps steps from step index step0 (t = step index * h).
 
-    Records x[rec_idx] every rec_every-th step (global step index) into rec_out / rec_t.
-    Returns (status, steps_done, n_recorded, max_newton_iterations).
+    ``nl_state`` (2 x m) holds r at the last two steps (Newton's extrapolated start); it is read and updated, so
+    a run split into chunks is bit-for-bit the same as one run. Records x[rec_idx] every rec_every-th step (global step index) into rec_out / rec_t. A step fails when any
+    |x| (m or rad) exceeds ``limit`` or is not finite, or Newton does not reach ``newton_tol`` in newton_max.
+    Returns (status, steps_done, n_recorded, total_newton_iterations).
     """
     n = x.shape[0]
     m = S.shape[0]
     a0 = 1.0 / (beta * h * h); a1 = gamma / (beta * h); a2 = 1.0 / (beta * h)
     a3 = 1.0 / (2.0 * beta) - 1.0; a4 = gamma / beta - 1.0; a5 = h * (gamma / (2.0 * beta) - 1.0)
     ramp = alpha > 0.0
-    Ceff = np.empty_like(Cb); Khat = np.empty_like(Kb)
+    nb = 2 * bw + 1
+    Ceff = np.empty_like(Cb); Kinv = np.empty((n, n))
     Z = np.empty((n, m)); A = np.empty((m, m))
     om, _, _ = _speed((step0 + 1) * h, omega0, alpha, omega_max)
-    _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Khat, S, Z, A)
+    _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Kinv, S, Z, A)
     om_factored = om
+    s_ptr, s_col, s_val = _selection_rows(S)
 
-    tmp1 = np.empty(n); tmp2 = np.empty(n); rhs = np.empty(n)
-    r = np.empty(m); r_lin = np.empty(m); g = np.empty(m); dg = np.zeros((m, m))
+    # tmp1, tmp2 carry bw zeros on each side so every band row is one fixed-length product
+    tmp1 = np.zeros(n + 2 * bw); tmp2 = np.zeros(n + 2 * bw); rhs = np.empty(n); xl = np.empty(n)
+    r = np.empty(m); r_old = np.empty(m); r_lin = np.empty(m); g = np.empty(m); dg = np.zeros((m, m))
     res = np.empty(m); J = np.empty((m, m))
     for i in range(m):
-        s = 0.0
-        for j in range(n):
-            s += S[i, j] * x[j]
-        r[i] = s
+        r[i] = nl_state[0, i]
+        r_old[i] = nl_state[1, i]
     n_rec = 0
-    max_it = 0
+    total_it = 0
     for k in range(n_steps):
         step = step0 + k + 1
         t = step * h
         om, al, ang = _speed(t, omega0, alpha, omega_max)
-        if ramp and om != om_factored:
-            _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Khat, S, Z, A)
+        if ramp and abs(om - om_factored) > refactor_tol * max(abs(om), 1.0):
+            _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Kinv, S, Z, A)
             om_factored = om
-        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a)
+        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), one pass over both bands.
         for i in range(n):
-            tmp1[i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
-            tmp2[i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
-        band_matvec(Mb, tmp1, bw, rhs)
-        band_matvec(Ceff, tmp2, bw, tmp1)
+            tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
+            tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
         for i in range(n):
-            rhs[i] += tmp1[i] + f0[i]
+            s = f0[i]
+            for kk in range(nb):
+                s += Mb[i, kk] * tmp1[i + kk] + Ceff[i, kk] * tmp2[i + kk]
+            rhs[i] = s
         for q in range(harm_dof.shape[0]):
             rhs[harm_dof[q]] += harm_sin[q] * np.sin(harm_w[q] * t) + harm_cos[q] * np.cos(harm_w[q] * t)
         if rot_u != 0.0:
             c = np.cos(ang); s = np.sin(ang)
             rhs[rot_dof[0]] += rot_u * (om * om * c + al * s)
             rhs[rot_dof[1]] += rot_u * (om * om * s - al * c)
-        band_solve(Khat, rhs, bw)          # rhs is now x_lin
-        for i in range(m):
+        for i in range(n):                 # x_lin = K_hat^-1 rhs
             s = 0.0
             for j in range(n):
-                s += S[i, j] * rhs[j]
+                s += Kinv[i, j] * rhs[j]
+            xl[i] = s
+        for i in range(m):
+            s = 0.0
+            for q in range(s_ptr[i], s_ptr[i + 1]):
+                s += s_val[q] * xl[s_col[q]]
             r_lin[i] = s
-        # Newton on r = r_lin + A g(r), starting from last step's r.
+        # Newton on r = r_lin + A g(r), from a linear extrapolation of the last two steps.
         phase = phase0 + phase_ratio * ang
+        cph = np.cos(phase); sph = np.sin(phase)
+        for i in range(m):
+            guess = 2.0 * r[i] - r_old[i]
+            r_old[i] = r[i]
+            r[i] = guess
         it = 0
         converged = m == 0
         while not converged and it < newton_max:
             it += 1
-            local_force(r, phase, nl_params, g, dg)
+            local_force(r, cph, sph, nl_params, g, dg)
             for i in range(m):
                 s = r[i] - r_lin[i]
                 for j in range(m):
@@ -243,16 +244,20 @@ def run_chunk(n_steps, step0, h, x, v, a,
                     dmax = abs(res[i])
             if dmax < newton_tol:
                 converged = True
-        if it > max_it:
-            max_it = it
+                # g at the final r to first order (the step is below tolerance): saves a force evaluation
+                for i in range(m):
+                    s = g[i]
+                    for j in range(m):
+                        s += dg[i, j] * res[j]
+                    g[i] = s
+        total_it += it
         if not converged:
-            return STATUS_NEWTON_FAILED, k, n_rec, max_it
-        if m > 0:
-            local_force(r, phase, nl_params, g, dg)
+            _store(nl_state, r, r_old)
+            return STATUS_NEWTON_FAILED, k, n_rec, total_it
         # New state: x = x_lin + Z g; Newmark updates of a and v.
         bad = False
         for i in range(n):
-            xn = rhs[i]
+            xn = xl[i]
             for j in range(m):
                 xn += Z[i, j] * g[j]
             an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
@@ -267,5 +272,14 @@ def run_chunk(n_steps, step0, h, x, v, a,
             rec_t[n_rec] = t
             n_rec += 1
         if bad:
-            return STATUS_DIVERGED, k + 1, n_rec, max_it
-    return STATUS_OK, n_steps, n_rec, max_it
+            _store(nl_state, r, r_old)
+            return STATUS_DIVERGED, k + 1, n_rec, total_it
+    _store(nl_state, r, r_old)
+    return STATUS_OK, n_steps, n_rec, total_it
+
+
+@njit(cache=True)
+def _store(nl_state, r, r_old):
+    for i in range(r.shape[0]):
+        nl_state[0, i] = r[i]
+        nl_state[1, i] = r_old[i]

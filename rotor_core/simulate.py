@@ -17,8 +17,7 @@ import numpy as np
 
 from . import contact_kernel
 from .assembly import CoupledSystem, build_system
-from .integrate import (STATUS_DIVERGED, STATUS_NEWTON_FAILED, STATUS_OK, band_lu, band_solve, bandwidth,
-                        run_chunk, to_band)
+from .integrate import STATUS_DIVERGED, STATUS_OK, bandwidth, run_chunk, to_band
 from .params import RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
@@ -43,6 +42,7 @@ class Simulation:
 
     NEWTON_TOL_FRACTION = 1e-9      # Newton stops when |dr| < this x clearance (or 1e-15 m)
     NEWTON_MAX = 50
+    REFACTOR_TOL = 1e-4             # on a speed ramp, remake K_hat^-1 when the speed moved this much (relative)
 
     def __init__(self, params: RotorParams, record="node", node: int | None = None, record_every: int = 1,
                  system: CoupledSystem | None = None, static: StaticState | None = None):
@@ -72,34 +72,19 @@ class Simulation:
                                  dtype=np.int64)
         self._nl = contact_kernel.pack(s.bearing.n_balls, s.bearing.clearance_m, s.bearing.contact_stiffness)
         self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.bearing.clearance_m, 1e-15)
-        self._check_factorisation()
 
         self.static = static or static_equilibrium(s)
         self.x = self.static.displacement.copy()
         self.v = np.zeros_like(self.x)
         self.a = self._initial_acceleration()
+        r0 = s.selection @ self.x
+        self.nl_state = np.vstack([r0, r0])      # bearing coordinates at the last two steps
         self.step = 0
         self.status = STATUS_OK
         self.failed_at_s: float | None = None
         self.wall_s = 0.0
 
     # ---------------------------------------------------------------- set-up helpers
-    def _check_factorisation(self):
-        """Unpivoted banded LU of K_hat must solve to round-off; check once on a random right-hand side."""
-        p = self.params
-        h = self.dt
-        om = self.system.speed.omega0
-        Khat = (self.system.stiffness + self.system.mass / (p.newmark_beta * h * h)
-                + p.newmark_gamma / (p.newmark_beta * h) * (self.system.damping + om * self.system.gyroscopic))
-        LU = to_band(Khat, self.bw)
-        band_lu(LU, self.bw)
-        b = np.random.default_rng(0).standard_normal(Khat.shape[0])
-        xs = b.copy()
-        band_solve(LU, xs, self.bw)
-        err = np.linalg.norm(Khat @ xs - b) / np.linalg.norm(b)
-        if not err < 1e-8:
-            raise RuntimeError(f"banded factorisation of the effective stiffness is inaccurate ({err:.2g})")
-
     def _initial_acceleration(self) -> np.ndarray:
         s = self.system
         r = s.selection @ self.x
@@ -139,10 +124,10 @@ class Simulation:
             s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w,
             self._rot_dof, float(s.unbalance_kgm),
             s.speed.omega0, s.speed.alpha, max(s.speed.omega_max, s.speed.omega0),
-            s.selection, s.cage_angle0_rad, s.bearing.cage_ratio, self._nl,
+            s.selection, s.cage_angle0_rad, s.bearing.cage_ratio, self._nl, self.nl_state,
             p.newmark_beta, p.newmark_gamma,
             self.rec_idx, self.record_every, rec, rec_t,
-            p.divergence_limit_m, self._newton_tol, self.NEWTON_MAX)
+            p.divergence_limit_m, self._newton_tol, self.NEWTON_MAX, self.REFACTOR_TOL)
         self.wall_s += time.perf_counter() - t0
         self.step += done
         if status != STATUS_OK:

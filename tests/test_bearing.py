@@ -61,7 +61,7 @@ def test_compiled_kernel_matches_reference():
         r = rng.uniform(-40e-6, 40e-6, 4)
         cage = rng.uniform(-10, 10)
         g = np.empty(4); dg = np.empty((4, 4))
-        contact_kernel.local_force(r, cage, params, g, dg)
+        contact_kernel.local_force(r, np.cos(cage), np.sin(cage), params, g, dg)
         np.testing.assert_allclose(g[:2], B.force(r[0], r[1], cage), rtol=1e-10, atol=1e-9)
         np.testing.assert_allclose(g[2:], B.force(r[2], r[3], cage), rtol=1e-10, atol=1e-9)
         np.testing.assert_allclose(-dg[:2, :2], B.tangent(r[0], r[1], cage), rtol=1e-10, atol=1e-3)

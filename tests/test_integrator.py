@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from rotor_core import RotorParams
-from rotor_core.integrate import STATUS_OK, band_lu, band_solve, bandwidth, run_chunk, to_band
+from rotor_core.integrate import STATUS_OK, bandwidth, run_chunk, to_band
 from rotor_core.shaft import shaft_from_params
 
 
@@ -20,23 +20,27 @@ def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, g
     S = np.zeros((0, n))
     st, done, nrec, _ = run_chunk(n_steps, 0, h, x, v, a, to_band(M, bw), to_band(C, bw), to_band(G, bw),
                                   to_band(K, bw), bw, f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0,
-                                  0.0, 0.0, 0.0, S, 0.0, 0.0, np.zeros(3), beta, gamma, rec_idx, 1, out, t,
-                                  1e9, 1e-15, 10)
+                                  0.0, 0.0, 0.0, S, 0.0, 0.0, np.zeros(3), np.zeros((2, 0)), beta, gamma, rec_idx, 1, out, t,
+                                  1e9, 1e-15, 10, 1e-4)
     assert st == STATUS_OK and done == n_steps
     return t[:nrec], out[:nrec], x, v
 
 
-def test_band_lu_solves_nonsymmetric_banded_system():
+def test_band_storage_roundtrip_and_guard():
     rng = np.random.default_rng(0)
     n, bw = 30, 3
     A = np.zeros((n, n))
     for i in range(n):
         for j in range(max(0, i - bw), min(n, i + bw + 1)):
             A[i, j] = rng.normal()
-    A += 10 * np.eye(n)
-    LU = to_band(A, bw); band_lu(LU, bw)
-    b = rng.normal(size=n); x = b.copy(); band_solve(LU, x, bw)
-    np.testing.assert_allclose(A @ x, b, atol=1e-12)
+    B = to_band(A, bw)
+    assert bandwidth(A) == bw
+    back = np.zeros_like(A)
+    for i in range(n):
+        for k in range(2 * bw + 1):
+            if 0 <= i + k - bw < n:
+                back[i, i + k - bw] = B[i, k]
+    np.testing.assert_array_equal(back, A)
     with pytest.raises(ValueError):
         to_band(A, 2)
 

@@ -1,0 +1,94 @@
+"""The command line: JSON contracts, exit codes, and clean rejection of bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rotor_core.cli import main
+
+
+def run_cli(*args):
+    proc = subprocess.run([sys.executable, "-m", "rotor_core", *args], capture_output=True, text=True, timeout=300)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_modes_json_contract():
+    rc, out, err = run_cli("modes", "--json")
+    assert rc == 0, err
+    d = json.loads(out)
+    for key in ("frequencies_hz", "damping_ratios", "whirl", "stable"):
+        assert key in d
+    f = d["frequencies_hz"]
+    assert f == sorted(f) and len(f) == len(d["damping_ratios"]) == len(d["whirl"])
+    assert d["paper_first_natural_hz"] == 85.0 and 40 < d["first_natural_hz"] < 100
+    assert d["closed_clearance"]["stable"] is False
+
+
+def test_modes_shaft_only_free_free_has_rigid_modes(capsys):
+    assert main(["modes", "--shaft-only", "--end-stiffness", "0", "--speed-rpm", "0", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    f = np.array(d["frequencies_hz"])
+    assert np.allclose(f[:4], 0.0) and f[4] > 100
+    assert len(f) == 4 * 21                       # one entry per whirl-pair member: as many as DOFs
+    assert main(["modes", "--shaft-only", "--end-stiffness", "1e15", "--speed-rpm", "0", "--elements", "40",
+                 "--json"]) == 0
+    f = json.loads(capsys.readouterr().out)["frequencies_hz"]
+    assert f[0] == pytest.approx(230.67, rel=1e-3)  # pinned-pinned Timoshenko first mode
+
+
+def test_simulate_json_contract_and_out_file(tmp_path):
+    path = tmp_path / "run.npz"
+    rc, out, err = run_cli("simulate", "--ring", "viscous", "--f-base", "100", "--amplitude", "2e-4",
+                           "--duration", "0.5", "--json", "--out", str(path))
+    assert rc == 0, err
+    d = json.loads(out)
+    for key in ("f_rot_hz", "f_vc_hz", "b_n", "node", "pp_x_m", "pp_y_m", "peaks_x", "peaks_y", "settled",
+                "diverged", "diverged_at_s", "n_steps", "dt_s", "solver_wall_s"):
+        assert key in d
+    assert d["f_vc_hz"] == pytest.approx(224.0) and d["b_n"] == 3.2 and d["node"] == 10
+    assert d["diverged"] is False and d["settled"] is True
+    top = max(d["peaks_y"], key=lambda pk: pk["amplitude_m"])
+    assert top["freq_hz"] == pytest.approx(100.0, abs=1.0)
+    with np.load(path) as z:
+        assert z["values"].shape[1] == len(z["dof_names"]) == 92
+        assert "params_json" in z
+
+
+def test_simulate_divergence_exits_3_with_json():
+    rc, out, err = run_cli("simulate", "--f-base", "80", "--amplitude", "2e-4", "--duration", "0.5", "--json")
+    assert rc == 3
+    d = json.loads(out)
+    assert d["diverged"] is True and 0 < d["diverged_at_s"] < 3
+    assert "backward" in d["divergence_reason"]
+
+
+@pytest.mark.parametrize("args,flag", [
+    (["simulate", "--speed-rpm", "-5"], "--speed-rpm"),
+    (["simulate", "--speed-rpm", "fast"], "--speed-rpm"),
+    (["simulate", "--amplitude", "1"], "--amplitude"),
+    (["simulate", "--f-base", "-1"], "--f-base"),
+    (["simulate", "--eta", "7"], "--eta"),
+    (["simulate", "--eta", "nan"], "--eta"),
+    (["simulate", "--ring", "rubber"], "--ring"),
+    (["simulate", "--direction", "z"], "--direction"),
+    (["simulate", "--unbalance", "-1e-5"], "--unbalance"),
+    (["simulate", "--duration", "0"], "--duration"),
+    (["simulate", "--discard", "soon"], "--discard"),
+    (["simulate", "--discard", "-1"], "--discard"),
+    (["simulate", "--node", "99"], "--node"),
+    (["simulate", "--node", "middle"], "--node"),
+    (["simulate", "--elements", "1"], "--elements"),
+    (["simulate", "--out", "run.csv"], "--out"),
+    (["simulate", "--preset", "nope"], "--preset"),
+    (["modes", "--end-stiffness", "-3"], "--end-stiffness"),
+    (["modes", "--speed-rpm", "1e9"], "--speed-rpm"),
+    (["frobnicate"], "frobnicate"),
+])
+def test_bad_input_is_one_line_exit_2(args, flag, capsys):
+    rc = main(args)
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert flag in err
