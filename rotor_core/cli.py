@@ -16,6 +16,9 @@ import numpy as np
 from .params import RotorParams
 
 PAPER_FIRST_NATURAL_HZ = 85.0
+SWEEP_ALIASES = {"--f-base": "base_frequency_hz", "--amplitude": "base_amplitude_m", "--speed-rpm": "speed_rpm",
+                 "--eta": "loss_factor", "--ring": "ring_model", "--direction": "base_direction",
+                 "--unbalance": "unbalance_kgm", "--elements": "n_elements"}
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
 
 
@@ -102,6 +105,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
     s.add_argument("--dt", type=float, help="time step [s] (default: 1/200 of the shortest excitation period)")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
+
+    w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
+    w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
+    for flag, name in SWEEP_ALIASES.items():
+        w.add_argument(flag, dest=name, metavar="VALUES",
+                       help=f"{name}: a:b:n (n values from a to b), a,b,c, or one value")
+    w.add_argument("--set", action="append", default=[], metavar="NAME=VALUES",
+                   help="any other RotorParams parameter, e.g. --set support_stiffness_y=1e8,5e8 (repeatable)")
+    w.add_argument("--duration", type=float, default=0.5, help="steady window per case [s] (default 0.5)")
+    w.add_argument("--discard", default="auto", help="transient per case [s] or 'auto' (default)")
+    w.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    w.add_argument("--scheduler", help="Dask scheduler address (tcp://host:port) to run the cases on a cluster")
+    w.add_argument("--out", help="save the table to FILE.npz (and FILE.csv beside it)")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--json", action="store_true", help="print the rows as JSON")
     return ap
 
 
@@ -220,7 +238,63 @@ def _simulate_command(args) -> int:
     return EXIT_DIVERGED if result.diverged else EXIT_OK
 
 
-COMMANDS = {"modes": _modes_command, "simulate": _simulate_command}
+def _sweep_command(args) -> int:
+    from .sweep import parse_values, run_sweep, summary_text
+    grid = {}
+    try:
+        for flag, name in SWEEP_ALIASES.items():
+            text = getattr(args, name)
+            if text is not None:
+                grid[name] = parse_values(text, flag)
+        for item in args.set:
+            if "=" not in item:
+                raise ValueError(f"--set: expected NAME=VALUES, got {item!r}")
+            name, text = item.split("=", 1)
+            if name not in RotorParams.param or name == "name":
+                raise ValueError(f"--set: unknown parameter {name!r}")
+            grid[name] = parse_values(text, name)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    if not grid:
+        raise BadInput("sweep: give at least one parameter to sweep, e.g. --f-base 10:300:30")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    if not (math.isfinite(args.duration) and 0 < args.duration <= 100):
+        raise BadInput(f"--duration: {args.duration:g} is outside the allowed range (0, 100] s")
+    discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
+    if args.out and not args.out.endswith(".npz"):
+        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    fixed = {k: v[0] for k, v in grid.items() if len(v) == 1}
+    swept = {k: v for k, v in grid.items() if len(v) > 1} or {k: v for k, v in list(grid.items())[:1]}
+    for k in swept:
+        fixed.pop(k, None)
+    try:
+        res = run_sweep(swept, preset=args.preset, fixed=fixed, duration_s=args.duration, discard_s=discard,
+                        workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    if args.out:
+        res.save(args.out)
+    if args.json:
+        print(json.dumps(res.rows(), default=str))
+    else:
+        print(summary_text(res))
+        if args.out:
+            print(f"saved {args.out} (and {args.out[:-4]}.csv)")
+    return EXIT_OK
+
+
+def _float_or_bad(text: str, flag: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise BadInput(f"{flag}: must be 'auto' or seconds in [0, 100], got {text!r}") from None
+    if not (math.isfinite(v) and 0 <= v <= 100):
+        raise BadInput(f"{flag}: {v:g} is outside the allowed range [0, 100] s")
+    return v
+
+
+COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sweep_command}
 
 
 def main(argv=None) -> int:

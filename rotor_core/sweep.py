@@ -1,0 +1,323 @@
+"""Parameter sweeps: every combination of the given values, run in parallel, gathered in one table.
+
+Cases run in local worker processes by default (``workers``), or on a Dask distributed cluster when given its
+scheduler address (``scheduler="tcp://host:8786"``): the way past one machine. Each case is independent and
+deterministic, so both paths give identical numbers. A case that diverges or raises is recorded with its status
+and message; the others go on.
+
+When the base excitation is swept, each combination of the other parameters also gets its fixed-foundation
+reference case (``base_amplitude_m = 0``), so the table carries the paper's amplitude ratio beside the
+transmissibility.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+import param
+
+from .params import RotorParams
+
+METRICS = ("pp_x_m", "pp_y_m", "amp_base_line_y_m", "settled", "settle_change", "diverged", "diverged_at_s",
+           "wall_s", "n_steps")
+
+
+def parse_values(text: str, name: str = "value") -> list:
+    """'a:b:n' -> n values from a to b (inclusive); 'a,b,c' -> that list; 'a' -> [a]. Strings stay strings."""
+    text = str(text).strip()
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            n = int(n)
+            if n < 1:
+                raise ValueError
+            return [float(v) for v in np.linspace(float(a), float(b), n)]
+        out = []
+        for part in text.split(","):
+            part = part.strip()
+            try:
+                out.append(float(part))
+            except ValueError:
+                out.append(part)
+        return out
+    except ValueError:
+        raise ValueError(f"{name}: cannot read {text!r}; use a:b:n (n values from a to b), a,b,c, or one value") \
+            from None
+
+
+def _coerce(name: str, value):
+    if name not in RotorParams.param or name == "name":
+        raise ValueError(f"unknown parameter {name!r}")
+    par = RotorParams.param[name]
+    if isinstance(par, param.Integer) and isinstance(value, float):
+        if value != int(value):
+            raise ValueError(f"{name} takes whole numbers, got {value}")
+        return int(value)
+    return value
+
+
+def validate_case(preset: str, overrides: dict) -> None:
+    """Raise ValueError naming the parameter if any override is out of range."""
+    p = RotorParams.preset(preset)
+    for k, v in overrides.items():
+        if k not in p.param or k == "name":
+            raise ValueError(f"unknown parameter {k!r}")
+        par = p.param[k]
+        bounds = getattr(par, "bounds", None)
+        if bounds and isinstance(v, (int, float)) and not isinstance(v, bool):
+            lo, hi = bounds
+            if not math.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
+                raise ValueError(f"{k}: {v:g} is outside the allowed range [{lo:g}, {hi:g}]")
+        try:
+            setattr(p, k, v)
+        except ValueError as e:
+            raise ValueError(f"{k}: {e}") from None
+    p.check()
+
+
+def run_case(payload: dict) -> dict:
+    """Run one case; never raises (a failure becomes status 'failed' with its message)."""
+    from .analysis import amplitude_spectrum
+    from .simulate import Simulation
+    t0 = time.perf_counter()
+    row = dict(index=payload["index"], status="failed", error=None)
+    try:
+        p = RotorParams.preset(payload["preset"], **payload["overrides"])
+        sim = Simulation(p, node=payload.get("node"))
+        r = sim.run(duration_s=payload["duration_s"], discard_s=payload["discard_s"])
+        x, y = r.orbit()
+        amp_line = float("nan")
+        if len(y) >= 8 and p.base_amplitude_m > 0 and np.all(np.isfinite(y)):
+            f, a = amplitude_spectrum(r.t, y)
+            amp_line = float(a[np.argmin(np.abs(f - p.base_frequency_hz))])
+        ok = not r.diverged and len(x) > 1   # a diverged run has no steady amplitude to report
+        row.update(status="diverged" if r.diverged else "ok", pp_x_m=float(np.ptp(x)) if ok else math.nan,
+                   pp_y_m=float(np.ptp(y)) if ok else math.nan, amp_base_line_y_m=amp_line if ok else math.nan,
+                   settled=bool(r.settled), settle_change=float(r.settle_change),
+                   diverged=bool(r.diverged), diverged_at_s=r.diverged_at_s if r.diverged else math.nan,
+                   n_steps=int(r.n_steps), error=r.divergence_reason)
+    except Exception as e:  # recorded, the sweep goes on
+        row["error"] = f"{type(e).__name__}: {e}"
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+@dataclass
+class SweepResult:
+    """One row per case: the swept parameters' values, ``is_reference``, ``status`` and the metrics."""
+
+    param_names: list
+    columns: dict
+    meta: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.columns["status"])
+
+    def rows(self) -> list[dict]:
+        keys = list(self.columns)
+        return [{k: _py(self.columns[k][i]) for k in keys} for i in range(len(self))]
+
+    def where(self, **conditions) -> np.ndarray:
+        mask = np.ones(len(self), bool)
+        for k, v in conditions.items():
+            col = self.columns[k]
+            mask &= np.isclose(col, v) if np.issubdtype(np.asarray(col).dtype, np.number) else (col == v)
+        return mask
+
+    def grid(self, metric: str):
+        """(axes {name: values}, N-D array of metric over the swept grid), excluding reference cases."""
+        sel = ~self.columns["is_reference"]
+        axes = {k: sorted(set(_py(v) for v in self.columns[k][sel]), key=_sort_key) for k in self.param_names}
+        shape = [len(v) for v in axes.values()]
+        out = np.full(shape, np.nan)
+        for i in np.flatnonzero(sel):
+            idx = tuple(axes[k].index(_py(self.columns[k][i])) for k in self.param_names)
+            out[idx] = self.columns[metric][i]
+        return axes, out
+
+    def save(self, path: str) -> None:
+        path = str(path)
+        cols = {f"col_{k}": np.asarray(v) for k, v in self.columns.items()}
+        np.savez_compressed(path, meta_json=json.dumps(dict(self.meta, param_names=self.param_names)), **cols)
+        self.to_csv(os.path.splitext(path)[0] + ".csv")
+
+    def to_csv(self, path: str) -> None:
+        keys = list(self.columns)
+        with open(path, "w") as fh:
+            fh.write(",".join(keys) + "\n")
+            for row in self.rows():
+                fh.write(",".join(_csv(row[k]) for k in keys) + "\n")
+
+    @classmethod
+    def load(cls, path: str) -> "SweepResult":
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta_json"]))
+            cols = {k[4:]: z[k] for k in z.files if k.startswith("col_")}
+        names = meta.pop("param_names")
+        return cls(names, cols, meta)
+
+
+def _py(v):
+    return v.item() if hasattr(v, "item") else v
+
+
+def _sort_key(v):
+    return (0, v, "") if isinstance(v, (int, float)) else (1, 0, str(v))
+
+
+def _csv(v) -> str:
+    if v is None:
+        return ""
+    s = str(v)
+    return '"' + s.replace('"', "'") + '"' if ("," in s or "\n" in s) else s
+
+
+def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = None) -> list[dict]:
+    """Every combination of ``grid`` values (with ``fixed`` overrides), plus fixed-foundation references."""
+    fixed = dict(fixed or {})
+    names = list(grid)
+    combos = [dict(zip(names, (_coerce(n, v) for n, v in zip(names, vals))))
+              for vals in itertools.product(*(grid[n] for n in names))]
+    cases = [dict(fixed, **c) for c in combos]
+    base_keys = {"base_amplitude_m", "base_frequency_hz", "base_direction"}
+    if reference is None:
+        reference = any(k in base_keys for k in names) or fixed.get("base_amplitude_m", 0) > 0
+    refs = []
+    if reference:
+        seen = set()
+        for c in cases:
+            key = tuple(sorted((k, v) for k, v in c.items() if k not in base_keys))
+            if key not in seen:
+                seen.add(key)
+                refs.append(dict({k: v for k, v in c.items() if k not in base_keys}, base_amplitude_m=0.0))
+    return [dict(overrides=c, is_reference=False) for c in cases] + \
+           [dict(overrides=c, is_reference=True) for c in refs]
+
+
+def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, duration_s: float = 0.5,
+              discard_s="auto", node: int | None = None, workers: int | None = None, scheduler: str | None = None,
+              progress=None, reference: bool | None = None) -> SweepResult:
+    """Run every case of ``grid`` (``{param: [values]}``) and return the table.
+
+    ``progress``: None (quiet), True (tqdm bar on stderr), or a callable ``(done, total)``.
+    """
+    cases = build_cases(grid, fixed, reference)
+    for c in cases:
+        validate_case(preset, c["overrides"])
+    payloads = [dict(index=i, preset=preset, overrides=c["overrides"], duration_s=duration_s,
+                     discard_s=discard_s, node=node) for i, c in enumerate(cases)]
+    rows = [None] * len(payloads)
+    bar = None
+    if progress is True:
+        from tqdm import tqdm
+        bar = tqdm(total=len(payloads), unit="case", desc="sweep")
+    t0 = time.perf_counter()
+
+    def done(row):
+        rows[row["index"]] = row
+        if bar is not None:
+            bar.update(1)
+        elif callable(progress):
+            progress(sum(r is not None for r in rows), len(rows))
+
+    if scheduler:
+        from distributed import Client, as_completed as dask_completed
+        with Client(scheduler, timeout="20s") as client:
+            futures = client.map(run_case, payloads, pure=False)
+            for fut in dask_completed(futures):
+                done(fut.result())
+        backend = f"dask {scheduler}"
+    else:
+        n = workers or os.cpu_count() or 1
+        if n <= 1 or len(payloads) == 1:
+            for pl in payloads:
+                done(run_case(pl))
+        else:
+            # fork is cheap and works from any script; beside other working threads (a server) forking is
+            # unsafe, so spawn then (which needs the caller's script to be import-safe). Daemon helpers such as
+            # tqdm's monitor do not count.
+            busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
+            ctx = multiprocessing.get_context("spawn" if busy else "fork")
+            with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
+                for fut in as_completed([ex.submit(run_case, pl) for pl in payloads]):
+                    done(fut.result())
+        backend = f"local processes x{n}"
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - t0
+    return _table(grid, cases, rows, dict(preset=preset, fixed=fixed or {}, duration_s=duration_s,
+                                          discard_s=discard_s, backend=backend, wall_s=wall))
+
+
+def _table(grid, cases, rows, meta) -> SweepResult:
+    names = list(grid)
+    all_keys = sorted({k for c in cases for k in c["overrides"]})
+    cols = {}
+    for k in all_keys:
+        vals = [c["overrides"].get(k, getattr(RotorParams.preset(meta["preset"]), k)) for c in cases]
+        cols[k] = np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else float)
+        if cols[k].dtype == object:
+            cols[k] = cols[k].astype(str)
+    cols["is_reference"] = np.array([c["is_reference"] for c in cases])
+    cols["status"] = np.array([r["status"] for r in rows])
+    cols["error"] = np.array([r.get("error") or "" for r in rows])
+    for m in METRICS:
+        cols[m] = np.array([float(r.get(m, math.nan)) if r.get(m) is not None else math.nan for r in rows])
+    # amplitude ratio against the fixed-foundation reference with the same other parameters
+    base_keys = {"base_amplitude_m", "base_frequency_hz", "base_direction"}
+    others = [k for k in all_keys if k not in base_keys]
+    ref_pp = {}
+    for i, c in enumerate(cases):
+        if c["is_reference"]:
+            ref_pp[tuple(_py(cols[k][i]) for k in others)] = cols["pp_y_m"][i]
+    ratio = np.full(len(cases), math.nan)
+    trans = np.full(len(cases), math.nan)
+    for i, c in enumerate(cases):
+        key = tuple(_py(cols[k][i]) for k in others)
+        A = c["overrides"].get("base_amplitude_m", 0.0)
+        if not c["is_reference"] and key in ref_pp and ref_pp[key] > 0:
+            ratio[i] = cols["pp_y_m"][i] / ref_pp[key]
+        if A > 0:
+            trans[i] = cols["pp_y_m"][i] / (2 * A)
+    cols["amplitude_ratio_y"] = ratio
+    cols["transmissibility_y"] = trans
+    return SweepResult(names, cols, meta)
+
+
+def summary_text(res: SweepResult, limit: int = 12) -> str:
+    st = res.columns["status"]
+    lines = [f"{len(res)} cases ({int(res.columns['is_reference'].sum())} fixed-foundation references) in "
+             f"{res.meta.get('wall_s', float('nan')):.1f} s on {res.meta.get('backend')}: "
+             f"{int((st == 'ok').sum())} ok, {int((st == 'diverged').sum())} diverged, "
+             f"{int((st == 'failed').sum())} failed"]
+    head = res.param_names + ["status", "pp_y_m", "amplitude_ratio_y", "transmissibility_y", "settled"]
+    lines.append("  ".join(f"{h:>16}" for h in head))
+    shown = 0
+    for row in res.rows():
+        if row["is_reference"]:
+            continue
+        lines.append("  ".join(f"{_fmt(row[h]):>16}" for h in head))
+        shown += 1
+        if shown >= limit:
+            rest = int((~res.columns["is_reference"]).sum()) - shown
+            if rest > 0:
+                lines.append(f"  ... {rest} more rows in the saved table")
+            break
+    failed = [r for r in res.rows() if r["status"] == "failed"]
+    for r in failed[:3]:
+        lines.append(f"  failed case {r['index'] if 'index' in r else ''}: {r['error']}")
+    return "\n".join(lines)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
