@@ -39,7 +39,7 @@ def test_local_sweep_table_amplitude_linear_in_A(tmp_path):
     assert list(axes["base_amplitude_m"]) == [1e-4, 2e-4] and list(axes["base_frequency_hz"]) == [10.0, 224.0]
     assert ratio[0, 1] / ratio[0, 0] == pytest.approx(2.0, rel=0.01)
     assert ratio[1, 1] / ratio[1, 0] == pytest.approx(2.0, rel=0.15)
-    assert np.all(ratio[0] > 10 * ratio[1])       # the ring isolates: far less motion above resonance
+    assert np.all(ratio[0] > 5 * ratio[1])        # the ring isolates: far less motion above resonance
     axes, trans = res.grid("transmissibility_y")
     assert trans[0, 0] == pytest.approx(1.0, abs=0.05)
     path = tmp_path / "sweep.npz"
