@@ -59,7 +59,8 @@ def _add_common(sp, speed=True):
     if speed:
         sp.add_argument("--speed-rpm", type=float, help="shaft speed [rpm]")
     sp.add_argument("--elements", type=int, help="number of shaft elements (default 20)")
-    sp.add_argument("--ring", choices=["skew", "viscous"], help="damping ring model (default: skew, the paper's)")
+    sp.add_argument("--ring", choices=["skew", "viscous", "none"],
+                    help="damping ring model (default: skew, the paper's; none: no ring)")
     sp.add_argument("--eta", type=float, help="ring loss factor [-]")
     sp.add_argument("--json", action="store_true", help="print JSON instead of text")
 
@@ -105,6 +106,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
     s.add_argument("--dt", type=float, help="time step [s] (default: 1/200 of the shortest excitation period)")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
+    s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
+
+    rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
+    rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")
+    rp.add_argument("--quick", action="store_true", help="shortened studies (fewer cases, shorter runs)")
+    rp.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    rp.add_argument("--scheduler", help="Dask scheduler address to run the cases on a cluster")
+    rp.add_argument("--only", help="comma-separated subset: fig6,fig7,fig8,fig9,fig10,fig11,fig12_13,fig14")
+    rp.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
@@ -212,12 +222,18 @@ def _simulate_command(args) -> int:
             raise BadInput(f"--discard: {discard:g} is outside the allowed range [0, 100] s")
     if args.out and not args.out.endswith(".npz"):
         raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    if args.report and not args.report.endswith(".html"):
+        raise BadInput(f"--report: must name a .html file, got {args.report!r}")
     sim = Simulation(p, record="all" if args.out else "node", node=node)
     result = sim.run(duration_s=args.duration, discard_s=discard)
     out = summarise(result)
     if args.out:
         result.save(args.out)
         out["out"] = args.out
+    if args.report:
+        from .report import run_report
+        run_report(result, args.report, out)
+        out["report"] = args.report
     if args.json:
         print(json.dumps(out))
     else:
@@ -284,6 +300,32 @@ def _sweep_command(args) -> int:
     return EXIT_OK
 
 
+def _reproduce_command(args) -> int:
+    from .report import studies_report
+    from .studies import run_studies, study_cases
+    only = None
+    if args.only:
+        only = [s.strip() for s in args.only.split(",") if s.strip()]
+        known = set(study_cases(True))
+        bad = [s for s in only if s not in known]
+        if bad:
+            raise BadInput(f"--only: unknown studies {bad}; choose from {sorted(known)}")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"--out: cannot create {args.out!r}: {e.strerror}") from None
+    studies = run_studies(quick=args.quick, workers=args.workers, scheduler=args.scheduler,
+                          progress=not args.no_progress, only=only)
+    paths = studies_report(studies, args.out)
+    n = studies["meta"]["n_cases"]
+    div = sum(1 for k, v in studies.items() if isinstance(v, list) for c in v if c.get("diverged"))
+    print(f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
+          f"report: {paths['html']}, data: {paths['data']}")
+    return EXIT_OK
+
+
 def _float_or_bad(text: str, flag: str) -> float:
     try:
         v = float(text)
@@ -294,7 +336,8 @@ def _float_or_bad(text: str, flag: str) -> float:
     return v
 
 
-COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sweep_command}
+COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sweep_command,
+            "reproduce": _reproduce_command}
 
 
 def main(argv=None) -> int:

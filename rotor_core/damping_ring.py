@@ -18,23 +18,26 @@ import numpy as np
 
 @dataclass(frozen=True)
 class DampingRing:
-    model: str                 # "skew" | "viscous"
+    model: str                 # "skew" | "viscous" | "none"
     stiffness: float           # k1 [N/m]
     loss_factor: float         # eta [-]
     reference_hz: float        # Omega_ref / 2 pi for the viscous form [Hz]
+    rigid_stiffness: float = 1e9   # the direct fit when model == "none" [N/m]
 
     def stiffness_matrix(self) -> np.ndarray:
         """2x2 stiffness on u = outer ring - support [N/m] (the force on the outer ring is -K u)."""
         k, e = self.stiffness, self.loss_factor
         if self.model == "skew":
             return np.array([[k, -k * e], [k * e, k]])
+        if self.model == "none":
+            return np.eye(2) * self.rigid_stiffness
         return np.array([[k, 0.0], [0.0, k]])
 
     def damping_matrix(self) -> np.ndarray:
         """2x2 damping on du/dt [N s/m]."""
-        if self.model == "skew":
-            return np.zeros((2, 2))
-        return np.eye(2) * self.equivalent_damping
+        if self.model == "viscous":
+            return np.eye(2) * self.equivalent_damping
+        return np.zeros((2, 2))
 
     @property
     def equivalent_damping(self) -> float:
@@ -42,4 +45,5 @@ class DampingRing:
 
 
 def ring_from_params(p) -> DampingRing:
-    return DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz)
+    return DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz,
+                       p.rigid_mount_stiffness)

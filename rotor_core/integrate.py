@@ -23,8 +23,9 @@ Why a dense inverse: for the ~100 DOFs of this model a dense, contiguous matrix-
 (vectorised, ~1 us) beats the banded triangular solves (a dependency chain through every row, ~1.6 us
 measured); the banded products with M and C stay banded (padded to fixed length so they vectorise too).
 The inverse is made once at constant speed. On a speed ramp it is remade whenever the speed has moved by more
-than ``refactor_tol`` (relative) since the last one, so the gyroscopic term uses a speed within that fraction
-of the exact ramp (1e-4 by default: every ~400 steps of the paper's run-up).
+than ``refactor_tol`` times the top speed since the last one, so the gyroscopic term is within that fraction of
+its top-speed value of the exact ramp's (1e-3 by default: about 1000 inversions over the paper's run-up, every
+~4000 steps; the unbalance force and the cage angle follow the exact ramp at every step).
 """
 from __future__ import annotations
 
@@ -73,6 +74,42 @@ def _speed(t, omega0, alpha, omega_max):
 
 
 @njit(cache=True)
+def _invert(A, out):
+    """out = A^-1 by Gauss-Jordan elimination with partial pivoting (A is overwritten).
+
+    Written out rather than np.linalg.inv: LAPACK through OpenBLAS starts its own threads, and two worker
+    processes each running them on two cores were measured 10x slower; this is single-threaded and the same
+    on every machine."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = 1.0 if i == j else 0.0
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k]); p = i
+        if big == 0.0:
+            raise ZeroDivisionError("singular effective stiffness")
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+                out[k, j], out[p, j] = out[p, j], out[k, j]
+        inv = 1.0 / A[k, k]
+        for j in range(n):
+            A[k, j] *= inv
+            out[k, j] *= inv
+        for i in range(n):
+            if i != k:
+                f = A[i, k]
+                if f != 0.0:
+                    for j in range(n):
+                        A[i, j] -= f * A[k, j]
+                        out[i, j] -= f * out[k, j]
+
+
+@njit(cache=True)
 def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Kinv, S, Z, A):
     """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
     n = Mb.shape[0]
@@ -84,7 +121,7 @@ def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Kinv, S, Z, A):
             j = i + k - bw
             if 0 <= j < n:
                 Khat[i, j] = Kb[i, k] + a0 * Mb[i, k] + a1 * Ceff[i, k]
-    Kinv[:, :] = np.linalg.inv(Khat)
+    _invert(Khat, Kinv)
     for i in range(n):
         for c in range(m):
             s = 0.0
@@ -186,7 +223,7 @@ def run_chunk(n_steps, step0, h, x, v, a,
         step = step0 + k + 1
         t = step * h
         om, al, ang = _speed(t, omega0, alpha, omega_max)
-        if ramp and abs(om - om_factored) > refactor_tol * max(abs(om), 1.0):
+        if ramp and abs(om - om_factored) > refactor_tol * max(omega_max, 1.0):
             _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Kinv, S, Z, A)
             om_factored = om
         # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), one pass over both bands.

@@ -55,9 +55,14 @@ class RotorParams(param.Parameterized):
 
     # ---- rubber damping rings ----
     ring_model = param.Selector(
-        default="skew", objects=["skew", "viscous"],
+        default="skew", objects=["skew", "viscous", "none"],
         doc="'skew': the paper's eq. (10), k1 [[1, -eta], [eta, 1]] (circulatory: damps forward whirl, feeds "
-            "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive.")
+            "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive. "
+            "'none': no rubber ring, the outer ring mounted straight in its support (rigid_mount_stiffness).")
+    rigid_mount_stiffness = param.Number(
+        1e9, bounds=(1e6, 1e11),
+        doc="With ring_model='none': stiffness of the direct outer ring - support fit [N/m], undamped. 1e9 is "
+            "twice the support's own spring and 40x the loaded bearing, so the fit is effectively rigid.")
     ring_stiffness = param.Number(1.5e6, bounds=(1e2, 1e11), doc="Ring stiffness k1 [N/m].")
     loss_factor = param.Number(0.12, bounds=(0.0, 2.0), doc="Ring loss factor eta [-].")
     ring_reference_hz = param.Number(

@@ -27,7 +27,7 @@ def divergence_explanation(params_values) -> str:
                 "without bound once large amplitudes close the bearing clearance and stiffen the bearings. "
                 "Run `modes` to see the backward modes' damping; ring_model='viscous' (a passive equivalent "
                 "damper) stays bounded.")
-    return ("The ring model is passive; a divergence here points at the time step (try a smaller dt_s) or at "
+    return (f"The ring model ('{ring}') is passive; a divergence here points at the time step (try a smaller dt_s) or at "
             "parameters far outside the physical range.")
 
 

@@ -42,7 +42,7 @@ class Simulation:
 
     NEWTON_TOL_FRACTION = 1e-9      # Newton stops when |dr| < this x clearance (or 1e-15 m)
     NEWTON_MAX = 50
-    REFACTOR_TOL = 1e-4             # on a speed ramp, remake K_hat^-1 when the speed moved this much (relative)
+    REFACTOR_TOL = 1e-3             # on a speed ramp, remake K_hat^-1 when the speed moved 0.1% of the top speed
 
     def __init__(self, params: RotorParams, record="node", node: int | None = None, record_every: int = 1,
                  system: CoupledSystem | None = None, static: StaticState | None = None):

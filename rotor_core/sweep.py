@@ -202,6 +202,57 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
            [dict(overrides=c, is_reference=True) for c in refs]
 
 
+def map_cases(func, payloads: list, workers: int | None = None, scheduler: str | None = None, progress=None,
+              desc: str = "sweep"):
+    """Apply a picklable ``func`` to every payload in parallel; results in payload order, and the backend name.
+
+    ``progress``: None, True (tqdm on stderr), or a callable ``(done, total)``.
+    """
+    out = [None] * len(payloads)
+    bar = None
+    if progress is True:
+        from tqdm import tqdm
+        bar = tqdm(total=len(payloads), unit="case", desc=desc)
+    count = 0
+
+    def done(i, value):
+        nonlocal count
+        out[i] = value
+        count += 1
+        if bar is not None:
+            bar.update(1)
+        elif callable(progress):
+            progress(count, len(payloads))
+
+    if scheduler:
+        from distributed import Client, as_completed as dask_completed
+        with Client(scheduler, timeout="20s") as client:
+            futures = client.map(func, payloads, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            for fut in dask_completed(futures):
+                done(index[fut.key], fut.result())
+        backend = f"dask {scheduler}"
+    else:
+        n = min(workers or os.cpu_count() or 1, max(len(payloads), 1))
+        if n <= 1:
+            for i, pl in enumerate(payloads):
+                done(i, func(pl))
+        else:
+            # fork is cheap and works from any script; beside other working threads (a server) forking is
+            # unsafe, so spawn then (which needs the caller's script to be import-safe). Daemon helpers such as
+            # tqdm's monitor do not count.
+            busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
+            ctx = multiprocessing.get_context("spawn" if busy else "fork")
+            with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
+                futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
+                for fut in as_completed(futures):
+                    done(futures[fut], fut.result())
+        backend = f"local processes x{n}"
+    if bar is not None:
+        bar.close()
+    return out, backend
+
+
 def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, duration_s: float = 0.5,
               discard_s="auto", node: int | None = None, workers: int | None = None, scheduler: str | None = None,
               progress=None, reference: bool | None = None) -> SweepResult:
@@ -214,44 +265,8 @@ def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, dura
         validate_case(preset, c["overrides"])
     payloads = [dict(index=i, preset=preset, overrides=c["overrides"], duration_s=duration_s,
                      discard_s=discard_s, node=node) for i, c in enumerate(cases)]
-    rows = [None] * len(payloads)
-    bar = None
-    if progress is True:
-        from tqdm import tqdm
-        bar = tqdm(total=len(payloads), unit="case", desc="sweep")
     t0 = time.perf_counter()
-
-    def done(row):
-        rows[row["index"]] = row
-        if bar is not None:
-            bar.update(1)
-        elif callable(progress):
-            progress(sum(r is not None for r in rows), len(rows))
-
-    if scheduler:
-        from distributed import Client, as_completed as dask_completed
-        with Client(scheduler, timeout="20s") as client:
-            futures = client.map(run_case, payloads, pure=False)
-            for fut in dask_completed(futures):
-                done(fut.result())
-        backend = f"dask {scheduler}"
-    else:
-        n = workers or os.cpu_count() or 1
-        if n <= 1 or len(payloads) == 1:
-            for pl in payloads:
-                done(run_case(pl))
-        else:
-            # fork is cheap and works from any script; beside other working threads (a server) forking is
-            # unsafe, so spawn then (which needs the caller's script to be import-safe). Daemon helpers such as
-            # tqdm's monitor do not count.
-            busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
-            ctx = multiprocessing.get_context("spawn" if busy else "fork")
-            with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-                for fut in as_completed([ex.submit(run_case, pl) for pl in payloads]):
-                    done(fut.result())
-        backend = f"local processes x{n}"
-    if bar is not None:
-        bar.close()
+    rows, backend = map_cases(run_case, payloads, workers=workers, scheduler=scheduler, progress=progress)
     wall = time.perf_counter() - t0
     return _table(grid, cases, rows, dict(preset=preset, fixed=fixed or {}, duration_s=duration_s,
                                           discard_s=discard_s, backend=backend, wall_s=wall))
