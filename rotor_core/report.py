@@ -73,8 +73,10 @@ def _case_title(case) -> str:
 
 def orbit_figure(case, width=260, height=260):
     plotting, models, _ = _bk()
-    fig = plotting.figure(title=_case_title(case), width=width, height=height, match_aspect=True,
-                          x_axis_label="x [um]", y_axis_label="y [um]", tools="pan,wheel_zoom,box_zoom,reset,save")
+    # axes scale independently (as in the paper's orbit plots): a Y-dominated orbit still shows its shape
+    fig = plotting.figure(title=_case_title(case), width=width, height=height,
+                          x_axis_label="x - mean [um]", y_axis_label="y - mean [um]",
+                          tools="pan,wheel_zoom,box_zoom,reset,save")
     if case.get("status") == "ok" and "x" in case:
         x = (np.asarray(case["x"]) - case["x_mean"]) * 1e6
         y = (np.asarray(case["y"]) - case["y_mean"]) * 1e6
@@ -191,6 +193,7 @@ def _modes_section(modes):
         fz = plotting.figure(title="least damping ratio vs speed", width=540, height=200,
                              x_axis_label="speed [rpm]", y_axis_label="min zeta", tools="pan,box_zoom,reset,save")
         fz.line(s, zeta.min(axis=1), color=COLORS[2], legend_label="static equilibrium")
+        fz.line(s, np.asarray(c["closed_clearance_min_zeta"]), color=COLORS[1], legend_label="clearance closed")
         fz.add_layout(models.Span(location=0, dimension="width", line_color="red"))
         figs.append(fz)
     crossing_text = "; ".join(
@@ -236,7 +239,11 @@ def _fig7_section(cases):
                                     f"{'skew' if preset == 'paper' else 'viscous'} ring",
                               width=540, height=320, x_axis_label="speed [rpm]", y_axis_label="Y single amplitude [um]",
                               tools="pan,wheel_zoom,box_zoom,reset,save,hover")
-        for i, c in enumerate([c for c in cases if c["preset"] == preset or c["key"] == "no ring"]):
+        shown = [c for c in cases if c["preset"] == preset or c["key"] == "no ring"]
+        bounded = [float(np.max(c["amp_y_m"])) for c in shown if not c.get("diverged") and len(c.get("amp_y_m", []))]
+        if bounded:   # a diverging curve would flatten the others: cap the view, the text says where it went
+            fig.y_range = models.Range1d(0, 1.3 * max(bounded) * 1e6)
+        for i, c in enumerate(shown):
             if len(c.get("speed_rpm", [])):
                 fig.line(np.asarray(c["speed_rpm"]), np.asarray(c["amp_y_m"]) * 1e6, color=COLORS[i % 8],
                          legend_label=c["key"])

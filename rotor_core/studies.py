@@ -160,7 +160,7 @@ def modal_study(quick: bool = False) -> dict:
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
         speeds = np.linspace(0, 20000, 11 if quick else 41)
         camp = campbell(p, speeds, n_modes=8)
-        cc_stable = [closed_clearance_modes(p, s, system, lin)[0].stable for s in speeds]
+        cc_modes = [closed_clearance_modes(p, s, system, lin)[0] for s in speeds]
         flexible = m.frequencies_hz[m.frequencies_hz > 1]
         out[preset] = dict(
             modes=m.to_dict(12), first_natural_hz=float(flexible[0]), closed_clearance=cc.to_dict(12),
@@ -169,7 +169,8 @@ def modal_study(quick: bool = False) -> dict:
                                             whirl=cc.whirl[i]) for i in cc.unstable_modes()],
             campbell=dict(speeds_rpm=camp["speeds_rpm"], frequencies_hz=camp["frequencies_hz"],
                           damping_ratios=camp["damping_ratios"], whirl=camp["whirl"], stable=camp["stable"],
-                          closed_clearance_stable=np.array(cc_stable)),
+                          closed_clearance_stable=np.array([m.stable for m in cc_modes]),
+                          closed_clearance_min_zeta=np.array([float(np.min(m.damping_ratios)) for m in cc_modes])),
             crossings_1x=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], 1.0, camp["whirl"]),
             crossings_vc=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], p.b_n_used, camp["whirl"]),
             b_n=p.b_n_used, b_n_geometric=p.b_n_geometric, rayleigh=system.rayleigh)
