@@ -64,7 +64,7 @@ class RotorParams(param.Parameterized):
         doc="With ring_model='none': stiffness of the direct outer ring - support fit [N/m], undamped. 1e9 is "
             "twice the support's own spring and 40x the loaded bearing, so the fit is effectively rigid.")
     ring_stiffness = param.Number(1.5e6, bounds=(1e2, 1e11), doc="Ring stiffness k1 [N/m].")
-    loss_factor = param.Number(0.12, bounds=(0.0, 2.0), doc="Ring loss factor eta [-].")
+    loss_factor = param.Number(0.12, bounds=(0.0, 2.0), softbounds=(0.0, 0.6), doc="Ring loss factor eta [-].")
     ring_reference_hz = param.Number(
         75.0, bounds=(0.1, 1e4),
         doc="f_ref [Hz] at which the 'viscous' ring matches the hysteretic loss eta k1. Default 75 Hz: the "
@@ -78,16 +78,16 @@ class RotorParams(param.Parameterized):
     support_damping_y = param.Number(1050.0, bounds=(0.0, 1e8), doc="Support-foundation damping c_y1 [N s/m].")
 
     # ---- operating point and excitation ----
-    speed_rpm = param.Number(4200.0, bounds=(0.0, 60000.0), doc="Shaft speed [rpm] (start speed of a run-up).")
+    speed_rpm = param.Number(4200.0, bounds=(0.0, 60000.0), softbounds=(0.0, 20000.0), doc="Shaft speed [rpm] (start speed of a run-up).")
     angular_accel_rad_s2 = param.Number(
         0.0, bounds=(0.0, 1e6), doc="Run-up angular acceleration alpha [rad/s^2]; 0: constant speed.")
     final_speed_rpm = param.Number(20000.0, bounds=(0.0, 60000.0),
                                    doc="Speed at which a run-up stops accelerating [rpm].")
-    base_amplitude_m = param.Number(0.0, bounds=(0.0, 0.05), doc="Foundation displacement amplitude A [m].")
-    base_frequency_hz = param.Number(0.0, bounds=(0.0, 1e4), doc="Foundation excitation frequency f_base [Hz].")
+    base_amplitude_m = param.Number(0.0, bounds=(0.0, 0.05), softbounds=(0.0, 1e-3), doc="Foundation displacement amplitude A [m].")
+    base_frequency_hz = param.Number(0.0, bounds=(0.0, 1e4), softbounds=(0.0, 700.0), doc="Foundation excitation frequency f_base [Hz].")
     base_direction = param.Selector(default="y", objects=["y", "x", "xy"],
                                     doc="Direction of the foundation motion (Y vertical; 'xy': both, in phase).")
-    unbalance_kgm = param.Number(0.0, bounds=(0.0, 1.0), doc="Unbalance U [kg m] (paper: 10 g mm = 1e-5).")
+    unbalance_kgm = param.Number(0.0, bounds=(0.0, 1.0), softbounds=(0.0, 1e-4), doc="Unbalance U [kg m] (paper: 10 g mm = 1e-5).")
     unbalance_node = param.Integer(None, allow_None=True, bounds=(0, 200),
                                    doc="Shaft node carrying the unbalance; None: the middle node.")
     gravity_m_s2 = param.Number(GRAVITY_M_S2, bounds=(0.0, 100.0), doc="Gravity along -Y [m/s^2].")

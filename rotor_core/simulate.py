@@ -192,9 +192,11 @@ class Simulation:
             if progress:
                 progress(1.0)
         settled = self.status == STATUS_OK and change <= settle_tol
-        return self._result(chunk, settled, change, discard_used)
+        return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
 
-    def _result(self, chunk: Chunk, settled: bool, change: float, discard_s: float) -> SimulationResult:
+    def result_from(self, t: np.ndarray, values: np.ndarray, settled: bool, change: float,
+                    discard_s: float) -> SimulationResult:
+        """A :class:`SimulationResult` of recorded samples (t, values) with this run's state and parameters."""
         p = self.params
         diverged = self.status != STATUS_OK
         reason = None
@@ -203,7 +205,7 @@ class Simulation:
                     if self.status == STATUS_DIVERGED else "the Newton iteration on the bearing forces failed")
             reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
         return SimulationResult(
-            t=chunk.t, values=chunk.values, dof_names=list(chunk.dof_names), params=p.values(),
+            t=t, values=values, dof_names=list(self.dof_names), params=p.values(),
             node=self.node, dt_s=self.dt, n_steps=self.step, discard_s=max(discard_s, 0.0), settled=settled,
             settle_change=change,
             diverged=diverged, diverged_at_s=self.failed_at_s if diverged else None, divergence_reason=reason,

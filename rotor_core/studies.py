@@ -47,17 +47,20 @@ def run_trace_case(payload: dict) -> dict:
                    reason=r.divergence_reason, settled=r.settled, settle_change=r.settle_change,
                    discard_s=r.discard_s, f_vc_hz=r.f_vc_hz, f_rot_hz=r.f_rot_hz, dt_s=r.dt_s)
         if len(x) >= 8 and np.all(np.isfinite(x)) and np.all(np.isfinite(y)):
+            traces = payload.get("traces", True)      # curves for plots; scalar studies keep numbers only
             span = min(payload.get("orbit_s", 0.25), r.t[-1] - r.t[0])
             sel = r.t >= r.t[-1] - span
             k = max(1, int(sel.sum() // ORBIT_POINTS))
-            out.update(t=r.t[sel][::k], x=x[sel][::k], y=y[sel][::k],
-                       pp_x_m=float(np.ptp(x)), pp_y_m=float(np.ptp(y)),
+            out.update(pp_x_m=float(np.ptp(x)), pp_y_m=float(np.ptp(y)),
                        x_mean=float(np.mean(x)), y_mean=float(np.mean(y)))
+            if traces:
+                out.update(t=r.t[sel][::k], x=x[sel][::k], y=y[sel][::k])
             f_max = payload.get("f_max_hz", 1000.0)
             for name, sig in (("x", x), ("y", y)):
                 f, a = amplitude_spectrum(r.t, sig)
                 out[f"peaks_{name}"] = spectral_peaks(f, a)
-                out[f"spec_f_{name}"], out[f"spec_a_{name}"] = _decimate_max(f, a, f_max, SPECTRUM_POINTS)
+                if traces:
+                    out[f"spec_f_{name}"], out[f"spec_a_{name}"] = _decimate_max(f, a, f_max, SPECTRUM_POINTS)
                 if p.base_amplitude_m > 0:
                     out[f"base_line_{name}_m"] = float(a[np.argmin(np.abs(f - p.base_frequency_hz))])
             out["combination_table"] = [dict(row, diverged=False) for row in result_combination_table(r)]
@@ -119,8 +122,9 @@ def study_cases(quick: bool = False) -> dict:
     amps = [2e-4, 4e-4, 8e-4] if not quick else [2e-4, 8e-4]
     cases["fig11"] = [c for a in amps for fb in f11
                       for c in _both(f"A {a:g} f {fb:.0f}", dict(base_amplitude_m=a, base_frequency_hz=float(fb)),
-                                     duration_s=0.5 if not quick else 0.3)]
-    cases["fig11"] += _both("fixed foundation", dict(base_amplitude_m=0.0), duration_s=0.5 if not quick else 0.3)
+                                     duration_s=0.5 if not quick else 0.3, traces=False)]
+    cases["fig11"] += _both("fixed foundation", dict(base_amplitude_m=0.0), duration_s=0.5 if not quick else 0.3,
+                            traces=False)
     f12 = [10.0, 112.0, 224.0, 672.0] if not quick else [10.0, 224.0]
     cases["fig12_13"] = [c for fb in f12 for a in amps
                          for c in _both(f"f_base {fb:g} Hz A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb),
@@ -129,10 +133,10 @@ def study_cases(quick: bool = False) -> dict:
     a14 = [1e-4, 2e-4, 4e-4, 6e-4, 8e-4] if not quick else [2e-4, 8e-4]
     cases["fig14"] = [c for fb in f14 for a in a14
                       for c in _both(f"f {fb:g} A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb),
-                                     duration_s=0.5 if not quick else 0.3)]
+                                     duration_s=0.5 if not quick else 0.3, traces=False)]
     speeds = np.arange(600, 9001, 200) if not quick else np.array([900, 1500, 3000, 4500, 6000])
     cases["fig8"] = [c for s in speeds for c in _both(f"{s:.0f} rpm", dict(speed_rpm=float(s), unbalance_kgm=1e-5),
-                                                      duration_s=0.5 if not quick else 0.3)]
+                                                      duration_s=0.5 if not quick else 0.3, traces=False)]
     ramp_s = 20.0 if not quick else 2.0
     alpha = 105.0 if not quick else 2 * math.pi * 20000 / 60 / ramp_s
     runup = dict(speed_rpm=0.0, angular_accel_rad_s2=alpha, final_speed_rpm=20000.0, unbalance_kgm=1e-5)

@@ -1,0 +1,80 @@
+"""What ``panel serve app/dashboard.py`` runs: one session's dashboard.
+
+Each browser session gets its own parameters (rotor_core's RotorParams, so the sliders carry the solver's bounds
+and units), its own worker process (simulations never run in the server's event loop), and a 100 ms poll that
+streams the worker's results into the plots. Closing the tab ends the worker.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import panel as pn
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if ROOT not in sys.path:            # served from a checkout without installing
+    sys.path.insert(0, ROOT)
+
+from app.session import DashboardSession  # noqa: E402
+from app.views import (ADVANCED, combination_table_view, orbit_view, overlay_view, parameter_widgets,  # noqa: E402
+                       spectrum_view, waveform_view)
+
+CSS = open(os.path.join(ROOT, "assets", "dashboard.css")).read()
+pn.extension(raw_css=[CSS], throttled=True)     # sliders report on release: one run per gesture
+
+
+def build(session: DashboardSession) -> pn.viewable.Viewable:
+    widgets = parameter_widgets(session)
+    run = pn.widgets.Button(name="Run", button_type="primary", css_classes=["w-run"])
+    stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=["w-stop"])
+    run.on_click(lambda e: session.start_run())
+    stop.on_click(lambda e: session.stop())
+    keep = pn.widgets.Button(name="Keep orbit", css_classes=["w-keep"])
+    keep.on_click(lambda e: session.keep_orbit())
+    fig10 = pn.widgets.Button(name="Run Fig. 10 set (f_vc/3, f_vc/2, 2 f_vc, 3 f_vc)", css_classes=["w-fig10"])
+    fig10.on_click(lambda e: session.run_comparison_set())
+    clear = pn.widgets.Button(name="Clear kept orbits")
+    clear.on_click(lambda e: session.clear_overlays())
+    controls = pn.Param(session, parameters=["preset", "run_seconds", "auto_run"], show_name=False,
+                        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5}})
+    advanced = pn.Card(pn.Param(session.rotor, parameters=ADVANCED, show_name=False), title="Advanced parameters",
+                       collapsed=True, sizing_mode="stretch_width")
+    progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
+    session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
+    status = pn.pane.Str(session.param.status, css_classes=["rotor-status", "w-status"])
+    warning = pn.pane.Alert(session.param.alert_text, alert_type="danger", visible=False, css_classes=["w-warning"])
+    session.param.watch(lambda e: setattr(warning, "visible", bool(e.new)), ["alert_text"])
+    modes = pn.pane.Markdown(session.param.modes_text, sizing_mode="stretch_width", css_classes=["w-modes"])
+    downloads = pn.Row(
+        pn.widgets.FileDownload(callback=session.export_csv, filename="rotor_run.csv", label="Data (CSV)",
+                                css_classes=["w-csv"]),
+        pn.widgets.FileDownload(callback=session.export_npz, filename="rotor_run.npz", label="Data (NPZ)",
+                                css_classes=["w-npz"]),
+        pn.widgets.FileDownload(callback=session.export_report, filename="rotor_report.html",
+                                label="Report (HTML, offline)", css_classes=["w-report"]))
+    sidebar = pn.Column(
+        pn.pane.Markdown("### Operating point"), *widgets.values(), pn.Row(run, stop), controls, advanced,
+        width=330)
+    main = pn.Column(
+        pn.pane.Markdown("## Rotor on ball bearings and damping rings under base excitation",
+                         css_classes=["rotor-header"]),
+        pn.Row(status, progress), warning, modes,
+        pn.Row(pn.pane.Bokeh(orbit_view(session)), pn.Column(pn.pane.Bokeh(waveform_view(session)),
+                                                             pn.pane.Bokeh(spectrum_view(session)))),
+        pn.Row(pn.Column(pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"),
+                         pn.pane.Bokeh(combination_table_view(session))),
+               pn.Column(pn.Row(keep, fig10, clear), pn.pane.Bokeh(overlay_view(session)))),
+        downloads)
+    return pn.Row(sidebar, main)
+
+
+def serve_session():
+    session = DashboardSession()
+    layout = build(session)
+    pn.state.add_periodic_callback(session.poll, period=100)
+    pn.state.on_session_destroyed(lambda ctx: session.close())
+    return layout
+
+
+if pn.state.served:
+    serve_session().servable(title="rotor_core dashboard")
