@@ -16,11 +16,11 @@ if ROOT not in sys.path:            # served from a checkout without installing
     sys.path.insert(0, ROOT)
 
 from app.session import DashboardSession  # noqa: E402
-from app.views import (ADVANCED, combination_table_view, orbit_view, overlay_view, parameter_widgets,  # noqa: E402
+from app.views import (ADVANCED, advanced_widgets, combination_table_view, orbit_view, overlay_view, parameter_widgets,  # noqa: E402
                        spectrum_view, waveform_view)
 
 CSS = open(os.path.join(ROOT, "assets", "dashboard.css")).read()
-pn.extension(raw_css=[CSS], throttled=True)     # sliders report on release: one run per gesture
+pn.extension("tabulator", raw_css=[CSS], throttled=True)   # sliders report on release: one run per gesture
 
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
@@ -37,8 +37,9 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     clear.on_click(lambda e: session.clear_overlays())
     controls = pn.Param(session, parameters=["preset", "run_seconds", "auto_run"], show_name=False,
                         widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5}})
-    advanced = pn.Card(pn.Param(session.rotor, parameters=ADVANCED, show_name=False), title="Advanced parameters",
-                       collapsed=True, sizing_mode="stretch_width")
+    advanced = pn.Card(pn.Param(session.rotor, parameters=ADVANCED, show_name=False,
+                                widgets=advanced_widgets(session.rotor)),
+                       title="Advanced parameters (Run to apply)", collapsed=True, sizing_mode="stretch_width")
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
     status = pn.pane.Str(session.param.status, css_classes=["rotor-status", "w-status"])
@@ -62,7 +63,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         pn.Row(pn.pane.Bokeh(orbit_view(session)), pn.Column(pn.pane.Bokeh(waveform_view(session)),
                                                              pn.pane.Bokeh(spectrum_view(session)))),
         pn.Row(pn.Column(pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"),
-                         pn.pane.Bokeh(combination_table_view(session))),
+                         combination_table_view(session)),
                pn.Column(pn.Row(keep, fig10, clear), pn.pane.Bokeh(overlay_view(session)))),
         downloads)
     return pn.Row(sidebar, main)

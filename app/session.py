@@ -41,6 +41,7 @@ class DashboardSession(param.Parameterized):
     modes_text = param.String("modal summary: waiting for the first run")
     runs_started = param.Integer(0)
     runs_cancelled = param.Integer(0)
+    table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
 
     def __init__(self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, **kw):
         super().__init__(**kw)
@@ -49,14 +50,13 @@ class DashboardSession(param.Parameterized):
         self.orbit = ColumnDataSource(dict(x=[], y=[]), name="orbit_source")
         self.wave = ColumnDataSource(dict(t=[], x=[], y=[]), name="wave_source")
         self.spectrum = ColumnDataSource(dict(f=[], a_x=[], a_y=[]), name="spectrum_source")
-        self.table = ColumnDataSource(dict(direction=[], freq_hz=[], amplitude_m=[], relation=[], order=[]),
-                                      name="combination_source")
         self.overlays = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[]), name="overlay_source")
         self.marks = dict(f_vc_hz=None, f_base_hz=None)
         self.static_xy = (0.0, 0.0)
         self.last_result = None
         self.last_done = None
         self.chunks_received = 0
+        self.worker_cancelled_jobs: list = []     # jobs the worker confirmed it dropped
         self.first_points_s: float | None = None
         self._t_request = None
         self._pending_request = False
@@ -96,7 +96,7 @@ class DashboardSession(param.Parameterized):
         self.orbit.data = dict(x=[], y=[])
         self.wave.data = dict(t=[], x=[], y=[])
         self.spectrum.data = dict(f=[], a_x=[], a_y=[])
-        self.table.data = dict(direction=[], freq_hz=[], amplitude_m=[], relation=[], order=[])
+        self.table_rows = []
         self.status = f"run {self.job}: starting"
         self.worker.send("run", self.job, self.rotor.values(), dict(run_s=self.run_seconds))
 
@@ -145,6 +145,8 @@ class DashboardSession(param.Parameterized):
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
         for msg in self.worker.messages():
             kind, job, data = msg[0], msg[1], msg[2] if len(msg) > 2 else None
+            if kind == "cancelled":
+                self.worker_cancelled_jobs.append(job)
             if kind == "ready":
                 if self.status.startswith("starting the worker"):
                     self.status = "ready: move a slider or press Run"
@@ -177,11 +179,9 @@ class DashboardSession(param.Parameterized):
     def _on_spectrum(self, d):
         self.spectrum.data = dict(f=np.asarray(d["f"]), a_x=np.maximum(d["a_x"], 1e-13),
                                   a_y=np.maximum(d["a_y"], 1e-13))
-        rows = d["table"]
-        self.table.data = dict(direction=[r["direction"] for r in rows], freq_hz=[round(r["freq_hz"], 2) for r in rows],
-                               amplitude_m=[float(f"{r['amplitude_m']:.3g}") for r in rows],
-                               relation=[r["relation"] or "unexplained" for r in rows],
-                               order=[r["order"] if r["order"] is not None else -1 for r in rows])
+        self.table_rows = [dict(direction=r["direction"], freq_hz=round(r["freq_hz"], 2),
+                                amplitude_m=float(f"{r['amplitude_m']:.3g}"), relation=r["relation"] or "unexplained",
+                                order=r["order"] if r["order"] is not None else None) for r in d["table"]]
 
     def _on_modes(self, d):
         freqs = ", ".join(f"{f:.1f} Hz ({w[0]}, zeta {z:.3f})"

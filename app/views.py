@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 import panel as pn
-from bokeh.models import DataTable, HoverTool, Legend, Span, TableColumn
+import param
+from bokeh.models import HoverTool, Legend, Span
 from bokeh.plotting import figure
 
 from .session import LIVE_PARAMS, DashboardSession
@@ -14,8 +15,27 @@ ADVANCED = ["n_elements", "clearance_m", "contact_stiffness", "bearing_damping",
             "gravity_m_s2", "steps_per_period", "dt_s", "newmark_beta", "newmark_gamma", "divergence_limit_m"]
 SLIDER_FORMAT = {"base_amplitude_m": "0.0[000]e+0", "unbalance_kgm": "0.0[0]e+0", "loss_factor": "0.00",
                  "speed_rpm": "0", "base_frequency_hz": "0.0"}
+LABELS = {"speed_rpm": "Shaft speed [rpm]", "loss_factor": "Ring loss factor eta [-]",
+          "base_frequency_hz": "Base excitation frequency f_base [Hz]",
+          "base_amplitude_m": "Base excitation amplitude A [m]", "base_direction": "Base excitation direction",
+          "unbalance_kgm": "Unbalance U [kg m]", "ring_model": "Damping ring model"}
 SLIDER_STEP = {"speed_rpm": 50.0, "base_frequency_hz": 1.0, "base_amplitude_m": 1e-5, "unbalance_kgm": 1e-6,
                "loss_factor": 0.01}
+
+
+def advanced_widgets(rotor) -> dict:
+    """Number entry boxes for the advanced parameters (sliders over ranges like 1e6..1e12 are unusable);
+    parameters that may be None (meaning 'derived', e.g. b_n from geometry) take a literal."""
+    out = {}
+    for name in ADVANCED:
+        par = rotor.param[name]
+        if getattr(par, "allow_None", False):
+            out[name] = {"type": pn.widgets.LiteralInput, "serializer": "json"}
+        elif isinstance(par, param.Integer):
+            out[name] = {"type": pn.widgets.IntInput}
+        else:
+            out[name] = {"type": pn.widgets.FloatInput}
+    return out
 
 
 def parameter_widgets(session: DashboardSession):
@@ -24,9 +44,7 @@ def parameter_widgets(session: DashboardSession):
     widgets = {}
     for name in LIVE_PARAMS:
         par = p.param[name]
-        label = par.doc.split("[")[0].strip().rstrip(".") if par.doc else name
-        unit = par.doc[par.doc.find("["):par.doc.find("]") + 1] if par.doc and "[" in par.doc else ""
-        kw = dict(name=f"{label} {unit}".strip(), sizing_mode="stretch_width")
+        kw = dict(name=LABELS.get(name, name), sizing_mode="stretch_width")
         if name in SLIDER_FORMAT:
             w = pn.widgets.FloatSlider.from_param(par, format=SLIDER_FORMAT[name], step=SLIDER_STEP[name], **kw)
         else:
@@ -60,26 +78,35 @@ def spectrum_view(session: DashboardSession):
     fig.line("f", "a_x", source=session.spectrum, color="#1f77b4", legend_label="x")
     fig.line("f", "a_y", source=session.spectrum, color="#d62728", legend_label="y")
     fig.add_tools(HoverTool(tooltips=[("f [Hz]", "@f{0.0}"), ("x [m]", "@a_x{0.00e0}"), ("y [m]", "@a_y{0.00e0}")]))
-    vc = Span(location=-1, dimension="height", line_dash="dashed", line_color="#555", name="f_vc_mark")
-    base = Span(location=-1, dimension="height", line_dash="dotted", line_color="#2ca02c", name="f_base_mark")
+    vc = Span(location=0, dimension="height", line_dash="dashed", line_color="#555", name="f_vc_mark", visible=False)
+    base = Span(location=0, dimension="height", line_dash="dotted", line_color="#2ca02c", name="f_base_mark",
+                visible=False)
     fig.add_layout(vc)
     fig.add_layout(base)
     fig.legend.location = "top_right"
 
     def update_marks(*_):
-        vc.location = session.marks["f_vc_hz"] if session.marks["f_vc_hz"] else -1
-        base.location = session.marks["f_base_hz"] if session.marks["f_base_hz"] else -1
+        for span, key in ((vc, "f_vc_hz"), (base, "f_base_hz")):
+            span.visible = bool(session.marks[key])
+            span.location = session.marks[key] or 0.0
     session.param.watch(update_marks, ["status"])
     return fig
 
 
+TABLE_COLUMNS = ["direction", "freq_hz", "amplitude_m", "relation", "order"]
+
+
 def combination_table_view(session: DashboardSession):
-    cols = [TableColumn(field="direction", title="dir", width=35), TableColumn(field="freq_hz", title="f [Hz]"),
-            TableColumn(field="amplitude_m", title="amplitude [m]"), TableColumn(field="relation", title="relation",
-                                                                              width=170),
-            TableColumn(field="order", title="order", width=45)]
-    return DataTable(source=session.table, columns=cols, width=560, height=260, index_position=None,
-                     name="combination_table")
+    """Panel's Tabulator on the session's table rows (refreshed with each spectrum)."""
+    import pandas as pd
+
+    def frame(rows):
+        return pd.DataFrame(rows, columns=TABLE_COLUMNS)
+    table = pn.widgets.Tabulator(frame(session.table_rows), show_index=False, disabled=True, height=260,
+                                 width=560, layout="fit_data_table", css_classes=["w-table"],
+                                 titles={"direction": "dir", "freq_hz": "f [Hz]", "amplitude_m": "amplitude [m]"})
+    session.param.watch(lambda e: setattr(table, "value", frame(e.new)), ["table_rows"])
+    return table
 
 
 def overlay_view(session: DashboardSession):
