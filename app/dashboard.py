@@ -36,7 +36,8 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     clear = pn.widgets.Button(name="Clear kept orbits")
     clear.on_click(lambda e: session.clear_overlays())
     controls = pn.Param(session, parameters=["preset", "run_seconds", "auto_run"], show_name=False,
-                        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5}})
+                        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5,
+                                                 "css_classes": ["w-run-seconds"]}})
     advanced = pn.Card(pn.Param(session.rotor, parameters=ADVANCED, show_name=False,
                                 widgets=advanced_widgets(session.rotor)),
                        title="Advanced parameters (Run to apply)", collapsed=True, sizing_mode="stretch_width")

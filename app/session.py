@@ -84,7 +84,8 @@ class DashboardSession(param.Parameterized):
             return
         self.job += 1
         self.runs_started += 1
-        if self.running:
+        dropped = self.running
+        if dropped:
             self.runs_cancelled += 1
         self.running = True
         self.progress = 0
@@ -97,7 +98,7 @@ class DashboardSession(param.Parameterized):
         self.wave.data = dict(t=[], x=[], y=[])
         self.spectrum.data = dict(f=[], a_x=[], a_y=[])
         self.table_rows = []
-        self.status = f"run {self.job}: starting"
+        self.status = f"run {self.job}: starting" + (f" (run {self.job - 1} cancelled)" if dropped else "")
         self.worker.send("run", self.job, self.rotor.values(), dict(run_s=self.run_seconds))
 
     def stop(self):
@@ -249,18 +250,10 @@ class DashboardSession(param.Parameterized):
         return out
 
     def export_report(self) -> io.BytesIO:
-        from rotor_core.cli import summarise
-        from rotor_core.report import run_report
-        out = io.BytesIO()
-        if self.last_result is None:
-            out.write(b"<html><body><p>No finished run yet.</p></body></html>")
-        else:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "report.html")
-                run_report(self.last_result, path, summarise(self.last_result))
-                out.write(open(path, "rb").read())
-        out.seek(0)
-        return out
+        """The last finished run's offline HTML report, made by the worker (see worker.report)."""
+        self._report_token = getattr(self, "_report_token", 0) + 1
+        html = self.worker.request("report", f"report-{self._report_token}") if self.last_result is not None else None
+        return io.BytesIO(html or b"<html><body><p>No finished run yet.</p></body></html>")
 
     def close(self):
         self.worker.close()

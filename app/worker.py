@@ -38,17 +38,37 @@ class _Runner:
     def __init__(self, conn):
         self.conn = conn
         self.pending = None
+        self.last_result = None
 
     def check(self, job):
-        """Between chunks: a newer request (or a cancel of this job) preempts the current run."""
+        """Between chunks: a newer request (or a cancel of this job) preempts the current run; a report
+        request is answered on the spot and the run goes on."""
         while self.conn.poll():
             msg = self.conn.recv()
             if msg[0] == "cancel":
                 if msg[1] == job:
                     raise _Preempted()
                 continue
+            if msg[0] == "report":
+                self.report(msg[1])
+                continue
             self.pending = msg          # latest wins: keep only the newest request
             raise _Preempted()
+
+    def report(self, token):
+        """The offline HTML report of the last finished run. Made here, not in the server: a Panel server
+        process adds Panel's CDN stylesheets to every Bokeh document it renders, which breaks offline use."""
+        if self.last_result is None:
+            self.send("report", token, None)
+            return
+        import tempfile
+        from rotor_core.cli import summarise
+        from rotor_core.report import run_report
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "report.html")
+            run_report(self.last_result, path, summarise(self.last_result))
+            with open(path, "rb") as fh:
+                self.send("report", token, fh.read())
 
     def send(self, *msg):
         self.conn.send(msg)
@@ -125,6 +145,7 @@ class _Runner:
             change = window_change(buf_v[:window_n], buf_v[window_n:], 1e-3 * params.clearance_m)
             settled = change <= 0.01
         result = sim.result_from(buf_t[-n:], buf_v[-n:], settled, change, max(sim.t - o["window_s"], 0.0))
+        self.last_result = result
         self.send("done", job, dict(status="diverged" if result.diverged else "ok", settled=settled,
                                     settle_change=change, diverged_at_s=result.diverged_at_s,
                                     reason=result.divergence_reason, result=result, wall_s=sim.wall_s))
@@ -158,6 +179,9 @@ class _Runner:
                 return
             if kind == "cancel":
                 continue
+            if kind == "report":
+                self.report(msg[1])
+                continue
             job = msg[1]
             try:
                 if kind == "run":
@@ -190,6 +214,7 @@ class WorkerHandle:
         self.process.start()
         child.close()
         self.ready = False
+        self._stash = []            # messages read while waiting for a reply, handed out by messages()
         _LIVE.add(self)
 
     def send(self, *msg) -> bool:
@@ -199,8 +224,26 @@ class WorkerHandle:
         except (BrokenPipeError, OSError):
             return False
 
+    def request(self, kind: str, token, timeout: float = 30.0):
+        """Send (kind, token) and wait for the worker's (kind, token, reply); other messages are kept."""
+        if not self.send(kind, token):
+            return None
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            if self.conn.poll(0.05):
+                try:
+                    msg = self.conn.recv()
+                except (EOFError, OSError):
+                    return None
+                if msg[0] == kind and msg[1] == token:
+                    return msg[2]
+                self._stash.append(msg)
+            elif not self.alive:
+                return None
+        return None
+
     def messages(self, limit: int = 200) -> list:
-        out = []
+        out, self._stash = self._stash, []
         try:
             while len(out) < limit and self.conn.poll():
                 msg = self.conn.recv()
