@@ -27,6 +27,12 @@ WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 
 
+def _merge(chunks: list) -> dict:
+    out = {k: np.concatenate([np.asarray(c[k]) for c in chunks]) for k in ("t", "x", "y")}
+    out.update(progress=chunks[-1]["progress"], sim_t=chunks[-1]["sim_t"])
+    return out
+
+
 class DashboardSession(param.Parameterized):
     """State of one dashboard session (testable without a browser)."""
 
@@ -144,10 +150,17 @@ class DashboardSession(param.Parameterized):
     # ------------------------------------------------------------------ results
     def poll(self):
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
+        chunks = []
         for msg in self.worker.messages():
             kind, job, data = msg[0], msg[1], msg[2] if len(msg) > 2 else None
             if kind == "cancelled":
                 self.worker_cancelled_jobs.append(job)
+            if kind == "chunk" and job == self.job:
+                chunks.append(data)        # merged below: one stream to the browser per poll
+                continue
+            if chunks:
+                self._on_chunk(_merge(chunks))
+                chunks = []
             if kind == "ready":
                 if self.status.startswith("starting the worker"):
                     self.status = "ready: move a slider or press Run"
@@ -155,6 +168,8 @@ class DashboardSession(param.Parameterized):
             if job != self.job:
                 continue           # a dropped run's last words
             getattr(self, f"_on_{kind}", lambda d: None)(data)
+        if chunks:
+            self._on_chunk(_merge(chunks))
         if not self.worker.alive and self.running:
             self.running = False
             self.alert_text = "The simulation worker stopped unexpectedly; reload the page to start a new one."

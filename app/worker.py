@@ -21,8 +21,8 @@ import traceback
 
 import numpy as np
 
-DEFAULT_OPTIONS = dict(run_s=1.5, window_s=0.5, first_chunk_s=0.02, chunk_wall_s=0.06, spectrum_every_s=0.3,
-                       max_points_per_chunk=1500, f_max_hz=None)
+DEFAULT_OPTIONS = dict(run_s=1.5, window_s=0.5, first_chunk_s=0.02, chunk_wall_s=0.1, spectrum_every_s=0.4,
+                       max_points_per_chunk=500, f_max_hz=None)
 
 
 class _Preempted(Exception):
@@ -196,6 +196,10 @@ class _Runner:
 
 def worker_main(conn):
     try:
+        os.nice(10)      # below the server: with many sessions the event loop and the pages stay responsive
+    except OSError:
+        pass
+    try:
         _Runner(conn).serve()
     except (EOFError, BrokenPipeError, KeyboardInterrupt):
         pass
@@ -207,11 +211,24 @@ _LIVE: set = set()
 class WorkerHandle:
     """The server side of one session's worker process."""
 
+    # One BLAS thread per worker: with several workers on two cores, OpenBLAS's own spinning threads were
+    # measured to slow every process several-fold. Set for the child only (spawn copies the environment).
+    CHILD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
     def __init__(self):
         ctx = mp.get_context("spawn")      # the server has threads: never fork it
         self.conn, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(target=worker_main, args=(child,), daemon=True, name="rotor-worker")
-        self.process.start()
+        saved = {k: os.environ.get(k) for k in self.CHILD_ENV}
+        os.environ.update(self.CHILD_ENV)
+        try:
+            self.process.start()
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
         child.close()
         self.ready = False
         self._stash = []            # messages read while waiting for a reply, handed out by messages()

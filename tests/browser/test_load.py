@@ -1,0 +1,69 @@
+"""Load on loopback: 8 concurrent sessions, each running simulations; slider-to-first-points latency per
+session, a server that answers throughout, and workers that end with their sessions. Bounded: 8 sessions x
+2 runs, every wait has a timeout."""
+import statistics
+import time
+import urllib.request
+
+import psutil
+
+from conftest import ORBIT_POINTS_JS, move_slider, open_dashboard
+
+SESSIONS = 8
+ROUNDS = 2
+
+
+def liveness_ms(base) -> float:
+    t0 = time.perf_counter()
+    assert urllib.request.urlopen(base + "/liveness", timeout=5).status == 200
+    return (time.perf_counter() - t0) * 1e3
+
+
+def workers(proc) -> int:
+    """The server's worker processes (spawned children; not multiprocessing's resource tracker)."""
+    n = 0
+    for c in proc.children(recursive=True):
+        try:
+            n += "spawn_main" in " ".join(c.cmdline())
+        except psutil.Error:
+            pass
+    return n
+
+
+def test_eight_concurrent_sessions(server, browser):
+    proc = psutil.Process(server["proc"].pid)
+    children_before = workers(proc)
+    pages = [open_dashboard(browser, server["url"]) for _ in range(SESSIONS)]
+    assert workers(proc) >= children_before + SESSIONS   # one worker each
+    latencies, live = [], []
+    for rnd in range(ROUNDS):
+        moved = {}
+        for i, page in enumerate(pages):
+            # away from the handle (at 0.21 first, then where round 0 put it)
+            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i)
+            moved[i] = time.perf_counter()
+        first = {}
+        deadline = time.perf_counter() + 120
+        while len(first) < SESSIONS and time.perf_counter() < deadline:
+            for i, page in enumerate(pages):
+                if i not in first and page.evaluate(ORBIT_POINTS_JS) > 0:
+                    first[i] = time.perf_counter() - moved[i]
+            live.append(liveness_ms(server["base"]))
+        assert len(first) == SESSIONS, f"round {rnd}: only {len(first)} sessions got points"
+        latencies += list(first.values())
+        # let this round's runs finish before the next (each session's status says done)
+        deadline = time.perf_counter() + 120
+        for page in pages:
+            while "done" not in page.locator("pre").first.inner_text() and time.perf_counter() < deadline:
+                page.wait_for_timeout(100)
+    print(f"\n{SESSIONS} sessions x {ROUNDS} runs: slider-to-first-points median {statistics.median(latencies):.2f} s, "
+          f"max {max(latencies):.2f} s; /liveness median {statistics.median(live):.0f} ms, max {max(live):.0f} ms")
+    assert max(latencies) < 15.0
+    assert max(live) < 2000
+    for page in pages:
+        page.close()
+    deadline = time.time() + 30            # closed tabs end their workers
+    while workers(proc) > children_before and time.time() < deadline:
+        time.sleep(0.5)
+    assert workers(proc) <= children_before
+    assert liveness_ms(server["base"]) < 2000
