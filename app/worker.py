@@ -169,6 +169,8 @@ class _Runner:
 
     def serve(self):
         from rotor_core import RotorParams, Simulation
+        import rotor_core.analysis  # noqa: F401  (scipy.signal: ~0.3 s to import, not at the first run)
+        import rotor_core.modal  # noqa: F401
         Simulation(RotorParams.preset("paper")).advance(10)   # load the compiled kernel now, not at the first run
         self.send("ready", None, dict(pid=os.getpid()))
         while True:

@@ -89,7 +89,7 @@ def main():
     if args.runup > 0:
         r = runup_memory(args.runup)
         print(f"run-up 0 -> 20000 rpm at 105 rad/s^2, {r['sim_s']:g} s = {r['steps']} steps: {r['wall_s']:.1f} s "
-              f"({r['us_per_step']:.2f} us/step, refactorised every step), {r['recorded_samples']} samples kept, "
+              f"({r['us_per_step']:.2f} us/step; K_hat^-1 remade every 0.1% of the top speed), {r['recorded_samples']} samples kept, "
               f"peak RSS {r['peak_rss_mb']:.0f} MB, status {r['status']}")
 
 

@@ -4,6 +4,10 @@ import urllib.request
 
 from conftest import ORBIT_POINTS_JS, move_slider, open_dashboard, status_text, wait_points
 
+import pytest  # noqa: E402
+
+pytestmark = pytest.mark.browser
+
 
 def test_page_loads_without_console_errors(server, browser):
     errors, failed = [], []

@@ -9,6 +9,10 @@ import psutil
 
 from conftest import ORBIT_POINTS_JS, move_slider, open_dashboard
 
+import pytest  # noqa: E402
+
+pytestmark = pytest.mark.browser
+
 SESSIONS = 8
 ROUNDS = 2
 

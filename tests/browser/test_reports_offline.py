@@ -2,6 +2,10 @@
 import subprocess
 import sys
 
+import pytest  # noqa: E402
+
+pytestmark = pytest.mark.browser
+
 
 def test_reproduce_report_opens_offline(browser, tmp_path):
     out = tmp_path / "rep"
