@@ -185,6 +185,9 @@ def summarise(result, n_peaks: int = 12) -> dict:
             peaks = [dict(freq_hz=pk["freq_hz"], amplitude_m=pk["amplitude"])
                      for pk in spectral_peaks(f, a, max_peaks=n_peaks)]
         out[name] = peaks
+    from .analysis import result_combination_table
+    out["combination_table"] = [{k: row[k] for k in ("freq_hz", "amplitude_m", "direction", "relation", "m", "n", "k")}
+                                for row in result_combination_table(result, max_peaks=n_peaks)]
     out.update(settled=result.settled, settle_change=result.settle_change if np.isfinite(result.settle_change) else None,
                diverged=result.diverged, diverged_at_s=result.diverged_at_s,
                divergence_reason=result.divergence_reason, discard_s=result.discard_s,
@@ -210,16 +213,8 @@ def _simulate_command(args) -> int:
     from .simulate import Simulation
     p = _params_from(args)
     node = _parse_node(args.node, p)
-    if not (math.isfinite(args.duration) and 0 < args.duration <= 100):
-        raise BadInput(f"--duration: {args.duration:g} is outside the allowed range (0, 100] s")
-    discard = args.discard
-    if discard != "auto":
-        try:
-            discard = float(discard)
-        except ValueError:
-            raise BadInput(f"--discard: must be 'auto' or seconds in [0, 100], got {args.discard!r}") from None
-        if not (math.isfinite(discard) and 0 <= discard <= 100):
-            raise BadInput(f"--discard: {discard:g} is outside the allowed range [0, 100] s")
+    _check_duration(args.duration)
+    discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
     if args.out and not args.out.endswith(".npz"):
         raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
     if args.report and not args.report.endswith(".html"):
@@ -275,8 +270,7 @@ def _sweep_command(args) -> int:
         raise BadInput("sweep: give at least one parameter to sweep, e.g. --f-base 10:300:30")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
-    if not (math.isfinite(args.duration) and 0 < args.duration <= 100):
-        raise BadInput(f"--duration: {args.duration:g} is outside the allowed range (0, 100] s")
+    _check_duration(args.duration)
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
     if args.out and not args.out.endswith(".npz"):
         raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
@@ -324,6 +318,11 @@ def _reproduce_command(args) -> int:
     print(f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
           f"report: {paths['html']}, data: {paths['data']}")
     return EXIT_OK
+
+
+def _check_duration(duration: float) -> None:
+    if not (math.isfinite(duration) and 0 < duration <= 100):
+        raise BadInput(f"--duration: {duration:g} is outside the allowed range (0, 100] s")
 
 
 def _float_or_bad(text: str, flag: str) -> float:

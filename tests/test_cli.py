@@ -51,6 +51,10 @@ def test_simulate_json_contract_and_out_file(tmp_path):
     assert d["diverged"] is False and d["settled"] is True
     top = max(d["peaks_y"], key=lambda pk: pk["amplitude_m"])
     assert top["freq_hz"] == pytest.approx(100.0, abs=1.0)
+    table = {(row["direction"], round(row["freq_hz"])): row for row in d["combination_table"]}
+    assert table[("y", 100)]["relation"] == "f_base" and table[("y", 100)]["m"] == 1
+    assert table[("x", 124)]["relation"] == "f_vc - f_base"
+    assert set(d["combination_table"][0]) == {"freq_hz", "amplitude_m", "direction", "relation", "m", "n", "k"}
     with np.load(path) as z:
         assert z["values"].shape[1] == len(z["dof_names"]) == 92
         assert "params_json" in z
