@@ -101,7 +101,6 @@ class _Runner:
         self.send("started", job, dict(dt_s=sim.dt, f_vc_hz=params.f_vc_hz, f_rot_hz=params.f_rot_hz,
                                        n_steps=total, run_s=o["run_s"], x0=float(x0), y0=float(y0)))
         buf_t = np.zeros(0); buf_v = np.zeros((0, 2))
-        prev_window = None
         steps = max(50, int(o["first_chunk_s"] / sim.dt))
         last_spec = 0.0
         modes_sent = False

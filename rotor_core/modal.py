@@ -6,7 +6,7 @@ instantaneous tangent is time-varying; its mean is what a linear model can carry
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, asdict
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg

@@ -248,11 +248,11 @@ def _fig7_section(cases):
                 fig.line(np.asarray(c["speed_rpm"]), np.asarray(c["amp_y_m"]) * 1e6, color=COLORS[i % 8],
                          legend_label=c["key"])
             pk = c["peaks"][0] if c.get("peaks") else None
-            if preset == "paper" or c["key"] != "no ring":
-                lines.append(f"{c['key']} ({'skew' if c['preset'] == 'paper' and c['key'] != 'no ring' else 'viscous' if c['preset'] == 'passive' else 'no ring'}): "
-                             + (f"diverged at {c['diverged_at_s']:.2f} s" if c.get("diverged") else
-                                (f"largest peak {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm"
-                                 if pk else "no peak")))
+            ring = "no ring" if c["key"] == "no ring" else ("skew" if c["preset"] == "paper" else "viscous")
+            outcome = (f"diverged at {c['diverged_at_s']:.2f} s" if c.get("diverged") else
+                       f"largest peak {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm" if pk
+                       else "no peak")
+            lines.append(f"{c['key']} ({ring}): {outcome}")
         fig.legend.location = "top_right"
         figs.append(fig)
     return _section("Fig. 7: run-up with and without the damping ring",
@@ -372,7 +372,6 @@ def _ratio_lines(cases, x_key, group_key, x_label, title):
     figs = []
     for preset in ("paper", "passive"):
         cs = _by_preset(cases, preset)
-        ref = next((c for c in cs if c["overrides"].get("base_amplitude_m", 0) == 0), None)
         fig = plotting.figure(title=f"{title}, {'skew' if preset == 'paper' else 'viscous'} ring", width=540,
                               height=320, x_axis_label=x_label, y_axis_label="transmissibility p-p / (2A)",
                               tools="pan,wheel_zoom,box_zoom,reset,save,hover")
@@ -514,8 +513,7 @@ def run_report(result, path: str, summary: dict | None = None) -> dict:
     """One simulation's report: orbit, waveforms, spectra, combination table, parameters (offline HTML + JSON)."""
     from bokeh.embed import file_html
     from bokeh.resources import INLINE
-    from .analysis import result_combination_table
-    from .studies import run_trace_case  # noqa: F401  (same drawing helpers)
+    from .analysis import amplitude_spectrum, decimate_max, result_combination_table
     plotting, models, layouts = _bk()
     x, y = result.orbit()
     case = dict(key=f"{result.params['speed_rpm']:g} rpm", preset="paper" if result.params["ring_model"] == "skew"
@@ -526,12 +524,10 @@ def run_report(result, path: str, summary: dict | None = None) -> dict:
     if result.diverged:
         blocks.append(_div(f"<p style='color:#d62728'><b>{html.escape(result.divergence_reason or '')}</b></p>"))
     if len(x) >= 8 and np.all(np.isfinite(x)):
-        from .analysis import amplitude_spectrum
         case.update(t=result.t, x=x, y=y, x_mean=float(np.mean(x)), y_mean=float(np.mean(y)))
         for nm, sig in (("x", x), ("y", y)):
             f, a = amplitude_spectrum(result.t, sig)
-            from .studies import _decimate_max
-            case[f"spec_f_{nm}"], case[f"spec_a_{nm}"] = _decimate_max(f, a, max(3 * result.f_vc_hz, 500.0), 3000)
+            case[f"spec_f_{nm}"], case[f"spec_a_{nm}"] = decimate_max(f, a, max(3 * result.f_vc_hz, 500.0), 3000)
         wave = plotting.figure(title="waveforms at the node", width=640, height=260, x_axis_label="t [s]",
                                y_axis_label="displacement - mean [um]", tools="pan,wheel_zoom,box_zoom,reset,save")
         wave.line(result.t, (x - x.mean()) * 1e6, color=COLORS[0], legend_label="x")

@@ -11,26 +11,14 @@ import time
 
 import numpy as np
 
-from .analysis import (amplitude_spectrum, campbell_crossings, response_peaks, result_combination_table,
-                       runup_envelope, spectral_peaks)
+from .analysis import (amplitude_spectrum, campbell_crossings, decimate_max, response_peaks,
+                       result_combination_table, runup_envelope, spectral_peaks)
 from .params import RotorParams
 from .sweep import map_cases
 
 RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "viscous ring (passive)"}
 ORBIT_POINTS = 3000
 SPECTRUM_POINTS = 1500
-
-
-def _decimate_max(f, a, f_max, points):
-    keep = f <= f_max
-    f, a = f[keep], a[keep]
-    if len(f) <= points:
-        return f, a
-    k = int(math.ceil(len(f) / points))
-    n = len(f) // k * k
-    blocks = a[:n].reshape(-1, k)
-    idx = np.argmax(blocks, axis=1) + np.arange(0, n, k)
-    return f[idx], a[idx]
 
 
 def run_trace_case(payload: dict) -> dict:
@@ -60,7 +48,7 @@ def run_trace_case(payload: dict) -> dict:
                 f, a = amplitude_spectrum(r.t, sig)
                 out[f"peaks_{name}"] = spectral_peaks(f, a)
                 if traces:
-                    out[f"spec_f_{name}"], out[f"spec_a_{name}"] = _decimate_max(f, a, f_max, SPECTRUM_POINTS)
+                    out[f"spec_f_{name}"], out[f"spec_a_{name}"] = decimate_max(f, a, f_max, SPECTRUM_POINTS)
                 if p.base_amplitude_m > 0:
                     out[f"base_line_{name}_m"] = float(a[np.argmin(np.abs(f - p.base_frequency_hz))])
             out["combination_table"] = [dict(row, diverged=False) for row in result_combination_table(r)]

@@ -1,7 +1,6 @@
 """The dashboard's session state without a browser: params in, runs started and cancelled, data streamed."""
 import time
 
-import numpy as np
 import pytest
 
 pytest.importorskip("panel")
