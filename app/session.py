@@ -124,7 +124,6 @@ class DashboardSession(param.Parameterized):
         for r in ratios:
             values = dict(base, base_amplitude_m=amp, base_frequency_hz=float(self.rotor.f_vc_hz * r))
             items.append((f"f_base = {r:.3g} f_vc", values))
-        self.clear_overlays()
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
         self.worker.send("batch", self.job, items, dict(run_s=max(self.run_seconds, 1.0), window_s=0.2))
 

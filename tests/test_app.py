@@ -87,8 +87,8 @@ def test_exports_and_comparison_set(session):
     assert "<script" in html and "cdn.bokeh.org" not in html
     session.keep_orbit()
     assert len(session.overlays.data["xs"]) == 1
-    session.run_comparison_set()
-    wait_for(session, lambda: len(session.overlays.data["xs"]) == 4 and not session.running, timeout=120)
+    session.run_comparison_set()               # added to the kept orbit, not replacing it
+    wait_for(session, lambda: len(session.overlays.data["xs"]) == 5 and not session.running, timeout=120)
     assert all(len(x) > 10 for x in session.overlays.data["xs"])
 
 
