@@ -14,6 +14,7 @@ import sys
 import numpy as np
 
 from .params import RotorParams
+from .results import divergence_explanation
 
 PAPER_FIRST_NATURAL_HZ = 85.0
 SWEEP_ALIASES = {"--f-base": "base_frequency_hz", "--amplitude": "base_amplitude_m", "--speed-rpm": "speed_rpm",
@@ -107,6 +108,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--dt", type=float, help="time step [s] (default: 1/200 of the shortest excitation period)")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
+
+    ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
+    _add_common(ru, speed=False)
+    ru.add_argument("--from-rpm", type=float, default=0.0, help="start speed [rpm] (default 0)")
+    ru.add_argument("--to-rpm", type=float, default=20000.0, help="final speed [rpm] (default 20000)")
+    ru.add_argument("--alpha", type=float, default=105.0, help="angular acceleration [rad/s^2] (default 105)")
+    ru.add_argument("--unbalance", type=float, default=1e-5, help="unbalance U [kg m] (default 1e-5 = 10 g mm)")
+    ru.add_argument("--window", type=float, default=0.05, help="envelope window [s] (default 0.05)")
+    ru.add_argument("--out", help="save the envelope (speed, amplitudes) to FILE.npz")
+
+    ca = sub.add_parser("campbell", help="Campbell diagram: modes vs speed, critical speeds, stability vs speed")
+    _add_common(ca, speed=False)
+    ca.add_argument("--to-rpm", type=float, default=20000.0, help="highest speed [rpm] (default 20000)")
+    ca.add_argument("--points", type=int, default=41, help="number of speeds from 0 (default 41)")
+    ca.add_argument("--modes", type=int, default=8, help="modes per speed (default 8)")
 
     rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
     rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")
@@ -220,7 +236,10 @@ def _simulate_command(args) -> int:
     if args.report and not args.report.endswith(".html"):
         raise BadInput(f"--report: must name a .html file, got {args.report!r}")
     sim = Simulation(p, record="all" if args.out else "node", node=node)
-    result = sim.run(duration_s=args.duration, discard_s=discard)
+    bar = _progress_bar(args, "simulate")
+    result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
     out = summarise(result)
     if args.out:
         result.save(args.out)
@@ -320,6 +339,81 @@ def _reproduce_command(args) -> int:
     return EXIT_OK
 
 
+def _runup_command(args) -> int:
+    from .studies import run_runup
+    p = _params_from(args)
+    set_param(p, "speed_rpm", args.from_rpm, "--from-rpm")
+    set_param(p, "final_speed_rpm", args.to_rpm, "--to-rpm")
+    set_param(p, "angular_accel_rad_s2", args.alpha, "--alpha")
+    set_param(p, "unbalance_kgm", args.unbalance, "--unbalance")
+    if args.alpha <= 0:
+        raise BadInput(f"--alpha: must be > 0 rad/s^2, got {args.alpha:g}")
+    if args.to_rpm <= args.from_rpm:
+        raise BadInput(f"--to-rpm: must be above --from-rpm ({args.from_rpm:g}), got {args.to_rpm:g}")
+    if not (math.isfinite(args.window) and 0 < args.window <= 10):
+        raise BadInput(f"--window: {args.window:g} is outside the allowed range (0, 10] s")
+    if args.out and not args.out.endswith(".npz"):
+        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    duration = (args.to_rpm - args.from_rpm) * 2 * math.pi / 60 / args.alpha
+    bar = _progress_bar(args, "run-up")
+    res = run_runup(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
+    if args.out:
+        np.savez_compressed(args.out, speed_rpm=res["speed_rpm"], amp_x_m=res["amp_x_m"], amp_y_m=res["amp_y_m"],
+                            params_json=json.dumps(p.values()))
+    out = dict(duration_s=duration, **{k: v for k, v in res.items() if k not in ("speed_rpm", "amp_x_m", "amp_y_m")})
+    out["max_amp_y_m"] = float(np.max(res["amp_y_m"])) if len(res["amp_y_m"]) else None
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
+              f"{res['n_steps']} steps in {res['wall_s']:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m")
+        if res["diverged"]:
+            print(f"DIVERGED at t = {res['diverged_at_s']:.3f} s ({res['divergence_speed_rpm']:.0f} rpm). "
+                  + divergence_explanation(p))
+        for pk in res["peaks"][:5]:
+            print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
+    return EXIT_DIVERGED if res["diverged"] else EXIT_OK
+
+
+def _campbell_command(args) -> int:
+    from .modal import campbell_analysis
+    p = _params_from(args)
+    if not 2 <= args.points <= 1000:
+        raise BadInput(f"--points: {args.points} is outside the allowed range [2, 1000]")
+    if not 1 <= args.modes <= 100:
+        raise BadInput(f"--modes: {args.modes} is outside the allowed range [1, 100]")
+    if not (math.isfinite(args.to_rpm) and 0 < args.to_rpm <= 60000):
+        raise BadInput(f"--to-rpm: {args.to_rpm:g} is outside the allowed range (0, 60000] rpm")
+    camp = campbell_analysis(p, np.linspace(0.0, args.to_rpm, args.points), args.modes)
+    if args.json:
+        print(json.dumps(camp, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+        return EXIT_OK
+    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, ring {p.ring_model}, B_N {camp['b_n']:g}")
+    for name, cr in (("1X", camp["crossings_1x"]), (f"VC ({camp['b_n']:g}X)", camp["crossings_vc"])):
+        print(f"  critical speeds, {name}: " + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, "
+                                                           f"{c['whirl']})" for c in cr) or "none"))
+    bad = [s for s, ok in zip(camp["speeds_rpm"], camp["stable"]) if not ok]
+    bad_cc = [s for s, ok in zip(camp["speeds_rpm"], camp["closed_clearance_stable"]) if not ok]
+    print("  about static equilibrium: " + ("stable at every speed" if not bad else
+                                             f"UNSTABLE from {min(bad):.0f} rpm"))
+    print("  clearance closed: " + ("stable at every speed" if not bad_cc else
+                                    f"UNSTABLE at {len(bad_cc)} of {len(camp['speeds_rpm'])} speeds "
+                                    f"({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"))
+    return EXIT_OK
+
+
+def _progress_bar(args, desc):
+    """A tqdm bar on stderr when it is a terminal and JSON is not asked for."""
+    if getattr(args, "json", False) or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+    bar = tqdm(total=100, desc=desc, unit="%")
+    bar.update_to = lambda fraction: bar.update(round(100 * fraction) - bar.n)
+    return bar
+
+
 def _check_duration(duration: float) -> None:
     if not (math.isfinite(duration) and 0 < duration <= 100):
         raise BadInput(f"--duration: {duration:g} is outside the allowed range (0, 100] s")
@@ -336,7 +430,7 @@ def _float_or_bad(text: str, flag: str) -> float:
 
 
 COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sweep_command,
-            "reproduce": _reproduce_command}
+            "runup": _runup_command, "campbell": _campbell_command, "reproduce": _reproduce_command}
 
 
 def main(argv=None) -> int:

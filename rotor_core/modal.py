@@ -183,3 +183,19 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
     K = system.stiffness + k_b * S.T @ S
     return modes_of(system.mass, system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic, K, x_idx, x_idx + 1,
                     rpm), k_b
+
+
+def campbell_analysis(p, speeds_rpm, n_modes: int = 8) -> dict:
+    """Campbell diagram with its verdicts: :func:`campbell`, plus the least damping ratio with the clearance
+    closed at each speed, and the critical speeds where the modes meet 1X and the VC line (B_N x speed)."""
+    from .analysis import campbell_crossings
+    system = build_system(p)
+    lin = linearise(system)
+    camp = campbell(p, speeds_rpm, n_modes)
+    cc = [closed_clearance_modes(p, s, system, lin)[0] for s in speeds_rpm]
+    camp.update(closed_clearance_stable=np.array([m.stable for m in cc]),
+                closed_clearance_min_zeta=np.array([float(np.min(m.damping_ratios)) for m in cc]),
+                crossings_1x=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], 1.0, camp["whirl"]),
+                crossings_vc=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], p.b_n_used, camp["whirl"]),
+                b_n=p.b_n_used)
+    return camp

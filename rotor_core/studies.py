@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from .analysis import (amplitude_spectrum, campbell_crossings, decimate_max, response_peaks,
+from .analysis import (amplitude_spectrum, decimate_max, response_peaks,
                        result_combination_table, runup_envelope, spectral_peaks)
 from .params import RotorParams
 from .sweep import map_cases
@@ -61,24 +61,35 @@ def run_trace_case(payload: dict) -> dict:
     return out
 
 
-def run_runup_case(payload: dict) -> dict:
-    """A speed ramp with unbalance: envelope (single amplitude per window) against speed."""
+def run_runup(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05,
+              progress=None) -> dict:
+    """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm): the single-amplitude
+    envelope of the node's X and Y in windows of window_s against speed, its peaks, and the run's status.
+    ``progress(fraction)`` is called after each simulated second."""
     from .simulate import Simulation
     t0 = time.perf_counter()
-    out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
-    p = RotorParams.preset(payload["preset"], **payload["overrides"])
-    sim = Simulation(p, record_every=payload.get("record_every", 10))
+    sim = Simulation(p, record_every=record_every)
     ts, xs, ys = [], [], []
-    for c in sim.stream(payload["duration_s"], chunk_s=1.0):
+    for c in sim.stream(duration_s, chunk_s=1.0):
         ts.append(c.t); xs.append(c.values[:, 0]); ys.append(c.values[:, 1])
+        if progress:
+            progress(min(sim.t / duration_s, 1.0))
     t = np.concatenate(ts) if ts else np.zeros(0)
     rpm = sim.system.speed.omega(t) * 60 / (2 * np.pi)
-    window = payload.get("window_s", 0.05)
-    s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window)
-    s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window)
-    out.update(status="diverged" if sim.status else "ok", diverged=bool(sim.status),
-               diverged_at_s=sim.failed_at_s, speed_rpm=s_y, amp_x_m=a_x, amp_y_m=a_y,
-               peaks=response_peaks(s_y, a_y), wall_s=time.perf_counter() - t0)
+    s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window_s)
+    s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window_s)
+    return dict(status="diverged" if sim.status else "ok", diverged=bool(sim.status), diverged_at_s=sim.failed_at_s,
+                divergence_speed_rpm=float(sim.system.speed.omega(sim.failed_at_s) * 60 / (2 * np.pi))
+                if sim.status else None,
+                speed_rpm=s_y, amp_x_m=a_x, amp_y_m=a_y, peaks=response_peaks(s_y, a_y), n_steps=sim.step,
+                dt_s=sim.dt, wall_s=time.perf_counter() - t0)
+
+
+def run_runup_case(payload: dict) -> dict:
+    """:func:`run_runup` for one study payload (picklable, for the worker pool)."""
+    out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
+    p = RotorParams.preset(payload["preset"], **payload["overrides"])
+    out.update(run_runup(p, payload["duration_s"], payload.get("record_every", 10), payload.get("window_s", 0.05)))
     return out
 
 
@@ -141,7 +152,7 @@ def _runner(payload):
 
 
 def modal_study(quick: bool = False) -> dict:
-    from .modal import closed_clearance_modes, coupled_modes, linearise, campbell
+    from .modal import campbell_analysis, closed_clearance_modes, coupled_modes, linearise
     from .assembly import build_system
     out = {}
     for preset in RINGS:
@@ -150,21 +161,14 @@ def modal_study(quick: bool = False) -> dict:
         lin = linearise(system)
         m = coupled_modes(p, system=system, lin=lin)
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
-        speeds = np.linspace(0, 20000, 11 if quick else 41)
-        camp = campbell(p, speeds, n_modes=8)
-        cc_modes = [closed_clearance_modes(p, s, system, lin)[0] for s in speeds]
+        camp = campbell_analysis(p, np.linspace(0, 20000, 11 if quick else 41), n_modes=8)
         flexible = m.frequencies_hz[m.frequencies_hz > 1]
         out[preset] = dict(
             modes=m.to_dict(12), first_natural_hz=float(flexible[0]), closed_clearance=cc.to_dict(12),
             closed_clearance_k_n_m=k_b,
             closed_clearance_unstable=[dict(freq_hz=float(cc.frequencies_hz[i]), zeta=float(cc.damping_ratios[i]),
                                             whirl=cc.whirl[i]) for i in cc.unstable_modes()],
-            campbell=dict(speeds_rpm=camp["speeds_rpm"], frequencies_hz=camp["frequencies_hz"],
-                          damping_ratios=camp["damping_ratios"], whirl=camp["whirl"], stable=camp["stable"],
-                          closed_clearance_stable=np.array([m.stable for m in cc_modes]),
-                          closed_clearance_min_zeta=np.array([float(np.min(m.damping_ratios)) for m in cc_modes])),
-            crossings_1x=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], 1.0, camp["whirl"]),
-            crossings_vc=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], p.b_n_used, camp["whirl"]),
+            campbell=camp, crossings_1x=camp["crossings_1x"], crossings_vc=camp["crossings_vc"],
             b_n=p.b_n_used, b_n_geometric=p.b_n_geometric, rayleigh=system.rayleigh)
     return out
 

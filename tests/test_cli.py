@@ -68,6 +68,30 @@ def test_simulate_divergence_exits_3_with_json():
     assert "backward" in d["divergence_reason"]
 
 
+def test_campbell_json_has_crossings_and_verdicts(capsys):
+    assert main(["campbell", "--points", "11", "--modes", "4", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["speeds_rpm"]) == 11 and np.array(d["frequencies_hz"]).shape == (11, 4)
+    one_x = [c["speed_rpm"] for c in d["crossings_1x"]]
+    # each 1X critical speed is where a mode frequency equals the rotation frequency
+    assert one_x and all(abs(c["freq_hz"] - c["speed_rpm"] / 60) < 1e-6 for c in d["crossings_1x"])
+    assert all(d["stable"]) and not any(d["closed_clearance_stable"])     # the skew ring, clearance closed
+
+
+def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
+    out = tmp_path / "ru.npz"
+    assert main(["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json",
+                 "--out", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert not d["diverged"] and 3500 < d["peaks"][0]["speed_rpm"] < 5500
+    with np.load(out) as z:
+        assert len(z["speed_rpm"]) == len(z["amp_y_m"]) > 50
+    # the skew ring at a high loss factor diverges near standstill: exit 3 with the reason
+    assert main(["runup", "--to-rpm", "3000", "--eta", "0.4", "--json"]) == 3
+    d = json.loads(capsys.readouterr().out)
+    assert d["diverged"] and d["divergence_speed_rpm"] < 3000
+
+
 @pytest.mark.parametrize("args,flag", [
     (["simulate", "--speed-rpm", "-5"], "--speed-rpm"),
     (["simulate", "--speed-rpm", "fast"], "--speed-rpm"),
@@ -89,6 +113,14 @@ def test_simulate_divergence_exits_3_with_json():
     (["modes", "--end-stiffness", "-3"], "--end-stiffness"),
     (["modes", "--speed-rpm", "1e9"], "--speed-rpm"),
     (["frobnicate"], "frobnicate"),
+    (["runup", "--alpha", "0"], "--alpha"),
+    (["runup", "--to-rpm", "100", "--from-rpm", "200"], "--to-rpm"),
+    (["runup", "--window", "0"], "--window"),
+    (["campbell", "--points", "1"], "--points"),
+    (["sweep"], "sweep"),
+    (["sweep", "--f-base", "1:2:x"], "--f-base"),
+    (["sweep", "--set", "nonsense=3"], "--set"),
+    (["reproduce", "--out", "/tmp/x", "--only", "fig99"], "--only"),
 ])
 def test_bad_input_is_one_line_exit_2(args, flag, capsys):
     rc = main(args)
