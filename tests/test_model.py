@@ -153,3 +153,20 @@ def test_unbalance_response_grows_with_speed_below_resonance():
     # well below the first critical speed the 1X line (in Y, where the loaded bearings act linear) grows at
     # least like omega^2 (x4 here) times the rising dynamic amplification
     assert amps[1] / amps[0] > 4.0
+
+
+def test_time_domain_resonance_matches_linearised_mode():
+    """Small base excitation (linear regime) of the passive machine at rest: the transmissibility peaks at the
+    linearised Y isolation mode, with the height a single mode of that damping ratio gives."""
+    from rotor_core.sweep import run_sweep
+    freqs = [float(f) for f in np.arange(66.0, 76.0, 1.0)]
+    res = run_sweep({"base_frequency_hz": freqs}, preset="passive", fixed={"base_amplitude_m": 1e-7,
+                                                                            "speed_rpm": 0.0},
+                    duration_s=0.5, workers=1, reference=False)
+    trans = res.columns["transmissibility_y"]
+    f_peak = freqs[int(np.argmax(trans))]
+    m = coupled_modes(RotorParams.preset("passive"), 0.0)
+    k = int(np.argmin(np.abs(m.frequencies_hz - f_peak)))
+    assert abs(m.frequencies_hz[k] - f_peak) <= 1.0
+    zeta = m.damping_ratios[k]
+    assert np.max(trans) == pytest.approx(np.sqrt(1 + 4 * zeta**2) / (2 * zeta), rel=0.15)
