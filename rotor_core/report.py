@@ -367,21 +367,21 @@ def _table1_section(cases):
                     "its own f_vc, which is not exactly 224).", *blocks)
 
 
-def _ratio_lines(cases, x_key, group_key, x_label, title):
+def _ratio_lines(cases, x_key, group_key, x_label, title, metric="transmissibility_y"):
     plotting, models, layouts = _bk()
     figs = []
+    y_label = "transmissibility p-p / (2A)" if metric == "transmissibility_y" else "amplitude ratio (to fixed foundation)"
     for preset in ("paper", "passive"):
         cs = _by_preset(cases, preset)
         fig = plotting.figure(title=f"{title}, {'skew' if preset == 'paper' else 'viscous'} ring", width=540,
-                              height=320, x_axis_label=x_label, y_axis_label="transmissibility p-p / (2A)",
+                              height=320, x_axis_label=x_label, y_axis_label=y_label,
                               tools="pan,wheel_zoom,box_zoom,reset,save,hover")
         groups = sorted({c["overrides"][group_key] for c in cs if c["overrides"].get("base_amplitude_m", 0) > 0})
         for i, g in enumerate(groups):
             pts = sorted([c for c in cs if c["overrides"].get(group_key) == g
                           and c["overrides"].get("base_amplitude_m", 0) > 0], key=lambda c: c["overrides"][x_key])
             xs = np.array([c["overrides"][x_key] for c in pts])
-            tr = np.array([c.get("pp_y_m", math.nan) / (2 * c["overrides"]["base_amplitude_m"])
-                           if c.get("status") == "ok" else math.nan for c in pts])
+            tr = np.array([c.get(metric, math.nan) for c in pts], dtype=float)
             lab = f"{group_key.replace('base_', '').replace('_m', '').replace('_hz', '')} {g:g}"
             fig.line(xs, tr, color=COLORS[i % 8], legend_label=lab)
             fig.scatter(xs, tr, color=COLORS[i % 8], size=4, legend_label=lab)
@@ -398,7 +398,9 @@ def _ratio_lines(cases, x_key, group_key, x_label, title):
 def _fig11_section(cases):
     _, _, layouts = _bk()
     figs, _ = _ratio_lines(cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]",
-                           "amplitude ratio vs base frequency")
+                           "transmissibility vs base frequency")
+    ratio_figs, _ = _ratio_lines(cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]",
+                                 "amplitude ratio vs base frequency", metric="amplitude_ratio_y")
     texts = []
     for preset in ("paper", "passive"):
         cs = _by_preset(cases, preset)
@@ -417,16 +419,18 @@ def _fig11_section(cases):
                     "rises to a maximum near the natural frequency, then falls (the ring isolates); larger A is "
                     "always higher.", "; ".join(texts) + ". Plotted as transmissibility p-p / (2A) (the rotor's "
                     "single amplitude over the base amplitude), because the amplitude ratio's denominator, the "
-                    "fixed-foundation VC vibration, is a fraction of a micrometre: ratio = transmissibility x 2A / "
-                    "p-p(fixed), listed in the data file. With the passive ring, curves for different A nearly "
+                    "fixed-foundation VC vibration, is a fraction of a micrometre (both are plotted, and both are in "
+                    "the data file as transmissibility_y and amplitude_ratio_y). With the passive ring, curves for different A nearly "
                     "coincide as transmissibility, i.e. the ratio is about proportional to A (larger A higher).",
-                    layouts.row(*figs))
+                    layouts.row(*figs), layouts.row(*ratio_figs))
 
 
 def _fig14_section(cases):
     _, _, layouts = _bk()
     figs, _ = _ratio_lines(cases, "base_amplitude_m", "base_frequency_hz", "A [m]",
-                           "response vs base amplitude")
+                           "amplitude ratio vs base amplitude", metric="amplitude_ratio_y")
+    figs += _ratio_lines(cases, "base_amplitude_m", "base_frequency_hz", "A [m]",
+                         "transmissibility vs base amplitude")[0]
     dev = []
     for fb in sorted({c["overrides"]["base_frequency_hz"] for c in cases}):
         pts = sorted([c for c in _by_preset(cases, "passive") if c["overrides"]["base_frequency_hz"] == fb
@@ -440,7 +444,7 @@ def _fig14_section(cases):
                     "over A per frequency: " + ", ".join(dev) + ". Far below the isolation mode it is linear to "
                     "1%; near and above it the bearing clearance makes the slope change with A (the model is "
                     "nonlinear there, the paper's straight lines are an idealisation). Skew ring: cases near "
-                    "resonance diverge.", layouts.row(*figs))
+                    "resonance diverge.", layouts.row(*figs[:2]), layouts.row(*figs[2:]))
 
 
 def _params_block(preset="paper"):

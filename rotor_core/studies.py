@@ -173,6 +173,23 @@ def modal_study(quick: bool = False) -> dict:
     return out
 
 
+def _add_amplitude_ratios(out: dict) -> None:
+    """amplitude_ratio_y (p-p with base excitation / p-p on a fixed foundation, same preset and speed) and
+    transmissibility_y (p-p / 2A) on every base-excitation case at 4200 rpm."""
+    refs = {}
+    for c in out.get("fig11", []) + out.get("fig9", []):
+        if c["overrides"].get("base_amplitude_m", 0) == 0 and c.get("status") == "ok":
+            refs.setdefault(c["preset"], c["pp_y_m"])
+    for name in ("fig9", "fig10", "fig11", "fig12_13", "fig14"):
+        for c in out.get(name, []):
+            A = c["overrides"].get("base_amplitude_m", 0.0)
+            ok = c.get("status") == "ok" and A > 0
+            ref = refs.get(c["preset"])
+            c["amplitude_ratio_y"] = c["pp_y_m"] / ref if ok and ref else math.nan
+            c["transmissibility_y"] = c["pp_y_m"] / (2 * A) if ok else math.nan
+            c["fixed_foundation_pp_y_m"] = ref
+
+
 def run_studies(quick: bool = False, workers: int | None = None, scheduler: str | None = None,
                 progress=None, only=None) -> dict:
     """Run every study; returns {study: [case results]} plus 'modes' and 'meta'."""
@@ -189,6 +206,7 @@ def run_studies(quick: bool = False, workers: int | None = None, scheduler: str 
     for i, res in zip(order, results):
         out[flat[i][0]].append((i, res))
     out = {k: [r for _, r in sorted(v, key=lambda t: t[0])] for k, v in out.items()}
+    _add_amplitude_ratios(out)
     out["modes"] = modal_study(quick)
     out["meta"] = dict(quick=quick, backend=backend, wall_s=time.perf_counter() - t0, n_cases=len(flat))
     return out
