@@ -34,7 +34,8 @@ def run_trace_case(payload: dict) -> dict:
         out.update(status="diverged" if r.diverged else "ok", diverged=r.diverged, diverged_at_s=r.diverged_at_s,
                    reason=r.divergence_reason, settled=r.settled, settle_change=r.settle_change,
                    discard_s=r.discard_s, f_vc_hz=r.f_vc_hz, f_rot_hz=r.f_rot_hz, dt_s=r.dt_s)
-        if len(x) >= 8 and np.all(np.isfinite(x)) and np.all(np.isfinite(y)):
+        # a diverged run has no steady state: no amplitudes, spectra or tones are drawn from its growth
+        if not r.diverged and len(x) >= 8 and np.all(np.isfinite(x)) and np.all(np.isfinite(y)):
             traces = payload.get("traces", True)      # curves for plots; scalar studies keep numbers only
             span = min(payload.get("orbit_s", 0.25), r.t[-1] - r.t[0])
             sel = r.t >= r.t[-1] - span
