@@ -79,11 +79,26 @@ def status_text(page) -> str:
     return page.locator("pre").first.inner_text() if page.locator("pre").count() else ""
 
 
-def move_slider(page, index: int, fraction: float):
-    """Click a slider's track at a fraction of its width: one 'release', i.e. one throttled change."""
+def _run_number(page) -> int:
+    import re
+    m = re.search(r"run (\d+)", status_text(page))
+    return int(m.group(1)) if m else 0
+
+
+def move_slider(page, index: int, fraction: float, timeout_s: float = 15.0):
+    """Click a slider's track at a fraction of its width (one 'release', i.e. one throttled change) and wait
+    until the status shows the new run; a click that lands while the page re-renders is repeated."""
     track = page.locator(".noUi-target").nth(index)
-    box = track.bounding_box()
-    page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
+    before = _run_number(page)
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        box = track.bounding_box()
+        page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
+        for _ in range(30):
+            if _run_number(page) > before:
+                return
+            page.wait_for_timeout(100)
+    raise AssertionError(f"slider {index} did not start a run: {status_text(page)!r}")
 
 
 def wait_points(page, timeout_s=60.0) -> float:
@@ -93,3 +108,16 @@ def wait_points(page, timeout_s=60.0) -> float:
             return time.time() - t0
         page.wait_for_timeout(20)
     raise AssertionError("no orbit points arrived")
+
+
+def click_run(page, timeout_s=20.0):
+    """Press Run until the status shows a run started (a click landing during a re-render can be lost)."""
+    button = page.get_by_role("button", name="Run", exact=True)
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        button.click()
+        for _ in range(30):
+            if "run " in status_text(page):
+                return
+            page.wait_for_timeout(100)
+    raise AssertionError(f"Run did not start a run: {status_text(page)!r}")

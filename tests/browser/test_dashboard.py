@@ -2,7 +2,7 @@
 import time
 import urllib.request
 
-from conftest import ORBIT_POINTS_JS, move_slider, open_dashboard, status_text, wait_points
+from conftest import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
 
 import pytest  # noqa: E402
 
@@ -61,7 +61,8 @@ def test_report_download_opens_offline(server, browser, tmp_path):
     run_s = page.locator(".w-run-seconds input").first
     run_s.fill("0.5")
     run_s.press("Enter")
-    page.get_by_role("button", name="Run", exact=True).click()
+    page.wait_for_timeout(300)
+    click_run(page)
     t0 = time.time()
     while "done" not in status_text(page) and time.time() - t0 < 120:
         page.wait_for_timeout(100)

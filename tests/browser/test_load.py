@@ -44,8 +44,8 @@ def test_eight_concurrent_sessions(server, browser):
         moved = {}
         for i, page in enumerate(pages):
             # away from the handle (at 0.21 first, then where round 0 put it)
-            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i)
             moved[i] = time.perf_counter()
+            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i)
         first = {}
         deadline = time.perf_counter() + 120
         while len(first) < SESSIONS and time.perf_counter() < deadline:
