@@ -22,8 +22,10 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
     errors = []
     page = open_dashboard(browser, server["url"], errors)
     assert page.evaluate(ORBIT_POINTS_JS) == 0
+    t0 = time.time()
     move_slider(page, 0, 0.25)                     # shaft speed to ~5000 rpm
-    latency = wait_points(page)
+    wait_points(page)
+    latency = time.time() - t0
     print(f"slider release to first orbit points: {latency:.2f} s")
     assert latency < 3.0
     page.locator(".tabulator-row").first.wait_for(timeout=60000)

@@ -1,6 +1,7 @@
 """Load on loopback: 8 concurrent sessions, each running simulations; slider-to-first-points latency per
 session, a server that answers throughout, and workers that end with their sessions. Bounded: 8 sessions x
-2 runs, every wait has a timeout."""
+2 runs, every wait has a timeout. The sessions' sliders are moved one after another and polled afterwards, so
+each latency is an upper bound (it includes moving the later sessions' sliders)."""
 import statistics
 import time
 import urllib.request
