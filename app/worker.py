@@ -289,10 +289,6 @@ class WorkerHandle:
             pass
 
 
-def live_workers() -> int:
-    return sum(1 for w in list(_LIVE) if w.alive)
-
-
 @atexit.register
 def _close_all():
     for w in list(_LIVE):

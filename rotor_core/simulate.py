@@ -17,6 +17,7 @@ import numpy as np
 
 from . import contact_kernel
 from .assembly import CoupledSystem, build_system
+from .excitation import unbalance_force
 from .integrate import STATUS_DIVERGED, STATUS_OK, bandwidth, run_chunk, to_band
 from .params import RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
@@ -94,8 +95,7 @@ class Simulation:
         f = s.gravity_load + s.selection.T @ g - s.stiffness @ self.x
         np.add.at(f, harm_dof, harm_cos)   # cos(0) = 1, sin(0) = 0
         if s.unbalance_kgm:
-            om, al = s.speed.omega0, float(s.speed.accel(0.0))
-            f[self._rot_dof] += s.unbalance_kgm * np.array([om**2, -al])
+            f[self._rot_dof] += unbalance_force(s.unbalance_kgm, s.speed.omega0, float(s.speed.accel(0.0)), 0.0)
         return np.linalg.solve(s.mass, f)
 
     # ---------------------------------------------------------------- stepping
