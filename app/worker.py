@@ -73,11 +73,11 @@ class _Runner:
     def send(self, *msg):
         self.conn.send(msg)
 
-    def modes(self, job, params):
+    def modes(self, job, params, sim):
+        """Modal summary about the run's own static equilibrium (no second static solve)."""
         from rotor_core.modal import closed_clearance_modes, coupled_modes, linearise
-        from rotor_core.assembly import build_system
-        system = build_system(params)
-        lin = linearise(system)
+        system = sim.system
+        lin = linearise(system, sim.static)
         m = coupled_modes(params, system=system, lin=lin)
         cc, k_b = closed_clearance_modes(params, system=system, lin=lin)
         flex = [i for i, f in enumerate(m.frequencies_hz) if f > 1.0][:6]
@@ -118,7 +118,7 @@ class _Runner:
             per_step = wall / max(c.steps, 1)
             steps = int(np.clip(o["chunk_wall_s"] / max(per_step, 1e-7), 200, 200000))
             if not modes_sent:
-                self.modes(job, params)
+                self.modes(job, params, sim)
                 modes_sent = True
             now = time.perf_counter()
             if len(buf_t) >= 64 and (now - last_spec > o["spectrum_every_s"] or sim.step >= total):

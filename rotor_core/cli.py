@@ -150,7 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _modes_command(args) -> int:
-    from .modal import closed_clearance_modes, coupled_modes, shaft_modes
+    from .assembly import build_system
+    from .modal import closed_clearance_modes, coupled_modes, linearise, shaft_modes
     p = _params_from(args)
     if args.end_stiffness < 0 or not math.isfinite(args.end_stiffness):
         raise BadInput(f"--end-stiffness: must be a finite number >= 0 [N/m], got {args.end_stiffness}")
@@ -159,8 +160,10 @@ def _modes_command(args) -> int:
         out = m.to_dict()
         out.update(model="shaft-only", end_stiffness_n_m=args.end_stiffness)
     else:
-        m = coupled_modes(p)
-        cc, k_b = closed_clearance_modes(p)
+        system = build_system(p)
+        lin = linearise(system)             # one static solve for both linearisations
+        m = coupled_modes(p, system=system, lin=lin)
+        cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
         flexible = [f for f in m.frequencies_hz if f > 1.0]
         out = m.to_dict()
         out.update(model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",

@@ -147,14 +147,15 @@ def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -
     return modes_of(sh.mass, rpm * 2 * np.pi / 60 * sh.gyroscopic, K, x_idx, x_idx + 1, rpm)
 
 
-def campbell(p, speeds_rpm, n_modes: int = 8) -> dict:
+def campbell(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
+             lin: LinearisedSystem | None = None) -> dict:
     """Frequencies, damping ratios and whirl of the first n_modes at each speed, plus the verdicts.
 
     The static equilibrium and bearing linearisation do not depend on speed (gravity only), so they are
-    computed once.
+    computed once (or passed in).
     """
-    system = build_system(p)
-    lin = linearise(system)
+    system = system or build_system(p)
+    lin = lin or linearise(system)
     rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
     return dict(speeds_rpm=np.asarray(speeds_rpm, float),
                 frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
@@ -185,13 +186,14 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
                     rpm), k_b
 
 
-def campbell_analysis(p, speeds_rpm, n_modes: int = 8) -> dict:
+def campbell_analysis(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
+                      lin: LinearisedSystem | None = None) -> dict:
     """Campbell diagram with its verdicts: :func:`campbell`, plus the least damping ratio with the clearance
     closed at each speed, and the critical speeds where the modes meet 1X and the VC line (B_N x speed)."""
     from .analysis import campbell_crossings
-    system = build_system(p)
-    lin = linearise(system)
-    camp = campbell(p, speeds_rpm, n_modes)
+    system = system or build_system(p)
+    lin = lin or linearise(system)
+    camp = campbell(p, speeds_rpm, n_modes, system, lin)
     cc = [closed_clearance_modes(p, s, system, lin)[0] for s in speeds_rpm]
     camp.update(closed_clearance_stable=np.array([m.stable for m in cc]),
                 closed_clearance_min_zeta=np.array([float(np.min(m.damping_ratios)) for m in cc]),

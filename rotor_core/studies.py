@@ -162,7 +162,7 @@ def modal_study(quick: bool = False) -> dict:
         lin = linearise(system)
         m = coupled_modes(p, system=system, lin=lin)
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
-        camp = campbell_analysis(p, np.linspace(0, 20000, 11 if quick else 41), n_modes=8)
+        camp = campbell_analysis(p, np.linspace(0, 20000, 11 if quick else 41), 8, system, lin)
         flexible = m.frequencies_hz[m.frequencies_hz > 1]
         out[preset] = dict(
             modes=m.to_dict(12), first_natural_hz=float(flexible[0]), closed_clearance=cc.to_dict(12),

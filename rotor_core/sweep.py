@@ -275,9 +275,10 @@ def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, dura
 def _table(grid, cases, rows, meta) -> SweepResult:
     names = list(grid)
     all_keys = sorted({k for c in cases for k in c["overrides"]})
+    defaults = RotorParams.preset(meta["preset"])
     cols = {}
     for k in all_keys:
-        vals = [c["overrides"].get(k, getattr(RotorParams.preset(meta["preset"]), k)) for c in cases]
+        vals = [c["overrides"].get(k, getattr(defaults, k)) for c in cases]
         cols[k] = np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else float)
         if cols[k].dtype == object:
             cols[k] = cols[k].astype(str)
