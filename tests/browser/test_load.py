@@ -37,9 +37,9 @@ def workers(proc) -> int:
 
 def test_eight_concurrent_sessions(server, browser):
     proc = psutil.Process(server["proc"].pid)
-    children_before = workers(proc)
     pages = [open_dashboard(browser, server["url"]) for _ in range(SESSIONS)]
-    assert workers(proc) >= children_before + SESSIONS   # one worker each
+    # one worker each (an earlier test's closed tab may still be winding down its own)
+    assert workers(proc) >= SESSIONS
     latencies, live = [], []
     for rnd in range(ROUNDS):
         moved = {}
@@ -67,8 +67,8 @@ def test_eight_concurrent_sessions(server, browser):
     assert max(live) < 2000
     for page in pages:
         page.close()
-    deadline = time.time() + 30            # closed tabs end their workers
-    while workers(proc) > children_before and time.time() < deadline:
+    deadline = time.time() + 30            # closed tabs end their workers: none left (every test's tab is closed)
+    while workers(proc) > 0 and time.time() < deadline:
         time.sleep(0.5)
-    assert workers(proc) <= children_before
+    assert workers(proc) == 0
     assert liveness_ms(server["base"]) < 2000
