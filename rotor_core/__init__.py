@@ -2,15 +2,37 @@
 
 Public API: :class:`RotorParams` (every parameter, presets), :func:`build_system` (the assembled model and its
 DOF map), :func:`static_equilibrium`, :func:`coupled_modes` / :func:`shaft_modes` / :func:`campbell`,
-:class:`Simulation` / :func:`simulate` (time integration), :class:`SimulationResult`.
+:class:`Simulation` / :func:`simulate` (time integration), :class:`SimulationResult`, and the analyses in
+:mod:`rotor_core.analysis` (:func:`~rotor_core.analysis.steady_state` summarises any run).
 """
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .assembly import CoupledSystem, DofMap, build_system
+from .modal import campbell, coupled_modes, linearise, shaft_modes
 from .params import RotorParams
-from .assembly import DofMap, CoupledSystem, build_system
-from .statics import static_equilibrium
-from .modal import coupled_modes, shaft_modes, campbell, linearise
 from .results import SimulationResult
 from .simulate import Simulation, simulate
+from .statics import static_equilibrium
+from .threads import single_blas_thread
 
-__all__ = ["RotorParams", "DofMap", "CoupledSystem", "build_system", "static_equilibrium", "coupled_modes",
-           "shaft_modes", "campbell", "linearise", "SimulationResult", "Simulation", "simulate"]
-__version__ = "0.1.0"
+try:  # one version source: pyproject.toml, read back from the installed metadata
+    __version__ = version("rotor-core")
+except PackageNotFoundError:  # a checkout used without installing
+    __version__ = "0+unknown"
+
+__all__ = [
+    "CoupledSystem",
+    "DofMap",
+    "RotorParams",
+    "Simulation",
+    "SimulationResult",
+    "build_system",
+    "campbell",
+    "coupled_modes",
+    "linearise",
+    "shaft_modes",
+    "simulate",
+    "single_blas_thread",
+    "static_equilibrium",
+]

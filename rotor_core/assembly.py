@@ -1,41 +1,55 @@
-"""The DOF map and the global linear system of the coupled model (paper eq. 14).
+"""The DOF map and the coupled system assembled from a list of elements (paper eq. 14).
 
-DOF order (chosen so every matrix is banded, half-bandwidth 7, which makes each time step cheap):
+The model is a chain of stations, left to right: each end has a support, its damping ring and its bearing's
+outer ring; the shaft's nodes run between them. The DOF map lists the bodies in that order,
 
-    support_left.x, support_left.y, outer_ring_left.x, outer_ring_left.y,
-    shaft[0].x, shaft[0].y, shaft[0].phi, shaft[0].psi, ..., shaft[NE].psi,
-    outer_ring_right.x, outer_ring_right.y, support_right.x, support_right.y
+    support_left.{x,y}, [ring internals], outer_ring_left.{x,y}, shaft[0..NE].{x,y,phi,psi},
+    outer_ring_right.{x,y}, [ring internals], support_right.{x,y}
 
-The system is ``M X'' + (C + Omega G) X' + K X = F(t) + S^T g(S X, t)`` where everything linear sits in M, C, G,
-K and F, and the only nonlinearity, the two Hertzian bearings, acts through ``S``: four rows picking the shaft
-end node's displacement relative to its outer ring, ``(x_shaft - x_ring, y_shaft - y_ring)`` at each end.
+so that every matrix is banded (half-bandwidth 7 for the paper's machine), which keeps each time step cheap.
+The system is ``M X'' + (C + Omega G) X' + K X = F(t) + S^T g(S X, t)``: everything linear sits in M, C, G, K
+and F; the nonlinear links (the two Hertzian bearings) act through ``S``, whose rows pick each link
+coordinate ``x[plus] - x[minus]``. :class:`DofMap` does all index arithmetic; elements name DOFs only.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bearing import BallBearing, bearing_from_params
-from .damping_ring import DampingRing, ring_from_params
+from .elements import (
+    LinkSet,
+    Shaft,
+    bearings_from_params,
+    rings_from_params,
+    supports_from_params,
+)
+from .elements.protocol import Body
+from .elements.shaft import SHAFT_COMPONENTS, node_name
 from .excitation import BaseExcitation, SpeedProfile
-from .shaft import ShaftMatrices, shaft_from_params, simply_supported_timoshenko_hz
-from .support import Support, support_from_params
-
-SHAFT_COMPONENTS = ("x", "y", "phi", "psi")
 
 
 class DofMap:
-    """Names and indices of every DOF of the coupled system."""
+    """Names and indices of every DOF of the coupled system, from an ordered list of bodies."""
 
-    def __init__(self, n_elements: int):
-        self.n_elements = n_elements
-        names = ["support_left.x", "support_left.y", "outer_ring_left.x", "outer_ring_left.y"]
-        for j in range(n_elements + 1):
-            names += [f"shaft[{j}].{c}" for c in SHAFT_COMPONENTS]
-        names += ["outer_ring_right.x", "outer_ring_right.y", "support_right.x", "support_right.y"]
+    def __init__(self, bodies: list[Body]):
+        self.bodies = list(bodies)
+        names = [n for b in self.bodies for n in b.dof_names]
+        if len(set(names)) != len(names):
+            raise ValueError("two bodies declare the same DOF name")
         self.names = names
         self._index = {n: i for i, n in enumerate(names)}
+        self.shaft_nodes = [j for j in range(len(names)) if f"{node_name(j)}.x" in self._index]
+        self.n_elements = len(self.shaft_nodes) - 1
+
+    @classmethod
+    def standard(cls, n_elements: int) -> DofMap:
+        """The paper's layout without internal coordinates (as in the docstring above)."""
+        left = [Body("support_left"), Body("outer_ring_left")]
+        right = [Body("outer_ring_right"), Body("support_right")]
+        shaft = [Body(node_name(j), SHAFT_COMPONENTS) for j in range(n_elements + 1)]
+        return cls(left + shaft + right)
 
     def __len__(self) -> int:
         return len(self.names)
@@ -46,18 +60,58 @@ class DofMap:
         except KeyError:
             raise KeyError(f"no DOF named {name!r}") from None
 
-    def shaft(self, node: int, component: str = "x") -> int:
+    def indices(self, names) -> np.ndarray:
+        return np.array([self.index(n) for n in names], dtype=np.int64)
+
+    def check_node(self, node: int) -> int:
         if not 0 <= node <= self.n_elements:
             raise ValueError(f"shaft node must be in 0..{self.n_elements}, got {node}")
-        return 4 + 4 * node + SHAFT_COMPONENTS.index(component)
+        return node
+
+    @staticmethod
+    def shaft_name(node: int, component: str = "x") -> str:
+        return f"{node_name(node)}.{component}"
+
+    def shaft(self, node: int, component: str = "x") -> int:
+        return self.index(self.shaft_name(self.check_node(node), component))
+
+    def shaft_indices(self, component: str) -> np.ndarray:
+        """Index of ``component`` at every shaft node, node 0 first."""
+        return self.indices([self.shaft_name(j, component) for j in self.shaft_nodes])
 
     @property
     def shaft_slice(self) -> slice:
-        return slice(4, 4 + 4 * (self.n_elements + 1))
+        first = self.index(self.shaft_name(0, "x"))
+        return slice(first, first + len(SHAFT_COMPONENTS) * len(self.shaft_nodes))
 
     def body(self, side: str, kind: str, component: str) -> int:
         """E.g. body('left', 'outer_ring', 'y')."""
         return self.index(f"{kind}_{side}.{component}")
+
+    def selection(self, pairs: list[tuple[str, str | None]]) -> np.ndarray:
+        """S with one row per (plus, minus) pair: (S x)_k = x[plus_k] - x[minus_k] (minus None: the fixed
+        frame)."""
+        S = np.zeros((len(pairs), len(self)))
+        for k, (plus, minus) in enumerate(pairs):
+            S[k, self.index(plus)] = 1.0
+            if minus is not None:
+                S[k, self.index(minus)] = -1.0
+        return S
+
+    def scatter(self, blocks, n_dof: int | None = None):
+        """Assemble element blocks into global (M, C, G, K, gravity load per unit g)."""
+        n = n_dof or len(self)
+        M, C, G, K = (np.zeros((n, n)) for _ in range(4))
+        q = np.zeros(n)
+        for b in blocks:
+            idx = self.indices(b.dofs)
+            ix = np.ix_(idx, idx)
+            for target, part in ((M, b.mass), (C, b.damping), (G, b.gyroscopic), (K, b.stiffness)):
+                if part is not None:
+                    target[ix] += part
+            if b.gravity is not None:
+                q[idx] += b.gravity
+        return M, C, G, K, q
 
 
 @dataclass
@@ -66,109 +120,87 @@ class CoupledSystem:
 
     dofs: DofMap
     mass: np.ndarray
-    damping: np.ndarray          # rotor Rayleigh + bearing + ring (viscous form) + support damping
-    gyroscopic: np.ndarray       # multiplied by the spin speed Omega [rad/s]
-    stiffness: np.ndarray        # shaft + ring + support springs (not the bearings)
-    gravity_load: np.ndarray     # [N]
-    selection: np.ndarray        # S, 4 x n: relative (dx, dy) at the left then the right bearing
-    bearing: BallBearing
-    ring: DampingRing
-    support: Support
+    damping: np.ndarray  # rotor Rayleigh + bearing + ring (viscous form) + support damping
+    gyroscopic: np.ndarray  # multiplied by the spin speed Omega [rad/s]
+    stiffness: np.ndarray  # shaft + ring + support springs (not the bearings)
+    gravity_load: np.ndarray  # [N]
+    selection: np.ndarray  # S, one row per link coordinate (left bearing x, y, then right)
+    links: LinkSet
+    elements: list
     base: BaseExcitation
     speed: SpeedProfile
     unbalance_kgm: float
     unbalance_node: int
-    cage_angle0_rad: float
-    shaft: ShaftMatrices
     rayleigh: dict = field(default_factory=dict)
 
     @property
     def n_dof(self) -> int:
         return self.mass.shape[0]
 
+    def of_type(self, cls) -> list:
+        return [e for e in self.elements if isinstance(e, cls)]
+
+    @property
+    def bearings(self) -> list:
+        from .elements import BallBearing
+
+        return self.of_type(BallBearing)
+
+    @property
+    def supports(self) -> list:
+        from .elements import Support
+
+        return self.of_type(Support)
+
+    @property
+    def shaft(self):
+        return self.of_type(Shaft)[0].matrices
+
+    @property
+    def clearance_m(self) -> float:
+        """The largest bearing clearance (the natural length scale of the links) [m]."""
+        return max((b.clearance_m for b in self.bearings), default=0.0)
+
     def base_load_coefficients(self):
         """(dof indices, sin coefficient, cos coefficient) [N] of the foundation forcing k y_s + c y_s'."""
-        dofs, s_coef, c_coef = [], [], []
-        w = 2 * np.pi * self.base.frequency_hz
-        for side in ("left", "right"):
-            for axis, comp in enumerate("xy"):
-                weight = self.base.axes[axis] * self.base.amplitude_m
-                if weight == 0.0:
-                    continue
-                dofs.append(self.dofs.body(side, "support", comp))
-                s_coef.append(self.support.stiffness[axis] * weight)
-                c_coef.append(self.support.damping[axis] * weight * w)
-        return np.array(dofs, dtype=np.int64), np.array(s_coef), np.array(c_coef)
+        rows = [row for s in self.supports for row in s.base_load(self.base)]
+        return (
+            self.dofs.indices([r[0] for r in rows]),
+            np.array([r[1] for r in rows], dtype=float),
+            np.array([r[2] for r in rows], dtype=float),
+        )
+
+    def unbalance_dofs(self) -> np.ndarray:
+        return self.dofs.indices([self.dofs.shaft_name(self.unbalance_node, c) for c in "xy"])
+
+    def link_forces(self, X: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Link forces g(S X) at time t (numpy reference laws), stacked as the rows of S."""
+        return self.links.force(self.selection @ X, t, float(self.speed.angle(t)))
 
 
-def rayleigh_coefficients(xi1: float, xi2: float, w1: float, w2: float) -> tuple[float, float]:
-    """Mass and stiffness coefficients (a, b) of C = a M + b K (paper, after eq. 8)."""
-    a = 2 * w1 * w2 * (xi1 * w2 - xi2 * w1) / (w2**2 - w1**2)
-    b = 2 * (xi2 * w2 - xi1 * w1) / (w2**2 - w1**2)
-    return a, b
+def station_order(shaft: Shaft, left: list, right: list) -> list[Body]:
+    """Bodies in chain order: the left station's elements outside in, the shaft, the right station inside out.
+    ``left``/``right``: that station's elements from the foundation to the shaft."""
+    bodies = [b for e in left for b in e.bodies()]
+    bodies += shaft.bodies()
+    bodies += [b for e in reversed(right) for b in reversed(e.bodies())]
+    return bodies
 
 
 def build_system(p) -> CoupledSystem:
     """Assemble the coupled rotor-bearing-ring-support system for parameters ``p``."""
     p.check()
-    shaft = shaft_from_params(p)
-    dofs = DofMap(p.n_elements)
-    n = len(dofs)
-    ss = dofs.shaft_slice
-    g = p.gravity_m_s2
-
-    M = np.zeros((n, n)); C = np.zeros((n, n)); G = np.zeros((n, n)); K = np.zeros((n, n)); F = np.zeros(n)
-
-    # Shaft with inner rings on its end nodes.
-    Ms = shaft.mass.copy()
-    for node in (0, p.n_elements):
-        for comp in (0, 1):
-            Ms[4 * node + comp, 4 * node + comp] += p.inner_ring_mass_kg
-    M[ss, ss] = Ms
-    K[ss, ss] = shaft.stiffness
-    G[ss, ss] = shaft.gyroscopic
-    F[ss] = shaft.gravity * g
-    for node in (0, p.n_elements):
-        F[dofs.shaft(node, "y")] -= p.inner_ring_mass_kg * g
-
-    # Rotor Rayleigh damping from xi1, xi2 at the shaft's first two pinned-pinned bending frequencies: a
-    # property of the rotor alone, well defined whatever the nonlinear bearings do (the paper does not say
-    # which frequencies it used).
-    w1 = 2 * np.pi * simply_supported_timoshenko_hz(1, p.length_m, shaft.section, p.youngs_modulus_pa,
-                                                    p.poisson, p.density_kg_m3)
-    w2 = 2 * np.pi * simply_supported_timoshenko_hz(2, p.length_m, shaft.section, p.youngs_modulus_pa,
-                                                    p.poisson, p.density_kg_m3)
-    a, b = rayleigh_coefficients(p.rayleigh_xi1, p.rayleigh_xi2, w1, w2)
-    C[ss, ss] = a * Ms + b * shaft.stiffness
-
-    bearing = bearing_from_params(p)
-    ring = ring_from_params(p)
-    support = support_from_params(p)
-    S = np.zeros((4, n))
-    for k, (side, node) in enumerate((("left", 0), ("right", p.n_elements))):
-        for comp_i, comp in enumerate("xy"):
-            i_shaft = dofs.shaft(node, comp)
-            i_ring = dofs.body(side, "outer_ring", comp)
-            S[2 * k + comp_i, i_shaft] = 1.0
-            S[2 * k + comp_i, i_ring] = -1.0
-            # Bearing viscous damping on the relative velocity (eqs. 5-6).
-            C[np.ix_([i_shaft, i_ring], [i_shaft, i_ring])] += bearing.damping * np.array([[1, -1], [-1, 1]])
-        ring_i = [dofs.body(side, "outer_ring", c) for c in "xy"]
-        sup_i = [dofs.body(side, "support", c) for c in "xy"]
-        idx = ring_i + sup_i
-        Kr, Cr = ring.stiffness_matrix(), ring.damping_matrix()
-        K[np.ix_(idx, idx)] += np.block([[Kr, -Kr], [-Kr, Kr]])
-        C[np.ix_(idx, idx)] += np.block([[Cr, -Cr], [-Cr, Cr]])
-        for c_i, c in enumerate("xy"):
-            M[ring_i[c_i], ring_i[c_i]] += p.outer_ring_mass_kg
-            M[sup_i[c_i], sup_i[c_i]] += p.support_mass_kg
-            K[sup_i[c_i], sup_i[c_i]] += support.stiffness[c_i]
-            C[sup_i[c_i], sup_i[c_i]] += support.damping[c_i]
-        F[ring_i[1]] -= p.outer_ring_mass_kg * g
-        F[sup_i[1]] -= p.support_mass_kg * g
-
+    shaft = Shaft.from_params(p)
+    bearings = bearings_from_params(p)
+    rings = rings_from_params(p)
+    supports = supports_from_params(p)
+    stations = {side: [supports[k], rings[k], bearings[k]] for k, side in enumerate(("left", "right"))}
+    dofs = DofMap(station_order(shaft, stations["left"], stations["right"]))
+    elements = [shaft, *bearings, *rings, *supports]
+    M, C, G, K, q = dofs.scatter([b for e in elements for b in e.blocks()])
+    links = LinkSet(list(bearings))
+    S = dofs.selection([pair for link in links.links for pair in link.coordinates()])
     base = BaseExcitation(p.base_amplitude_m, p.base_frequency_hz, p.base_direction)
     speed = SpeedProfile(p.omega_rad_s, p.angular_accel_rad_s2, p.final_speed_rpm * 2 * np.pi / 60)
-    return CoupledSystem(dofs, M, C, G, K, F, S, bearing, ring, support, base, speed, p.unbalance_kgm,
-                         p.unbalance_node_used, np.deg2rad(p.cage_angle0_deg), shaft,
-                         rayleigh=dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi))
+    return CoupledSystem(dofs, M, C, G, K, q * p.gravity_m_s2, S, links, elements, base, speed,
+                         p.unbalance_kgm, p.unbalance_node_used, rayleigh=dict(shaft.rayleigh))

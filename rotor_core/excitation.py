@@ -1,9 +1,15 @@
-"""Base (foundation) motion, shaft speed and unbalance as functions of time."""
+"""Base (foundation) motion, shaft speed and unbalance as functions of time: each written once.
+
+The speed profile and the unbalance force are compiled scalar functions, called by the time-step kernel at
+every step and (through the array wrappers here) by everything else, so the two can never disagree.
+"""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -12,7 +18,7 @@ class BaseExcitation:
 
     amplitude_m: float
     frequency_hz: float
-    direction: str   # "y" | "x" | "xy"
+    direction: str  # "y" | "x" | "xy"
 
     @property
     def axes(self) -> np.ndarray:
@@ -27,6 +33,32 @@ class BaseExcitation:
         return self.amplitude_m * w * np.cos(w * np.asarray(t))
 
 
+@njit(cache=True)
+def speed_state(t, omega0, alpha, omega_max):
+    """(Omega [rad/s], dOmega/dt [rad/s^2], shaft angle [rad]) at time t [s]: constant speed omega0, or a ramp
+    at alpha from omega0 that stops accelerating at omega_max."""
+    if alpha <= 0.0:
+        return omega0, 0.0, omega0 * t
+    t_top = (omega_max - omega0) / alpha
+    if t < t_top:
+        return omega0 + alpha * t, alpha, omega0 * t + 0.5 * alpha * t * t
+    return omega_max, 0.0, omega0 * t_top + 0.5 * alpha * t_top * t_top + omega_max * (t - t_top)
+
+
+@njit(cache=True)
+def _speed_states(t, omega0, alpha, omega_max, out):
+    for i in range(t.shape[0]):
+        out[0, i], out[1, i], out[2, i] = speed_state(t[i], omega0, alpha, omega_max)
+
+
+@njit(cache=True)
+def unbalance_force(u_kgm, omega, alpha, angle):
+    """Unbalance force (F_x, F_y) [N] of mass-eccentricity U [kg m], with the angular-acceleration term."""
+    c = np.cos(angle)
+    s = np.sin(angle)
+    return u_kgm * (omega * omega * c + alpha * s), u_kgm * (omega * omega * s - alpha * c)
+
+
 @dataclass(frozen=True)
 class SpeedProfile:
     """Constant speed, or a ramp at ``alpha`` from ``omega0`` until ``omega_max`` (run-up) [rad/s]."""
@@ -35,31 +67,25 @@ class SpeedProfile:
     alpha: float = 0.0
     omega_max: float = 0.0
 
+    @property
+    def top(self) -> float:
+        return max(self.omega_max, self.omega0)
+
+    def _states(self, t) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((3, t.shape[0]))
+        _speed_states(t, self.omega0, self.alpha, self.top, out)
+        return out
+
     def omega(self, t):
-        t = np.asarray(t, dtype=float)
-        if self.alpha <= 0:
-            return np.full_like(t, self.omega0)
-        return np.minimum(self.omega0 + self.alpha * t, max(self.omega_max, self.omega0))
+        return self._states(t)[0].reshape(np.shape(t))
+
+    def accel(self, t):
+        return self._states(t)[1].reshape(np.shape(t))
 
     def angle(self, t):
         """Shaft rotation angle [rad]."""
-        t = np.asarray(t, dtype=float)
-        if self.alpha <= 0:
-            return self.omega0 * t
-        top = max(self.omega_max, self.omega0)
-        t_top = (top - self.omega0) / self.alpha
-        ramp = self.omega0 * t + 0.5 * self.alpha * t**2
-        after = self.omega0 * t_top + 0.5 * self.alpha * t_top**2 + top * (t - t_top)
-        return np.where(t < t_top, ramp, after)
+        return self._states(t)[2].reshape(np.shape(t))
 
-    def accel(self, t):
-        t = np.asarray(t, dtype=float)
-        if self.alpha <= 0:
-            return np.zeros_like(t)
-        return np.where(self.omega0 + self.alpha * t < self.omega_max, self.alpha, 0.0)
-
-
-def unbalance_force(u_kgm: float, omega, alpha, angle):
-    """Unbalance force (F_x, F_y) [N] of mass-eccentricity U [kg m], with the angular-acceleration term."""
-    c, s = np.cos(angle), np.sin(angle)
-    return u_kgm * (omega**2 * c + alpha * s), u_kgm * (omega**2 * s - alpha * c)
+    def rpm(self, t):
+        return self.omega(t) * 60.0 / (2.0 * np.pi)

@@ -1,15 +1,15 @@
-"""Newmark time integration with Newton iterations on a few nonlinear DOFs, chunked and resumable.
+"""Newmark time integration with Newton iterations on a few nonlinear coordinates, chunked and resumable.
 
 The integrator knows no rotordynamics. It solves
 
     M a + (C + Omega(t) G) v + K x = f0 + sum_h (s_h sin(w_h t) + c_h cos(w_h t)) e_h
                                      + U (Omega^2 cos th + alpha sin th, Omega^2 sin th - alpha cos th) e_rot
-                                     + S^T g(S x, phase(t))
+                                     + S^T g(S x, t, th)
 
-with M, C, G, K banded (half-bandwidth ``bw``), a speed profile Omega(t) (constant or ramped), harmonic and
-rotating loads, and a local nonlinear force ``g`` on the few coordinates ``r = S x``. The only physics it calls
-is :func:`rotor_core.contact_kernel.local_force` (``g`` and its Jacobian for given ``r`` and phase angle), the
-single seam where the bearing law enters.
+with M, C, G, K banded (half-bandwidth ``bw``), a speed profile Omega(t) (constant or ramped) with shaft angle
+th, harmonic and rotating loads, and a local nonlinear force ``g`` on the few coordinates ``r = S x``. ``g`` is
+a :class:`~rotor_core.elements.protocol.CompiledLaw` passed in as compiled functions: numba compiles (and
+caches) one kernel per law, so a new law needs no edit here and costs no speed.
 
 Each step is implicit (Newmark, average acceleration by default). Because the nonlinearity lives in
 ``m = len(r)`` coordinates only, the step is solved exactly around one factorisation of the effective stiffness
@@ -20,33 +20,108 @@ Each step is implicit (Newmark, average acceleration by default). Because the no
 Newton works on the m-vector r alone; the full state follows from one rank-m update.
 
 Why a dense inverse: for the ~100 DOFs of this model a dense, contiguous matrix-vector product with K_hat^-1
-(vectorised, ~1 us) beats the banded triangular solves (a dependency chain through every row, ~1.6 us
-measured); the banded products with M and C stay banded (padded to fixed length so they vectorise too).
-The inverse is made once at constant speed. On a speed ramp it is remade whenever the speed has moved by more
-than ``refactor_tol`` times the top speed since the last one, so the gyroscopic term is within that fraction of
-its top-speed value of the exact ramp's (1e-3 by default: about 1000 inversions over the paper's run-up, every
-~4000 steps; the unbalance force and the cage angle follow the exact ramp at every step).
+(four rows at a time, 0.80 us measured for n = 92) beats the banded triangular solves (a dependency chain
+through every row, ~1.6 us measured). The M and C products stay banded, stored diagonal by diagonal so each
+diagonal is one contiguous vectorised sweep (0.35 us for both, against 0.97 us row by row: see
+``benchmarks/bench_solver.py``). The inverse is made once at constant speed. On a speed ramp it is remade
+whenever the speed has moved by more than ``refactor_tol`` times the top speed since the last one, so the
+gyroscopic term is within that fraction of its top-speed value of the exact ramp's (1e-3 by default: about 1000
+inversions over the paper's run-up; the unbalance force and the link laws follow the exact ramp every step).
+The inverse is written out (Gauss-Jordan) rather than taken from LAPACK so it runs in the calling thread on
+every machine, whatever BLAS threading is set.
 """
+
 from __future__ import annotations
 
+import hashlib
+import importlib.util
+import os
+import re
+import sys
+from enum import IntEnum
+from typing import NamedTuple
+
 import numpy as np
-from numba import njit
 
-from .contact_kernel import local_force
+class Status(IntEnum):
+    """How a chunk ended."""
 
-STATUS_OK, STATUS_DIVERGED, STATUS_NEWTON_FAILED = 0, 1, 2
-# Let LLVM reassociate sums and fuse multiply-adds (vectorised band products); no 'nnan'/'ninf', so the
-# divergence check for non-finite values keeps working.
-_FAST = {"reassoc", "contract"}
+    OK = 0
+    DIVERGED = 1  # a state value left the bound or became non-finite
+    NEWTON_FAILED = 2  # the link forces could not be balanced within newton_max iterations
+
+
+class Banded(NamedTuple):
+    """M, C, G, K in diagonal-major band storage ``B[k, i] = A[i, i + k - bw]`` (see :func:`to_band`)."""
+
+    mass: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    stiffness: np.ndarray
+    bw: int
+
+
+class Loads(NamedTuple):
+    """Constant, harmonic and rotating (unbalance) loads."""
+
+    constant: np.ndarray  # f0 [N]
+    harm_dof: np.ndarray  # int64
+    harm_sin: np.ndarray  # [N]
+    harm_cos: np.ndarray  # [N]
+    harm_w: np.ndarray  # [rad/s]
+    rot_dof: np.ndarray  # int64 (x, y) of the unbalance node
+    rot_u: float  # U [kg m]
+
+
+class Speed(NamedTuple):
+    omega0: float  # [rad/s]
+    alpha: float  # [rad/s^2]
+    omega_max: float  # [rad/s]
+
+
+class Links(NamedTuple):
+    """The link coordinates r = S x (S in sparse row form) and the compiled law's data (one row each)."""
+
+    ptr: np.ndarray
+    col: np.ndarray
+    val: np.ndarray
+    params: np.ndarray
+    work: np.ndarray
+
+
+class Controls(NamedTuple):
+    beta: float
+    gamma: float
+    limit: float  # |x| bound [m or rad] past which a step counts as divergence
+    newton_tol: float  # [m], on the link coordinates
+    newton_max: int
+    refactor_tol: float
+
+
+class Recorder(NamedTuple):
+    idx: np.ndarray  # DOF indices to keep
+    every: int  # keep every k-th step (global step index)
+    out: np.ndarray  # (capacity, len(idx))
+    t: np.ndarray  # (capacity,)
+
+
+class State(NamedTuple):
+    """x, v, a (advanced in place) and the link coordinates at the last three steps (Newton's start)."""
+
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    link_history: np.ndarray  # (3, m)
 
 
 def to_band(A: np.ndarray, bw: int) -> np.ndarray:
-    """Band storage B[i, j - i + bw] = A[i, j] for |i - j| <= bw; checks nothing is lost."""
+    """Diagonal-major band storage B[k, i] = A[i, i + k - bw] for |k - bw| <= bw; checks nothing is lost."""
     n = A.shape[0]
-    B = np.zeros((n, 2 * bw + 1))
-    for i in range(n):
-        lo, hi = max(0, i - bw), min(n, i + bw + 1)
-        B[i, lo - i + bw:hi - i + bw] = A[i, lo:hi]
+    B = np.zeros((2 * bw + 1, n))
+    for k in range(2 * bw + 1):
+        off = k - bw
+        i = np.arange(max(0, -off), min(n, n - off))
+        B[k, i] = A[i, i + off]
     mask = np.abs(np.subtract.outer(np.arange(n), np.arange(n))) > bw
     if np.any(A[mask] != 0.0):
         raise ValueError(f"matrix has entries outside half-bandwidth {bw}")
@@ -62,261 +137,90 @@ def bandwidth(*mats: np.ndarray) -> int:
     return bw
 
 
-@njit(cache=True)
-def _speed(t, omega0, alpha, omega_max):
-    """(Omega, dOmega/dt, angle) of the speed profile at time t."""
-    if alpha <= 0.0:
-        return omega0, 0.0, omega0 * t
-    t_top = (omega_max - omega0) / alpha
-    if t < t_top:
-        return omega0 + alpha * t, alpha, omega0 * t + 0.5 * alpha * t * t
-    return omega_max, 0.0, omega0 * t_top + 0.5 * alpha * t_top * t_top + omega_max * (t - t_top)
+def banded(M, C, G, K) -> Banded:
+    bw = bandwidth(M, C, G, K)
+    return Banded(to_band(M, bw), to_band(C, bw), to_band(G, bw), to_band(K, bw), bw)
 
 
-@njit(cache=True)
-def _invert(A, out):
-    """out = A^-1 by Gauss-Jordan elimination with partial pivoting (A is overwritten).
-
-    Written out rather than np.linalg.inv: LAPACK through OpenBLAS starts its own threads, and two worker
-    processes each running them on two cores were measured 10x slower; this is single-threaded and the same
-    on every machine."""
-    n = A.shape[0]
-    for i in range(n):
-        for j in range(n):
-            out[i, j] = 1.0 if i == j else 0.0
-    for k in range(n):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > big:
-                big = abs(A[i, k]); p = i
-        if big == 0.0:
-            raise ZeroDivisionError("singular effective stiffness")
-        if p != k:
-            for j in range(n):
-                A[k, j], A[p, j] = A[p, j], A[k, j]
-                out[k, j], out[p, j] = out[p, j], out[k, j]
-        inv = 1.0 / A[k, k]
-        for j in range(n):
-            A[k, j] *= inv
-            out[k, j] *= inv
-        for i in range(n):
-            if i != k:
-                f = A[i, k]
-                if f != 0.0:
-                    for j in range(n):
-                        A[i, j] -= f * A[k, j]
-                        out[i, j] -= f * out[k, j]
+def sparse_rows(S: np.ndarray):
+    """(row pointers, columns, values) of a matrix with few nonzeros per row."""
+    ptr = np.zeros(S.shape[0] + 1, np.int64)
+    cols, vals = [], []
+    for i, row in enumerate(S):
+        nz = np.flatnonzero(row)
+        cols.extend(nz)
+        vals.extend(row[nz])
+        ptr[i + 1] = len(cols)
+    return ptr, np.array(cols, np.int64), np.array(vals, float)
 
 
-@njit(cache=True)
-def _factor(Mb, Cb, Gb, Kb, omega, a0, a1, bw, Ceff, Kinv, S, Z, A):
-    """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
-    n = Mb.shape[0]
-    m = S.shape[0]
-    Khat = np.zeros((n, n))
-    for i in range(n):
-        for k in range(2 * bw + 1):
-            Ceff[i, k] = Cb[i, k] + omega * Gb[i, k]
-            j = i + k - bw
-            if 0 <= j < n:
-                Khat[i, j] = Kb[i, k] + a0 * Mb[i, k] + a1 * Ceff[i, k]
-    _invert(Khat, Kinv)
-    for i in range(n):
-        for c in range(m):
-            s = 0.0
-            for j in range(n):
-                s += Kinv[i, j] * S[c, j]
-            Z[i, c] = s
-    for r in range(m):
-        for c in range(m):
-            s = 0.0
-            for i in range(n):
-                s += S[r, i] * Z[i, c]
-            A[r, c] = s
+
+# ---------------------------------------------------------------------- one kernel per combination of laws
+_KERNELS: dict = {}
+_BINDING = re.compile(r"# --- link law binding.*?# --- end of link law binding ---", re.S)
 
 
-@njit(cache=True)
-def _solve_small(J, b):
-    """Gaussian elimination with partial pivoting on a small dense system (m <= ~8); overwrites J and b."""
-    m = b.shape[0]
-    for k in range(m):
-        p = k
-        for i in range(k + 1, m):
-            if abs(J[i, k]) > abs(J[p, k]):
-                p = i
-        if p != k:
-            for j in range(m):
-                J[k, j], J[p, j] = J[p, j], J[k, j]
-            b[k], b[p] = b[p], b[k]
-        for i in range(k + 1, m):
-            l = J[i, k] / J[k, k]
-            for j in range(k, m):
-                J[i, j] -= l * J[k, j]
-            b[i] -= l * b[k]
-    for i in range(m - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, m):
-            s -= J[i, j] * b[j]
-        b[i] = s / J[i, i]
+def _import_line(fn, alias: str) -> str:
+    py = getattr(fn, "py_func", fn)
+    return f"from {py.__module__} import {py.__name__} as {alias}"
 
 
-@njit(cache=True)
-def _selection_rows(S):
-    """Sparse form of S (each row has a few nonzeros): (row pointers, columns, values)."""
-    m, n = S.shape
-    nnz = 0
-    for i in range(m):
-        for j in range(n):
-            if S[i, j] != 0.0:
-                nnz += 1
-    ptr = np.zeros(m + 1, np.int64); col = np.empty(nnz, np.int64); val = np.empty(nnz)
-    q = 0
-    for i in range(m):
-        for j in range(n):
-            if S[i, j] != 0.0:
-                col[q] = j; val[q] = S[i, j]; q += 1
-        ptr[i + 1] = q
-    return ptr, col, val
+def _stacking_source(groups) -> str:
+    """Source of link_prepare / link_force calling each group's law on its rows and coordinates."""
+    lines = [_import_line(g.prepare, f"_prepare_{k}") + "  # noqa" for k, g in enumerate(groups)]
+    lines += [_import_line(g.force, f"_force_{k}") + "  # noqa" for k, g in enumerate(groups)]
+    prep, force = [], []
+    row = coord = 0
+    for k, g in enumerate(groups):
+        r0, r1, c0, c1 = row, row + g.instances, coord, coord + g.instances * g.coords
+        p_cols, w_cols = g.params.shape[1], max(g.work_size, 1)
+        prep.append(f"    _prepare_{k}(t, shaft_angle, params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}])")
+        force.append(f"    _force_{k}(r[{c0}:{c1}], params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}], "
+                     f"g[{c0}:{c1}], dg[{c0}:{c1}, {c0}:{c1}])")
+        row, coord = r1, c1
+    return "\n".join(lines + ["", "", "@njit(cache=True)", "def link_prepare(t, shaft_angle, params, work):",
+                              *(prep or ["    pass"]), "", "", "@njit(cache=True)",
+                              "def link_force(r, params, work, g, dg):", *(force or ["    pass"])])
 
 
-@njit(cache=True, fastmath=_FAST)
-def run_chunk(n_steps, step0, h, x, v, a,
-              Mb, Cb, Gb, Kb, bw,
-              f0, harm_dof, harm_sin, harm_cos, harm_w,
-              rot_dof, rot_u,
-              omega0, alpha, omega_max,
-              S, phase0, phase_ratio, nl_params, nl_state,
-              beta, gamma,
-              rec_idx, rec_every, rec_out, rec_t,
-              limit, newton_tol, newton_max, refactor_tol):
-    """Advance (x, v, a) in place by up to n_steps steps from step index step0 (t = step index * h).
-
-    ``nl_state`` (2 x m) holds r at the last two steps (Newton's extrapolated start); it is read and updated, so
-    a run split into chunks is bit-for-bit the same as one run. Records x[rec_idx] every rec_every-th step (global step index) into rec_out / rec_t. A step fails when any
-    |x| (m or rad) exceeds ``limit`` or is not finite, or Newton does not reach ``newton_tol`` in newton_max.
-    Returns (status, steps_done, n_recorded, total_newton_iterations).
-    """
-    n = x.shape[0]
-    m = S.shape[0]
-    a0 = 1.0 / (beta * h * h); a1 = gamma / (beta * h); a2 = 1.0 / (beta * h)
-    a3 = 1.0 / (2.0 * beta) - 1.0; a4 = gamma / beta - 1.0; a5 = h * (gamma / (2.0 * beta) - 1.0)
-    ramp = alpha > 0.0
-    nb = 2 * bw + 1
-    Ceff = np.empty_like(Cb); Kinv = np.empty((n, n))
-    Z = np.empty((n, m)); A = np.empty((m, m))
-    om, _, _ = _speed((step0 + 1) * h, omega0, alpha, omega_max)
-    _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Kinv, S, Z, A)
-    om_factored = om
-    s_ptr, s_col, s_val = _selection_rows(S)
-
-    # tmp1, tmp2 carry bw zeros on each side so every band row is one fixed-length product
-    tmp1 = np.zeros(n + 2 * bw); tmp2 = np.zeros(n + 2 * bw); rhs = np.empty(n); xl = np.empty(n)
-    r = np.empty(m); r_old = np.empty(m); r_lin = np.empty(m); g = np.empty(m); dg = np.zeros((m, m))
-    res = np.empty(m); J = np.empty((m, m))
-    for i in range(m):
-        r[i] = nl_state[0, i]
-        r_old[i] = nl_state[1, i]
-    n_rec = 0
-    total_it = 0
-    for k in range(n_steps):
-        step = step0 + k + 1
-        t = step * h
-        om, al, ang = _speed(t, omega0, alpha, omega_max)
-        if ramp and abs(om - om_factored) > refactor_tol * max(omega_max, 1.0):
-            _factor(Mb, Cb, Gb, Kb, om, a0, a1, bw, Ceff, Kinv, S, Z, A)
-            om_factored = om
-        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), one pass over both bands.
-        for i in range(n):
-            tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
-            tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
-        for i in range(n):
-            s = f0[i]
-            for kk in range(nb):
-                s += Mb[i, kk] * tmp1[i + kk] + Ceff[i, kk] * tmp2[i + kk]
-            rhs[i] = s
-        for q in range(harm_dof.shape[0]):
-            rhs[harm_dof[q]] += harm_sin[q] * np.sin(harm_w[q] * t) + harm_cos[q] * np.cos(harm_w[q] * t)
-        if rot_u != 0.0:
-            c = np.cos(ang); s = np.sin(ang)
-            rhs[rot_dof[0]] += rot_u * (om * om * c + al * s)
-            rhs[rot_dof[1]] += rot_u * (om * om * s - al * c)
-        for i in range(n):                 # x_lin = K_hat^-1 rhs
-            s = 0.0
-            for j in range(n):
-                s += Kinv[i, j] * rhs[j]
-            xl[i] = s
-        for i in range(m):
-            s = 0.0
-            for q in range(s_ptr[i], s_ptr[i + 1]):
-                s += s_val[q] * xl[s_col[q]]
-            r_lin[i] = s
-        # Newton on r = r_lin + A g(r), from a linear extrapolation of the last two steps.
-        phase = phase0 + phase_ratio * ang
-        cph = np.cos(phase); sph = np.sin(phase)
-        for i in range(m):
-            guess = 2.0 * r[i] - r_old[i]
-            r_old[i] = r[i]
-            r[i] = guess
-        it = 0
-        converged = m == 0
-        while not converged and it < newton_max:
-            it += 1
-            local_force(r, cph, sph, nl_params, g, dg)
-            for i in range(m):
-                s = r[i] - r_lin[i]
-                for j in range(m):
-                    s -= A[i, j] * g[j]
-                res[i] = -s
-                for j in range(m):
-                    sj = 0.0
-                    for q in range(m):
-                        sj -= A[i, q] * dg[q, j]
-                    J[i, j] = sj + (1.0 if i == j else 0.0)
-            _solve_small(J, res)
-            dmax = 0.0
-            for i in range(m):
-                r[i] += res[i]
-                if abs(res[i]) > dmax:
-                    dmax = abs(res[i])
-            if dmax < newton_tol:
-                converged = True
-                # g at the final r to first order (the step is below tolerance): saves a force evaluation
-                for i in range(m):
-                    s = g[i]
-                    for j in range(m):
-                        s += dg[i, j] * res[j]
-                    g[i] = s
-        total_it += it
-        if not converged:
-            _store(nl_state, r, r_old)
-            return STATUS_NEWTON_FAILED, k, n_rec, total_it
-        # New state: x = x_lin + Z g; Newmark updates of a and v.
-        bad = False
-        for i in range(n):
-            xn = xl[i]
-            for j in range(m):
-                xn += Z[i, j] * g[j]
-            an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
-            v[i] = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
-            a[i] = an
-            x[i] = xn
-            if not (abs(xn) < limit):     # also catches NaN
-                bad = True
-        if step % rec_every == 0 and n_rec < rec_out.shape[0]:
-            for q in range(rec_idx.shape[0]):
-                rec_out[n_rec, q] = x[rec_idx[q]]
-            rec_t[n_rec] = t
-            n_rec += 1
-        if bad:
-            _store(nl_state, r, r_old)
-            return STATUS_DIVERGED, k + 1, n_rec, total_it
-    _store(nl_state, r, r_old)
-    return STATUS_OK, n_steps, n_rec, total_it
+def _kernel_dir() -> str:
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "rotor_core_kernels")
 
 
-@njit(cache=True)
-def _store(nl_state, r, r_old):
-    for i in range(r.shape[0]):
-        nl_state[0, i] = r[i]
-        nl_state[1, i] = r_old[i]
+def kernel_for(groups: list) -> object:
+    """The compiled ``run_chunk`` for link laws ``groups`` (:class:`~rotor_core.elements.protocol.CompiledLaw`
+    per group of stacked links, in coordinate order)."""
+    from . import kernel as default
+    from .elements.ball_bearing import _force, _prepare
+
+    key = tuple((g.prepare, g.force, g.instances, g.params.shape[1], g.work_size, g.coords) for g in groups)
+    if len(groups) == 1 and groups[0].prepare is _prepare and groups[0].force is _force:
+        return default.run_chunk
+    if key in _KERNELS:
+        return _KERNELS[key]
+    text = open(default.__file__).read()
+    text = _BINDING.sub(lambda _: _stacking_source(groups), text)
+    digest = hashlib.sha1(text.encode()).hexdigest()[:16]
+    folder = _kernel_dir()
+    os.makedirs(folder, exist_ok=True)
+    path = os.path.join(folder, f"kernel_{digest}.py")
+    if not os.path.exists(path):
+        tmp = f"{path}.{os.getpid()}.tmp"
+        with open(tmp, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)  # atomic: parallel workers never import a half-written file
+    name = f"rotor_core_kernel_{digest}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # numba's cache finds the module again by name when it reloads the kernel
+    spec.loader.exec_module(module)
+    _KERNELS[key] = module.run_chunk
+    return module.run_chunk
+
+
+def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
+    """The default kernel (every link a ball bearing); see :func:`kernel_for` for others."""
+    from .kernel import run_chunk as default
+
+    return default(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec)

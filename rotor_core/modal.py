@@ -12,8 +12,8 @@ import numpy as np
 import scipy.linalg
 
 from .assembly import CoupledSystem, build_system
-from .shaft import shaft_from_params
-from .statics import StaticState, bearing_tangent, static_equilibrium
+from .elements.shaft import shaft_from_params
+from .statics import StaticState, link_tangent, static_equilibrium
 
 
 @dataclass
@@ -116,7 +116,7 @@ class LinearisedSystem:
 
 def linearise(system: CoupledSystem, static: StaticState | None = None) -> LinearisedSystem:
     static = static or static_equilibrium(system)
-    T = bearing_tangent(system, static.displacement, system.cage_angle0_rad, averaged=True)
+    T = link_tangent(system, static.displacement, averaged=True)
     S = system.selection
     return LinearisedSystem(system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T,
                             static)
@@ -130,9 +130,8 @@ def coupled_modes(p, speed_rpm: float | None = None, system: CoupledSystem | Non
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     omega = rpm * 2 * np.pi / 60
     d = system.dofs
-    x_idx = np.array([d.shaft(j, "x") for j in range(p.n_elements + 1)])
-    y_idx = x_idx + 1
-    return modes_of(lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, x_idx, y_idx, rpm)
+    return modes_of(lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, d.shaft_indices("x"),
+                    d.shaft_indices("y"), rpm)
 
 
 def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
@@ -180,10 +179,9 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
     S = system.selection
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     d = system.dofs
-    x_idx = np.array([d.shaft(j, "x") for j in range(p.n_elements + 1)])
     K = system.stiffness + k_b * S.T @ S
-    return modes_of(system.mass, system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic, K, x_idx, x_idx + 1,
-                    rpm), k_b
+    return modes_of(system.mass, system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic, K,
+                    d.shaft_indices("x"), d.shaft_indices("y"), rpm), k_b
 
 
 def campbell_analysis(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import contact_kernel
 from .assembly import CoupledSystem, build_system
 from .excitation import unbalance_force
-from .integrate import STATUS_DIVERGED, STATUS_OK, bandwidth, run_chunk, to_band
+from .elements.protocol import stacked_data
+from .integrate import Controls, Links, Loads, Recorder, Speed, State, Status, banded, kernel_for, sparse_rows
 from .params import RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
@@ -56,46 +56,46 @@ class Simulation:
         if record == "all":
             names = list(s.dofs.names)
         elif record == "node":
-            names = [f"shaft[{self.node}].x", f"shaft[{self.node}].y"]
+            names = [s.dofs.shaft_name(self.node, c) for c in "xy"]
         else:
             names = list(record)
         self.dof_names = names
-        self.rec_idx = np.array([s.dofs.index(nm) for nm in names], dtype=np.int64)
+        self.rec_idx = s.dofs.indices(names)
         self.record_every = max(1, int(record_every))
         self.dt = params.time_step()
 
-        self.bw = bandwidth(s.mass, s.damping, s.gyroscopic, s.stiffness)
-        self._Mb, self._Cb = to_band(s.mass, self.bw), to_band(s.damping, self.bw)
-        self._Gb, self._Kb = to_band(s.gyroscopic, self.bw), to_band(s.stiffness, self.bw)
+        self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness)
         harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
-        self._harm = (harm_dof, harm_sin, harm_cos, np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz))
-        self._rot_dof = np.array([s.dofs.shaft(s.unbalance_node, "x"), s.dofs.shaft(s.unbalance_node, "y")],
-                                 dtype=np.int64)
-        self._nl = contact_kernel.pack(s.bearing.n_balls, s.bearing.clearance_m, s.bearing.contact_stiffness)
-        self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.bearing.clearance_m, 1e-15)
+        harm_w = np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz)
+        self._loads = Loads(s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(),
+                            float(s.unbalance_kgm))
+        self._speed = Speed(s.speed.omega0, s.speed.alpha, s.speed.top)
+        groups = s.links.compiled_groups()
+        self._kernel = kernel_for(groups)
+        self._links = Links(*sparse_rows(s.selection), *stacked_data(groups))
+        self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.clearance_m, 1e-15)
+        self._controls = Controls(params.newmark_beta, params.newmark_gamma, params.divergence_limit_m,
+                                  self._newton_tol, self.NEWTON_MAX, self.REFACTOR_TOL)
 
         self.static = static or static_equilibrium(s)
         self.x = self.static.displacement.copy()
         self.v = np.zeros_like(self.x)
         self.a = self._initial_acceleration()
         r0 = s.selection @ self.x
-        self.nl_state = np.vstack([r0, r0])      # bearing coordinates at the last two steps
+        self.link_history = np.vstack([r0, r0, r0])  # link coordinates at the last three steps
         self.step = 0
-        self.status = STATUS_OK
+        self.status = Status.OK
         self.failed_at_s: float | None = None
         self.wall_s = 0.0
 
     # ---------------------------------------------------------------- set-up helpers
     def _initial_acceleration(self) -> np.ndarray:
         s = self.system
-        r = s.selection @ self.x
-        g = np.concatenate([s.bearing.force(r[0], r[1], s.cage_angle0_rad),
-                            s.bearing.force(r[2], r[3], s.cage_angle0_rad)])
-        harm_dof, harm_sin, harm_cos, _ = self._harm
-        f = s.gravity_load + s.selection.T @ g - s.stiffness @ self.x
-        np.add.at(f, harm_dof, harm_cos)   # cos(0) = 1, sin(0) = 0
+        loads = self._loads
+        f = s.gravity_load + s.selection.T @ s.link_forces(self.x, 0.0) - s.stiffness @ self.x
+        np.add.at(f, loads.harm_dof, loads.harm_cos)  # cos(0) = 1, sin(0) = 0
         if s.unbalance_kgm:
-            f[self._rot_dof] += unbalance_force(s.unbalance_kgm, s.speed.omega0, float(s.speed.accel(0.0)), 0.0)
+            f[loads.rot_dof] += unbalance_force(s.unbalance_kgm, s.speed.omega0, float(s.speed.accel(0.0)), 0.0)
         return np.linalg.solve(s.mass, f)
 
     # ---------------------------------------------------------------- stepping
@@ -105,7 +105,7 @@ class Simulation:
 
     @property
     def finished_badly(self) -> bool:
-        return self.status != STATUS_OK
+        return self.status != Status.OK
 
     def advance(self, n_steps: int) -> Chunk:
         """Run up to n_steps steps (fewer if it diverges) and return what was recorded."""
@@ -113,25 +113,17 @@ class Simulation:
         cap = n_steps // self.record_every + 2
         rec = np.empty((cap, len(self.rec_idx)))
         rec_t = np.empty(cap)
-        if self.status != STATUS_OK or n_steps <= 0:
+        if self.status != Status.OK or n_steps <= 0:
             return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
-        p, s = self.params, self.system
-        harm_dof, harm_sin, harm_cos, harm_w = self._harm
         t0 = time.perf_counter()
-        status, done, n_rec, _ = run_chunk(
-            n_steps, self.step, self.dt, self.x, self.v, self.a,
-            self._Mb, self._Cb, self._Gb, self._Kb, self.bw,
-            s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w,
-            self._rot_dof, float(s.unbalance_kgm),
-            s.speed.omega0, s.speed.alpha, max(s.speed.omega_max, s.speed.omega0),
-            s.selection, s.cage_angle0_rad, s.bearing.cage_ratio, self._nl, self.nl_state,
-            p.newmark_beta, p.newmark_gamma,
-            self.rec_idx, self.record_every, rec, rec_t,
-            p.divergence_limit_m, self._newton_tol, self.NEWTON_MAX, self.REFACTOR_TOL)
+        status, done, n_rec, _ = self._kernel(
+            n_steps, self.step, self.dt, State(self.x, self.v, self.a, self.link_history), self._lin,
+            self._loads, self._speed, self._links, self._controls,
+            Recorder(self.rec_idx, self.record_every, rec, rec_t))
         self.wall_s += time.perf_counter() - t0
         self.step += done
-        if status != STATUS_OK:
-            self.status = status
+        if status != Status.OK:
+            self.status = Status(status)
             self.failed_at_s = self.t
         return Chunk(rec_t[:n_rec], rec[:n_rec], self.dof_names, status, done)
 
@@ -142,7 +134,7 @@ class Simulation:
         """Yield chunks until total_s of simulated time or a failure; the caller may stop early."""
         end_step = self.step + int(round(total_s / self.dt))
         per = max(1, int(round(chunk_s / self.dt)))
-        while self.step < end_step and self.status == STATUS_OK:
+        while self.step < end_step and self.status == Status.OK:
             yield self.advance(min(per, end_step - self.step))
 
     # ---------------------------------------------------------------- whole runs
@@ -159,7 +151,7 @@ class Simulation:
         """
         if duration_s <= 0:
             raise ValueError(f"duration_s must be > 0, got {duration_s}")
-        floor = 1e-3 * self.system.bearing.clearance_m
+        floor = 1e-3 * self.system.clearance_m
         change = float("inf")
         if discard_s == "auto":
             prev = None
@@ -170,7 +162,7 @@ class Simulation:
                 windows += 1
                 if progress:
                     progress(min(1.0, windows / max_windows))
-                if self.status != STATUS_OK:
+                if self.status != Status.OK:
                     break
                 if prev is not None:
                     change = window_change(prev.values, chunk.values, floor)
@@ -184,25 +176,25 @@ class Simulation:
                 raise ValueError(f"discard_s must be >= 0, got {discard_s}")
             for _ in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
                 pass
-            chunk = self.advance_time(duration_s) if self.status == STATUS_OK else self.advance(0)
+            chunk = self.advance_time(duration_s) if self.status == Status.OK else self.advance(0)
             half = len(chunk.t) // 2
-            if self.status == STATUS_OK and half > 2:
+            if self.status == Status.OK and half > 2:
                 change = window_change(chunk.values[:half], chunk.values[half:2 * half], floor)
             discard_used = discard_s
             if progress:
                 progress(1.0)
-        settled = self.status == STATUS_OK and change <= settle_tol
+        settled = self.status == Status.OK and change <= settle_tol
         return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
 
     def result_from(self, t: np.ndarray, values: np.ndarray, settled: bool, change: float,
                     discard_s: float) -> SimulationResult:
         """A :class:`SimulationResult` of recorded samples (t, values) with this run's state and parameters."""
         p = self.params
-        diverged = self.status != STATUS_OK
+        diverged = self.status != Status.OK
         reason = None
         if diverged:
             what = ("a displacement left the bound of %.3g m or became non-finite" % p.divergence_limit_m
-                    if self.status == STATUS_DIVERGED else "the Newton iteration on the bearing forces failed")
+                    if self.status == Status.DIVERGED else "the Newton iteration on the bearing forces failed")
             reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
         return SimulationResult(
             t=t, values=values, dof_names=list(self.dof_names), params=p.values(),

@@ -12,24 +12,15 @@ from .assembly import CoupledSystem
 @dataclass(frozen=True)
 class StaticState:
     displacement: np.ndarray        # X [m, rad], every DOF
-    bearing_forces: np.ndarray      # (2, 2): force of each bearing on the shaft (left, right) x (X, Y) [N]
+    bearing_forces: np.ndarray      # (links, 2): force of each bearing on the shaft (left, right) x (X, Y) [N]
     residual_n: float               # |K X - S^T g - F|, max-norm [N]
     iterations: int
 
 
-def bearing_forces(system: CoupledSystem, X: np.ndarray, cage_angle: float) -> np.ndarray:
-    r = system.selection @ X
-    return np.array([system.bearing.force(r[0], r[1], cage_angle), system.bearing.force(r[2], r[3], cage_angle)])
-
-
-def bearing_tangent(system: CoupledSystem, X: np.ndarray, cage_angle: float, averaged: bool) -> np.ndarray:
-    """4x4 block-diagonal stiffness of the two bearings on S X [N/m]."""
-    r = system.selection @ X
-    f = system.bearing.mean_tangent if averaged else system.bearing.tangent
-    T = np.zeros((4, 4))
-    T[:2, :2] = f(r[0], r[1], cage_angle)
-    T[2:, 2:] = f(r[2], r[3], cage_angle)
-    return T
+def link_tangent(system: CoupledSystem, X: np.ndarray, averaged: bool) -> np.ndarray:
+    """Block-diagonal stiffness of the links on S X at t = 0 [N/m] (``averaged``: over each law's own period,
+    e.g. a ball pass)."""
+    return system.links.tangent(system.selection @ X, 0.0, 0.0, averaged)
 
 
 def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int = 100) -> StaticState:
@@ -40,24 +31,23 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
     keep their initial (centred) value.
     """
     K, S, F = system.stiffness, system.selection, system.gravity_load
-    cage = system.cage_angle0_rad
     scale = max(np.abs(F).sum(), 1.0)
     # Start from a linear solve with stiff bearings, shaft lowered by the clearance along gravity.
     k_guess = 1e8
     X = np.linalg.solve(K + k_guess * S.T @ S, F)
     ss = system.dofs.shaft_slice
     if F[ss].sum() < 0:
-        X[ss.start + 1:ss.stop:4] -= system.bearing.clearance_m
+        X[system.dofs.shaft_indices("y")] -= system.clearance_m
 
     def residual(X):
-        return K @ X - S.T @ np.concatenate(bearing_forces(system, X, cage)) - F
+        return K @ X - S.T @ system.link_forces(X) - F
 
     R = residual(X)
     it = 0
     for it in range(1, max_iter + 1):
         if np.max(np.abs(R)) < tol_n * scale:
             break
-        J = K + S.T @ bearing_tangent(system, X, cage, averaged=False) @ S
+        J = K + S.T @ link_tangent(system, X, averaged=False) @ S
         dX = scipy.linalg.lstsq(J, -R, lapack_driver="gelsd")[0]
         step, r0 = 1.0, np.linalg.norm(R)
         while step > 1e-6:
@@ -69,4 +59,4 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
         X, R = Xn, Rn
     else:
         raise RuntimeError(f"static equilibrium did not converge: residual {np.max(np.abs(R)):.3g} N")
-    return StaticState(X, bearing_forces(system, X, cage), float(np.max(np.abs(R))), it)
+    return StaticState(X, system.link_forces(X).reshape(-1, 2), float(np.max(np.abs(R))), it)

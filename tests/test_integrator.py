@@ -3,26 +3,27 @@ import numpy as np
 import pytest
 
 from rotor_core import RotorParams
-from rotor_core.integrate import STATUS_OK, bandwidth, run_chunk, to_band
-from rotor_core.shaft import shaft_from_params
+from rotor_core.integrate import (Controls, Links, Loads, Recorder, Speed, State, Status, banded, bandwidth,
+                                  run_chunk, to_band)
+from rotor_core.elements.shaft import shaft_from_params
 
 
 def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, gamma=0.5, v0=None):
+    """The kernel on a linear system with no links (it knows no rotordynamics)."""
     n = M.shape[0]
-    bw = max(bandwidth(M, C, K), 0)
-    G = np.zeros_like(M)
     x, v = x0.astype(float).copy(), (np.zeros(n) if v0 is None else v0.copy())
     f0 = np.zeros(n) if f0 is None else f0
     hd, hs, hc, hw = harm if harm is not None else (np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0))
     a = np.linalg.solve(M, f0 - K @ x - C @ v + np.bincount(hd, hc, n))
     rec_idx = np.arange(n, dtype=np.int64) if rec_idx is None else rec_idx
-    out = np.empty((n_steps + 1, len(rec_idx))); t = np.empty(n_steps + 1)
-    S = np.zeros((0, n))
-    st, done, nrec, _ = run_chunk(n_steps, 0, h, x, v, a, to_band(M, bw), to_band(C, bw), to_band(G, bw),
-                                  to_band(K, bw), bw, f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0,
-                                  0.0, 0.0, 0.0, S, 0.0, 0.0, np.zeros(3), np.zeros((2, 0)), beta, gamma, rec_idx, 1, out, t,
-                                  1e9, 1e-15, 10, 1e-4)
-    assert st == STATUS_OK and done == n_steps
+    out = np.empty((n_steps + 1, len(rec_idx)))
+    t = np.empty(n_steps + 1)
+    no_links = Links(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros((1, 1)), np.zeros((1, 1)))
+    st, done, nrec, _ = run_chunk(
+        n_steps, 0, h, State(x, v, a, np.zeros((3, 0))), banded(M, C, np.zeros_like(M), K),
+        Loads(f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0), Speed(0.0, 0.0, 0.0), no_links,
+        Controls(beta, gamma, 1e9, 1e-15, 10, 1e-4), Recorder(rec_idx, 1, out, t))
+    assert st == Status.OK and done == n_steps
     return t[:nrec], out[:nrec], x, v
 
 
@@ -39,7 +40,7 @@ def test_band_storage_roundtrip_and_guard():
     for i in range(n):
         for k in range(2 * bw + 1):
             if 0 <= i + k - bw < n:
-                back[i, i + k - bw] = B[i, k]
+                back[i, i + k - bw] = B[k, i]
     np.testing.assert_array_equal(back, A)
     with pytest.raises(ValueError):
         to_band(A, 2)

@@ -14,7 +14,7 @@ def test_static_equilibrium_balances_forces(paper):
     weight = -s.gravity_load.sum()
     d = s.dofs
     # what the foundation springs carry equals everything's weight
-    reaction = sum(s.support.stiffness[1] * X[d.body(side, "support", "y")] for side in ("left", "right"))
+    reaction = sum(sup.stiffness[1] * X[d.body(sup.side, "support", "y")] for sup in s.supports)
     assert -reaction == pytest.approx(weight, rel=1e-9)
     # the rotor's weight goes through the bearings, half each (symmetric shaft)
     rotor_weight = (s.shaft.mass_kg + 2 * paper.inner_ring_mass_kg) * paper.gravity_m_s2

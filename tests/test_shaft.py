@@ -4,7 +4,7 @@ import pytest
 import scipy.linalg
 
 from rotor_core import RotorParams, shaft_modes
-from rotor_core.shaft import assemble_shaft, element_matrices, hollow_section, simply_supported_timoshenko_hz
+from rotor_core.elements.shaft import assemble_shaft, element_matrices, hollow_section, simply_supported_timoshenko_hz
 
 P = RotorParams.preset("paper")
 

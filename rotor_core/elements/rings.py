@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .protocol import Block, Body, two_point
+
 
 @dataclass(frozen=True)
 class DampingRing:
@@ -23,6 +25,17 @@ class DampingRing:
     loss_factor: float         # eta [-]
     reference_hz: float        # Omega_ref / 2 pi for the viscous form [Hz]
     rigid_stiffness: float = 1e9   # the direct fit when model == "none" [N/m]
+    side: str = "left"
+
+    # ---- LinearElement: the ring acts between its bearing's outer ring and its support; no DOFs of its own
+    def bodies(self) -> list[Body]:
+        return []
+
+    def blocks(self) -> list[Block]:
+        dofs = [f"outer_ring_{self.side}.x", f"outer_ring_{self.side}.y",
+                f"support_{self.side}.x", f"support_{self.side}.y"]
+        return [Block(dofs, stiffness=two_point(self.stiffness_matrix()),
+                      damping=two_point(self.damping_matrix()))]
 
     def stiffness_matrix(self) -> np.ndarray:
         """2x2 stiffness on u = outer ring - support [N/m] (the force on the outer ring is -K u)."""
@@ -44,6 +57,6 @@ class DampingRing:
         return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
 
 
-def ring_from_params(p) -> DampingRing:
-    return DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz,
-                       p.rigid_mount_stiffness)
+def rings_from_params(p) -> list[DampingRing]:
+    return [DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz,
+                        p.rigid_mount_stiffness, side=side) for side in ("left", "right")]

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 DOFS_PER_NODE = 4
+SHAFT_COMPONENTS = ("x", "y", "phi", "psi")
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(6)
 
 
@@ -166,6 +167,71 @@ def assemble_shaft(length_m: float, n_elements: int, inner_radius_m: float, oute
 def shaft_from_params(p) -> ShaftMatrices:
     return assemble_shaft(p.length_m, p.n_elements, p.inner_radius_m, p.outer_radius_m,
                           p.youngs_modulus_pa, p.poisson, p.density_kg_m3, p.shear_coefficient)
+
+
+def node_name(node: int) -> str:
+    """The body name of shaft node ``node`` (its DOFs are ``shaft[j].x``, ``.y``, ``.phi``, ``.psi``)."""
+    return f"shaft[{node}]"
+
+
+def rayleigh_coefficients(xi1: float, xi2: float, w1: float, w2: float) -> tuple[float, float]:
+    """Mass and stiffness coefficients (a, b) of C = a M + b K (paper, after eq. 8) from damping ratios xi1,
+    xi2 at circular frequencies w1, w2 [rad/s]."""
+    a = 2 * w1 * w2 * (xi1 * w2 - xi2 * w1) / (w2**2 - w1**2)
+    b = 2 * (xi2 * w2 - xi1 * w1) / (w2**2 - w1**2)
+    return a, b
+
+
+@dataclass
+class Shaft:
+    """The rotor as an element: Timoshenko shaft, the bearings' inner rings on its nodes, Rayleigh damping.
+
+    Rayleigh damping ``C = a M_r + b K_r`` (M_r with the inner rings) takes xi1, xi2 at the shaft's first two
+    pinned-pinned bending frequencies: a property of the rotor alone, defined whatever the nonlinear bearings
+    do (the paper does not say which frequencies it used).
+    """
+
+    matrices: ShaftMatrices
+    point_masses_kg: dict          # node -> mass on its x and y [kg] (the inner rings)
+    rayleigh_xi: tuple[float, float]
+    rayleigh: dict                 # alpha [1/s], beta [s], f1_hz, f2_hz
+
+    @classmethod
+    def from_params(cls, p) -> "Shaft":
+        sh = shaft_from_params(p)
+        props = (p.length_m, sh.section, p.youngs_modulus_pa, p.poisson, p.density_kg_m3)
+        w1 = 2 * np.pi * simply_supported_timoshenko_hz(1, *props)
+        w2 = 2 * np.pi * simply_supported_timoshenko_hz(2, *props)
+        a, b = rayleigh_coefficients(p.rayleigh_xi1, p.rayleigh_xi2, w1, w2)
+        masses = {0: p.inner_ring_mass_kg, p.n_elements: p.inner_ring_mass_kg}
+        return cls(sh, masses, (p.rayleigh_xi1, p.rayleigh_xi2),
+                   dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi))
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.matrices.node_z_m)
+
+    def bodies(self):
+        from .protocol import Body
+        return [Body(node_name(j), SHAFT_COMPONENTS) for j in range(self.n_nodes)]
+
+    def rotor_mass_matrix(self) -> np.ndarray:
+        M = self.matrices.mass.copy()
+        for node, m in self.point_masses_kg.items():
+            for comp in (0, 1):
+                M[4 * node + comp, 4 * node + comp] += m
+        return M
+
+    def blocks(self):
+        from .protocol import Block
+        sh = self.matrices
+        M = self.rotor_mass_matrix()
+        q = sh.gravity.copy()
+        for node, m in self.point_masses_kg.items():
+            q[4 * node + 1] -= m
+        names = [d for b in self.bodies() for d in b.dof_names]
+        C = self.rayleigh["alpha"] * M + self.rayleigh["beta"] * sh.stiffness
+        return [Block(names, mass=M, damping=C, stiffness=sh.stiffness, gyroscopic=sh.gyroscopic, gravity=q)]
 
 
 def simply_supported_timoshenko_hz(mode: int, length_m: float, section: Section, youngs_modulus: float,

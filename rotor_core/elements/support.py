@@ -1,0 +1,50 @@
+"""Support masses on springs and dampers to the shaken foundation (paper eq. 13).
+
+The foundation moves by ``y_s(t)`` (:class:`~rotor_core.excitation.BaseExcitation`); it acts on the support
+only through the support's spring and damper, so the forcing on the support DOFs is ``k y_s + c y_s'``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .protocol import Block, Body
+
+
+@dataclass(frozen=True)
+class Support:
+    mass_kg: float
+    stiffness: np.ndarray  # (k_x1, k_y1) [N/m], to the foundation
+    damping: np.ndarray  # (c_x1, c_y1) [N s/m]
+    side: str = "left"
+
+    @property
+    def body(self) -> str:
+        return f"support_{self.side}"
+
+    def bodies(self) -> list[Body]:
+        return [Body(self.body)]
+
+    def blocks(self) -> list[Block]:
+        m = self.mass_kg
+        return [Block(Body(self.body).dof_names, mass=np.eye(2) * m, stiffness=np.diag(self.stiffness),
+                      damping=np.diag(self.damping), gravity=np.array([0.0, -m]))]
+
+    def base_load(self, base) -> list[tuple[str, float, float]]:
+        """(DOF, sin coefficient, cos coefficient) [N] of the foundation forcing ``k y_s + c y_s'`` for
+        ``y_s = A sin(w t)`` along the base's axes."""
+        w = 2 * np.pi * base.frequency_hz
+        out = []
+        for axis, comp in enumerate("xy"):
+            weight = base.axes[axis] * base.amplitude_m
+            if weight != 0.0:
+                out.append((f"{self.body}.{comp}", self.stiffness[axis] * weight, self.damping[axis] * weight * w))
+        return out
+
+
+def supports_from_params(p) -> list[Support]:
+    k = np.array([p.support_stiffness_x, p.support_stiffness_y])
+    c = np.array([p.support_damping_x, p.support_damping_y])
+    return [Support(p.support_mass_kg, k, c, side=side) for side in ("left", "right")]

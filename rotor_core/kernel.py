@@ -1,0 +1,307 @@
+"""The compiled time-step kernel (see :mod:`rotor_core.integrate` for the method and its arguments).
+
+The link law is bound by the import line below, nothing else: this file as it stands serves the models whose
+links are all ball bearings (every preset). For any other combination of laws
+:func:`rotor_core.integrate.kernel_for` writes a copy of this file with that line replaced by the laws'
+own imports and a generated stacking of them, and imports it; numba caches that copy like this file, so a new
+law costs neither speed nor a recompile in the next process.
+"""
+
+import numpy as np
+from numba import njit
+
+from rotor_core.excitation import speed_state, unbalance_force
+from rotor_core.integrate import Status
+
+# --- link law binding (replaced in generated copies) ---
+from rotor_core.elements.ball_bearing import _force as link_force, _prepare as link_prepare  # noqa: I001
+# --- end of link law binding ---
+
+_FAST = {"reassoc", "contract"}
+
+
+@njit(cache=True)
+def _invert(A, out):
+    """out = A^-1 by Gauss-Jordan elimination with partial pivoting (A is overwritten)."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = 1.0 if i == j else 0.0
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k])
+                p = i
+        if big == 0.0:
+            raise ZeroDivisionError("singular effective stiffness")
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+                out[k, j], out[p, j] = out[p, j], out[k, j]
+        inv = 1.0 / A[k, k]
+        for j in range(n):
+            A[k, j] *= inv
+            out[k, j] *= inv
+        for i in range(n):
+            if i != k:
+                f = A[i, k]
+                if f != 0.0:
+                    for j in range(n):
+                        A[i, j] -= f * A[k, j]
+                        out[i, j] -= f * out[k, j]
+
+
+@njit(cache=True)
+def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A):
+    """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
+    bw = lin.bw
+    nb, n = lin.mass.shape
+    m = links.ptr.shape[0] - 1
+    Khat = np.zeros((n, n))
+    for k in range(nb):
+        for i in range(n):
+            Ceff[k, i] = lin.damping[k, i] + omega * lin.gyroscopic[k, i]
+            j = i + k - bw
+            if 0 <= j < n:
+                Khat[i, j] = lin.stiffness[k, i] + a0 * lin.mass[k, i] + a1 * Ceff[k, i]
+    _invert(Khat, Kinv)
+    for i in range(n):
+        for c in range(m):
+            s = 0.0
+            for q in range(links.ptr[c], links.ptr[c + 1]):
+                s += Kinv[i, links.col[q]] * links.val[q]
+            Z[i, c] = s
+    for r in range(m):
+        for c in range(m):
+            s = 0.0
+            for q in range(links.ptr[r], links.ptr[r + 1]):
+                s += links.val[q] * Z[links.col[q], c]
+            A[r, c] = s
+
+
+@njit(cache=True)
+def _solve_small(J, b):
+    """Gaussian elimination with partial pivoting on a small dense system (m <= ~8); overwrites J (its diagonal
+    with the pivots' reciprocals) and b (with the solution)."""
+    m = b.shape[0]
+    for k in range(m):
+        p = k
+        for i in range(k + 1, m):
+            if abs(J[i, k]) > abs(J[p, k]):
+                p = i
+        if p != k:
+            for j in range(m):
+                J[k, j], J[p, j] = J[p, j], J[k, j]
+            b[k], b[p] = b[p], b[k]
+        inv = 1.0 / J[k, k]  # one division per pivot (divisions dominate a 4x4 solve)
+        J[k, k] = inv
+        for i in range(k + 1, m):
+            ell = J[i, k] * inv
+            for j in range(k + 1, m):
+                J[i, j] -= ell * J[k, j]
+            b[i] -= ell * b[k]
+    for i in range(m - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, m):
+            s -= J[i, j] * b[j]
+        b[i] = s * J[i, i]
+
+
+@njit(cache=True, fastmath=_FAST)
+def _dense_matvec(Kinv, b, out):
+    """out = Kinv b, four rows at a time (each load of b serves four rows)."""
+    n = b.shape[0]
+    n4 = n - n % 4
+    for i in range(0, n4, 4):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        for j in range(n):
+            bj = b[j]
+            s0 += Kinv[i, j] * bj
+            s1 += Kinv[i + 1, j] * bj
+            s2 += Kinv[i + 2, j] * bj
+            s3 += Kinv[i + 3, j] * bj
+        out[i] = s0
+        out[i + 1] = s1
+        out[i + 2] = s2
+        out[i + 3] = s3
+    for i in range(n4, n):
+        s = 0.0
+        for j in range(n):
+            s += Kinv[i, j] * b[j]
+        out[i] = s
+
+
+@njit(cache=True, fastmath=_FAST)
+def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
+    """Advance ``state`` in place by up to n_steps steps from step index step0 (t = step index * h).
+
+    ``state.link_history`` (3 x m) holds r at the last three steps (Newton's extrapolated start); it is read and
+    updated, so a run split into chunks is bit-for-bit the same as one run. Records x[rec.idx] every
+    rec.every-th step (global step index). A step fails when any |x| (m or rad) exceeds ``ctl.limit`` or is
+    not finite (:attr:`Status.DIVERGED`), or Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
+    iterations (:attr:`Status.NEWTON_FAILED`).
+    Returns (status, steps_done, n_recorded, total_newton_iterations).
+    """
+    x, v, a = state.x, state.v, state.a
+    n = x.shape[0]
+    m = links.ptr.shape[0] - 1
+    beta, gamma = ctl.beta, ctl.gamma
+    a0 = 1.0 / (beta * h * h)
+    a1 = gamma / (beta * h)
+    a2 = 1.0 / (beta * h)
+    a3 = 1.0 / (2.0 * beta) - 1.0
+    a4 = gamma / beta - 1.0
+    a5 = h * (gamma / (2.0 * beta) - 1.0)
+    omega0, alpha, omega_max = speed.omega0, speed.alpha, speed.omega_max
+    ramp = alpha > 0.0
+    bw = lin.bw
+    nb = 2 * bw + 1
+    Mb = lin.mass
+    Ceff = np.empty_like(lin.damping)
+    Kinv = np.empty((n, n))
+    Z = np.empty((n, m))
+    A = np.empty((m, m))
+    om, _, _ = speed_state((step0 + 1) * h, omega0, alpha, omega_max)
+    _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+    om_factored = om
+
+    # tmp1, tmp2 carry bw zeros on each side so every diagonal is one fixed-length sweep
+    tmp1 = np.zeros(n + 2 * bw)
+    tmp2 = np.zeros(n + 2 * bw)
+    rhs = np.empty(n)
+    xl = np.empty(n)
+    r = np.empty(m)
+    r_old = np.empty(m)
+    r_old2 = np.empty(m)
+    r_lin = np.empty(m)
+    g = np.empty(m)
+    dg = np.zeros((m, m))
+    res = np.empty(m)
+    J = np.empty((m, m))
+    for i in range(n):
+        tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
+        tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
+    hist = state.link_history
+    for i in range(m):
+        r[i] = hist[0, i]
+        r_old[i] = hist[1, i]
+        r_old2[i] = hist[2, i]
+    f0 = loads.constant
+    until_rec = rec.every - (step0 % rec.every)  # steps to the next recorded one (global index % every == 0)
+    n_rec = 0
+    total_it = 0
+    for k in range(n_steps):
+        step = step0 + k + 1
+        t = step * h
+        om, al, ang = speed_state(t, omega0, alpha, omega_max)
+        if ramp and abs(om - om_factored) > ctl.refactor_tol * max(omega_max, 1.0):
+            _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+            om_factored = om
+        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal
+        # (tmp1, tmp2 hold those two combinations, made by the previous step's update).
+        for i in range(n):
+            rhs[i] = f0[i]
+        kk = 0
+        while kk + 3 <= nb:  # three diagonals per sweep: a third of the passes over rhs
+            for i in range(n):
+                rhs[i] += (Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
+                           + Mb[kk + 1, i] * tmp1[i + kk + 1] + Ceff[kk + 1, i] * tmp2[i + kk + 1]
+                           + Mb[kk + 2, i] * tmp1[i + kk + 2] + Ceff[kk + 2, i] * tmp2[i + kk + 2])
+            kk += 3
+        while kk < nb:
+            for i in range(n):
+                rhs[i] += Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
+            kk += 1
+        for q in range(loads.harm_dof.shape[0]):
+            w = loads.harm_w[q]
+            rhs[loads.harm_dof[q]] += loads.harm_sin[q] * np.sin(w * t) + loads.harm_cos[q] * np.cos(w * t)
+        if loads.rot_u != 0.0:
+            fx, fy = unbalance_force(loads.rot_u, om, al, ang)
+            rhs[loads.rot_dof[0]] += fx
+            rhs[loads.rot_dof[1]] += fy
+        _dense_matvec(Kinv, rhs, xl)  # x_lin = K_hat^-1 rhs
+        for i in range(m):
+            s = 0.0
+            for q in range(links.ptr[i], links.ptr[i + 1]):
+                s += links.val[q] * xl[links.col[q]]
+            r_lin[i] = s
+        # Newton on r = r_lin + A g(r), from a quadratic extrapolation of the last three steps.
+        link_prepare(t, ang, links.params, links.work)
+        for i in range(m):  # quadratic extrapolation of the last three steps
+            guess = 3.0 * r[i] - 3.0 * r_old[i] + r_old2[i]
+            r_old2[i] = r_old[i]
+            r_old[i] = r[i]
+            r[i] = guess
+        it = 0
+        converged = m == 0
+        while not converged and it < ctl.newton_max:
+            it += 1
+            link_force(r, links.params, links.work, g, dg)
+            for i in range(m):
+                s = r[i] - r_lin[i]
+                for j in range(m):
+                    s -= A[i, j] * g[j]
+                res[i] = -s
+                for j in range(m):
+                    sj = 0.0
+                    for q in range(m):
+                        sj -= A[i, q] * dg[q, j]
+                    J[i, j] = sj + (1.0 if i == j else 0.0)
+            _solve_small(J, res)
+            dmax = 0.0
+            for i in range(m):
+                r[i] += res[i]
+                if abs(res[i]) > dmax:
+                    dmax = abs(res[i])
+            if dmax < ctl.newton_tol:
+                converged = True
+                # g at the final r to first order (the step is below tolerance): saves a force evaluation
+                for i in range(m):
+                    s = g[i]
+                    for j in range(m):
+                        s += dg[i, j] * res[j]
+                    g[i] = s
+        total_it += it
+        if not converged:
+            _store(hist, r, r_old, r_old2)
+            return Status.NEWTON_FAILED, k, n_rec, total_it
+        # New state: x = x_lin + Z g; Newmark updates of a and v.
+        bad = False
+        for i in range(n):
+            xn = xl[i]
+            for j in range(m):
+                xn += Z[i, j] * g[j]
+            an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
+            vn = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
+            v[i] = vn
+            a[i] = an
+            x[i] = xn
+            tmp1[bw + i] = a0 * xn + a2 * vn + a3 * an
+            tmp2[bw + i] = a1 * xn + a4 * vn + a5 * an
+            if not (abs(xn) < ctl.limit):  # also catches NaN
+                bad = True
+        until_rec -= 1
+        if until_rec == 0:
+            until_rec = rec.every
+        if until_rec == rec.every and n_rec < rec.out.shape[0]:
+            for q in range(rec.idx.shape[0]):
+                rec.out[n_rec, q] = x[rec.idx[q]]
+            rec.t[n_rec] = t
+            n_rec += 1
+        if bad:
+            _store(hist, r, r_old, r_old2)
+            return Status.DIVERGED, k + 1, n_rec, total_it
+    _store(hist, r, r_old, r_old2)
+    return Status.OK, n_steps, n_rec, total_it
+
+
+@njit(cache=True)
+def _store(hist, r, r_old, r_old2):
+    for i in range(r.shape[0]):
+        hist[0, i] = r[i]
+        hist[1, i] = r_old[i]
