@@ -16,15 +16,15 @@ if ROOT not in sys.path:            # served from a checkout without installing
     sys.path.insert(0, ROOT)
 
 from app.session import DashboardSession  # noqa: E402
-from app.views import (ADVANCED, advanced_widgets, combination_table_view, orbit_view, overlay_view, parameter_widgets,  # noqa: E402
-                       spectrum_view, waveform_view)
+from app.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView  # noqa: E402
 
-CSS = open(os.path.join(ROOT, "assets", "dashboard.css")).read()
+with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
+    CSS = _fh.read()
 pn.extension("tabulator", raw_css=[CSS], throttled=True)   # sliders report on release: one run per gesture
 
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
-    widgets = parameter_widgets(session)
+    panel = ParameterPanel(session)
     run = pn.widgets.Button(name="Run", button_type="primary", css_classes=["w-run"])
     stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=["w-stop"])
     run.on_click(lambda e: session.start_run())
@@ -38,9 +38,6 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     controls = pn.Param(session, parameters=["preset", "run_seconds", "auto_run"], show_name=False,
                         widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5,
                                                  "css_classes": ["w-run-seconds"]}})
-    advanced = pn.Card(pn.Param(session.rotor, parameters=ADVANCED, show_name=False,
-                                widgets=advanced_widgets(session.rotor)),
-                       title="Advanced parameters (Run to apply)", collapsed=True, sizing_mode="stretch_width")
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
     status = pn.pane.Str(session.param.status, css_classes=["rotor-status", "w-status"])
@@ -55,17 +52,16 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         pn.widgets.FileDownload(callback=session.export_report, filename="rotor_report.html",
                                 label="Report (HTML, offline)", css_classes=["w-report"]))
     sidebar = pn.Column(
-        pn.pane.Markdown("### Operating point"), *widgets.values(), pn.Row(run, stop), controls, advanced,
+        pn.pane.Markdown("### Operating point"), panel, pn.Row(run, stop), controls, panel.advanced,
         width=330)
     main = pn.Column(
         pn.pane.Markdown("## Rotor on ball bearings and damping rings under base excitation",
                          css_classes=["rotor-header"]),
         pn.Row(status, progress), warning, modes,
-        pn.Row(pn.pane.Bokeh(orbit_view(session)), pn.Column(pn.pane.Bokeh(waveform_view(session)),
-                                                             pn.pane.Bokeh(spectrum_view(session)))),
+        pn.Row(OrbitView(session), pn.Column(WaveformView(session), SpectrumView(session))),
         pn.Row(pn.Column(pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"),
-                         combination_table_view(session)),
-               pn.Column(pn.Row(keep, fig10, clear), pn.pane.Bokeh(overlay_view(session)))),
+                         ToneTable(session)),
+               pn.Column(pn.Row(keep, fig10, clear), OverlayView(session))),
         downloads)
     return pn.Row(sidebar, main)
 

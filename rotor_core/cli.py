@@ -13,13 +13,12 @@ import sys
 
 import numpy as np
 
-from .params import RotorParams
+from . import paper
+from .params import FIELDS, RotorParams, flag_params
 from .results import divergence_explanation
 
-PAPER_FIRST_NATURAL_HZ = 85.0
-SWEEP_ALIASES = {"--f-base": "base_frequency_hz", "--amplitude": "base_amplitude_m", "--speed-rpm": "speed_rpm",
-                 "--eta": "loss_factor", "--ring": "ring_model", "--direction": "base_direction",
-                 "--unbalance": "unbalance_kgm", "--elements": "n_elements"}
+#: sweep flags: the parameter flags of every command, but the time step (a sweep sets it per case)
+SWEEP_ALIASES = {flag: name for flag, name in flag_params().items() if flag != "--dt"}
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
 
 
@@ -54,27 +53,35 @@ def set_param(p: RotorParams, name: str, value, flag: str) -> None:
         raise BadInput(f"{flag}: {e}") from None
 
 
+def _flag(sp, name: str, **kw) -> None:
+    """An argparse option for parameter ``name``, its flag, help and type from its one declaration."""
+    f = FIELDS[name]
+    par = RotorParams.param[name]
+    if hasattr(par, "objects") and not isinstance(par.objects, dict) and par.objects:
+        kw.setdefault("choices", list(par.objects))
+    elif name == "n_elements":
+        kw.setdefault("type", int)
+    else:
+        kw.setdefault("type", float)
+    kw.setdefault("help", f.help(RotorParams, name))
+    sp.add_argument(f.flag, dest=name, **kw)
+
+
 def _add_common(sp, speed=True):
     sp.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS),
                     help="parameter preset (default: paper)")
     if speed:
-        sp.add_argument("--speed-rpm", type=float, help="shaft speed [rpm]")
-    sp.add_argument("--elements", type=int, help="number of shaft elements (default 20)")
-    sp.add_argument("--ring", choices=["skew", "viscous", "none"],
-                    help="damping ring model (default: skew, the paper's; none: no ring)")
-    sp.add_argument("--eta", type=float, help="ring loss factor [-]")
+        _flag(sp, "speed_rpm")
+    _flag(sp, "n_elements")
+    _flag(sp, "ring_model")
+    _flag(sp, "loss_factor")
     sp.add_argument("--json", action="store_true", help="print JSON instead of text")
 
 
 def _params_from(args) -> RotorParams:
     p = RotorParams.preset(args.preset)
-    pairs = [("speed_rpm", "speed_rpm", "--speed-rpm"), ("elements", "n_elements", "--elements"),
-             ("ring", "ring_model", "--ring"), ("eta", "loss_factor", "--eta"),
-             ("f_base", "base_frequency_hz", "--f-base"), ("amplitude", "base_amplitude_m", "--amplitude"),
-             ("direction", "base_direction", "--direction"), ("unbalance", "unbalance_kgm", "--unbalance"),
-             ("dt", "dt_s", "--dt")]
-    for attr, name, flag in pairs:
-        value = getattr(args, attr, None)
+    for flag, name in flag_params().items():
+        value = getattr(args, name, None)
         if value is not None:
             set_param(p, name, value, flag)
     try:
@@ -97,15 +104,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("simulate", help="one time simulation to steady state, with its spectrum")
     _add_common(s)
-    s.add_argument("--f-base", type=float, help="foundation excitation frequency [Hz]")
-    s.add_argument("--amplitude", type=float, help="foundation displacement amplitude [m]")
-    s.add_argument("--direction", choices=["y", "x", "xy"], help="foundation motion direction (default y)")
-    s.add_argument("--unbalance", type=float, help="unbalance U [kg m] at the middle node (paper: 1e-5)")
+    for name in ("base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm"):
+        _flag(s, name)
     s.add_argument("--duration", type=float, default=1.0, help="steady-state window to record [s] (default 1)")
     s.add_argument("--discard", default="auto",
                    help="transient to drop [s], or 'auto' (default): until two windows agree")
     s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
-    s.add_argument("--dt", type=float, help="time step [s] (default: 1/200 of the shortest excitation period)")
+    _flag(s, "dt_s")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
 
@@ -150,8 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _modes_command(args) -> int:
-    from .assembly import build_system
-    from .modal import closed_clearance_modes, coupled_modes, linearise, shaft_modes
+    from .modal import modal_summary, shaft_modes
+
     p = _params_from(args)
     if args.end_stiffness < 0 or not math.isfinite(args.end_stiffness):
         raise BadInput(f"--end-stiffness: must be a finite number >= 0 [N/m], got {args.end_stiffness}")
@@ -160,19 +165,10 @@ def _modes_command(args) -> int:
         out = m.to_dict()
         out.update(model="shaft-only", end_stiffness_n_m=args.end_stiffness)
     else:
-        system = build_system(p)
-        lin = linearise(system)             # one static solve for both linearisations
-        m = coupled_modes(p, system=system, lin=lin)
-        cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
-        flexible = [f for f in m.frequencies_hz if f > 1.0]
-        out = m.to_dict()
-        out.update(model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",
-                   first_natural_hz=flexible[0] if flexible else None,
-                   paper_first_natural_hz=PAPER_FIRST_NATURAL_HZ,
-                   closed_clearance=dict(cc.to_dict(), bearing_stiffness_n_m=k_b,
-                                         unstable_modes=[dict(freq_hz=float(cc.frequencies_hz[i]),
-                                                              damping_ratio=float(cc.damping_ratios[i]),
-                                                              whirl=cc.whirl[i]) for i in cc.unstable_modes()]))
+        summary = modal_summary(p)
+        m = summary.modes
+        out = summary.to_dict()
+        out["paper_first_natural_hz"] = paper.FIRST_NATURAL_HZ
     if args.json:
         print(json.dumps(out))
         return EXIT_OK
@@ -182,38 +178,12 @@ def _modes_command(args) -> int:
         print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
     print("stable" if out["stable"] else "UNSTABLE: modes with negative damping")
     if not args.shaft_only:
-        print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {PAPER_FIRST_NATURAL_HZ:g} Hz)")
+        print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {paper.FIRST_NATURAL_HZ:g} Hz)")
         cc = out["closed_clearance"]
         print(f"with the clearance closed (bearings isotropic, {cc['bearing_stiffness_n_m']:.3g} N/m): "
               + ("stable" if cc["stable"] else "UNSTABLE: " + ", ".join(
                   f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.4f}" for u in cc["unstable_modes"])))
     return EXIT_OK
-
-
-def summarise(result, n_peaks: int = 12) -> dict:
-    """The simulate JSON for a result."""
-    from .analysis import amplitude_spectrum, spectral_peaks
-    x, y = result.orbit()
-    out = dict(f_rot_hz=result.f_rot_hz, f_vc_hz=result.f_vc_hz, b_n=result.b_n, b_n_geometric=result.b_n_geometric,
-               node=result.node, pp_x_m=float(np.ptp(x)) if len(x) else None,
-               pp_y_m=float(np.ptp(y)) if len(y) else None)
-    for name, sig in (("peaks_x", x), ("peaks_y", y)):
-        peaks = []
-        if len(sig) >= 8 and np.all(np.isfinite(sig)):
-            f, a = amplitude_spectrum(result.t, sig)
-            peaks = [dict(freq_hz=pk["freq_hz"], amplitude_m=pk["amplitude"])
-                     for pk in spectral_peaks(f, a, max_peaks=n_peaks)]
-        out[name] = peaks
-    from .analysis import result_combination_table
-    out["combination_table"] = [{k: row[k] for k in ("freq_hz", "amplitude_m", "direction", "relation", "m", "n", "k")}
-                                for row in result_combination_table(result, max_peaks=n_peaks)]
-    out.update(settled=result.settled, settle_change=result.settle_change if np.isfinite(result.settle_change) else None,
-               diverged=result.diverged, diverged_at_s=result.diverged_at_s,
-               divergence_reason=result.divergence_reason, discard_s=result.discard_s,
-               window_s=float(result.t[-1] - result.t[0]) if len(result.t) > 1 else 0.0,
-               n_steps=result.n_steps, dt_s=result.dt_s, solver_wall_s=result.solver_wall_s,
-               ring_model=result.params["ring_model"])
-    return out
 
 
 def _parse_node(text: str, p: RotorParams) -> int:
@@ -229,7 +199,9 @@ def _parse_node(text: str, p: RotorParams) -> int:
 
 
 def _simulate_command(args) -> int:
+    from .analysis import steady_state
     from .simulate import Simulation
+
     p = _params_from(args)
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
@@ -243,13 +215,15 @@ def _simulate_command(args) -> int:
     result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
     if bar:
         bar.close()
-    out = summarise(result)
+    steady = steady_state(result)
+    out = steady.to_dict()
     if args.out:
         result.save(args.out)
         out["out"] = args.out
     if args.report:
         from .report import run_report
-        run_report(result, args.report, out)
+
+        run_report(result, args.report, steady)
         out["report"] = args.report
     if args.json:
         print(json.dumps(out))
@@ -343,7 +317,8 @@ def _reproduce_command(args) -> int:
 
 
 def _runup_command(args) -> int:
-    from .studies import run_runup
+    from .simulate import run_up
+
     p = _params_from(args)
     set_param(p, "speed_rpm", args.from_rpm, "--from-rpm")
     set_param(p, "final_speed_rpm", args.to_rpm, "--to-rpm")
@@ -359,25 +334,24 @@ def _runup_command(args) -> int:
         raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
     duration = (args.to_rpm - args.from_rpm) * 2 * math.pi / 60 / args.alpha
     bar = _progress_bar(args, "run-up")
-    res = run_runup(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
+    res = run_up(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
     if bar:
         bar.close()
     if args.out:
-        np.savez_compressed(args.out, speed_rpm=res["speed_rpm"], amp_x_m=res["amp_x_m"], amp_y_m=res["amp_y_m"],
+        np.savez_compressed(args.out, speed_rpm=res.speed_rpm, amp_x_m=res.amp_x_m, amp_y_m=res.amp_y_m,
                             params_json=json.dumps(p.values()))
-    out = dict(duration_s=duration, **{k: v for k, v in res.items() if k not in ("speed_rpm", "amp_x_m", "amp_y_m")})
-    out["max_amp_y_m"] = float(np.max(res["amp_y_m"])) if len(res["amp_y_m"]) else None
+    out = dict(duration_s=duration, **res.to_dict())
     if args.json:
         print(json.dumps(out))
     else:
         print(f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
-              f"{res['n_steps']} steps in {res['wall_s']:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m")
-        if res["diverged"]:
-            print(f"DIVERGED at t = {res['diverged_at_s']:.3f} s ({res['divergence_speed_rpm']:.0f} rpm). "
+              f"{res.n_steps} steps in {res.wall_s:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m")
+        if res.diverged:
+            print(f"DIVERGED at t = {res.diverged_at_s:.3f} s ({res.divergence_speed_rpm:.0f} rpm). "
                   + divergence_explanation(p))
-        for pk in res["peaks"][:5]:
+        for pk in res.peaks[:5]:
             print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
-    return EXIT_DIVERGED if res["diverged"] else EXIT_OK
+    return EXIT_DIVERGED if res.diverged else EXIT_OK
 
 
 def _campbell_command(args) -> int:
@@ -391,18 +365,18 @@ def _campbell_command(args) -> int:
         raise BadInput(f"--to-rpm: {args.to_rpm:g} is outside the allowed range (0, 60000] rpm")
     camp = campbell_analysis(p, np.linspace(0.0, args.to_rpm, args.points), args.modes)
     if args.json:
-        print(json.dumps(camp, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+        print(json.dumps(camp.to_dict()))
         return EXIT_OK
-    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, ring {p.ring_model}, B_N {camp['b_n']:g}")
-    for name, cr in (("1X", camp["crossings_1x"]), (f"VC ({camp['b_n']:g}X)", camp["crossings_vc"])):
+    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, ring {p.ring_model}, B_N {camp.b_n:g}")
+    for name, cr in (("1X", camp.crossings_1x), (f"VC ({camp.b_n:g}X)", camp.crossings_vc)):
         print(f"  critical speeds, {name}: " + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, "
                                                            f"{c['whirl']})" for c in cr) or "none"))
-    bad = [s for s, ok in zip(camp["speeds_rpm"], camp["stable"]) if not ok]
-    bad_cc = [s for s, ok in zip(camp["speeds_rpm"], camp["closed_clearance_stable"]) if not ok]
+    bad = [s for s, ok in zip(camp.speeds_rpm, camp.stable) if not ok]
+    bad_cc = [s for s, ok in zip(camp.speeds_rpm, camp.closed_clearance_stable) if not ok]
     print("  about static equilibrium: " + ("stable at every speed" if not bad else
                                              f"UNSTABLE from {min(bad):.0f} rpm"))
     print("  clearance closed: " + ("stable at every speed" if not bad_cc else
-                                    f"UNSTABLE at {len(bad_cc)} of {len(camp['speeds_rpm'])} speeds "
+                                    f"UNSTABLE at {len(bad_cc)} of {len(camp.speeds_rpm)} speeds "
                                     f"({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"))
     return EXIT_OK
 
@@ -437,8 +411,14 @@ COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sw
 
 
 def main(argv=None) -> int:
+    from .threads import single_blas_thread
+
     parser = build_parser()
     try:
+        try:
+            single_blas_thread()
+        except ValueError as e:
+            raise BadInput(str(e)) from None
         args = parser.parse_args(argv)
         return COMMANDS[args.command](args)
     except BadInput as e:

@@ -6,7 +6,7 @@ instantaneous tangent is time-varying; its mean is what a linear model can carry
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -146,9 +146,31 @@ def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -
     return modes_of(sh.mass, rpm * 2 * np.pi / 60 * sh.gyroscopic, K, x_idx, x_idx + 1, rpm)
 
 
+@dataclass
+class CampbellDiagram:
+    """Modes against speed: arrays are (speeds, modes); crossings where a mode meets 1X and B_N x speed."""
+
+    speeds_rpm: np.ndarray
+    frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    whirl: list  # per speed, per mode
+    stable: np.ndarray  # about the static equilibrium, per speed
+    b_n: float
+    closed_clearance_stable: np.ndarray | None = None
+    closed_clearance_min_zeta: np.ndarray | None = None
+    crossings_1x: list = field(default_factory=list)
+    crossings_vc: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        out = {}
+        for k, v in asdict(self).items():
+            out[k] = v.tolist() if isinstance(v, np.ndarray) else v
+        return out
+
+
 def campbell(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
-             lin: LinearisedSystem | None = None) -> dict:
-    """Frequencies, damping ratios and whirl of the first n_modes at each speed, plus the verdicts.
+             lin: LinearisedSystem | None = None) -> CampbellDiagram:
+    """Frequencies, damping ratios and whirl of the first n_modes at each speed (about static equilibrium).
 
     The static equilibrium and bearing linearisation do not depend on speed (gravity only), so they are
     computed once (or passed in).
@@ -156,11 +178,11 @@ def campbell(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = Non
     system = system or build_system(p)
     lin = lin or linearise(system)
     rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
-    return dict(speeds_rpm=np.asarray(speeds_rpm, float),
-                frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
-                damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
-                whirl=[m.whirl[:n_modes] for m in rows],
-                stable=np.array([m.stable for m in rows]))
+    return CampbellDiagram(speeds_rpm=np.asarray(speeds_rpm, float),
+                           frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
+                           damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
+                           whirl=[m.whirl[:n_modes] for m in rows], stable=np.array([m.stable for m in rows]),
+                           b_n=p.b_n_used)
 
 
 def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSystem | None = None,
@@ -174,8 +196,8 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
     """
     system = system or build_system(p)
     lin = lin or linearise(system)
-    k_b = float(max(np.linalg.eigvalsh(lin.bearing_stiffness[:2, :2]).max(),
-                    np.linalg.eigvalsh(lin.bearing_stiffness[2:, 2:]).max()))
+    T = lin.bearing_stiffness
+    k_b = float(max(np.linalg.eigvalsh(T[i:i + 2, i:i + 2]).max() for i in range(0, T.shape[0], 2)))
     S = system.selection
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     d = system.dofs
@@ -185,17 +207,69 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
 
 
 def campbell_analysis(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
-                      lin: LinearisedSystem | None = None) -> dict:
+                      lin: LinearisedSystem | None = None) -> CampbellDiagram:
     """Campbell diagram with its verdicts: :func:`campbell`, plus the least damping ratio with the clearance
     closed at each speed, and the critical speeds where the modes meet 1X and the VC line (B_N x speed)."""
     from .analysis import campbell_crossings
+
     system = system or build_system(p)
     lin = lin or linearise(system)
     camp = campbell(p, speeds_rpm, n_modes, system, lin)
     cc = [closed_clearance_modes(p, s, system, lin)[0] for s in speeds_rpm]
-    camp.update(closed_clearance_stable=np.array([m.stable for m in cc]),
-                closed_clearance_min_zeta=np.array([float(np.min(m.damping_ratios)) for m in cc]),
-                crossings_1x=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], 1.0, camp["whirl"]),
-                crossings_vc=campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], p.b_n_used, camp["whirl"]),
-                b_n=p.b_n_used)
+    camp.closed_clearance_stable = np.array([m.stable for m in cc])
+    camp.closed_clearance_min_zeta = np.array([float(np.min(m.damping_ratios)) for m in cc])
+    camp.crossings_1x = campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, 1.0, camp.whirl)
+    camp.crossings_vc = campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, p.b_n_used, camp.whirl)
     return camp
+
+
+@dataclass
+class ModalSummary:
+    """The coupled system's modes about static equilibrium and with the clearance closed, with their verdicts."""
+
+    modes: Modes
+    closed_clearance: Modes
+    closed_clearance_k_n_m: float  # isotropic bearing stiffness of the closed-clearance linearisation
+    rayleigh: dict
+    b_n: float
+    b_n_geometric: float
+    ring_model: str
+    rayleigh_xi: tuple  # (xi1, xi2), the rotor damping assumption every verdict rests on
+
+    @property
+    def first_natural_hz(self) -> float | None:
+        flexible = self.modes.frequencies_hz[self.modes.frequencies_hz > 1.0]
+        return float(flexible[0]) if len(flexible) else None
+
+    @property
+    def closed_clearance_unstable(self) -> list[dict]:
+        cc = self.closed_clearance
+        return [dict(freq_hz=float(cc.frequencies_hz[i]), damping_ratio=float(cc.damping_ratios[i]),
+                     whirl=cc.whirl[i]) for i in cc.unstable_modes()]
+
+    def flexible(self, n: int) -> list[dict]:
+        """The first n modes above 1 Hz: {freq_hz, damping_ratio, whirl}."""
+        m = self.modes
+        idx = [i for i, f in enumerate(m.frequencies_hz) if f > 1.0][:n]
+        return [dict(freq_hz=float(m.frequencies_hz[i]), damping_ratio=float(m.damping_ratios[i]),
+                     whirl=m.whirl[i]) for i in idx]
+
+    def to_dict(self, n: int | None = None) -> dict:
+        """The ``modes --json`` form."""
+        out = self.modes.to_dict(n)
+        out.update(model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",
+                   first_natural_hz=self.first_natural_hz, ring_model=self.ring_model, b_n=self.b_n,
+                   b_n_geometric=self.b_n_geometric, rayleigh=dict(self.rayleigh), rayleigh_xi=list(self.rayleigh_xi),
+                   closed_clearance=dict(self.closed_clearance.to_dict(n),
+                                         bearing_stiffness_n_m=self.closed_clearance_k_n_m,
+                                         unstable_modes=self.closed_clearance_unstable))
+        return out
+
+
+def modal_summary(p, system: CoupledSystem | None = None, static: StaticState | None = None) -> ModalSummary:
+    """Modes about the static equilibrium (one static solve, or the one given) and with the clearance closed."""
+    system = system or build_system(p)
+    lin = linearise(system, static)
+    cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
+    return ModalSummary(coupled_modes(p, system=system, lin=lin), cc, k_b, dict(system.rayleigh), p.b_n_used,
+                        p.b_n_geometric, p.ring_model, (p.rayleigh_xi1, p.rayleigh_xi2))

@@ -1,9 +1,12 @@
 """A time simulation of the coupled model: set up once, advance in chunks, stop any time.
 
 >>> from rotor_core import RotorParams, Simulation
->>> sim = Simulation(RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=80))
->>> result = sim.run(duration_s=1.0)            # transient discarded until settled, then 1 s recorded
->>> result.pp("shaft[10].y")                    # steady-state peak-to-peak [m]
+>>> p = RotorParams.preset("passive", base_amplitude_m=2e-4, base_frequency_hz=100.0)
+>>> result = Simulation(p).run(duration_s=0.5)   # transient discarded until settled, then 0.5 s recorded
+>>> result.settled, result.diverged
+(True, False)
+>>> round(result.pp("shaft[10].y") * 1e6)       # steady-state peak-to-peak at midspan [um]
+399
 
 For streaming (the dashboard), :meth:`Simulation.advance` runs a given number of steps and returns what was
 recorded, keeping the state so the next call continues where this one stopped.
@@ -211,3 +214,60 @@ def simulate(params: RotorParams, duration_s: float = 1.0, discard_s: float | st
     """One steady-state run; see :meth:`Simulation.run`."""
     return Simulation(params, record=record, node=node, record_every=record_every).run(
         duration_s=duration_s, discard_s=discard_s, **run_kw)
+
+
+@dataclass
+class RunUp:
+    """A speed ramp's single-amplitude envelope at the node against speed, its peaks and its end."""
+
+    speed_rpm: np.ndarray  # mean speed of each envelope window
+    amp_x_m: np.ndarray  # single amplitude (half the window's peak-to-peak)
+    amp_y_m: np.ndarray
+    peaks: list  # [{speed_rpm, amplitude_m}] of the Y envelope, largest first
+    diverged: bool
+    diverged_at_s: float | None
+    divergence_speed_rpm: float | None
+    n_steps: int
+    dt_s: float
+    wall_s: float
+    window_s: float
+
+    @property
+    def status(self) -> str:
+        return "diverged" if self.diverged else "ok"
+
+    def to_dict(self, arrays: bool = False) -> dict:
+        out = dict(status=self.status, diverged=self.diverged, diverged_at_s=self.diverged_at_s,
+                   divergence_speed_rpm=self.divergence_speed_rpm, peaks=self.peaks, n_steps=self.n_steps,
+                   dt_s=self.dt_s, wall_s=self.wall_s, window_s=self.window_s,
+                   max_amp_y_m=float(np.max(self.amp_y_m)) if len(self.amp_y_m) else None)
+        if arrays:
+            out.update(speed_rpm=self.speed_rpm.tolist(), amp_x_m=self.amp_x_m.tolist(),
+                       amp_y_m=self.amp_y_m.tolist())
+        return out
+
+
+def run_up(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05,
+           progress=None) -> RunUp:
+    """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm) for duration_s: the envelope
+    of the node's X and Y in windows of window_s against speed, and its peaks. ``progress(fraction)`` is
+    called after each simulated second."""
+    from .analysis import response_peaks, runup_envelope
+
+    t0 = time.perf_counter()
+    sim = Simulation(p, record_every=record_every)
+    ts, xs, ys = [], [], []
+    for c in sim.stream(duration_s, chunk_s=1.0):
+        ts.append(c.t)
+        xs.append(c.values[:, 0])
+        ys.append(c.values[:, 1])
+        if progress:
+            progress(min(sim.t / duration_s, 1.0))
+    t = np.concatenate(ts) if ts else np.zeros(0)
+    rpm = sim.system.speed.rpm(t)
+    s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window_s)
+    s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window_s)
+    diverged = sim.status != Status.OK
+    return RunUp(s_y, a_x, a_y, response_peaks(s_y, a_y), diverged, sim.failed_at_s if diverged else None,
+                 float(sim.system.speed.rpm(sim.failed_at_s)) if diverged else None, sim.step, sim.dt,
+                 time.perf_counter() - t0, window_s)

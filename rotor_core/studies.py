@@ -11,12 +11,11 @@ import time
 
 import numpy as np
 
-from .analysis import (amplitude_spectrum, decimate_max, response_peaks,
-                       result_combination_table, runup_envelope, spectral_peaks)
+from .analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
 from .params import RotorParams
 from .sweep import map_cases
 
-RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "viscous ring (passive)"}
+RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "viscous ring (passive)"}  # preset -> what it is
 ORBIT_POINTS = 3000
 SPECTRUM_POINTS = 1500
 
@@ -24,37 +23,40 @@ SPECTRUM_POINTS = 1500
 def run_trace_case(payload: dict) -> dict:
     """One steady-state case with what the report draws: orbit, waveform, spectrum, combination table."""
     from .simulate import Simulation
+    from .threads import single_blas_thread
+
+    single_blas_thread()
     t0 = time.perf_counter()
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
         r = Simulation(p).run(duration_s=payload["duration_s"], discard_s=payload.get("discard_s", "auto"),
                               max_discard_s=payload.get("max_discard_s", 8.0))
-        x, y = r.orbit()
-        out.update(status="diverged" if r.diverged else "ok", diverged=r.diverged, diverged_at_s=r.diverged_at_s,
-                   reason=r.divergence_reason, settled=r.settled, settle_change=r.settle_change,
-                   discard_s=r.discard_s, f_vc_hz=r.f_vc_hz, f_rot_hz=r.f_rot_hz, dt_s=r.dt_s)
+        st = steady_state(r, n_peaks=16)
+        out.update(status=st.status, diverged=st.diverged, diverged_at_s=st.diverged_at_s,
+                   reason=st.divergence_reason, settled=st.settled,
+                   settle_change=math.inf if st.settle_change is None else st.settle_change,
+                   discard_s=st.discard_s, f_vc_hz=st.f_vc_hz, f_rot_hz=st.f_rot_hz, dt_s=st.dt_s,
+                   ring_model=st.ring_model, rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2), b_n=st.b_n,
+                   pp_x_m=_nan(st.pp_x_m), pp_y_m=_nan(st.pp_y_m), combination_table=st.combination_table,
+                   peaks_x=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_x],
+                   peaks_y=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_y])
         # a diverged run has no steady state: no amplitudes, spectra or tones are drawn from its growth
-        if not r.diverged and len(x) >= 8 and np.all(np.isfinite(x)) and np.all(np.isfinite(y)):
-            traces = payload.get("traces", True)      # curves for plots; scalar studies keep numbers only
-            span = min(payload.get("orbit_s", 0.25), r.t[-1] - r.t[0])
-            sel = r.t >= r.t[-1] - span
-            k = max(1, int(sel.sum() // ORBIT_POINTS))
-            out.update(pp_x_m=float(np.ptp(x)), pp_y_m=float(np.ptp(y)),
-                       x_mean=float(np.mean(x)), y_mean=float(np.mean(y)))
-            if traces:
-                out.update(t=r.t[sel][::k], x=x[sel][::k], y=y[sel][::k])
-            f_max = payload.get("f_max_hz", 1000.0)
-            for name, sig in (("x", x), ("y", y)):
-                f, a = amplitude_spectrum(r.t, sig)
-                out[f"peaks_{name}"] = spectral_peaks(f, a)
-                if traces:
-                    out[f"spec_f_{name}"], out[f"spec_a_{name}"] = decimate_max(f, a, f_max, SPECTRUM_POINTS)
-                if p.base_amplitude_m > 0:
-                    out[f"base_line_{name}_m"] = float(a[np.argmin(np.abs(f - p.base_frequency_hz))])
-            out["combination_table"] = [dict(row, diverged=False) for row in result_combination_table(r)]
-        else:
-            out.update(pp_x_m=math.nan, pp_y_m=math.nan, combination_table=[])
+        if st.spectrum is not None:
+            x, y = r.orbit()
+            out.update(x_mean=float(np.mean(x)), y_mean=float(np.mean(y)))
+            for axis in "xy":
+                line = getattr(st, f"base_line_{axis}_m")
+                if line is not None:
+                    out[f"base_line_{axis}_m"] = line
+            if payload.get("traces", True):  # curves for plots; scalar studies keep numbers only
+                span = min(payload.get("orbit_s", 0.25), r.t[-1] - r.t[0])
+                sel = r.t >= r.t[-1] - span
+                out["t"], out["x"], out["y"] = every_kth(ORBIT_POINTS, r.t[sel], x[sel], y[sel])
+                f_max = payload.get("f_max_hz", 1000.0)
+                spec = st.spectrum
+                out["spec_f_x"], out["spec_a_x"] = peak_preserving(spec.f_hz, spec.a_x_m, f_max, SPECTRUM_POINTS)
+                out["spec_f_y"], out["spec_a_y"] = peak_preserving(spec.f_hz, spec.a_y_m, f_max, SPECTRUM_POINTS)
     except Exception as e:  # recorded; the study goes on
         out.update(status="failed", diverged=False, reason=f"{type(e).__name__}: {e}", combination_table=[],
                    pp_x_m=math.nan, pp_y_m=math.nan)
@@ -62,35 +64,21 @@ def run_trace_case(payload: dict) -> dict:
     return out
 
 
-def run_runup(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05,
-              progress=None) -> dict:
-    """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm): the single-amplitude
-    envelope of the node's X and Y in windows of window_s against speed, its peaks, and the run's status.
-    ``progress(fraction)`` is called after each simulated second."""
-    from .simulate import Simulation
-    t0 = time.perf_counter()
-    sim = Simulation(p, record_every=record_every)
-    ts, xs, ys = [], [], []
-    for c in sim.stream(duration_s, chunk_s=1.0):
-        ts.append(c.t); xs.append(c.values[:, 0]); ys.append(c.values[:, 1])
-        if progress:
-            progress(min(sim.t / duration_s, 1.0))
-    t = np.concatenate(ts) if ts else np.zeros(0)
-    rpm = sim.system.speed.omega(t) * 60 / (2 * np.pi)
-    s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window_s)
-    s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window_s)
-    return dict(status="diverged" if sim.status else "ok", diverged=bool(sim.status), diverged_at_s=sim.failed_at_s,
-                divergence_speed_rpm=float(sim.system.speed.omega(sim.failed_at_s) * 60 / (2 * np.pi))
-                if sim.status else None,
-                speed_rpm=s_y, amp_x_m=a_x, amp_y_m=a_y, peaks=response_peaks(s_y, a_y), n_steps=sim.step,
-                dt_s=sim.dt, wall_s=time.perf_counter() - t0)
+def _nan(v) -> float:
+    return math.nan if v is None else float(v)
 
 
 def run_runup_case(payload: dict) -> dict:
-    """:func:`run_runup` for one study payload (picklable, for the worker pool)."""
+    """:func:`~rotor_core.simulate.run_up` for one study payload (picklable, for the worker pool)."""
+    from .simulate import run_up
+    from .threads import single_blas_thread
+
+    single_blas_thread()
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
     p = RotorParams.preset(payload["preset"], **payload["overrides"])
-    out.update(run_runup(p, payload["duration_s"], payload.get("record_every", 10), payload.get("window_s", 0.05)))
+    res = run_up(p, payload["duration_s"], payload.get("record_every", 10), payload.get("window_s", 0.05))
+    out.update(res.to_dict(), speed_rpm=res.speed_rpm, amp_x_m=res.amp_x_m, amp_y_m=res.amp_y_m,
+               ring_model=p.ring_model, rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2))
     return out
 
 
@@ -153,25 +141,29 @@ def _runner(payload):
 
 
 def modal_study(quick: bool = False) -> dict:
-    from .modal import campbell_analysis, closed_clearance_modes, coupled_modes, linearise
+    """Modes, closed-clearance stability and the Campbell diagram of each preset the studies run."""
     from .assembly import build_system
+    from .modal import campbell_analysis, linearise, modal_summary
+
     out = {}
-    for preset in RINGS:
-        p = RotorParams.preset(preset)
-        system = build_system(p)
-        lin = linearise(system)
-        m = coupled_modes(p, system=system, lin=lin)
-        cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
-        camp = campbell_analysis(p, np.linspace(0, 20000, 11 if quick else 41), 8, system, lin)
-        flexible = m.frequencies_hz[m.frequencies_hz > 1]
-        out[preset] = dict(
-            modes=m.to_dict(12), first_natural_hz=float(flexible[0]), closed_clearance=cc.to_dict(12),
-            closed_clearance_k_n_m=k_b,
-            closed_clearance_unstable=[dict(freq_hz=float(cc.frequencies_hz[i]), zeta=float(cc.damping_ratios[i]),
-                                            whirl=cc.whirl[i]) for i in cc.unstable_modes()],
-            campbell=camp, crossings_1x=camp["crossings_1x"], crossings_vc=camp["crossings_vc"],
-            b_n=p.b_n_used, b_n_geometric=p.b_n_geometric, rayleigh=system.rayleigh)
+    for preset, overrides in ((name, {}) for name in RINGS):
+        p = RotorParams.preset(preset, **overrides)
+        out[preset] = _modal_entry(p, quick, build_system, linearise, modal_summary, campbell_analysis)
+    out["no ring"] = _modal_entry(RotorParams.preset("paper", ring_model="none"), quick, build_system, linearise,
+                                  modal_summary, campbell_analysis)
     return out
+
+
+def _modal_entry(p, quick, build_system, linearise, modal_summary, campbell_analysis) -> dict:
+    system = build_system(p)
+    lin = linearise(system)
+    summary = modal_summary(p, system, lin.static)
+    camp = campbell_analysis(p, np.linspace(0, 20000, 11 if quick else 41), 8, system, lin)
+    rotor_kg = system.shaft.mass_kg + 2 * p.inner_ring_mass_kg
+    f_rigid = np.sqrt(2 * p.ring_stiffness / rotor_kg) / (2 * np.pi)
+    f_bend = summary.rayleigh["f1_hz"]
+    return dict(summary=summary.to_dict(12), campbell=camp.to_dict(), rotor_mass_kg=rotor_kg,
+                two_spring_estimate_hz=float(1 / np.sqrt(1 / f_rigid**2 + 1 / f_bend**2)))
 
 
 def _add_amplitude_ratios(out: dict) -> None:
@@ -186,8 +178,8 @@ def _add_amplitude_ratios(out: dict) -> None:
             A = c["overrides"].get("base_amplitude_m", 0.0)
             ok = c.get("status") == "ok" and A > 0
             ref = refs.get(c["preset"])
-            c["amplitude_ratio_y"] = c["pp_y_m"] / ref if ok and ref else math.nan
-            c["transmissibility_y"] = c["pp_y_m"] / (2 * A) if ok else math.nan
+            c["amplitude_ratio_y"] = amplitude_ratio(c["pp_y_m"], ref) if ok and ref else math.nan
+            c["transmissibility_y"] = transmissibility(c["pp_y_m"], A) if ok else math.nan
             c["fixed_foundation_pp_y_m"] = ref
 
 
@@ -209,5 +201,6 @@ def run_studies(quick: bool = False, workers: int | None = None, scheduler: str 
     out = {k: [r for _, r in sorted(v, key=lambda t: t[0])] for k, v in out.items()}
     _add_amplitude_ratios(out)
     out["modes"] = modal_study(quick)
-    out["meta"] = dict(quick=quick, backend=backend, wall_s=time.perf_counter() - t0, n_cases=len(flat))
+    out["meta"] = dict(quick=quick, backend=backend, wall_s=time.perf_counter() - t0, n_cases=len(flat),
+                       presets={name: RotorParams.preset(name).values() for name in RINGS})
     return out

@@ -11,6 +11,7 @@ transmissibility.
 """
 from __future__ import annotations
 
+import csv
 import itertools
 import json
 import math
@@ -24,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import param
 
+from .analysis.response import amplitude_ratio, transmissibility
 from .params import RotorParams
 
 METRICS = ("pp_x_m", "pp_y_m", "amp_base_line_y_m", "settled", "settle_change", "diverged", "diverged_at_s",
@@ -85,29 +87,30 @@ def validate_case(preset: str, overrides: dict) -> None:
 
 def run_case(payload: dict) -> dict:
     """Run one case; never raises (a failure becomes status 'failed' with its message)."""
-    from .analysis import amplitude_spectrum
+    from .analysis import steady_state
     from .simulate import Simulation
+    from .threads import single_blas_thread
+
+    single_blas_thread()
     t0 = time.perf_counter()
     row = dict(index=payload["index"], status="failed", error=None)
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
-        sim = Simulation(p, node=payload.get("node"))
-        r = sim.run(duration_s=payload["duration_s"], discard_s=payload["discard_s"])
-        x, y = r.orbit()
-        amp_line = float("nan")
-        if len(y) >= 8 and p.base_amplitude_m > 0 and np.all(np.isfinite(y)):
-            f, a = amplitude_spectrum(r.t, y)
-            amp_line = float(a[np.argmin(np.abs(f - p.base_frequency_hz))])
-        ok = not r.diverged and len(x) > 1   # a diverged run has no steady amplitude to report
-        row.update(status="diverged" if r.diverged else "ok", pp_x_m=float(np.ptp(x)) if ok else math.nan,
-                   pp_y_m=float(np.ptp(y)) if ok else math.nan, amp_base_line_y_m=amp_line if ok else math.nan,
-                   settled=bool(r.settled), settle_change=float(r.settle_change),
-                   diverged=bool(r.diverged), diverged_at_s=r.diverged_at_s if r.diverged else math.nan,
-                   n_steps=int(r.n_steps), error=r.divergence_reason)
+        r = Simulation(p, node=payload.get("node")).run(duration_s=payload["duration_s"],
+                                                        discard_s=payload["discard_s"])
+        st = steady_state(r)
+        row.update(status=st.status, pp_x_m=_nan(st.pp_x_m), pp_y_m=_nan(st.pp_y_m),
+                   amp_base_line_y_m=_nan(st.base_line_y_m), settled=st.settled,
+                   settle_change=_nan(st.settle_change), diverged=st.diverged,
+                   diverged_at_s=_nan(st.diverged_at_s), n_steps=st.n_steps, error=st.divergence_reason)
     except Exception as e:  # recorded, the sweep goes on
         row["error"] = f"{type(e).__name__}: {e}"
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def _nan(v) -> float:
+    return math.nan if v is None else float(v)
 
 
 @dataclass
@@ -150,11 +153,13 @@ class SweepResult:
         self.to_csv(os.path.splitext(path)[0] + ".csv")
 
     def to_csv(self, path: str) -> None:
+        """One row per case, quoted by the csv module (messages with commas and quotes survive)."""
         keys = list(self.columns)
-        with open(path, "w") as fh:
-            fh.write(",".join(keys) + "\n")
+        with open(path, "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(keys)
             for row in self.rows():
-                fh.write(",".join(_csv(row[k]) for k in keys) + "\n")
+                writer.writerow(["" if row[k] is None else row[k] for k in keys])
 
     @classmethod
     def load(cls, path: str) -> "SweepResult":
@@ -171,13 +176,6 @@ def _py(v):
 
 def _sort_key(v):
     return (0, v, "") if isinstance(v, (int, float)) else (1, 0, str(v))
-
-
-def _csv(v) -> str:
-    if v is None:
-        return ""
-    s = str(v)
-    return '"' + s.replace('"', "'") + '"' if ("," in s or "\n" in s) else s
 
 
 def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = None) -> list[dict]:
@@ -299,10 +297,9 @@ def _table(grid, cases, rows, meta) -> SweepResult:
     for i, c in enumerate(cases):
         key = tuple(_py(cols[k][i]) for k in others)
         A = c["overrides"].get("base_amplitude_m", 0.0)
-        if not c["is_reference"] and key in ref_pp and ref_pp[key] > 0:
-            ratio[i] = cols["pp_y_m"][i] / ref_pp[key]
-        if A > 0:
-            trans[i] = cols["pp_y_m"][i] / (2 * A)
+        if not c["is_reference"] and key in ref_pp:
+            ratio[i] = amplitude_ratio(cols["pp_y_m"][i], ref_pp[key])
+        trans[i] = transmissibility(cols["pp_y_m"][i], A)
     cols["amplitude_ratio_y"] = ratio
     cols["transmissibility_y"] = trans
     return SweepResult(names, cols, meta)

@@ -73,22 +73,41 @@ def test_runup_peaks_where_campbell_crosses():
     sim = Simulation(p, record_every=4)
     parts = [c for c in sim.stream(3.6, chunk_s=1.0)]
     t = np.concatenate([c.t for c in parts]); y = np.concatenate([c.values[:, 1] for c in parts])
-    rpm = sim.system.speed.omega(t) * 60 / (2 * np.pi)
+    rpm = sim.system.speed.rpm(t)
     s, a = runup_envelope(t, y, rpm, 0.05)
     peak = response_peaks(s, a)[0]["speed_rpm"]
     camp = campbell(RotorParams.preset("passive"), np.linspace(2000, 7000, 26), n_modes=6)
-    crossings = [c["speed_rpm"] for c in campbell_crossings(camp["speeds_rpm"], camp["frequencies_hz"], 1.0)]
+    crossings = [c["speed_rpm"] for c in campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, 1.0)]
     nearest = min(crossings, key=lambda c: abs(c - peak))
     assert abs(peak - nearest) / nearest < 0.06
     assert 3000 < peak < 5500
 
 
 def test_run_report_is_written(tmp_path):
-    from rotor_core.cli import summarise
     from rotor_core.report import run_report
+
     r = Simulation(RotorParams.preset("passive", base_amplitude_m=1e-4, base_frequency_hz=80.0)).run(duration_s=0.3)
-    paths = run_report(r, str(tmp_path / "run.html"), summarise(r))
+    paths = run_report(r, str(tmp_path / "run.html"))
     text = open(paths["html"]).read()
     assert "<script" in text and "cdn.bokeh.org" not in text and "Combination-resonance table" in text
     data = json.load(open(paths["data"]))
     assert data["summary"]["f_vc_hz"] == pytest.approx(224.0)
+
+
+def test_quick_studies_report_states_only_what_was_computed(tmp_path):
+    """`reproduce --quick` on two studies: the report is written, and its text carries the run's own numbers
+    (the modes section quotes the first natural frequency the modal study computed)."""
+    from rotor_core.report import studies_report
+    from rotor_core.studies import run_studies
+
+    studies = run_studies(quick=True, workers=2, only=["fig9", "fig11"])
+    paths = studies_report(studies, str(tmp_path))
+    text = open(paths["html"]).read()
+    f1 = studies["modes"]["paper"]["summary"]["first_natural_hz"]
+    assert f"first natural frequency {f1:.1f} Hz" in text
+    fixed = next(c for c in studies["fig11"] if c["ring_model"] == "viscous" and c["overrides"]["base_amplitude_m"] == 0)
+    assert f"fixed-foundation p-p y {fixed['pp_y_m'] * 1e6:.3f} um" in text
+    for frozen in ("13400 rpm", "exactly periodic", "linear to 1%", "73-77 Hz"):
+        assert frozen not in text
+    data = json.load(open(paths["data"]))
+    assert data["meta"]["quick"] is True and set(data) >= {"fig9", "fig11", "modes"}

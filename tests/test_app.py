@@ -44,6 +44,7 @@ def test_param_change_starts_a_run_that_streams(session):
     assert session.progress == 100 and "done" in session.status
     assert len(session.spectrum.data["f"]) > 10 and len(session.table_rows) > 0
     assert any(r["relation"] == "f_vc" for r in session.table_rows)
+    assert session.last_done.steady.pp_x_m > 0     # the finished run's SteadyState, as the CLI would report it
     assert "Hz" in session.modes_text
     assert session.last_result is not None and session.last_result.params["speed_rpm"] == 3000.0
 
@@ -98,3 +99,14 @@ def test_closing_ends_the_worker():
     proc = s.worker.process
     s.close()
     assert not proc.is_alive()
+
+
+def test_app_never_imports_the_command_line():
+    import ast
+    from pathlib import Path
+
+    for path in Path(__file__).resolve().parents[1].joinpath("app").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            assert not any(n.startswith("rotor_core.cli") for n in names), path.name

@@ -61,3 +61,18 @@ def test_dask_cluster_gives_identical_results():
     assert remote.meta["backend"].startswith("dask")
     for col in ("pp_x_m", "pp_y_m", "amplitude_ratio_y", "n_steps"):
         np.testing.assert_array_equal(remote.columns[col], local.columns[col])
+
+
+def test_csv_round_trips_messages_with_quotes_and_commas(tmp_path):
+    import csv
+
+    res = SweepResult(["base_frequency_hz"], {
+        "base_frequency_hz": np.array([10.0, 20.0]), "is_reference": np.array([False, False]),
+        "status": np.array(["ok", "failed"]),
+        "error": np.array(["", 'ValueError: "x", then y,\nline two']), "pp_y_m": np.array([1e-6, np.nan])})
+    path = tmp_path / "t.csv"
+    res.to_csv(path)
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert rows[1]["error"] == 'ValueError: "x", then y,\nline two'
+    assert float(rows[0]["pp_y_m"]) == 1e-6 and rows[1]["status"] == "failed"

@@ -1,9 +1,36 @@
 """Analyses that take results (arrays, :class:`~rotor_core.results.SimulationResult`), not models."""
-from .spectrum import amplitude_spectrum, decimate_max, spectral_peaks
-from .combination import combination_table, explain, relation_text, result_combination_table
-from .response import (amplitude_ratio, campbell_crossings, response_peaks, runup_envelope, single_amplitude,
-                       transmissibility)
 
-__all__ = ["amplitude_spectrum", "decimate_max", "spectral_peaks", "combination_table", "explain", "relation_text",
-           "result_combination_table", "amplitude_ratio", "campbell_crossings", "response_peaks",
-           "runup_envelope", "single_amplitude", "transmissibility"]
+from .combination import combination_table, explain, relation_text
+from .response import (
+    amplitude_ratio,
+    campbell_crossings,
+    response_peaks,
+    runup_envelope,
+    single_amplitude,
+    transmissibility,
+)
+from .spectrum import amplitude_spectrum, spectral_peaks
+from .steady import Spectrum, SteadyState, result_combination_table, steady_state, tone_table, window_spectrum
+from .thin import every_kth, peak_preserving
+
+__all__ = [
+    "Spectrum",
+    "SteadyState",
+    "amplitude_ratio",
+    "amplitude_spectrum",
+    "campbell_crossings",
+    "combination_table",
+    "every_kth",
+    "explain",
+    "peak_preserving",
+    "relation_text",
+    "response_peaks",
+    "result_combination_table",
+    "runup_envelope",
+    "single_amplitude",
+    "spectral_peaks",
+    "steady_state",
+    "tone_table",
+    "transmissibility",
+    "window_spectrum",
+]

@@ -9,9 +9,6 @@ from __future__ import annotations
 
 import itertools
 
-import numpy as np
-
-from .spectrum import amplitude_spectrum, spectral_peaks
 
 
 def _term(coef: int, name: str) -> str:
@@ -70,25 +67,3 @@ def combination_table(peaks_by_direction: dict, f_base: float, f_vc: float, f_ro
                              relation=relation_text(*hit) if hit else None, m=m, n=n, k=k,
                              order=(abs(m) + abs(n) + abs(k)) if hit else None))
     return rows
-
-
-def result_combination_table(result, rel_height: float = 0.01, max_peaks: int = 16,
-                             tol_hz: float | None = None) -> list[dict]:
-    """Combination table of a :class:`~rotor_core.results.SimulationResult`'s steady window at its node."""
-    if len(result.t) < 8:
-        return []
-    p = result.params
-    f_base = p["base_frequency_hz"] if p["base_amplitude_m"] > 0 else 0.0
-    f_rot = result.f_rot_hz if p["unbalance_kgm"] > 0 else None
-    x, y = result.orbit()
-    peaks = {}
-    df = None
-    for name, sig in (("x", x), ("y", y)):
-        if not np.all(np.isfinite(sig)):
-            peaks[name] = []
-            continue
-        f, a = amplitude_spectrum(result.t, sig)
-        df = f[1] - f[0]
-        peaks[name] = spectral_peaks(f, a, rel_height=rel_height, max_peaks=max_peaks)
-    tol = tol_hz if tol_hz is not None else max(df or 0.0, 0.5)
-    return combination_table(peaks, f_base, result.f_vc_hz, f_rot, tol)

@@ -45,15 +45,3 @@ def spectral_peaks(f: np.ndarray, amp: np.ndarray, rel_height: float = 0.01, max
                 fi, ai = f[i] + d * df, b - 0.25 * (a - c) * d
         out.append({"freq_hz": float(fi), "amplitude": float(ai)})
     return out
-
-
-def decimate_max(f: np.ndarray, a: np.ndarray, f_max: float, points: int):
-    """(f, a) up to f_max, thinned to about ``points`` by keeping each block's largest value (peaks survive)."""
-    keep = f <= f_max
-    f, a = f[keep], a[keep]
-    if len(f) <= points:
-        return f, a
-    k = int(np.ceil(len(f) / points))
-    n = len(f) // k * k
-    idx = np.argmax(a[:n].reshape(-1, k), axis=1) + np.arange(0, n, k)
-    return f[idx], a[idx]

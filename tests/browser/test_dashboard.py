@@ -2,7 +2,7 @@
 import time
 import urllib.request
 
-from conftest import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
+from browser_helpers import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
 
 import pytest  # noqa: E402
 

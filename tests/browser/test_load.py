@@ -8,7 +8,7 @@ import urllib.request
 
 import psutil
 
-from conftest import ORBIT_POINTS_JS, move_slider, open_dashboard
+from browser_helpers import ORBIT_POINTS_JS, move_slider, open_dashboard
 
 import pytest  # noqa: E402
 

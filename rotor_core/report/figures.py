@@ -1,0 +1,185 @@
+"""Bokeh figure functions, shared by the offline report and the dashboard.
+
+Each ``*_plot`` draws from a ``ColumnDataSource`` with the fields it names, so the report passes a source built
+from a finished result and the dashboard passes the source it streams into. Units on screen: um for
+displacements, Hz, rpm; the data stay SI until these functions' callers scale them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
+TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+
+
+def _bk():
+    from bokeh import layouts, models, plotting
+
+    return plotting, models, layouts
+
+
+def source(**columns):
+    """A ColumnDataSource of the given columns (arrays or lists)."""
+    _, models, _ = _bk()
+    return models.ColumnDataSource({k: list(v) if not isinstance(v, np.ndarray) else v for k, v in columns.items()})
+
+
+def div(text: str, width: int = 1100):
+    _, models, _ = _bk()
+    return models.Div(text=text, width=width)
+
+
+def fmt(v, unit: str = "", digits: int = 4) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    return f"{v:.{digits}g}{unit}"
+
+
+# ---------------------------------------------------------------------------------------------- plots on sources
+def orbit_plot(src, title: str, width=260, height=260, color=COLORS[0], equal_aspect=False, **fig_kw):
+    """Orbit from fields ``x``, ``y`` [um]."""
+    plotting, _, _ = _bk()
+    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="x [um]", y_axis_label="y [um]",
+                          tools=TOOLS, match_aspect=equal_aspect, **fig_kw)
+    fig.line("x", "y", source=src, line_width=1, color=color)
+    return fig
+
+
+def waveform_plot(src, title: str = "waveforms", width=560, height=250, **fig_kw):
+    """X and Y against time from fields ``t`` [s], ``x``, ``y`` [um]."""
+    plotting, _, _ = _bk()
+    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="t [s]",
+                          y_axis_label="displacement [um]", tools=TOOLS, **fig_kw)
+    fig.line("t", "x", source=src, color=COLORS[0], legend_label="x")
+    fig.line("t", "y", source=src, color=COLORS[1], legend_label="y")
+    fig.legend.location = "top_left"
+    return fig
+
+
+def spectrum_plot(src, title: str, axes=("x", "y"), width=560, height=260, **fig_kw):
+    """Amplitude spectra (log scale) from fields ``f`` [Hz] and ``a_x``, ``a_y`` [m]."""
+    plotting, models, _ = _bk()
+    fig = plotting.figure(title=title, width=width, height=height, y_axis_type="log", x_axis_label="frequency [Hz]",
+                          y_axis_label="amplitude [m]", tools=TOOLS, **fig_kw)
+    for axis in axes:
+        fig.line("f", f"a_{axis}", source=src, color=COLORS[0] if axis == "x" else COLORS[1], legend_label=axis)
+    fig.add_tools(models.HoverTool(tooltips=[("f [Hz]", "@f{0.0}")] + [(f"{a} [m]", f"@a_{a}{{0.00e0}}")
+                                                                       for a in axes]))
+    fig.legend.location = "top_right"
+    return fig
+
+
+def frequency_marks(fig, marks) -> list:
+    """Dashed vertical lines with labels at (frequency, label) pairs; returns the Span models."""
+    _, models, _ = _bk()
+    spans = []
+    for f, label in marks:
+        span = models.Span(location=f, dimension="height", line_dash="dashed", line_color="#888")
+        fig.add_layout(span)
+        fig.add_layout(models.Label(x=f, y=5, y_units="screen", text=label, text_font_size="8pt",
+                                    text_color="#555"))
+        spans.append(span)
+    return spans
+
+
+TABLE_FIELDS = [("direction", "dir", 40), ("freq_hz", "frequency [Hz]", 100), ("amplitude_um", "amplitude [um]", 100),
+                ("relation", "relation", 220), ("order", "order", 50)]
+
+
+def table_columns(rows: list) -> dict:
+    """Combination-table rows as the columns :func:`tone_datatable` shows (amplitudes in um)."""
+    return dict(direction=[r["direction"] for r in rows], freq_hz=[round(r["freq_hz"], 2) for r in rows],
+                amplitude_um=[float(f"{r['amplitude_m'] * 1e6:.4g}") for r in rows],
+                relation=[r["relation"] or "unexplained" for r in rows],
+                order=["" if r.get("order") is None else r["order"] for r in rows])
+
+
+def tone_datatable(src, width=560, height=220):
+    _, models, _ = _bk()
+    cols = [models.TableColumn(field=f, title=t, width=w) for f, t, w in TABLE_FIELDS]
+    return models.DataTable(source=src, columns=cols, width=width, height=height, index_position=None)
+
+
+def campbell_plot(camp: dict, title: str, width=540, height=360, f_max_hz=300.0):
+    """Campbell diagram from a :class:`~rotor_core.modal.CampbellDiagram` dict: modes coloured by whirl, 1X and
+    VC lines, crossings marked."""
+    plotting, _, _ = _bk()
+    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="speed [rpm]",
+                          y_axis_label="frequency [Hz]", y_range=(0, f_max_hz), tools=TOOLS + ",hover")
+    s = np.asarray(camp["speeds_rpm"])
+    F = np.asarray(camp["frequencies_hz"])
+    for j in range(F.shape[1]):
+        w = [row[j] for row in camp["whirl"]]
+        forward = w.count("forward") >= w.count("backward")
+        fig.line(s, F[:, j], color=COLORS[0] if forward else COLORS[1], line_width=1.5,
+                 legend_label="forward" if forward else "backward")
+    fig.line(s, s / 60, color="black", line_dash="dashed", legend_label="1X")
+    fig.line(s, camp["b_n"] * s / 60, color="#777", line_dash="dotted", legend_label=f"VC ({camp['b_n']:g}X)")
+    for cr, mk in ((camp["crossings_1x"], "circle"), (camp["crossings_vc"], "square")):
+        if cr:
+            fig.scatter([k["speed_rpm"] for k in cr], [k["freq_hz"] for k in cr], marker=mk, size=7, color="black")
+    fig.legend.location = "top_left"
+    return fig
+
+
+def least_damping_plot(camp: dict, width=540, height=200):
+    plotting, models, _ = _bk()
+    s = np.asarray(camp["speeds_rpm"])
+    fig = plotting.figure(title="least damping ratio vs speed", width=width, height=height, x_axis_label="speed [rpm]",
+                          y_axis_label="min zeta", tools=TOOLS)
+    fig.line(s, np.asarray(camp["damping_ratios"]).min(axis=1), color=COLORS[2], legend_label="static equilibrium")
+    if camp.get("closed_clearance_min_zeta") is not None:
+        fig.line(s, np.asarray(camp["closed_clearance_min_zeta"]), color=COLORS[1], legend_label="clearance closed")
+    fig.add_layout(models.Span(location=0, dimension="width", line_color="red"))
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------- study cases
+def case_title(case) -> str:
+    return f"{case['key']} ({case.get('ring_model', '?')} ring)"
+
+
+def case_color(case) -> str:
+    return COLORS[0] if case.get("ring_model") == "skew" else COLORS[2]
+
+
+def status_label(fig, case) -> None:
+    """Write why a case has nothing to draw (diverged at t, failed) under its empty plot."""
+    _, models, _ = _bk()
+    when = case.get("diverged_at_s")
+    text = f"diverged at {when:.3f} s" if case.get("diverged") and when is not None else case.get("status", "?")
+    fig.add_layout(models.Title(text=text, text_color="#d62728", align="center"), "below")
+    fig.scatter([0], [0], size=0)
+
+
+def case_orbit(case, width=260, height=260):
+    """A study case's orbit about its mean (axes scale independently, as in the paper's orbit plots)."""
+    if case.get("status") == "ok" and "x" in case:
+        src = source(x=(np.asarray(case["x"]) - case["x_mean"]) * 1e6, y=(np.asarray(case["y"]) - case["y_mean"]) * 1e6)
+    else:
+        src = source(x=[], y=[])
+    fig = orbit_plot(src, case_title(case), width, height, color=case_color(case))
+    fig.xaxis.axis_label, fig.yaxis.axis_label = "x - mean [um]", "y - mean [um]"
+    if not (case.get("status") == "ok" and "x" in case):
+        status_label(fig, case)
+    return fig
+
+
+def case_spectrum(case, axis="y", width=420, height=220, marks=()):
+    f, a = case.get(f"spec_f_{axis}"), case.get(f"spec_a_{axis}")
+    have = f is not None and len(f)
+    src = source(f=np.asarray(f) if have else [], **{f"a_{axis}": np.maximum(np.asarray(a), 1e-13) if have else []})
+    fig = spectrum_plot(src, f"{axis.upper()} spectrum, {case_title(case)}", axes=(axis,), width=width, height=height)
+    if have:
+        frequency_marks(fig, marks)
+    else:
+        status_label(fig, case)
+    return fig
+
+
+def grid(figs, ncols):
+    _, _, layouts = _bk()
+    return layouts.gridplot([figs[i:i + ncols] for i in range(0, len(figs), ncols)], toolbar_location="right")

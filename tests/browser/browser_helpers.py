@@ -1,0 +1,123 @@
+"""A real `panel serve` of the dashboard on loopback and Debian's headless Chromium driven by Playwright."""
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def server():
+    port = free_port()
+    cmd = [sys.executable, "-m", "panel", "serve", "app/dashboard.py", "--address", "127.0.0.1", "--port", str(port),
+           "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness", "--check-unused-sessions", "1000",
+           "--unused-session-lifetime", "1000"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    base = f"http://127.0.0.1:{port}"
+    t0 = time.time()
+    while time.time() - t0 < 60:
+        try:
+            if urllib.request.urlopen(base + "/liveness", timeout=2).status == 200:
+                break
+        except OSError:
+            time.sleep(0.3)
+    else:
+        proc.kill()
+        raise RuntimeError("panel serve did not come up: " + (proc.stdout.read() if proc.stdout else ""))
+    yield dict(url=base + "/dashboard", base=base, proc=proc)
+    proc.terminate()
+    try:
+        proc.wait(10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+@pytest.fixture(scope="session")
+def browser():
+    from playwright.sync_api import sync_playwright
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("Debian's chromium is not installed (.ci/run installs it)")
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+ORBIT_POINTS_JS = """() => { const d = (window.Bokeh && Bokeh.documents[0]); if (!d) return -1;
+  const s = d.get_model_by_name('orbit_source'); return s ? s.data.x.length : -1 }"""
+
+
+def open_dashboard(browser, url, errors=None, failed=None):
+    page = browser.new_page(viewport={"width": 1450, "height": 1200})
+    if errors is not None:
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+    if failed is not None:
+        page.on("requestfailed", lambda r: failed.append(r.url))
+    page.goto(url)
+    page.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)
+    page.locator("pre", has_text="ready").first.wait_for(timeout=60000)   # the worker is up
+    return page
+
+
+def status_text(page) -> str:
+    return page.locator("pre").first.inner_text() if page.locator("pre").count() else ""
+
+
+def _run_number(page) -> int:
+    import re
+    m = re.search(r"run (\d+)", status_text(page))
+    return int(m.group(1)) if m else 0
+
+
+def move_slider(page, index: int, fraction: float, timeout_s: float = 15.0):
+    """Click a slider's track at a fraction of its width (one 'release', i.e. one throttled change) and wait
+    until the status shows the new run; a click that lands while the page re-renders is repeated."""
+    track = page.locator(".noUi-target").nth(index)
+    before = _run_number(page)
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        box = track.bounding_box()
+        page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
+        for _ in range(30):
+            if _run_number(page) > before:
+                return
+            page.wait_for_timeout(100)
+    raise AssertionError(f"slider {index} did not start a run: {status_text(page)!r}")
+
+
+def wait_points(page, timeout_s=60.0) -> float:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        if page.evaluate(ORBIT_POINTS_JS) > 0:
+            return time.time() - t0
+        page.wait_for_timeout(20)
+    raise AssertionError("no orbit points arrived")
+
+
+def click_run(page, timeout_s=20.0):
+    """Press Run until the status shows a run started (a click landing during a re-render can be lost)."""
+    button = page.get_by_role("button", name="Run", exact=True)
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        button.click()
+        for _ in range(30):
+            if "run " in status_text(page):
+                return
+            page.wait_for_timeout(100)
+    raise AssertionError(f"Run did not start a run: {status_text(page)!r}")

@@ -1,0 +1,63 @@
+"""The refactor of 0.2 kept the numbers: CLI output against the JSON v0.1.0 printed (tests/golden).
+
+Floats agree to round-off: 1e-8 relative (summation order in the kernel changed), quantities that are
+differences of nearly equal numbers (a settled run's window-to-window change, damping ratios of undamped modes)
+to an absolute bound. Keys removed or changed on purpose are listed in CHANGELOG.md and skipped here.
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+GOLDEN = Path(__file__).parent / "golden"
+ABS = {"settle_change": 1e-6, "damping_ratios": 1e-9, "closed_clearance_min_zeta": 1e-9}
+# 0.2 reports no amplitudes, peaks or tones for a diverged run (CHANGELOG: v0.1 summarised the growth)
+DIVERGED_CHANGED = {"pp_x_m", "pp_y_m", "peaks_x", "peaks_y", "combination_table", "window_s"}
+WALL = {"solver_wall_s", "wall_s"}
+
+
+def compare(old, new, path="", key=""):
+    if isinstance(old, dict):
+        for k, v in old.items():
+            if k in WALL:
+                continue
+            assert k in new, f"{path}/{k} missing"
+            compare(v, new[k], f"{path}/{k}", k)
+    elif isinstance(old, list):
+        assert len(old) == len(new), f"{path}: {len(old)} vs {len(new)} entries"
+        for i, (a, b) in enumerate(zip(old, new)):
+            compare(a, b, f"{path}[{i}]", key)
+    elif isinstance(old, float):
+        assert new == pytest.approx(old, rel=1e-8, abs=ABS.get(key, 1e-300), nan_ok=True), path
+    else:
+        assert old == new, path
+
+
+CASES = {
+    "modes.json": ["modes", "--json"],
+    "campbell.json": ["campbell", "--points", "11", "--modes", "6", "--json"],
+    "sim_visc100.json": ["simulate", "--ring", "viscous", "--f-base", "100", "--amplitude", "2e-4", "--duration", "0.5",
+                         "--json"],
+    "sim_unb.json": ["simulate", "--ring", "viscous", "--unbalance", "1e-5", "--speed-rpm", "3000", "--duration", "0.3",
+                     "--json"],
+    "sim_skew80.json": ["simulate", "--f-base", "80", "--amplitude", "2e-4", "--duration", "0.5", "--json"],
+    "runup.json": ["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json"],
+    "sweep.json": ["sweep", "--f-base", "10,100,224", "--amplitude", "2e-4", "--ring", "viscous", "--duration", "0.3",
+                   "--workers", "2", "--json", "--no-progress"],
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_cli_output_matches_v01(name):
+    proc = subprocess.run([sys.executable, "-m", "rotor_core", *CASES[name]], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode in (0, 3), proc.stderr
+    old = json.loads((GOLDEN / name).read_text())
+    new = json.loads(proc.stdout)
+    if isinstance(old, dict) and old.get("diverged"):
+        old = {k: v for k, v in old.items() if k not in DIVERGED_CHANGED}
+        assert new["pp_x_m"] is None and new["peaks_x"] == [] and new["combination_table"] == []
+    compare(old, new)
