@@ -4,6 +4,7 @@ Each browser session gets its own parameters (rotor_core's RotorParams, so the s
 and units), its own worker process (simulations never run in the server's event loop), and a 100 ms poll that
 streams the worker's results into the plots. Closing the tab ends the worker.
 """
+
 from __future__ import annotations
 
 import os
@@ -12,7 +13,7 @@ import sys
 import panel as pn
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if ROOT not in sys.path:            # served from a checkout without installing
+if ROOT not in sys.path:  # served from a checkout without installing
     sys.path.insert(0, ROOT)
 
 from app.session import DashboardSession  # noqa: E402
@@ -20,7 +21,7 @@ from app.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, Tone
 
 with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
     CSS = _fh.read()
-pn.extension("tabulator", raw_css=[CSS], throttled=True)   # sliders report on release: one run per gesture
+pn.extension("tabulator", raw_css=[CSS], throttled=True)  # sliders report on release: one run per gesture
 
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
@@ -35,9 +36,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     fig10.on_click(lambda e: session.run_comparison_set())
     clear = pn.widgets.Button(name="Clear kept orbits")
     clear.on_click(lambda e: session.clear_overlays())
-    controls = pn.Param(session, parameters=["preset", "run_seconds", "auto_run"], show_name=False,
-                        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5,
-                                                 "css_classes": ["w-run-seconds"]}})
+    controls = pn.Param(
+        session,
+        parameters=["preset", "run_seconds", "auto_run"],
+        show_name=False,
+        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5, "css_classes": ["w-run-seconds"]}},
+    )
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
     status = pn.pane.Str(session.param.status, css_classes=["rotor-status", "w-status"])
@@ -45,24 +49,38 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     session.param.watch(lambda e: setattr(warning, "visible", bool(e.new)), ["alert_text"])
     modes = pn.pane.Markdown(session.param.modes_text, sizing_mode="stretch_width", css_classes=["w-modes"])
     downloads = pn.Row(
-        pn.widgets.FileDownload(callback=session.export_csv, filename="rotor_run.csv", label="Data (CSV)",
-                                css_classes=["w-csv"]),
-        pn.widgets.FileDownload(callback=session.export_npz, filename="rotor_run.npz", label="Data (NPZ)",
-                                css_classes=["w-npz"]),
-        pn.widgets.FileDownload(callback=session.export_report, filename="rotor_report.html",
-                                label="Report (HTML, offline)", css_classes=["w-report"]))
+        pn.widgets.FileDownload(
+            callback=session.export_csv, filename="rotor_run.csv", label="Data (CSV)", css_classes=["w-csv"]
+        ),
+        pn.widgets.FileDownload(
+            callback=session.export_npz, filename="rotor_run.npz", label="Data (NPZ)", css_classes=["w-npz"]
+        ),
+        pn.widgets.FileDownload(
+            callback=session.export_report,
+            filename="rotor_report.html",
+            label="Report (HTML, offline)",
+            css_classes=["w-report"],
+        ),
+    )
     sidebar = pn.Column(
-        pn.pane.Markdown("### Operating point"), panel, pn.Row(run, stop), controls, panel.advanced,
-        width=330)
+        pn.pane.Markdown("### Operating point"), panel, pn.Row(run, stop), controls, panel.advanced, width=330
+    )
     main = pn.Column(
-        pn.pane.Markdown("## Rotor on ball bearings and damping rings under base excitation",
-                         css_classes=["rotor-header"]),
-        pn.Row(status, progress), warning, modes,
+        pn.pane.Markdown(
+            "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
+        ),
+        pn.Row(status, progress),
+        warning,
+        modes,
         pn.Row(OrbitView(session), pn.Column(WaveformView(session), SpectrumView(session))),
-        pn.Row(pn.Column(pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"),
-                         ToneTable(session)),
-               pn.Column(pn.Row(keep, fig10, clear), OverlayView(session))),
-        downloads)
+        pn.Row(
+            pn.Column(
+                pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"), ToneTable(session)
+            ),
+            pn.Column(pn.Row(keep, fig10, clear), OverlayView(session)),
+        ),
+        downloads,
+    )
     return pn.Row(sidebar, main)
 
 

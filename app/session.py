@@ -36,8 +36,9 @@ OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564
 
 def _merge(chunks: list[RunChunk]) -> RunChunk:
     last = chunks[-1]
-    return RunChunk(*(np.concatenate([getattr(c, k) for c in chunks]) for k in ("t", "x", "y")), last.progress,
-                    last.sim_t)
+    return RunChunk(
+        *(np.concatenate([getattr(c, k) for c in chunks]) for k in ("t", "x", "y")), last.progress, last.sim_t
+    )
 
 
 class DashboardSession(param.Parameterized):
@@ -127,8 +128,13 @@ class DashboardSession(param.Parameterized):
         self.running = True
         base = self.rotor.values()
         amp = base["base_amplitude_m"] or 2e-4
-        items = [(f"f_base = {r:.3g} f_vc", dict(base, base_amplitude_m=amp,
-                                                 base_frequency_hz=float(self.rotor.f_vc_hz * r))) for r in ratios]
+        items = [
+            (
+                f"f_base = {r:.3g} f_vc",
+                dict(base, base_amplitude_m=amp, base_frequency_hz=float(self.rotor.f_vc_hz * r)),
+            )
+            for r in ratios
+        ]
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
         self.worker.send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
 
@@ -181,8 +187,12 @@ class DashboardSession(param.Parameterized):
         if getattr(m, "job", None) != self.job:
             return  # a dropped run's last words
         if isinstance(m, msg.Event):
-            handler = {RunStarted: self._on_started, RunSpectrum: self._on_spectrum, RunModes: self._on_modes,
-                       RunDone: self._on_done}.get(type(m.event))
+            handler = {
+                RunStarted: self._on_started,
+                RunSpectrum: self._on_spectrum,
+                RunModes: self._on_modes,
+                RunDone: self._on_done,
+            }.get(type(m.event))
             if handler:
                 handler(m.event)
         elif isinstance(m, msg.BatchItem):
@@ -227,14 +237,20 @@ class DashboardSession(param.Parameterized):
         cc = d["closed_clearance"]
         unstable = cc["unstable_modes"]
         verdict = "stable" if d["stable"] else "UNSTABLE"
-        cc_text = "stable" if not unstable else "UNSTABLE: " + ", ".join(
-            f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.3f}" for u in unstable)
+        cc_text = (
+            "stable"
+            if not unstable
+            else "UNSTABLE: "
+            + ", ".join(f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.3f}" for u in unstable)
+        )
         from rotor_core import paper
 
-        self.modes_text = (f"**Modes** ({d['ring_model']} ring, Rayleigh xi {100 * d['rayleigh_xi'][0]:.2g}%, "
-                           f"linearised about static equilibrium): {freqs}; {verdict}. With the clearance closed "
-                           f"(bearings {cc['bearing_stiffness_n_m']:.2g} N/m): {cc_text}. "
-                           f"Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz.")
+        self.modes_text = (
+            f"**Modes** ({d['ring_model']} ring, Rayleigh xi {100 * d['rayleigh_xi'][0]:.2g}%, "
+            f"linearised about static equilibrium): {freqs}; {verdict}. With the clearance closed "
+            f"(bearings {cc['bearing_stiffness_n_m']:.2g} N/m): {cc_text}. "
+            f"Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz."
+        )
 
     def _on_done(self, e: RunDone):
         self.running = False
@@ -247,9 +263,15 @@ class DashboardSession(param.Parameterized):
             self.status = f"run {self.job}: DIVERGED at t = {st.diverged_at_s:.3f} s"
         else:
             change = e.result.settle_change
-            how = "settled" if st.settled else (
-                f"not settled yet (last windows differ by {100 * change:.2g}%): run longer"
-                if np.isfinite(change) else "too short to judge settling")
+            how = (
+                "settled"
+                if st.settled
+                else (
+                    f"not settled yet (last windows differ by {100 * change:.2g}%): run longer"
+                    if np.isfinite(change)
+                    else "too short to judge settling"
+                )
+            )
             self.status = f"run {self.job}: done, {how}"
 
     def _on_batch_item(self, d: msg.BatchItem):

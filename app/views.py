@@ -14,8 +14,13 @@ from rotor_core.report import figures
 
 from .session import LIVE_PARAMS, DashboardSession
 
-SLIDER_FORMAT = {"base_amplitude_m": "0.0[000]e+0", "unbalance_kgm": "0.0[0]e+0", "loss_factor": "0.00",
-                 "speed_rpm": "0", "base_frequency_hz": "0.0"}
+SLIDER_FORMAT = {
+    "base_amplitude_m": "0.0[000]e+0",
+    "unbalance_kgm": "0.0[0]e+0",
+    "loss_factor": "0.00",
+    "speed_rpm": "0",
+    "base_frequency_hz": "0.0",
+}
 ADVANCED = [name for name in FIELDS if name not in LIVE_PARAMS]
 
 
@@ -63,10 +68,24 @@ class ParameterPanel(pn.viewable.Viewer):
             self.widgets[name] = w
         spec = advanced_widgets(session.rotor)
         self.advanced = pn.Card(
-            *[pn.Card(pn.Param(session.rotor, parameters=[n for n in ADVANCED if FIELDS[n].group == g],
-                               show_name=False, widgets=spec), title=g.capitalize(), collapsed=True)
-              for g in GROUPS if any(FIELDS[n].group == g for n in ADVANCED)],
-            title="Advanced parameters (Run to apply)", collapsed=True, sizing_mode="stretch_width")
+            *[
+                pn.Card(
+                    pn.Param(
+                        session.rotor,
+                        parameters=[n for n in ADVANCED if FIELDS[n].group == g],
+                        show_name=False,
+                        widgets=spec,
+                    ),
+                    title=g.capitalize(),
+                    collapsed=True,
+                )
+                for g in GROUPS
+                if any(FIELDS[n].group == g for n in ADVANCED)
+            ],
+            title="Advanced parameters (Run to apply)",
+            collapsed=True,
+            sizing_mode="stretch_width",
+        )
 
     def __panel__(self):
         return pn.Column(*self.widgets.values())
@@ -75,8 +94,9 @@ class ParameterPanel(pn.viewable.Viewer):
 class OrbitView(pn.viewable.Viewer):
     def __init__(self, session: DashboardSession, **params):
         super().__init__(**params)
-        self.figure = figures.orbit_plot(session.orbit, "orbit at the middle node (about the static equilibrium)",
-                                         430, 400)
+        self.figure = figures.orbit_plot(
+            session.orbit, "orbit at the middle node (about the static equilibrium)", 430, 400
+        )
 
     def __panel__(self):
         return pn.pane.Bokeh(self.figure)
@@ -98,7 +118,9 @@ class SpectrumView(pn.viewable.Viewer):
         super().__init__(**params)
         self.session = session
         self.figure = figures.spectrum_plot(session.spectrum, "amplitude spectrum of the last window (Hann)")
-        self.spans = dict(zip(("f_vc_hz", "f_base_hz"), figures.frequency_marks(self.figure, [(0, "f_vc"), (0, "f_base")])))
+        self.spans = dict(
+            zip(("f_vc_hz", "f_base_hz"), figures.frequency_marks(self.figure, [(0, "f_vc"), (0, "f_base")]))
+        )
         for span in self.spans.values():
             span.visible = False
         session.param.watch(self._marks, ["marks"])
@@ -121,9 +143,16 @@ class ToneTable(pn.viewable.Viewer):
 
         cols = [f for f, _, _ in figures.TABLE_FIELDS]
         titles = {f: t for f, t, _ in figures.TABLE_FIELDS}
-        self.table = pn.widgets.Tabulator(pd.DataFrame(session.table_rows, columns=cols), show_index=False,
-                                          disabled=True, height=260, width=600, layout="fit_data_table",
-                                          css_classes=["w-table"], titles=titles)
+        self.table = pn.widgets.Tabulator(
+            pd.DataFrame(session.table_rows, columns=cols),
+            show_index=False,
+            disabled=True,
+            height=260,
+            width=600,
+            layout="fit_data_table",
+            css_classes=["w-table"],
+            titles=titles,
+        )
         session.param.watch(lambda e: setattr(self.table, "value", pd.DataFrame(e.new, columns=cols)), ["table_rows"])
 
     def __panel__(self):

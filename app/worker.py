@@ -87,14 +87,17 @@ class _Runner:
                 self.check(request.job)
             c = sim.advance_time(request.window_s)
             x, y = every_kth(3000, c.values[:, 0], c.values[:, 1])
-            self.send(msg.BatchItem(request.job, label, x, y, i, len(request.items),
-                                    sim.failed_at_s if sim.finished_badly else None))
+            self.send(
+                msg.BatchItem(
+                    request.job, label, x, y, i, len(request.items), sim.failed_at_s if sim.finished_badly else None
+                )
+            )
             self.check(request.job)
         self.send(msg.BatchDone(request.job))
 
     def serve(self) -> None:
-        from rotor_core import RotorParams, Simulation, single_blas_thread
         import rotor_core.live  # noqa: F401  (scipy.signal and the modal code: imported now, not at the first run)
+        from rotor_core import RotorParams, Simulation, single_blas_thread
 
         single_blas_thread()
         Simulation(RotorParams.preset("paper")).advance(10)  # load the compiled kernel now, not at the first run

@@ -43,8 +43,14 @@ print(json.dumps(dict(import_s=t1 - t0, setup_s=t2 - t1, first_100_steps_s=t3 - 
 
 def fresh_process_first_call(cache_dir: str) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    out = subprocess.run([sys.executable, "-c", FIRST_CALL], capture_output=True, text=True, check=True, env=env,
-                         cwd=os.path.join(HERE, ".."))
+    out = subprocess.run(
+        [sys.executable, "-c", FIRST_CALL],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=os.path.join(HERE, ".."),
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -56,9 +62,13 @@ def legacy_runner(sim):
     bw = old.bandwidth(s.mass, s.damping, s.gyroscopic, s.stiffness)
     bands = [old.to_band(A, bw) for A in (s.mass, s.damping, s.gyroscopic, s.stiffness)]
     b = s.bearings[0]
-    nl = np.concatenate([[b.n_balls, b.clearance_m, b.contact_stiffness],
-                         np.cos(2 * np.pi * np.arange(b.n_balls) / b.n_balls),
-                         np.sin(2 * np.pi * np.arange(b.n_balls) / b.n_balls)])
+    nl = np.concatenate(
+        [
+            [b.n_balls, b.clearance_m, b.contact_stiffness],
+            np.cos(2 * np.pi * np.arange(b.n_balls) / b.n_balls),
+            np.sin(2 * np.pi * np.arange(b.n_balls) / b.n_balls),
+        ]
+    )
     L = sim._loads
     x, v, a, hist = sim.x.copy(), sim.v.copy(), sim.a.copy(), sim.link_history.copy()
     state = dict(step=sim.step)
@@ -66,11 +76,39 @@ def legacy_runner(sim):
     def run(n):
         rec = np.empty((n // 1000 + 2, 2))
         rec_t = np.empty(n // 1000 + 2)
-        st, done, _, _ = old.run_chunk(n, state["step"], sim.dt, x, v, a, *bands, bw, L.constant, L.harm_dof,
-                                       L.harm_sin, L.harm_cos, L.harm_w, L.rot_dof, L.rot_u, *sim._speed,
-                                       s.selection, b.cage_angle0_rad, b.cage_ratio, nl, hist, p.newmark_beta,
-                                       p.newmark_gamma, sim.rec_idx, 1000, rec, rec_t, p.divergence_limit_m,
-                                       sim._newton_tol, sim.NEWTON_MAX, sim.REFACTOR_TOL)
+        st, done, _, _ = old.run_chunk(
+            n,
+            state["step"],
+            sim.dt,
+            x,
+            v,
+            a,
+            *bands,
+            bw,
+            L.constant,
+            L.harm_dof,
+            L.harm_sin,
+            L.harm_cos,
+            L.harm_w,
+            L.rot_dof,
+            L.rot_u,
+            *sim._speed,
+            s.selection,
+            b.cage_angle0_rad,
+            b.cage_ratio,
+            nl,
+            hist,
+            p.newmark_beta,
+            p.newmark_gamma,
+            sim.rec_idx,
+            1000,
+            rec,
+            rec_t,
+            p.divergence_limit_m,
+            sim._newton_tol,
+            sim.NEWTON_MAX,
+            sim.REFACTOR_TOL,
+        )
         state["step"] += done
         return st
 
@@ -95,8 +133,14 @@ def steady_speed(seconds: float, repeats: int, **overrides) -> dict:
         t0 = time.perf_counter()
         legacy(n)
         best_old = min(best_old, time.perf_counter() - t0)
-    return dict(steps=n, dt_s=sim.dt, us_new=best_new / n * 1e6, us_old=best_old / n * 1e6,
-                s_per_sim_s_new=best_new / seconds, s_per_sim_s_old=best_old / seconds)
+    return dict(
+        steps=n,
+        dt_s=sim.dt,
+        us_new=best_new / n * 1e6,
+        us_old=best_old / n * 1e6,
+        s_per_sim_s_new=best_new / seconds,
+        s_per_sim_s_old=best_old / seconds,
+    )
 
 
 def linear_solve_comparison(reps: int = 44800) -> dict:
@@ -119,7 +163,7 @@ def linear_solve_comparison(reps: int = 44800) -> dict:
             up[i, k] = W[i, i + 1 + k]
             lo[i, k] = W[i + 1 + k, i] * dinv[i]
         for k in range(min(bw, n - i - 1)):
-            W[i + 1 + k, i + 1:i + 1 + bw] -= lo[i, k] * W[i, i + 1:i + 1 + bw]
+            W[i + 1 + k, i + 1 : i + 1 + bw] -= lo[i, k] * W[i, i + 1 : i + 1 + bw]
 
     @njit(fastmath={"reassoc", "contract"})
     def banded(lo, up, dinv, bpad, reps):  # column-oriented forward sweep, row-oriented back sweep
@@ -144,10 +188,10 @@ def linear_solve_comparison(reps: int = 44800) -> dict:
 
     b = np.random.default_rng(0).normal(size=n)
     bpad = np.zeros(n + 3 * bw)
-    bpad[bw:bw + n] = b
+    bpad[bw : bw + n] = b
     check = bpad.copy()
     banded(lo, up, dinv, check, 1)
-    err = float(np.max(np.abs(check[bw:bw + n] - np.linalg.solve(Kh, b))) / np.max(np.abs(np.linalg.solve(Kh, b))))
+    err = float(np.max(np.abs(check[bw : bw + n] - np.linalg.solve(Kh, b))) / np.max(np.abs(np.linalg.solve(Kh, b))))
     Kinv, out = np.linalg.inv(Kh), np.zeros(n)
     dense(Kinv, b.copy(), out, 10)
     banded(lo, up, dinv, bpad.copy(), 10)
@@ -165,16 +209,25 @@ def linear_solve_comparison(reps: int = 44800) -> dict:
 def runup_memory(seconds: float) -> dict:
     from rotor_core import RotorParams, Simulation
 
-    p = RotorParams.preset("paper", speed_rpm=0.0, angular_accel_rad_s2=105.0, final_speed_rpm=20000.0,
-                           unbalance_kgm=1e-5)
+    p = RotorParams.preset(
+        "paper", speed_rpm=0.0, angular_accel_rad_s2=105.0, final_speed_rpm=20000.0, unbalance_kgm=1e-5
+    )
     sim = Simulation(p, record_every=20)
     n = int(round(seconds / sim.dt))
     t0 = time.perf_counter()
     chunks = [c.values for c in sim.stream(seconds, chunk_s=0.5)]
     wall = time.perf_counter() - t0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return dict(sim_s=seconds, steps=n, dt_s=sim.dt, wall_s=wall, us_per_step=wall / n * 1e6,
-                recorded_samples=sum(len(c) for c in chunks), peak_rss_mb=peak_mb, status=sim.status.name)
+    return dict(
+        sim_s=seconds,
+        steps=n,
+        dt_s=sim.dt,
+        wall_s=wall,
+        us_per_step=wall / n * 1e6,
+        recorded_samples=sum(len(c) for c in chunks),
+        peak_rss_mb=peak_mb,
+        status=sim.status.name,
+    )
 
 
 def main():
@@ -184,33 +237,51 @@ def main():
     ap.add_argument("--steps-s", type=float, default=1.0, help="simulated seconds per timing")
     ap.add_argument("--repeats", type=int, default=5, help="timings per kernel (best is reported)")
     ap.add_argument("--runup", type=float, default=0.0, help="also run a run-up this long [s] (paper: 20)")
-    ap.add_argument("--ross-us", type=float, default=21.7,
-                    help="ROSS lsim us/step for NE = 20 (issue 7 measured 21.7 on this kind of machine)")
+    ap.add_argument(
+        "--ross-us",
+        type=float,
+        default=21.7,
+        help="ROSS lsim us/step for NE = 20 (issue 7 measured 21.7 on this kind of machine)",
+    )
     args = ap.parse_args()
     single_blas_thread()
     with tempfile.TemporaryDirectory() as cache:
         for label in ("empty numba cache (compiles)", "second process (loads the cache)"):
             first = fresh_process_first_call(cache)
-            print(f"{label}: import {first['import_s']:.2f} s, set-up {first['setup_s']:.2f} s, "
-                  f"first 100 steps {first['first_100_steps_s']:.2f} s")
-    for label, kw in (("paper model, NE=20, 4200 rpm", {}),
-                      ("with base excitation 2e-4 m at 100 Hz (viscous ring)",
-                       dict(base_amplitude_m=2e-4, base_frequency_hz=100.0, ring_model="viscous"))):
+            print(
+                f"{label}: import {first['import_s']:.2f} s, set-up {first['setup_s']:.2f} s, "
+                f"first 100 steps {first['first_100_steps_s']:.2f} s"
+            )
+    for label, kw in (
+        ("paper model, NE=20, 4200 rpm", {}),
+        (
+            "with base excitation 2e-4 m at 100 Hz (viscous ring)",
+            dict(base_amplitude_m=2e-4, base_frequency_hz=100.0, ring_model="viscous"),
+        ),
+    ):
         s = steady_speed(args.steps_s, args.repeats, **kw)
-        print(f"{label}: {s['steps']} steps of {s['dt_s'] * 1e6:.2f} us: current kernel {s['us_new']:.2f} us/step "
-              f"({s['s_per_sim_s_new']:.3f} s per simulated s), v0.1 kernel {s['us_old']:.2f} us/step "
-              f"({s['s_per_sim_s_old']:.3f}); ratio {s['us_old'] / s['us_new']:.2f}x")
+        print(
+            f"{label}: {s['steps']} steps of {s['dt_s'] * 1e6:.2f} us: current kernel {s['us_new']:.2f} us/step "
+            f"({s['s_per_sim_s_new']:.3f} s per simulated s), v0.1 kernel {s['us_old']:.2f} us/step "
+            f"({s['s_per_sim_s_old']:.3f}); ratio {s['us_old'] / s['us_new']:.2f}x"
+        )
         if not kw:
-            print(f"  vs ROSS lsim {args.ross_us:g} us/step (linear model, NE = 20): "
-                  f"{args.ross_us / s['us_new']:.1f}x faster")
+            print(
+                f"  vs ROSS lsim {args.ross_us:g} us/step (linear model, NE = 20): "
+                f"{args.ross_us / s['us_new']:.1f}x faster"
+            )
     ls = linear_solve_comparison()  # noqa
-    print(f"K_hat solve, n = {ls['n']}, half-bandwidth {ls['bw']}: dense inverse product {ls['dense_us']:.2f} us, "
-          f"banded LU substitution {ls['banded_us']:.2f} us (rel. error {ls['banded_rel_err']:.1e})")
+    print(
+        f"K_hat solve, n = {ls['n']}, half-bandwidth {ls['bw']}: dense inverse product {ls['dense_us']:.2f} us, "
+        f"banded LU substitution {ls['banded_us']:.2f} us (rel. error {ls['banded_rel_err']:.1e})"
+    )
     if args.runup > 0:
         r = runup_memory(args.runup)
-        print(f"run-up 0 -> 20000 rpm at 105 rad/s^2, {r['sim_s']:g} s = {r['steps']} steps: {r['wall_s']:.1f} s "
-              f"({r['us_per_step']:.2f} us/step; K_hat^-1 remade every 0.1% of the top speed), "
-              f"{r['recorded_samples']} samples kept, peak RSS {r['peak_rss_mb']:.0f} MB, status {r['status']}")
+        print(
+            f"run-up 0 -> 20000 rpm at 105 rad/s^2, {r['sim_s']:g} s = {r['steps']} steps: {r['wall_s']:.1f} s "
+            f"({r['us_per_step']:.2f} us/step; K_hat^-1 remade every 0.1% of the top speed), "
+            f"{r['recorded_samples']} samples kept, peak RSS {r['peak_rss_mb']:.0f} MB, status {r['status']}"
+        )
 
 
 if __name__ == "__main__":

@@ -202,5 +202,19 @@ def build_system(p) -> CoupledSystem:
     S = dofs.selection([pair for link in links.links for pair in link.coordinates()])
     base = BaseExcitation(p.base_amplitude_m, p.base_frequency_hz, p.base_direction)
     speed = SpeedProfile(p.omega_rad_s, p.angular_accel_rad_s2, p.final_speed_rpm * 2 * np.pi / 60)
-    return CoupledSystem(dofs, M, C, G, K, q * p.gravity_m_s2, S, links, elements, base, speed,
-                         p.unbalance_kgm, p.unbalance_node_used, rayleigh=dict(shaft.rayleigh))
+    return CoupledSystem(
+        dofs,
+        M,
+        C,
+        G,
+        K,
+        q * p.gravity_m_s2,
+        S,
+        links,
+        elements,
+        base,
+        speed,
+        p.unbalance_kgm,
+        p.unbalance_node_used,
+        rayleigh=dict(shaft.rayleigh),
+    )

@@ -3,6 +3,7 @@
 A thin layer over the Python API. Exit status: 0 ran, 2 bad input (one line on stderr naming the parameter and
 its allowed range), 3 the simulation diverged (its JSON is still printed), 1 an internal error.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,8 +46,9 @@ def set_param(p: RotorParams, name: str, value, flag: str) -> None:
     if bounds is not None and value is not None:
         lo, hi = bounds
         if (lo is not None and value < lo) or (hi is not None and value > hi):
-            raise BadInput(f"{flag}: {value:g} is outside the allowed range {_range_text(p, name)}"
-                           f" ({par.doc.split('.')[0]})")
+            raise BadInput(
+                f"{flag}: {value:g} is outside the allowed range {_range_text(p, name)} ({par.doc.split('.')[0]})"
+            )
     try:
         setattr(p, name, value)
     except ValueError as e:
@@ -68,8 +70,9 @@ def _flag(sp, name: str, **kw) -> None:
 
 
 def _add_common(sp, speed=True):
-    sp.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS),
-                    help="parameter preset (default: paper)")
+    sp.add_argument(
+        "--preset", default="paper", choices=sorted(RotorParams.PRESETS), help="parameter preset (default: paper)"
+    )
     if speed:
         _flag(sp, "speed_rpm")
     _flag(sp, "n_elements")
@@ -97,18 +100,26 @@ def build_parser() -> argparse.ArgumentParser:
 
     m = sub.add_parser("modes", help="natural frequencies, damping, whirl and stability")
     _add_common(m)
-    m.add_argument("--shaft-only", action="store_true",
-                   help="the bare shaft (no rings, supports, gravity, damping) on springs at its end nodes")
-    m.add_argument("--end-stiffness", type=float, default=0.0,
-                   help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)")
+    m.add_argument(
+        "--shaft-only",
+        action="store_true",
+        help="the bare shaft (no rings, supports, gravity, damping) on springs at its end nodes",
+    )
+    m.add_argument(
+        "--end-stiffness",
+        type=float,
+        default=0.0,
+        help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)",
+    )
 
     s = sub.add_parser("simulate", help="one time simulation to steady state, with its spectrum")
     _add_common(s)
     for name in ("base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm"):
         _flag(s, name)
     s.add_argument("--duration", type=float, default=1.0, help="steady-state window to record [s] (default 1)")
-    s.add_argument("--discard", default="auto",
-                   help="transient to drop [s], or 'auto' (default): until two windows agree")
+    s.add_argument(
+        "--discard", default="auto", help="transient to drop [s], or 'auto' (default): until two windows agree"
+    )
     s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
     _flag(s, "dt_s")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
@@ -140,10 +151,16 @@ def build_parser() -> argparse.ArgumentParser:
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
     for flag, name in SWEEP_ALIASES.items():
-        w.add_argument(flag, dest=name, metavar="VALUES",
-                       help=f"{name}: a:b:n (n values from a to b), a,b,c, or one value")
-    w.add_argument("--set", action="append", default=[], metavar="NAME=VALUES",
-                   help="any other RotorParams parameter, e.g. --set support_stiffness_y=1e8,5e8 (repeatable)")
+        w.add_argument(
+            flag, dest=name, metavar="VALUES", help=f"{name}: a:b:n (n values from a to b), a,b,c, or one value"
+        )
+    w.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUES",
+        help="any other RotorParams parameter, e.g. --set support_stiffness_y=1e8,5e8 (repeatable)",
+    )
     w.add_argument("--duration", type=float, default=0.5, help="steady window per case [s] (default 0.5)")
     w.add_argument("--discard", default="auto", help="transient per case [s] or 'auto' (default)")
     w.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
@@ -180,9 +197,17 @@ def _modes_command(args) -> int:
     if not args.shaft_only:
         print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {paper.FIRST_NATURAL_HZ:g} Hz)")
         cc = out["closed_clearance"]
-        print(f"with the clearance closed (bearings isotropic, {cc['bearing_stiffness_n_m']:.3g} N/m): "
-              + ("stable" if cc["stable"] else "UNSTABLE: " + ", ".join(
-                  f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.4f}" for u in cc["unstable_modes"])))
+        print(
+            f"with the clearance closed (bearings isotropic, {cc['bearing_stiffness_n_m']:.3g} N/m): "
+            + (
+                "stable"
+                if cc["stable"]
+                else "UNSTABLE: "
+                + ", ".join(
+                    f"{u['whirl']} {u['freq_hz']:.1f} Hz zeta {u['damping_ratio']:.4f}" for u in cc["unstable_modes"]
+                )
+            )
+        )
     return EXIT_OK
 
 
@@ -228,18 +253,23 @@ def _simulate_command(args) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
-              f"B_N {out['b_n']:g}, geometric {out['b_n_geometric']:.3f}), ring {p.ring_model}, "
-              f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}")
+        print(
+            f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
+            f"B_N {out['b_n']:g}, geometric {out['b_n_geometric']:.3f}), ring {p.ring_model}, "
+            f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
+        )
         if result.diverged:
             print(result.divergence_reason)
         else:
-            print(f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "
-                  f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s "
-                  f"(last windows differ by {100 * result.settle_change:.2g}%)")
+            print(
+                f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "
+                f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s "
+                f"(last windows differ by {100 * result.settle_change:.2g}%)"
+            )
             for axis in "xy":
-                tones = ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um"
-                                  for pk in out[f"peaks_{axis}"][:8])
+                tones = ", ".join(
+                    f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in out[f"peaks_{axis}"][:8]
+                )
                 print(f"  peaks {axis}: {tones}")
         print(f"{out['n_steps']} steps of {out['dt_s'] * 1e6:.2f} us in {out['solver_wall_s']:.2f} s")
     return EXIT_DIVERGED if result.diverged else EXIT_OK
@@ -247,6 +277,7 @@ def _simulate_command(args) -> int:
 
 def _sweep_command(args) -> int:
     from .sweep import parse_values, run_sweep, summary_text
+
     grid = {}
     try:
         for flag, name in SWEEP_ALIASES.items():
@@ -275,8 +306,16 @@ def _sweep_command(args) -> int:
     for k in swept:
         fixed.pop(k, None)
     try:
-        res = run_sweep(swept, preset=args.preset, fixed=fixed, duration_s=args.duration, discard_s=discard,
-                        workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)
+        res = run_sweep(
+            swept,
+            preset=args.preset,
+            fixed=fixed,
+            duration_s=args.duration,
+            discard_s=discard,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
     except ValueError as e:
         raise BadInput(str(e)) from None
     if args.out:
@@ -293,6 +332,7 @@ def _sweep_command(args) -> int:
 def _reproduce_command(args) -> int:
     from .report import studies_report
     from .studies import run_studies, study_cases
+
     only = None
     if args.only:
         only = [s.strip() for s in args.only.split(",") if s.strip()]
@@ -306,13 +346,16 @@ def _reproduce_command(args) -> int:
         os.makedirs(args.out, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out: cannot create {args.out!r}: {e.strerror}") from None
-    studies = run_studies(quick=args.quick, workers=args.workers, scheduler=args.scheduler,
-                          progress=not args.no_progress, only=only)
+    studies = run_studies(
+        quick=args.quick, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress, only=only
+    )
     paths = studies_report(studies, args.out)
     n = studies["meta"]["n_cases"]
     div = sum(1 for k, v in studies.items() if isinstance(v, list) for c in v if c.get("diverged"))
-    print(f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
-          f"report: {paths['html']}, data: {paths['data']}")
+    print(
+        f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
+        f"report: {paths['html']}, data: {paths['data']}"
+    )
     return EXIT_OK
 
 
@@ -338,17 +381,26 @@ def _runup_command(args) -> int:
     if bar:
         bar.close()
     if args.out:
-        np.savez_compressed(args.out, speed_rpm=res.speed_rpm, amp_x_m=res.amp_x_m, amp_y_m=res.amp_y_m,
-                            params_json=json.dumps(p.values()))
+        np.savez_compressed(
+            args.out,
+            speed_rpm=res.speed_rpm,
+            amp_x_m=res.amp_x_m,
+            amp_y_m=res.amp_y_m,
+            params_json=json.dumps(p.values()),
+        )
     out = dict(duration_s=duration, **res.to_dict())
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
-              f"{res.n_steps} steps in {res.wall_s:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m")
+        print(
+            f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
+            f"{res.n_steps} steps in {res.wall_s:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m"
+        )
         if res.diverged:
-            print(f"DIVERGED at t = {res.diverged_at_s:.3f} s ({res.divergence_speed_rpm:.0f} rpm). "
-                  + divergence_explanation(p))
+            print(
+                f"DIVERGED at t = {res.diverged_at_s:.3f} s ({res.divergence_speed_rpm:.0f} rpm). "
+                + divergence_explanation(p)
+            )
         for pk in res.peaks[:5]:
             print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
     return EXIT_DIVERGED if res.diverged else EXIT_OK
@@ -356,6 +408,7 @@ def _runup_command(args) -> int:
 
 def _campbell_command(args) -> int:
     from .modal import campbell_analysis
+
     p = _params_from(args)
     if not 2 <= args.points <= 1000:
         raise BadInput(f"--points: {args.points} is outside the allowed range [2, 1000]")
@@ -369,15 +422,23 @@ def _campbell_command(args) -> int:
         return EXIT_OK
     print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, ring {p.ring_model}, B_N {camp.b_n:g}")
     for name, cr in (("1X", camp.crossings_1x), (f"VC ({camp.b_n:g}X)", camp.crossings_vc)):
-        print(f"  critical speeds, {name}: " + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, "
-                                                           f"{c['whirl']})" for c in cr) or "none"))
+        print(
+            f"  critical speeds, {name}: "
+            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cr) or "none")
+        )
     bad = [s for s, ok in zip(camp.speeds_rpm, camp.stable) if not ok]
     bad_cc = [s for s, ok in zip(camp.speeds_rpm, camp.closed_clearance_stable) if not ok]
-    print("  about static equilibrium: " + ("stable at every speed" if not bad else
-                                             f"UNSTABLE from {min(bad):.0f} rpm"))
-    print("  clearance closed: " + ("stable at every speed" if not bad_cc else
-                                    f"UNSTABLE at {len(bad_cc)} of {len(camp.speeds_rpm)} speeds "
-                                    f"({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"))
+    print(
+        "  about static equilibrium: " + ("stable at every speed" if not bad else f"UNSTABLE from {min(bad):.0f} rpm")
+    )
+    print(
+        "  clearance closed: "
+        + (
+            "stable at every speed"
+            if not bad_cc
+            else f"UNSTABLE at {len(bad_cc)} of {len(camp.speeds_rpm)} speeds ({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"
+        )
+    )
     return EXIT_OK
 
 
@@ -386,6 +447,7 @@ def _progress_bar(args, desc):
     if getattr(args, "json", False) or not sys.stderr.isatty():
         return None
     from tqdm import tqdm
+
     bar = tqdm(total=100, desc=desc, unit="%")
     bar.update_to = lambda fraction: bar.update(round(100 * fraction) - bar.n)
     return bar
@@ -406,8 +468,14 @@ def _float_or_bad(text: str, flag: str) -> float:
     return v
 
 
-COMMANDS = {"modes": _modes_command, "simulate": _simulate_command, "sweep": _sweep_command,
-            "runup": _runup_command, "campbell": _campbell_command, "reproduce": _reproduce_command}
+COMMANDS = {
+    "modes": _modes_command,
+    "simulate": _simulate_command,
+    "sweep": _sweep_command,
+    "runup": _runup_command,
+    "campbell": _campbell_command,
+    "reproduce": _reproduce_command,
+}
 
 
 def main(argv=None) -> int:

@@ -43,6 +43,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+
 class Status(IntEnum):
     """How a chunk ended."""
 
@@ -154,7 +155,6 @@ def sparse_rows(S: np.ndarray):
     return ptr, np.array(cols, np.int64), np.array(vals, float)
 
 
-
 # ---------------------------------------------------------------------- one kernel per combination of laws
 _KERNELS: dict = {}
 _BINDING = re.compile(r"# --- link law binding.*?# --- end of link law binding ---", re.S)
@@ -175,12 +175,26 @@ def _stacking_source(groups) -> str:
         r0, r1, c0, c1 = row, row + g.instances, coord, coord + g.instances * g.coords
         p_cols, w_cols = g.params.shape[1], max(g.work_size, 1)
         prep.append(f"    _prepare_{k}(t, shaft_angle, params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}])")
-        force.append(f"    _force_{k}(r[{c0}:{c1}], params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}], "
-                     f"g[{c0}:{c1}], dg[{c0}:{c1}, {c0}:{c1}])")
+        force.append(
+            f"    _force_{k}(r[{c0}:{c1}], params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}], "
+            f"g[{c0}:{c1}], dg[{c0}:{c1}, {c0}:{c1}])"
+        )
         row, coord = r1, c1
-    return "\n".join(lines + ["", "", "@njit(cache=True)", "def link_prepare(t, shaft_angle, params, work):",
-                              *(prep or ["    pass"]), "", "", "@njit(cache=True)",
-                              "def link_force(r, params, work, g, dg):", *(force or ["    pass"])])
+    return "\n".join(
+        lines
+        + [
+            "",
+            "",
+            "@njit(cache=True)",
+            "def link_prepare(t, shaft_angle, params, work):",
+            *(prep or ["    pass"]),
+            "",
+            "",
+            "@njit(cache=True)",
+            "def link_force(r, params, work, g, dg):",
+            *(force or ["    pass"]),
+        ]
+    )
 
 
 def _kernel_dir() -> str:

@@ -10,11 +10,12 @@ law costs neither speed nor a recompile in the next process.
 import numpy as np
 from numba import njit
 
+# --- link law binding (replaced in generated copies) ---
+from rotor_core.elements.ball_bearing import _force as link_force  # noqa: I001
+from rotor_core.elements.ball_bearing import _prepare as link_prepare
 from rotor_core.excitation import speed_state, unbalance_force
 from rotor_core.integrate import Status
 
-# --- link law binding (replaced in generated copies) ---
-from rotor_core.elements.ball_bearing import _force as link_force, _prepare as link_prepare  # noqa: I001
 # --- end of link law binding ---
 
 _FAST = {"reassoc", "contract"}
@@ -209,9 +210,14 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
         kk = 0
         while kk + 3 <= nb:  # three diagonals per sweep: a third of the passes over rhs
             for i in range(n):
-                rhs[i] += (Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
-                           + Mb[kk + 1, i] * tmp1[i + kk + 1] + Ceff[kk + 1, i] * tmp2[i + kk + 1]
-                           + Mb[kk + 2, i] * tmp1[i + kk + 2] + Ceff[kk + 2, i] * tmp2[i + kk + 2])
+                rhs[i] += (
+                    Mb[kk, i] * tmp1[i + kk]
+                    + Ceff[kk, i] * tmp2[i + kk]
+                    + Mb[kk + 1, i] * tmp1[i + kk + 1]
+                    + Ceff[kk + 1, i] * tmp2[i + kk + 1]
+                    + Mb[kk + 2, i] * tmp1[i + kk + 2]
+                    + Ceff[kk + 2, i] * tmp2[i + kk + 2]
+                )
             kk += 3
         while kk < nb:
             for i in range(n):

@@ -105,8 +105,8 @@ def live_run(params: RotorParams, options: RunOptions | None = None, node: int |
         if len(c.t):
             td, xd, yd = every_kth(o.max_points_per_chunk, c.t, c.values[:, 0], c.values[:, 1])
             yield RunChunk(td, xd, yd, sim.step / total, sim.t)
-            buf_t = np.concatenate([buf_t, c.t])[-2 * window_n:]
-            buf_v = np.concatenate([buf_v, c.values])[-2 * window_n:]
+            buf_t = np.concatenate([buf_t, c.t])[-2 * window_n :]
+            buf_v = np.concatenate([buf_v, c.values])[-2 * window_n :]
         steps = int(np.clip(o.chunk_wall_s / max(wall / max(c.steps, 1), 1e-7), 200, 200000))
         if not modes_sent:
             yield RunModes(modal_summary(params, sim.system, sim.static).to_dict(12))
@@ -120,8 +120,9 @@ def live_run(params: RotorParams, options: RunOptions | None = None, node: int |
                 _, _, table = tone_table(spec, params.values(), params.f_rot_hz, params.f_vc_hz, 16)
                 f, ax = peak_preserving(spec.f_hz, spec.a_x_m, f_max, o.spectrum_points)
                 _, ay = peak_preserving(spec.f_hz, spec.a_y_m, f_max, o.spectrum_points)
-                yield RunSpectrum(f, ax, ay, table, spec.resolution_hz, float(np.ptp(tail_v[:, 0])),
-                                  float(np.ptp(tail_v[:, 1])))
+                yield RunSpectrum(
+                    f, ax, ay, table, spec.resolution_hz, float(np.ptp(tail_v[:, 0])), float(np.ptp(tail_v[:, 1]))
+                )
     n = min(window_n, len(buf_t))
     settled, change = False, float("inf")
     if len(buf_t) >= 2 * window_n and sim.status == Status.OK:

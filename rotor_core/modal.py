@@ -4,6 +4,7 @@ The coupled model is linearised about its static equilibrium under gravity, with
 Hertz tangent stiffness averaged over one ball pass (the loaded balls change as the cage turns, so the
 instantaneous tangent is time-varying; its mean is what a linear model can carry).
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
@@ -18,11 +19,11 @@ from .statics import StaticState, link_tangent, static_equilibrium
 
 @dataclass
 class Modes:
-    frequencies_hz: np.ndarray    # damped natural frequencies, ascending, one per whirl-pair member
-    damping_ratios: np.ndarray    # -Re(lambda) / |lambda|; negative: the mode grows
-    whirl: list                   # "forward" | "backward" | "planar" (no clear direction) | "rigid"
-    eigenvalues: np.ndarray       # lambda [1/s], Im >= 0
-    shapes: np.ndarray            # displacement part of the eigenvectors, columns
+    frequencies_hz: np.ndarray  # damped natural frequencies, ascending, one per whirl-pair member
+    damping_ratios: np.ndarray  # -Re(lambda) / |lambda|; negative: the mode grows
+    whirl: list  # "forward" | "backward" | "planar" (no clear direction) | "rigid"
+    eigenvalues: np.ndarray  # lambda [1/s], Im >= 0
+    shapes: np.ndarray  # displacement part of the eigenvectors, columns
     speed_rpm: float
 
     @property
@@ -37,9 +38,13 @@ class Modes:
 
     def to_dict(self, n: int | None = None) -> dict:
         k = slice(None) if n is None else slice(0, n)
-        return dict(speed_rpm=self.speed_rpm, frequencies_hz=self.frequencies_hz[k].tolist(),
-                    damping_ratios=self.damping_ratios[k].tolist(), whirl=list(self.whirl[k]),
-                    stable=self.stable)
+        return dict(
+            speed_rpm=self.speed_rpm,
+            frequencies_hz=self.frequencies_hz[k].tolist(),
+            damping_ratios=self.damping_ratios[k].tolist(),
+            whirl=list(self.whirl[k]),
+            stable=self.stable,
+        )
 
 
 def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
@@ -83,13 +88,16 @@ def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
     real_modes = (~rigid) & (np.abs(lam.imag) <= zero_tol)
     sel_lam, sel_vec, kinds = [], [], []
     for i in np.flatnonzero(osc):
-        sel_lam.append(lam[i]); sel_vec.append(vec[:n, i]); kinds.append(None)
+        sel_lam.append(lam[i])
+        sel_vec.append(vec[:n, i])
+        kinds.append(None)
     # Real (overdamped) eigenvalues and rigid-body zeros come without partners: two make one mode.
     for mask, kind in ((real_modes, "overdamped"), (rigid, "rigid")):
         idx = np.flatnonzero(mask)
         idx = idx[np.argsort(np.abs(lam[idx]))]
         for j in idx[::2]:
-            sel_lam.append(complex(0.0, 0.0) if kind == "rigid" else lam[j]); sel_vec.append(vec[:n, j])
+            sel_lam.append(complex(0.0, 0.0) if kind == "rigid" else lam[j])
+            sel_vec.append(vec[:n, j])
             kinds.append(kind)
     sel_lam = np.array(sel_lam)
     freqs = sel_lam.imag / (2 * np.pi)
@@ -99,8 +107,13 @@ def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
     shapes = np.array(sel_vec).T[:, order] if sel_vec else np.zeros((n, 0))
     whirl = []
     for k, i in enumerate(order):
-        whirl.append("rigid" if kinds[i] == "rigid" else "planar" if kinds[i] == "overdamped"
-                     else _whirl(shapes[:, k], x_idx, y_idx))
+        whirl.append(
+            "rigid"
+            if kinds[i] == "rigid"
+            else "planar"
+            if kinds[i] == "overdamped"
+            else _whirl(shapes[:, k], x_idx, y_idx)
+        )
     return Modes(freqs[order], zeta[order], whirl, sel_lam[order], shapes, speed_rpm)
 
 
@@ -108,7 +121,7 @@ def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
 class LinearisedSystem:
     mass: np.ndarray
     damping: np.ndarray
-    stiffness: np.ndarray       # structure + averaged bearing tangent
+    stiffness: np.ndarray  # structure + averaged bearing tangent
     gyroscopic: np.ndarray
     bearing_stiffness: np.ndarray  # 4x4 averaged tangent, (left x, y, right x, y)
     static: StaticState
@@ -118,20 +131,21 @@ def linearise(system: CoupledSystem, static: StaticState | None = None) -> Linea
     static = static or static_equilibrium(system)
     T = link_tangent(system, static.displacement, averaged=True)
     S = system.selection
-    return LinearisedSystem(system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T,
-                            static)
+    return LinearisedSystem(system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T, static)
 
 
-def coupled_modes(p, speed_rpm: float | None = None, system: CoupledSystem | None = None,
-                  lin: LinearisedSystem | None = None) -> Modes:
+def coupled_modes(
+    p, speed_rpm: float | None = None, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+) -> Modes:
     """Modes of the whole coupled system linearised about static equilibrium, at speed_rpm (default p's)."""
     system = system or build_system(p)
     lin = lin or linearise(system)
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     omega = rpm * 2 * np.pi / 60
     d = system.dofs
-    return modes_of(lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, d.shaft_indices("x"),
-                    d.shaft_indices("y"), rpm)
+    return modes_of(
+        lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, d.shaft_indices("x"), d.shaft_indices("y"), rpm
+    )
 
 
 def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
@@ -168,8 +182,9 @@ class CampbellDiagram:
         return out
 
 
-def campbell(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
-             lin: LinearisedSystem | None = None) -> CampbellDiagram:
+def campbell(
+    p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+) -> CampbellDiagram:
     """Frequencies, damping ratios and whirl of the first n_modes at each speed (about static equilibrium).
 
     The static equilibrium and bearing linearisation do not depend on speed (gravity only), so they are
@@ -178,15 +193,19 @@ def campbell(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = Non
     system = system or build_system(p)
     lin = lin or linearise(system)
     rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
-    return CampbellDiagram(speeds_rpm=np.asarray(speeds_rpm, float),
-                           frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
-                           damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
-                           whirl=[m.whirl[:n_modes] for m in rows], stable=np.array([m.stable for m in rows]),
-                           b_n=p.b_n_used)
+    return CampbellDiagram(
+        speeds_rpm=np.asarray(speeds_rpm, float),
+        frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),
+        damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
+        whirl=[m.whirl[:n_modes] for m in rows],
+        stable=np.array([m.stable for m in rows]),
+        b_n=p.b_n_used,
+    )
 
 
-def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSystem | None = None,
-                           lin: LinearisedSystem | None = None) -> tuple[Modes, float]:
+def closed_clearance_modes(
+    p, speed_rpm: float | None = None, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+) -> tuple[Modes, float]:
     """Modes with both bearings isotropic at the stiffest direction of their averaged static tangent.
 
     At static equilibrium under gravity only the bottom balls touch, so the bearings are stiff in Y and soft in
@@ -197,17 +216,24 @@ def closed_clearance_modes(p, speed_rpm: float | None = None, system: CoupledSys
     system = system or build_system(p)
     lin = lin or linearise(system)
     T = lin.bearing_stiffness
-    k_b = float(max(np.linalg.eigvalsh(T[i:i + 2, i:i + 2]).max() for i in range(0, T.shape[0], 2)))
+    k_b = float(max(np.linalg.eigvalsh(T[i : i + 2, i : i + 2]).max() for i in range(0, T.shape[0], 2)))
     S = system.selection
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     d = system.dofs
     K = system.stiffness + k_b * S.T @ S
-    return modes_of(system.mass, system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic, K,
-                    d.shaft_indices("x"), d.shaft_indices("y"), rpm), k_b
+    return modes_of(
+        system.mass,
+        system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic,
+        K,
+        d.shaft_indices("x"),
+        d.shaft_indices("y"),
+        rpm,
+    ), k_b
 
 
-def campbell_analysis(p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None,
-                      lin: LinearisedSystem | None = None) -> CampbellDiagram:
+def campbell_analysis(
+    p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+) -> CampbellDiagram:
     """Campbell diagram with its verdicts: :func:`campbell`, plus the least damping ratio with the clearance
     closed at each speed, and the critical speeds where the modes meet 1X and the VC line (B_N x speed)."""
     from .analysis import campbell_crossings
@@ -244,25 +270,37 @@ class ModalSummary:
     @property
     def closed_clearance_unstable(self) -> list[dict]:
         cc = self.closed_clearance
-        return [dict(freq_hz=float(cc.frequencies_hz[i]), damping_ratio=float(cc.damping_ratios[i]),
-                     whirl=cc.whirl[i]) for i in cc.unstable_modes()]
+        return [
+            dict(freq_hz=float(cc.frequencies_hz[i]), damping_ratio=float(cc.damping_ratios[i]), whirl=cc.whirl[i])
+            for i in cc.unstable_modes()
+        ]
 
     def flexible(self, n: int) -> list[dict]:
         """The first n modes above 1 Hz: {freq_hz, damping_ratio, whirl}."""
         m = self.modes
         idx = [i for i, f in enumerate(m.frequencies_hz) if f > 1.0][:n]
-        return [dict(freq_hz=float(m.frequencies_hz[i]), damping_ratio=float(m.damping_ratios[i]),
-                     whirl=m.whirl[i]) for i in idx]
+        return [
+            dict(freq_hz=float(m.frequencies_hz[i]), damping_ratio=float(m.damping_ratios[i]), whirl=m.whirl[i])
+            for i in idx
+        ]
 
     def to_dict(self, n: int | None = None) -> dict:
         """The ``modes --json`` form."""
         out = self.modes.to_dict(n)
-        out.update(model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",
-                   first_natural_hz=self.first_natural_hz, ring_model=self.ring_model, b_n=self.b_n,
-                   b_n_geometric=self.b_n_geometric, rayleigh=dict(self.rayleigh), rayleigh_xi=list(self.rayleigh_xi),
-                   closed_clearance=dict(self.closed_clearance.to_dict(n),
-                                         bearing_stiffness_n_m=self.closed_clearance_k_n_m,
-                                         unstable_modes=self.closed_clearance_unstable))
+        out.update(
+            model="coupled, linearised about static equilibrium (bearing tangent averaged over a ball pass)",
+            first_natural_hz=self.first_natural_hz,
+            ring_model=self.ring_model,
+            b_n=self.b_n,
+            b_n_geometric=self.b_n_geometric,
+            rayleigh=dict(self.rayleigh),
+            rayleigh_xi=list(self.rayleigh_xi),
+            closed_clearance=dict(
+                self.closed_clearance.to_dict(n),
+                bearing_stiffness_n_m=self.closed_clearance_k_n_m,
+                unstable_modes=self.closed_clearance_unstable,
+            ),
+        )
         return out
 
 
@@ -271,5 +309,13 @@ def modal_summary(p, system: CoupledSystem | None = None, static: StaticState | 
     system = system or build_system(p)
     lin = linearise(system, static)
     cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
-    return ModalSummary(coupled_modes(p, system=system, lin=lin), cc, k_b, dict(system.rayleigh), p.b_n_used,
-                        p.b_n_geometric, p.ring_model, (p.rayleigh_xi1, p.rayleigh_xi2))
+    return ModalSummary(
+        coupled_modes(p, system=system, lin=lin),
+        cc,
+        k_b,
+        dict(system.rayleigh),
+        p.b_n_used,
+        p.b_n_geometric,
+        p.ring_model,
+        (p.rayleigh_xi1, p.rayleigh_xi2),
+    )

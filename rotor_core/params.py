@@ -5,6 +5,7 @@ the reports and the dashboard share one definition (bounds, units, docs). ``Roto
 gives the paper's values (MODEL-NOTES section 3). Where the paper is silent, the parameter's doc says what
 default was chosen and why.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,14 +28,20 @@ class RotorParams(param.Parameterized):
     outer_radius_m = param.Number(0.09, bounds=(1e-4, 1.0), doc="Tube outer radius r2 [m].")
     n_elements = param.Integer(20, bounds=(2, 200), doc="Number of shaft elements NE [-] (not in the paper).")
     shear_coefficient = param.Number(
-        None, allow_None=True, bounds=(0.1, 1.0),
-        doc="Timoshenko shear coefficient kappa [-]; None: Cowper's formula for a hollow circular section.")
+        None,
+        allow_None=True,
+        bounds=(0.1, 1.0),
+        doc="Timoshenko shear coefficient kappa [-]; None: Cowper's formula for a hollow circular section.",
+    )
     rayleigh_xi1 = param.Number(
-        0.01, bounds=(0.0, 0.5),
+        0.01,
+        bounds=(0.0, 0.5),
         doc="Rotor Rayleigh damping ratio at the first natural frequency [-]. Not given by the paper; 1% is a "
-            "light, typical value for a bolted metallic shaft.")
-    rayleigh_xi2 = param.Number(0.01, bounds=(0.0, 0.5),
-                                doc="Rotor Rayleigh damping ratio at the second natural frequency [-].")
+        "light, typical value for a bolted metallic shaft.",
+    )
+    rayleigh_xi2 = param.Number(
+        0.01, bounds=(0.0, 0.5), doc="Rotor Rayleigh damping ratio at the second natural frequency [-]."
+    )
 
     # ---- ball bearings (one at each shaft end) ----
     n_balls = param.Integer(8, bounds=(3, 40), doc="Number of balls N [-].")
@@ -44,32 +51,44 @@ class RotorParams(param.Parameterized):
     outer_race_radius_m = param.Number(0.0639, bounds=(1e-3, 1.0), doc="Outer race radius R [m].")
     bearing_damping = param.Number(300.0, bounds=(0.0, 1e6), doc="Bearing viscous damping c [N s/m].")
     b_n = param.Number(
-        None, allow_None=True, bounds=(0.1, 40.0),
+        None,
+        allow_None=True,
+        bounds=(0.1, 40.0),
         doc="VC ratio B_N = f_vc / f_rot [-]; None: from geometry, N r / (r + R). The paper uses 3.2 "
-            "(geometry gives 3.085).")
-    cage_angle0_deg = param.Number(0.0, bounds=(-360.0, 360.0),
-                                   doc="Cage angle at t = 0 [deg] (ball 1 at this angle from +X).")
+        "(geometry gives 3.085).",
+    )
+    cage_angle0_deg = param.Number(
+        0.0, bounds=(-360.0, 360.0), doc="Cage angle at t = 0 [deg] (ball 1 at this angle from +X)."
+    )
     inner_ring_mass_kg = param.Number(
-        0.08, bounds=(0.0, 100.0),
-        doc="Inner ring mass on each end node [kg] (the paper's second 'm_bsl = m_bsr = 0.08 kg').")
+        0.08,
+        bounds=(0.0, 100.0),
+        doc="Inner ring mass on each end node [kg] (the paper's second 'm_bsl = m_bsr = 0.08 kg').",
+    )
     outer_ring_mass_kg = param.Number(0.05, bounds=(1e-4, 100.0), doc="Outer ring mass m_bw, each side [kg].")
 
     # ---- rubber damping rings ----
     ring_model = param.Selector(
-        default="skew", objects=["skew", "viscous", "none"],
+        default="skew",
+        objects=["skew", "viscous", "none"],
         doc="'skew': the paper's eq. (10), k1 [[1, -eta], [eta, 1]] (circulatory: damps forward whirl, feeds "
-            "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive. "
-            "'none': no rubber ring, the outer ring mounted straight in its support (rigid_mount_stiffness).")
+        "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive. "
+        "'none': no rubber ring, the outer ring mounted straight in its support (rigid_mount_stiffness).",
+    )
     rigid_mount_stiffness = param.Number(
-        1e9, bounds=(1e6, 1e11),
+        1e9,
+        bounds=(1e6, 1e11),
         doc="With ring_model='none': stiffness of the direct outer ring - support fit [N/m], undamped. 1e9 is "
-            "twice the support's own spring and 40x the loaded bearing, so the fit is effectively rigid.")
+        "twice the support's own spring and 40x the loaded bearing, so the fit is effectively rigid.",
+    )
     ring_stiffness = param.Number(1.5e6, bounds=(1e2, 1e11), doc="Ring stiffness k1 [N/m].")
     loss_factor = param.Number(0.12, bounds=(0.0, 2.0), softbounds=(0.0, 0.6), doc="Ring loss factor eta [-].")
     ring_reference_hz = param.Number(
-        75.0, bounds=(0.1, 1e4),
+        75.0,
+        bounds=(0.1, 1e4),
         doc="f_ref [Hz] at which the 'viscous' ring matches the hysteretic loss eta k1. Default 75 Hz: the "
-            "coupled system's first (isolation) mode, where the ring's damping matters most.")
+        "coupled system's first (isolation) mode, where the ring's damping matters most.",
+    )
 
     # ---- supports on the foundation ----
     support_mass_kg = param.Number(10.0, bounds=(1e-3, 1e4), doc="Support mass m_bs, each side [kg].")
@@ -79,34 +98,56 @@ class RotorParams(param.Parameterized):
     support_damping_y = param.Number(1050.0, bounds=(0.0, 1e8), doc="Support-foundation damping c_y1 [N s/m].")
 
     # ---- operating point and excitation ----
-    speed_rpm = param.Number(4200.0, bounds=(0.0, 60000.0), softbounds=(0.0, 20000.0), doc="Shaft speed [rpm] (start speed of a run-up).")
+    speed_rpm = param.Number(
+        4200.0, bounds=(0.0, 60000.0), softbounds=(0.0, 20000.0), doc="Shaft speed [rpm] (start speed of a run-up)."
+    )
     angular_accel_rad_s2 = param.Number(
-        0.0, bounds=(0.0, 1e6), doc="Run-up angular acceleration alpha [rad/s^2]; 0: constant speed.")
-    final_speed_rpm = param.Number(20000.0, bounds=(0.0, 60000.0),
-                                   doc="Speed at which a run-up stops accelerating [rpm].")
-    base_amplitude_m = param.Number(0.0, bounds=(0.0, 0.05), softbounds=(0.0, 1e-3), doc="Foundation displacement amplitude A [m].")
-    base_frequency_hz = param.Number(0.0, bounds=(0.0, 1e4), softbounds=(0.0, 700.0), doc="Foundation excitation frequency f_base [Hz].")
-    base_direction = param.Selector(default="y", objects=["y", "x", "xy"],
-                                    doc="Direction of the foundation motion (Y vertical; 'xy': both, in phase).")
-    unbalance_kgm = param.Number(0.0, bounds=(0.0, 1.0), softbounds=(0.0, 1e-4), doc="Unbalance U [kg m] (paper: 10 g mm = 1e-5).")
-    unbalance_node = param.Integer(None, allow_None=True, bounds=(0, 200),
-                                   doc="Shaft node carrying the unbalance; None: the middle node.")
+        0.0, bounds=(0.0, 1e6), doc="Run-up angular acceleration alpha [rad/s^2]; 0: constant speed."
+    )
+    final_speed_rpm = param.Number(
+        20000.0, bounds=(0.0, 60000.0), doc="Speed at which a run-up stops accelerating [rpm]."
+    )
+    base_amplitude_m = param.Number(
+        0.0, bounds=(0.0, 0.05), softbounds=(0.0, 1e-3), doc="Foundation displacement amplitude A [m]."
+    )
+    base_frequency_hz = param.Number(
+        0.0, bounds=(0.0, 1e4), softbounds=(0.0, 700.0), doc="Foundation excitation frequency f_base [Hz]."
+    )
+    base_direction = param.Selector(
+        default="y",
+        objects=["y", "x", "xy"],
+        doc="Direction of the foundation motion (Y vertical; 'xy': both, in phase).",
+    )
+    unbalance_kgm = param.Number(
+        0.0, bounds=(0.0, 1.0), softbounds=(0.0, 1e-4), doc="Unbalance U [kg m] (paper: 10 g mm = 1e-5)."
+    )
+    unbalance_node = param.Integer(
+        None, allow_None=True, bounds=(0, 200), doc="Shaft node carrying the unbalance; None: the middle node."
+    )
     gravity_m_s2 = param.Number(GRAVITY_M_S2, bounds=(0.0, 100.0), doc="Gravity along -Y [m/s^2].")
 
     # ---- numerics ----
-    steps_per_period = param.Integer(200, bounds=(10, 100000),
-                                     doc="Steps per shortest excitation period (paper: 200).")
-    dt_s = param.Number(None, allow_None=True, bounds=(1e-9, 1e-2),
-                        doc="Time step [s]; None: the paper's rule (1/steps_per_period of the shortest "
-                            "excitation period), capped at max_dt_s.")
-    max_dt_s = param.Number(1e-4, bounds=(1e-9, 1e-2),
-                            doc="Largest step the paper's rule may give [s]: at low speed (300 rpm) it keeps "
-                                "100+ steps in a period of the first modes.")
+    steps_per_period = param.Integer(200, bounds=(10, 100000), doc="Steps per shortest excitation period (paper: 200).")
+    dt_s = param.Number(
+        None,
+        allow_None=True,
+        bounds=(1e-9, 1e-2),
+        doc="Time step [s]; None: the paper's rule (1/steps_per_period of the shortest "
+        "excitation period), capped at max_dt_s.",
+    )
+    max_dt_s = param.Number(
+        1e-4,
+        bounds=(1e-9, 1e-2),
+        doc="Largest step the paper's rule may give [s]: at low speed (300 rpm) it keeps "
+        "100+ steps in a period of the first modes.",
+    )
     newmark_beta = param.Number(0.25, bounds=(0.0, 0.5), doc="Newmark beta (0.25: average acceleration).")
     newmark_gamma = param.Number(0.5, bounds=(0.5, 1.0), doc="Newmark gamma (0.5: no numerical damping).")
     divergence_limit_m = param.Number(
-        0.01, bounds=(1e-6, 10.0),
-        doc="A displacement above this [m] (500 clearances by default) is taken as divergence.")
+        0.01,
+        bounds=(1e-6, 10.0),
+        doc="A displacement above this [m] (500 clearances by default) is taken as divergence.",
+    )
 
     PRESETS = {
         # MODEL-NOTES section 3; B_N = 3.2 as the paper used (geometry gives 3.085).
@@ -118,7 +159,7 @@ class RotorParams(param.Parameterized):
     }
 
     @classmethod
-    def preset(cls, name: str = "paper", **overrides) -> "RotorParams":
+    def preset(cls, name: str = "paper", **overrides) -> RotorParams:
         if name not in cls.PRESETS:
             raise ValueError(f"preset must be one of {sorted(cls.PRESETS)}, got {name!r}")
         values = dict(cls.PRESETS[name])
@@ -158,11 +199,11 @@ class RotorParams(param.Parameterized):
     def check(self) -> None:
         """Cross-parameter checks that single-parameter bounds cannot express."""
         if self.inner_radius_m >= self.outer_radius_m:
-            raise ValueError(f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m "
-                             f"({self.outer_radius_m})")
+            raise ValueError(
+                f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m ({self.outer_radius_m})"
+            )
         if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
-            raise ValueError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), "
-                             f"got {self.unbalance_node}")
+            raise ValueError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
         if self.angular_accel_rad_s2 > 0 and self.final_speed_rpm < self.speed_rpm:
             raise ValueError("final_speed_rpm must be >= speed_rpm for a run-up")
 
@@ -243,10 +284,12 @@ FIELDS: dict[str, Field] = {
     "speed_rpm": Field("Shaft speed", "rpm", "excitation", step=50.0, flag="--speed-rpm", live=True),
     "angular_accel_rad_s2": Field("Run-up acceleration", "rad/s^2", "excitation", step=1.0),
     "final_speed_rpm": Field("Run-up final speed", "rpm", "excitation", step=100.0),
-    "base_amplitude_m": Field("Base excitation amplitude A", "m", "excitation", step=1e-5, flag="--amplitude",
-                              live=True),
-    "base_frequency_hz": Field("Base excitation frequency f_base", "Hz", "excitation", step=1.0, flag="--f-base",
-                               live=True),
+    "base_amplitude_m": Field(
+        "Base excitation amplitude A", "m", "excitation", step=1e-5, flag="--amplitude", live=True
+    ),
+    "base_frequency_hz": Field(
+        "Base excitation frequency f_base", "Hz", "excitation", step=1.0, flag="--f-base", live=True
+    ),
     "base_direction": Field("Base excitation direction", "-", "excitation", flag="--direction", live=True),
     "unbalance_kgm": Field("Unbalance U", "kg m", "excitation", step=1e-6, flag="--unbalance", live=True),
     "unbalance_node": Field("Unbalance node (empty: middle)", "-", "excitation", step=1),
@@ -265,6 +308,12 @@ def flag_params() -> dict[str, str]:
     return {f.flag: name for name, f in FIELDS.items() if f.flag}
 
 
+#: the dashboard's sliders and selectors, in the order they stand on the page
+LIVE_ORDER = ("speed_rpm", "loss_factor", "base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm",
+              "ring_model")
+
+
 def live_params() -> list[str]:
-    """Parameters whose change starts a new dashboard run (its sliders and selectors)."""
-    return [name for name, f in FIELDS.items() if f.live]
+    """Parameters whose change starts a new dashboard run (its sliders and selectors), in page order."""
+    assert set(LIVE_ORDER) == {name for name, f in FIELDS.items() if f.live}
+    return list(LIVE_ORDER)

@@ -1,4 +1,5 @@
 """A run's recorded signals with its parameters and DOF map, and what can be said of them."""
+
 from __future__ import annotations
 
 import json
@@ -21,14 +22,18 @@ def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
 def divergence_explanation(params_values) -> str:
     ring = params_values.ring_model if hasattr(params_values, "ring_model") else params_values["ring_model"]
     if ring == "skew":
-        return ("The ring model is the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10): a circulatory "
-                "stiffness that damps forward whirl but feeds backward whirl and does no net work on planar "
-                "(one-direction) motion, so near resonance the base excitation can pump a backward-whirl mode "
-                "without bound once large amplitudes close the bearing clearance and stiffen the bearings. "
-                "Run `modes` to see the backward modes' damping; ring_model='viscous' (a passive equivalent "
-                "damper) stays bounded.")
-    return (f"The ring model ('{ring}') is passive; a divergence here points at the time step (try a smaller dt_s) or at "
-            "parameters far outside the physical range.")
+        return (
+            "The ring model is the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10): a circulatory "
+            "stiffness that damps forward whirl but feeds backward whirl and does no net work on planar "
+            "(one-direction) motion, so near resonance the base excitation can pump a backward-whirl mode "
+            "without bound once large amplitudes close the bearing clearance and stiffen the bearings. "
+            "Run `modes` to see the backward modes' damping; ring_model='viscous' (a passive equivalent "
+            "damper) stays bounded."
+        )
+    return (
+        f"The ring model ('{ring}') is passive; a divergence here points at the time step (try a smaller dt_s) or at "
+        "parameters far outside the physical range."
+    )
 
 
 @dataclass
@@ -44,7 +49,7 @@ class SimulationResult:
     n_steps: int
     discard_s: float
     settled: bool
-    settle_change: float     # window-to-window change behind `settled` (see window_change)
+    settle_change: float  # window-to-window change behind `settled` (see window_change)
     diverged: bool
     diverged_at_s: float | None
     divergence_reason: str | None
@@ -77,18 +82,46 @@ class SimulationResult:
 
     def save(self, path) -> None:
         """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`."""
-        meta = {k: getattr(self, k) for k in ("node", "dt_s", "n_steps", "discard_s", "settled", "settle_change", "diverged",
-                                              "diverged_at_s", "divergence_reason", "solver_wall_s", "f_rot_hz",
-                                              "f_vc_hz", "b_n", "b_n_geometric")}
-        np.savez_compressed(path, t=self.t, values=self.values, dof_names=np.array(self.dof_names),
-                            all_dof_names=np.array(self.all_dof_names),
-                            static_displacement=self.static_displacement,
-                            params_json=json.dumps(self.params), meta_json=json.dumps(meta))
+        meta = {
+            k: getattr(self, k)
+            for k in (
+                "node",
+                "dt_s",
+                "n_steps",
+                "discard_s",
+                "settled",
+                "settle_change",
+                "diverged",
+                "diverged_at_s",
+                "divergence_reason",
+                "solver_wall_s",
+                "f_rot_hz",
+                "f_vc_hz",
+                "b_n",
+                "b_n_geometric",
+            )
+        }
+        np.savez_compressed(
+            path,
+            t=self.t,
+            values=self.values,
+            dof_names=np.array(self.dof_names),
+            all_dof_names=np.array(self.all_dof_names),
+            static_displacement=self.static_displacement,
+            params_json=json.dumps(self.params),
+            meta_json=json.dumps(meta),
+        )
 
     @classmethod
-    def load(cls, path) -> "SimulationResult":
+    def load(cls, path) -> SimulationResult:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta_json"]))
-            return cls(t=z["t"], values=z["values"], dof_names=[str(s) for s in z["dof_names"]],
-                       params=json.loads(str(z["params_json"])), static_displacement=z["static_displacement"],
-                       all_dof_names=[str(s) for s in z["all_dof_names"]], **meta)
+            return cls(
+                t=z["t"],
+                values=z["values"],
+                dof_names=[str(s) for s in z["dof_names"]],
+                params=json.loads(str(z["params_json"])),
+                static_displacement=z["static_displacement"],
+                all_dof_names=[str(s) for s in z["all_dof_names"]],
+                **meta,
+            )

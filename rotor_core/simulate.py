@@ -11,6 +11,7 @@
 For streaming (the dashboard), :meth:`Simulation.advance` runs a given number of steps and returns what was
 recorded, keeping the state so the next call continues where this one stopped.
 """
+
 from __future__ import annotations
 
 import time
@@ -19,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import CoupledSystem, build_system
-from .excitation import unbalance_force
 from .elements.protocol import stacked_data
+from .excitation import unbalance_force
 from .integrate import Controls, Links, Loads, Recorder, Speed, State, Status, banded, kernel_for, sparse_rows
 from .params import RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
@@ -31,8 +32,8 @@ from .statics import StaticState, static_equilibrium
 class Chunk:
     """What one :meth:`Simulation.advance` recorded."""
 
-    t: np.ndarray            # [s]
-    values: np.ndarray       # (len(t), len(dof_names)) [m or rad]
+    t: np.ndarray  # [s]
+    values: np.ndarray  # (len(t), len(dof_names)) [m or rad]
     dof_names: list
     status: int
     steps: int
@@ -44,12 +45,19 @@ class Simulation:
     ``record``: DOF names (or "all") to keep; ``record_every``: keep every k-th step (decimation).
     """
 
-    NEWTON_TOL_FRACTION = 1e-9      # Newton stops when |dr| < this x clearance (or 1e-15 m)
+    NEWTON_TOL_FRACTION = 1e-9  # Newton stops when |dr| < this x clearance (or 1e-15 m)
     NEWTON_MAX = 50
-    REFACTOR_TOL = 1e-3             # on a speed ramp, remake K_hat^-1 when the speed moved 0.1% of the top speed
+    REFACTOR_TOL = 1e-3  # on a speed ramp, remake K_hat^-1 when the speed moved 0.1% of the top speed
 
-    def __init__(self, params: RotorParams, record="node", node: int | None = None, record_every: int = 1,
-                 system: CoupledSystem | None = None, static: StaticState | None = None):
+    def __init__(
+        self,
+        params: RotorParams,
+        record="node",
+        node: int | None = None,
+        record_every: int = 1,
+        system: CoupledSystem | None = None,
+        static: StaticState | None = None,
+    ):
         self.params = params
         self.system = system or build_system(params)
         s = self.system
@@ -70,15 +78,22 @@ class Simulation:
         self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness)
         harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
         harm_w = np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz)
-        self._loads = Loads(s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(),
-                            float(s.unbalance_kgm))
+        self._loads = Loads(
+            s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(), float(s.unbalance_kgm)
+        )
         self._speed = Speed(s.speed.omega0, s.speed.alpha, s.speed.top)
         groups = s.links.compiled_groups()
         self._kernel = kernel_for(groups)
         self._links = Links(*sparse_rows(s.selection), *stacked_data(groups))
         self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.clearance_m, 1e-15)
-        self._controls = Controls(params.newmark_beta, params.newmark_gamma, params.divergence_limit_m,
-                                  self._newton_tol, self.NEWTON_MAX, self.REFACTOR_TOL)
+        self._controls = Controls(
+            params.newmark_beta,
+            params.newmark_gamma,
+            params.divergence_limit_m,
+            self._newton_tol,
+            self.NEWTON_MAX,
+            self.REFACTOR_TOL,
+        )
 
         self.static = static or static_equilibrium(s)
         self.x = self.static.displacement.copy()
@@ -120,9 +135,17 @@ class Simulation:
             return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
         t0 = time.perf_counter()
         status, done, n_rec, _ = self._kernel(
-            n_steps, self.step, self.dt, State(self.x, self.v, self.a, self.link_history), self._lin,
-            self._loads, self._speed, self._links, self._controls,
-            Recorder(self.rec_idx, self.record_every, rec, rec_t))
+            n_steps,
+            self.step,
+            self.dt,
+            State(self.x, self.v, self.a, self.link_history),
+            self._lin,
+            self._loads,
+            self._speed,
+            self._links,
+            self._controls,
+            Recorder(self.rec_idx, self.record_every, rec, rec_t),
+        )
         self.wall_s += time.perf_counter() - t0
         self.step += done
         if status != Status.OK:
@@ -141,8 +164,14 @@ class Simulation:
             yield self.advance(min(per, end_step - self.step))
 
     # ---------------------------------------------------------------- whole runs
-    def run(self, duration_s: float = 1.0, discard_s: float | str = "auto", max_discard_s: float = 8.0,
-            settle_tol: float = 0.01, progress=None) -> SimulationResult:
+    def run(
+        self,
+        duration_s: float = 1.0,
+        discard_s: float | str = "auto",
+        max_discard_s: float = 8.0,
+        settle_tol: float = 0.01,
+        progress=None,
+    ) -> SimulationResult:
         """Discard a transient, then record ``duration_s`` of steady state.
 
         ``discard_s="auto"``: advance window by window (each ``duration_s`` long) until two consecutive windows
@@ -182,38 +211,64 @@ class Simulation:
             chunk = self.advance_time(duration_s) if self.status == Status.OK else self.advance(0)
             half = len(chunk.t) // 2
             if self.status == Status.OK and half > 2:
-                change = window_change(chunk.values[:half], chunk.values[half:2 * half], floor)
+                change = window_change(chunk.values[:half], chunk.values[half : 2 * half], floor)
             discard_used = discard_s
             if progress:
                 progress(1.0)
         settled = self.status == Status.OK and change <= settle_tol
         return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
 
-    def result_from(self, t: np.ndarray, values: np.ndarray, settled: bool, change: float,
-                    discard_s: float) -> SimulationResult:
+    def result_from(
+        self, t: np.ndarray, values: np.ndarray, settled: bool, change: float, discard_s: float
+    ) -> SimulationResult:
         """A :class:`SimulationResult` of recorded samples (t, values) with this run's state and parameters."""
         p = self.params
         diverged = self.status != Status.OK
         reason = None
         if diverged:
-            what = ("a displacement left the bound of %.3g m or became non-finite" % p.divergence_limit_m
-                    if self.status == Status.DIVERGED else "the Newton iteration on the bearing forces failed")
+            what = (
+                f"a displacement left the bound of {p.divergence_limit_m:.3g} m or became non-finite"
+                if self.status == Status.DIVERGED
+                else "the Newton iteration on the bearing forces failed"
+            )
             reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
         return SimulationResult(
-            t=t, values=values, dof_names=list(self.dof_names), params=p.values(),
-            node=self.node, dt_s=self.dt, n_steps=self.step, discard_s=max(discard_s, 0.0), settled=settled,
+            t=t,
+            values=values,
+            dof_names=list(self.dof_names),
+            params=p.values(),
+            node=self.node,
+            dt_s=self.dt,
+            n_steps=self.step,
+            discard_s=max(discard_s, 0.0),
+            settled=settled,
             settle_change=change,
-            diverged=diverged, diverged_at_s=self.failed_at_s if diverged else None, divergence_reason=reason,
-            solver_wall_s=self.wall_s, f_rot_hz=p.f_rot_hz, f_vc_hz=p.f_vc_hz, b_n=p.b_n_used,
-            b_n_geometric=p.b_n_geometric, static_displacement=self.static.displacement.copy(),
-            all_dof_names=list(self.system.dofs.names))
+            diverged=diverged,
+            diverged_at_s=self.failed_at_s if diverged else None,
+            divergence_reason=reason,
+            solver_wall_s=self.wall_s,
+            f_rot_hz=p.f_rot_hz,
+            f_vc_hz=p.f_vc_hz,
+            b_n=p.b_n_used,
+            b_n_geometric=p.b_n_geometric,
+            static_displacement=self.static.displacement.copy(),
+            all_dof_names=list(self.system.dofs.names),
+        )
 
 
-def simulate(params: RotorParams, duration_s: float = 1.0, discard_s: float | str = "auto",
-             node: int | None = None, record="node", record_every: int = 1, **run_kw) -> SimulationResult:
+def simulate(
+    params: RotorParams,
+    duration_s: float = 1.0,
+    discard_s: float | str = "auto",
+    node: int | None = None,
+    record="node",
+    record_every: int = 1,
+    **run_kw,
+) -> SimulationResult:
     """One steady-state run; see :meth:`Simulation.run`."""
     return Simulation(params, record=record, node=node, record_every=record_every).run(
-        duration_s=duration_s, discard_s=discard_s, **run_kw)
+        duration_s=duration_s, discard_s=discard_s, **run_kw
+    )
 
 
 @dataclass
@@ -237,18 +292,24 @@ class RunUp:
         return "diverged" if self.diverged else "ok"
 
     def to_dict(self, arrays: bool = False) -> dict:
-        out = dict(status=self.status, diverged=self.diverged, diverged_at_s=self.diverged_at_s,
-                   divergence_speed_rpm=self.divergence_speed_rpm, peaks=self.peaks, n_steps=self.n_steps,
-                   dt_s=self.dt_s, wall_s=self.wall_s, window_s=self.window_s,
-                   max_amp_y_m=float(np.max(self.amp_y_m)) if len(self.amp_y_m) else None)
+        out = dict(
+            status=self.status,
+            diverged=self.diverged,
+            diverged_at_s=self.diverged_at_s,
+            divergence_speed_rpm=self.divergence_speed_rpm,
+            peaks=self.peaks,
+            n_steps=self.n_steps,
+            dt_s=self.dt_s,
+            wall_s=self.wall_s,
+            window_s=self.window_s,
+            max_amp_y_m=float(np.max(self.amp_y_m)) if len(self.amp_y_m) else None,
+        )
         if arrays:
-            out.update(speed_rpm=self.speed_rpm.tolist(), amp_x_m=self.amp_x_m.tolist(),
-                       amp_y_m=self.amp_y_m.tolist())
+            out.update(speed_rpm=self.speed_rpm.tolist(), amp_x_m=self.amp_x_m.tolist(), amp_y_m=self.amp_y_m.tolist())
         return out
 
 
-def run_up(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05,
-           progress=None) -> RunUp:
+def run_up(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05, progress=None) -> RunUp:
     """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm) for duration_s: the envelope
     of the node's X and Y in windows of window_s against speed, and its peaks. ``progress(fraction)`` is
     called after each simulated second."""
@@ -268,6 +329,16 @@ def run_up(p: RotorParams, duration_s: float, record_every: int = 10, window_s: 
     s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window_s)
     s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window_s)
     diverged = sim.status != Status.OK
-    return RunUp(s_y, a_x, a_y, response_peaks(s_y, a_y), diverged, sim.failed_at_s if diverged else None,
-                 float(sim.system.speed.rpm(sim.failed_at_s)) if diverged else None, sim.step, sim.dt,
-                 time.perf_counter() - t0, window_s)
+    return RunUp(
+        s_y,
+        a_x,
+        a_y,
+        response_peaks(s_y, a_y),
+        diverged,
+        sim.failed_at_s if diverged else None,
+        float(sim.system.speed.rpm(sim.failed_at_s)) if diverged else None,
+        sim.step,
+        sim.dt,
+        time.perf_counter() - t0,
+        window_s,
+    )

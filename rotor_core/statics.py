@@ -1,4 +1,5 @@
 """Nonlinear static equilibrium under gravity: the shaft sags into the bearing clearance."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -11,9 +12,9 @@ from .assembly import CoupledSystem
 
 @dataclass(frozen=True)
 class StaticState:
-    displacement: np.ndarray        # X [m, rad], every DOF
-    bearing_forces: np.ndarray      # (links, 2): force of each bearing on the shaft (left, right) x (X, Y) [N]
-    residual_n: float               # |K X - S^T g - F|, max-norm [N]
+    displacement: np.ndarray  # X [m, rad], every DOF
+    bearing_forces: np.ndarray  # (links, 2): force of each bearing on the shaft (left, right) x (X, Y) [N]
+    residual_n: float  # |K X - S^T g - F|, max-norm [N]
     iterations: int
 
 
@@ -44,7 +45,7 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
 
     R = residual(X)
     it = 0
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (it is the iteration count reported)
         if np.max(np.abs(R)) < tol_n * scale:
             break
         J = K + S.T @ link_tangent(system, X, averaged=False) @ S

@@ -4,6 +4,7 @@ Every time-domain case is run twice: with the paper's preset (skew ring, eq. 10)
 (equivalent viscous) ring, so that where the paper's ring diverges the report still has a bounded answer
 beside it. ``quick=True`` shrinks every study (fewer cases, shorter windows, a faster run-up) for tests.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,17 +31,32 @@ def run_trace_case(payload: dict) -> dict:
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
-        r = Simulation(p).run(duration_s=payload["duration_s"], discard_s=payload.get("discard_s", "auto"),
-                              max_discard_s=payload.get("max_discard_s", 8.0))
+        r = Simulation(p).run(
+            duration_s=payload["duration_s"],
+            discard_s=payload.get("discard_s", "auto"),
+            max_discard_s=payload.get("max_discard_s", 8.0),
+        )
         st = steady_state(r, n_peaks=16)
-        out.update(status=st.status, diverged=st.diverged, diverged_at_s=st.diverged_at_s,
-                   reason=st.divergence_reason, settled=st.settled,
-                   settle_change=math.inf if st.settle_change is None else st.settle_change,
-                   discard_s=st.discard_s, f_vc_hz=st.f_vc_hz, f_rot_hz=st.f_rot_hz, dt_s=st.dt_s,
-                   ring_model=st.ring_model, rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2), b_n=st.b_n,
-                   pp_x_m=_nan(st.pp_x_m), pp_y_m=_nan(st.pp_y_m), combination_table=st.combination_table,
-                   peaks_x=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_x],
-                   peaks_y=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_y])
+        out.update(
+            status=st.status,
+            diverged=st.diverged,
+            diverged_at_s=st.diverged_at_s,
+            reason=st.divergence_reason,
+            settled=st.settled,
+            settle_change=math.inf if st.settle_change is None else st.settle_change,
+            discard_s=st.discard_s,
+            f_vc_hz=st.f_vc_hz,
+            f_rot_hz=st.f_rot_hz,
+            dt_s=st.dt_s,
+            ring_model=st.ring_model,
+            rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2),
+            b_n=st.b_n,
+            pp_x_m=_nan(st.pp_x_m),
+            pp_y_m=_nan(st.pp_y_m),
+            combination_table=st.combination_table,
+            peaks_x=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_x],
+            peaks_y=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_y],
+        )
         # a diverged run has no steady state: no amplitudes, spectra or tones are drawn from its growth
         if st.spectrum is not None:
             x, y = r.orbit()
@@ -58,8 +74,14 @@ def run_trace_case(payload: dict) -> dict:
                 out["spec_f_x"], out["spec_a_x"] = peak_preserving(spec.f_hz, spec.a_x_m, f_max, SPECTRUM_POINTS)
                 out["spec_f_y"], out["spec_a_y"] = peak_preserving(spec.f_hz, spec.a_y_m, f_max, SPECTRUM_POINTS)
     except Exception as e:  # recorded; the study goes on
-        out.update(status="failed", diverged=False, reason=f"{type(e).__name__}: {e}", combination_table=[],
-                   pp_x_m=math.nan, pp_y_m=math.nan)
+        out.update(
+            status="failed",
+            diverged=False,
+            reason=f"{type(e).__name__}: {e}",
+            combination_table=[],
+            pp_x_m=math.nan,
+            pp_y_m=math.nan,
+        )
     out["wall_s"] = time.perf_counter() - t0
     return out
 
@@ -77,8 +99,14 @@ def run_runup_case(payload: dict) -> dict:
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
     p = RotorParams.preset(payload["preset"], **payload["overrides"])
     res = run_up(p, payload["duration_s"], payload.get("record_every", 10), payload.get("window_s", 0.05))
-    out.update(res.to_dict(), speed_rpm=res.speed_rpm, amp_x_m=res.amp_x_m, amp_y_m=res.amp_y_m,
-               ring_model=p.ring_model, rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2))
+    out.update(
+        res.to_dict(),
+        speed_rpm=res.speed_rpm,
+        amp_x_m=res.amp_x_m,
+        amp_y_m=res.amp_y_m,
+        ring_model=p.ring_model,
+        rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2),
+    )
     return out
 
 
@@ -97,42 +125,86 @@ def study_cases(quick: bool = False) -> dict:
     settle_max = dict(max_discard_s=1.5 if quick else 8.0)
     f_vc = RotorParams.preset("paper").f_vc_hz
     cases = {}
-    cases["fig6"] = _both("300 rpm", dict(speed_rpm=300.0), duration_s=2.0 if not quick else 1.0,
-                          discard_s=2.0 if not quick else 1.0, orbit_s=1.0, f_max_hz=120.0)
+    cases["fig6"] = _both(
+        "300 rpm",
+        dict(speed_rpm=300.0),
+        duration_s=2.0 if not quick else 1.0,
+        discard_s=2.0 if not quick else 1.0,
+        orbit_s=1.0,
+        f_max_hz=120.0,
+    )
     f9 = [0, 10, 20, 40, 80, 100, 128, 224] if not quick else [0, 80, 100, 224]
-    cases["fig9"] = [c for fb in f9 for c in _both(f"f_base {fb} Hz", dict(base_amplitude_m=A if fb else 0.0,
-                                                                                 base_frequency_hz=float(fb)),
-                                                    duration_s=dur)]
-    cases["fig10"] = [c for lab, ratio in (("f_vc/3", 1 / 3), ("f_vc/2", 0.5), ("2 f_vc", 2.0), ("3 f_vc", 3.0))
-                      for c in _both(lab, dict(base_amplitude_m=A, base_frequency_hz=f_vc * ratio),
-                                     duration_s=dur, f_max_hz=1500.0)]
+    cases["fig9"] = [
+        c
+        for fb in f9
+        for c in _both(
+            f"f_base {fb} Hz", dict(base_amplitude_m=A if fb else 0.0, base_frequency_hz=float(fb)), duration_s=dur
+        )
+    ]
+    cases["fig10"] = [
+        c
+        for lab, ratio in (("f_vc/3", 1 / 3), ("f_vc/2", 0.5), ("2 f_vc", 2.0), ("3 f_vc", 3.0))
+        for c in _both(lab, dict(base_amplitude_m=A, base_frequency_hz=f_vc * ratio), duration_s=dur, f_max_hz=1500.0)
+    ]
     f11 = list(np.linspace(10, 300, 30 if not quick else 5))
     amps = [2e-4, 4e-4, 8e-4] if not quick else [2e-4, 8e-4]
-    cases["fig11"] = [c for a in amps for fb in f11
-                      for c in _both(f"A {a:g} f {fb:.0f}", dict(base_amplitude_m=a, base_frequency_hz=float(fb)),
-                                     duration_s=0.5 if not quick else 0.3, traces=False)]
-    cases["fig11"] += _both("fixed foundation", dict(base_amplitude_m=0.0), duration_s=0.5 if not quick else 0.3,
-                            traces=False)
+    cases["fig11"] = [
+        c
+        for a in amps
+        for fb in f11
+        for c in _both(
+            f"A {a:g} f {fb:.0f}",
+            dict(base_amplitude_m=a, base_frequency_hz=float(fb)),
+            duration_s=0.5 if not quick else 0.3,
+            traces=False,
+        )
+    ]
+    cases["fig11"] += _both(
+        "fixed foundation", dict(base_amplitude_m=0.0), duration_s=0.5 if not quick else 0.3, traces=False
+    )
     f12 = [10.0, 112.0, 224.0, 672.0] if not quick else [10.0, 224.0]
-    cases["fig12_13"] = [c for fb in f12 for a in amps
-                         for c in _both(f"f_base {fb:g} Hz A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb),
-                                        duration_s=dur, f_max_hz=1500.0)]
+    cases["fig12_13"] = [
+        c
+        for fb in f12
+        for a in amps
+        for c in _both(
+            f"f_base {fb:g} Hz A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb), duration_s=dur, f_max_hz=1500.0
+        )
+    ]
     f14 = [10.0, 40.0, 100.0, 112.0, 140.0, 224.0] if not quick else [10.0, 224.0]
     a14 = [1e-4, 2e-4, 4e-4, 6e-4, 8e-4] if not quick else [2e-4, 8e-4]
-    cases["fig14"] = [c for fb in f14 for a in a14
-                      for c in _both(f"f {fb:g} A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb),
-                                     duration_s=0.5 if not quick else 0.3, traces=False)]
+    cases["fig14"] = [
+        c
+        for fb in f14
+        for a in a14
+        for c in _both(
+            f"f {fb:g} A {a:g}",
+            dict(base_amplitude_m=a, base_frequency_hz=fb),
+            duration_s=0.5 if not quick else 0.3,
+            traces=False,
+        )
+    ]
     speeds = np.arange(600, 9001, 200) if not quick else np.array([900, 1500, 3000, 4500, 6000])
-    cases["fig8"] = [c for s in speeds for c in _both(f"{s:.0f} rpm", dict(speed_rpm=float(s), unbalance_kgm=1e-5),
-                                                      duration_s=0.5 if not quick else 0.3, traces=False)]
+    cases["fig8"] = [
+        c
+        for s in speeds
+        for c in _both(
+            f"{s:.0f} rpm",
+            dict(speed_rpm=float(s), unbalance_kgm=1e-5),
+            duration_s=0.5 if not quick else 0.3,
+            traces=False,
+        )
+    ]
     ramp_s = 20.0 if not quick else 2.0
     alpha = 105.0 if not quick else 2 * math.pi * 20000 / 60 / ramp_s
     runup = dict(speed_rpm=0.0, angular_accel_rad_s2=alpha, final_speed_rpm=20000.0, unbalance_kgm=1e-5)
-    cases["fig7"] = [dict(key="no ring", preset="paper", overrides=dict(runup, ring_model="none"),
-                          duration_s=ramp_s, runner="runup")]
+    cases["fig7"] = [
+        dict(key="no ring", preset="paper", overrides=dict(runup, ring_model="none"), duration_s=ramp_s, runner="runup")
+    ]
     for eta in (0.1, 0.2, 0.3, 0.4):
-        cases["fig7"] += [dict(c, runner="runup") for c in _both(f"eta {eta}", dict(runup, loss_factor=eta),
-                                                                 duration_s=ramp_s)]
+        cases["fig7"] += [
+            dict(c, runner="runup") for c in _both(f"eta {eta}", dict(runup, loss_factor=eta), duration_s=ramp_s)
+        ]
     return _limit(cases, **settle_max)
 
 
@@ -149,8 +221,9 @@ def modal_study(quick: bool = False) -> dict:
     for preset, overrides in ((name, {}) for name in RINGS):
         p = RotorParams.preset(preset, **overrides)
         out[preset] = _modal_entry(p, quick, build_system, linearise, modal_summary, campbell_analysis)
-    out["no ring"] = _modal_entry(RotorParams.preset("paper", ring_model="none"), quick, build_system, linearise,
-                                  modal_summary, campbell_analysis)
+    out["no ring"] = _modal_entry(
+        RotorParams.preset("paper", ring_model="none"), quick, build_system, linearise, modal_summary, campbell_analysis
+    )
     return out
 
 
@@ -162,8 +235,12 @@ def _modal_entry(p, quick, build_system, linearise, modal_summary, campbell_anal
     rotor_kg = system.shaft.mass_kg + 2 * p.inner_ring_mass_kg
     f_rigid = np.sqrt(2 * p.ring_stiffness / rotor_kg) / (2 * np.pi)
     f_bend = summary.rayleigh["f1_hz"]
-    return dict(summary=summary.to_dict(12), campbell=camp.to_dict(), rotor_mass_kg=rotor_kg,
-                two_spring_estimate_hz=float(1 / np.sqrt(1 / f_rigid**2 + 1 / f_bend**2)))
+    return dict(
+        summary=summary.to_dict(12),
+        campbell=camp.to_dict(),
+        rotor_mass_kg=rotor_kg,
+        two_spring_estimate_hz=float(1 / np.sqrt(1 / f_rigid**2 + 1 / f_bend**2)),
+    )
 
 
 def _add_amplitude_ratios(out: dict) -> None:
@@ -183,8 +260,9 @@ def _add_amplitude_ratios(out: dict) -> None:
             c["fixed_foundation_pp_y_m"] = ref
 
 
-def run_studies(quick: bool = False, workers: int | None = None, scheduler: str | None = None,
-                progress=None, only=None) -> dict:
+def run_studies(
+    quick: bool = False, workers: int | None = None, scheduler: str | None = None, progress=None, only=None
+) -> dict:
     """Run every study; returns {study: [case results]} plus 'modes' and 'meta'."""
     t0 = time.perf_counter()
     cases = study_cases(quick)
@@ -193,14 +271,20 @@ def run_studies(quick: bool = False, workers: int | None = None, scheduler: str 
     flat = [(name, c) for name, lst in cases.items() for c in lst]
     # longest first (run-ups), so the two workers finish together
     order = sorted(range(len(flat)), key=lambda i: flat[i][1].get("runner") != "runup")
-    results, backend = map_cases(_runner, [flat[i][1] for i in order], workers=workers, scheduler=scheduler,
-                                 progress=progress, desc="studies")
+    results, backend = map_cases(
+        _runner, [flat[i][1] for i in order], workers=workers, scheduler=scheduler, progress=progress, desc="studies"
+    )
     out = {name: [] for name in cases}
     for i, res in zip(order, results):
         out[flat[i][0]].append((i, res))
     out = {k: [r for _, r in sorted(v, key=lambda t: t[0])] for k, v in out.items()}
     _add_amplitude_ratios(out)
     out["modes"] = modal_study(quick)
-    out["meta"] = dict(quick=quick, backend=backend, wall_s=time.perf_counter() - t0, n_cases=len(flat),
-                       presets={name: RotorParams.preset(name).values() for name in RINGS})
+    out["meta"] = dict(
+        quick=quick,
+        backend=backend,
+        wall_s=time.perf_counter() - t0,
+        n_cases=len(flat),
+        presets={name: RotorParams.preset(name).values() for name in RINGS},
+    )
     return out

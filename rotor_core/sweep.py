@@ -9,6 +9,7 @@ When the base excitation is swept, each combination of the other parameters also
 reference case (``base_amplitude_m = 0``), so the table carries the paper's amplitude ratio beside the
 transmissibility.
 """
+
 from __future__ import annotations
 
 import csv
@@ -28,8 +29,17 @@ import param
 from .analysis.response import amplitude_ratio, transmissibility
 from .params import RotorParams
 
-METRICS = ("pp_x_m", "pp_y_m", "amp_base_line_y_m", "settled", "settle_change", "diverged", "diverged_at_s",
-           "wall_s", "n_steps")
+METRICS = (
+    "pp_x_m",
+    "pp_y_m",
+    "amp_base_line_y_m",
+    "settled",
+    "settle_change",
+    "diverged",
+    "diverged_at_s",
+    "wall_s",
+    "n_steps",
+)
 
 
 def parse_values(text: str, name: str = "value") -> list:
@@ -51,8 +61,9 @@ def parse_values(text: str, name: str = "value") -> list:
                 out.append(part)
         return out
     except ValueError:
-        raise ValueError(f"{name}: cannot read {text!r}; use a:b:n (n values from a to b), a,b,c, or one value") \
-            from None
+        raise ValueError(
+            f"{name}: cannot read {text!r}; use a:b:n (n values from a to b), a,b,c, or one value"
+        ) from None
 
 
 def _coerce(name: str, value):
@@ -96,13 +107,22 @@ def run_case(payload: dict) -> dict:
     row = dict(index=payload["index"], status="failed", error=None)
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
-        r = Simulation(p, node=payload.get("node")).run(duration_s=payload["duration_s"],
-                                                        discard_s=payload["discard_s"])
+        r = Simulation(p, node=payload.get("node")).run(
+            duration_s=payload["duration_s"], discard_s=payload["discard_s"]
+        )
         st = steady_state(r)
-        row.update(status=st.status, pp_x_m=_nan(st.pp_x_m), pp_y_m=_nan(st.pp_y_m),
-                   amp_base_line_y_m=_nan(st.base_line_y_m), settled=st.settled,
-                   settle_change=_nan(st.settle_change), diverged=st.diverged,
-                   diverged_at_s=_nan(st.diverged_at_s), n_steps=st.n_steps, error=st.divergence_reason)
+        row.update(
+            status=st.status,
+            pp_x_m=_nan(st.pp_x_m),
+            pp_y_m=_nan(st.pp_y_m),
+            amp_base_line_y_m=_nan(st.base_line_y_m),
+            settled=st.settled,
+            settle_change=_nan(st.settle_change),
+            diverged=st.diverged,
+            diverged_at_s=_nan(st.diverged_at_s),
+            n_steps=st.n_steps,
+            error=st.divergence_reason,
+        )
     except Exception as e:  # recorded, the sweep goes on
         row["error"] = f"{type(e).__name__}: {e}"
     row["wall_s"] = time.perf_counter() - t0
@@ -162,7 +182,7 @@ class SweepResult:
                 writer.writerow(["" if row[k] is None else row[k] for k in keys])
 
     @classmethod
-    def load(cls, path: str) -> "SweepResult":
+    def load(cls, path: str) -> SweepResult:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta_json"]))
             cols = {k[4:]: z[k] for k in z.files if k.startswith("col_")}
@@ -182,8 +202,10 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
     """Every combination of ``grid`` values (with ``fixed`` overrides), plus fixed-foundation references."""
     fixed = dict(fixed or {})
     names = list(grid)
-    combos = [dict(zip(names, (_coerce(n, v) for n, v in zip(names, vals))))
-              for vals in itertools.product(*(grid[n] for n in names))]
+    combos = [
+        dict(zip(names, (_coerce(n, v) for n, v in zip(names, vals))))
+        for vals in itertools.product(*(grid[n] for n in names))
+    ]
     cases = [dict(fixed, **c) for c in combos]
     base_keys = {"base_amplitude_m", "base_frequency_hz", "base_direction"}
     if reference is None:
@@ -196,12 +218,12 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
             if key not in seen:
                 seen.add(key)
                 refs.append(dict({k: v for k, v in c.items() if k not in base_keys}, base_amplitude_m=0.0))
-    return [dict(overrides=c, is_reference=False) for c in cases] + \
-           [dict(overrides=c, is_reference=True) for c in refs]
+    return [dict(overrides=c, is_reference=False) for c in cases] + [dict(overrides=c, is_reference=True) for c in refs]
 
 
-def map_cases(func, payloads: list, workers: int | None = None, scheduler: str | None = None, progress=None,
-              desc: str = "sweep"):
+def map_cases(
+    func, payloads: list, workers: int | None = None, scheduler: str | None = None, progress=None, desc: str = "sweep"
+):
     """Apply a picklable ``func`` to every payload in parallel; results in payload order, and the backend name.
 
     ``progress``: None, True (tqdm on stderr), or a callable ``(done, total)``.
@@ -210,6 +232,7 @@ def map_cases(func, payloads: list, workers: int | None = None, scheduler: str |
     bar = None
     if progress is True:
         from tqdm import tqdm
+
         bar = tqdm(total=len(payloads), unit="case", desc=desc)
     count = 0
 
@@ -223,7 +246,9 @@ def map_cases(func, payloads: list, workers: int | None = None, scheduler: str |
             progress(count, len(payloads))
 
     if scheduler:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+
         with Client(scheduler, timeout="20s") as client:
             futures = client.map(func, payloads, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
@@ -251,9 +276,18 @@ def map_cases(func, payloads: list, workers: int | None = None, scheduler: str |
     return out, backend
 
 
-def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, duration_s: float = 0.5,
-              discard_s="auto", node: int | None = None, workers: int | None = None, scheduler: str | None = None,
-              progress=None, reference: bool | None = None) -> SweepResult:
+def run_sweep(
+    grid: dict,
+    preset: str = "paper",
+    fixed: dict | None = None,
+    duration_s: float = 0.5,
+    discard_s="auto",
+    node: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress=None,
+    reference: bool | None = None,
+) -> SweepResult:
     """Run every case of ``grid`` (``{param: [values]}``) and return the table.
 
     ``progress``: None (quiet), True (tqdm bar on stderr), or a callable ``(done, total)``.
@@ -261,13 +295,21 @@ def run_sweep(grid: dict, preset: str = "paper", fixed: dict | None = None, dura
     cases = build_cases(grid, fixed, reference)
     for c in cases:
         validate_case(preset, c["overrides"])
-    payloads = [dict(index=i, preset=preset, overrides=c["overrides"], duration_s=duration_s,
-                     discard_s=discard_s, node=node) for i, c in enumerate(cases)]
+    payloads = [
+        dict(index=i, preset=preset, overrides=c["overrides"], duration_s=duration_s, discard_s=discard_s, node=node)
+        for i, c in enumerate(cases)
+    ]
     t0 = time.perf_counter()
     rows, backend = map_cases(run_case, payloads, workers=workers, scheduler=scheduler, progress=progress)
     wall = time.perf_counter() - t0
-    return _table(grid, cases, rows, dict(preset=preset, fixed=fixed or {}, duration_s=duration_s,
-                                          discard_s=discard_s, backend=backend, wall_s=wall))
+    return _table(
+        grid,
+        cases,
+        rows,
+        dict(
+            preset=preset, fixed=fixed or {}, duration_s=duration_s, discard_s=discard_s, backend=backend, wall_s=wall
+        ),
+    )
 
 
 def _table(grid, cases, rows, meta) -> SweepResult:
@@ -307,10 +349,12 @@ def _table(grid, cases, rows, meta) -> SweepResult:
 
 def summary_text(res: SweepResult, limit: int = 12) -> str:
     st = res.columns["status"]
-    lines = [f"{len(res)} cases ({int(res.columns['is_reference'].sum())} fixed-foundation references) in "
-             f"{res.meta.get('wall_s', float('nan')):.1f} s on {res.meta.get('backend')}: "
-             f"{int((st == 'ok').sum())} ok, {int((st == 'diverged').sum())} diverged, "
-             f"{int((st == 'failed').sum())} failed"]
+    lines = [
+        f"{len(res)} cases ({int(res.columns['is_reference'].sum())} fixed-foundation references) in "
+        f"{res.meta.get('wall_s', float('nan')):.1f} s on {res.meta.get('backend')}: "
+        f"{int((st == 'ok').sum())} ok, {int((st == 'diverged').sum())} diverged, "
+        f"{int((st == 'failed').sum())} failed"
+    ]
     head = res.param_names + ["status", "pp_y_m", "amplitude_ratio_y", "transmissibility_y", "settled"]
     lines.append("  ".join(f"{h:>16}" for h in head))
     shown = 0

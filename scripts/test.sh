@@ -1,14 +1,39 @@
 #!/usr/bin/env bash
-# Install rotor-core with its test extras (and, as root on Debian, the chromium the browser tests drive),
-# then run the whole suite: physics/unit tests first, then the browser tests in their own pytest process
-# (pytest-playwright leaves an event loop running that breaks later asyncio users; see PANEL-NOTES).
+# Make (or reuse) a virtual environment per Python, install rotor-core with its test extras (and, as root on
+# Debian, the chromium the browser tests drive), lint, then run the whole suite: physics/unit tests first, then
+# the browser tests in their own pytest process (pytest-playwright leaves an event loop running that breaks
+# later asyncio users).
+# Pythons: python3; under CI (CI=true) also every CPython 3.12 pyenv has, with the newest releases pip resolves
+# for each; or the list in ROTOR_TEST_PYTHONS (e.g. "python3 python3.12").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_ROOT_USER_ACTION=ignore
-if ! command -v chromium >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+as_root() { [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; }
+if ! command -v chromium >/dev/null 2>&1 && as_root; then
   echo "installing Debian's chromium for the browser tests"
   apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 fi
-python3 -m pip install -q -e '.[test]'
-python3 -m pytest -q
-python3 -m pytest -q -m browser tests/browser
+if ! python3 -c 'import ensurepip' >/dev/null 2>&1 && as_root; then   # Debian's python3 needs python3-venv
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
+fi
+
+pythons=(python3)
+if [ -n "${ROTOR_TEST_PYTHONS:-}" ]; then
+  read -ra pythons <<< "$ROTOR_TEST_PYTHONS"
+elif [ "${CI:-}" = true ] && command -v pyenv >/dev/null 2>&1; then
+  for p in "$(pyenv root)"/versions/3.12*/bin/python3; do [ -x "$p" ] && pythons+=("$p"); done
+fi
+
+for py in "${pythons[@]}"; do
+  version=$("$py" -c 'import sys; print(f"{sys.version_info[0]}.{sys.version_info[1]}")')
+  venv=.venv
+  [ "$version" = "$(python3 -c 'import sys; print(f"{sys.version_info[0]}.{sys.version_info[1]}")')" ] || venv=".venv-py$version"
+  echo "=== Python $version ($py) in $venv"
+  "$py" -m venv "$venv"
+  "$venv/bin/python" -m pip install -q -U pip
+  "$venv/bin/python" -m pip install -q -U -e '.[test]'
+  "$venv/bin/python" -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|numba|param|panel|bokeh|playwright) ' | tr -s ' ' | paste -sd ';' -
+  "$venv/bin/ruff" check . && "$venv/bin/ruff" format --check .
+  "$venv/bin/python" -m pytest -q
+  "$venv/bin/python" -m pytest -q -m browser tests/browser
+done

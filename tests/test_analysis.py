@@ -1,12 +1,21 @@
 """Analyses: spectra, combination tones, run-up against the Campbell diagram, reports."""
+
 import json
 
 import numpy as np
 import pytest
 
 from rotor_core import RotorParams, Simulation
-from rotor_core.analysis import (amplitude_spectrum, campbell_crossings, combination_table, relation_text,
-                                 response_peaks, result_combination_table, runup_envelope, spectral_peaks)
+from rotor_core.analysis import (
+    amplitude_spectrum,
+    campbell_crossings,
+    combination_table,
+    relation_text,
+    response_peaks,
+    result_combination_table,
+    runup_envelope,
+    spectral_peaks,
+)
 from rotor_core.modal import campbell
 
 
@@ -30,8 +39,16 @@ def test_relation_text():
 
 def test_synthetic_combination_tones_are_labelled_exactly():
     f_base, f_vc = 100.0, 224.0
-    truth = {(0, 1): 3e-6, (1, 0): 2e-6, (-2, 1): 4e-7, (3, -1): 6e-7, (-1, 1): 8e-7, (1, 1): 3e-7, (0, 2): 5e-7,
-             (2, 0): 2e-7}
+    truth = {
+        (0, 1): 3e-6,
+        (1, 0): 2e-6,
+        (-2, 1): 4e-7,
+        (3, -1): 6e-7,
+        (-1, 1): 8e-7,
+        (1, 1): 3e-7,
+        (0, 2): 5e-7,
+        (2, 0): 2e-7,
+    }
     t = np.arange(0, 1.0, 1 / 8000)
     rng = np.random.default_rng(3)
     x = sum(a * np.sin(2 * np.pi * (m * f_base + n * f_vc) * t + rng.uniform(0, 6)) for (m, n), a in truth.items())
@@ -61,18 +78,20 @@ def test_simulated_base_excitation_tones_are_explained():
     for f, rel in ((24, "f_vc - 2 f_base"), (76, "3 f_base - f_vc"), (124, "f_vc - f_base")):
         assert x_rows[f]["relation"] == rel
     top = sorted(x_rows.values(), key=lambda row: -row["amplitude_m"])[:4]
-    assert all(row["relation"] for row in top)     # the strongest tones are all combination tones
+    assert all(row["relation"] for row in top)  # the strongest tones are all combination tones
     assert sum(1 for row in rows if row["relation"]) >= 0.7 * len(rows)
 
 
 def test_runup_peaks_where_campbell_crosses():
     """Passive ring, 10 g mm unbalance, ramp 2400 -> 6000 rpm at 105 rad/s^2: the Y envelope peaks at the 1X
     crossing of the Y-dominant isolation mode."""
-    p = RotorParams.preset("passive", speed_rpm=2400.0, angular_accel_rad_s2=105.0, final_speed_rpm=6000.0,
-                           unbalance_kgm=1e-5)
+    p = RotorParams.preset(
+        "passive", speed_rpm=2400.0, angular_accel_rad_s2=105.0, final_speed_rpm=6000.0, unbalance_kgm=1e-5
+    )
     sim = Simulation(p, record_every=4)
     parts = [c for c in sim.stream(3.6, chunk_s=1.0)]
-    t = np.concatenate([c.t for c in parts]); y = np.concatenate([c.values[:, 1] for c in parts])
+    t = np.concatenate([c.t for c in parts])
+    y = np.concatenate([c.values[:, 1] for c in parts])
     rpm = sim.system.speed.rpm(t)
     s, a = runup_envelope(t, y, rpm, 0.05)
     peak = response_peaks(s, a)[0]["speed_rpm"]
@@ -105,7 +124,9 @@ def test_quick_studies_report_states_only_what_was_computed(tmp_path):
     text = open(paths["html"]).read()
     f1 = studies["modes"]["paper"]["summary"]["first_natural_hz"]
     assert f"first natural frequency {f1:.1f} Hz" in text
-    fixed = next(c for c in studies["fig11"] if c["ring_model"] == "viscous" and c["overrides"]["base_amplitude_m"] == 0)
+    fixed = next(
+        c for c in studies["fig11"] if c["ring_model"] == "viscous" and c["overrides"]["base_amplitude_m"] == 0
+    )
     assert f"fixed-foundation p-p y {fixed['pp_y_m'] * 1e6:.3f} um" in text
     for frozen in ("13400 rpm", "exactly periodic", "linear to 1%", "73-77 Hz"):
         assert frozen not in text

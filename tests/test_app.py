@@ -1,4 +1,5 @@
 """The dashboard's session state without a browser: params in, runs started and cancelled, data streamed."""
+
 import time
 
 import pytest
@@ -6,7 +7,7 @@ import pytest
 pytest.importorskip("panel")
 
 from app.session import DashboardSession  # noqa: E402
-from app.views import parameter_widgets   # noqa: E402
+from app.views import parameter_widgets  # noqa: E402
 
 
 def wait_for(session, cond, timeout=60.0):
@@ -36,21 +37,21 @@ def test_widgets_carry_the_solver_bounds(session):
 
 def test_param_change_starts_a_run_that_streams(session):
     job0 = session.job
-    session.rotor.speed_rpm = 3000.0            # what a slider release does
+    session.rotor.speed_rpm = 3000.0  # what a slider release does
     assert session.job == job0 + 1 and session.running
     latency = wait_for(session, lambda: len(session.orbit.data["x"]) > 0)
-    assert latency < 1.0                         # first points within a second of the request
+    assert latency < 1.0  # first points within a second of the request
     wait_for(session, lambda: not session.running)
     assert session.progress == 100 and "done" in session.status
     assert len(session.spectrum.data["f"]) > 10 and len(session.table_rows) > 0
     assert any(r["relation"] == "f_vc" for r in session.table_rows)
-    assert session.last_done.steady.pp_x_m > 0     # the finished run's SteadyState, as the CLI would report it
+    assert session.last_done.steady.pp_x_m > 0  # the finished run's SteadyState, as the CLI would report it
     assert "Hz" in session.modes_text
     assert session.last_result is not None and session.last_result.params["speed_rpm"] == 3000.0
 
 
 def test_second_change_cancels_the_first(session):
-    session.run_seconds = 5.0                    # long enough to still be running when the second move lands
+    session.run_seconds = 5.0  # long enough to still be running when the second move lands
     session.rotor.base_amplitude_m = 1e-4
     first = session.job
     wait_for(session, lambda: session.chunks_received > 0)
@@ -88,7 +89,7 @@ def test_exports_and_comparison_set(session):
     assert "<script" in html and "cdn.bokeh.org" not in html
     session.keep_orbit()
     assert len(session.overlays.data["xs"]) == 1
-    session.run_comparison_set()               # added to the kept orbit, not replacing it
+    session.run_comparison_set()  # added to the kept orbit, not replacing it
     wait_for(session, lambda: len(session.overlays.data["xs"]) == 5 and not session.running, timeout=120)
     assert all(len(x) > 10 for x in session.overlays.data["xs"])
 
@@ -107,6 +108,9 @@ def test_app_never_imports_the_command_line():
 
     for path in Path(__file__).resolve().parents[1].joinpath("app").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
-                [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else ([node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            )
             assert not any(n.startswith("rotor_core.cli") for n in names), path.name

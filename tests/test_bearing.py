@@ -1,4 +1,5 @@
 """Hertzian ball bearing: load-deflection, clearance, tangent, and the compiled kernel against the reference."""
+
 import numpy as np
 import pytest
 
@@ -20,7 +21,7 @@ def direct_force(dx, dy, cage):
 
 def test_single_ball_load_deflection_is_hertz():
     # ball 7 of 8 at 270 degrees (straight down) when the cage angle is 0 (i = 6: 6 * 45 = 270)
-    for delta in (1e-6, 4e-6, 7e-6):   # neighbours at 225/315 deg stay clear below ~8 um
+    for delta in (1e-6, 4e-6, 7e-6):  # neighbours at 225/315 deg stay clear below ~8 um
         f = B.contact_force(0.0, -(20e-6 + delta), 0.0)
         assert f[1] == pytest.approx(7.05e9 * delta**1.5, rel=1e-12)
         assert abs(f[0]) < 1e-9 * f[1]
@@ -41,15 +42,19 @@ def test_force_is_restoring_and_varies_with_cage_angle():
     f = [B.contact_force(0.0, -30e-6, c) for c in np.linspace(0, 2 * np.pi / 8, 9)]
     assert all(fi[1] > 0 for fi in f)
     fy = np.array([fi[1] for fi in f])
-    assert fy.max() / fy.min() > 1.05            # VC: stiffness changes with the ball positions
+    assert fy.max() / fy.min() > 1.05  # VC: stiffness changes with the ball positions
     assert fy[0] == pytest.approx(fy[-1], rel=1e-12)  # periodic over one ball pass
 
 
 def test_tangent_is_the_derivative():
     for dx, dy, cage in [(3e-6, -28e-6, 0.1), (-25e-6, 10e-6, 1.0), (20e-6, 20e-6, 2.0)]:
         h = 1e-10
-        num = np.column_stack([(B.contact_force(dx + h, dy, cage) - B.contact_force(dx - h, dy, cage)) / (2 * h),
-                               (B.contact_force(dx, dy + h, cage) - B.contact_force(dx, dy - h, cage)) / (2 * h)])
+        num = np.column_stack(
+            [
+                (B.contact_force(dx + h, dy, cage) - B.contact_force(dx - h, dy, cage)) / (2 * h),
+                (B.contact_force(dx, dy + h, cage) - B.contact_force(dx, dy - h, cage)) / (2 * h),
+            ]
+        )
         np.testing.assert_allclose(-num, B.contact_tangent(dx, dy, cage), rtol=1e-5, atol=1.0)
 
 

@@ -1,4 +1,5 @@
 """The command line: JSON contracts, exit codes, and clean rejection of bad input."""
+
 import json
 import subprocess
 import sys
@@ -31,21 +32,49 @@ def test_modes_shaft_only_free_free_has_rigid_modes(capsys):
     d = json.loads(capsys.readouterr().out)
     f = np.array(d["frequencies_hz"])
     assert np.allclose(f[:4], 0.0) and f[4] > 100
-    assert len(f) == 4 * 21                       # one entry per whirl-pair member: as many as DOFs
-    assert main(["modes", "--shaft-only", "--end-stiffness", "1e15", "--speed-rpm", "0", "--elements", "40",
-                 "--json"]) == 0
+    assert len(f) == 4 * 21  # one entry per whirl-pair member: as many as DOFs
+    assert (
+        main(["modes", "--shaft-only", "--end-stiffness", "1e15", "--speed-rpm", "0", "--elements", "40", "--json"])
+        == 0
+    )
     f = json.loads(capsys.readouterr().out)["frequencies_hz"]
     assert f[0] == pytest.approx(230.67, rel=1e-3)  # pinned-pinned Timoshenko first mode
 
 
 def test_simulate_json_contract_and_out_file(tmp_path):
     path = tmp_path / "run.npz"
-    rc, out, err = run_cli("simulate", "--ring", "viscous", "--f-base", "100", "--amplitude", "2e-4",
-                           "--duration", "0.5", "--json", "--out", str(path))
+    rc, out, err = run_cli(
+        "simulate",
+        "--ring",
+        "viscous",
+        "--f-base",
+        "100",
+        "--amplitude",
+        "2e-4",
+        "--duration",
+        "0.5",
+        "--json",
+        "--out",
+        str(path),
+    )
     assert rc == 0, err
     d = json.loads(out)
-    for key in ("f_rot_hz", "f_vc_hz", "b_n", "node", "pp_x_m", "pp_y_m", "peaks_x", "peaks_y", "settled",
-                "diverged", "diverged_at_s", "n_steps", "dt_s", "solver_wall_s"):
+    for key in (
+        "f_rot_hz",
+        "f_vc_hz",
+        "b_n",
+        "node",
+        "pp_x_m",
+        "pp_y_m",
+        "peaks_x",
+        "peaks_y",
+        "settled",
+        "diverged",
+        "diverged_at_s",
+        "n_steps",
+        "dt_s",
+        "solver_wall_s",
+    ):
         assert key in d
     assert d["f_vc_hz"] == pytest.approx(224.0) and d["b_n"] == 3.2 and d["node"] == 10
     assert d["diverged"] is False and d["settled"] is True
@@ -75,13 +104,14 @@ def test_campbell_json_has_crossings_and_verdicts(capsys):
     one_x = [c["speed_rpm"] for c in d["crossings_1x"]]
     # each 1X critical speed is where a mode frequency equals the rotation frequency
     assert one_x and all(abs(c["freq_hz"] - c["speed_rpm"] / 60) < 1e-6 for c in d["crossings_1x"])
-    assert all(d["stable"]) and not any(d["closed_clearance_stable"])     # the skew ring, clearance closed
+    assert all(d["stable"]) and not any(d["closed_clearance_stable"])  # the skew ring, clearance closed
 
 
 def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
     out = tmp_path / "ru.npz"
-    assert main(["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json",
-                 "--out", str(out)]) == 0
+    assert (
+        main(["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json", "--out", str(out)]) == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert not d["diverged"] and 3500 < d["peaks"][0]["speed_rpm"] < 5500
     with np.load(out) as z:
@@ -92,36 +122,39 @@ def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
     assert d["diverged"] and d["divergence_speed_rpm"] < 3000
 
 
-@pytest.mark.parametrize("args,flag", [
-    (["simulate", "--speed-rpm", "-5"], "--speed-rpm"),
-    (["simulate", "--speed-rpm", "fast"], "--speed-rpm"),
-    (["simulate", "--amplitude", "1"], "--amplitude"),
-    (["simulate", "--f-base", "-1"], "--f-base"),
-    (["simulate", "--eta", "7"], "--eta"),
-    (["simulate", "--eta", "nan"], "--eta"),
-    (["simulate", "--ring", "rubber"], "--ring"),
-    (["simulate", "--direction", "z"], "--direction"),
-    (["simulate", "--unbalance", "-1e-5"], "--unbalance"),
-    (["simulate", "--duration", "0"], "--duration"),
-    (["simulate", "--discard", "soon"], "--discard"),
-    (["simulate", "--discard", "-1"], "--discard"),
-    (["simulate", "--node", "99"], "--node"),
-    (["simulate", "--node", "middle"], "--node"),
-    (["simulate", "--elements", "1"], "--elements"),
-    (["simulate", "--out", "run.csv"], "--out"),
-    (["simulate", "--preset", "nope"], "--preset"),
-    (["modes", "--end-stiffness", "-3"], "--end-stiffness"),
-    (["modes", "--speed-rpm", "1e9"], "--speed-rpm"),
-    (["frobnicate"], "frobnicate"),
-    (["runup", "--alpha", "0"], "--alpha"),
-    (["runup", "--to-rpm", "100", "--from-rpm", "200"], "--to-rpm"),
-    (["runup", "--window", "0"], "--window"),
-    (["campbell", "--points", "1"], "--points"),
-    (["sweep"], "sweep"),
-    (["sweep", "--f-base", "1:2:x"], "--f-base"),
-    (["sweep", "--set", "nonsense=3"], "--set"),
-    (["reproduce", "--out", "/tmp/x", "--only", "fig99"], "--only"),
-])
+@pytest.mark.parametrize(
+    "args,flag",
+    [
+        (["simulate", "--speed-rpm", "-5"], "--speed-rpm"),
+        (["simulate", "--speed-rpm", "fast"], "--speed-rpm"),
+        (["simulate", "--amplitude", "1"], "--amplitude"),
+        (["simulate", "--f-base", "-1"], "--f-base"),
+        (["simulate", "--eta", "7"], "--eta"),
+        (["simulate", "--eta", "nan"], "--eta"),
+        (["simulate", "--ring", "rubber"], "--ring"),
+        (["simulate", "--direction", "z"], "--direction"),
+        (["simulate", "--unbalance", "-1e-5"], "--unbalance"),
+        (["simulate", "--duration", "0"], "--duration"),
+        (["simulate", "--discard", "soon"], "--discard"),
+        (["simulate", "--discard", "-1"], "--discard"),
+        (["simulate", "--node", "99"], "--node"),
+        (["simulate", "--node", "middle"], "--node"),
+        (["simulate", "--elements", "1"], "--elements"),
+        (["simulate", "--out", "run.csv"], "--out"),
+        (["simulate", "--preset", "nope"], "--preset"),
+        (["modes", "--end-stiffness", "-3"], "--end-stiffness"),
+        (["modes", "--speed-rpm", "1e9"], "--speed-rpm"),
+        (["frobnicate"], "frobnicate"),
+        (["runup", "--alpha", "0"], "--alpha"),
+        (["runup", "--to-rpm", "100", "--from-rpm", "200"], "--to-rpm"),
+        (["runup", "--window", "0"], "--window"),
+        (["campbell", "--points", "1"], "--points"),
+        (["sweep"], "sweep"),
+        (["sweep", "--f-base", "1:2:x"], "--f-base"),
+        (["sweep", "--set", "nonsense=3"], "--set"),
+        (["reproduce", "--out", "/tmp/x", "--only", "fig99"], "--only"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(args, flag, capsys):
     rc = main(args)
     err = capsys.readouterr().err

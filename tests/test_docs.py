@@ -11,7 +11,11 @@ import pytest
 import rotor_core
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = sorted(m.name for m in pkgutil.walk_packages(rotor_core.__path__, "rotor_core.") if m.name not in ("rotor_core.kernel", "rotor_core.__main__"))
+MODULES = sorted(
+    m.name
+    for m in pkgutil.walk_packages(rotor_core.__path__, "rotor_core.")
+    if m.name not in ("rotor_core.kernel", "rotor_core.__main__")
+)
 
 
 @pytest.mark.parametrize("name", MODULES)

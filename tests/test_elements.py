@@ -77,10 +77,17 @@ def test_second_law_runs_in_its_own_kernel_with_the_exact_duffing_period():
     out, t = np.empty((n + 1, 1)), np.empty(n + 1)
     params, work = stacked_data(groups)
     st, done, nrec, _ = kernel(
-        n, 0, h, State(x, v, acc, np.vstack([x, x, x])), banded(M, C, np.zeros((1, 1)), K),
+        n,
+        0,
+        h,
+        State(x, v, acc, np.vstack([x, x, x])),
+        banded(M, C, np.zeros((1, 1)), K),
         Loads(np.zeros(1), np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(2, np.int64), 0.0),
-        Speed(0.0, 0.0, 0.0), Links(*sparse_rows(S), params, work), Controls(0.25, 0.5, 1.0, 1e-16, 20, 1e-3),
-        Recorder(np.zeros(1, np.int64), 1, out, t))
+        Speed(0.0, 0.0, 0.0),
+        Links(*sparse_rows(S), params, work),
+        Controls(0.25, 0.5, 1.0, 1e-16, 20, 1e-3),
+        Recorder(np.zeros(1, np.int64), 1, out, t),
+    )
     assert st == Status.OK and done == n
     xs = out[:nrec, 0]
     up = np.flatnonzero((xs[:-1] < 0) & (xs[1:] >= 0))  # upward zero crossings, interpolated

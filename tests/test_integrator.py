@@ -1,11 +1,23 @@
 """The Newmark kernel on linear systems with known answers (it knows no rotordynamics)."""
+
 import numpy as np
 import pytest
 
 from rotor_core import RotorParams
-from rotor_core.integrate import (Controls, Links, Loads, Recorder, Speed, State, Status, banded, bandwidth,
-                                  run_chunk, to_band)
 from rotor_core.elements.shaft import shaft_from_params
+from rotor_core.integrate import (
+    Controls,
+    Links,
+    Loads,
+    Recorder,
+    Speed,
+    State,
+    Status,
+    banded,
+    bandwidth,
+    run_chunk,
+    to_band,
+)
 
 
 def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, gamma=0.5, v0=None):
@@ -20,9 +32,17 @@ def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, g
     t = np.empty(n_steps + 1)
     no_links = Links(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros((1, 1)), np.zeros((1, 1)))
     st, done, nrec, _ = run_chunk(
-        n_steps, 0, h, State(x, v, a, np.zeros((3, 0))), banded(M, C, np.zeros_like(M), K),
-        Loads(f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0), Speed(0.0, 0.0, 0.0), no_links,
-        Controls(beta, gamma, 1e9, 1e-15, 10, 1e-4), Recorder(rec_idx, 1, out, t))
+        n_steps,
+        0,
+        h,
+        State(x, v, a, np.zeros((3, 0))),
+        banded(M, C, np.zeros_like(M), K),
+        Loads(f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0),
+        Speed(0.0, 0.0, 0.0),
+        no_links,
+        Controls(beta, gamma, 1e9, 1e-15, 10, 1e-4),
+        Recorder(rec_idx, 1, out, t),
+    )
     assert st == Status.OK and done == n_steps
     return t[:nrec], out[:nrec], x, v
 
@@ -52,8 +72,10 @@ def test_average_acceleration_conserves_energy_of_undamped_shaft():
     K = sh.stiffness.copy()
     for i in (0, 1, sh.n_dof - 4, sh.n_dof - 3):
         K[i, i] += 1.5e6
-    x0 = np.zeros(sh.n_dof); x0[1::4] = 1e-4 * np.sin(np.pi * sh.node_z_m / p.length_m)
-    v0 = np.zeros(sh.n_dof); v0[0::4] = 0.01
+    x0 = np.zeros(sh.n_dof)
+    x0[1::4] = 1e-4 * np.sin(np.pi * sh.node_z_m / p.length_m)
+    v0 = np.zeros(sh.n_dof)
+    v0[0::4] = 0.01
     M, C = sh.mass, np.zeros_like(sh.mass)
     e0 = 0.5 * v0 @ M @ v0 + 0.5 * x0 @ K @ x0
     _, _, x, v = _run(M, C, K, x0, 20000, 2e-5, v0=v0)
@@ -67,8 +89,10 @@ def test_average_acceleration_conserves_energy_of_undamped_shaft():
 @pytest.mark.parametrize("ratio", [0.5, 1.0, 1.4, 3.0])
 def test_base_excited_sdof_matches_transmissibility(ratio):
     m, k, zeta = 2.0, 8e5, 0.05
-    wn = np.sqrt(k / m); c = 2 * zeta * m * wn
-    w = ratio * wn; A = 1e-3
+    wn = np.sqrt(k / m)
+    c = 2 * zeta * m * wn
+    w = ratio * wn
+    A = 1e-3
     M, C, K = np.array([[m]]), np.array([[c]]), np.array([[k]])
     harm = (np.array([0], np.int64), np.array([k * A]), np.array([c * A * w]), np.array([w]))
     period = 2 * np.pi / w

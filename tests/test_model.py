@@ -1,4 +1,5 @@
 """The coupled model: statics, modes, and simulations against the physics they must show."""
+
 import numpy as np
 import pytest
 
@@ -119,7 +120,7 @@ def test_paper_skew_ring_diverges_cleanly_and_passive_ring_does_not():
 
 
 def test_divergence_limit_is_reported_with_time():
-    p = RotorParams.preset("paper", divergence_limit_m=5e-5)   # below the static sag: fails at once
+    p = RotorParams.preset("paper", divergence_limit_m=5e-5)  # below the static sag: fails at once
     sim = Simulation(p)
     r = sim.run(duration_s=0.1, discard_s=0.0)
     assert r.diverged and r.diverged_at_s == pytest.approx(sim.dt)
@@ -159,10 +160,16 @@ def test_time_domain_resonance_matches_linearised_mode():
     """Small base excitation (linear regime) of the passive machine at rest: the transmissibility peaks at the
     linearised Y isolation mode, with the height a single mode of that damping ratio gives."""
     from rotor_core.sweep import run_sweep
+
     freqs = [float(f) for f in np.arange(66.0, 76.0, 1.0)]
-    res = run_sweep({"base_frequency_hz": freqs}, preset="passive", fixed={"base_amplitude_m": 1e-7,
-                                                                            "speed_rpm": 0.0},
-                    duration_s=0.5, workers=1, reference=False)
+    res = run_sweep(
+        {"base_frequency_hz": freqs},
+        preset="passive",
+        fixed={"base_amplitude_m": 1e-7, "speed_rpm": 0.0},
+        duration_s=0.5,
+        workers=1,
+        reference=False,
+    )
     trans = res.columns["transmissibility_y"]
     f_peak = freqs[int(np.argmax(trans))]
     m = coupled_modes(RotorParams.preset("passive"), 0.0)

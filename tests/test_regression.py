@@ -39,21 +39,55 @@ def compare(old, new, path="", key=""):
 CASES = {
     "modes.json": ["modes", "--json"],
     "campbell.json": ["campbell", "--points", "11", "--modes", "6", "--json"],
-    "sim_visc100.json": ["simulate", "--ring", "viscous", "--f-base", "100", "--amplitude", "2e-4", "--duration", "0.5",
-                         "--json"],
-    "sim_unb.json": ["simulate", "--ring", "viscous", "--unbalance", "1e-5", "--speed-rpm", "3000", "--duration", "0.3",
-                     "--json"],
+    "sim_visc100.json": [
+        "simulate",
+        "--ring",
+        "viscous",
+        "--f-base",
+        "100",
+        "--amplitude",
+        "2e-4",
+        "--duration",
+        "0.5",
+        "--json",
+    ],
+    "sim_unb.json": [
+        "simulate",
+        "--ring",
+        "viscous",
+        "--unbalance",
+        "1e-5",
+        "--speed-rpm",
+        "3000",
+        "--duration",
+        "0.3",
+        "--json",
+    ],
     "sim_skew80.json": ["simulate", "--f-base", "80", "--amplitude", "2e-4", "--duration", "0.5", "--json"],
     "runup.json": ["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json"],
-    "sweep.json": ["sweep", "--f-base", "10,100,224", "--amplitude", "2e-4", "--ring", "viscous", "--duration", "0.3",
-                   "--workers", "2", "--json", "--no-progress"],
+    "sweep.json": [
+        "sweep",
+        "--f-base",
+        "10,100,224",
+        "--amplitude",
+        "2e-4",
+        "--ring",
+        "viscous",
+        "--duration",
+        "0.3",
+        "--workers",
+        "2",
+        "--json",
+        "--no-progress",
+    ],
 }
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_cli_output_matches_v01(name):
-    proc = subprocess.run([sys.executable, "-m", "rotor_core", *CASES[name]], capture_output=True, text=True,
-                          timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "rotor_core", *CASES[name]], capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode in (0, 3), proc.stderr
     old = json.loads((GOLDEN / name).read_text())
     new = json.loads(proc.stdout)

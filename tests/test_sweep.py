@@ -1,4 +1,5 @@
 """Sweeps: grid building, failures recorded, local processes and a Dask cluster giving identical numbers."""
+
 import numpy as np
 import pytest
 
@@ -24,8 +25,9 @@ def test_cases_include_fixed_foundation_references():
 
 
 def test_failed_case_is_recorded_not_raised():
-    row = run_case(dict(index=0, preset="paper", overrides={"n_elements": 3, "unbalance_node": 50},
-                        duration_s=0.1, discard_s=0.0))
+    row = run_case(
+        dict(index=0, preset="paper", overrides={"n_elements": 3, "unbalance_node": 50}, duration_s=0.1, discard_s=0.0)
+    )
     assert row["status"] == "failed" and "unbalance_node" in row["error"]
 
 
@@ -39,7 +41,7 @@ def test_local_sweep_table_amplitude_linear_in_A(tmp_path):
     assert list(axes["base_amplitude_m"]) == [1e-4, 2e-4] and list(axes["base_frequency_hz"]) == [10.0, 224.0]
     assert ratio[0, 1] / ratio[0, 0] == pytest.approx(2.0, rel=0.01)
     assert ratio[1, 1] / ratio[1, 0] == pytest.approx(2.0, rel=0.15)
-    assert np.all(ratio[0] > 5 * ratio[1])        # the ring isolates: far less motion above resonance
+    assert np.all(ratio[0] > 5 * ratio[1])  # the ring isolates: far less motion above resonance
     axes, trans = res.grid("transmissibility_y")
     assert trans[0, 0] == pytest.approx(1.0, abs=0.05)
     path = tmp_path / "sweep.npz"
@@ -55,8 +57,9 @@ def test_dask_cluster_gives_identical_results():
     grid = {"base_frequency_hz": [40.0, 100.0]}
     fixed = dict(FIXED, base_amplitude_m=2e-4)
     local = run_sweep(grid, fixed=fixed, duration_s=0.3, workers=1)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
-                                  processes=True) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster:
         remote = run_sweep(grid, fixed=fixed, duration_s=0.3, scheduler=cluster.scheduler_address)
     assert remote.meta["backend"].startswith("dask")
     for col in ("pp_x_m", "pp_y_m", "amplitude_ratio_y", "n_steps"):
@@ -66,10 +69,16 @@ def test_dask_cluster_gives_identical_results():
 def test_csv_round_trips_messages_with_quotes_and_commas(tmp_path):
     import csv
 
-    res = SweepResult(["base_frequency_hz"], {
-        "base_frequency_hz": np.array([10.0, 20.0]), "is_reference": np.array([False, False]),
-        "status": np.array(["ok", "failed"]),
-        "error": np.array(["", 'ValueError: "x", then y,\nline two']), "pp_y_m": np.array([1e-6, np.nan])})
+    res = SweepResult(
+        ["base_frequency_hz"],
+        {
+            "base_frequency_hz": np.array([10.0, 20.0]),
+            "is_reference": np.array([False, False]),
+            "status": np.array(["ok", "failed"]),
+            "error": np.array(["", 'ValueError: "x", then y,\nline two']),
+            "pp_y_m": np.array([1e-6, np.nan]),
+        },
+    )
     path = tmp_path / "t.csv"
     res.to_csv(path)
     with open(path, newline="") as fh:

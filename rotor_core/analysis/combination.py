@@ -5,10 +5,10 @@ relation (lowest order |m| + |n| + |k|, then fewest terms, then closest) that la
 (by default the spectrum's frequency resolution, at least 0.5 Hz), or none: "unexplained". ``k`` (the rotation
 frequency f_rot) is only tried when the unbalance is on, since without it nothing excites 1X.
 """
+
 from __future__ import annotations
 
 import itertools
-
 
 
 def _term(coef: int, name: str) -> str:
@@ -26,8 +26,17 @@ def relation_text(m: int, n: int, k: int) -> str:
     return text
 
 
-def explain(freq_hz: float, f_base: float, f_vc: float, f_rot: float | None, tol_hz: float,
-            max_m: int = 6, max_n: int = 4, max_k: int = 2, max_order: int = 7):
+def explain(
+    freq_hz: float,
+    f_base: float,
+    f_vc: float,
+    f_rot: float | None,
+    tol_hz: float,
+    max_m: int = 6,
+    max_n: int = 4,
+    max_k: int = 2,
+    max_order: int = 7,
+):
     """The simplest (m, n, k) with |m f_base + n f_vc + k f_rot| within tol_hz of freq_hz, or None.
 
     Simplest: lowest order |m| + |n| + |k| (at most max_order), then fewest terms, then smallest error, then
@@ -41,7 +50,7 @@ def explain(freq_hz: float, f_base: float, f_vc: float, f_rot: float | None, tol
         if m == n == k == 0 or abs(m) + abs(n) + abs(k) > max_order:
             continue
         value = m * f_base + n * f_vc + k * (f_rot or 0.0)
-        if value <= 0:          # each |relation| once: keep the sign that makes it positive
+        if value <= 0:  # each |relation| once: keep the sign that makes it positive
             continue
         err = abs(value - freq_hz)
         if err > tol_hz:
@@ -52,8 +61,9 @@ def explain(freq_hz: float, f_base: float, f_vc: float, f_rot: float | None, tol
     return None if best is None else best[1]
 
 
-def combination_table(peaks_by_direction: dict, f_base: float, f_vc: float, f_rot: float | None,
-                      tol_hz: float) -> list[dict]:
+def combination_table(
+    peaks_by_direction: dict, f_base: float, f_vc: float, f_rot: float | None, tol_hz: float
+) -> list[dict]:
     """Rows ``{freq_hz, amplitude_m, direction, relation, m, n, k, order}``, by direction then frequency.
 
     ``peaks_by_direction``: {"x": [{freq_hz, amplitude}...], "y": [...]}.
@@ -63,7 +73,16 @@ def combination_table(peaks_by_direction: dict, f_base: float, f_vc: float, f_ro
         for pk in peaks:
             hit = explain(pk["freq_hz"], f_base, f_vc, f_rot, tol_hz)
             m, n, k = hit if hit else (None, None, None)
-            rows.append(dict(freq_hz=float(pk["freq_hz"]), amplitude_m=float(pk["amplitude"]), direction=direction,
-                             relation=relation_text(*hit) if hit else None, m=m, n=n, k=k,
-                             order=(abs(m) + abs(n) + abs(k)) if hit else None))
+            rows.append(
+                dict(
+                    freq_hz=float(pk["freq_hz"]),
+                    amplitude_m=float(pk["amplitude"]),
+                    direction=direction,
+                    relation=relation_text(*hit) if hit else None,
+                    m=m,
+                    n=n,
+                    k=k,
+                    order=(abs(m) + abs(n) + abs(k)) if hit else None,
+                )
+            )
     return rows

@@ -6,6 +6,7 @@ The paper's amplitude ratio is the amplitude with base excitation over the ampli
 at the same speed; since the fixed-foundation amplitude (VC vibration only, under a micrometre) is tiny, the
 transmissibility ``pp / (2 A)`` (rotor single amplitude over base amplitude) is given beside it.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -31,7 +32,9 @@ def runup_envelope(t: np.ndarray, signal: np.ndarray, speed_rpm: np.ndarray, win
 
     Returns (speed_rpm, amplitude_m) arrays, one value per window (mean removed per window).
     """
-    t = np.asarray(t); signal = np.asarray(signal); speed_rpm = np.asarray(speed_rpm)
+    t = np.asarray(t)
+    signal = np.asarray(signal)
+    speed_rpm = np.asarray(speed_rpm)
     if len(t) < 2:
         return np.zeros(0), np.zeros(0)
     edges = np.arange(t[0], t[-1] + window_s, window_s)
@@ -53,8 +56,7 @@ def response_peaks(speed_rpm: np.ndarray, amplitude: np.ndarray, rel_prominence:
     return [dict(speed_rpm=float(speed_rpm[i]), amplitude_m=float(amplitude[i])) for i in idx]
 
 
-def campbell_crossings(speeds_rpm: np.ndarray, frequencies_hz: np.ndarray, order: float,
-                       labels=None) -> list[dict]:
+def campbell_crossings(speeds_rpm: np.ndarray, frequencies_hz: np.ndarray, order: float, labels=None) -> list[dict]:
     """Speeds where a mode's frequency curve meets the excitation line f = order x speed / 60.
 
     ``frequencies_hz``: (n_speeds, n_modes). Linear interpolation between the bracketing speeds.
@@ -66,6 +68,13 @@ def campbell_crossings(speeds_rpm: np.ndarray, frequencies_hz: np.ndarray, order
         for i in np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0):
             s = speeds_rpm[i] - d[i] * (speeds_rpm[i + 1] - speeds_rpm[i]) / (d[i + 1] - d[i])
             f = order * s / 60.0
-            out.append(dict(mode=j, speed_rpm=float(s), freq_hz=float(f), order=order,
-                            whirl=None if labels is None else labels[i][j]))
+            out.append(
+                dict(
+                    mode=j,
+                    speed_rpm=float(s),
+                    freq_hz=float(f),
+                    order=order,
+                    whirl=None if labels is None else labels[i][j],
+                )
+            )
     return sorted(out, key=lambda c: c["speed_rpm"])

@@ -5,6 +5,7 @@ sinusoid ``A sin(2 pi f t)`` centred on a bin reads ``A`` (``sqrt(2 P)`` of ``pe
 which corrects for the window's coherent gain). Between bins the Hann window reads up to 15% low; peaks are
 refined by a parabola through the three bins around each maximum (frequency and amplitude).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,7 +14,8 @@ import scipy.signal
 
 def amplitude_spectrum(t: np.ndarray, x: np.ndarray, window: str = "hann") -> tuple[np.ndarray, np.ndarray]:
     """(frequencies [Hz], amplitude [units of x]) of a uniformly sampled signal."""
-    t = np.asarray(t, float); x = np.asarray(x, float)
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
     if len(t) < 8:
         raise ValueError(f"need at least 8 samples for a spectrum, got {len(t)}")
     fs = 1.0 / float(np.median(np.diff(t)))
@@ -21,8 +23,9 @@ def amplitude_spectrum(t: np.ndarray, x: np.ndarray, window: str = "hann") -> tu
     return f, np.sqrt(2.0 * pxx)
 
 
-def spectral_peaks(f: np.ndarray, amp: np.ndarray, rel_height: float = 0.01, max_peaks: int = 16,
-                   abs_floor: float = 0.0) -> list[dict]:
+def spectral_peaks(
+    f: np.ndarray, amp: np.ndarray, rel_height: float = 0.01, max_peaks: int = 16, abs_floor: float = 0.0
+) -> list[dict]:
     """The largest peaks, as ``{freq_hz, amplitude}`` sorted by frequency.
 
     A peak must stand ``rel_height`` x the largest amplitude above its surroundings (prominence) and above

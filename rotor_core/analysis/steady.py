@@ -88,12 +88,15 @@ def window_spectrum(t: np.ndarray, x: np.ndarray, y: np.ndarray) -> Spectrum | N
     return Spectrum(f, ax, ay)
 
 
-def tone_table(spec: Spectrum, params: dict, f_rot_hz: float, f_vc_hz: float, n_peaks: int,
-               rel_height: float = 0.01) -> tuple[list, list, list]:
+def tone_table(
+    spec: Spectrum, params: dict, f_rot_hz: float, f_vc_hz: float, n_peaks: int, rel_height: float = 0.01
+) -> tuple[list, list, list]:
     """(peaks_x, peaks_y, combination table) of a spectrum: peaks labelled with the simplest
     |m f_base + n f_vc + k f_rot| within the resolution (at least 0.5 Hz); f_rot only with unbalance on."""
-    peaks = {axis: spectral_peaks(spec.f_hz, a, rel_height=rel_height, max_peaks=n_peaks)
-             for axis, a in (("x", spec.a_x_m), ("y", spec.a_y_m))}
+    peaks = {
+        axis: spectral_peaks(spec.f_hz, a, rel_height=rel_height, max_peaks=n_peaks)
+        for axis, a in (("x", spec.a_x_m), ("y", spec.a_y_m))
+    }
     f_base = params["base_frequency_hz"] if params["base_amplitude_m"] > 0 else 0.0
     f_rot = f_rot_hz if params["unbalance_kgm"] > 0 else None
     table = combination_table(peaks, f_base, f_vc_hz, f_rot, max(spec.resolution_hz, 0.5))
@@ -111,18 +114,31 @@ def steady_state(result, n_peaks: int = 12, node: int | None = None) -> SteadySt
     has_base = p["base_amplitude_m"] > 0 and spec is not None
     window = float(result.t[-1] - result.t[0]) if len(result.t) > 1 else 0.0
     return SteadyState(
-        f_rot_hz=result.f_rot_hz, f_vc_hz=result.f_vc_hz, b_n=result.b_n, b_n_geometric=result.b_n_geometric,
+        f_rot_hz=result.f_rot_hz,
+        f_vc_hz=result.f_vc_hz,
+        b_n=result.b_n,
+        b_n_geometric=result.b_n_geometric,
         node=result.node if node is None else node,
-        pp_x_m=float(np.ptp(x)) if ok else None, pp_y_m=float(np.ptp(y)) if ok else None,
-        peaks_x=peaks_x, peaks_y=peaks_y, combination_table=table,
+        pp_x_m=float(np.ptp(x)) if ok else None,
+        pp_y_m=float(np.ptp(y)) if ok else None,
+        peaks_x=peaks_x,
+        peaks_y=peaks_y,
+        combination_table=table,
         base_line_x_m=spec.line("x", p["base_frequency_hz"]) if has_base else None,
         base_line_y_m=spec.line("y", p["base_frequency_hz"]) if has_base else None,
         settled=bool(result.settled),
         settle_change=float(result.settle_change) if np.isfinite(result.settle_change) else None,
-        diverged=bool(result.diverged), diverged_at_s=result.diverged_at_s,
-        divergence_reason=result.divergence_reason, discard_s=float(result.discard_s), window_s=window,
-        n_steps=int(result.n_steps), dt_s=float(result.dt_s), solver_wall_s=float(result.solver_wall_s),
-        ring_model=p["ring_model"], spectrum=spec)
+        diverged=bool(result.diverged),
+        diverged_at_s=result.diverged_at_s,
+        divergence_reason=result.divergence_reason,
+        discard_s=float(result.discard_s),
+        window_s=window,
+        n_steps=int(result.n_steps),
+        dt_s=float(result.dt_s),
+        solver_wall_s=float(result.solver_wall_s),
+        ring_model=p["ring_model"],
+        spectrum=spec,
+    )
 
 
 def result_combination_table(result, rel_height: float = 0.01, max_peaks: int = 16) -> list[dict]:

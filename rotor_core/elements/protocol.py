@@ -18,8 +18,9 @@ Adding a bearing law or a ring law is one new file in this folder with such a cl
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple, Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -93,7 +94,11 @@ class CompiledLaw(NamedTuple):
     def stacked(self, other: CompiledLaw) -> CompiledLaw | None:
         """Both as one law if they are the same law with the same parameter layout, else None."""
         same = (self.prepare, self.force, self.work_size, self.coords) == (
-            other.prepare, other.force, other.work_size, other.coords)
+            other.prepare,
+            other.force,
+            other.work_size,
+            other.coords,
+        )
         if not same or self.params.shape[1] != other.params.shape[1]:
             return None
         return self._replace(params=np.vstack([self.params, other.params]))
@@ -138,8 +143,11 @@ class LinkSet:
         self.size = start
 
     def force(self, r: np.ndarray, t: float = 0.0, shaft_angle: float = 0.0) -> np.ndarray:
-        return np.concatenate([lk.force(r[s], t, shaft_angle) for lk, s in zip(self.links, self.slices)]) \
-            if self.links else np.zeros(0)
+        return (
+            np.concatenate([lk.force(r[s], t, shaft_angle) for lk, s in zip(self.links, self.slices)])
+            if self.links
+            else np.zeros(0)
+        )
 
     def tangent(self, r: np.ndarray, t: float = 0.0, shaft_angle: float = 0.0, averaged: bool = False):
         T = np.zeros((self.size, self.size))
@@ -169,6 +177,6 @@ def stacked_data(groups: list[CompiledLaw]) -> tuple[np.ndarray, np.ndarray]:
     params = np.zeros((rows, max(g.params.shape[1] for g in groups)))
     r = 0
     for g in groups:
-        params[r:r + g.instances, : g.params.shape[1]] = g.params
+        params[r : r + g.instances, : g.params.shape[1]] = g.params
         r += g.instances
     return params, np.zeros((rows, max(max(g.work_size for g in groups), 1)))

@@ -9,6 +9,7 @@ damper; with enough backward whirl and too little other damping the coupled syst
 ``viscous`` is the passive alternative: the same stiffness k1 and a viscous damper ``c_eq = eta k1 / Omega_ref``
 that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta would.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,11 +21,11 @@ from .protocol import Block, Body, two_point
 
 @dataclass(frozen=True)
 class DampingRing:
-    model: str                 # "skew" | "viscous" | "none"
-    stiffness: float           # k1 [N/m]
-    loss_factor: float         # eta [-]
-    reference_hz: float        # Omega_ref / 2 pi for the viscous form [Hz]
-    rigid_stiffness: float = 1e9   # the direct fit when model == "none" [N/m]
+    model: str  # "skew" | "viscous" | "none"
+    stiffness: float  # k1 [N/m]
+    loss_factor: float  # eta [-]
+    reference_hz: float  # Omega_ref / 2 pi for the viscous form [Hz]
+    rigid_stiffness: float = 1e9  # the direct fit when model == "none" [N/m]
     side: str = "left"
 
     # ---- LinearElement: the ring acts between its bearing's outer ring and its support; no DOFs of its own
@@ -32,10 +33,13 @@ class DampingRing:
         return []
 
     def blocks(self) -> list[Block]:
-        dofs = [f"outer_ring_{self.side}.x", f"outer_ring_{self.side}.y",
-                f"support_{self.side}.x", f"support_{self.side}.y"]
-        return [Block(dofs, stiffness=two_point(self.stiffness_matrix()),
-                      damping=two_point(self.damping_matrix()))]
+        dofs = [
+            f"outer_ring_{self.side}.x",
+            f"outer_ring_{self.side}.y",
+            f"support_{self.side}.x",
+            f"support_{self.side}.y",
+        ]
+        return [Block(dofs, stiffness=two_point(self.stiffness_matrix()), damping=two_point(self.damping_matrix()))]
 
     def stiffness_matrix(self) -> np.ndarray:
         """2x2 stiffness on u = outer ring - support [N/m] (the force on the outer ring is -K u)."""
@@ -58,5 +62,9 @@ class DampingRing:
 
 
 def rings_from_params(p) -> list[DampingRing]:
-    return [DampingRing(p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz,
-                        p.rigid_mount_stiffness, side=side) for side in ("left", "right")]
+    return [
+        DampingRing(
+            p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz, p.rigid_mount_stiffness, side=side
+        )
+        for side in ("left", "right")
+    ]

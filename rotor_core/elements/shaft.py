@@ -12,6 +12,7 @@ The gyroscopic matrix follows from the angular momentum of a spinning section wi
 the row of phi carries ``+rho I_p psi'`` and the row of psi ``-rho I_p phi'``: G is skew-symmetric and, for
 spin about +Z (X towards Y), forward whirl stiffens with speed.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -42,12 +43,16 @@ def cowper_shear_coefficient(inner_radius_m: float, outer_radius_m: float, poiss
     return 6.0 * (1 + poisson) * (1 + m2) ** 2 / ((7 + 6 * poisson) * (1 + m2) ** 2 + (20 + 12 * poisson) * m2)
 
 
-def hollow_section(inner_radius_m: float, outer_radius_m: float, poisson: float,
-                   shear_coefficient: float | None = None) -> Section:
-    area = np.pi * (outer_radius_m ** 2 - inner_radius_m ** 2)
-    inertia = np.pi * (outer_radius_m ** 4 - inner_radius_m ** 4) / 4.0
-    kappa = shear_coefficient if shear_coefficient is not None else cowper_shear_coefficient(
-        inner_radius_m, outer_radius_m, poisson)
+def hollow_section(
+    inner_radius_m: float, outer_radius_m: float, poisson: float, shear_coefficient: float | None = None
+) -> Section:
+    area = np.pi * (outer_radius_m**2 - inner_radius_m**2)
+    inertia = np.pi * (outer_radius_m**4 - inner_radius_m**4) / 4.0
+    kappa = (
+        shear_coefficient
+        if shear_coefficient is not None
+        else cowper_shear_coefficient(inner_radius_m, outer_radius_m, poisson)
+    )
     return Section(area, inertia, kappa)
 
 
@@ -58,22 +63,37 @@ def _shape_functions(xi: float, length: float, phi_s: float):
     when shear is negligible (phi_s -> 0).
     """
     L, p, d = length, phi_s, 1.0 + phi_s
-    N = np.array([1 - 3 * xi**2 + 2 * xi**3 + p * (1 - xi),
-                  L * (xi - 2 * xi**2 + xi**3 + p / 2 * (xi - xi**2)),
-                  3 * xi**2 - 2 * xi**3 + p * xi,
-                  L * (-xi**2 + xi**3 - p / 2 * (xi - xi**2))]) / d
-    dN = np.array([-6 * xi + 6 * xi**2 - p,
-                   L * (1 - 4 * xi + 3 * xi**2 + p / 2 * (1 - 2 * xi)),
-                   6 * xi - 6 * xi**2 + p,
-                   L * (-2 * xi + 3 * xi**2 - p / 2 * (1 - 2 * xi))]) / (d * L)
-    B = np.array([6 * (xi**2 - xi) / L,
-                  1 - 4 * xi + 3 * xi**2 + p * (1 - xi),
-                  6 * (xi - xi**2) / L,
-                  -2 * xi + 3 * xi**2 + p * xi]) / d
-    dB = np.array([6 * (2 * xi - 1) / L,
-                   -4 + 6 * xi - p,
-                   6 * (1 - 2 * xi) / L,
-                   -2 + 6 * xi + p]) / (d * L)
+    N = (
+        np.array(
+            [
+                1 - 3 * xi**2 + 2 * xi**3 + p * (1 - xi),
+                L * (xi - 2 * xi**2 + xi**3 + p / 2 * (xi - xi**2)),
+                3 * xi**2 - 2 * xi**3 + p * xi,
+                L * (-(xi**2) + xi**3 - p / 2 * (xi - xi**2)),
+            ]
+        )
+        / d
+    )
+    dN = np.array(
+        [
+            -6 * xi + 6 * xi**2 - p,
+            L * (1 - 4 * xi + 3 * xi**2 + p / 2 * (1 - 2 * xi)),
+            6 * xi - 6 * xi**2 + p,
+            L * (-2 * xi + 3 * xi**2 - p / 2 * (1 - 2 * xi)),
+        ]
+    ) / (d * L)
+    B = (
+        np.array(
+            [
+                6 * (xi**2 - xi) / L,
+                1 - 4 * xi + 3 * xi**2 + p * (1 - xi),
+                6 * (xi - xi**2) / L,
+                -2 * xi + 3 * xi**2 + p * xi,
+            ]
+        )
+        / d
+    )
+    dB = np.array([6 * (2 * xi - 1) / L, -4 + 6 * xi - p, 6 * (1 - 2 * xi) / L, -2 + 6 * xi + p]) / (d * L)
     return N, dN, B, dB
 
 
@@ -94,38 +114,45 @@ def _embed(vec4: np.ndarray, plane: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ElementMatrices:
-    mass: np.ndarray        # translational + rotary inertia, 8x8 [kg, kg m^2]
-    stiffness: np.ndarray   # bending + shear, 8x8 [N/m ...]
+    mass: np.ndarray  # translational + rotary inertia, 8x8 [kg, kg m^2]
+    stiffness: np.ndarray  # bending + shear, 8x8 [N/m ...]
     gyroscopic: np.ndarray  # skew, 8x8; multiplied by the spin speed Omega [rad/s]
-    gravity: np.ndarray     # consistent load per unit g along -Y, 8 [N per (m/s^2)]
+    gravity: np.ndarray  # consistent load per unit g along -Y, 8 [N per (m/s^2)]
 
 
-def element_matrices(length: float, section: Section, youngs_modulus: float, poisson: float,
-                     density: float) -> ElementMatrices:
+def element_matrices(
+    length: float, section: Section, youngs_modulus: float, poisson: float, density: float
+) -> ElementMatrices:
     shear_modulus = youngs_modulus / (2.0 * (1.0 + poisson))
     EI = youngs_modulus * section.second_moment_m4
     kGA = section.shear_coefficient * shear_modulus * section.area_m2
-    phi_s = 12.0 * EI / (kGA * length ** 2)
+    phi_s = 12.0 * EI / (kGA * length**2)
     rhoA = density * section.area_m2
     rhoId = density * section.second_moment_m4
     rhoIp = density * section.polar_moment_m4
 
-    M = np.zeros((8, 8)); K = np.zeros((8, 8)); G = np.zeros((8, 8)); q = np.zeros(8)
+    M = np.zeros((8, 8))
+    K = np.zeros((8, 8))
+    G = np.zeros((8, 8))
+    q = np.zeros(8)
     for gx, gw in zip(_GAUSS_X, _GAUSS_W):
         xi = 0.5 * (gx + 1.0)
         w = 0.5 * gw * length
         N, dN, B, dB = _shape_functions(xi, length, phi_s)
-        ax, ay = _embed(N, "xz"), _embed(N, "yz")              # x(z), y(z)
+        ax, ay = _embed(N, "xz"), _embed(N, "yz")  # x(z), y(z)
         dax, day = _embed(dN, "xz"), _embed(dN, "yz")
-        a_psi = _embed(B, "xz")                                 # psi(z) = beta_xz
-        a_phi = -_embed(B, "yz")                                # phi(z) = -beta_yz
+        a_psi = _embed(B, "xz")  # psi(z) = beta_xz
+        a_phi = -_embed(B, "yz")  # phi(z) = -beta_yz
         da_psi, da_phi = _embed(dB, "xz"), -_embed(dB, "yz")
-        M += w * (rhoA * (np.outer(ax, ax) + np.outer(ay, ay))
-                  + rhoId * (np.outer(a_phi, a_phi) + np.outer(a_psi, a_psi)))
-        shear_x = dax - a_psi                                   # gamma_xz = x' - psi
-        shear_y = day + a_phi                                   # gamma_yz = y' - beta_yz = y' + phi
-        K += w * (EI * (np.outer(da_psi, da_psi) + np.outer(da_phi, da_phi))
-                  + kGA * (np.outer(shear_x, shear_x) + np.outer(shear_y, shear_y)))
+        M += w * (
+            rhoA * (np.outer(ax, ax) + np.outer(ay, ay)) + rhoId * (np.outer(a_phi, a_phi) + np.outer(a_psi, a_psi))
+        )
+        shear_x = dax - a_psi  # gamma_xz = x' - psi
+        shear_y = day + a_phi  # gamma_yz = y' - beta_yz = y' + phi
+        K += w * (
+            EI * (np.outer(da_psi, da_psi) + np.outer(da_phi, da_phi))
+            + kGA * (np.outer(shear_x, shear_x) + np.outer(shear_y, shear_y))
+        )
         G += w * rhoIp * (np.outer(a_phi, a_psi) - np.outer(a_psi, a_phi))
         q += w * (-rhoA) * ay
     return ElementMatrices(M, K, G, q)
@@ -138,7 +165,7 @@ class ShaftMatrices:
     mass: np.ndarray
     stiffness: np.ndarray
     gyroscopic: np.ndarray
-    gravity: np.ndarray   # load per unit g [N/(m/s^2)]; multiply by g
+    gravity: np.ndarray  # load per unit g [N/(m/s^2)]; multiply by g
     node_z_m: np.ndarray
     section: Section
     mass_kg: float
@@ -148,25 +175,47 @@ class ShaftMatrices:
         return self.mass.shape[0]
 
 
-def assemble_shaft(length_m: float, n_elements: int, inner_radius_m: float, outer_radius_m: float,
-                   youngs_modulus_pa: float, poisson: float, density_kg_m3: float,
-                   shear_coefficient: float | None = None) -> ShaftMatrices:
+def assemble_shaft(
+    length_m: float,
+    n_elements: int,
+    inner_radius_m: float,
+    outer_radius_m: float,
+    youngs_modulus_pa: float,
+    poisson: float,
+    density_kg_m3: float,
+    shear_coefficient: float | None = None,
+) -> ShaftMatrices:
     """Uniform hollow shaft of n_elements equal Timoshenko elements."""
     section = hollow_section(inner_radius_m, outer_radius_m, poisson, shear_coefficient)
     le = length_m / n_elements
     e = element_matrices(le, section, youngs_modulus_pa, poisson, density_kg_m3)
     n = DOFS_PER_NODE * (n_elements + 1)
-    M = np.zeros((n, n)); K = np.zeros((n, n)); G = np.zeros((n, n)); q = np.zeros(n)
+    M = np.zeros((n, n))
+    K = np.zeros((n, n))
+    G = np.zeros((n, n))
+    q = np.zeros(n)
     for k in range(n_elements):
         s = slice(4 * k, 4 * k + 8)
-        M[s, s] += e.mass; K[s, s] += e.stiffness; G[s, s] += e.gyroscopic; q[s] += e.gravity
-    return ShaftMatrices(M, K, G, q, np.linspace(0.0, length_m, n_elements + 1), section,
-                         density_kg_m3 * section.area_m2 * length_m)
+        M[s, s] += e.mass
+        K[s, s] += e.stiffness
+        G[s, s] += e.gyroscopic
+        q[s] += e.gravity
+    return ShaftMatrices(
+        M, K, G, q, np.linspace(0.0, length_m, n_elements + 1), section, density_kg_m3 * section.area_m2 * length_m
+    )
 
 
 def shaft_from_params(p) -> ShaftMatrices:
-    return assemble_shaft(p.length_m, p.n_elements, p.inner_radius_m, p.outer_radius_m,
-                          p.youngs_modulus_pa, p.poisson, p.density_kg_m3, p.shear_coefficient)
+    return assemble_shaft(
+        p.length_m,
+        p.n_elements,
+        p.inner_radius_m,
+        p.outer_radius_m,
+        p.youngs_modulus_pa,
+        p.poisson,
+        p.density_kg_m3,
+        p.shear_coefficient,
+    )
 
 
 def node_name(node: int) -> str:
@@ -192,20 +241,24 @@ class Shaft:
     """
 
     matrices: ShaftMatrices
-    point_masses_kg: dict          # node -> mass on its x and y [kg] (the inner rings)
+    point_masses_kg: dict  # node -> mass on its x and y [kg] (the inner rings)
     rayleigh_xi: tuple[float, float]
-    rayleigh: dict                 # alpha [1/s], beta [s], f1_hz, f2_hz
+    rayleigh: dict  # alpha [1/s], beta [s], f1_hz, f2_hz
 
     @classmethod
-    def from_params(cls, p) -> "Shaft":
+    def from_params(cls, p) -> Shaft:
         sh = shaft_from_params(p)
         props = (p.length_m, sh.section, p.youngs_modulus_pa, p.poisson, p.density_kg_m3)
         w1 = 2 * np.pi * simply_supported_timoshenko_hz(1, *props)
         w2 = 2 * np.pi * simply_supported_timoshenko_hz(2, *props)
         a, b = rayleigh_coefficients(p.rayleigh_xi1, p.rayleigh_xi2, w1, w2)
         masses = {0: p.inner_ring_mass_kg, p.n_elements: p.inner_ring_mass_kg}
-        return cls(sh, masses, (p.rayleigh_xi1, p.rayleigh_xi2),
-                   dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi))
+        return cls(
+            sh,
+            masses,
+            (p.rayleigh_xi1, p.rayleigh_xi2),
+            dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi),
+        )
 
     @property
     def n_nodes(self) -> int:
@@ -213,6 +266,7 @@ class Shaft:
 
     def bodies(self):
         from .protocol import Body
+
         return [Body(node_name(j), SHAFT_COMPONENTS) for j in range(self.n_nodes)]
 
     def rotor_mass_matrix(self) -> np.ndarray:
@@ -224,6 +278,7 @@ class Shaft:
 
     def blocks(self):
         from .protocol import Block
+
         sh = self.matrices
         M = self.rotor_mass_matrix()
         q = sh.gravity.copy()
@@ -234,15 +289,16 @@ class Shaft:
         return [Block(names, mass=M, damping=C, stiffness=sh.stiffness, gyroscopic=sh.gyroscopic, gravity=q)]
 
 
-def simply_supported_timoshenko_hz(mode: int, length_m: float, section: Section, youngs_modulus: float,
-                                   poisson: float, density: float) -> float:
+def simply_supported_timoshenko_hz(
+    mode: int, length_m: float, section: Section, youngs_modulus: float, poisson: float, density: float
+) -> float:
     """Analytic natural frequency [Hz] of mode n of a non-rotating simply supported Timoshenko beam.
 
     From w = W sin(k z), beta = B cos(k z), k = n pi / L in the two Timoshenko equations; the lower root of
     the resulting quadratic in omega^2 is the bending branch.
     """
     G = youngs_modulus / (2 * (1 + poisson))
-    A, I, kap = section.area_m2, section.second_moment_m4, section.shear_coefficient
+    A, I, kap = section.area_m2, section.second_moment_m4, section.shear_coefficient  # noqa: E741 (beam notation)
     k = mode * np.pi / length_m
     kGA, rA, rI, EI = kap * G * A, density * A, density * I, youngs_modulus * I
     # (rA w2 - kGA k^2)(rI w2 - EI k^2 - kGA) - (kGA k)^2 = 0

@@ -29,8 +29,15 @@ class Support:
 
     def blocks(self) -> list[Block]:
         m = self.mass_kg
-        return [Block(Body(self.body).dof_names, mass=np.eye(2) * m, stiffness=np.diag(self.stiffness),
-                      damping=np.diag(self.damping), gravity=np.array([0.0, -m]))]
+        return [
+            Block(
+                Body(self.body).dof_names,
+                mass=np.eye(2) * m,
+                stiffness=np.diag(self.stiffness),
+                damping=np.diag(self.damping),
+                gravity=np.array([0.0, -m]),
+            )
+        ]
 
     def base_load(self, base) -> list[tuple[str, float, float]]:
         """(DOF, sin coefficient, cos coefficient) [N] of the foundation forcing ``k y_s + c y_s'`` for

@@ -42,8 +42,16 @@ def fmt(v, unit: str = "", digits: int = 4) -> str:
 def orbit_plot(src, title: str, width=260, height=260, color=COLORS[0], equal_aspect=False, **fig_kw):
     """Orbit from fields ``x``, ``y`` [um]."""
     plotting, _, _ = _bk()
-    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="x [um]", y_axis_label="y [um]",
-                          tools=TOOLS, match_aspect=equal_aspect, **fig_kw)
+    fig = plotting.figure(
+        title=title,
+        width=width,
+        height=height,
+        x_axis_label="x [um]",
+        y_axis_label="y [um]",
+        tools=TOOLS,
+        match_aspect=equal_aspect,
+        **fig_kw,
+    )
     fig.line("x", "y", source=src, line_width=1, color=color)
     return fig
 
@@ -51,8 +59,15 @@ def orbit_plot(src, title: str, width=260, height=260, color=COLORS[0], equal_as
 def waveform_plot(src, title: str = "waveforms", width=560, height=250, **fig_kw):
     """X and Y against time from fields ``t`` [s], ``x``, ``y`` [um]."""
     plotting, _, _ = _bk()
-    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="t [s]",
-                          y_axis_label="displacement [um]", tools=TOOLS, **fig_kw)
+    fig = plotting.figure(
+        title=title,
+        width=width,
+        height=height,
+        x_axis_label="t [s]",
+        y_axis_label="displacement [um]",
+        tools=TOOLS,
+        **fig_kw,
+    )
     fig.line("t", "x", source=src, color=COLORS[0], legend_label="x")
     fig.line("t", "y", source=src, color=COLORS[1], legend_label="y")
     fig.legend.location = "top_left"
@@ -62,12 +77,21 @@ def waveform_plot(src, title: str = "waveforms", width=560, height=250, **fig_kw
 def spectrum_plot(src, title: str, axes=("x", "y"), width=560, height=260, **fig_kw):
     """Amplitude spectra (log scale) from fields ``f`` [Hz] and ``a_x``, ``a_y`` [m]."""
     plotting, models, _ = _bk()
-    fig = plotting.figure(title=title, width=width, height=height, y_axis_type="log", x_axis_label="frequency [Hz]",
-                          y_axis_label="amplitude [m]", tools=TOOLS, **fig_kw)
+    fig = plotting.figure(
+        title=title,
+        width=width,
+        height=height,
+        y_axis_type="log",
+        x_axis_label="frequency [Hz]",
+        y_axis_label="amplitude [m]",
+        tools=TOOLS,
+        **fig_kw,
+    )
     for axis in axes:
         fig.line("f", f"a_{axis}", source=src, color=COLORS[0] if axis == "x" else COLORS[1], legend_label=axis)
-    fig.add_tools(models.HoverTool(tooltips=[("f [Hz]", "@f{0.0}")] + [(f"{a} [m]", f"@a_{a}{{0.00e0}}")
-                                                                       for a in axes]))
+    fig.add_tools(
+        models.HoverTool(tooltips=[("f [Hz]", "@f{0.0}")] + [(f"{a} [m]", f"@a_{a}{{0.00e0}}") for a in axes])
+    )
     fig.legend.location = "top_right"
     return fig
 
@@ -79,22 +103,29 @@ def frequency_marks(fig, marks) -> list:
     for f, label in marks:
         span = models.Span(location=f, dimension="height", line_dash="dashed", line_color="#888")
         fig.add_layout(span)
-        fig.add_layout(models.Label(x=f, y=5, y_units="screen", text=label, text_font_size="8pt",
-                                    text_color="#555"))
+        fig.add_layout(models.Label(x=f, y=5, y_units="screen", text=label, text_font_size="8pt", text_color="#555"))
         spans.append(span)
     return spans
 
 
-TABLE_FIELDS = [("direction", "dir", 40), ("freq_hz", "frequency [Hz]", 100), ("amplitude_um", "amplitude [um]", 100),
-                ("relation", "relation", 220), ("order", "order", 50)]
+TABLE_FIELDS = [
+    ("direction", "dir", 40),
+    ("freq_hz", "frequency [Hz]", 100),
+    ("amplitude_um", "amplitude [um]", 100),
+    ("relation", "relation", 220),
+    ("order", "order", 50),
+]
 
 
 def table_columns(rows: list) -> dict:
     """Combination-table rows as the columns :func:`tone_datatable` shows (amplitudes in um)."""
-    return dict(direction=[r["direction"] for r in rows], freq_hz=[round(r["freq_hz"], 2) for r in rows],
-                amplitude_um=[float(f"{r['amplitude_m'] * 1e6:.4g}") for r in rows],
-                relation=[r["relation"] or "unexplained" for r in rows],
-                order=["" if r.get("order") is None else r["order"] for r in rows])
+    return dict(
+        direction=[r["direction"] for r in rows],
+        freq_hz=[round(r["freq_hz"], 2) for r in rows],
+        amplitude_um=[float(f"{r['amplitude_m'] * 1e6:.4g}") for r in rows],
+        relation=[r["relation"] or "unexplained" for r in rows],
+        order=["" if r.get("order") is None else r["order"] for r in rows],
+    )
 
 
 def tone_datatable(src, width=560, height=220):
@@ -107,15 +138,27 @@ def campbell_plot(camp: dict, title: str, width=540, height=360, f_max_hz=300.0)
     """Campbell diagram from a :class:`~rotor_core.modal.CampbellDiagram` dict: modes coloured by whirl, 1X and
     VC lines, crossings marked."""
     plotting, _, _ = _bk()
-    fig = plotting.figure(title=title, width=width, height=height, x_axis_label="speed [rpm]",
-                          y_axis_label="frequency [Hz]", y_range=(0, f_max_hz), tools=TOOLS + ",hover")
+    fig = plotting.figure(
+        title=title,
+        width=width,
+        height=height,
+        x_axis_label="speed [rpm]",
+        y_axis_label="frequency [Hz]",
+        y_range=(0, f_max_hz),
+        tools=TOOLS + ",hover",
+    )
     s = np.asarray(camp["speeds_rpm"])
     F = np.asarray(camp["frequencies_hz"])
     for j in range(F.shape[1]):
         w = [row[j] for row in camp["whirl"]]
         forward = w.count("forward") >= w.count("backward")
-        fig.line(s, F[:, j], color=COLORS[0] if forward else COLORS[1], line_width=1.5,
-                 legend_label="forward" if forward else "backward")
+        fig.line(
+            s,
+            F[:, j],
+            color=COLORS[0] if forward else COLORS[1],
+            line_width=1.5,
+            legend_label="forward" if forward else "backward",
+        )
     fig.line(s, s / 60, color="black", line_dash="dashed", legend_label="1X")
     fig.line(s, camp["b_n"] * s / 60, color="#777", line_dash="dotted", legend_label=f"VC ({camp['b_n']:g}X)")
     for cr, mk in ((camp["crossings_1x"], "circle"), (camp["crossings_vc"], "square")):
@@ -128,8 +171,14 @@ def campbell_plot(camp: dict, title: str, width=540, height=360, f_max_hz=300.0)
 def least_damping_plot(camp: dict, width=540, height=200):
     plotting, models, _ = _bk()
     s = np.asarray(camp["speeds_rpm"])
-    fig = plotting.figure(title="least damping ratio vs speed", width=width, height=height, x_axis_label="speed [rpm]",
-                          y_axis_label="min zeta", tools=TOOLS)
+    fig = plotting.figure(
+        title="least damping ratio vs speed",
+        width=width,
+        height=height,
+        x_axis_label="speed [rpm]",
+        y_axis_label="min zeta",
+        tools=TOOLS,
+    )
     fig.line(s, np.asarray(camp["damping_ratios"]).min(axis=1), color=COLORS[2], legend_label="static equilibrium")
     if camp.get("closed_clearance_min_zeta") is not None:
         fig.line(s, np.asarray(camp["closed_clearance_min_zeta"]), color=COLORS[1], legend_label="clearance closed")
@@ -182,4 +231,4 @@ def case_spectrum(case, axis="y", width=420, height=220, marks=()):
 
 def grid(figs, ncols):
     _, _, layouts = _bk()
-    return layouts.gridplot([figs[i:i + ncols] for i in range(0, len(figs), ncols)], toolbar_location="right")
+    return layouts.gridplot([figs[i : i + ncols] for i in range(0, len(figs), ncols)], toolbar_location="right")

@@ -14,15 +14,25 @@ import numpy as np
 from .. import __version__
 from ..params import RotorParams
 from . import sections as sec
-from .figures import _bk, div, frequency_marks, orbit_plot, source, spectrum_plot, table_columns, tone_datatable
-from .figures import waveform_plot
+from .figures import (
+    _bk,
+    div,
+    frequency_marks,
+    orbit_plot,
+    source,
+    spectrum_plot,
+    table_columns,
+    tone_datatable,
+    waveform_plot,
+)
 
 
 def code_version() -> str:
     here = os.path.dirname(os.path.abspath(__file__))
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True,
-                             timeout=5).stdout.strip()
+        rev = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         rev = ""
     return f"rotor_core {__version__}" + (f" (git {rev})" if rev else "")
@@ -66,9 +76,10 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     presets = meta.get("presets", {})
     preset_text = "; ".join(
         f"'{name}': {v['ring_model']} ring, B_N = {v['b_n'] if v['b_n'] is not None else 'geometric'}, Rayleigh xi = "
-        f"{100 * v['rayleigh_xi1']:.2g}%" + (f", viscous reference {v['ring_reference_hz']:g} Hz"
-                                             if v["ring_model"] == "viscous" else "")
-        for name, v in presets.items())
+        f"{100 * v['rayleigh_xi1']:.2g}%"
+        + (f", viscous reference {v['ring_reference_hz']:g} Hz" if v["ring_model"] == "viscous" else "")
+        for name, v in presets.items()
+    )
     header = div(
         "<h1>Rotor - ball bearings - damping rings under base excitation: the paper's studies</h1>"
         f"<p>{html.escape(code_version())}, generated {_dt.datetime.now().isoformat(timespec='seconds')}, "
@@ -76,8 +87,11 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         f"{meta.get('wall_s', float('nan')):.0f} s{' (QUICK mode: shortened studies)' if meta.get('quick') else ''}."
         f" Every time-domain case runs with each preset: {html.escape(preset_text)}. Each case's parameters are in "
         "its title and in report_data.json; amplitudes at the middle node; spectra: Hann window, amplitude of a "
-        "sinusoid (sqrt(2 P)).</p>")
-    blocks = [header] + [sec.params_block(v, _docs(), f"Parameters of the '{name}' preset") for name, v in presets.items()]
+        "sinusoid (sqrt(2 P)).</p>"
+    )
+    blocks = [header] + [
+        sec.params_block(v, _docs(), f"Parameters of the '{name}' preset") for name, v in presets.items()
+    ]
     modes = studies.get("modes", {})
     if modes:
         blocks.append(sec.modes_section({k: v for k, v in modes.items() if k != "no ring"}))
@@ -88,17 +102,22 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     if "fig8" in studies:
         blocks.append(sec.fig8_section(studies["fig8"], modes))
     if "fig9" in studies:
-        blocks.append(sec.orbit_grid_section("Fig. 9: orbits and spectra against f_base", "fig9", studies["fig9"],
-                                             spectra=True))
+        blocks.append(
+            sec.orbit_grid_section("Fig. 9: orbits and spectra against f_base", "fig9", studies["fig9"], spectra=True)
+        )
         blocks.append(sec.table1_section(studies["fig9"]))
     if "fig10" in studies:
-        blocks.append(sec.orbit_grid_section("Fig. 10: f_base = f_vc/3, f_vc/2, 2 f_vc, 3 f_vc", "fig10",
-                                             studies["fig10"]))
+        blocks.append(
+            sec.orbit_grid_section("Fig. 10: f_base = f_vc/3, f_vc/2, 2 f_vc, 3 f_vc", "fig10", studies["fig10"])
+        )
     if "fig11" in studies:
         blocks.append(sec.fig11_section(studies["fig11"]))
     if "fig12_13" in studies:
-        blocks.append(sec.orbit_grid_section("Figs. 12-13: orbits against A at fixed f_base", "fig12_13",
-                                             studies["fig12_13"], ncols=6))
+        blocks.append(
+            sec.orbit_grid_section(
+                "Figs. 12-13: orbits against A at fixed f_base", "fig12_13", studies["fig12_13"], ncols=6
+            )
+        )
     if "fig14" in studies:
         blocks.append(sec.fig14_section(studies["fig14"]))
     html_path = os.path.join(out_dir, "report.html")
@@ -118,9 +137,13 @@ def run_report(result, path: str, steady=None) -> dict:
     steady = steady or steady_state(result)
     x, y = result.orbit()
     p = result.params
-    blocks = [div(f"<h1>rotor_core simulation report</h1><p>{html.escape(code_version())}, "
-                  f"{_dt.datetime.now().isoformat(timespec='seconds')}; ring {p['ring_model']}, Rayleigh xi "
-                  f"{100 * p['rayleigh_xi1']:.2g}%, B_N {result.b_n:g}</p>")]
+    blocks = [
+        div(
+            f"<h1>rotor_core simulation report</h1><p>{html.escape(code_version())}, "
+            f"{_dt.datetime.now().isoformat(timespec='seconds')}; ring {p['ring_model']}, Rayleigh xi "
+            f"{100 * p['rayleigh_xi1']:.2g}%, B_N {result.b_n:g}</p>"
+        )
+    ]
     if result.diverged:
         blocks.append(div(f"<p style='color:#d62728'><b>{html.escape(result.divergence_reason or '')}</b></p>"))
     if steady.spectrum is not None:
@@ -135,15 +158,27 @@ def run_report(result, path: str, steady=None) -> dict:
         figs = []
         for axis, a in (("x", spec.a_x_m), ("y", spec.a_y_m)):
             f, av = peak_preserving(spec.f_hz, a, f_max, 3000)
-            fig = spectrum_plot(source(f=f, **{f"a_{axis}": np.maximum(av, 1e-13)}), f"{axis.upper()} spectrum",
-                                axes=(axis,), width=560, height=260)
+            fig = spectrum_plot(
+                source(f=f, **{f"a_{axis}": np.maximum(av, 1e-13)}),
+                f"{axis.upper()} spectrum",
+                axes=(axis,),
+                width=560,
+                height=260,
+            )
             frequency_marks(fig, marks)
             figs.append(fig)
-        blocks += [layouts.row(orbit, wave), layouts.row(*figs), div("<h3>Combination-resonance table</h3>"),
-                   tone_datatable(source(**table_columns(steady.combination_table)), 700, 300)]
+        blocks += [
+            layouts.row(orbit, wave),
+            layouts.row(*figs),
+            div("<h3>Combination-resonance table</h3>"),
+            tone_datatable(source(**table_columns(steady.combination_table)), 700, 300),
+        ]
     summary = steady.to_dict()
-    facts = "".join(f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>" for k, v in summary.items()
-                    if not isinstance(v, (list, dict)))
+    facts = "".join(
+        f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>"
+        for k, v in summary.items()
+        if not isinstance(v, (list, dict))
+    )
     blocks.append(div(f"<h3>Summary</h3><table border=1 cellpadding=3>{facts}</table>"))
     blocks.append(sec.params_block(p, _docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, "rotor_core simulation")

@@ -14,14 +14,28 @@ import numpy as np
 
 from .. import paper
 from ..analysis import response_peaks
-from .figures import (COLORS, TOOLS, _bk, campbell_plot, case_orbit, case_spectrum, div, grid, least_damping_plot,
-                      source, table_columns, tone_datatable)
+from .figures import (
+    COLORS,
+    TOOLS,
+    _bk,
+    campbell_plot,
+    case_orbit,
+    case_spectrum,
+    div,
+    grid,
+    least_damping_plot,
+    source,
+    table_columns,
+    tone_datatable,
+)
 
 
 def section(title: str, paper_says: str, ours: str, *blocks):
     _, _, layouts = _bk()
-    head = div(f"<h2>{html.escape(title)}</h2><p><b>Paper reports:</b> {html.escape(paper_says)}</p>"
-               f"<p><b>This model gives:</b> {html.escape(ours)}</p>")
+    head = div(
+        f"<h2>{html.escape(title)}</h2><p><b>Paper reports:</b> {html.escape(paper_says)}</p>"
+        f"<p><b>This model gives:</b> {html.escape(ours)}</p>"
+    )
     return layouts.column(head, *blocks)
 
 
@@ -53,32 +67,50 @@ def modes_section(modes: dict):
         s = m["summary"]
         cc = s["closed_clearance"]
         unstable = s["closed_clearance"]["unstable_modes"]
-        text = (f"{preset} preset ({s['ring_model']} ring, B_N = {s['b_n']:g}, geometry gives "
-                f"{s['b_n_geometric']:.3f}; Rayleigh xi = {_pct(s['rayleigh_xi'][0])} at the shaft's pinned-pinned "
-                f"{s['rayleigh']['f1_hz']:.0f} and {s['rayleigh']['f2_hz']:.0f} Hz): first natural frequency "
-                f"{s['first_natural_hz']:.1f} Hz about the static equilibrium, "
-                f"{cc['frequencies_hz'][0]:.1f} Hz with the clearance closed (bearings isotropic at "
-                f"{cc['bearing_stiffness_n_m']:.3g} N/m); static equilibrium "
-                f"{'stable' if s['stable'] else 'UNSTABLE'}, clearance closed "
-                + ("stable" if not unstable else "UNSTABLE: " + ", ".join(
-                    f"{u['whirl']} {u['freq_hz']:.1f} Hz (zeta {u['damping_ratio']:.3f})" for u in unstable)))
+        text = (
+            f"{preset} preset ({s['ring_model']} ring, B_N = {s['b_n']:g}, geometry gives "
+            f"{s['b_n_geometric']:.3f}; Rayleigh xi = {_pct(s['rayleigh_xi'][0])} at the shaft's pinned-pinned "
+            f"{s['rayleigh']['f1_hz']:.0f} and {s['rayleigh']['f2_hz']:.0f} Hz): first natural frequency "
+            f"{s['first_natural_hz']:.1f} Hz about the static equilibrium, "
+            f"{cc['frequencies_hz'][0]:.1f} Hz with the clearance closed (bearings isotropic at "
+            f"{cc['bearing_stiffness_n_m']:.3g} N/m); static equilibrium "
+            f"{'stable' if s['stable'] else 'UNSTABLE'}, clearance closed "
+            + (
+                "stable"
+                if not unstable
+                else "UNSTABLE: "
+                + ", ".join(f"{u['whirl']} {u['freq_hz']:.1f} Hz (zeta {u['damping_ratio']:.3f})" for u in unstable)
+            )
+        )
         if unstable and s["ring_model"] == "skew" and all(u["whirl"] == "backward" for u in unstable):
-            text += (". Every growing mode whirls backward: the skew ring (eq. 10) is circulatory, it takes energy "
-                     "out of forward whirl and feeds backward whirl")
+            text += (
+                ". Every growing mode whirls backward: the skew ring (eq. 10) is circulatory, it takes energy "
+                "out of forward whirl and feeds backward whirl"
+            )
         est = m.get("two_spring_estimate_hz")
         if est:
-            text += (f". A two-spring estimate (rigid rotor of {m['rotor_mass_kg']:.1f} kg on two rings in series with "
-                     f"the {s['rayleigh']['f1_hz']:.0f} Hz bending mode) gives {est:.1f} Hz")
+            text += (
+                f". A two-spring estimate (rigid rotor of {m['rotor_mass_kg']:.1f} kg on two rings in series with "
+                f"the {s['rayleigh']['f1_hz']:.0f} Hz bending mode) gives {est:.1f} Hz"
+            )
         parts.append(text)
         c = m["campbell"]
         figs.append((campbell_plot(c, f"Campbell diagram, {s['ring_model']} ring"), least_damping_plot(c)))
-        cross = (f"{preset}: 1X at " + (", ".join(f"{k['speed_rpm']:.0f}" for k in c["crossings_1x"][:4]) or "none")
-                 + " rpm, VC at " + (", ".join(f"{k['speed_rpm']:.0f}" for k in c["crossings_vc"][:4]) or "none")
-                 + " rpm")
+        cross = (
+            f"{preset}: 1X at "
+            + (", ".join(f"{k['speed_rpm']:.0f}" for k in c["crossings_1x"][:4]) or "none")
+            + " rpm, VC at "
+            + (", ".join(f"{k['speed_rpm']:.0f}" for k in c["crossings_vc"][:4]) or "none")
+            + " rpm"
+        )
         parts.append(f"critical speeds ({cross})")
     _, _, layouts = _bk()
-    return section("Natural frequencies, stability and Campbell diagram", paper.CLAIMS["modes"],
-                   "; ".join(parts) + ".", layouts.row(*[layouts.column(a, b) for a, b in figs]))
+    return section(
+        "Natural frequencies, stability and Campbell diagram",
+        paper.CLAIMS["modes"],
+        "; ".join(parts) + ".",
+        layouts.row(*[layouts.column(a, b) for a, b in figs]),
+    )
 
 
 # ---------------------------------------------------------------------------------------------- Fig. 6
@@ -89,18 +121,32 @@ def fig6_section(cases, settle_tol: float = 0.01):
         if c.get("status") != "ok":
             texts.append(f"{c['key']} ({c.get('ring_model')} ring): {c.get('status')}")
             continue
-        fig = plotting.figure(title=f"X waveform, {c['key']} ({c['ring_model']} ring)", width=540, height=220,
-                              x_axis_label="t [s]", y_axis_label="x - mean [um]", tools=TOOLS)
+        fig = plotting.figure(
+            title=f"X waveform, {c['key']} ({c['ring_model']} ring)",
+            width=540,
+            height=220,
+            x_axis_label="t [s]",
+            y_axis_label="x - mean [um]",
+            tools=TOOLS,
+        )
         fig.line(np.asarray(c["t"]), (np.asarray(c["x"]) - c["x_mean"]) * 1e6, color=COLORS[0])
         f_vc = c["f_vc_hz"]
-        blocks.append(layouts.row(fig, case_spectrum(c, "x", 520, 220, [(f_vc * k, f"{k} f_vc") for k in (1, 2, 3, 4)])))
+        blocks.append(
+            layouts.row(fig, case_spectrum(c, "x", 520, 220, [(f_vc * k, f"{k} f_vc") for k in (1, 2, 3, 4)]))
+        )
         top = sorted(c["peaks_x"], key=lambda p: -p["amplitude"])[:4]
         change = c["settle_change"]
-        periodic = (f"periodic (successive windows differ {_pct(change)})" if change <= settle_tol else
-                    f"not periodic: successive windows differ by {_pct(change)}")
-        texts.append(f"{c['key']} ({c['ring_model']} ring, {_assumptions(c)}): X p-p {c['pp_x_m'] * 1e6:.2f} um, "
-                     "largest tones " + ", ".join(f"{p['freq_hz']:.1f} Hz ({p['freq_hz'] / f_vc:.2f} f_vc)" for p in top)
-                     + f"; {periodic}")
+        periodic = (
+            f"periodic (successive windows differ {_pct(change)})"
+            if change <= settle_tol
+            else f"not periodic: successive windows differ by {_pct(change)}"
+        )
+        texts.append(
+            f"{c['key']} ({c['ring_model']} ring, {_assumptions(c)}): X p-p {c['pp_x_m'] * 1e6:.2f} um, "
+            "largest tones "
+            + ", ".join(f"{p['freq_hz']:.1f} Hz ({p['freq_hz'] / f_vc:.2f} f_vc)" for p in top)
+            + f"; {periodic}"
+        )
     return section("Fig. 6: VC vibration at 300 rpm", paper.CLAIMS["fig6"], "; ".join(texts) + ".", *blocks)
 
 
@@ -110,16 +156,26 @@ def fig7_section(cases, modes: dict):
     figs, lines = [], []
     reference = [c for c in cases if c.get("ring_model") == "none"]
     for ring in [r for r in rings_of(cases) if r != "none"]:
-        fig = plotting.figure(title=f"run-up with unbalance, {ring} ring", width=540, height=320,
-                              x_axis_label="speed [rpm]", y_axis_label="Y single amplitude [um]", tools=TOOLS + ",hover")
+        fig = plotting.figure(
+            title=f"run-up with unbalance, {ring} ring",
+            width=540,
+            height=320,
+            x_axis_label="speed [rpm]",
+            y_axis_label="Y single amplitude [um]",
+            tools=TOOLS + ",hover",
+        )
         shown = by_ring(cases, ring) + reference
         bounded = [float(np.max(c["amp_y_m"])) for c in shown if not c.get("diverged") and len(c.get("amp_y_m", []))]
         if bounded:  # a diverging curve would flatten the others: cap the view, the text says where it went
             fig.y_range = models.Range1d(0, 1.3 * max(bounded) * 1e6)
         for i, c in enumerate(shown):
             if len(c.get("speed_rpm", [])):
-                fig.line(np.asarray(c["speed_rpm"]), np.asarray(c["amp_y_m"]) * 1e6, color=COLORS[i % 8],
-                         legend_label=c["key"])
+                fig.line(
+                    np.asarray(c["speed_rpm"]),
+                    np.asarray(c["amp_y_m"]) * 1e6,
+                    color=COLORS[i % 8],
+                    legend_label=c["key"],
+                )
         fig.legend.location = "top_right"
         figs.append(fig)
     crossings = {preset: m["campbell"]["crossings_1x"] for preset, m in modes.items()}
@@ -133,25 +189,40 @@ def fig7_section(cases, modes: dict):
             cr = crossings.get(ring_preset.get(c["ring_model"]), [])
             if cr:
                 near = min(cr, key=lambda k: abs(k["speed_rpm"] - pk["speed_rpm"]))
-                outcome += (f" (nearest steady 1X critical speed {near['speed_rpm']:.0f} rpm, "
-                            f"{100 * (pk['speed_rpm'] / near['speed_rpm'] - 1):+.1f}%)")
+                outcome += (
+                    f" (nearest steady 1X critical speed {near['speed_rpm']:.0f} rpm, "
+                    f"{100 * (pk['speed_rpm'] / near['speed_rpm'] - 1):+.1f}%)"
+                )
         else:
             outcome = "no peak"
         lines.append(f"{c['key']} ({c['ring_model']} ring): {outcome}")
     none = modes.get("no ring")
     if none:
         cr = none["campbell"]["crossings_1x"]
-        lines.append(f"without the ring the first natural frequency is {none['summary']['first_natural_hz']:.0f} Hz"
-                     + (f", met by 1X at {cr[0]['speed_rpm']:.0f} rpm" if cr else ", not met by 1X in the range"))
-    return section("Fig. 7: run-up with and without the damping ring", paper.CLAIMS["fig7"],
-                   "; ".join(dict.fromkeys(lines)) + ".", layouts.row(*figs))
+        lines.append(
+            f"without the ring the first natural frequency is {none['summary']['first_natural_hz']:.0f} Hz"
+            + (f", met by 1X at {cr[0]['speed_rpm']:.0f} rpm" if cr else ", not met by 1X in the range")
+        )
+    return section(
+        "Fig. 7: run-up with and without the damping ring",
+        paper.CLAIMS["fig7"],
+        "; ".join(dict.fromkeys(lines)) + ".",
+        layouts.row(*figs),
+    )
 
 
 # ---------------------------------------------------------------------------------------------- Fig. 8
 def fig8_section(cases, modes: dict):
     plotting, models, _ = _bk()
-    fig = plotting.figure(title="unbalance response vs speed", width=760, height=340, x_axis_label="speed [rpm]",
-                          y_axis_label="single amplitude [um]", y_axis_type="log", tools=TOOLS + ",hover")
+    fig = plotting.figure(
+        title="unbalance response vs speed",
+        width=760,
+        height=340,
+        x_axis_label="speed [rpm]",
+        y_axis_label="single amplitude [um]",
+        y_axis_type="log",
+        tools=TOOLS + ",hover",
+    )
     texts = []
     ring_preset = {m["summary"]["ring_model"]: preset for preset, m in modes.items()}
     for i, ring in enumerate(rings_of(cases)):
@@ -164,14 +235,26 @@ def fig8_section(cases, modes: dict):
         ok = np.isfinite(ay)
         pk = response_peaks(s[ok], ay[ok]) if ok.sum() > 2 else []
         camp = modes.get(ring_preset.get(ring), {}).get("campbell", {})
-        cr = [k["speed_rpm"] for k in camp.get("crossings_1x", []) + camp.get("crossings_vc", [])
-              if s.min() <= k["speed_rpm"] <= s.max()] if len(s) else []
-        texts.append(f"{ring} ring: peaks at " + (", ".join(f"{p['speed_rpm']:.0f}" for p in pk[:3]) or "none")
-                     + " rpm" + (f" (Campbell crossings in range: {', '.join(f'{c:.0f}' for c in sorted(cr))} rpm)"
-                                 if cr else "")
-                     + (f", {diverged_count(cs)} speeds diverged" if diverged_count(cs) else ""))
-    for x, lab in ((paper.VC_PEAK_RPM, f"paper VC {paper.VC_PEAK_RPM:.0f}"),
-                   (paper.UNBALANCE_PEAK_RPM, f"paper 1X {paper.UNBALANCE_PEAK_RPM:.0f}")):
+        cr = (
+            [
+                k["speed_rpm"]
+                for k in camp.get("crossings_1x", []) + camp.get("crossings_vc", [])
+                if s.min() <= k["speed_rpm"] <= s.max()
+            ]
+            if len(s)
+            else []
+        )
+        texts.append(
+            f"{ring} ring: peaks at "
+            + (", ".join(f"{p['speed_rpm']:.0f}" for p in pk[:3]) or "none")
+            + " rpm"
+            + (f" (Campbell crossings in range: {', '.join(f'{c:.0f}' for c in sorted(cr))} rpm)" if cr else "")
+            + (f", {diverged_count(cs)} speeds diverged" if diverged_count(cs) else "")
+        )
+    for x, lab in (
+        (paper.VC_PEAK_RPM, f"paper VC {paper.VC_PEAK_RPM:.0f}"),
+        (paper.UNBALANCE_PEAK_RPM, f"paper 1X {paper.UNBALANCE_PEAK_RPM:.0f}"),
+    ):
         fig.add_layout(models.Span(location=x, dimension="height", line_dash="dotted", line_color="#999"))
         fig.add_layout(models.Label(x=x, y=10, y_units="screen", text=lab, text_font_size="8pt"))
     fig.legend.location = "top_right"
@@ -196,9 +279,14 @@ def orbit_grid_section(title, claim_key, cases, spectra=False, ncols=4):
     for ring in rings_of(cases):
         cs = by_ring(cases, ring)
         ok = [c for c in cs if c.get("status") == "ok"]
-        texts.append(f"{ring} ring: {diverged_count(cs)} of {len(cs)} cases diverged"
-                     + ("; " + "; ".join(f"{c['key']}: p-p x {c['pp_x_m'] * 1e6:.2f}, y {c['pp_y_m'] * 1e6:.1f} um"
-                                         for c in ok) if ok else ""))
+        texts.append(
+            f"{ring} ring: {diverged_count(cs)} of {len(cs)} cases diverged"
+            + (
+                "; " + "; ".join(f"{c['key']}: p-p x {c['pp_x_m'] * 1e6:.2f}, y {c['pp_y_m'] * 1e6:.1f} um" for c in ok)
+                if ok
+                else ""
+            )
+        )
     return section(title, paper.CLAIMS[claim_key], ". ".join(texts) + ".", *blocks)
 
 
@@ -209,42 +297,72 @@ def table1_section(cases):
     for fb in paper.TABLE1:
         row_blocks = []
         for ring in rings_of(cases):
-            c = next((c for c in by_ring(cases, ring) if c["overrides"].get("base_frequency_hz") == fb
-                      and c["overrides"].get("base_amplitude_m", 0) > 0), None)
+            c = next(
+                (
+                    c
+                    for c in by_ring(cases, ring)
+                    if c["overrides"].get("base_frequency_hz") == fb and c["overrides"].get("base_amplitude_m", 0) > 0
+                ),
+                None,
+            )
             if c is None:
                 continue
             label = f"<b>f_base = {fb} Hz, {ring} ring</b>"
             if c.get("status") != "ok":
                 when = c.get("diverged_at_s")
-                row_blocks.append(div(label + (f": diverged at {when:.3f} s" if when is not None else f": {c['status']}")
-                                      + ", no steady spectrum", 540))
+                row_blocks.append(
+                    div(
+                        label
+                        + (f": diverged at {when:.3f} s" if when is not None else f": {c['status']}")
+                        + ", no steady spectrum",
+                        540,
+                    )
+                )
                 continue
             tab = c.get("combination_table", [])
             explained = sum(1 for r in tab if r["relation"])
-            row_blocks.append(layouts.column(div(label + f": {explained} of {len(tab)} peaks explained", 540),
-                                             tone_datatable(source(**table_columns(tab)))))
+            row_blocks.append(
+                layouts.column(
+                    div(label + f": {explained} of {len(tab)} peaks explained", 540),
+                    tone_datatable(source(**table_columns(tab))),
+                )
+            )
             for f_paper, rel in paper.TABLE1[fb]:
                 hits = [r for r in tab if r["relation"] == rel]
                 got = min(hits, key=lambda r: abs(r["freq_hz"] - f_paper)) if hits else None
-                found.append(f"{fb} Hz {ring}: {f_paper:g} ({rel}) -> "
-                             + (f"{got['freq_hz']:.1f} Hz" if got else "not among the peaks"))
+                found.append(
+                    f"{fb} Hz {ring}: {f_paper:g} ({rel}) -> "
+                    + (f"{got['freq_hz']:.1f} Hz" if got else "not among the peaks")
+                )
         if row_blocks:
             blocks.append(div(f"<p>Paper, f_base = {fb} Hz: {paper.table1_text(fb)}</p>"))
             blocks.append(layouts.row(*row_blocks))
-    return section("Table 1: combination-resonance tones", paper.CLAIMS["table1"],
-                   "each spectral peak labelled with the simplest |m f_base + n f_vc| within the frequency resolution. "
-                   "The paper's tones, found here: " + "; ".join(found) + ".", *blocks)
+    return section(
+        "Table 1: combination-resonance tones",
+        paper.CLAIMS["table1"],
+        "each spectral peak labelled with the simplest |m f_base + n f_vc| within the frequency resolution. "
+        "The paper's tones, found here: " + "; ".join(found) + ".",
+        *blocks,
+    )
 
 
 # ---------------------------------------------------------------------------------------------- Figs. 11 and 14
 def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibility_y"):
     plotting, _, _ = _bk()
     figs = []
-    y_label = "transmissibility p-p / (2A)" if metric == "transmissibility_y" else "amplitude ratio (to fixed foundation)"
+    y_label = (
+        "transmissibility p-p / (2A)" if metric == "transmissibility_y" else "amplitude ratio (to fixed foundation)"
+    )
     for ring in rings_of(cases):
         cs = [c for c in by_ring(cases, ring) if c["overrides"].get("base_amplitude_m", 0) > 0]
-        fig = plotting.figure(title=f"{title}, {ring} ring", width=540, height=320, x_axis_label=x_label,
-                              y_axis_label=y_label, tools=TOOLS + ",hover")
+        fig = plotting.figure(
+            title=f"{title}, {ring} ring",
+            width=540,
+            height=320,
+            x_axis_label=x_label,
+            y_axis_label=y_label,
+            tools=TOOLS + ",hover",
+        )
         for i, g in enumerate(sorted({c["overrides"][group_key] for c in cs})):
             pts = sorted([c for c in cs if c["overrides"].get(group_key) == g], key=lambda c: c["overrides"][x_key])
             xs = np.array([c["overrides"][x_key] for c in pts])
@@ -254,7 +372,9 @@ def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibil
             fig.scatter(xs, tr, color=COLORS[i % 8], size=4, legend_label=lab)
             bad = [c["overrides"][x_key] for c in pts if c.get("status") != "ok"]
             if bad:
-                fig.scatter(bad, [0.0] * len(bad), marker="x", size=8, color=COLORS[i % 8], legend_label=f"{lab}: diverged")
+                fig.scatter(
+                    bad, [0.0] * len(bad), marker="x", size=8, color=COLORS[i % 8], legend_label=f"{lab}: diverged"
+                )
         fig.legend.location = "top_right"
         fig.legend.label_text_font_size = "8pt"
         figs.append(fig)
@@ -264,10 +384,16 @@ def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibil
 def _spread_over(cases, ring, group_key, x_key):
     """Per value of group_key: (max - min) / mean of the transmissibility over x_key, bounded cases only."""
     out = {}
-    for g in sorted({c["overrides"][group_key] for c in by_ring(cases, ring)
-                     if c["overrides"].get("base_amplitude_m", 0) > 0}):
-        tr = [c["transmissibility_y"] for c in by_ring(cases, ring) if c["overrides"].get(group_key) == g
-              and c.get("status") == "ok" and np.isfinite(c.get("transmissibility_y", math.nan))]
+    for g in sorted(
+        {c["overrides"][group_key] for c in by_ring(cases, ring) if c["overrides"].get("base_amplitude_m", 0) > 0}
+    ):
+        tr = [
+            c["transmissibility_y"]
+            for c in by_ring(cases, ring)
+            if c["overrides"].get(group_key) == g
+            and c.get("status") == "ok"
+            and np.isfinite(c.get("transmissibility_y", math.nan))
+        ]
         if len(tr) >= 2:
             out[g] = (max(tr) - min(tr)) / float(np.mean(tr))
     return out
@@ -276,8 +402,14 @@ def _spread_over(cases, ring, group_key, x_key):
 def fig11_section(cases):
     _, _, layouts = _bk()
     trans = ratio_figures(cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]", "transmissibility vs f_base")
-    ratio = ratio_figures(cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]",
-                          "amplitude ratio vs f_base", metric="amplitude_ratio_y")
+    ratio = ratio_figures(
+        cases,
+        "base_frequency_hz",
+        "base_amplitude_m",
+        "f_base [Hz]",
+        "amplitude ratio vs f_base",
+        metric="amplitude_ratio_y",
+    )
     texts = []
     for ring in rings_of(cases):
         cs = by_ring(cases, ring)
@@ -287,37 +419,62 @@ def fig11_section(cases):
         if ok and ref and ref.get("status") == "ok":
             best = max(ok, key=lambda c: c["transmissibility_y"])
             spread = _spread_over(cases, ring, "base_frequency_hz", "base_amplitude_m")
-            text += (f"; fixed-foundation p-p y {ref['pp_y_m'] * 1e6:.3f} um; largest transmissibility "
-                     f"{best['transmissibility_y']:.3g} at {best['overrides']['base_frequency_hz']:.0f} Hz "
-                     f"(A = {best['overrides']['base_amplitude_m']:g} m)")
+            text += (
+                f"; fixed-foundation p-p y {ref['pp_y_m'] * 1e6:.3f} um; largest transmissibility "
+                f"{best['transmissibility_y']:.3g} at {best['overrides']['base_frequency_hz']:.0f} Hz "
+                f"(A = {best['overrides']['base_amplitude_m']:g} m)"
+            )
             if spread:
-                text += (f"; transmissibility differs between amplitudes by at most {_pct(max(spread.values()))} "
-                         f"at one frequency (median {_pct(float(np.median(list(spread.values()))))})")
+                text += (
+                    f"; transmissibility differs between amplitudes by at most {_pct(max(spread.values()))} "
+                    f"at one frequency (median {_pct(float(np.median(list(spread.values()))))})"
+                )
         texts.append(text)
-    return section("Fig. 11: amplitude ratio vs base excitation frequency", paper.CLAIMS["fig11"],
-                   "; ".join(texts) + ". Both the amplitude ratio (to the fixed-foundation response) and the "
-                   "transmissibility p-p / (2A) are plotted and in the data file.",
-                   layouts.row(*trans), layouts.row(*ratio))
+    return section(
+        "Fig. 11: amplitude ratio vs base excitation frequency",
+        paper.CLAIMS["fig11"],
+        "; ".join(texts) + ". Both the amplitude ratio (to the fixed-foundation response) and the "
+        "transmissibility p-p / (2A) are plotted and in the data file.",
+        layouts.row(*trans),
+        layouts.row(*ratio),
+    )
 
 
 def fig14_section(cases):
     _, _, layouts = _bk()
-    figs = ratio_figures(cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "amplitude ratio vs A",
-                         metric="amplitude_ratio_y")
+    figs = ratio_figures(
+        cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "amplitude ratio vs A", metric="amplitude_ratio_y"
+    )
     figs += ratio_figures(cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "transmissibility vs A")
     texts = []
     for ring in rings_of(cases):
         spread = _spread_over(cases, ring, "base_frequency_hz", "base_amplitude_m")
-        texts.append(f"{ring} ring: {diverged_count(by_ring(cases, ring))} of {len(by_ring(cases, ring))} cases "
-                     "diverged" + ("; deviation from linearity in A (spread of p-p / 2A over A) per f_base: "
-                                   + ", ".join(f"{fb:g} Hz {_pct(v)}" for fb, v in spread.items()) if spread else ""))
+        texts.append(
+            f"{ring} ring: {diverged_count(by_ring(cases, ring))} of {len(by_ring(cases, ring))} cases "
+            "diverged"
+            + (
+                "; deviation from linearity in A (spread of p-p / 2A over A) per f_base: "
+                + ", ".join(f"{fb:g} Hz {_pct(v)}" for fb, v in spread.items())
+                if spread
+                else ""
+            )
+        )
     n = len(rings_of(cases))
-    return section("Fig. 14: amplitude ratio vs base amplitude", paper.CLAIMS["fig14"], "; ".join(texts) + ".",
-                   layouts.row(*figs[:n]), layouts.row(*figs[n:]))
+    return section(
+        "Fig. 14: amplitude ratio vs base amplitude",
+        paper.CLAIMS["fig14"],
+        "; ".join(texts) + ".",
+        layouts.row(*figs[:n]),
+        layouts.row(*figs[n:]),
+    )
 
 
 def params_block(values: dict, docs: dict, title: str):
-    rows = "".join(f"<tr><td>{k}</td><td>{html.escape(str(v))}</td><td>{html.escape(docs.get(k, ''))}</td></tr>"
-                   for k, v in values.items())
-    return div(f"<details><summary><b>{html.escape(title)}</b></summary><table border=1 cellpadding=3 "
-               f"style='font-size:9pt'><tr><th>parameter</th><th>value</th><th>meaning</th></tr>{rows}</table></details>")
+    rows = "".join(
+        f"<tr><td>{k}</td><td>{html.escape(str(v))}</td><td>{html.escape(docs.get(k, ''))}</td></tr>"
+        for k, v in values.items()
+    )
+    return div(
+        f"<details><summary><b>{html.escape(title)}</b></summary><table border=1 cellpadding=3 "
+        f"style='font-size:9pt'><tr><th>parameter</th><th>value</th><th>meaning</th></tr>{rows}</table></details>"
+    )

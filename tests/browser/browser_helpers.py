@@ -1,4 +1,5 @@
 """A real `panel serve` of the dashboard on loopback and Debian's headless Chromium driven by Playwright."""
+
 import os
 import shutil
 import socket
@@ -10,8 +11,16 @@ import urllib.request
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
 
 
 def free_port() -> int:
@@ -23,9 +32,24 @@ def free_port() -> int:
 @pytest.fixture(scope="session")
 def server():
     port = free_port()
-    cmd = [sys.executable, "-m", "panel", "serve", "app/dashboard.py", "--address", "127.0.0.1", "--port", str(port),
-           "--allow-websocket-origin", f"127.0.0.1:{port}", "--liveness", "--check-unused-sessions", "1000",
-           "--unused-session-lifetime", "1000"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "panel",
+        "serve",
+        "app/dashboard.py",
+        "--address",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--allow-websocket-origin",
+        f"127.0.0.1:{port}",
+        "--liveness",
+        "--check-unused-sessions",
+        "1000",
+        "--unused-session-lifetime",
+        "1000",
+    ]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     base = f"http://127.0.0.1:{port}"
     t0 = time.time()
@@ -49,6 +73,7 @@ def server():
 @pytest.fixture(scope="session")
 def browser():
     from playwright.sync_api import sync_playwright
+
     exe = shutil.which("chromium") or shutil.which("chromium-browser")
     if exe is None:
         pytest.skip("Debian's chromium is not installed (.ci/run installs it)")
@@ -71,7 +96,7 @@ def open_dashboard(browser, url, errors=None, failed=None):
         page.on("requestfailed", lambda r: failed.append(r.url))
     page.goto(url)
     page.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)
-    page.locator("pre", has_text="ready").first.wait_for(timeout=60000)   # the worker is up
+    page.locator("pre", has_text="ready").first.wait_for(timeout=60000)  # the worker is up
     return page
 
 
@@ -81,6 +106,7 @@ def status_text(page) -> str:
 
 def _run_number(page) -> int:
     import re
+
     m = re.search(r"run (\d+)", status_text(page))
     return int(m.group(1)) if m else 0
 

@@ -1,10 +1,10 @@
 """The dashboard in real headless Chromium against a real `panel serve`."""
+
 import time
 import urllib.request
 
-from browser_helpers import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
-
 import pytest  # noqa: E402
+from browser_helpers import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
 
 pytestmark = pytest.mark.browser
 
@@ -23,7 +23,7 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
     page = open_dashboard(browser, server["url"], errors)
     assert page.evaluate(ORBIT_POINTS_JS) == 0
     t0 = time.time()
-    move_slider(page, 0, 0.25)                     # shaft speed to ~5000 rpm
+    move_slider(page, 0, 0.25)  # shaft speed to ~5000 rpm
     wait_points(page)
     latency = time.time() - t0
     print(f"slider release to first orbit points: {latency:.2f} s")
@@ -41,12 +41,12 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
 
 def test_second_slider_move_cancels_the_first(server, browser):
     page = open_dashboard(browser, server["url"])
-    run_s = page.locator(".w-run-seconds input").first     # 'Run seconds'
+    run_s = page.locator(".w-run-seconds input").first  # 'Run seconds'
     run_s.fill("20")
     run_s.press("Enter")
     move_slider(page, 0, 0.3)
     wait_points(page)
-    move_slider(page, 2, 0.1)                      # base frequency: a new run while the first still goes
+    move_slider(page, 2, 0.1)  # base frequency: a new run while the first still goes
     page.wait_for_timeout(300)
     text = status_text(page)
     assert "cancelled" in text or "run 2" in text, text
@@ -54,7 +54,7 @@ def test_second_slider_move_cancels_the_first(server, browser):
     while "run 2" not in status_text(page) and time.time() - t0 < 10:
         page.wait_for_timeout(50)
     assert "run 2" in status_text(page)
-    page.get_by_role("button", name="Stop", exact=True).click()     # do not leave a 20 s run behind
+    page.get_by_role("button", name="Stop", exact=True).click()  # do not leave a 20 s run behind
     page.close()
 
 
@@ -79,10 +79,16 @@ def test_report_download_opens_offline(server, browser, tmp_path):
     off = ctx.new_page()
     errors, external = [], []
     off.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    off.route("**/*", lambda route: route.continue_() if route.request.url.startswith("file:")
-              else (external.append(route.request.url), route.abort()))
+    off.route(
+        "**/*",
+        lambda route: (
+            route.continue_()
+            if route.request.url.startswith("file:")
+            else (external.append(route.request.url), route.abort())
+        ),
+    )
     off.goto(path.as_uri())
     off.wait_for_timeout(1500)
     assert external == [] and errors == []
-    assert off.locator("canvas").count() > 0        # the plots rendered
+    assert off.locator("canvas").count() > 0  # the plots rendered
     ctx.close()

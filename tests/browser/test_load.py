@@ -2,15 +2,14 @@
 session, a server that answers throughout, and workers that end with their sessions. Bounded: 8 sessions x
 2 runs, every wait has a timeout. The sessions' sliders are moved one after another and polled afterwards, so
 each latency is an upper bound (it includes moving the later sessions' sliders)."""
+
 import statistics
 import time
 import urllib.request
 
 import psutil
-
-from browser_helpers import ORBIT_POINTS_JS, move_slider, open_dashboard
-
 import pytest  # noqa: E402
+from browser_helpers import ORBIT_POINTS_JS, move_slider, open_dashboard
 
 pytestmark = pytest.mark.browser
 
@@ -61,13 +60,15 @@ def test_eight_concurrent_sessions(server, browser):
         for page in pages:
             while "done" not in page.locator("pre").first.inner_text() and time.perf_counter() < deadline:
                 page.wait_for_timeout(100)
-    print(f"\n{SESSIONS} sessions x {ROUNDS} runs: slider-to-first-points median {statistics.median(latencies):.2f} s, "
-          f"max {max(latencies):.2f} s; /liveness median {statistics.median(live):.0f} ms, max {max(live):.0f} ms")
-    assert max(latencies) < 30.0             # 2 cores shared by 8 workers, the server and 8 pages
+    print(
+        f"\n{SESSIONS} sessions x {ROUNDS} runs: slider-to-first-points median {statistics.median(latencies):.2f} s, "
+        f"max {max(latencies):.2f} s; /liveness median {statistics.median(live):.0f} ms, max {max(live):.0f} ms"
+    )
+    assert max(latencies) < 30.0  # 2 cores shared by 8 workers, the server and 8 pages
     assert max(live) < 2000
     for page in pages:
         page.close()
-    deadline = time.time() + 30            # closed tabs end their workers: none left (every test's tab is closed)
+    deadline = time.time() + 30  # closed tabs end their workers: none left (every test's tab is closed)
     while workers(proc) > 0 and time.time() < deadline:
         time.sleep(0.5)
     assert workers(proc) == 0
