@@ -309,8 +309,15 @@ def flag_params() -> dict[str, str]:
 
 
 #: the dashboard's sliders and selectors, in the order they stand on the page
-LIVE_ORDER = ("speed_rpm", "loss_factor", "base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm",
-              "ring_model")
+LIVE_ORDER = (
+    "speed_rpm",
+    "loss_factor",
+    "base_frequency_hz",
+    "base_amplitude_m",
+    "base_direction",
+    "unbalance_kgm",
+    "ring_model",
+)
 
 
 def live_params() -> list[str]:
