@@ -96,7 +96,8 @@ class _Runner:
         self.send(msg.BatchDone(request.job))
 
     def serve(self) -> None:
-        import rotor_core.live  # noqa: F401  (scipy.signal and the modal code: imported now, not at the first run)
+        import rotor_core.live  # noqa: F401  (scipy.signal: ~0.3 s to import, now rather than at the first run)
+        import rotor_core.modal  # noqa: F401
         from rotor_core import RotorParams, Simulation, single_blas_thread
 
         single_blas_thread()

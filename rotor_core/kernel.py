@@ -10,13 +10,14 @@ law costs neither speed nor a recompile in the next process.
 import numpy as np
 from numba import njit
 
-# --- link law binding (replaced in generated copies) ---
-from rotor_core.elements.ball_bearing import _force as link_force  # noqa: I001
-from rotor_core.elements.ball_bearing import _prepare as link_prepare
 from rotor_core.excitation import speed_state, unbalance_force
 from rotor_core.integrate import Status
 
+# isort: off
+# --- link law binding (replaced in generated copies) ---
+from rotor_core.elements.ball_bearing import _force as link_force, _prepare as link_prepare
 # --- end of link law binding ---
+# isort: on
 
 _FAST = {"reassoc", "contract"}
 
@@ -184,9 +185,6 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
     dg = np.zeros((m, m))
     res = np.empty(m)
     J = np.empty((m, m))
-    for i in range(n):
-        tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
-        tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
     hist = state.link_history
     for i in range(m):
         r[i] = hist[0, i]
@@ -203,9 +201,12 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
         if ramp and abs(om - om_factored) > ctl.refactor_tol * max(omega_max, 1.0):
             _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
             om_factored = om
-        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal
-        # (tmp1, tmp2 hold those two combinations, made by the previous step's update).
+        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal.
+        # (Made here from the state, not fused into the previous step's update: with FMA contraction the two
+        # places could round differently, and a run split into chunks must equal one run bit for bit.)
         for i in range(n):
+            tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
+            tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
             rhs[i] = f0[i]
         kk = 0
         while kk + 3 <= nb:  # three diagonals per sweep: a third of the passes over rhs
@@ -283,12 +284,9 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
             for j in range(m):
                 xn += Z[i, j] * g[j]
             an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
-            vn = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
-            v[i] = vn
+            v[i] = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
             a[i] = an
             x[i] = xn
-            tmp1[bw + i] = a0 * xn + a2 * vn + a3 * an
-            tmp2[bw + i] = a1 * xn + a4 * vn + a5 * an
             if not (abs(xn) < ctl.limit):  # also catches NaN
                 bad = True
         until_rec -= 1
@@ -311,3 +309,4 @@ def _store(hist, r, r_old, r_old2):
     for i in range(r.shape[0]):
         hist[0, i] = r[i]
         hist[1, i] = r_old[i]
+        hist[2, i] = r_old2[i]

@@ -60,4 +60,24 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
         X, R = Xn, Rn
     else:
         raise RuntimeError(f"static equilibrium did not converge: residual {np.max(np.abs(R)):.3g} N")
+    X = centre_free_directions(system, X)
+    R = residual(X)
     return StaticState(X, system.link_forces(X).reshape(-1, 2), float(np.max(np.abs(R))), it)
+
+
+def centre_free_directions(system: CoupledSystem, X: np.ndarray, rcond: float = 1e-10) -> np.ndarray:
+    """Fix the directions the static equations leave free by centring the links along them.
+
+    A shaft carried by one ball in each bearing can slide sideways and tilt in the clearance at no cost: the
+    Jacobian has a null space (the shaft's rigid X translation and XZ tilt), and where Newton leaves it along
+    that space is round-off of the least-squares solver (0.09 um of tilt was seen, different on another
+    LAPACK). Here the state is moved along the null space so the link coordinates' components in it vanish
+    (each shaft end centred on its outer ring), which leaves the residual unchanged to first order and makes
+    the equilibrium the same on every machine."""
+    S = system.selection
+    J = system.stiffness + S.T @ link_tangent(system, X, averaged=False) @ S
+    N = scipy.linalg.null_space(J, rcond=rcond)
+    if N.shape[1] == 0:
+        return X
+    c = np.linalg.lstsq(S @ N, -(S @ X), rcond=None)[0]
+    return X + N @ c

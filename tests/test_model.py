@@ -177,3 +177,22 @@ def test_time_domain_resonance_matches_linearised_mode():
     assert abs(m.frequencies_hz[k] - f_peak) <= 1.0
     zeta = m.damping_ratios[k]
     assert np.max(trans) == pytest.approx(np.sqrt(1 + 4 * zeta**2) / (2 * zeta), rel=0.15)
+
+
+@pytest.mark.parametrize("preset", ["paper", "passive"])
+def test_static_equilibrium_is_centred_and_left_right_symmetric(preset):
+    """Each shaft end sits centred on its outer ring in X (the direction one loaded ball leaves free) and the
+    state is the mirror image of itself about midspan, to 1e-12 m: no verdict may rest on where round-off left
+    the shaft in its clearance."""
+    p = RotorParams.preset(preset)
+    s = build_system(p)
+    X = static_equilibrium(s).displacement
+    r = s.selection @ X
+    assert abs(r[0]) < 1e-12 and abs(r[2]) < 1e-12
+    d = s.dofs
+    for comp in ("x", "y"):
+        v = X[d.shaft_indices(comp)]
+        np.testing.assert_allclose(v, v[::-1], rtol=0, atol=1e-12)
+    for comp in ("x", "y"):
+        for kind in ("outer_ring", "support"):
+            assert X[d.body("left", kind, comp)] == pytest.approx(X[d.body("right", kind, comp)], abs=1e-12)

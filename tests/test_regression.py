@@ -1,8 +1,9 @@
-"""The refactor of 0.2 kept the numbers: CLI output against the JSON v0.1.0 printed (tests/golden).
+"""The numbers stay: CLI output against the JSON kept in tests/golden (see its README), on every Python CI runs.
 
-Floats agree to round-off: 1e-8 relative (summation order in the kernel changed), quantities that are
-differences of nearly equal numbers (a settled run's window-to-window change, damping ratios of undamped modes)
-to an absolute bound. Keys removed or changed on purpose are listed in CHANGELOG.md and skipped here.
+Floats agree to 1e-8 relative; quantities that are differences of nearly equal numbers (a settled run's
+window-to-window change, damping ratios of undamped modes) to an absolute bound, and a divergence time to a
+few steps (the growth amplifies round-off). A change that moves them on purpose is named in CHANGELOG.md and
+the files are made again.
 """
 
 import json
@@ -13,9 +14,14 @@ from pathlib import Path
 import pytest
 
 GOLDEN = Path(__file__).parent / "golden"
-ABS = {"settle_change": 1e-6, "damping_ratios": 1e-9, "closed_clearance_min_zeta": 1e-9}
-# 0.2 reports no amplitudes, peaks or tones for a diverged run (CHANGELOG: v0.1 summarised the growth)
-DIVERGED_CHANGED = {"pp_x_m", "pp_y_m", "peaks_x", "peaks_y", "combination_table", "window_s"}
+ABS = {
+    "settle_change": 1e-6,
+    "damping_ratios": 1e-9,
+    "closed_clearance_min_zeta": 1e-9,
+    "diverged_at_s": 1e-4,
+    "window_s": 1e-4,
+    "n_steps": 5,
+}
 WALL = {"solver_wall_s", "wall_s"}
 
 
@@ -30,7 +36,7 @@ def compare(old, new, path="", key=""):
         assert len(old) == len(new), f"{path}: {len(old)} vs {len(new)} entries"
         for i, (a, b) in enumerate(zip(old, new)):
             compare(a, b, f"{path}[{i}]", key)
-    elif isinstance(old, float):
+    elif isinstance(old, float) or (key in ABS and isinstance(old, int)):
         assert new == pytest.approx(old, rel=1e-8, abs=ABS.get(key, 1e-300), nan_ok=True), path
     else:
         assert old == new, path
@@ -91,7 +97,6 @@ def test_cli_output_matches_v01(name):
     assert proc.returncode in (0, 3), proc.stderr
     old = json.loads((GOLDEN / name).read_text())
     new = json.loads(proc.stdout)
-    if isinstance(old, dict) and old.get("diverged"):
-        old = {k: v for k, v in old.items() if k not in DIVERGED_CHANGED}
+    if isinstance(old, dict) and old.get("diverged"):  # a diverged run reports no steady amplitudes or tones
         assert new["pp_x_m"] is None and new["peaks_x"] == [] and new["combination_table"] == []
     compare(old, new)
