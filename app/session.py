@@ -58,7 +58,7 @@ class DashboardSession(param.Parameterized):
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
 
-    def __init__(self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, **kw):
+    def __init__(self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, **kw) -> None:
         super().__init__(**kw)
         self.rotor = rotor or RotorParams.preset(self.preset)
         self.worker = worker_factory()
@@ -78,18 +78,18 @@ class DashboardSession(param.Parameterized):
         self.param.watch(self._on_preset, ["preset"])
 
     # ------------------------------------------------------------------ requests
-    def _on_param_change(self, *events):
+    def _on_param_change(self, *events) -> None:
         if self.auto_run:
             self.start_run()
 
-    def _on_preset(self, event):
+    def _on_preset(self, event) -> None:
         values = RotorParams.preset(event.new).values()
         with param.parameterized.batch_call_watchers(self.rotor):
             self.rotor.param.update(**{k: v for k, v in values.items() if k in self.rotor.param})
         if self.auto_run:
             self.start_run()
 
-    def start_run(self):
+    def start_run(self) -> None:
         """Ask the worker for a new run with the current parameters; the previous run is dropped."""
         try:
             self.rotor.check()
@@ -115,14 +115,14 @@ class DashboardSession(param.Parameterized):
         self.status = f"run {self.job}: starting" + (f" (run {self.job - 1} cancelled)" if dropped else "")
         self.worker.send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds)))
 
-    def stop(self):
+    def stop(self) -> None:
         if self.running:
             self.worker.send(msg.Cancel(self.job))
             self.running = False
             self.runs_cancelled += 1
             self.status = f"run {self.job}: stopped"
 
-    def run_comparison_set(self, ratios=(1 / 3, 0.5, 2.0, 3.0)):
+    def run_comparison_set(self, ratios=(1 / 3, 0.5, 2.0, 3.0)) -> None:
         """The paper's Fig. 10 set: f_base = f_vc x ratios at the current parameters, overlaid."""
         self.job += 1
         self.running = True
@@ -138,7 +138,7 @@ class DashboardSession(param.Parameterized):
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
         self.worker.send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
 
-    def keep_orbit(self, label: str | None = None):
+    def keep_orbit(self, label: str | None = None) -> None:
         """Overlay the current orbit for comparison with later runs."""
         x, y = list(self.orbit.data["x"]), list(self.orbit.data["y"])
         if not x:
@@ -147,7 +147,7 @@ class DashboardSession(param.Parameterized):
         label = label or f"{p.speed_rpm:g} rpm, {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz, {p.ring_model}"
         self._add_overlay(x[-3000:], y[-3000:], label)
 
-    def _add_overlay(self, x, y, label):
+    def _add_overlay(self, x, y, label) -> None:
         d = {k: list(v) for k, v in self.overlays.data.items()}
         n = len(d["xs"])
         d["xs"].append(list(x))
@@ -156,11 +156,11 @@ class DashboardSession(param.Parameterized):
         d["color"].append(OVERLAY_COLORS[n % len(OVERLAY_COLORS)])
         self.overlays.data = d  # replaced whole (a handful of orbits) so the legend follows
 
-    def clear_overlays(self):
+    def clear_overlays(self) -> None:
         self.overlays.data = dict(xs=[], ys=[], label=[], color=[])
 
     # ------------------------------------------------------------------ results
-    def poll(self):
+    def poll(self) -> None:
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
         chunks: list[RunChunk] = []
         for m in self.worker.messages():
@@ -208,12 +208,12 @@ class DashboardSession(param.Parameterized):
             self.alert_text = f"Simulation error: {m.text.splitlines()[0]}"
             self.status = f"run {self.job}: failed"
 
-    def _on_started(self, e: RunStarted):
+    def _on_started(self, e: RunStarted) -> None:
         self.marks = dict(f_vc_hz=e.f_vc_hz, f_base_hz=e.f_base_hz)
         self.static_xy = (e.static_x_m, e.static_y_m)
         self.status = f"run {self.job}: running (dt {e.dt_s * 1e6:.1f} us, {e.n_steps} steps)"
 
-    def _on_chunk(self, c: RunChunk):
+    def _on_chunk(self, c: RunChunk) -> None:
         x0, y0 = self.static_xy
         xs = (np.asarray(c.x) - x0) * 1e6
         ys = (np.asarray(c.y) - y0) * 1e6
@@ -225,12 +225,12 @@ class DashboardSession(param.Parameterized):
         self.progress = int(round(100 * min(c.progress, 1.0)))
         self.status = f"run {self.job}: t = {c.sim_t:.3f} s ({self.progress}%)"
 
-    def _on_spectrum(self, s: RunSpectrum):
+    def _on_spectrum(self, s: RunSpectrum) -> None:
         self.spectrum.data = dict(f=np.asarray(s.f_hz), a_x=np.maximum(s.a_x_m, 1e-13), a_y=np.maximum(s.a_y_m, 1e-13))
         cols = table_columns(s.table)
         self.table_rows = [dict(zip(cols, row)) for row in zip(*cols.values())]
 
-    def _on_modes(self, e: RunModes):
+    def _on_modes(self, e: RunModes) -> None:
         d = e.summary
         flexible = [(f, z, w) for f, z, w in zip(d["frequencies_hz"], d["damping_ratios"], d["whirl"]) if f > 1.0]
         freqs = ", ".join(f"{f:.1f} Hz ({w[0]}, zeta {z:.3f})" for f, z, w in flexible[:4])
@@ -252,7 +252,7 @@ class DashboardSession(param.Parameterized):
             f"Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz."
         )
 
-    def _on_done(self, e: RunDone):
+    def _on_done(self, e: RunDone) -> None:
         self.running = False
         self.progress = 100
         self.last_done = e
@@ -274,7 +274,7 @@ class DashboardSession(param.Parameterized):
             )
             self.status = f"run {self.job}: done, {how}"
 
-    def _on_batch_item(self, d: msg.BatchItem):
+    def _on_batch_item(self, d: msg.BatchItem) -> None:
         x = (np.asarray(d.x) - np.mean(d.x)) * 1e6
         y = (np.asarray(d.y) - np.mean(d.y)) * 1e6
         label = d.label + (f" (diverged at {d.diverged_at_s:.2f} s)" if d.diverged_at_s is not None else "")
@@ -314,5 +314,5 @@ class DashboardSession(param.Parameterized):
         html = self.worker.request_report(f"report-{self._report_token}") if self.last_result is not None else None
         return io.BytesIO(html or b"<html><body><p>No finished run yet.</p></body></html>")
 
-    def close(self):
+    def close(self) -> None:
         self.worker.close()

@@ -54,7 +54,7 @@ def advanced_widgets(rotor) -> dict:
 class ParameterPanel(pn.viewable.Viewer):
     """Sliders and selectors for the live parameters; advanced parameters grouped by component."""
 
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.session = session
         self.widgets = {}
@@ -92,7 +92,7 @@ class ParameterPanel(pn.viewable.Viewer):
 
 
 class OrbitView(pn.viewable.Viewer):
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.figure = figures.orbit_plot(
             session.orbit, "orbit at the middle node (about the static equilibrium)", 430, 400
@@ -103,7 +103,7 @@ class OrbitView(pn.viewable.Viewer):
 
 
 class WaveformView(pn.viewable.Viewer):
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)")
 
@@ -114,7 +114,7 @@ class WaveformView(pn.viewable.Viewer):
 class SpectrumView(pn.viewable.Viewer):
     """Spectra of the latest window with f_vc and f_base marked (moved when a run starts)."""
 
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.session = session
         self.figure = figures.spectrum_plot(session.spectrum, "amplitude spectrum of the last window (Hann)")
@@ -125,7 +125,7 @@ class SpectrumView(pn.viewable.Viewer):
             span.visible = False
         session.param.watch(self._marks, ["marks"])
 
-    def _marks(self, event):
+    def _marks(self, event) -> None:
         for key, span in self.spans.items():
             span.visible = bool(event.new.get(key))
             span.location = event.new.get(key) or 0.0
@@ -137,7 +137,7 @@ class SpectrumView(pn.viewable.Viewer):
 class ToneTable(pn.viewable.Viewer):
     """Panel's Tabulator on the session's combination-table rows (refreshed with each spectrum)."""
 
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         import pandas as pd
 
@@ -162,14 +162,14 @@ class ToneTable(pn.viewable.Viewer):
 class OverlayView(pn.viewable.Viewer):
     """Orbits kept for comparison, with a legend that follows the overlay source."""
 
-    def __init__(self, session: DashboardSession, **params):
+    def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         fig = figures.orbit_plot(figures.source(x=[], y=[]), "orbits kept for comparison", 430, 400)
         r = fig.multi_line("xs", "ys", source=session.overlays, color="color", line_width=1.2)
         legend = Legend(items=[], location="top_left", label_text_font_size="8pt")
         fig.add_layout(legend)
 
-        def relabel(attr, old, new):
+        def relabel(attr, old, new) -> None:
             legend.items = [LegendItem(label=lab, renderers=[r], index=i) for i, lab in enumerate(new.get("label", []))]
 
         session.overlays.on_change("data", relabel)

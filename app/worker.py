@@ -24,7 +24,7 @@ class _Preempted(Exception):
 
 
 class _Runner:
-    def __init__(self, conn):
+    def __init__(self, conn) -> None:
         self.conn = conn
         self.pending = None
         self.last_result = None
@@ -142,7 +142,7 @@ class WorkerHandle:
     # also limits its pools with threadpoolctl): OpenBLAS's spinning threads slowed every process several-fold.
     CHILD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
-    def __init__(self):
+    def __init__(self) -> None:
         ctx = mp.get_context("spawn")  # the server has threads: never fork it
         self.conn, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(target=worker_main, args=(child,), daemon=True, name="rotor-worker")
@@ -216,6 +216,6 @@ class WorkerHandle:
 
 
 @atexit.register
-def _close_all():
+def _close_all() -> None:
     for w in list(_LIVE):
         w.close(0.5)

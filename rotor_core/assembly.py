@@ -14,6 +14,11 @@ coordinate ``x[plus] - x[minus]``. :class:`DofMap` does all index arithmetic; el
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .params import RotorParams
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,14 +31,14 @@ from .elements import (
     supports_from_params,
 )
 from .elements.protocol import Body
-from .elements.shaft import SHAFT_COMPONENTS, node_name
+from .elements.shaft import SHAFT_COMPONENTS, ShaftMatrices, node_name
 from .excitation import BaseExcitation, SpeedProfile
 
 
 class DofMap:
     """Names and indices of every DOF of the coupled system, from an ordered list of bodies."""
 
-    def __init__(self, bodies: list[Body]):
+    def __init__(self, bodies: list[Body]) -> None:
         self.bodies = list(bodies)
         names = [n for b in self.bodies for n in b.dof_names]
         if len(set(names)) != len(names):
@@ -60,7 +65,7 @@ class DofMap:
         except KeyError:
             raise KeyError(f"no DOF named {name!r}") from None
 
-    def indices(self, names) -> np.ndarray:
+    def indices(self, names: list[str]) -> np.ndarray:
         return np.array([self.index(n) for n in names], dtype=np.int64)
 
     def check_node(self, node: int) -> int:
@@ -98,7 +103,7 @@ class DofMap:
                 S[k, self.index(minus)] = -1.0
         return S
 
-    def scatter(self, blocks, n_dof: int | None = None):
+    def scatter(self, blocks: list, n_dof: int | None = None) -> tuple[np.ndarray, ...]:
         """Assemble element blocks into global (M, C, G, K, gravity load per unit g)."""
         n = n_dof or len(self)
         M, C, G, K = (np.zeros((n, n)) for _ in range(4))
@@ -137,7 +142,7 @@ class CoupledSystem:
     def n_dof(self) -> int:
         return self.mass.shape[0]
 
-    def of_type(self, cls) -> list:
+    def of_type(self, cls: type) -> list:
         return [e for e in self.elements if isinstance(e, cls)]
 
     @property
@@ -153,7 +158,7 @@ class CoupledSystem:
         return self.of_type(Support)
 
     @property
-    def shaft(self):
+    def shaft(self) -> ShaftMatrices:
         return self.of_type(Shaft)[0].matrices
 
     @property
@@ -161,7 +166,7 @@ class CoupledSystem:
         """The largest bearing clearance (the natural length scale of the links) [m]."""
         return max((b.clearance_m for b in self.bearings), default=0.0)
 
-    def base_load_coefficients(self):
+    def base_load_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(dof indices, sin coefficient, cos coefficient) [N] of the foundation forcing k y_s + c y_s'."""
         rows = [row for s in self.supports for row in s.base_load(self.base)]
         return (
@@ -187,7 +192,7 @@ def station_order(shaft: Shaft, left: list, right: list) -> list[Body]:
     return bodies
 
 
-def build_system(p) -> CoupledSystem:
+def build_system(p: RotorParams) -> CoupledSystem:
     """Assemble the coupled rotor-bearing-ring-support system for parameters ``p``."""
     p.check()
     shaft = Shaft.from_params(p)

@@ -11,6 +11,7 @@ import json
 import math
 import os
 import sys
+from typing import Never
 
 import numpy as np
 
@@ -28,7 +29,7 @@ class BadInput(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage dump
+    def error(self, message) -> Never:  # one line, no usage dump
         raise BadInput(f"{self.prog}: {message}")
 
 
@@ -69,7 +70,7 @@ def _flag(sp, name: str, **kw) -> None:
     sp.add_argument(f.flag, dest=name, **kw)
 
 
-def _add_common(sp, speed=True):
+def _add_common(sp, speed=True) -> None:
     sp.add_argument(
         "--preset", default="paper", choices=sorted(RotorParams.PRESETS), help="parameter preset (default: paper)"
     )

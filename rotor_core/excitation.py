@@ -25,16 +25,16 @@ class BaseExcitation:
         """Unit weights on (X, Y)."""
         return np.array([1.0 if "x" in self.direction else 0.0, 1.0 if "y" in self.direction else 0.0])
 
-    def displacement(self, t):
+    def displacement(self, t: float | np.ndarray) -> np.ndarray:
         return self.amplitude_m * np.sin(2 * np.pi * self.frequency_hz * np.asarray(t))
 
-    def velocity(self, t):
+    def velocity(self, t: float | np.ndarray) -> np.ndarray:
         w = 2 * np.pi * self.frequency_hz
         return self.amplitude_m * w * np.cos(w * np.asarray(t))
 
 
 @njit(cache=True)
-def speed_state(t, omega0, alpha, omega_max):
+def speed_state(t: float, omega0: float, alpha: float, omega_max: float) -> tuple[float, float, float]:
     """(Omega [rad/s], dOmega/dt [rad/s^2], shaft angle [rad]) at time t [s]: constant speed omega0, or a ramp
     at alpha from omega0 that stops accelerating at omega_max."""
     if alpha <= 0.0:
@@ -46,13 +46,13 @@ def speed_state(t, omega0, alpha, omega_max):
 
 
 @njit(cache=True)
-def _speed_states(t, omega0, alpha, omega_max, out):
+def _speed_states(t, omega0, alpha, omega_max, out) -> None:
     for i in range(t.shape[0]):
         out[0, i], out[1, i], out[2, i] = speed_state(t[i], omega0, alpha, omega_max)
 
 
 @njit(cache=True)
-def unbalance_force(u_kgm, omega, alpha, angle):
+def unbalance_force(u_kgm: float, omega: float, alpha: float, angle: float) -> tuple[float, float]:
     """Unbalance force (F_x, F_y) [N] of mass-eccentricity U [kg m], with the angular-acceleration term."""
     c = np.cos(angle)
     s = np.sin(angle)
@@ -71,21 +71,21 @@ class SpeedProfile:
     def top(self) -> float:
         return max(self.omega_max, self.omega0)
 
-    def _states(self, t) -> np.ndarray:
+    def _states(self, t: float | np.ndarray) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.empty((3, t.shape[0]))
         _speed_states(t, self.omega0, self.alpha, self.top, out)
         return out
 
-    def omega(self, t):
+    def omega(self, t: float | np.ndarray) -> np.ndarray:
         return self._states(t)[0].reshape(np.shape(t))
 
-    def accel(self, t):
+    def accel(self, t: float | np.ndarray) -> np.ndarray:
         return self._states(t)[1].reshape(np.shape(t))
 
-    def angle(self, t):
+    def angle(self, t: float | np.ndarray) -> np.ndarray:
         """Shaft rotation angle [rad]."""
         return self._states(t)[2].reshape(np.shape(t))
 
-    def rpm(self, t):
+    def rpm(self, t: float | np.ndarray) -> np.ndarray:
         return self.omega(t) * 60.0 / (2.0 * np.pi)

@@ -138,12 +138,12 @@ def bandwidth(*mats: np.ndarray) -> int:
     return bw
 
 
-def banded(M, C, G, K) -> Banded:
+def banded(M: np.ndarray, C: np.ndarray, G: np.ndarray, K: np.ndarray) -> Banded:
     bw = bandwidth(M, C, G, K)
     return Banded(to_band(M, bw), to_band(C, bw), to_band(G, bw), to_band(K, bw), bw)
 
 
-def sparse_rows(S: np.ndarray):
+def sparse_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(row pointers, columns, values) of a matrix with few nonzeros per row."""
     ptr = np.zeros(S.shape[0] + 1, np.int64)
     cols, vals = [], []
@@ -160,12 +160,12 @@ _KERNELS: dict = {}
 _BINDING = re.compile(r"# --- link law binding.*?# --- end of link law binding ---", re.S)
 
 
-def _import_line(fn, alias: str) -> str:
+def _import_line(fn: object, alias: str) -> str:
     py = getattr(fn, "py_func", fn)
     return f"from {py.__module__} import {py.__name__} as {alias}"
 
 
-def _stacking_source(groups) -> str:
+def _stacking_source(groups: list) -> str:
     """Source of link_prepare / link_force calling each group's law on its rows and coordinates."""
     lines = [_import_line(g.prepare, f"_prepare_{k}") + "  # noqa" for k, g in enumerate(groups)]
     lines += [_import_line(g.force, f"_force_{k}") + "  # noqa" for k, g in enumerate(groups)]
@@ -233,7 +233,18 @@ def kernel_for(groups: list) -> object:
     return module.run_chunk
 
 
-def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
+def run_chunk(
+    n_steps: int,
+    step0: int,
+    h: float,
+    state: State,
+    lin: Banded,
+    loads: Loads,
+    speed: Speed,
+    links: Links,
+    ctl: Controls,
+    rec: Recorder,
+) -> tuple[int, int, int, int]:
     """The default kernel (every link a ball bearing); see :func:`kernel_for` for others."""
     from .kernel import run_chunk as default
 

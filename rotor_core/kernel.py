@@ -23,7 +23,7 @@ _FAST = {"reassoc", "contract"}
 
 
 @njit(cache=True)
-def _invert(A, out):
+def _invert(A, out) -> None:
     """out = A^-1 by Gauss-Jordan elimination with partial pivoting (A is overwritten)."""
     n = A.shape[0]
     for i in range(n):
@@ -56,7 +56,7 @@ def _invert(A, out):
 
 
 @njit(cache=True)
-def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A):
+def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A) -> None:
     """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
     bw = lin.bw
     nb, n = lin.mass.shape
@@ -84,7 +84,7 @@ def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A):
 
 
 @njit(cache=True)
-def _solve_small(J, b):
+def _solve_small(J, b) -> None:
     """Gaussian elimination with partial pivoting on a small dense system (m <= ~8); overwrites J (its diagonal
     with the pivots' reciprocals) and b (with the solution)."""
     m = b.shape[0]
@@ -112,7 +112,7 @@ def _solve_small(J, b):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _dense_matvec(Kinv, b, out):
+def _dense_matvec(Kinv, b, out) -> None:
     """out = Kinv b, four rows at a time (each load of b serves four rows)."""
     n = b.shape[0]
     n4 = n - n % 4
@@ -305,7 +305,7 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
 
 
 @njit(cache=True)
-def _store(hist, r, r_old, r_old2):
+def _store(hist, r, r_old, r_old2) -> None:
     for i in range(r.shape[0]):
         hist[0, i] = r[i]
         hist[1, i] = r_old[i]

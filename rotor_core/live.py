@@ -13,6 +13,7 @@ two windows against ``settle_tol``).
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,7 +82,9 @@ class RunDone:
     wall_s: float
 
 
-def live_run(params: RotorParams, options: RunOptions | None = None, node: int | None = None):
+def live_run(
+    params: RotorParams, options: RunOptions | None = None, node: int | None = None
+) -> Iterator[RunStarted | RunChunk | RunSpectrum | RunModes | RunDone]:
     """Yield RunStarted, then RunChunk / RunSpectrum / RunModes as they come, then RunDone."""
     from .modal import modal_summary
     from .simulate import Simulation

@@ -7,6 +7,11 @@ instantaneous tangent is time-varying; its mean is what a linear model can carry
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .params import RotorParams
+
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -64,7 +69,9 @@ def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
 RIGID_SHIFT_RAD_S = 2 * np.pi * 0.01
 
 
-def modes_of(M, C, K, x_idx, y_idx, speed_rpm: float = 0.0) -> Modes:
+def modes_of(
+    M: np.ndarray, C: np.ndarray, K: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray, speed_rpm: float = 0.0
+) -> Modes:
     """Modes of M X'' + C X' + K X = 0 from the first-order (state-space) eigenproblem.
 
     A singular K (free-free: rigid-body modes) makes zero a defective eigenvalue, which LAPACK resolves only
@@ -135,7 +142,10 @@ def linearise(system: CoupledSystem, static: StaticState | None = None) -> Linea
 
 
 def coupled_modes(
-    p, speed_rpm: float | None = None, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+    p: RotorParams,
+    speed_rpm: float | None = None,
+    system: CoupledSystem | None = None,
+    lin: LinearisedSystem | None = None,
 ) -> Modes:
     """Modes of the whole coupled system linearised about static equilibrium, at speed_rpm (default p's)."""
     system = system or build_system(p)
@@ -148,7 +158,7 @@ def coupled_modes(
     )
 
 
-def shaft_modes(p, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
+def shaft_modes(p: RotorParams, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
     """The bare shaft (no rings, no gravity, no damping) on isotropic springs K [N/m] at its end nodes."""
     sh = shaft_from_params(p)
     K = sh.stiffness.copy()
@@ -183,7 +193,11 @@ class CampbellDiagram:
 
 
 def campbell(
-    p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+    p: RotorParams,
+    speeds_rpm: np.ndarray,
+    n_modes: int = 8,
+    system: CoupledSystem | None = None,
+    lin: LinearisedSystem | None = None,
 ) -> CampbellDiagram:
     """Frequencies, damping ratios and whirl of the first n_modes at each speed (about static equilibrium).
 
@@ -204,7 +218,10 @@ def campbell(
 
 
 def closed_clearance_modes(
-    p, speed_rpm: float | None = None, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+    p: RotorParams,
+    speed_rpm: float | None = None,
+    system: CoupledSystem | None = None,
+    lin: LinearisedSystem | None = None,
 ) -> tuple[Modes, float]:
     """Modes with both bearings isotropic at the stiffest direction of their averaged static tangent.
 
@@ -232,7 +249,11 @@ def closed_clearance_modes(
 
 
 def campbell_analysis(
-    p, speeds_rpm, n_modes: int = 8, system: CoupledSystem | None = None, lin: LinearisedSystem | None = None
+    p: RotorParams,
+    speeds_rpm: np.ndarray,
+    n_modes: int = 8,
+    system: CoupledSystem | None = None,
+    lin: LinearisedSystem | None = None,
 ) -> CampbellDiagram:
     """Campbell diagram with its verdicts: :func:`campbell`, plus the least damping ratio with the clearance
     closed at each speed, and the critical speeds where the modes meet 1X and the VC line (B_N x speed)."""
@@ -304,7 +325,9 @@ class ModalSummary:
         return out
 
 
-def modal_summary(p, system: CoupledSystem | None = None, static: StaticState | None = None) -> ModalSummary:
+def modal_summary(
+    p: RotorParams, system: CoupledSystem | None = None, static: StaticState | None = None
+) -> ModalSummary:
     """Modes about the static equilibrium (one static solve, or the one given) and with the clearance closed."""
     system = system or build_system(p)
     lin = linearise(system, static)

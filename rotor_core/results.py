@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +20,7 @@ def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
     return float(max(np.max(np.abs(pp2 - pp1) / ref), np.max(np.abs(w2.mean(axis=0) - w1.mean(axis=0)) / ref)))
 
 
-def divergence_explanation(params_values) -> str:
+def divergence_explanation(params_values: object) -> str:
     ring = params_values.ring_model if hasattr(params_values, "ring_model") else params_values["ring_model"]
     if ring == "skew":
         return (
@@ -80,7 +81,7 @@ class SimulationResult:
     def sample_rate_hz(self) -> float:
         return 1.0 / float(np.median(np.diff(self.t))) if len(self.t) > 1 else float("nan")
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`."""
         meta = {
             k: getattr(self, k)
@@ -113,7 +114,7 @@ class SimulationResult:
         )
 
     @classmethod
-    def load(cls, path) -> SimulationResult:
+    def load(cls, path: str | os.PathLike) -> SimulationResult:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta_json"]))
             return cls(

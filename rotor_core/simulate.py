@@ -15,6 +15,7 @@ recorded, keeping the state so the next call continues where this one stopped.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,12 +53,12 @@ class Simulation:
     def __init__(
         self,
         params: RotorParams,
-        record="node",
+        record: str | list[str] = "node",
         node: int | None = None,
         record_every: int = 1,
         system: CoupledSystem | None = None,
         static: StaticState | None = None,
-    ):
+    ) -> None:
         self.params = params
         self.system = system or build_system(params)
         s = self.system
@@ -156,7 +157,7 @@ class Simulation:
     def advance_time(self, seconds: float) -> Chunk:
         return self.advance(int(round(seconds / self.dt)))
 
-    def stream(self, total_s: float, chunk_s: float = 0.05):
+    def stream(self, total_s: float, chunk_s: float = 0.05) -> Iterator[Chunk]:
         """Yield chunks until total_s of simulated time or a failure; the caller may stop early."""
         end_step = self.step + int(round(total_s / self.dt))
         per = max(1, int(round(chunk_s / self.dt)))
@@ -170,7 +171,7 @@ class Simulation:
         discard_s: float | str = "auto",
         max_discard_s: float = 8.0,
         settle_tol: float = 0.01,
-        progress=None,
+        progress: Callable[[float], None] | None = None,
     ) -> SimulationResult:
         """Discard a transient, then record ``duration_s`` of steady state.
 
@@ -261,7 +262,7 @@ def simulate(
     duration_s: float = 1.0,
     discard_s: float | str = "auto",
     node: int | None = None,
-    record="node",
+    record: str | list[str] = "node",
     record_every: int = 1,
     **run_kw,
 ) -> SimulationResult:
@@ -309,7 +310,13 @@ class RunUp:
         return out
 
 
-def run_up(p: RotorParams, duration_s: float, record_every: int = 10, window_s: float = 0.05, progress=None) -> RunUp:
+def run_up(
+    p: RotorParams,
+    duration_s: float,
+    record_every: int = 10,
+    window_s: float = 0.05,
+    progress: Callable[[float], None] | None = None,
+) -> RunUp:
     """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm) for duration_s: the envelope
     of the node's X and Y in windows of window_s against speed, and its peaks. ``progress(fraction)`` is
     called after each simulated second."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -227,7 +228,7 @@ def modal_study(quick: bool = False) -> dict:
     return out
 
 
-def _modal_entry(p, quick, build_system, linearise, modal_summary, campbell_analysis) -> dict:
+def _modal_entry(p: RotorParams, quick, build_system, linearise, modal_summary, campbell_analysis) -> dict:
     system = build_system(p)
     lin = linearise(system)
     summary = modal_summary(p, system, lin.static)
@@ -261,7 +262,11 @@ def _add_amplitude_ratios(out: dict) -> None:
 
 
 def run_studies(
-    quick: bool = False, workers: int | None = None, scheduler: str | None = None, progress=None, only=None
+    quick: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool | Callable | None = None,
+    only: list[str] | None = None,
 ) -> dict:
     """Run every study; returns {study: [case results]} plus 'modes' and 'meta'."""
     t0 = time.perf_counter()

@@ -20,6 +20,7 @@ import multiprocessing
 import os
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
@@ -155,7 +156,7 @@ class SweepResult:
             mask &= np.isclose(col, v) if np.issubdtype(np.asarray(col).dtype, np.number) else (col == v)
         return mask
 
-    def grid(self, metric: str):
+    def grid(self, metric: str) -> tuple[dict, np.ndarray]:
         """(axes {name: values}, N-D array of metric over the swept grid), excluding reference cases."""
         sel = ~self.columns["is_reference"]
         axes = {k: sorted(set(_py(v) for v in self.columns[k][sel]), key=_sort_key) for k in self.param_names}
@@ -222,8 +223,13 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
 
 
 def map_cases(
-    func, payloads: list, workers: int | None = None, scheduler: str | None = None, progress=None, desc: str = "sweep"
-):
+    func: Callable[[dict], dict],
+    payloads: list,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool | Callable | None = None,
+    desc: str = "sweep",
+) -> tuple[list, str]:
     """Apply a picklable ``func`` to every payload in parallel; results in payload order, and the backend name.
 
     ``progress``: None, True (tqdm on stderr), or a callable ``(done, total)``.
@@ -236,7 +242,7 @@ def map_cases(
         bar = tqdm(total=len(payloads), unit="case", desc=desc)
     count = 0
 
-    def done(i, value):
+    def done(i, value) -> None:
         nonlocal count
         out[i] = value
         count += 1
@@ -281,11 +287,11 @@ def run_sweep(
     preset: str = "paper",
     fixed: dict | None = None,
     duration_s: float = 0.5,
-    discard_s="auto",
+    discard_s: float | str = "auto",
     node: int | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
-    progress=None,
+    progress: bool | Callable | None = None,
     reference: bool | None = None,
 ) -> SweepResult:
     """Run every case of ``grid`` (``{param: [values]}``) and return the table.

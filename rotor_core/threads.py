@@ -26,7 +26,7 @@ def blas_threads() -> int:
     return n
 
 
-def single_blas_thread(limit: int | None = None):
+def single_blas_thread(limit: int | None = None) -> object:
     """Limit BLAS and OpenMP thread pools of this process (default: :func:`blas_threads`). Returns the
     threadpoolctl limiter (usable as a context manager to restore the previous limits)."""
     from threadpoolctl import threadpool_limits

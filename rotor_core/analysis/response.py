@@ -27,7 +27,9 @@ def transmissibility(pp_m: float, base_amplitude_m: float) -> float:
     return float(pp_m / (2.0 * base_amplitude_m)) if base_amplitude_m > 0 else float("nan")
 
 
-def runup_envelope(t: np.ndarray, signal: np.ndarray, speed_rpm: np.ndarray, window_s: float = 0.05):
+def runup_envelope(
+    t: np.ndarray, signal: np.ndarray, speed_rpm: np.ndarray, window_s: float = 0.05
+) -> tuple[np.ndarray, np.ndarray]:
     """Single amplitude of ``signal`` in consecutive windows, against the mean speed in each.
 
     Returns (speed_rpm, amplitude_m) arrays, one value per window (mean removed per window).

@@ -10,8 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..results import SimulationResult
 
 from .combination import combination_table
 from .spectrum import amplitude_spectrum, spectral_peaks
@@ -104,7 +108,7 @@ def tone_table(
     return as_m["x"], as_m["y"], table
 
 
-def steady_state(result, n_peaks: int = 12, node: int | None = None) -> SteadyState:
+def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None = None) -> SteadyState:
     """Summarise ``result`` (a :class:`~rotor_core.results.SimulationResult`) at ``node`` (default its own)."""
     x, y = result.orbit(node)
     p = result.params
@@ -141,7 +145,7 @@ def steady_state(result, n_peaks: int = 12, node: int | None = None) -> SteadySt
     )
 
 
-def result_combination_table(result, rel_height: float = 0.01, max_peaks: int = 16) -> list[dict]:
+def result_combination_table(result: SimulationResult, rel_height: float = 0.01, max_peaks: int = 16) -> list[dict]:
     """Combination table of a result's window at its node (also for an unfinished or diverging window: the
     dashboard labels what it has)."""
     x, y = result.orbit()

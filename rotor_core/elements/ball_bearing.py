@@ -15,6 +15,11 @@ and the compiled twin (:func:`_prepare`, :func:`_force`) that the integrator cal
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..params import RotorParams
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,7 +117,7 @@ class BallBearing:
         return CompiledLaw(_prepare, _force, params[None, :], 2, 2)
 
 
-def bearings_from_params(p) -> list[BallBearing]:
+def bearings_from_params(p: RotorParams) -> list[BallBearing]:
     """The paper's two bearings, at the shaft's end nodes."""
     common = dict(
         n_balls=p.n_balls,
@@ -132,7 +137,7 @@ def bearings_from_params(p) -> list[BallBearing]:
 
 
 @njit(cache=True)
-def _prepare(t, shaft_angle, params, work):
+def _prepare(t, shaft_angle, params, work) -> None:
     for b in range(params.shape[0]):
         if b > 0 and params[b, 3] == params[b - 1, 3] and params[b, 4] == params[b - 1, 4]:
             work[b, 0] = work[b - 1, 0]  # same cage position as the previous bearing: no second sin/cos
@@ -144,7 +149,7 @@ def _prepare(t, shaft_angle, params, work):
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
-def _force(r, params, work, g, dg):
+def _force(r, params, work, g, dg) -> None:
     for b in range(params.shape[0]):
         nb = int(params[b, 0])
         gap = params[b, 1]

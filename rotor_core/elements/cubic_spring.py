@@ -50,12 +50,12 @@ class CubicSpring:
 
 
 @njit(cache=True)
-def _prepare(t, shaft_angle, params, work):
+def _prepare(t, shaft_angle, params, work) -> None:
     pass
 
 
 @njit(cache=True)
-def _force(r, params, work, g, dg):
+def _force(r, params, work, g, dg) -> None:
     q = 0
     for b in range(params.shape[0]):
         k1 = params[b, 0]

@@ -149,7 +149,7 @@ class LinkSet:
             else np.zeros(0)
         )
 
-    def tangent(self, r: np.ndarray, t: float = 0.0, shaft_angle: float = 0.0, averaged: bool = False):
+    def tangent(self, r: np.ndarray, t: float = 0.0, shaft_angle: float = 0.0, averaged: bool = False) -> np.ndarray:
         T = np.zeros((self.size, self.size))
         for lk, s in zip(self.links, self.slices):
             T[s, s] = lk.tangent(r[s], t, shaft_angle, averaged)

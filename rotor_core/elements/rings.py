@@ -12,6 +12,11 @@ that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta w
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..params import RotorParams
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,7 +66,7 @@ class DampingRing:
         return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
 
 
-def rings_from_params(p) -> list[DampingRing]:
+def rings_from_params(p: RotorParams) -> list[DampingRing]:
     return [
         DampingRing(
             p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz, p.rigid_mount_stiffness, side=side

@@ -15,6 +15,11 @@ spin about +Z (X towards Y), forward whirl stiffens with speed.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..params import RotorParams
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -205,7 +210,7 @@ def assemble_shaft(
     )
 
 
-def shaft_from_params(p) -> ShaftMatrices:
+def shaft_from_params(p: RotorParams) -> ShaftMatrices:
     return assemble_shaft(
         p.length_m,
         p.n_elements,
@@ -264,7 +269,7 @@ class Shaft:
     def n_nodes(self) -> int:
         return len(self.matrices.node_z_m)
 
-    def bodies(self):
+    def bodies(self) -> list:
         from .protocol import Body
 
         return [Body(node_name(j), SHAFT_COMPONENTS) for j in range(self.n_nodes)]
@@ -276,7 +281,7 @@ class Shaft:
                 M[4 * node + comp, 4 * node + comp] += m
         return M
 
-    def blocks(self):
+    def blocks(self) -> list:
         from .protocol import Block
 
         sh = self.matrices

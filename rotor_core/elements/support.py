@@ -6,11 +6,20 @@ only through the support's spring and damper, so the forcing on the support DOFs
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..params import RotorParams
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .protocol import Block, Body
+
+if TYPE_CHECKING:
+    from ..excitation import BaseExcitation
 
 
 @dataclass(frozen=True)
@@ -39,7 +48,7 @@ class Support:
             )
         ]
 
-    def base_load(self, base) -> list[tuple[str, float, float]]:
+    def base_load(self, base: BaseExcitation) -> list[tuple[str, float, float]]:
         """(DOF, sin coefficient, cos coefficient) [N] of the foundation forcing ``k y_s + c y_s'`` for
         ``y_s = A sin(w t)`` along the base's axes."""
         w = 2 * np.pi * base.frequency_hz
@@ -51,7 +60,7 @@ class Support:
         return out
 
 
-def supports_from_params(p) -> list[Support]:
+def supports_from_params(p: RotorParams) -> list[Support]:
     k = np.array([p.support_stiffness_x, p.support_stiffness_y])
     c = np.array([p.support_damping_x, p.support_damping_y])
     return [Support(p.support_mass_kg, k, c, side=side) for side in ("left", "right")]

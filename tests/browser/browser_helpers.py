@@ -147,3 +147,27 @@ def click_run(page, timeout_s=20.0):
                 return
             page.wait_for_timeout(100)
     raise AssertionError(f"Run did not start a run: {status_text(page)!r}")
+
+
+def open_offline(browser, path, settle_ms: int = 1500) -> dict:
+    """Open a saved report in a fresh context with every non-file request blocked and recorded; returns what
+    happened: {canvases, errors (console), external (requests that left the file), failed}."""
+    ctx = browser.new_context()
+    page = ctx.new_page()
+    seen = dict(errors=[], external=[], failed=[])
+    page.on("console", lambda m: seen["errors"].append(m.text) if m.type == "error" else None)
+    page.on("requestfailed", lambda r: seen["failed"].append(r.url))
+
+    def route(r):
+        if r.request.url.startswith("file:"):
+            r.continue_()
+        else:
+            seen["external"].append(r.request.url)
+            r.abort()
+
+    page.route("**/*", route)
+    page.goto(path.as_uri())
+    page.wait_for_timeout(settle_ms)
+    seen["canvases"] = page.locator("canvas").count()
+    ctx.close()
+    return seen

@@ -4,7 +4,15 @@ import time
 import urllib.request
 
 import pytest  # noqa: E402
-from browser_helpers import ORBIT_POINTS_JS, click_run, move_slider, open_dashboard, status_text, wait_points
+from browser_helpers import (
+    ORBIT_POINTS_JS,
+    click_run,
+    move_slider,
+    open_dashboard,
+    open_offline,
+    status_text,
+    wait_points,
+)
 
 pytestmark = pytest.mark.browser
 
@@ -75,20 +83,6 @@ def test_report_download_opens_offline(server, browser, tmp_path):
     dl.value.save_as(path)
     page.close()
     assert "Combination-resonance table" in path.read_text()
-    ctx = browser.new_context()
-    off = ctx.new_page()
-    errors, external = [], []
-    off.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    off.route(
-        "**/*",
-        lambda route: (
-            route.continue_()
-            if route.request.url.startswith("file:")
-            else (external.append(route.request.url), route.abort())
-        ),
-    )
-    off.goto(path.as_uri())
-    off.wait_for_timeout(1500)
-    assert external == [] and errors == []
-    assert off.locator("canvas").count() > 0  # the plots rendered
-    ctx.close()
+    seen = open_offline(browser, path)
+    assert seen["external"] == [] and seen["errors"] == []
+    assert seen["canvases"] > 0  # the plots rendered
