@@ -3,8 +3,9 @@
 Run: python benchmarks/bench_solver.py [--steps-s 1.0] [--repeats 5] [--runup 20]
 
 Prints, all measured in this one run on this machine:
-* the current kernel and the v0.1 kernel (``legacy_kernel_v01.py``) on the same model and state, best of
-  ``--repeats``, per step and per simulated second, and their ratio;
+* the current kernel and the v0.1 kernel on the same model and state, best of ``--repeats``, per step and per
+  simulated second, and their ratio. The v0.1 kernel is read from git history (commit ``V01``, the last of
+  0.1.0) into a temporary package, so the tree keeps no copy of it;
 * the effective-stiffness solve both ways (dense inverse product vs banded LU substitution), the reason the
   kernel keeps a dense inverse;
 * first-call costs in a fresh process (compiling, then loading the numba cache);
@@ -26,7 +27,6 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-sys.path.insert(0, HERE)
 
 FIRST_CALL = r"""
 import time, json
@@ -54,9 +54,32 @@ def fresh_process_first_call(cache_dir: str) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def legacy_runner(sim):
+V01 = "7be00bf"  # rotor_core 0.1.0
+
+
+def load_v01_kernel(folder: str):
+    """rotor_core 0.1.0's integrate.py (and the contact law it imports) from git, as module ``v01.integrate``."""
+    import importlib
+
+    pkg = os.path.join(folder, "v01")
+    os.makedirs(pkg, exist_ok=True)
+    open(os.path.join(pkg, "__init__.py"), "w").close()
+    for name in ("integrate", "contact_kernel"):
+        text = subprocess.run(
+            ["git", "show", f"{V01}:rotor_core/{name}.py"],
+            cwd=os.path.join(HERE, ".."),
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+        with open(os.path.join(pkg, f"{name}.py"), "w") as fh:
+            fh.write(text)
+    sys.path.insert(0, folder)
+    return importlib.import_module("v01.integrate")
+
+
+def legacy_runner(sim, old):
     """A callable advancing a copy of sim's state n steps with the v0.1 kernel (same matrices, same law)."""
-    import legacy_kernel_v01 as old
 
     s, p = sim.system, sim.params
     bw = old.bandwidth(s.mass, s.damping, s.gyroscopic, s.stiffness)
@@ -115,14 +138,14 @@ def legacy_runner(sim):
     return run
 
 
-def steady_speed(seconds: float, repeats: int, **overrides) -> dict:
+def steady_speed(seconds: float, repeats: int, old, **overrides) -> dict:
     """Best-of-repeats us/step of the current and the v0.1 kernel, interleaved so both see the same load."""
     from rotor_core import RotorParams, Simulation
 
     p = RotorParams.preset("paper", **overrides)
     sim = Simulation(p, record_every=1000)
     sim.advance(200)  # compiled, caches hot
-    legacy = legacy_runner(sim)
+    legacy = legacy_runner(sim, old)
     legacy(200)
     n = int(round(seconds / sim.dt))
     best_new = best_old = float("inf")
@@ -252,6 +275,7 @@ def main():
                 f"{label}: import {first['import_s']:.2f} s, set-up {first['setup_s']:.2f} s, "
                 f"first 100 steps {first['first_100_steps_s']:.2f} s"
             )
+    old = load_v01_kernel(tempfile.mkdtemp(prefix="rotor_v01_"))
     for label, kw in (
         ("paper model, NE=20, 4200 rpm", {}),
         (
@@ -259,7 +283,7 @@ def main():
             dict(base_amplitude_m=2e-4, base_frequency_hz=100.0, ring_model="viscous"),
         ),
     ):
-        s = steady_speed(args.steps_s, args.repeats, **kw)
+        s = steady_speed(args.steps_s, args.repeats, old, **kw)
         print(
             f"{label}: {s['steps']} steps of {s['dt_s'] * 1e6:.2f} us: current kernel {s['us_new']:.2f} us/step "
             f"({s['s_per_sim_s_new']:.3f} s per simulated s), v0.1 kernel {s['us_old']:.2f} us/step "
