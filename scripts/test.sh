@@ -20,8 +20,10 @@ fi
 pythons=(python3)
 if [ -n "${ROTOR_TEST_PYTHONS:-}" ]; then
   read -ra pythons <<< "$ROTOR_TEST_PYTHONS"
-elif [ "${CI:-}" = true ] && command -v pyenv >/dev/null 2>&1; then
-  for p in "$(pyenv root)"/versions/3.12*/bin/python3; do [ -x "$p" ] && pythons+=("$p"); done
+elif [ "${CI:-}" = true ]; then
+  root=$( (command -v pyenv >/dev/null 2>&1 && pyenv root) || echo "${PYENV_ROOT:-$HOME/.pyenv}")
+  for p in "$root"/versions/3.12*/bin/python3; do [ -x "$p" ] && pythons+=("$p"); done
+  [ "${#pythons[@]}" -gt 1 ] || echo "note: no Python 3.12 under $root; testing python3 only"
 fi
 
 for py in "${pythons[@]}"; do
