@@ -7,6 +7,9 @@ from rotor_core import RotorParams, Simulation, build_system, coupled_modes, sta
 from rotor_core.analysis import amplitude_spectrum, spectral_peaks
 from rotor_core.modal import closed_clearance_modes
 
+# The rotor's Rayleigh damping is not in the paper; tests whose verdict rests on it state it (1% at both modes).
+XI_1PCT = dict(rayleigh_xi1=0.01, rayleigh_xi2=0.01)
+
 
 def test_static_equilibrium_balances_forces(paper):
     s = build_system(paper)
@@ -37,6 +40,7 @@ def test_static_equilibrium_without_gravity_is_zero():
 
 
 def test_coupled_modes_and_skew_ring_instability(paper):
+    """Rayleigh xi = 1% (stated: at 3% the closed-clearance backward modes are damped enough to be stable)."""
     m = coupled_modes(paper)
     assert m.stable
     flexible = m.frequencies_hz[m.frequencies_hz > 1]
@@ -47,7 +51,10 @@ def test_coupled_modes_and_skew_ring_instability(paper):
     assert not cc.stable
     assert all(cc.whirl[i] == "backward" for i in cc.unstable_modes())
     # the passive ring and the skew ring without loss are stable in the same linearisation
-    for q in (RotorParams.preset("paper", ring_model="viscous"), RotorParams.preset("paper", loss_factor=0.0)):
+    for q in (
+        RotorParams.preset("paper", ring_model="viscous", **XI_1PCT),
+        RotorParams.preset("paper", loss_factor=0.0, **XI_1PCT),
+    ):
         assert closed_clearance_modes(q)[0].stable
 
 
@@ -79,12 +86,12 @@ def test_auto_discard_earns_a_settled_window():
 def test_wandering_response_is_not_called_settled():
     """The paper's skew ring at 300 rpm: the shaft keeps wandering in the clearance, window to window by a few
     per cent (the passive ring settles to an exactly periodic orbit). It must be reported as such."""
-    p = RotorParams.preset("paper", speed_rpm=300.0)
+    p = RotorParams.preset("paper", speed_rpm=300.0, **XI_1PCT)
     r = Simulation(p).run(duration_s=1.0, max_discard_s=4.0)
     assert not r.diverged
     assert r.settled == (r.settle_change <= 0.01)
     assert r.settle_change > 0.01
-    q = Simulation(RotorParams.preset("passive", speed_rpm=300.0)).run(duration_s=1.0, max_discard_s=4.0)
+    q = Simulation(RotorParams.preset("passive", speed_rpm=300.0, **XI_1PCT)).run(duration_s=1.0, max_discard_s=4.0)
     assert q.settled and q.settle_change < 1e-3
 
 
@@ -108,12 +115,12 @@ def test_base_excitation_below_isolation_moves_rotor_with_foundation():
 
 
 def test_paper_skew_ring_diverges_cleanly_and_passive_ring_does_not():
-    p = RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=80.0)
+    p = RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=80.0, **XI_1PCT)
     r = Simulation(p).run(duration_s=0.5)
     assert r.diverged and not r.settled
     assert 0 < r.diverged_at_s < 3.0
     assert "backward" in r.divergence_reason and "viscous" in r.divergence_reason
-    q = RotorParams.preset("passive", base_amplitude_m=2e-4, base_frequency_hz=80.0)
+    q = RotorParams.preset("passive", base_amplitude_m=2e-4, base_frequency_hz=80.0, **XI_1PCT)
     rq = Simulation(q).run(duration_s=0.5)
     assert not rq.diverged and rq.settled
     assert rq.pp(f"shaft[{rq.node}].y") < 5e-3

@@ -27,8 +27,8 @@ def test_page_loads_without_console_errors(server, browser):
 
 
 def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser):
-    errors = []
-    page = open_dashboard(browser, server["url"], errors)
+    errors, failed = [], []
+    page = open_dashboard(browser, server["url"], errors, failed)
     assert page.evaluate(ORBIT_POINTS_JS) == 0
     t0 = time.time()
     move_slider(page, 0, 0.25)  # shaft speed to ~5000 rpm
@@ -43,7 +43,7 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
     while "done" not in status_text(page) and time.time() - t0 < 60:
         page.wait_for_timeout(100)
     assert "done" in status_text(page)
-    assert errors == []
+    assert errors == [], f"console errors {errors[:3]}; failed requests {sorted(set(failed))[:5]}"
     page.close()
 
 

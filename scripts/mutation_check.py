@@ -1,0 +1,108 @@
+"""Wrong physics must fail the tests: apply each edit below to a copy of the repository, run the test suite
+there, and report whether it failed (the edit was caught).
+
+Run: python scripts/mutation_check.py [--only NAME,...] [--pytest-args "-x -q"]
+Prints one line per edit and a last line "N of M caught"; exits 1 if any edit survives. Not part of CI (it
+runs the suite once per edit); its duration is printed at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# name: (file, exact text, replacement) -- each a physically wrong model
+MUTATIONS = {
+    "gyroscopic matrix doubled": (
+        "rotor_core/elements/shaft.py",
+        "G += w * rhoIp * (np.outer(a_phi, a_psi) - np.outer(a_psi, a_phi))",
+        "G += 2 * w * rhoIp * (np.outer(a_phi, a_psi) - np.outer(a_psi, a_phi))",
+    ),
+    "base c*y' dropped": (
+        "rotor_core/elements/support.py",
+        "self.damping[axis] * weight * w))",
+        "0.0 * self.damping[axis] * weight * w))",
+    ),
+    "skew sign flipped": (
+        "rotor_core/elements/rings.py",
+        "return np.array([[k, -k * e], [k * e, k]])",
+        "return np.array([[k, k * e], [-k * e, k]])",
+    ),
+    "cage ratio +3%": (
+        "rotor_core/elements/ball_bearing.py",
+        "return self.b_n / self.n_balls",
+        "return 1.03 * self.b_n / self.n_balls",
+    ),
+    "rotary inertia dropped": (
+        "rotor_core/elements/shaft.py",
+        "+ rhoId * (np.outer(a_phi, a_phi) + np.outer(a_psi, a_psi))",
+        "+ 0.0 * rhoId * (np.outer(a_phi, a_phi) + np.outer(a_psi, a_psi))",
+    ),
+    "bearing damping off": (
+        "rotor_core/elements/ball_bearing.py",
+        "Block(pair, damping=two_point(np.eye(2) * self.damping))",
+        "Block(pair, damping=two_point(np.eye(2) * 0.0 * self.damping))",
+    ),
+    "ring loss factor halved": (
+        "rotor_core/elements/rings.py",
+        "p.ring_model, p.ring_stiffness, p.loss_factor,",
+        "p.ring_model, p.ring_stiffness, 0.5 * p.loss_factor,",
+    ),
+}
+
+
+def copy_repo(dest: str) -> None:
+    ignore = shutil.ignore_patterns(".git", ".venv*", "__pycache__", ".pytest_cache", "*.egg-info", "out")
+    shutil.copytree(ROOT, dest, ignore=ignore, dirs_exist_ok=True)
+
+
+def apply(dest: str, file: str, old: str, new: str) -> None:
+    path = os.path.join(dest, file)
+    with open(path) as fh:
+        text = fh.read()
+    if text.count(old) != 1:
+        raise SystemExit(f"mutation target not found exactly once in {file}: {old!r} (the code moved: update the list)")
+    with open(path, "w") as fh:
+        fh.write(text.replace(old, new))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", help="comma-separated subset of the edit names")
+    ap.add_argument("--pytest-args", default="-x -q -p no:cacheprovider", help="arguments for each pytest run")
+    args = ap.parse_args()
+    names = [n.strip() for n in args.only.split(",")] if args.only else list(MUTATIONS)
+    t_all = time.perf_counter()
+    caught = 0
+    for name in names:
+        file, old, new = MUTATIONS[name]
+        with tempfile.TemporaryDirectory(prefix="mutant_") as d:
+            copy_repo(d)
+            apply(d, file, old, new)
+            env = dict(os.environ, PYTHONPATH=d, NUMBA_CACHE_DIR=os.path.join(d, ".numba"))
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [sys.executable, "-m", "pytest", *args.pytest_args.split()],
+                cwd=d,
+                env=env,
+                capture_output=True,
+                text=True,
+            )
+            wall = time.perf_counter() - t0
+        failed = proc.returncode not in (0, 5)
+        caught += failed
+        first = next((ln for ln in proc.stdout.splitlines() if ln.startswith("FAILED")), "")
+        print(f"{'caught ' if failed else 'SURVIVED'} {name:28s} {wall:5.0f} s  {first[:110]}", flush=True)
+    print(f"{caught} of {len(names)} caught ({time.perf_counter() - t_all:.0f} s)")
+    return 0 if caught == len(names) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

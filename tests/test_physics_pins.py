@@ -1,0 +1,165 @@
+"""Closed forms that pin the model's physics, each chosen to fail on one wrong model (named in its docstring).
+
+`scripts/mutation_check.py` applies those wrong models to a copy of the code and checks this suite fails on
+each. Every test that depends on an assumption the paper leaves open sets it explicitly.
+"""
+
+import numpy as np
+import pytest
+
+from rotor_core import RotorParams, Simulation, build_system, shaft_modes
+from rotor_core.analysis import amplitude_spectrum, combination_table, spectral_peaks
+from rotor_core.elements import rings_from_params
+from rotor_core.elements.shaft import shaft_from_params
+
+
+def test_rigid_tube_mass_and_rotary_inertia_closed_form():
+    """The consistent mass reproduces rigid motion exactly: translation gives rho A L, a rigid tilt about
+    midspan gives rho A L^3 / 12 + rho I L (translation of the sections plus their own rotary inertia).
+    Catches: rotary inertia dropped (-1.2% here), a wrong mass density or element length."""
+    p = RotorParams.preset("paper")
+    sh = shaft_from_params(p)
+    z = sh.node_z_m - p.length_m / 2
+    translate = np.zeros(sh.n_dof)
+    translate[0::4] = 1.0
+    tilt = np.zeros(sh.n_dof)
+    tilt[0::4] = z  # x = z psi
+    tilt[3::4] = 1.0  # psi
+    rho_a = p.density_kg_m3 * sh.section.area_m2
+    rho_i = p.density_kg_m3 * sh.section.second_moment_m4
+    assert translate @ sh.mass @ translate == pytest.approx(rho_a * p.length_m, rel=1e-12)
+    assert tilt @ sh.mass @ tilt == pytest.approx(rho_a * p.length_m**3 / 12 + rho_i * p.length_m, rel=1e-10)
+    assert tilt @ sh.stiffness @ tilt == pytest.approx(0.0, abs=1e-6)  # rigid motion stores no energy
+
+
+def test_gyroscopic_split_of_a_rigid_rotor_on_isotropic_springs():
+    """A rigid rotor (polar inertia Ip, transverse Id about its centre) on springs k at both ends, spinning at
+    Omega: its conical modes solve Id w^2 -+ Ip Omega w - k L^2 / 2 = 0 (forward +, backward -). The shaft is
+    made nearly rigid (E at its upper bound) and the springs soft, so bending adds < 1e-3.
+    Catches: a gyroscopic matrix doubled, halved or of the wrong sign (forward and backward swap)."""
+    k, rpm = 2e5, 12000.0
+    p = RotorParams.preset("paper", youngs_modulus_pa=1e12, n_elements=10)
+    m = shaft_modes(p, end_stiffness=k, speed_rpm=rpm)
+    sh = shaft_from_params(p)
+    mass = sh.mass_kg
+    r1, r2, length = p.inner_radius_m, p.outer_radius_m, p.length_m
+    ip = mass * (r1**2 + r2**2) / 2
+    i_d = mass * (r1**2 + r2**2) / 4 + mass * length**2 / 12
+    omega = rpm * 2 * np.pi / 60
+    k_theta = k * length**2 / 2
+    fwd = (ip * omega + np.sqrt((ip * omega) ** 2 + 4 * i_d * k_theta)) / (2 * i_d) / (2 * np.pi)
+    bwd = (-ip * omega + np.sqrt((ip * omega) ** 2 + 4 * i_d * k_theta)) / (2 * i_d) / (2 * np.pi)
+    got = {
+        w: [f for f, ww in zip(m.frequencies_hz, m.whirl) if ww == w and 1.0 < f < 2 * fwd]
+        for w in ("forward", "backward")
+    }
+    assert min(got["forward"], key=lambda f: abs(f - fwd)) == pytest.approx(fwd, rel=1e-3)
+    assert min(got["backward"], key=lambda f: abs(f - bwd)) == pytest.approx(bwd, rel=1e-3)
+    assert fwd / bwd > 1.15  # a split of 21%: a gyroscopic term off by 10% would move it far beyond 1e-3
+
+
+def test_base_motion_reaches_the_support_through_spring_and_damper():
+    """The support on its foundation spring k and damper c, shaken by y_s = A sin(w t), with the ring made so
+    soft (100 N/m, gravity off) that the rotor barely loads it: an SDOF whose transmissibility is
+    sqrt((k^2 + (c w)^2) / ((k - m w^2)^2 + (c w)^2)). At 1000 Hz with c = 1e5 N s/m, c w = 1.26 k: without the
+    c y_s' part of the forcing the amplitude would be 38% low. Catches: c y_s' dropped, k y_s dropped, the
+    base load on the wrong DOFs."""
+    k, c, m, f = 5e8, 1e5, 10.0, 1000.0
+    p = RotorParams.preset(
+        "passive",
+        ring_stiffness=1e2,
+        gravity_m_s2=0.0,
+        support_stiffness_y=k,
+        support_damping_y=c,
+        support_mass_kg=m,
+        base_amplitude_m=1e-6,
+        base_frequency_hz=f,
+        speed_rpm=0.0,
+    )
+    sim = Simulation(p, record=["support_left.y", "support_right.y"])
+    sim.advance_time(0.02)  # zeta = 0.7: the transient is gone after a few periods
+    c_out = sim.advance_time(0.02)
+    w = 2 * np.pi * f
+    exact = 1e-6 * np.sqrt((k**2 + (c * w) ** 2) / ((k - m * w**2) ** 2 + (c * w) ** 2))
+    for j in range(2):
+        assert 0.5 * np.ptp(c_out.values[:, j]) == pytest.approx(exact, rel=5e-3)
+
+
+@pytest.mark.parametrize("model", ["skew", "viscous"])
+def test_ring_work_per_cycle_against_closed_forms(model):
+    """Energy a ring takes out of a motion u(t) of amplitude r at w over one cycle, D = integral of F . du:
+    skew (eq. 10): +2 pi k1 eta r^2 for forward whirl, -2 pi k1 eta r^2 for backward (it feeds it), 0 for a
+    straight line; viscous c = eta k1 / w_ref: 2 pi c w r^2 for a circle, pi c w r^2 for a line. Built from the
+    parameters as the model builds its rings. Catches: the skew sign flipped, the loss factor halved, the
+    viscous ring's reference frequency or damping wrong."""
+    eta, k1, f_ref, r = 0.12, 1.5e6, 75.0, 1e-5
+    p = RotorParams.preset("paper", ring_model=model, loss_factor=eta, ring_stiffness=k1, ring_reference_hz=f_ref)
+    ring = rings_from_params(p)[0]
+    K, C = ring.stiffness_matrix(), ring.damping_matrix()
+    w = 2 * np.pi * 60.0
+    t = np.linspace(0, 2 * np.pi / w, 20001)
+    motions = {
+        "forward": (np.cos(w * t), np.sin(w * t)),
+        "backward": (np.cos(w * t), -np.sin(w * t)),
+        "line": (np.cos(w * t), 0 * t),
+    }
+    c_eq = eta * k1 / (2 * np.pi * f_ref)
+    expected = {
+        "skew": {"forward": 2 * np.pi * k1 * eta * r**2, "backward": -2 * np.pi * k1 * eta * r**2, "line": 0.0},
+        "viscous": {
+            "forward": 2 * np.pi * c_eq * w * r**2,
+            "backward": 2 * np.pi * c_eq * w * r**2,
+            "line": np.pi * c_eq * w * r**2,
+        },
+    }[model]
+    for name, (ux, uy) in motions.items():
+        u = r * np.vstack([ux, uy])
+        du = np.gradient(u, t, axis=1)
+        force = K @ u + C @ du
+        work = np.trapezoid(np.sum(force * du, axis=0), t)
+        assert work == pytest.approx(expected[name], rel=1e-6, abs=1e-9 * abs(expected["forward"]))
+
+
+def test_bearing_damper_acts_between_shaft_end_and_outer_ring(paper):
+    """A unit velocity of the left shaft end alone pulls its outer ring with -c (c = 300 N s/m): the damper of
+    eqs. 5-6 sits between those two DOFs, and nothing else damps that pair. Catches: bearing damping off or on
+    the wrong DOFs."""
+    s = build_system(paper)
+    d = s.dofs
+    v = np.zeros(s.n_dof)
+    v[d.shaft(0, "x")] = 1.0
+    force = s.damping @ v
+    assert force[d.body("left", "outer_ring", "x")] == pytest.approx(-paper.bearing_damping, rel=1e-12)
+    assert force[d.body("left", "outer_ring", "y")] == 0.0 and force[d.body("left", "support", "x")] == 0.0
+
+
+def test_vc_tone_at_300_rpm_within_half_a_percent():
+    """Paper Fig. 6 (passive ring, Rayleigh xi = 1%): at 300 rpm the ball-pass tone sits at B_N f_rot = 16 Hz.
+    A 4 s record (0.25 Hz bins, peak refined by a parabola) resolves it to 0.5%. Catches: the cage speed off
+    by 3% (the tone would move 0.48 Hz)."""
+    p = RotorParams.preset("passive", speed_rpm=300.0, rayleigh_xi1=0.01, rayleigh_xi2=0.01)
+    r = Simulation(p).run(duration_s=4.0, discard_s=2.0)
+    assert not r.diverged
+    f, a = amplitude_spectrum(r.t, r.orbit()[0])
+    f_vc = p.b_n_used * 5.0
+    tone = min(spectral_peaks(f, a), key=lambda pk: abs(pk["freq_hz"] - f_vc))
+    assert tone["freq_hz"] == pytest.approx(f_vc, rel=5e-3)
+
+
+def test_tone_labels_with_incommensurate_frequencies():
+    """f_base = 97.3 Hz against f_vc = 224 Hz share no small common divisor, so a tone is explained only by its
+    own combination: the true combinations are labelled exactly, tones at unrelated frequencies are left
+    unexplained (a labeller that explained everything would fail here)."""
+    f_base, f_vc = 97.3, 224.0
+    truth = {(1, 0): 2e-6, (0, 1): 3e-6, (-2, 1): 5e-7, (-1, 1): 8e-7, (3, -1): 4e-7}
+    strays = [41.7, 263.9]
+    t = np.arange(0, 2.0, 1 / 8000)
+    x = sum(a * np.sin(2 * np.pi * (m * f_base + n * f_vc) * t) for (m, n), a in truth.items())
+    x = x + sum(6e-7 * np.sin(2 * np.pi * fs * t) for fs in strays)
+    f, a = amplitude_spectrum(t, x)
+    rows = combination_table({"x": spectral_peaks(f, a, rel_height=0.02)}, f_base, f_vc, None, tol_hz=0.5)
+    labelled = {(r["m"], r["n"]) for r in rows if r["relation"]}
+    assert labelled == set(truth)
+    for fs in strays:
+        row = min(rows, key=lambda r: abs(r["freq_hz"] - fs))
+        assert row["relation"] is None
