@@ -14,6 +14,7 @@ import sys
 from typing import Never
 
 import numpy as np
+import param
 
 from . import paper
 from .params import FIELDS, RotorParams, flag_params
@@ -79,7 +80,38 @@ def _add_common(sp, speed=True) -> None:
     _flag(sp, "n_elements")
     _flag(sp, "ring_model")
     _flag(sp, "loss_factor")
+    sp.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="any other RotorParams parameter, e.g. --set rayleigh_xi1=0.02 (repeatable; 'none' for a "
+        "derived default such as b_n)",
+    )
     sp.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def parse_setting(item: str):
+    """'NAME=VALUE' for --set: (name, value typed as the parameter takes it; 'none' for a derived default)."""
+    if "=" not in item:
+        raise BadInput(f"--set: expected NAME=VALUE, got {item!r}")
+    name, text = (part.strip() for part in item.split("=", 1))
+    if name not in RotorParams.param or name == "name":
+        raise BadInput(f"--set: unknown parameter {name!r}")
+    par = RotorParams.param[name]
+    if text.lower() == "none" and getattr(par, "allow_None", False):
+        return name, None
+    if isinstance(par, param.Selector):
+        return name, text
+    try:
+        value = float(text)
+    except ValueError:
+        raise BadInput(f"--set {name}: must be a number, got {text!r}") from None
+    if isinstance(par, param.Integer):
+        if not value.is_integer():
+            raise BadInput(f"--set {name}: takes whole numbers, got {text!r}")
+        return name, int(value)
+    return name, value
 
 
 def _params_from(args) -> RotorParams:
@@ -88,6 +120,9 @@ def _params_from(args) -> RotorParams:
         value = getattr(args, name, None)
         if value is not None:
             set_param(p, name, value, flag)
+    for item in getattr(args, "set", None) or []:
+        name, value = parse_setting(item)
+        set_param(p, name, value, f"--set {name}")
     try:
         p.check()
     except ValueError as e:
@@ -112,6 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.0,
         help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)",
     )
+
+    st = sub.add_parser(
+        "statics", help="the static equilibrium under gravity: sag, ring and support offsets, ball loads"
+    )
+    _add_common(st, speed=False)
 
     s = sub.add_parser("simulate", help="one time simulation to steady state, with its spectrum")
     _add_common(s)
@@ -212,6 +252,31 @@ def _modes_command(args) -> int:
     return EXIT_OK
 
 
+def _statics_command(args) -> int:
+    from .assembly import build_system
+    from .statics import static_equilibrium, static_report
+
+    p = _params_from(args)
+    system = build_system(p)
+    out = static_report(system, static_equilibrium(system))
+    out.update(b_n=p.b_n_used, ring_model=p.ring_model, gravity_m_s2=p.gravity_m_s2)
+    if args.json:
+        print(json.dumps(out))
+        return EXIT_OK
+    mid = len(out["shaft_y_m"]) // 2
+    print(f"static equilibrium ({p.ring_model} ring, g = {p.gravity_m_s2:g} m/s^2), residual {out['residual_n']:.2g} N")
+    print(f"  shaft y at the ends {out['shaft_y_m'][0] * 1e6:.2f} um, at midspan {out['shaft_y_m'][mid] * 1e6:.2f} um")
+    for k, side in enumerate(("left", "right")):
+        dx, dy = out["bearing_relative_m"][k]
+        loads = ", ".join(f"{f:.1f}" for f in out["ball_loads_n"][k] if f > 0)
+        print(
+            f"  {side} bearing: shaft - outer ring ({dx * 1e6:.3f}, {dy * 1e6:.3f}) um; loaded balls {loads} N; "
+            f"outer ring ({out['ring_x_m'][k] * 1e6:.2f}, {out['ring_y_m'][k] * 1e6:.2f}) um, "
+            f"support y {out['support_y_m'][k] * 1e6:.3f} um"
+        )
+    return EXIT_OK
+
+
 def _parse_node(text: str, p: RotorParams) -> int:
     if text == "mid":
         return p.middle_node
@@ -236,7 +301,9 @@ def _simulate_command(args) -> int:
         raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
     if args.report and not args.report.endswith(".html"):
         raise BadInput(f"--report: must name a .html file, got {args.report!r}")
-    sim = Simulation(p, record="all" if args.out else "node", node=node)
+    nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
+    record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
+    sim = Simulation(p, record=record, node=node)
     bar = _progress_bar(args, "simulate")
     result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
     if bar:
@@ -470,6 +537,7 @@ def _float_or_bad(text: str, flag: str) -> float:
 
 
 COMMANDS = {
+    "statics": _statics_command,
     "modes": _modes_command,
     "simulate": _simulate_command,
     "sweep": _sweep_command,

@@ -51,11 +51,11 @@ class RotorParams(param.Parameterized):
     outer_race_radius_m = param.Number(0.0639, bounds=(1e-3, 1.0), doc="Outer race radius R [m].")
     bearing_damping = param.Number(300.0, bounds=(0.0, 1e6), doc="Bearing viscous damping c [N s/m].")
     b_n = param.Number(
-        None,
+        3.2,
         allow_None=True,
         bounds=(0.1, 40.0),
-        doc="VC ratio B_N = f_vc / f_rot [-]; None: from geometry, N r / (r + R). The paper uses 3.2 "
-        "(geometry gives 3.085).",
+        doc="VC ratio B_N = f_vc / f_rot [-]; None: from geometry, N r / (r + R). Default 3.2, the value the "
+        "paper uses throughout (f_vc = 224 Hz at 4200 rpm); its own radii give 3.085 (the 'geometric' preset).",
     )
     cage_angle0_deg = param.Number(
         0.0, bounds=(-360.0, 360.0), doc="Cage angle at t = 0 [deg] (ball 1 at this angle from +X)."

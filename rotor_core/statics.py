@@ -81,3 +81,26 @@ def centre_free_directions(system: CoupledSystem, X: np.ndarray, rcond: float = 
         return X
     c = np.linalg.lstsq(S @ N, -(S @ X), rcond=None)[0]
     return X + N @ c
+
+
+def static_report(system: CoupledSystem, state: StaticState) -> dict:
+    """The equilibrium in numbers (JSON form of ``statics --json``): per shaft node, per bearing (left, right)."""
+    X = state.displacement
+    d = system.dofs
+    sides = ("left", "right")
+    r = system.selection @ X
+    bearings = system.bearings
+    loads = [b.ball_loads(r[2 * k], r[2 * k + 1], b.cage_angle(0.0)).tolist() for k, b in enumerate(bearings)]
+    return dict(
+        shaft_x_m=X[d.shaft_indices("x")].tolist(),
+        shaft_y_m=X[d.shaft_indices("y")].tolist(),
+        ring_x_m=[float(X[d.body(s, "outer_ring", "x")]) for s in sides],
+        ring_y_m=[float(X[d.body(s, "outer_ring", "y")]) for s in sides],
+        support_x_m=[float(X[d.body(s, "support", "x")]) for s in sides],
+        support_y_m=[float(X[d.body(s, "support", "y")]) for s in sides],
+        bearing_relative_m=r.reshape(-1, 2).tolist(),
+        ball_loads_n=loads,
+        bearing_forces_n=state.bearing_forces.tolist(),
+        residual_n=state.residual_n,
+        iterations=state.iterations,
+    )

@@ -89,6 +89,59 @@ def test_simulate_json_contract_and_out_file(tmp_path):
         assert "params_json" in z
 
 
+def test_statics_json_carries_the_weight_through_the_balls(capsys):
+    """The rotor's weight (shaft + inner rings) goes through the loaded balls, half per bearing, and the whole
+    weight through the support springs; the shaft ends sit centred on their outer rings."""
+    from rotor_core import RotorParams
+
+    assert main(["statics", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    p = RotorParams.preset("paper")
+    rotor = (
+        p.density_kg_m3 * np.pi * (p.outer_radius_m**2 - p.inner_radius_m**2) * p.length_m + 2 * p.inner_ring_mass_kg
+    ) * p.gravity_m_s2
+    for loads in d["ball_loads_n"]:
+        assert len(loads) == p.n_balls and sum(1 for f in loads if f > 0) == 1  # one ball at 270 deg
+        assert sum(loads) == pytest.approx(rotor / 2, rel=1e-8)
+    total = rotor + 2 * (p.outer_ring_mass_kg + p.support_mass_kg) * p.gravity_m_s2
+    assert -p.support_stiffness_y * sum(d["support_y_m"]) == pytest.approx(total, rel=1e-8)
+    assert all(abs(dx) < 1e-12 for dx, _ in d["bearing_relative_m"])
+    assert len(d["shaft_y_m"]) == p.n_elements + 1 and d["b_n"] == 3.2
+
+
+def test_set_reaches_any_parameter_and_simulate_reports_the_bearing_nodes(capsys):
+    assert (
+        main(
+            [
+                "simulate",
+                "--ring",
+                "viscous",
+                "--f-base",
+                "100",
+                "--amplitude",
+                "2e-4",
+                "--duration",
+                "0.3",
+                "--set",
+                "rayleigh_xi1=0.03",
+                "--set",
+                "rayleigh_xi2=0.03",
+                "--set",
+                "b_n=none",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert d["b_n"] == pytest.approx(d["b_n_geometric"]) and d["b_n"] < 3.1  # b_n=none: from the geometry
+    assert [b["node"] for b in d["bearings"]] == [0, 20]
+    for b in d["bearings"]:
+        assert b["pp_y_m"] > 0 and b["peaks_y"]
+    # the model is symmetric about midspan and so is the response at the two bearings
+    assert d["bearings"][0]["pp_y_m"] == pytest.approx(d["bearings"][1]["pp_y_m"], rel=1e-6)
+
+
 def test_simulate_divergence_exits_3_with_json():
     rc, out, err = run_cli("simulate", "--f-base", "80", "--amplitude", "2e-4", "--duration", "0.5", "--json")
     assert rc == 3
@@ -152,6 +205,12 @@ def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
         (["sweep"], "sweep"),
         (["sweep", "--f-base", "1:2:x"], "--f-base"),
         (["sweep", "--set", "nonsense=3"], "--set"),
+        (["simulate", "--set", "nonsense=3"], "--set"),
+        (["simulate", "--set", "n_balls=2.5"], "--set n_balls"),
+        (["simulate", "--set", "rayleigh_xi1=7"], "--set rayleigh_xi1"),
+        (["simulate", "--set", "ring_model=rubber"], "--set ring_model"),
+        (["simulate", "--set", "loss_factor"], "--set"),
+        (["statics", "--set", "clearance_m=-1"], "--set clearance_m"),
         (["reproduce", "--out", "/tmp/x", "--only", "fig99"], "--only"),
     ],
 )

@@ -69,6 +69,7 @@ class SteadyState:
     dt_s: float
     solver_wall_s: float
     ring_model: str
+    bearings: list = field(default_factory=list)  # [{node, pp_x_m, pp_y_m, peaks_x, peaks_y}] where recorded
     spectrum: Spectrum | None = field(default=None, repr=False)
 
     @property
@@ -108,8 +109,27 @@ def tone_table(
     return as_m["x"], as_m["y"], table
 
 
+def node_response(result: SimulationResult, node: int, n_peaks: int = 12) -> dict:
+    """Peak-to-peak and spectral peaks of X and Y at one shaft node (None and [] for a diverged run)."""
+    x, y = result.orbit(node)
+    ok = not result.diverged and len(x) > 1
+    spec = window_spectrum(result.t, x, y) if ok else None
+    peaks = {}
+    for axis, a in (("x", spec.a_x_m if spec else None), ("y", spec.a_y_m if spec else None)):
+        found = spectral_peaks(spec.f_hz, a, max_peaks=n_peaks) if spec else []
+        peaks[axis] = [dict(freq_hz=pk["freq_hz"], amplitude_m=pk["amplitude"]) for pk in found]
+    return dict(
+        node=node,
+        pp_x_m=float(np.ptp(x)) if ok else None,
+        pp_y_m=float(np.ptp(y)) if ok else None,
+        peaks_x=peaks["x"],
+        peaks_y=peaks["y"],
+    )
+
+
 def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None = None) -> SteadyState:
-    """Summarise ``result`` (a :class:`~rotor_core.results.SimulationResult`) at ``node`` (default its own)."""
+    """Summarise ``result`` (a :class:`~rotor_core.results.SimulationResult`) at ``node`` (default its own),
+    and at the bearing nodes (the shaft's end nodes) when the run recorded them."""
     x, y = result.orbit(node)
     p = result.params
     ok = not result.diverged and len(x) > 1
@@ -142,6 +162,11 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
         solver_wall_s=float(result.solver_wall_s),
         ring_model=p["ring_model"],
         spectrum=spec,
+        bearings=[
+            node_response(result, j, n_peaks)
+            for j in (0, p["n_elements"])
+            if f"shaft[{j}].x" in result.dof_names and f"shaft[{j}].y" in result.dof_names
+        ],
     )
 
 

@@ -60,6 +60,12 @@ class BallBearing:
         p = self.contact_stiffness * np.where(d > 0, d, 0.0) ** 1.5
         return -np.array([np.sum(p * np.cos(th)), np.sum(p * np.sin(th))])
 
+    def ball_loads(self, dx: float, dy: float, cage_angle_rad: float) -> np.ndarray:
+        """Contact force of each ball [N] (ball i at cage + 2 pi i / N), zero where it is clear."""
+        th = self.ball_angles(cage_angle_rad)
+        d = dx * np.cos(th) + dy * np.sin(th) - self.clearance_m
+        return self.contact_stiffness * np.where(d > 0, d, 0.0) ** 1.5
+
     def contact_tangent(self, dx: float, dy: float, cage_angle_rad: float) -> np.ndarray:
         """-d(force)/d(dx, dy): the 2x2 stiffness the shaft feels [N/m]."""
         th = self.ball_angles(cage_angle_rad)
