@@ -223,10 +223,16 @@ def _modes_command(args) -> int:
         out = m.to_dict()
         out.update(model="shaft-only", end_stiffness_n_m=args.end_stiffness)
     else:
-        summary = modal_summary(p)
+        from .assembly import build_system
+        from .modal import critical_rayleigh_xi, linearise
+
+        system = build_system(p)
+        lin = linearise(system)
+        summary = modal_summary(p, system, lin.static)
         m = summary.modes
         out = summary.to_dict()
         out["paper_first_natural_hz"] = paper.FIRST_NATURAL_HZ
+        out["critical_rayleigh_xi"] = critical_rayleigh_xi(p, system, lin)
     if args.json:
         print(json.dumps(out))
         return EXIT_OK
@@ -238,6 +244,12 @@ def _modes_command(args) -> int:
     if not args.shaft_only:
         print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {paper.FIRST_NATURAL_HZ:g} Hz)")
         cc = out["closed_clearance"]
+        xi_c = out["critical_rayleigh_xi"]
+        print(
+            f"rotor Rayleigh damping assumed: xi = {100 * p.rayleigh_xi1:.3g}% / {100 * p.rayleigh_xi2:.3g}%; with "
+            "the clearance closed every mode is stable from xi = "
+            + ("0 (any)" if xi_c == 0 else "above 50%" if xi_c is None else f"{100 * xi_c:.2f}%")
+        )
         print(
             f"with the clearance closed (bearings isotropic, {cc['bearing_stiffness_n_m']:.3g} N/m): "
             + (
@@ -310,6 +322,14 @@ def _simulate_command(args) -> int:
         bar.close()
     steady = steady_state(result)
     out = steady.to_dict()
+    out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
+    out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
+    if result.diverged:  # the linearised mode that should be growing, beside the measured growth
+        from .modal import modal_summary
+
+        mode = modal_summary(p, sim.system, sim.static).predicted_growth(steady.growth_frequency_hz)
+        if mode:
+            out.update(predicted_growth_rate_1_s=mode["growth_rate_1_s"], predicted_growth_mode=mode)
     if args.out:
         result.save(args.out)
         out["out"] = args.out
@@ -328,6 +348,17 @@ def _simulate_command(args) -> int:
         )
         if result.diverged:
             print(result.divergence_reason)
+            g, pred = out["growth_rate_1_s"], out["predicted_growth_mode"]
+            if g is not None:
+                print(
+                    f"growth rate {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz"
+                    + (
+                        f"; the linearised closed-clearance {pred['whirl']} mode at {pred['freq_hz']:.1f} Hz grows at "
+                        f"{pred['growth_rate_1_s']:.1f} 1/s (Rayleigh xi {100 * p.rayleigh_xi1:.3g}%)"
+                        if pred
+                        else ""
+                    )
+                )
         else:
             print(
                 f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "

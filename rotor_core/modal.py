@@ -290,11 +290,24 @@ class ModalSummary:
 
     @property
     def closed_clearance_unstable(self) -> list[dict]:
+        """Growing modes with the clearance closed: frequency, damping ratio, whirl and growth rate Re(lambda)."""
         cc = self.closed_clearance
         return [
-            dict(freq_hz=float(cc.frequencies_hz[i]), damping_ratio=float(cc.damping_ratios[i]), whirl=cc.whirl[i])
+            dict(
+                freq_hz=float(cc.frequencies_hz[i]),
+                damping_ratio=float(cc.damping_ratios[i]),
+                whirl=cc.whirl[i],
+                growth_rate_1_s=float(cc.eigenvalues[i].real),
+            )
             for i in cc.unstable_modes()
         ]
+
+    def predicted_growth(self, freq_hz: float | None) -> dict | None:
+        """The unstable closed-clearance mode nearest ``freq_hz`` (the frequency a run grows at), or None."""
+        unstable = self.closed_clearance_unstable
+        if not unstable or freq_hz is None:
+            return None
+        return min(unstable, key=lambda u: abs(u["freq_hz"] - freq_hz))
 
     def flexible(self, n: int) -> list[dict]:
         """The first n modes above 1 Hz: {freq_hz, damping_ratio, whirl}."""
@@ -323,6 +336,34 @@ class ModalSummary:
             ),
         )
         return out
+
+
+def critical_rayleigh_xi(
+    p: RotorParams,
+    system: CoupledSystem | None = None,
+    lin: LinearisedSystem | None = None,
+    xi_max: float = 0.5,
+    tol: float = 1e-4,
+) -> float | None:
+    """The smallest common Rayleigh ratio xi1 = xi2 at which every closed-clearance mode is stable (bisection to
+    ``tol``): 0.0 when stable without rotor damping, None when still unstable at ``xi_max``. The static state
+    and bearing linearisation do not depend on damping, so they are computed once."""
+    system = system or build_system(p)
+    lin = lin or linearise(system)
+
+    def stable(xi: float) -> bool:
+        q = type(p)(**dict(p.values(), rayleigh_xi1=xi, rayleigh_xi2=xi))
+        return closed_clearance_modes(q, system=build_system(q), lin=lin)[0].stable
+
+    if stable(0.0):
+        return 0.0
+    if not stable(xi_max):
+        return None
+    lo, hi = 0.0, xi_max
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if stable(mid) else (mid, hi)
+    return hi
 
 
 def modal_summary(

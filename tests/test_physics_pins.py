@@ -163,3 +163,59 @@ def test_tone_labels_with_incommensurate_frequencies():
     for fs in strays:
         row = min(rows, key=lambda r: abs(r["freq_hz"] - fs))
         assert row["relation"] is None
+
+
+@pytest.mark.parametrize("sigma", [5.0, 12.5, 40.0])
+def test_growth_rate_of_a_growing_tone_is_recovered(sigma):
+    from rotor_core.analysis import growth_rate
+
+    t = np.arange(0, 0.8, 2e-5)  # the second half must grow by 3x or more to count (5/s: 7x)
+    x = 1e-7 * np.exp(sigma * t) * np.sin(2 * np.pi * 71 * t) - 3e-5
+    assert growth_rate(t, x) == pytest.approx(sigma, rel=0.02)
+    assert growth_rate(t, 1e-6 * np.sin(2 * np.pi * 71 * t)) is None  # bounded: no growth to report
+
+
+def test_unstable_run_reports_its_growth_and_the_mode_that_predicts_it(capsys):
+    """The paper's skew ring at f_base = 80 Hz, A = 0.2 mm, Rayleigh xi = 1% (stated): the run grows at the
+    rate of the closed-clearance backward mode near 71 Hz (linear prediction Re(lambda) ~ 11.8 1/s), within 25%,
+    and at a frequency near that mode's. Catches: a growth reported from the wrong mode, a fit of the bounded
+    forcing instead of the growth."""
+    from rotor_core.cli import main
+
+    rc = main(
+        [
+            "simulate",
+            "--f-base",
+            "80",
+            "--amplitude",
+            "2e-4",
+            "--duration",
+            "0.5",
+            "--set",
+            "rayleigh_xi1=0.01",
+            "--set",
+            "rayleigh_xi2=0.01",
+            "--json",
+        ]
+    )
+    import json
+
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 3 and d["diverged"] and d["rayleigh_xi"] == [0.01, 0.01]
+    mode = d["predicted_growth_mode"]
+    assert mode["whirl"] == "backward" and abs(mode["freq_hz"] - 71.1) < 1.0
+    assert d["growth_rate_1_s"] == pytest.approx(d["predicted_growth_rate_1_s"], rel=0.25)
+    assert abs(d["growth_frequency_hz"] - mode["freq_hz"]) < 10.0
+
+
+def test_critical_rayleigh_ratio_is_the_stability_boundary():
+    """modes' critical_rayleigh_xi: just below it a closed-clearance mode grows, just above none does."""
+    from rotor_core.modal import closed_clearance_modes, critical_rayleigh_xi
+
+    p = RotorParams.preset("paper")
+    xi = critical_rayleigh_xi(p, tol=1e-5)
+    assert 0.01 < xi < 0.1
+    below = RotorParams.preset("paper", rayleigh_xi1=xi - 2e-4, rayleigh_xi2=xi - 2e-4)
+    above = RotorParams.preset("paper", rayleigh_xi1=xi + 2e-4, rayleigh_xi2=xi + 2e-4)
+    assert not closed_clearance_modes(below)[0].stable and closed_clearance_modes(above)[0].stable
+    assert critical_rayleigh_xi(RotorParams.preset("passive")) == 0.0  # a passive ring needs no rotor damping

@@ -1,6 +1,7 @@
 """Analyses that take results (arrays, :class:`~rotor_core.results.SimulationResult`), not models."""
 
 from .combination import combination_table, explain, relation_text
+from .growth import dominant_frequency, growth_rate
 from .response import (
     amplitude_ratio,
     campbell_crossings,
@@ -21,7 +22,9 @@ __all__ = [
     "campbell_crossings",
     "combination_table",
     "every_kth",
+    "dominant_frequency",
     "explain",
+    "growth_rate",
     "peak_preserving",
     "relation_text",
     "response_peaks",

@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from ..results import SimulationResult
 
 from .combination import combination_table
+from .growth import dominant_frequency, growth_rate
 from .spectrum import amplitude_spectrum, spectral_peaks
 
 #: keys of a combination-table row in JSON output
@@ -70,6 +71,8 @@ class SteadyState:
     solver_wall_s: float
     ring_model: str
     bearings: list = field(default_factory=list)  # [{node, pp_x_m, pp_y_m, peaks_x, peaks_y}] where recorded
+    growth_rate_1_s: float | None = None  # a diverged run: exponential growth of its envelope (median of signals)
+    growth_frequency_hz: float | None = None  # ... and the frequency that grows
     spectrum: Spectrum | None = field(default=None, repr=False)
 
     @property
@@ -167,6 +170,19 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
             for j in (0, p["n_elements"])
             if f"shaft[{j}].x" in result.dof_names and f"shaft[{j}].y" in result.dof_names
         ],
+        **_growth(result),
+    )
+
+
+def _growth(result: SimulationResult) -> dict:
+    """Growth rate and frequency of a diverged run's recorded signals (median over the signals that grew)."""
+    if not result.diverged or len(result.t) < 128:
+        return {}
+    rates = [g for k in range(result.values.shape[1]) if (g := growth_rate(result.t, result.values[:, k])) is not None]
+    freqs = [f for k in range(result.values.shape[1]) if (f := dominant_frequency(result.t, result.values[:, k]))]
+    return dict(
+        growth_rate_1_s=float(np.median(rates)) if rates else None,
+        growth_frequency_hz=float(np.median(freqs)) if freqs else None,
     )
 
 
