@@ -11,6 +11,7 @@ import os
 import sys
 
 import panel as pn
+import panel.io.resources as _pn_resources
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if ROOT not in sys.path:  # served from a checkout without installing
@@ -22,6 +23,13 @@ from app.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, Tone
 with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
     CSS = _fh.read()
 pn.extension("tabulator", raw_css=[CSS], throttled=True)  # sliders report on release: one run per gesture
+
+# Served by `panel serve`, this page loads every Panel asset from the server's own /static. Panel picks where a
+# component's stylesheets come from through a process-global resource mode that its own rendering switches for a
+# moment (panel.io.resources.set_resource_mode); a component re-rendered in that moment got cdn.holoviz.org URLs
+# (seen in CI on a machine without internet: Tabulator, font-awesome, theme and alert stylesheets, 16 failed
+# requests). The dashboard never uses a CDN, so the choice is pinned to the server here.
+_pn_resources.use_cdn = lambda: False
 
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
@@ -85,7 +93,9 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
 
 
 def serve_session():
-    session = DashboardSession()
+    # the worker starts when a browser connects (onload), not on the page request: a bare GET starts no process
+    session = DashboardSession(start_worker=False)
+    pn.state.onload(session.start_worker)
     layout = build(session)
     pn.state.add_periodic_callback(session.poll, period=100)
     pn.state.on_session_destroyed(lambda ctx: session.close())

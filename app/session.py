@@ -58,10 +58,15 @@ class DashboardSession(param.Parameterized):
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
 
-    def __init__(self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, **kw) -> None:
+    def __init__(
+        self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, start_worker: bool = True, **kw
+    ) -> None:
         super().__init__(**kw)
         self.rotor = rotor or RotorParams.preset(self.preset)
-        self.worker = worker_factory()
+        self._worker_factory = worker_factory
+        self.worker = None
+        if start_worker:
+            self.start_worker()
         self.orbit = ColumnDataSource(dict(x=[], y=[]), name="orbit_source")
         self.wave = ColumnDataSource(dict(t=[], x=[], y=[]), name="wave_source")
         self.spectrum = ColumnDataSource(dict(f=[], a_x=[], a_y=[]), name="spectrum_source")
@@ -76,6 +81,11 @@ class DashboardSession(param.Parameterized):
         self._report_token = 0
         self.rotor.param.watch(self._on_param_change, LIVE_PARAMS)
         self.param.watch(self._on_preset, ["preset"])
+
+    def start_worker(self) -> None:
+        """Start this session's worker process (once)."""
+        if self.worker is None:
+            self.worker = self._worker_factory()
 
     # ------------------------------------------------------------------ requests
     def _on_param_change(self, *events) -> None:
@@ -113,11 +123,13 @@ class DashboardSession(param.Parameterized):
         self.spectrum.data = dict(f=[], a_x=[], a_y=[])
         self.table_rows = []
         self.status = f"run {self.job}: starting" + (f" (run {self.job - 1} cancelled)" if dropped else "")
+        self.start_worker()
         self.worker.send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds)))
 
     def stop(self) -> None:
         if self.running:
-            self.worker.send(msg.Cancel(self.job))
+            if self.worker is not None:
+                self.worker.send(msg.Cancel(self.job))
             self.running = False
             self.runs_cancelled += 1
             self.status = f"run {self.job}: stopped"
@@ -136,6 +148,7 @@ class DashboardSession(param.Parameterized):
             for r in ratios
         ]
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
+        self.start_worker()
         self.worker.send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
 
     def keep_orbit(self, label: str | None = None) -> None:
@@ -163,6 +176,8 @@ class DashboardSession(param.Parameterized):
     def poll(self) -> None:
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
         chunks: list[RunChunk] = []
+        if self.worker is None:
+            return
         for m in self.worker.messages():
             if isinstance(m, msg.Event) and m.job == self.job and isinstance(m.event, RunChunk):
                 chunks.append(m.event)  # merged below: one stream to the browser per poll
@@ -311,8 +326,10 @@ class DashboardSession(param.Parameterized):
     def export_report(self) -> io.BytesIO:
         """The last finished run's offline HTML report, made by the worker (see worker.report)."""
         self._report_token += 1
-        html = self.worker.request_report(f"report-{self._report_token}") if self.last_result is not None else None
+        ready = self.last_result is not None and self.worker is not None
+        html = self.worker.request_report(f"report-{self._report_token}") if ready else None
         return io.BytesIO(html or b"<html><body><p>No finished run yet.</p></body></html>")
 
     def close(self) -> None:
-        self.worker.close()
+        if self.worker is not None:
+            self.worker.close()
