@@ -45,7 +45,8 @@ class DofMap:
             raise ValueError("two bodies declare the same DOF name")
         self.names = names
         self._index = {n: i for i, n in enumerate(names)}
-        self.shaft_nodes = [j for j in range(len(names)) if f"{node_name(j)}.x" in self._index]
+        body_names = {b.name for b in self.bodies}
+        self.shaft_nodes = [j for j in range(len(self.bodies)) if node_name(j) in body_names]
         self.n_elements = len(self.shaft_nodes) - 1
 
     @classmethod

@@ -381,8 +381,9 @@ def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibil
     return figs
 
 
-def _spread_over(cases, ring, group_key, x_key):
-    """Per value of group_key: (max - min) / mean of the transmissibility over x_key, bounded cases only."""
+def _spread_over(cases, ring, group_key):
+    """Per value of group_key: (max - min) / mean of the transmissibility over the other swept parameter,
+    bounded cases only."""
     out = {}
     for g in sorted(
         {c["overrides"][group_key] for c in by_ring(cases, ring) if c["overrides"].get("base_amplitude_m", 0) > 0}
@@ -418,7 +419,7 @@ def fig11_section(cases):
         text = f"{ring} ring: {diverged_count(cs)} of {len(cs)} cases diverged"
         if ok and ref and ref.get("status") == "ok":
             best = max(ok, key=lambda c: c["transmissibility_y"])
-            spread = _spread_over(cases, ring, "base_frequency_hz", "base_amplitude_m")
+            spread = _spread_over(cases, ring, "base_frequency_hz")
             text += (
                 f"; fixed-foundation p-p y {ref['pp_y_m'] * 1e6:.3f} um; largest transmissibility "
                 f"{best['transmissibility_y']:.3g} at {best['overrides']['base_frequency_hz']:.0f} Hz "
@@ -448,7 +449,7 @@ def fig14_section(cases):
     figs += ratio_figures(cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "transmissibility vs A")
     texts = []
     for ring in rings_of(cases):
-        spread = _spread_over(cases, ring, "base_frequency_hz", "base_amplitude_m")
+        spread = _spread_over(cases, ring, "base_frequency_hz")
         texts.append(
             f"{ring} ring: {diverged_count(by_ring(cases, ring))} of {len(by_ring(cases, ring))} cases "
             "diverged"
