@@ -17,7 +17,7 @@ import numpy as np
 import param
 
 from . import paper
-from .params import FIELDS, RotorParams, flag_params
+from .params import FIELDS, RotorParams, assumption_text, flag_params
 from .results import divergence_explanation
 
 #: sweep flags: the parameter flags of every command, but the time step (a sweep sets it per case)
@@ -323,6 +323,7 @@ def _simulate_command(args) -> int:
     steady = steady_state(result)
     out = steady.to_dict()
     out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
+    out["divergence_bound_m"] = p.divergence_bound_m
     out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
     if result.diverged:  # the linearised mode that should be growing, beside the measured growth
         from .modal import modal_summary
@@ -346,6 +347,7 @@ def _simulate_command(args) -> int:
             f"B_N {out['b_n']:g}, geometric {out['b_n_geometric']:.3f}), ring {p.ring_model}, "
             f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
         )
+        print(f"assumptions: {assumption_text(p)}")
         if result.diverged:
             print(result.divergence_reason)
             g, pred = out["growth_rate_1_s"], out["predicted_growth_mode"]

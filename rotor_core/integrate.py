@@ -48,8 +48,9 @@ class Status(IntEnum):
     """How a chunk ended."""
 
     OK = 0
-    DIVERGED = 1  # a state value left the bound or became non-finite
+    DIVERGED = 1  # a link coordinate (a bearing's relative displacement) left its bound: the physical verdict
     NEWTON_FAILED = 2  # the link forces could not be balanced within newton_max iterations
+    NUMERIC_GUARD = 3  # some DOF left the numerical guard or became non-finite
 
 
 class Banded(NamedTuple):
@@ -93,7 +94,8 @@ class Links(NamedTuple):
 class Controls(NamedTuple):
     beta: float
     gamma: float
-    limit: float  # |x| bound [m or rad] past which a step counts as divergence
+    limit: float  # |x| guard [m or rad] on every DOF (numerics, not physics)
+    link_limit: float  # |r| bound [m] on every link coordinate past which the run has diverged
     newton_tol: float  # [m], on the link coordinates
     newton_max: int
     refactor_tol: float

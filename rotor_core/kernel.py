@@ -144,8 +144,9 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
 
     ``state.link_history`` (3 x m) holds r at the last three steps (Newton's extrapolated start); it is read and
     updated, so a run split into chunks is bit-for-bit the same as one run. Records x[rec.idx] every
-    rec.every-th step (global step index). A step fails when any |x| (m or rad) exceeds ``ctl.limit`` or is
-    not finite (:attr:`Status.DIVERGED`), or Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
+    rec.every-th step (global step index). A step ends the run when a link coordinate exceeds
+    ``ctl.link_limit`` (:attr:`Status.DIVERGED`), when any |x| (m or rad) exceeds ``ctl.limit`` or is not finite
+    (:attr:`Status.NUMERIC_GUARD`), or when Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
     iterations (:attr:`Status.NEWTON_FAILED`).
     Returns (status, steps_done, n_recorded, total_newton_iterations).
     """
@@ -279,6 +280,10 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
             return Status.NEWTON_FAILED, k, n_rec, total_it
         # New state: x = x_lin + Z g; Newmark updates of a and v.
         bad = False
+        escaped = False
+        for i in range(m):
+            if not (abs(r[i]) < ctl.link_limit):
+                escaped = True
         for i in range(n):
             xn = xl[i]
             for j in range(m):
@@ -298,6 +303,9 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
             rec.t[n_rec] = t
             n_rec += 1
         if bad:
+            _store(hist, r, r_old, r_old2)
+            return Status.NUMERIC_GUARD, k + 1, n_rec, total_it
+        if escaped:
             _store(hist, r, r_old, r_old2)
             return Status.DIVERGED, k + 1, n_rec, total_it
     _store(hist, r, r_old, r_old2)

@@ -26,7 +26,7 @@ from .statics import StaticState, link_tangent, static_equilibrium
 class Modes:
     frequencies_hz: np.ndarray  # damped natural frequencies, ascending, one per whirl-pair member
     damping_ratios: np.ndarray  # -Re(lambda) / |lambda|; negative: the mode grows
-    whirl: list  # "forward" | "backward" | "planar" (no clear direction) | "rigid"
+    whirl: list  # "forward" | "backward" | "planar" (no clear direction) | "rigid" | "relaxation" (listed last)
     eigenvalues: np.ndarray  # lambda [1/s], Im >= 0
     shapes: np.ndarray  # displacement part of the eigenvectors, columns
     speed_rpm: float
@@ -80,24 +80,42 @@ def modes_of(
     sigma^2 / (2 omega^2), below 1e-9 for any mode above 1 Hz.
     """
     n = M.shape[0]
-    Minv = scipy.linalg.solve(M, np.eye(n), assume_a="sym")
-    singular = np.linalg.matrix_rank(Minv @ K) < n
-    Ks = K + RIGID_SHIFT_RAD_S**2 * M if singular else K
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ Ks
-    A[n:, n:] = -Minv @ C
-    lam, vec = scipy.linalg.eig(A)
+    massless = ~np.any(M != 0.0, axis=1)
+    if massless.any():
+        lam, vec = _state_space_with_massless(M, C, K, massless)
+        singular = False
+    else:
+        Minv = scipy.linalg.solve(M, np.eye(n), assume_a="sym")
+        singular = np.linalg.matrix_rank(Minv @ K) < n
+        Ks = K + RIGID_SHIFT_RAD_S**2 * M if singular else K
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = -Minv @ Ks
+        A[n:, n:] = -Minv @ C
+        lam, vec = scipy.linalg.eig(A)
     scale = float(np.max(np.abs(lam)))
     zero_tol = max(1e-7 * scale, 3 * RIGID_SHIFT_RAD_S) if singular else 1e-7 * scale
     rigid = np.abs(lam) < zero_tol
     osc = (~rigid) & (lam.imag > zero_tol)
     real_modes = (~rigid) & (np.abs(lam.imag) <= zero_tol)
+    relax = np.zeros_like(osc)
+    if massless.any():
+        # Massless DOFs (a ring's internal nodes) add first-order relaxation modes: real eigenvalues, one each,
+        # not in pairs (and near-degenerate ones, left and right ring alike, may come as a pair with a trace of
+        # imaginary part: damping ratio above 0.99). Listed singly as "relaxation", after the vibration modes.
+        heavy = osc & (-lam.real > 0.99 * np.abs(lam))
+        relax = real_modes | heavy
+        osc = osc & ~heavy
+        real_modes = np.zeros_like(real_modes)
     sel_lam, sel_vec, kinds = [], [], []
     for i in np.flatnonzero(osc):
         sel_lam.append(lam[i])
         sel_vec.append(vec[:n, i])
         kinds.append(None)
+    for j in np.flatnonzero(relax):
+        sel_lam.append(complex(lam[j].real, 0.0))
+        sel_vec.append(vec[:n, j])
+        kinds.append("relaxation")
     # Real (overdamped) eigenvalues and rigid-body zeros come without partners: two make one mode.
     for mask, kind in ((real_modes, "overdamped"), (rigid, "rigid")):
         idx = np.flatnonzero(mask)
@@ -110,18 +128,48 @@ def modes_of(
     freqs = sel_lam.imag / (2 * np.pi)
     absl = np.abs(sel_lam)
     zeta = np.where(absl > 0, -sel_lam.real / np.where(absl > 0, absl, 1.0), 0.0)
-    order = np.lexsort((zeta, freqs))
+    order = np.lexsort((zeta, freqs, [k == "relaxation" for k in kinds]))
     shapes = np.array(sel_vec).T[:, order] if sel_vec else np.zeros((n, 0))
     whirl = []
     for k, i in enumerate(order):
         whirl.append(
             "rigid"
             if kinds[i] == "rigid"
+            else kinds[i]
+            if kinds[i] == "relaxation"
             else "planar"
             if kinds[i] == "overdamped"
             else _whirl(shapes[:, k], x_idx, y_idx)
         )
     return Modes(freqs[order], zeta[order], whirl, sel_lam[order], shapes, speed_rpm)
+
+
+def _state_space_with_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray, massless: np.ndarray):
+    """Eigenvalues and displacement eigenvectors when some DOFs (f) have no mass (a ring's internal nodes).
+
+    Their rows are first order, ``C_ff x_f' = -(K_fm x_m + K_ff x_f + C_fm x_m')``, so the state is
+    ``z = (x_m, x_f, x_m')`` (2 n_m + n_f, no infinite eigenvalues) and the eigenproblem stays a standard one:
+    ``x_f'`` is eliminated from the massive rows. Each massless DOF adds one first-order (relaxation) mode."""
+    m, f = np.flatnonzero(~massless), np.flatnonzero(massless)
+    nm, nf = len(m), len(f)
+    sub = lambda X, r, c: X[np.ix_(r, c)]  # noqa: E731
+    Cffi = scipy.linalg.solve(sub(C, f, f), np.eye(nf))
+    Cmf = sub(C, m, f)
+    Minv = scipy.linalg.solve(sub(M, m, m), np.eye(nm), assume_a="sym")
+    A = np.zeros((2 * nm + nf, 2 * nm + nf))
+    xm, xf, vm = slice(0, nm), slice(nm, nm + nf), slice(nm + nf, 2 * nm + nf)
+    A[xm, vm] = np.eye(nm)
+    A[xf, xm] = -Cffi @ sub(K, f, m)
+    A[xf, xf] = -Cffi @ sub(K, f, f)
+    A[xf, vm] = -Cffi @ sub(C, f, m)
+    A[vm, xm] = -Minv @ (sub(K, m, m) + Cmf @ A[xf, xm])
+    A[vm, xf] = -Minv @ (sub(K, m, f) + Cmf @ A[xf, xf])
+    A[vm, vm] = -Minv @ (sub(C, m, m) + Cmf @ A[xf, vm])
+    lam, vec = scipy.linalg.eig(A)
+    shapes = np.zeros((M.shape[0], len(lam)), dtype=complex)
+    shapes[m] = vec[xm]
+    shapes[f] = vec[xf]
+    return lam, shapes
 
 
 @dataclass

@@ -70,9 +70,11 @@ class RotorParams(param.Parameterized):
     # ---- rubber damping rings ----
     ring_model = param.Selector(
         default="skew",
-        objects=["skew", "viscous", "none"],
+        objects=["skew", "viscous", "hysteretic", "none"],
         doc="'skew': the paper's eq. (10), k1 [[1, -eta], [eta, 1]] (circulatory: damps forward whirl, feeds "
         "backward whirl). 'viscous': k1 plus the equivalent viscous damper c = eta k1 / (2 pi f_ref), passive. "
+        "'hysteretic': causal and passive, loss factor eta over 5-1000 Hz and storage stiffness k1 at f_ref "
+        "(a Kelvin chain with internal coordinates, docs/model.md). "
         "'none': no rubber ring, the outer ring mounted straight in its support (rigid_mount_stiffness).",
     )
     rigid_mount_stiffness = param.Number(
@@ -86,8 +88,9 @@ class RotorParams(param.Parameterized):
     ring_reference_hz = param.Number(
         75.0,
         bounds=(0.1, 1e4),
-        doc="f_ref [Hz] at which the 'viscous' ring matches the hysteretic loss eta k1. Default 75 Hz: the "
-        "coupled system's first (isolation) mode, where the ring's damping matters most.",
+        doc="f_ref [Hz] at which the 'viscous' ring matches the hysteretic loss eta k1 and the 'hysteretic' ring's "
+        "storage stiffness is k1. Default 75 Hz: the coupled system's first (isolation) mode, where the ring's "
+        "damping matters most.",
     )
 
     # ---- supports on the foundation ----
@@ -143,10 +146,26 @@ class RotorParams(param.Parameterized):
     )
     newmark_beta = param.Number(0.25, bounds=(0.0, 0.5), doc="Newmark beta (0.25: average acceleration).")
     newmark_gamma = param.Number(0.5, bounds=(0.5, 1.0), doc="Newmark gamma (0.5: no numerical damping).")
+    divergence_clearances = param.Number(
+        10.0,
+        bounds=(1.0, 1e6),
+        doc="A bearing's relative displacement (shaft end - outer ring) above this many radial clearances is "
+        "divergence [-]. Default 10: a Hertz contact deflection of 9 clearances (180 um, about 20 kN) is far past "
+        "what the bearing survives, and a growing whirl passes it within a few periods of its growth.",
+    )
     divergence_limit_m = param.Number(
-        0.01,
+        1.0,
         bounds=(1e-6, 10.0),
-        doc="A displacement above this [m] (500 clearances by default) is taken as divergence.",
+        doc="Numerical guard: any displacement above this [m] (or rotation [rad]), or a non-finite one, stops the "
+        "run. The verdict is the bearing bound (divergence_clearances); this only catches runaway numerics.",
+    )
+    imperfection_m = param.Number(
+        1e-8,
+        bounds=(0.0, 1e-4),
+        doc="Deliberate antisymmetric initial offset [m]: the shaft starts tilted by this much at each end (+X at "
+        "the left, -X at the right, a rigid tilt about midspan) from its static equilibrium, so a verdict on an "
+        "unstable conical (backward) whirl never rests on exact symmetry or round-off. Default 10 nm: far below "
+        "the clearance, far above round-off (1e-18 m).",
     )
 
     PRESETS = {
@@ -154,8 +173,10 @@ class RotorParams(param.Parameterized):
         "paper": dict(b_n=3.2),
         # The same machine with the paper's geometric B_N: for checking what the 3.2 changes.
         "geometric": dict(b_n=None),
-        # The paper's machine with a passive (equivalent viscous) ring: bounded where the skew form can grow.
-        "passive": dict(b_n=3.2, ring_model="viscous"),
+        # The paper's machine with the causal, passive hysteretic ring: bounded where the skew form can grow.
+        "passive": dict(b_n=3.2, ring_model="hysteretic"),
+        # ... and with the equivalent viscous ring (the passive preset of 0.2).
+        "viscous": dict(b_n=3.2, ring_model="viscous"),
     }
 
     @classmethod
@@ -207,6 +228,11 @@ class RotorParams(param.Parameterized):
         if self.angular_accel_rad_s2 > 0 and self.final_speed_rpm < self.speed_rpm:
             raise ValueError("final_speed_rpm must be >= speed_rpm for a run-up")
 
+    @property
+    def divergence_bound_m(self) -> float:
+        """The bearing relative displacement [m] past which a run has diverged (clearance 0: multiples of 1 um)."""
+        return self.divergence_clearances * max(self.clearance_m, 1e-6)
+
     def time_step(self) -> float:
         """The integration step [s]: the paper's rule unless dt_s is set."""
         if self.dt_s is not None:
@@ -225,6 +251,31 @@ class RotorParams(param.Parameterized):
     def values(self) -> dict:
         """Plain dict of every parameter value (for saving with results)."""
         return {k: v for k, v in self.param.values().items() if k != "name"}
+
+
+def assumptions(values: dict | RotorParams) -> dict:
+    """The choices a result rests on that the paper does not fix: ring law, Rayleigh ratios, imperfection, B_N,
+    divergence bound. Named in every result and figure."""
+    v = values.values() if isinstance(values, RotorParams) else values
+    return dict(
+        ring_model=v["ring_model"],
+        rayleigh_xi=[v["rayleigh_xi1"], v["rayleigh_xi2"]],
+        imperfection_m=v.get("imperfection_m", 0.0),  # results saved before 0.3 had none
+        b_n=v["b_n"],
+        divergence_clearances=v.get("divergence_clearances"),
+        ring_reference_hz=v["ring_reference_hz"],
+    )
+
+
+def assumption_text(values: dict | RotorParams) -> str:
+    """One line of :func:`assumptions`, e.g. "skew ring, Rayleigh 1%/1%, imperfection 10 nm, B_N 3.2"."""
+    a = assumptions(values)
+    ring = a["ring_model"] + " ring"
+    if a["ring_model"] in ("viscous", "hysteretic"):
+        ring += f" (f_ref {a['ring_reference_hz']:g} Hz)"
+    xi = "/".join(f"{100 * x:g}%" for x in a["rayleigh_xi"])
+    b_n = "geometric" if a["b_n"] is None else f"{a['b_n']:g}"
+    return f"{ring}, Rayleigh {xi}, imperfection {a['imperfection_m'] * 1e9:g} nm, B_N {b_n}"
 
 
 # ---------------------------------------------------------------------------------------------- presentation
@@ -275,7 +326,7 @@ FIELDS: dict[str, Field] = {
     "rigid_mount_stiffness": Field("Rigid fit stiffness (no ring)", "N/m", "rings", step=1e8),
     "ring_stiffness": Field("Ring stiffness k1", "N/m", "rings", step=1e5),
     "loss_factor": Field("Ring loss factor eta", "-", "rings", step=0.01, flag="--eta", live=True),
-    "ring_reference_hz": Field("Viscous ring reference frequency", "Hz", "rings", step=1.0),
+    "ring_reference_hz": Field("Ring reference frequency f_ref", "Hz", "rings", step=1.0),
     "support_mass_kg": Field("Support mass", "kg", "supports", step=0.1),
     "support_stiffness_x": Field("Support stiffness X", "N/m", "supports", step=1e7),
     "support_stiffness_y": Field("Support stiffness Y", "N/m", "supports", step=1e7),
@@ -299,7 +350,9 @@ FIELDS: dict[str, Field] = {
     "max_dt_s": Field("Largest time step", "us", "solver", scale=1e6, step=1.0),
     "newmark_beta": Field("Newmark beta", "-", "solver", step=0.01),
     "newmark_gamma": Field("Newmark gamma", "-", "solver", step=0.01),
-    "divergence_limit_m": Field("Divergence bound", "mm", "solver", scale=1e3, step=0.1),
+    "divergence_clearances": Field("Divergence bound (bearing, in clearances)", "-", "solver", step=1.0),
+    "divergence_limit_m": Field("Numerical guard on any DOF", "m", "solver", step=0.1),
+    "imperfection_m": Field("Initial antisymmetric imperfection", "nm", "solver", scale=1e9, step=1.0),
 }
 
 

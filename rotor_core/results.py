@@ -21,20 +21,33 @@ def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
 
 
 def divergence_explanation(params_values: object) -> str:
-    ring = params_values.ring_model if hasattr(params_values, "ring_model") else params_values["ring_model"]
-    if ring == "skew":
-        return (
-            "The ring model is the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10): a circulatory "
-            "stiffness that damps forward whirl but feeds backward whirl and does no net work on planar "
-            "(one-direction) motion, so near resonance the base excitation can pump a backward-whirl mode "
-            "without bound once large amplitudes close the bearing clearance and stiffen the bearings. "
-            "Run `modes` to see the backward modes' damping; ring_model='viscous' (a passive equivalent "
-            "damper) stays bounded."
-        )
-    return (
-        f"The ring model ('{ring}') is passive; a divergence here points at the time step (try a smaller dt_s) or at "
-        "parameters far outside the physical range."
+    """What the model of a diverged run was: its ring law's energy balance (a property of the law) and the
+    excitations that were on. Growth rates and the linear prediction are reported beside it (analysis.steady)."""
+    get = (lambda k: getattr(params_values, k)) if hasattr(params_values, "ring_model") else params_values.get
+    ring = get("ring_model")
+    amp, fb, unb = get("base_amplitude_m") or 0.0, get("base_frequency_hz") or 0.0, get("unbalance_kgm") or 0.0
+    parts = []
+    if amp > 0 and fb > 0:
+        parts.append(f"base excitation {amp * 1e3:g} mm at {fb:g} Hz")
+    if unb > 0:
+        parts.append(f"unbalance {unb:g} kg m")
+    forcing = (
+        ("Excitation: " + ", ".join(parts) + " (and the bearings' VC vibration).")
+        if parts
+        else ("No base excitation or unbalance: the bearings' VC vibration was the only forcing.")
     )
+    if ring == "skew":
+        law = (
+            "Ring: the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10), a circulatory stiffness that takes energy "
+            "out of forward whirl and puts energy into backward whirl; with the clearance closed it can make a "
+            "backward-whirl mode grow. The passive rings ('hysteretic', 'viscous') dissipate for every orbit."
+        )
+    else:
+        law = (
+            f"Ring: '{ring}', passive (it dissipates for every orbit), so the growth did not come from the ring; "
+            "check the time step (dt_s) and parameters far outside the physical range."
+        )
+    return f"{forcing} {law}"
 
 
 @dataclass

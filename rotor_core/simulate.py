@@ -6,7 +6,7 @@
 >>> result.settled, result.diverged
 (True, False)
 >>> round(result.pp("shaft[10].y") * 1e6)       # steady-state peak-to-peak at midspan [um]
-399
+417
 
 For streaming (the dashboard), :meth:`Simulation.advance` runs a given number of steps and returns what was
 recorded, keeping the state so the next call continues where this one stopped.
@@ -91,13 +91,14 @@ class Simulation:
             params.newmark_beta,
             params.newmark_gamma,
             params.divergence_limit_m,
+            params.divergence_bound_m,
             self._newton_tol,
             self.NEWTON_MAX,
             self.REFACTOR_TOL,
         )
 
         self.static = static or static_equilibrium(s)
-        self.x = self.static.displacement.copy()
+        self.x = self.static.displacement + params.imperfection_m * imperfection_shape(s)
         self.v = np.zeros_like(self.x)
         self.a = self._initial_acceleration()
         r0 = s.selection @ self.x
@@ -115,7 +116,7 @@ class Simulation:
         np.add.at(f, loads.harm_dof, loads.harm_cos)  # cos(0) = 1, sin(0) = 0
         if s.unbalance_kgm:
             f[loads.rot_dof] += unbalance_force(s.unbalance_kgm, s.speed.omega0, float(s.speed.accel(0.0)), 0.0)
-        return np.linalg.solve(s.mass, f)
+        return consistent_acceleration(s.mass, s.damping, f)
 
     # ---------------------------------------------------------------- stepping
     @property
@@ -227,11 +228,13 @@ class Simulation:
         diverged = self.status != Status.OK
         reason = None
         if diverged:
-            what = (
-                f"a displacement left the bound of {p.divergence_limit_m:.3g} m or became non-finite"
-                if self.status == Status.DIVERGED
-                else "the Newton iteration on the bearing forces failed"
-            )
+            what = {
+                Status.DIVERGED: f"a bearing's relative displacement passed {p.divergence_clearances:g} clearances "
+                f"({p.divergence_bound_m * 1e6:.4g} um)",
+                Status.NUMERIC_GUARD: f"a displacement passed the numerical guard of {p.divergence_limit_m:.3g} m or "
+                "became non-finite",
+                Status.NEWTON_FAILED: "the Newton iteration on the bearing forces failed",
+            }[self.status]
             reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
         return SimulationResult(
             t=t,
@@ -255,6 +258,36 @@ class Simulation:
             static_displacement=self.static.displacement.copy(),
             all_dof_names=list(self.system.dofs.names),
         )
+
+
+def imperfection_shape(system: CoupledSystem) -> np.ndarray:
+    """A unit rigid tilt of the shaft about midspan in the XZ plane: x = +1 m at the left end, -1 m at the right
+    (and the matching slope psi = dx/dz), zero elsewhere. Scaled by ``imperfection_m`` it is the deliberate
+    antisymmetric seed of a run (:attr:`RotorParams.imperfection_m`)."""
+    d = system.dofs
+    z = system.shaft.node_z_m
+    e = np.zeros(len(d))
+    length = z[-1] - z[0]
+    e[d.shaft_indices("x")] = 1.0 - 2.0 * (z - z[0]) / length
+    e[d.shaft_indices("psi")] = -2.0 / length
+    return e
+
+
+def consistent_acceleration(M: np.ndarray, C: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Acceleration at t = 0 from ``M a = f`` (f: every force but inertia, the state at rest).
+
+    DOFs without mass (a ring's internal nodes) have no inertia row: their equation ``C v + K x = f`` is first
+    order. Started at rest on its own solution (static equilibrium), its time derivative gives their
+    acceleration, ``C_ff a_f = -C_fm a_m`` (v = 0, f constant on those rows), and Newmark then advances them
+    with the trapezoidal rule on their velocity."""
+    massless = ~np.any(M != 0.0, axis=1)
+    if not massless.any():
+        return np.linalg.solve(M, f)
+    m = ~massless
+    a = np.zeros_like(f)
+    a[m] = np.linalg.solve(M[np.ix_(m, m)], f[m])
+    a[massless] = -np.linalg.solve(C[np.ix_(massless, massless)], C[np.ix_(massless, m)] @ a[m])
+    return a
 
 
 def simulate(

@@ -125,7 +125,7 @@ def test_quick_studies_report_states_only_what_was_computed(tmp_path):
     f1 = studies["modes"]["paper"]["summary"]["first_natural_hz"]
     assert f"first natural frequency {f1:.1f} Hz" in text
     fixed = next(
-        c for c in studies["fig11"] if c["ring_model"] == "viscous" and c["overrides"]["base_amplitude_m"] == 0
+        c for c in studies["fig11"] if c["ring_model"] == "hysteretic" and c["overrides"]["base_amplitude_m"] == 0
     )
     assert f"fixed-foundation p-p y {fixed['pp_y_m'] * 1e6:.3f} um" in text
     for frozen in ("13400 rpm", "exactly periodic", "linear to 1%", "73-77 Hz"):

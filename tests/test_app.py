@@ -32,7 +32,7 @@ def test_widgets_carry_the_solver_bounds(session):
     w = parameter_widgets(session)
     sp = w["speed_rpm"]
     assert (sp.start, sp.end) == session.rotor.param["speed_rpm"].softbounds
-    assert set(w["ring_model"].options) == {"skew", "viscous", "none"}
+    assert set(w["ring_model"].options) == {"skew", "viscous", "hysteretic", "none"}
 
 
 def test_param_change_starts_a_run_that_streams(session):

@@ -85,7 +85,7 @@ def test_second_law_runs_in_its_own_kernel_with_the_exact_duffing_period():
         Loads(np.zeros(1), np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(2, np.int64), 0.0),
         Speed(0.0, 0.0, 0.0),
         Links(*sparse_rows(S), params, work),
-        Controls(0.25, 0.5, 1.0, 1e-16, 20, 1e-3),
+        Controls(0.25, 0.5, 1.0, 1.0, 1e-16, 20, 1e-3),
         Recorder(np.zeros(1, np.int64), 1, out, t),
     )
     assert st == Status.OK and done == n

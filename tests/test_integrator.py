@@ -40,7 +40,7 @@ def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, g
         Loads(f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0),
         Speed(0.0, 0.0, 0.0),
         no_links,
-        Controls(beta, gamma, 1e9, 1e-15, 10, 1e-4),
+        Controls(beta, gamma, 1e9, 1e9, 1e-15, 10, 1e-4),
         Recorder(rec_idx, 1, out, t),
     )
     assert st == Status.OK and done == n_steps

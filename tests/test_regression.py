@@ -70,6 +70,18 @@ CASES = {
         "--json",
     ],
     "sim_skew80.json": ["simulate", "--f-base", "80", "--amplitude", "2e-4", "--duration", "0.5", "--json"],
+    "sim_hyst100.json": [
+        "simulate",
+        "--ring",
+        "hysteretic",
+        "--f-base",
+        "100",
+        "--amplitude",
+        "2e-4",
+        "--duration",
+        "0.5",
+        "--json",
+    ],
     "runup.json": ["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json"],
     "sweep.json": [
         "sweep",

@@ -17,6 +17,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ..results import SimulationResult
 
+from ..params import assumptions
 from .combination import combination_table
 from .growth import dominant_frequency, growth_rate
 from .spectrum import amplitude_spectrum, spectral_peaks
@@ -73,6 +74,8 @@ class SteadyState:
     bearings: list = field(default_factory=list)  # [{node, pp_x_m, pp_y_m, peaks_x, peaks_y}] where recorded
     growth_rate_1_s: float | None = None  # a diverged run: exponential growth of its envelope (median of signals)
     growth_frequency_hz: float | None = None  # ... and the frequency that grows
+    assumptions: dict = field(default_factory=dict)  # params.assumptions: ring, Rayleigh, imperfection, B_N, bound
+    imperfection_m: float | None = None  # the deliberate initial offset the run started from [m]
     spectrum: Spectrum | None = field(default=None, repr=False)
 
     @property
@@ -170,6 +173,8 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
             for j in (0, p["n_elements"])
             if f"shaft[{j}].x" in result.dof_names and f"shaft[{j}].y" in result.dof_names
         ],
+        assumptions=assumptions(p),
+        imperfection_m=p.get("imperfection_m"),
         **_growth(result),
     )
 

@@ -4,6 +4,7 @@ See :mod:`rotor_core.elements.protocol` for what an element provides and ``docs/
 """
 
 from .ball_bearing import BallBearing, bearings_from_params
+from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, CompiledLaw, LinearElement, LinkSet, NonlinearLink, two_point
 from .rings import DampingRing, rings_from_params
 from .shaft import Shaft
@@ -15,6 +16,7 @@ __all__ = [
     "Body",
     "CompiledLaw",
     "DampingRing",
+    "HystereticRing",
     "LinearElement",
     "LinkSet",
     "NonlinearLink",

@@ -7,7 +7,8 @@ puts energy in, and over a straight-line (planar) motion it does no net work at 
 damper; with enough backward whirl and too little other damping the coupled system can become unstable.
 
 ``viscous`` is the passive alternative: the same stiffness k1 and a viscous damper ``c_eq = eta k1 / Omega_ref``
-that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta would.
+that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta would. ``hysteretic``
+(:mod:`.hysteretic_ring`) is the causal, passive ring whose loss factor is eta over a whole band.
 """
 
 from __future__ import annotations
@@ -21,7 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, two_point
+
+SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
@@ -66,10 +70,12 @@ class DampingRing:
         return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
 
 
-def rings_from_params(p: RotorParams) -> list[DampingRing]:
+def rings_from_params(p: RotorParams) -> list:
+    if p.ring_model == "hysteretic":
+        return [HystereticRing(p.ring_stiffness, p.loss_factor, p.ring_reference_hz, side) for side in SIDES]
     return [
         DampingRing(
             p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz, p.rigid_mount_stiffness, side=side
         )
-        for side in ("left", "right")
+        for side in SIDES
     ]
