@@ -47,6 +47,8 @@ CLAIMS = {
     "fig12_13": "amplitude grows with A, the orbit's shape barely changes; the f_base line grows with A, the f_vc "
     "lines do not.",
     "fig14": "linear in A at 10, 40, 100, 112, 140, 224 Hz; slopes largest below the natural frequency.",
+    "stability": "no stability analysis; every base-excitation case is drawn as a bounded (periodic, quasi-periodic "
+    "or 'chaotic') response, at an unstated rotor damping.",
 }
 
 

@@ -197,6 +197,7 @@ class Simulation:
                 if progress:
                     progress(min(1.0, windows / max_windows))
                 if self.status != Status.OK:
+                    chunk = _joined(prev, chunk)  # the growth is fitted over the last two windows
                     break
                 if prev is not None:
                     change = window_change(prev.values, chunk.values, floor)
@@ -208,9 +209,12 @@ class Simulation:
             discard_s = float(discard_s)
             if discard_s < 0:
                 raise ValueError(f"discard_s must be >= 0, got {discard_s}")
-            for _ in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
+            last = None
+            for last in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
                 pass
-            chunk = self.advance_time(duration_s) if self.status == Status.OK else self.advance(0)
+            chunk = self.advance_time(duration_s) if self.status == Status.OK else last or self.advance(0)
+            if self.status != Status.OK and chunk is not last:
+                chunk = _joined(last, chunk)
             half = len(chunk.t) // 2
             if self.status == Status.OK and half > 2:
                 change = window_change(chunk.values[:half], chunk.values[half : 2 * half], floor)
@@ -258,6 +262,19 @@ class Simulation:
             static_displacement=self.static.displacement.copy(),
             all_dof_names=list(self.system.dofs.names),
         )
+
+
+def _joined(first: Chunk | None, second: Chunk) -> Chunk:
+    """Two consecutive chunks as one (first may be None)."""
+    if first is None:
+        return second
+    return Chunk(
+        np.concatenate([first.t, second.t]),
+        np.vstack([first.values, second.values]),
+        second.dof_names,
+        second.status,
+        first.steps + second.steps,
+    )
 
 
 def imperfection_shape(system: CoupledSystem) -> np.ndarray:

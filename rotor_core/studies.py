@@ -1,8 +1,9 @@
 """The paper's figures and table as named studies (MODEL-NOTES section 5), run in parallel.
 
-Every time-domain case is run twice: with the paper's preset (skew ring, eq. 10) and with the passive
-(equivalent viscous) ring, so that where the paper's ring diverges the report still has a bounded answer
-beside it. ``quick=True`` shrinks every study (fewer cases, shorter windows, a faster run-up) for tests.
+Every time-domain case is run twice: with the paper's preset (skew ring, eq. 10) and with the causal, passive
+hysteretic ring, so that where the paper's ring diverges the report still has a bounded answer beside it. The
+``stability`` study maps where the paper's own model stays bounded: f_base against the Rayleigh ratio.
+``quick=True`` shrinks every study (fewer cases, shorter windows, a faster run-up) for tests.
 """
 
 from __future__ import annotations
@@ -14,10 +15,11 @@ from collections.abc import Callable
 import numpy as np
 
 from .analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
-from .params import RotorParams
+from .params import RotorParams, assumption_text
 from .sweep import map_cases
 
-RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "viscous ring (passive)"}  # preset -> what it is
+RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "hysteretic ring (causal, passive)"}  # preset -> what
+STABILITY_XI = (0.005, 0.01, 0.02, 0.03, 0.05)  # Rayleigh ratios of the stability map (xi1 = xi2)
 ORBIT_POINTS = 3000
 SPECTRUM_POINTS = 1500
 
@@ -51,6 +53,9 @@ def run_trace_case(payload: dict) -> dict:
             dt_s=st.dt_s,
             ring_model=st.ring_model,
             rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2),
+            assumptions=assumption_text(p),
+            growth_rate_1_s=st.growth_rate_1_s,
+            growth_frequency_hz=st.growth_frequency_hz,
             b_n=st.b_n,
             pp_x_m=_nan(st.pp_x_m),
             pp_y_m=_nan(st.pp_y_m),
@@ -107,6 +112,7 @@ def run_runup_case(payload: dict) -> dict:
         amp_y_m=res.amp_y_m,
         ring_model=p.ring_model,
         rayleigh_xi=(p.rayleigh_xi1, p.rayleigh_xi2),
+        assumptions=assumption_text(p),
     )
     return out
 
@@ -196,6 +202,19 @@ def study_cases(quick: bool = False) -> dict:
             traces=False,
         )
     ]
+    f_map = list(np.arange(10.0, 301.0, 20.0)) if not quick else [40.0, 80.0, 200.0]
+    xi_map = STABILITY_XI if not quick else (0.01, 0.03)
+    cases["stability"] = [
+        dict(
+            key=f"xi {xi:g} f {fb:g}",
+            preset="paper",
+            overrides=dict(base_amplitude_m=A, base_frequency_hz=float(fb), rayleigh_xi1=xi, rayleigh_xi2=xi),
+            duration_s=0.5 if not quick else 0.3,
+            traces=False,
+        )
+        for xi in xi_map
+        for fb in f_map
+    ]
     ramp_s = 20.0 if not quick else 2.0
     alpha = 105.0 if not quick else 2 * math.pi * 20000 / 60 / ramp_s
     runup = dict(speed_rpm=0.0, angular_accel_rad_s2=alpha, final_speed_rpm=20000.0, unbalance_kgm=1e-5)
@@ -226,6 +245,18 @@ def modal_study(quick: bool = False) -> dict:
         RotorParams.preset("paper", ring_model="none"), quick, build_system, linearise, modal_summary, campbell_analysis
     )
     return out
+
+
+def stability_prediction(xis: list[float]) -> dict:
+    """The paper's model linearised with the clearance closed, per Rayleigh ratio: its growing modes
+    (frequency, whirl, growth rate) and the critical ratio above which none grows."""
+    from .modal import critical_rayleigh_xi, modal_summary
+
+    rows = []
+    for xi in xis:
+        s = modal_summary(RotorParams.preset("paper", rayleigh_xi1=xi, rayleigh_xi2=xi))
+        rows.append(dict(rayleigh_xi=xi, unstable=s.closed_clearance_unstable))
+    return dict(rows=rows, critical_rayleigh_xi=critical_rayleigh_xi(RotorParams.preset("paper")))
 
 
 def _modal_entry(p: RotorParams, quick, build_system, linearise, modal_summary, campbell_analysis) -> dict:
@@ -285,6 +316,8 @@ def run_studies(
     out = {k: [r for _, r in sorted(v, key=lambda t: t[0])] for k, v in out.items()}
     _add_amplitude_ratios(out)
     out["modes"] = modal_study(quick)
+    if "stability" in out:
+        out["stability_prediction"] = stability_prediction(sorted({c["rayleigh_xi"][0] for c in out["stability"]}))
     out["meta"] = dict(
         quick=quick,
         backend=backend,

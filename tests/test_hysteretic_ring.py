@@ -225,7 +225,4 @@ def test_agrees_with_the_viscous_ring_at_the_reference_frequency(matched_runs):
     wrongly by Newmark (this is the rotor_core integrator on the massless DOFs)."""
     h, v = matched_runs["hysteretic"], matched_runs["viscous"]
     assert h.settled and v.settled and not h.diverged
-    for comp in "xy":
-        name = f"shaft[10].{comp}"
-        if comp == "y":
-            assert h.pp(name) == pytest.approx(v.pp(name), rel=0.02)
+    assert h.pp("shaft[10].y") == pytest.approx(v.pp("shaft[10].y"), rel=0.02)

@@ -219,3 +219,66 @@ def test_critical_rayleigh_ratio_is_the_stability_boundary():
     above = RotorParams.preset("paper", rayleigh_xi1=xi + 2e-4, rayleigh_xi2=xi + 2e-4)
     assert not closed_clearance_modes(below)[0].stable and closed_clearance_modes(above)[0].stable
     assert critical_rayleigh_xi(RotorParams.preset("passive")) == 0.0  # a passive ring needs no rotor damping
+
+
+def _skew(f_base, xi, **kw):
+    """The paper's model at f_base, A = 0.2 mm, 4200 rpm, Rayleigh xi1 = xi2 = xi (stated)."""
+    from rotor_core import Simulation
+
+    p = RotorParams.preset(
+        "paper", base_frequency_hz=f_base, base_amplitude_m=2e-4, rayleigh_xi1=xi, rayleigh_xi2=xi, **kw
+    )
+    rec = ["shaft[0].x", "shaft[0].y", "outer_ring_left.x", "outer_ring_left.y", "shaft[10].x", "shaft[10].y"]
+    return p, Simulation(p, record=rec).run(duration_s=0.5)
+
+
+def test_an_unstable_verdict_rests_on_the_growth_not_on_the_seed():
+    """80 Hz, Rayleigh 1 %: ten times the deliberate imperfection leaves the growth rate (the physics) within
+    10 % and can move the time to the bound by at most ln(10) / rate (here the forcing itself seeds the mode);
+    the run stops when a bearing's relative displacement passes divergence_clearances clearances, not at a
+    bound on some DOF. Catches: a verdict that depends on the seed, divergence judged on another quantity."""
+    from rotor_core.analysis import steady_state
+
+    p1, r1 = _skew(80.0, 0.01, imperfection_m=1e-8)
+    _, r10 = _skew(80.0, 0.01, imperfection_m=1e-7)
+    g1, g10 = steady_state(r1).growth_rate_1_s, steady_state(r10).growth_rate_1_s
+    assert r1.diverged and r10.diverged and g1 == pytest.approx(g10, rel=0.1)
+    assert 0.0 <= r1.diverged_at_s - r10.diverged_at_s <= np.log(10) / g1
+    rel = np.hypot(r1.values[-1, 0] - r1.values[-1, 2], r1.values[-1, 1] - r1.values[-1, 3])
+    bound = p1.divergence_clearances * p1.clearance_m
+    assert bound < rel < 1.5 * bound  # stopped on the step that crossed it (per axis: up to sqrt 2)
+    assert "10 clearances" in r1.divergence_reason
+
+
+def test_exact_symmetry_hides_the_backward_conical_instability_the_imperfection_reveals():
+    """100 Hz, Rayleigh 2 %: started exactly symmetric (imperfection 0) the antisymmetric backward conical mode
+    is never excited and the run stays bounded; with the default 10 nm tilt it grows at that mode's frequency
+    (the closed-clearance backward mode near 122 Hz). Catches: the imperfection not applied, or applied
+    symmetrically (which cannot seed a conical mode)."""
+    from rotor_core.analysis import steady_state
+
+    _, exact = _skew(100.0, 0.02, imperfection_m=0.0)
+    p, seeded = _skew(100.0, 0.02)
+    assert p.imperfection_m == 1e-8  # the default
+    assert not exact.diverged and seeded.diverged
+    from rotor_core.modal import modal_summary
+
+    mode = modal_summary(p).predicted_growth(steady_state(seeded).growth_frequency_hz)
+    assert mode["whirl"] == "backward" and abs(steady_state(seeded).growth_frequency_hz - mode["freq_hz"]) < 5.0
+
+
+def test_imperfection_is_a_rigid_antisymmetric_tilt():
+    """The seed: +imperfection at the left shaft end, -imperfection at the right, linear between (no bending),
+    with the matching slope; nothing else moves."""
+    from rotor_core import Simulation
+
+    p = RotorParams.preset("passive", imperfection_m=1e-8)
+    sim = Simulation(p, record="all")
+    d = sim.system.dofs
+    dx = sim.x - sim.static.displacement
+    x = dx[d.shaft_indices("x")]
+    assert x[0] == pytest.approx(1e-8, rel=1e-12) and x[-1] == pytest.approx(-1e-8, rel=1e-12)
+    assert np.allclose(np.diff(x, 2), 0.0, atol=1e-22)
+    assert np.allclose(dx[d.shaft_indices("psi")], -2e-8 / p.length_m, rtol=1e-12)
+    others = np.setdiff1d(np.arange(len(d)), np.concatenate([d.shaft_indices("x"), d.shaft_indices("psi")]))
+    assert not dx[others].any()

@@ -77,7 +77,8 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     preset_text = "; ".join(
         f"'{name}': {v['ring_model']} ring, B_N = {v['b_n'] if v['b_n'] is not None else 'geometric'}, Rayleigh xi = "
         f"{100 * v['rayleigh_xi1']:.2g}%"
-        + (f", viscous reference {v['ring_reference_hz']:g} Hz" if v["ring_model"] == "viscous" else "")
+        + (f", ring reference {v['ring_reference_hz']:g} Hz" if v["ring_model"] in ("viscous", "hysteretic") else "")
+        + f", imperfection {v.get('imperfection_m', 0.0) * 1e9:g} nm"
         for name, v in presets.items()
     )
     header = div(
@@ -120,6 +121,8 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         )
     if "fig14" in studies:
         blocks.append(sec.fig14_section(studies["fig14"]))
+    if "stability" in studies:
+        blocks.append(sec.stability_section(studies["stability"], studies.get("stability_prediction", {})))
     html_path = os.path.join(out_dir, "report.html")
     write_html(layouts.column(*blocks), html_path, "rotor_core: the paper's studies")
     data_path = os.path.join(out_dir, "report_data.json")

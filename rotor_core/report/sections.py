@@ -30,10 +30,15 @@ from .figures import (
 )
 
 
-def section(title: str, paper_says: str, ours: str, *blocks):
+def section(title: str, paper_says: str, ours: str, *blocks, cases=None):
+    """A report section; ``cases``: the study's cases, whose assumptions (ring, Rayleigh ratio, imperfection,
+    B_N) are listed under the title."""
     _, _, layouts = _bk()
+    used = list(dict.fromkeys(c["assumptions"] for c in cases or [] if c.get("assumptions")))
     head = div(
-        f"<h2>{html.escape(title)}</h2><p><b>Paper reports:</b> {html.escape(paper_says)}</p>"
+        f"<h2>{html.escape(title)}</h2>"
+        + (f"<p><b>Assumptions:</b> {html.escape('; '.join(used))}.</p>" if used else "")
+        + f"<p><b>Paper reports:</b> {html.escape(paper_says)}</p>"
         f"<p><b>This model gives:</b> {html.escape(ours)}</p>"
     )
     return layouts.column(head, *blocks)
@@ -147,7 +152,9 @@ def fig6_section(cases, settle_tol: float = 0.01):
             + ", ".join(f"{p['freq_hz']:.1f} Hz ({p['freq_hz'] / f_vc:.2f} f_vc)" for p in top)
             + f"; {periodic}"
         )
-    return section("Fig. 6: VC vibration at 300 rpm", paper.CLAIMS["fig6"], "; ".join(texts) + ".", *blocks)
+    return section(
+        "Fig. 6: VC vibration at 300 rpm", paper.CLAIMS["fig6"], "; ".join(texts) + ".", *blocks, cases=cases
+    )
 
 
 # ---------------------------------------------------------------------------------------------- Fig. 7
@@ -208,6 +215,7 @@ def fig7_section(cases, modes: dict):
         paper.CLAIMS["fig7"],
         "; ".join(dict.fromkeys(lines)) + ".",
         layouts.row(*figs),
+        cases=cases,
     )
 
 
@@ -258,7 +266,9 @@ def fig8_section(cases, modes: dict):
         fig.add_layout(models.Span(location=x, dimension="height", line_dash="dotted", line_color="#999"))
         fig.add_layout(models.Label(x=x, y=10, y_units="screen", text=lab, text_font_size="8pt"))
     fig.legend.location = "top_right"
-    return section("Fig. 8: unbalance response vs speed", paper.CLAIMS["fig8"], "; ".join(texts) + ".", fig)
+    return section(
+        "Fig. 8: unbalance response vs speed", paper.CLAIMS["fig8"], "; ".join(texts) + ".", fig, cases=cases
+    )
 
 
 # ---------------------------------------------------------------------------------------------- orbit grids
@@ -287,7 +297,7 @@ def orbit_grid_section(title, claim_key, cases, spectra=False, ncols=4):
                 else ""
             )
         )
-    return section(title, paper.CLAIMS[claim_key], ". ".join(texts) + ".", *blocks)
+    return section(title, paper.CLAIMS[claim_key], ". ".join(texts) + ".", *blocks, cases=cases)
 
 
 # ---------------------------------------------------------------------------------------------- Table 1
@@ -307,7 +317,7 @@ def table1_section(cases):
             )
             if c is None:
                 continue
-            label = f"<b>f_base = {fb} Hz, {ring} ring</b>"
+            label = f"<b>f_base = {fb} Hz, {html.escape(c.get('assumptions') or ring + ' ring')}</b>"
             if c.get("status") != "ok":
                 when = c.get("diverged_at_s")
                 row_blocks.append(
@@ -343,6 +353,7 @@ def table1_section(cases):
         "each spectral peak labelled with the simplest |m f_base + n f_vc| within the frequency resolution. "
         "The paper's tones, found here: " + "; ".join(found) + ".",
         *blocks,
+        cases=cases,
     )
 
 
@@ -438,6 +449,7 @@ def fig11_section(cases):
         "transmissibility p-p / (2A) are plotted and in the data file.",
         layouts.row(*trans),
         layouts.row(*ratio),
+        cases=cases,
     )
 
 
@@ -467,6 +479,101 @@ def fig14_section(cases):
         "; ".join(texts) + ".",
         layouts.row(*figs[:n]),
         layouts.row(*figs[n:]),
+        cases=cases,
+    )
+
+
+# ---------------------------------------------------------------------------------------------- stability map
+def stability_section(cases, prediction: dict):
+    """The paper's model (skew ring) at A = 0.2 mm, 4200 rpm: f_base against the Rayleigh ratio, each cell
+    bounded or its measured growth rate, with the closed-clearance linearisation's growth rates over it."""
+    plotting, models, layouts = _bk()
+    xis = sorted({c["rayleigh_xi"][0] for c in cases if c.get("rayleigh_xi")})
+    fbs = sorted({c["overrides"]["base_frequency_hz"] for c in cases})
+    pred = {row["rayleigh_xi"]: row["unstable"] for row in prediction.get("rows", [])}
+    fig = plotting.figure(
+        width=760,
+        height=380,
+        title="Skew ring: measured growth rate (markers; bounded runs at 0, open) and the linear prediction (dashed)",
+        x_axis_label="f_base [Hz]",
+        y_axis_label="growth rate [1/s]",
+        tools=TOOLS,
+    )
+    rows_html, texts = [], []
+    for k, xi in enumerate(xis):
+        color = COLORS[k % len(COLORS)]
+        cs = sorted(
+            (c for c in cases if c.get("rayleigh_xi", [None])[0] == xi),
+            key=lambda c: c["overrides"]["base_frequency_hz"],
+        )
+        grown = [c for c in cs if c.get("diverged") and c.get("growth_rate_1_s") is not None]
+        bounded = [c for c in cs if c.get("status") == "ok"]
+        label = f"Rayleigh {_pct(xi)}"
+        if grown:
+            fig.scatter(
+                [c["overrides"]["base_frequency_hz"] for c in grown],
+                [c["growth_rate_1_s"] for c in grown],
+                size=8,
+                color=color,
+                legend_label=label,
+            )
+        if bounded:
+            fig.scatter(
+                [c["overrides"]["base_frequency_hz"] for c in bounded],
+                [0.0] * len(bounded),
+                size=8,
+                line_color=color,
+                fill_color=None,
+                legend_label=label,
+            )
+        modes = pred.get(xi) or []
+        top = max((m["growth_rate_1_s"] for m in modes), default=None)
+        if top is not None:
+            fig.line([fbs[0], fbs[-1]], [top, top], line_dash="dashed", color=color, legend_label=label)
+        cells = []
+        for fb in fbs:
+            c = next((c for c in cs if c["overrides"]["base_frequency_hz"] == fb), None)
+            if c is None:
+                cells.append("<td></td>")
+            elif c.get("status") == "ok":
+                cells.append("<td>bounded</td>")
+            elif c.get("growth_rate_1_s") is not None:
+                cells.append(f"<td><b>{c['growth_rate_1_s']:.1f}</b></td>")
+            elif c.get("diverged_at_s") is not None:  # grew, but not as one exponential over the record
+                cells.append(f"<td>diverged at {c['diverged_at_s']:.2f} s</td>")
+            else:
+                cells.append(f"<td>{html.escape(str(c.get('status')))}</td>")
+        rows_html.append(f"<tr><th>{label}</th>{''.join(cells)}</tr>")
+        pred_text = (
+            ", ".join(f"{m['whirl']} {m['freq_hz']:.0f} Hz at {m['growth_rate_1_s']:.1f} 1/s" for m in modes)
+            if modes
+            else "none growing"
+        )
+        rates = [c["growth_rate_1_s"] for c in grown]
+        texts.append(
+            f"{label}: {len(bounded)} of {len(cs)} bounded"
+            + (f", growth rates {min(rates):.1f}-{max(rates):.1f} 1/s" if rates else "")
+            + f"; linear prediction: {pred_text}"
+        )
+    fig.legend.click_policy = "hide"
+    table = div(
+        "<table border=1 cellpadding=3><tr><th>growth rate [1/s]</th>"
+        + "".join(f"<th>{fb:g} Hz</th>" for fb in fbs)
+        + "</tr>"
+        + "".join(rows_html)
+        + "</table>"
+    )
+    crit = prediction.get("critical_rayleigh_xi")
+    crit_text = f"; every closed-clearance mode is stable above a Rayleigh ratio of {_pct(crit)}" if crit else ""
+    return section(
+        "Stability map of the paper's model: f_base against the Rayleigh ratio",
+        paper.CLAIMS["stability"],
+        "; ".join(texts) + crit_text + ". A cell is bounded when the run stayed within the divergence bound "
+        "(bearing relative displacement in clearances, see the assumptions); otherwise it shows the growth rate "
+        "fitted to the envelope.",
+        fig,
+        table,
+        cases=cases,
     )
 
 
