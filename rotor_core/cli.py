@@ -17,7 +17,7 @@ import numpy as np
 import param
 
 from . import paper
-from .params import FIELDS, RotorParams, assumption_text, flag_params
+from .params import FIELDS, ModelError, RotorParams, assumption_text, flag_params, time_step_of
 from .results import divergence_explanation
 
 #: sweep flags: the parameter flags of every command, but the time step (a sweep sets it per case)
@@ -165,6 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     _flag(s, "dt_s")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
+    s.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
 
     ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
     _add_common(ru, speed=False)
@@ -174,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     ru.add_argument("--unbalance", type=float, default=1e-5, help="unbalance U [kg m] (default 1e-5 = 10 g mm)")
     ru.add_argument("--window", type=float, default=0.05, help="envelope window [s] (default 0.05)")
     ru.add_argument("--out", help="save the envelope (speed, amplitudes) to FILE.npz")
+    ru.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
 
     ca = sub.add_parser("campbell", help="Campbell diagram: modes vs speed, critical speeds, stability vs speed")
     _add_common(ca, speed=False)
@@ -209,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", help="save the table to FILE.npz (and FILE.csv beside it)")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.add_argument("--json", action="store_true", help="print the rows as JSON")
+    w.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
     return ap
 
 
@@ -309,10 +312,9 @@ def _simulate_command(args) -> int:
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
-    if args.out and not args.out.endswith(".npz"):
-        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
-    if args.report and not args.report.endswith(".html"):
-        raise BadInput(f"--report: must name a .html file, got {args.report!r}")
+    _check_output(args.out, ".npz", "--out")
+    _check_output(args.report, ".html", "--report")
+    _confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
     nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
     record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
     sim = Simulation(p, record=record, node=node)
@@ -377,7 +379,7 @@ def _simulate_command(args) -> int:
 
 
 def _sweep_command(args) -> int:
-    from .sweep import parse_values, run_sweep, summary_text
+    from .sweep import build_cases, parse_values, run_sweep, summary_text, validate_case
 
     grid = {}
     try:
@@ -400,12 +402,28 @@ def _sweep_command(args) -> int:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
     _check_duration(args.duration)
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
-    if args.out and not args.out.endswith(".npz"):
-        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    _check_output(args.out, ".npz", "--out")
+    if args.out:
+        _check_output(args.out[:-4] + ".csv", ".csv", "--out (its .csv)")
+    if args.scheduler:
+        _check_scheduler(args.scheduler)
     fixed = {k: v[0] for k, v in grid.items() if len(v) == 1}
     swept = {k: v for k, v in grid.items() if len(v) > 1} or {k: v for k, v in list(grid.items())[:1]}
     for k in swept:
         fixed.pop(k, None)
+    try:
+        cases = build_cases(swept, fixed)
+        base = RotorParams.preset(args.preset).values()
+        window = args.duration + (8.0 if discard == "auto" else discard)
+        steps = sum(math.ceil(window / time_step_of(dict(base, **c["overrides"]))) for c in cases)
+    except (ValueError, TypeError, KeyError) as e:
+        raise BadInput(str(e)) from None
+    _confirm_cost(args, steps, f"this sweep ({len(cases)} cases)")
+    try:
+        for c in cases:
+            validate_case(args.preset, c["overrides"])
+    except ValueError as e:
+        raise BadInput(str(e)) from None
     try:
         res = run_sweep(
             swept,
@@ -443,10 +461,13 @@ def _reproduce_command(args) -> int:
             raise BadInput(f"--only: unknown studies {bad}; choose from {sorted(known)}")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    if args.scheduler:
+        _check_scheduler(args.scheduler)
     try:
         os.makedirs(args.out, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out: cannot create {args.out!r}: {e.strerror}") from None
+    _check_writable(args.out, "--out")
     studies = run_studies(
         quick=args.quick, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress, only=only
     )
@@ -474,9 +495,9 @@ def _runup_command(args) -> int:
         raise BadInput(f"--to-rpm: must be above --from-rpm ({args.from_rpm:g}), got {args.to_rpm:g}")
     if not (math.isfinite(args.window) and 0 < args.window <= 10):
         raise BadInput(f"--window: {args.window:g} is outside the allowed range (0, 10] s")
-    if args.out and not args.out.endswith(".npz"):
-        raise BadInput(f"--out: must name a .npz file, got {args.out!r}")
+    _check_output(args.out, ".npz", "--out")
     duration = (args.to_rpm - args.from_rpm) * 2 * math.pi / 60 / args.alpha
+    _confirm_cost(args, p.estimated_steps(duration), f"this run-up ({duration:.3g} s simulated)")
     bar = _progress_bar(args, "run-up")
     res = run_up(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
     if bar:
@@ -554,6 +575,54 @@ def _progress_bar(args, desc):
     return bar
 
 
+#: a run or sweep estimated above this many time steps asks for --yes (about 10 min on one core at 3 us a step)
+LARGE_STEPS = 2e8
+SECONDS_PER_STEP = 3e-6  # the paper model's cost per step on one core (benchmarks/bench_solver.py)
+
+
+def _confirm_cost(args, steps: float, what: str) -> None:
+    """Refuse large work unless --yes: print the estimate (steps and time on one core) and exit 2."""
+    if steps > LARGE_STEPS and not getattr(args, "yes", False):
+        minutes = steps * SECONDS_PER_STEP / 60
+        raise BadInput(
+            f"{what} is estimated at {steps:.3g} time steps, about {minutes:.3g} min on one core; pass --yes to run it"
+        )
+
+
+def _check_output(path: str | None, ext: str, flag: str) -> None:
+    """An output file's name and folder, checked before any work: the folder exists and is writable."""
+    if not path:
+        return
+    if not path.endswith(ext):
+        raise BadInput(f"{flag}: must name a {ext} file, got {path!r}")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise BadInput(f"{flag}: the folder {folder!r} does not exist")
+    if os.path.isdir(path):
+        raise BadInput(f"{flag}: {path!r} is a folder")
+    _check_writable(folder, flag)
+
+
+def _check_writable(folder: str, flag: str) -> None:
+    """Create and remove a file there: permissions alone do not tell (root passes os.access on /proc)."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".rotor-core-write-test-"):
+            pass
+    except OSError as e:
+        raise BadInput(f"{flag}: cannot write in {folder!r} ({e.strerror})") from None
+
+
+def _check_scheduler(address: str) -> None:
+    from .sweep import check_scheduler
+
+    try:
+        check_scheduler(address)
+    except ValueError as e:
+        raise BadInput(f"--{e}") from None
+
+
 def _check_duration(duration: float) -> None:
     if not (math.isfinite(duration) and 0 < duration <= 100):
         raise BadInput(f"--duration: {duration:g} is outside the allowed range (0, 100] s")
@@ -591,7 +660,7 @@ def main(argv=None) -> int:
             raise BadInput(str(e)) from None
         args = parser.parse_args(argv)
         return COMMANDS[args.command](args)
-    except BadInput as e:
+    except (BadInput, ModelError) as e:  # ModelError: in range one by one, not runnable together
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

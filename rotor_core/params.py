@@ -14,6 +14,12 @@ from dataclasses import dataclass
 import param
 
 GRAVITY_M_S2 = 9.81
+MIN_STEPS_PER_PERIOD = 10  # a set dt_s must resolve the fastest excitation at least this well
+
+
+class ModelError(ValueError):
+    """Parameters that are each in range but together make a model that cannot run (the CLI exits 2 with this
+    message, the dashboard refuses the value)."""
 
 
 class RotorParams(param.Parameterized):
@@ -220,37 +226,94 @@ class RotorParams(param.Parameterized):
     def check(self) -> None:
         """Cross-parameter checks that single-parameter bounds cannot express."""
         if self.inner_radius_m >= self.outer_radius_m:
-            raise ValueError(
+            raise ModelError(
                 f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m ({self.outer_radius_m})"
             )
         if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
-            raise ValueError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
+            raise ModelError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
         if self.angular_accel_rad_s2 > 0 and self.final_speed_rpm < self.speed_rpm:
-            raise ValueError("final_speed_rpm must be >= speed_rpm for a run-up")
+            raise ModelError("final_speed_rpm must be >= speed_rpm for a run-up")
+        # Rayleigh damping C = a M + b K is a damper only with a, b >= 0: xi2 within [xi1 w1/w2, xi1 w2/w1]
+        from .elements.shaft import Shaft
+
+        ray = Shaft.from_params(self).rayleigh
+        if ray["alpha"] < 0 or ray["beta"] < 0:
+            r = ray["f2_hz"] / ray["f1_hz"]
+            raise ModelError(
+                f"rayleigh_xi2 ({self.rayleigh_xi2:g}) must lie within [{self.rayleigh_xi1 / r:.3g}, "
+                f"{self.rayleigh_xi1 * r:.3g}] for rayleigh_xi1 = {self.rayleigh_xi1:g} (the modes' frequency ratio "
+                f"{r:.3g}): otherwise the Rayleigh damping matrix has a negative part and feeds the rotor's modes"
+            )
+        if self.dt_s is not None:
+            f_max = self._highest_excitation_hz()
+            if f_max > 0 and 1.0 / (f_max * self.dt_s) < MIN_STEPS_PER_PERIOD:
+                raise ModelError(
+                    f"dt_s ({self.dt_s:g} s) gives {1.0 / (f_max * self.dt_s):.3g} steps per period of the fastest "
+                    f"excitation ({f_max:.4g} Hz); at least {MIN_STEPS_PER_PERIOD} are needed (the paper uses 200)"
+                )
+        # Newmark is unconditionally stable only for 2 beta >= gamma >= 1/2; below that the shaft's
+        # highest modes (tens of kHz) blow up at any practical step, and beta = 0 cannot be solved implicitly.
+        if not (self.newmark_beta > 0 and 2 * self.newmark_beta >= self.newmark_gamma):
+            raise ModelError(
+                f"newmark_beta ({self.newmark_beta:g}) must be > 0 and at least newmark_gamma / 2 "
+                f"({self.newmark_gamma / 2:g}): Newmark is unconditionally stable only for 2 beta >= gamma >= 1/2"
+            )
+        if self.ring_model == "hysteretic":
+            from .elements.hysteretic_ring import fit_chain
+
+            try:
+                fit_chain(self.ring_stiffness, self.loss_factor, self.ring_reference_hz)
+            except ValueError as e:
+                raise ModelError(str(e)) from None
+
+    def estimated_steps(self, duration_s: float, discard_max_s: float = 0.0) -> int:
+        """Time steps a run of duration_s (plus at most discard_max_s of transient) takes: the cost estimate
+        that commands and the dashboard show before large work."""
+        return int(math.ceil((duration_s + discard_max_s) / self.time_step()))
 
     @property
     def divergence_bound_m(self) -> float:
         """The bearing relative displacement [m] past which a run has diverged (clearance 0: multiples of 1 um)."""
         return self.divergence_clearances * max(self.clearance_m, 1e-6)
 
+    def _highest_excitation_hz(self) -> float:
+        return highest_excitation_hz(self.param.values())
+
     def time_step(self) -> float:
         """The integration step [s]: the paper's rule unless dt_s is set."""
-        if self.dt_s is not None:
-            return self.dt_s
-        top_speed = self.final_speed_rpm if self.angular_accel_rad_s2 > 0 else self.speed_rpm
-        freqs = [self.b_n_used * top_speed / 60.0]
-        if self.unbalance_kgm > 0:
-            freqs.append(top_speed / 60.0)
-        if self.base_amplitude_m > 0:
-            freqs.append(self.base_frequency_hz)
-        f_max = max(freqs)
-        if f_max <= 0:
-            return self.max_dt_s
-        return min(1.0 / (self.steps_per_period * f_max), self.max_dt_s)
+        return time_step_of(self.param.values())
 
     def values(self) -> dict:
         """Plain dict of every parameter value (for saving with results)."""
         return {k: v for k, v in self.param.values().items() if k != "name"}
+
+
+def highest_excitation_hz(v: dict) -> float:
+    """The fastest excitation frequency [Hz] of parameter values v: f_vc at the top speed, f_rot with
+    unbalance, f_base with base excitation."""
+    top_speed = v["final_speed_rpm"] if v["angular_accel_rad_s2"] > 0 else v["speed_rpm"]
+    if v["b_n"] is not None:
+        b_n = v["b_n"]
+    else:
+        r, R = v["inner_race_radius_m"], v["outer_race_radius_m"]
+        b_n = v["n_balls"] * r / (r + R)
+    freqs = [b_n * top_speed / 60.0]
+    if v["unbalance_kgm"] > 0:
+        freqs.append(top_speed / 60.0)
+    if v["base_amplitude_m"] > 0:
+        freqs.append(v["base_frequency_hz"])
+    return max(freqs)
+
+
+def time_step_of(v: dict) -> float:
+    """The integration step [s] of parameter values v (plain dict; cheap enough for 1e5 sweep cases): the
+    paper's rule, 1/steps_per_period of the fastest excitation period capped at max_dt_s, unless dt_s is set."""
+    if v["dt_s"] is not None:
+        return v["dt_s"]
+    f_max = highest_excitation_hz(v)
+    if f_max <= 0:
+        return v["max_dt_s"]
+    return min(1.0 / (v["steps_per_period"] * f_max), v["max_dt_s"])
 
 
 def assumptions(values: dict | RotorParams) -> dict:

@@ -24,7 +24,7 @@ from .assembly import CoupledSystem, build_system
 from .elements.protocol import stacked_data
 from .excitation import unbalance_force
 from .integrate import Controls, Links, Loads, Recorder, Speed, State, Status, banded, kernel_for, sparse_rows
-from .params import RotorParams
+from .params import ModelError, RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
 
@@ -98,6 +98,7 @@ class Simulation:
         )
 
         self.static = static or static_equilibrium(s)
+        _check_static_within_bounds(self.static.displacement, s, params)
         self.x = self.static.displacement + params.imperfection_m * imperfection_shape(s)
         self.v = np.zeros_like(self.x)
         self.a = self._initial_acceleration()
@@ -210,8 +211,8 @@ class Simulation:
             if discard_s < 0:
                 raise ValueError(f"discard_s must be >= 0, got {discard_s}")
             last = None
-            for last in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
-                pass
+            for c in self.stream(discard_s, chunk_s=max(duration_s, 0.1)):
+                last = c  # kept: a run that diverges while discarding is summarised from it
             chunk = self.advance_time(duration_s) if self.status == Status.OK else last or self.advance(0)
             if self.status != Status.OK and chunk is not last:
                 chunk = _joined(last, chunk)
@@ -261,6 +262,23 @@ class Simulation:
             b_n_geometric=p.b_n_geometric,
             static_displacement=self.static.displacement.copy(),
             all_dof_names=list(self.system.dofs.names),
+        )
+
+
+def _check_static_within_bounds(x0: np.ndarray, system: CoupledSystem, p: RotorParams) -> None:
+    """A model whose static equilibrium is already past the divergence bound or the numerical guard cannot be
+    run (it would 'diverge' on its first step): refuse it with the numbers."""
+    r = system.selection @ x0
+    if r.size and np.max(np.abs(r)) >= p.divergence_bound_m:
+        raise ModelError(
+            f"the static equilibrium puts a bearing's relative displacement at {np.max(np.abs(r)) * 1e6:.4g} um, "
+            f"past the divergence bound of {p.divergence_clearances:g} clearances ({p.divergence_bound_m * 1e6:.4g} "
+            "um): the contact is too soft or the load too large for this bound"
+        )
+    if np.max(np.abs(x0)) >= p.divergence_limit_m:
+        raise ModelError(
+            f"the static equilibrium moves a DOF by {np.max(np.abs(x0)):.3g} m, past the numerical guard "
+            f"divergence_limit_m = {p.divergence_limit_m:g} m"
         )
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import scipy.linalg
 
 from .assembly import CoupledSystem
+from .params import ModelError
 
 
 @dataclass(frozen=True)
@@ -59,7 +60,10 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
             step *= 0.5
         X, R = Xn, Rn
     else:
-        raise RuntimeError(f"static equilibrium did not converge: residual {np.max(np.abs(R)):.3g} N")
+        raise ModelError(
+            f"static equilibrium did not converge (residual {np.max(np.abs(R)):.3g} N): the parameters do not hold "
+            "the rotor up (support or ring stiffness, contact stiffness or gravity out of proportion)"
+        )
     X = centre_free_directions(system, X)
     R = residual(X)
     return StaticState(X, system.link_forces(X).reshape(-1, 2), float(np.max(np.abs(R))), it)

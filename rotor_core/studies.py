@@ -34,7 +34,8 @@ def run_trace_case(payload: dict) -> dict:
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
-        r = Simulation(p).run(
+        nodes = dict.fromkeys([p.middle_node, 0, p.n_elements])  # midspan and both bearing nodes
+        r = Simulation(p, record=[f"shaft[{j}].{c}" for j in nodes for c in "xy"]).run(
             duration_s=payload["duration_s"],
             discard_s=payload.get("discard_s", "auto"),
             max_discard_s=payload.get("max_discard_s", 8.0),
@@ -62,6 +63,7 @@ def run_trace_case(payload: dict) -> dict:
             combination_table=st.combination_table,
             peaks_x=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_x],
             peaks_y=[dict(freq_hz=pk["freq_hz"], amplitude=pk["amplitude_m"]) for pk in st.peaks_y],
+            bearings=[dict(b, peaks_x=b["peaks_x"][:3], peaks_y=b["peaks_y"][:3]) for b in st.bearings],
         )
         # a diverged run has no steady state: no amplitudes, spectra or tones are drawn from its growth
         if st.spectrum is not None:

@@ -52,18 +52,25 @@ def parse_values(text: str, name: str = "value") -> list:
             n = int(n)
             if n < 1:
                 raise ValueError
-            return [float(v) for v in np.linspace(float(a), float(b), n)]
+            a, b = float(a), float(b)
+            if not (math.isfinite(a) and math.isfinite(b)):
+                raise ValueError
+            return [float(v) for v in np.linspace(a, b, n)]
         out = []
         for part in text.split(","):
             part = part.strip()
             try:
-                out.append(float(part))
+                v = float(part)
             except ValueError:
                 out.append(part)
+                continue
+            if not math.isfinite(v):
+                raise ValueError
+            out.append(v)
         return out
     except ValueError:
         raise ValueError(
-            f"{name}: cannot read {text!r}; use a:b:n (n values from a to b), a,b,c, or one value"
+            f"{name}: cannot read {text!r}; use a:b:n (n values from a to b), a,b,c, or one value (finite numbers)"
         ) from None
 
 
@@ -222,6 +229,35 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
     return [dict(overrides=c, is_reference=False) for c in cases] + [dict(overrides=c, is_reference=True) for c in refs]
 
 
+def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
+    """Fail within timeout_s, naming the address, when no Dask scheduler answers there (a plain TCP connect:
+    Dask's own client waits its whole timeout and then raises an OSError that names neither)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise ValueError(f"scheduler: cannot read {address!r}; use tcp://HOST:PORT")
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as e:
+        raise ValueError(f"scheduler: nothing answers at {address} within {timeout_s:g} s ({e})") from None
+    # something accepts connections there (a proxy may accept any): ask it to speak Dask
+    from distributed import Client
+
+    try:
+        Client(address, timeout=f"{timeout_s:g}s").close()
+    except Exception as e:  # OSError, TimeoutError, or garbage read as a frame length (MemoryError)
+        raise ValueError(
+            f"scheduler: {address} accepts connections but no Dask scheduler answered within {timeout_s:g} s "
+            f"({type(e).__name__})"
+        ) from None
+
+
 def map_cases(
     func: Callable[[dict], dict],
     payloads: list,
@@ -255,7 +291,8 @@ def map_cases(
         from distributed import Client
         from distributed import as_completed as dask_completed
 
-        with Client(scheduler, timeout="20s") as client:
+        check_scheduler(scheduler)
+        with Client(scheduler, timeout="10s") as client:
             futures = client.map(func, payloads, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             for fut in dask_completed(futures):

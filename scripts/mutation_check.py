@@ -60,15 +60,15 @@ MUTATIONS = {
         "HystereticRing(p.ring_stiffness, p.loss_factor,",
         "HystereticRing(p.ring_stiffness, 0.5 * p.loss_factor,",
     ),
-    "hysteretic ring dashpots to the outer ring": (
+    "hysteretic ring dashpots doubled": (
         "rotor_core/elements/hysteretic_ring.py",
         "stiffness=two_point(np.eye(2) * k), damping=two_point(np.eye(2) * c)",
-        "stiffness=two_point(np.eye(2) * k), damping=two_point(np.eye(2) * c * (i == 0) + np.eye(2) * c)",
+        "stiffness=two_point(np.eye(2) * k), damping=two_point(np.eye(2) * 2 * c)",
     ),
     "imperfection symmetric": (
         "rotor_core/simulate.py",
-        "e[d.shaft_indices(\"x\")] = 1.0 - 2.0 * (z - z[0]) / length",
-        "e[d.shaft_indices(\"x\")] = 1.0",
+        'e[d.shaft_indices("x")] = 1.0 - 2.0 * (z - z[0]) / length',
+        'e[d.shaft_indices("x")] = 1.0',
     ),
 }
 

@@ -126,11 +126,15 @@ def test_paper_skew_ring_diverges_cleanly_and_passive_ring_does_not():
     assert rq.pp(f"shaft[{rq.node}].y") < 5e-3
 
 
-def test_divergence_limit_is_reported_with_time():
-    p = RotorParams.preset("paper", divergence_limit_m=5e-5)  # below the static sag: fails at once
-    sim = Simulation(p)
-    r = sim.run(duration_s=0.1, discard_s=0.0)
-    assert r.diverged and r.diverged_at_s == pytest.approx(sim.dt)
+def test_a_model_already_past_its_bounds_at_rest_is_refused_not_run():
+    """The numerical guard below the static sag (73 um), or a divergence bound below the static bearing
+    displacement (24.3 um = 1.2 clearances), would 'diverge' on the first step: refused, with the numbers."""
+    from rotor_core.params import ModelError
+
+    with pytest.raises(ModelError, match="numerical guard"):
+        Simulation(RotorParams.preset("paper", divergence_limit_m=5e-5))
+    with pytest.raises(ModelError, match=r"24.3\d* um, past the divergence bound of 1 clearances"):
+        Simulation(RotorParams.preset("paper", divergence_clearances=1.0))
 
 
 def test_recording_is_decimated_and_memory_bounded(paper):

@@ -12,7 +12,7 @@ import subprocess
 import numpy as np
 
 from .. import __version__
-from ..params import RotorParams
+from ..params import RotorParams, assumption_text
 from . import sections as sec
 from .figures import (
     _bk,
@@ -131,6 +131,10 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     return dict(html=html_path, data=data_path)
 
 
+def _um(v) -> str:
+    return "-" if v is None else f"{v * 1e6:.3f}"
+
+
 def run_report(result, path: str, steady=None) -> dict:
     """One simulation's report: orbit, waveforms, spectra, combination table, summary and parameters (offline
     HTML, and its data as JSON beside it). ``steady``: its SteadyState (made here if not given)."""
@@ -143,8 +147,8 @@ def run_report(result, path: str, steady=None) -> dict:
     blocks = [
         div(
             f"<h1>rotor_core simulation report</h1><p>{html.escape(code_version())}, "
-            f"{_dt.datetime.now().isoformat(timespec='seconds')}; ring {p['ring_model']}, Rayleigh xi "
-            f"{100 * p['rayleigh_xi1']:.2g}%, B_N {result.b_n:g}</p>"
+            f"{_dt.datetime.now().isoformat(timespec='seconds')}; assumptions: "
+            f"{html.escape(assumption_text(p))}</p>"
         )
     ]
     if result.diverged:
@@ -176,6 +180,25 @@ def run_report(result, path: str, steady=None) -> dict:
             div("<h3>Combination-resonance table</h3>"),
             tone_datatable(source(**table_columns(steady.combination_table)), 700, 300),
         ]
+    if steady.bearings:
+        rows = "".join(
+            f"<tr><td>{b['node']}</td><td>{_um(b['pp_x_m'])}</td><td>{_um(b['pp_y_m'])}</td><td>"
+            + html.escape(
+                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_x"][:4])
+            )
+            + "</td><td>"
+            + html.escape(
+                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_y"][:4])
+            )
+            + "</td></tr>"
+            for b in steady.bearings
+        )
+        blocks.append(
+            div(
+                "<h3>Bearing nodes (shaft ends)</h3><table border=1 cellpadding=3><tr><th>node</th><th>p-p X [um]</th>"
+                f"<th>p-p Y [um]</th><th>peaks X</th><th>peaks Y</th></tr>{rows}</table>"
+            )
+        )
     summary = steady.to_dict()
     facts = "".join(
         f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>"

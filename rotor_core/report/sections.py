@@ -297,7 +297,44 @@ def orbit_grid_section(title, claim_key, cases, spectra=False, ncols=4):
                 else ""
             )
         )
+    table = bearing_table(cases)
+    if table is not None:
+        blocks.append(table)
     return section(title, paper.CLAIMS[claim_key], ". ".join(texts) + ".", *blocks, cases=cases)
+
+
+def bearing_table(cases):
+    """Peak-to-peak and strongest tone at the bearing nodes (shaft ends) beside midspan, per bounded case:
+    the ends can whirl where midspan barely moves (the skew ring's f_vc/2 conical whirl)."""
+    rows = []
+    for c in cases:
+        if c.get("status") != "ok" or not c.get("bearings"):
+            continue
+        cells = [
+            html.escape(f"{c['key']} ({c.get('ring_model')})"),
+            f"{c['pp_x_m'] * 1e6:.2f}",
+            f"{c['pp_y_m'] * 1e6:.2f}",
+        ]
+        for b in c["bearings"][:1]:  # the two ends are alike (symmetric model): the left one
+            tone = max(b["peaks_x"] + b["peaks_y"], key=lambda pk: pk["amplitude_m"], default=None)
+            cells += [
+                f"{b['pp_x_m'] * 1e6:.2f}",
+                f"{b['pp_y_m'] * 1e6:.2f}",
+                f"{tone['freq_hz']:.1f} Hz, {tone['amplitude_m'] * 1e6:.3g} um" if tone else "-",
+            ]
+        rows.append("<tr>" + "".join(f"<td>{v}</td>" for v in cells) + "</tr>")
+    if not rows:
+        return None
+    head = (
+        "<tr><th>case</th><th>midspan p-p X [um]</th><th>midspan p-p Y [um]</th><th>bearing node p-p X [um]</th>"
+        "<th>bearing node p-p Y [um]</th><th>strongest tone at the bearing node</th></tr>"
+    )
+    return div(
+        "<h3>At the bearing nodes (shaft end, node 0)</h3><table border=1 cellpadding=3>"
+        + head
+        + "".join(rows)
+        + "</table>"
+    )
 
 
 # ---------------------------------------------------------------------------------------------- Table 1
