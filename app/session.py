@@ -29,6 +29,9 @@ from .worker import WorkerHandle
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
 LIVE_PARAMS = live_params()
+#: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
+#: runs more with --yes
+MAX_RUN_STEPS = 2e7
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
@@ -52,6 +55,7 @@ class DashboardSession(param.Parameterized):
     job = param.Integer(0, doc="Id of the newest run request")
     running = param.Boolean(False)
     alert_text = param.String("", doc="Divergence or error explanation, empty when all is well")
+    input_error = param.String("", doc="Why the last value typed into a parameter box was refused (empty: none)")
     modes_text = param.String("modal summary: waiting for the first run")
     runs_started = param.Integer(0)
     runs_cancelled = param.Integer(0)
@@ -99,12 +103,58 @@ class DashboardSession(param.Parameterized):
         if self.auto_run:
             self.start_run()
 
+    def set_value(self, name: str, value) -> str | None:
+        """Set one parameter from the page (SI value) after checking that the model still runs with it: in its
+        bounds, finite, consistent with the others (``RotorParams.check``) and within the run cost cap. Returns
+        None when set, else the reason (also in ``input_error``), the parameter unchanged."""
+        reason = self.check_value(name, value)
+        if reason is None:
+            self.input_error = ""
+            if getattr(self.rotor, name) != value:
+                setattr(self.rotor, name, value)
+        else:
+            self.input_error = reason
+        return reason
+
+    def check_value(self, name: str, value) -> str | None:
+        """Why ``name = value`` cannot run (None: it can), without changing anything."""
+        par = self.rotor.param[name]
+        if isinstance(value, float) and not np.isfinite(value):
+            return f"{name}: must be a finite number, got {value}"
+        if value is None and not getattr(par, "allow_None", False):
+            return f"{name}: a value is required"
+        bounds = getattr(par, "bounds", None)
+        if bounds is not None and value is not None and not isinstance(value, str):
+            lo, hi = bounds
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                return f"{name}: {value:g} is outside the allowed range [{lo:g}, {hi:g}]"
+        try:
+            trial = RotorParams(**dict(self.rotor.values(), **{name: value}))
+            trial.check()
+        except ValueError as e:
+            return f"{name}: {e}"
+        cost = self._cost_problem(trial)
+        return f"{name}: {cost}" if cost else None
+
+    def _cost_problem(self, p: RotorParams) -> str | None:
+        steps = p.estimated_steps(self.run_seconds)
+        if steps > MAX_RUN_STEPS:
+            return (
+                f"a {self.run_seconds:g} s run would take {steps:.3g} time steps (dt {p.time_step():.3g} s), above the "
+                f"dashboard's cap of {MAX_RUN_STEPS:.0e}; use a larger time step or the CLI (with --yes)"
+            )
+        return None
+
     def start_run(self) -> None:
         """Ask the worker for a new run with the current parameters; the previous run is dropped."""
         try:
             self.rotor.check()
         except ValueError as e:
             self.alert_text = f"Parameters rejected: {e}"
+            return
+        too_big = self._cost_problem(self.rotor)
+        if too_big:
+            self.alert_text = f"Run refused: {too_big}"
             return
         self.job += 1
         self.runs_started += 1

@@ -35,20 +35,86 @@ def _si_unit(name: str) -> str:
     return f.unit if f.scale == 1.0 else {"um": "m", "mm": "m", "GPa": "Pa", "%": "-", "us": "s"}.get(f.unit, f.unit)
 
 
-def advanced_widgets(rotor) -> dict:
-    """Number entry boxes for the advanced parameters (sliders over ranges like 1e6..1e12 are unusable);
-    parameters that may be None (meaning 'derived', e.g. b_n from geometry) take a literal."""
-    out = {}
-    for name in ADVANCED:
-        par = rotor.param[name]
-        kw = {"name": label(name), "description": FIELDS[name].help(rotor, name)}
-        if getattr(par, "allow_None", False):
-            out[name] = dict(kw, type=pn.widgets.LiteralInput, serializer="json")
+class AdvancedInput:
+    """One advanced parameter's entry box, in its display unit (FIELDS: um, mm, %, ...; the solver stays SI).
+
+    A typed value goes through :meth:`DashboardSession.set_value`; if the model cannot run with it, the box
+    goes back to the value in force and the reason shows in the panel's message (``session.input_error``)."""
+
+    def __init__(self, session: DashboardSession, name: str) -> None:
+        self.session, self.name = session, name
+        f = FIELDS[name]
+        par = session.rotor.param[name]
+        self.scale = f.scale
+        title = f.label if f.unit == "-" else f"{f.label} [{f.unit}]"
+        kw = dict(label=title, description=f.help(session.rotor, name), css_classes=[f"w-{name}"])
+        kw["sizing_mode"] = "stretch_width"
+        if isinstance(par, param.Selector):
+            self.widget = pn.widgets.Select(options=list(par.objects), value=getattr(session.rotor, name), **kw)
+        elif getattr(par, "allow_None", False):
+            kw["placeholder"] = "empty: derived"
+            self.widget = pn.widgets.TextInput(value=self._text(getattr(session.rotor, name)), **kw)
         elif isinstance(par, param.Integer):
-            out[name] = dict(kw, type=pn.widgets.IntInput)
+            self.widget = pn.widgets.IntInput(value=getattr(session.rotor, name), step=int(f.step or 1), **kw)
         else:
-            out[name] = dict(kw, type=pn.widgets.FloatInput)
-    return out
+            self.widget = pn.widgets.FloatInput(value=self._shown(getattr(session.rotor, name)), step=f.step, **kw)
+        self._restoring = False
+        self.widget.param.watch(self._typed, ["value"])
+        session.rotor.param.watch(self._changed, [name])
+
+    def _shown(self, si):
+        return None if si is None else si * self.scale
+
+    def _text(self, si) -> str:
+        return "" if si is None else f"{si * self.scale:.10g}"
+
+    def _from_widget(self, v):
+        """The SI value a widget value means, or a reason it means none."""
+        par = self.session.rotor.param[self.name]
+        if isinstance(self.widget, pn.widgets.TextInput):
+            text = (v or "").strip()
+            if text == "" or text.lower() == "none":
+                return None
+            try:
+                v = float(text)
+            except ValueError:
+                raise ValueError(f"{self.name}: must be a number or empty, got {text!r}") from None
+        if v is None:
+            raise ValueError(f"{self.name}: a value is required")
+        if isinstance(par, param.Selector):
+            return v
+        if isinstance(par, param.Integer):
+            if float(v) != int(v):
+                raise ValueError(f"{self.name}: takes whole numbers, got {v}")
+            return int(v)
+        return float(v) / self.scale
+
+    def _typed(self, event) -> None:
+        if self._restoring:
+            return
+        try:
+            reason = self.session.set_value(self.name, self._from_widget(event.new))
+        except ValueError as e:
+            reason = self.session.input_error = str(e)
+        if reason:
+            self.restore()
+
+    def restore(self) -> None:
+        """Show the value in force again."""
+        si = getattr(self.session.rotor, self.name)
+        self._restoring = True
+        try:
+            if isinstance(self.widget, pn.widgets.TextInput):
+                self.widget.value = self._text(si)
+            elif isinstance(self.widget, (pn.widgets.Select, pn.widgets.IntInput)):
+                self.widget.value = si
+            else:
+                self.widget.value = self._shown(si)
+        finally:
+            self._restoring = False
+
+    def _changed(self, event) -> None:  # set elsewhere (a preset): follow it
+        self.restore()
 
 
 class ParameterPanel(pn.viewable.Viewer):
@@ -66,16 +132,16 @@ class ParameterPanel(pn.viewable.Viewer):
             else:
                 w = pn.widgets.Select.from_param(par, **kw)
             self.widgets[name] = w
-        spec = advanced_widgets(session.rotor)
+        self.inputs = {name: AdvancedInput(session, name) for name in ADVANCED}
+        self.input_alert = pn.pane.Alert(
+            session.param.input_error, alert_type="warning", visible=False, css_classes=["w-input-error"]
+        )
+        session.param.watch(lambda e: setattr(self.input_alert, "visible", bool(e.new)), ["input_error"])
         self.advanced = pn.Card(
+            self.input_alert,
             *[
                 pn.Card(
-                    pn.Param(
-                        session.rotor,
-                        parameters=[n for n in ADVANCED if FIELDS[n].group == g],
-                        show_name=False,
-                        widgets=spec,
-                    ),
+                    *[self.inputs[n].widget for n in ADVANCED if FIELDS[n].group == g],
                     title=g.capitalize(),
                     collapsed=True,
                 )
