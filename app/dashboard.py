@@ -92,9 +92,31 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     return pn.Row(sidebar, main)
 
 
+def browser_attached(doc) -> callable:
+    """() -> bool: a browser's websocket is open on this document's session (Bokeh keeps a session, and its
+    callbacks, for --unused-session-lifetime after the tab closes; the worker should not wait that long)."""
+    context = doc.session_context
+
+    def attached() -> bool:
+        server_session = getattr(context, "_session", None)
+        return server_session is None or server_session.connection_count > 0
+
+    return attached
+
+
+def pin_local_assets(doc) -> None:
+    """Panel resolves a component's stylesheet against ``doc._template_variables['dist_url']`` and falls back to
+    its CDN when that is not set yet. The page request sets it, but under load a model update can come first
+    (seen: one session in 55 in the browser suite asked cdn.holoviz.org for every stylesheet). Set here, at
+    session creation, to the value the page request gives for `panel serve`: the server's own /static."""
+    local = f"{pn.state.rel_path}/{_pn_resources.LOCAL_DIST}" if pn.state.rel_path else _pn_resources.LOCAL_DIST
+    doc._template_variables.setdefault("dist_url", local)
+
+
 def serve_session():
+    pin_local_assets(pn.state.curdoc)
     # the worker starts when a browser connects (onload), not on the page request: a bare GET starts no process
-    session = DashboardSession(start_worker=False)
+    session = DashboardSession(start_worker=False, connected=browser_attached(pn.state.curdoc))
     pn.state.onload(session.start_worker)
     layout = build(session)
     pn.state.add_periodic_callback(session.poll, period=100)

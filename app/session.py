@@ -25,7 +25,7 @@ from rotor_core.params import live_params
 from rotor_core.report.figures import table_columns
 
 from . import protocol as msg
-from .worker import WorkerHandle
+from .worker import WorkerPool, default_pool
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
 LIVE_PARAMS = live_params()
@@ -63,12 +63,22 @@ class DashboardSession(param.Parameterized):
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
 
     def __init__(
-        self, rotor: RotorParams | None = None, worker_factory=WorkerHandle, start_worker: bool = True, **kw
+        self,
+        rotor: RotorParams | None = None,
+        pool: WorkerPool | None = None,
+        start_worker: bool = True,
+        connected=None,
+        **kw,
     ) -> None:
         super().__init__(**kw)
         self.rotor = rotor or RotorParams.preset(self.preset)
-        self._worker_factory = worker_factory
+        self.pool = pool if pool is not None else default_pool()  # (an empty pool is falsy: it has a len)
         self.worker = None
+        self._pending = None  # a request waiting for a worker
+        self._idle_since = time.perf_counter()
+        self._connected = connected  # () -> bool: a browser is attached (None: always)
+        self._gone_since = None
+        self._mem_checked = 0.0
         if start_worker:
             self.start_worker()
         self.orbit = ColumnDataSource(dict(x=[], y=[]), name="orbit_source")
@@ -86,10 +96,41 @@ class DashboardSession(param.Parameterized):
         self.rotor.param.watch(self._on_param_change, LIVE_PARAMS)
         self.param.watch(self._on_preset, ["preset"])
 
-    def start_worker(self) -> None:
-        """Start this session's worker process (once)."""
+    def start_worker(self) -> bool:
+        """This session's worker from the pool: True when it has one, else it waits in the queue (said in the
+        status) and gets one on a later poll."""
         if self.worker is None:
-            self.worker = self._worker_factory()
+            self.worker = self.pool.request(self)
+            if self.worker is None:
+                pos = self.pool.position(self)
+                self.status = (
+                    f"waiting for a simulation worker: all {self.pool.cap} are busy"
+                    + (f", {pos - 1} session(s) ahead" if pos and pos > 1 else "")
+                    + "; it starts when one is free"
+                )
+                return False
+        return True
+
+    def idle_s(self) -> float:
+        """How long this session has had nothing running [s] (the pool reclaims idle workers for others)."""
+        if self.running or self._idle_since is None:
+            return 0.0
+        return time.perf_counter() - self._idle_since
+
+    def give_up_worker(self, why: str) -> None:
+        """Close this session's worker (the next run starts a new one)."""
+        if self.worker is not None:
+            self.pool.release(self)
+            self.worker = None
+            self.status = f"worker released ({why}); the next run starts a new one"
+
+    def _send(self, request) -> None:
+        """Send a run request now, or keep it until the pool grants a worker."""
+        if self.start_worker():
+            self._pending = None
+            self.worker.send(request)
+        else:
+            self._pending = request
 
     # ------------------------------------------------------------------ requests
     def _on_param_change(self, *events) -> None:
@@ -158,6 +199,7 @@ class DashboardSession(param.Parameterized):
             return
         self.job += 1
         self.runs_started += 1
+        self._idle_since = None
         dropped = self.running
         if dropped:
             self.runs_cancelled += 1
@@ -172,15 +214,19 @@ class DashboardSession(param.Parameterized):
         self.wave.data = dict(t=[], x=[], y=[])
         self.spectrum.data = dict(f=[], a_x=[], a_y=[])
         self.table_rows = []
-        self.status = f"run {self.job}: starting" + (f" (run {self.job - 1} cancelled)" if dropped else "")
-        self.start_worker()
-        self.worker.send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds)))
+        steps = self.rotor.estimated_steps(self.run_seconds)
+        self.status = f"run {self.job}: starting, {steps:,} steps" + (
+            f" (run {self.job - 1} cancelled)" if dropped else ""
+        )
+        self._send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds)))
 
     def stop(self) -> None:
         if self.running:
             if self.worker is not None:
                 self.worker.send(msg.Cancel(self.job))
+            self._pending = None
             self.running = False
+            self._idle_since = time.perf_counter()
             self.runs_cancelled += 1
             self.status = f"run {self.job}: stopped"
 
@@ -188,6 +234,7 @@ class DashboardSession(param.Parameterized):
         """The paper's Fig. 10 set: f_base = f_vc x ratios at the current parameters, overlaid."""
         self.job += 1
         self.running = True
+        self._idle_since = None
         base = self.rotor.values()
         amp = base["base_amplitude_m"] or 2e-4
         items = [
@@ -198,8 +245,7 @@ class DashboardSession(param.Parameterized):
             for r in ratios
         ]
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
-        self.start_worker()
-        self.worker.send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
+        self._send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
 
     def keep_orbit(self, label: str | None = None) -> None:
         """Overlay the current orbit for comparison with later runs."""
@@ -226,7 +272,18 @@ class DashboardSession(param.Parameterized):
     def poll(self) -> None:
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
         chunks: list[RunChunk] = []
+        if not self._watch_connection():
+            return
         if self.worker is None:
+            if self._pending is not None and self.start_worker():
+                self.worker.send(self._pending)
+                self._pending = None
+                self.status = f"run {self.job}: worker started, running"
+            return
+        if not self.worker.alive:
+            self._worker_died()
+            return
+        if not self._watch_memory():
             return
         for m in self.worker.messages():
             if isinstance(m, msg.Event) and m.job == self.job and isinstance(m.event, RunChunk):
@@ -238,9 +295,53 @@ class DashboardSession(param.Parameterized):
             self._dispatch(m)
         if chunks:
             self._on_chunk(_merge(chunks))
-        if not self.worker.alive and self.running:
+        if not self.running and self._idle_since is None:
+            self._idle_since = time.perf_counter()
+
+    def _watch_connection(self) -> bool:
+        """A session whose browser has gone (tab closed: no websocket) for a second gives its worker back at
+        once, not when the server discards the session many seconds later. False while gone."""
+        if self._connected is None or self._connected():
+            self._gone_since = None
+            return True
+        now = time.perf_counter()
+        if self._gone_since is None:
+            self._gone_since = now
+        elif now - self._gone_since >= 1.0 and (self.worker is not None or self._pending is not None):
+            self._pending = None
+            self.give_up_worker("the page was closed")
+        return False
+
+    def _watch_memory(self) -> bool:
+        """Stop a worker above the pool's memory limit (checked once a second); False when stopped."""
+        now = time.perf_counter()
+        if now - self._mem_checked < 1.0 or not self.pool.max_mb:
+            return True
+        self._mem_checked = now
+        rss = self.worker.rss_mb()
+        if rss is not None and rss > self.pool.max_mb:
+            self.pool.release(self)
+            self.worker = None
             self.running = False
-            self.alert_text = "The simulation worker stopped unexpectedly; reload the page to start a new one."
+            self.alert_text = (
+                f"The simulation worker used {rss:.0f} MB, above this server's limit of {self.pool.max_mb:.0f} MB "
+                "(ROTOR_WORKER_MAX_MB), and was stopped; the next run starts a new one."
+            )
+            return False
+        return True
+
+    def _worker_died(self) -> None:
+        code = self.worker.exitcode
+        self.pool.release(self)
+        self.worker = None
+        was = self.running
+        self.running = False
+        self.alert_text = (
+            f"The simulation worker stopped unexpectedly (exit code {code})"
+            + (f" during run {self.job}" if was else "")
+            + "; the next run starts a new one."
+        )
+        self.status = f"run {self.job}: worker lost" if was else "worker lost; the next run starts a new one"
 
     def _dispatch(self, m) -> None:
         if isinstance(m, msg.Ready):
@@ -264,6 +365,7 @@ class DashboardSession(param.Parameterized):
             self._on_batch_item(m)
         elif isinstance(m, msg.BatchDone):
             self.running = False
+            self._idle_since = time.perf_counter()
             self.progress = 100
             self.status = f"run {self.job}: comparison set done"
         elif isinstance(m, msg.Cancelled):
@@ -319,6 +421,7 @@ class DashboardSession(param.Parameterized):
 
     def _on_done(self, e: RunDone) -> None:
         self.running = False
+        self._idle_since = time.perf_counter()
         self.progress = 100
         self.last_done = e
         self.last_result = e.result
@@ -381,5 +484,6 @@ class DashboardSession(param.Parameterized):
         return io.BytesIO(html or b"<html><body><p>No finished run yet.</p></body></html>")
 
     def close(self) -> None:
-        if self.worker is not None:
-            self.worker.close()
+        self._pending = None
+        self.pool.release(self)
+        self.worker = None

@@ -3,9 +3,10 @@
 Why a process per session: simulations are CPU-bound Python/numba work, so threads would stall the server's
 event loop (Panel's concurrency docs); a process also gives "latest wins" for free (the worker looks at its pipe
 between events and drops a run as soon as a newer request arrives) and a closed tab simply terminates its
-process, so memory does not grow over sessions. The worker is started (and its numba kernel loaded) when the
-session opens, so the first run does not pay for it. This module is only process, pipe and cancellation: what
-a run computes is :func:`rotor_core.live.live_run`; the messages are :mod:`app.protocol`.
+process, so memory does not grow over sessions. The worker is started (and its numba kernel loaded) when a
+browser connects, so the first run does not pay for it; :class:`WorkerPool` caps how many run at once. This
+module is only process, pipe and cancellation: what a run computes is :func:`rotor_core.live.live_run`; the
+messages are :mod:`app.protocol`.
 """
 
 from __future__ import annotations
@@ -121,11 +122,12 @@ class _Runner:
                 self.send(msg.Failed(m.job, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=3)}"))
 
 
-def worker_main(conn) -> None:
-    try:
-        os.nice(10)  # below the server: with many sessions the event loop and the pages stay responsive
-    except OSError:
-        pass
+def worker_main(conn, nice: int = 0) -> None:
+    if nice:
+        try:
+            os.nice(nice)
+        except OSError:
+            pass
     try:
         _Runner(conn).serve()
     except (EOFError, BrokenPipeError, KeyboardInterrupt):
@@ -142,10 +144,10 @@ class WorkerHandle:
     # also limits its pools with threadpoolctl): OpenBLAS's spinning threads slowed every process several-fold.
     CHILD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
-    def __init__(self) -> None:
+    def __init__(self, nice: int = 0) -> None:
         ctx = mp.get_context("spawn")  # the server has threads: never fork it
         self.conn, child = ctx.Pipe(duplex=True)
-        self.process = ctx.Process(target=worker_main, args=(child,), daemon=True, name="rotor-worker")
+        self.process = ctx.Process(target=worker_main, args=(child, nice), daemon=True, name="rotor-worker")
         saved = {k: os.environ.get(k) for k in self.CHILD_ENV}
         os.environ.update(self.CHILD_ENV)
         try:
@@ -202,17 +204,116 @@ class WorkerHandle:
     def alive(self) -> bool:
         return self.process.is_alive()
 
-    def close(self, timeout: float = 1.0) -> None:
+    @property
+    def exitcode(self) -> int | None:
+        return self.process.exitcode
+
+    def rss_mb(self) -> float | None:
+        """The worker's resident memory [MB] (Linux /proc; None elsewhere or once it has ended)."""
+        try:
+            with open(f"/proc/{self.process.pid}/statm") as fh:
+                return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+        except (OSError, ValueError, IndexError, TypeError):
+            return None
+
+    def close(self, timeout: float = 0.5) -> None:
+        """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x)."""
         _LIVE.discard(self)
         self.send(msg.Stop())
         self.process.join(timeout)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(timeout)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(timeout)
         try:
             self.conn.close()
         except OSError:
             pass
+
+
+def _env_number(name: str, default: float, cast=float) -> float:
+    text = os.environ.get(name)
+    if not text:
+        return default
+    try:
+        value = cast(text)
+    except ValueError:
+        raise SystemExit(f"{name}={text!r} is not a number") from None
+    if value < 0:
+        raise SystemExit(f"{name}={text!r} must be >= 0")
+    return value
+
+
+class WorkerPool:
+    """The server's simulation workers, shared by its sessions: at most ``cap`` at once, beyond that a queue.
+
+    Settings (environment, read once per server): ``ROTOR_MAX_WORKERS`` (default: the CPU count: each worker
+    keeps a core busy while it runs), ``ROTOR_WORKER_MAX_MB`` (a worker above this resident memory is stopped
+    and the page says so; default 1500, about 6x what a run of the paper's model needs), ``ROTOR_IDLE_RECLAIM_S``
+    (a session idle this long gives its worker up when another session waits; default 10 s) and
+    ``ROTOR_WORKER_NICE`` (default 0: a niced worker starved on a busy machine).
+    """
+
+    def __init__(self, cap: int | None = None, factory=None, max_mb: float | None = None) -> None:
+        self.cap = int(cap if cap is not None else _env_number("ROTOR_MAX_WORKERS", os.cpu_count() or 1, int))
+        if self.cap < 1:
+            raise SystemExit("ROTOR_MAX_WORKERS must be at least 1")
+        self.max_mb = max_mb if max_mb is not None else _env_number("ROTOR_WORKER_MAX_MB", 1500.0)
+        self.idle_reclaim_s = _env_number("ROTOR_IDLE_RECLAIM_S", 10.0)
+        nice = int(_env_number("ROTOR_WORKER_NICE", 0, int))
+        self.factory = factory or (lambda: WorkerHandle(nice))
+        self.holders: dict = {}  # owner -> WorkerHandle
+        self.queue: list = []  # owners waiting, first come first served
+
+    def request(self, owner):
+        """The owner's worker: its own, a new one if a slot is free and nobody waits before it, else None (and
+        the owner is queued). Idle owners give theirs up to the first in the queue."""
+        if owner in self.holders:
+            return self.holders[owner]
+        if owner not in self.queue:
+            self.queue.append(owner)
+        if len(self.holders) >= self.cap:
+            self._reclaim_idle()
+        if len(self.holders) < self.cap and self.queue[0] is owner:
+            self.queue.pop(0)
+            self.holders[owner] = self.factory()
+            return self.holders[owner]
+        return None
+
+    def position(self, owner) -> int | None:
+        """1 for the first in the queue; None when not waiting."""
+        return self.queue.index(owner) + 1 if owner in self.queue else None
+
+    def _reclaim_idle(self) -> None:
+        for holder in list(self.holders):
+            if len(self.holders) < self.cap:
+                return
+            if getattr(holder, "idle_s", lambda: 0.0)() >= self.idle_reclaim_s:
+                holder.give_up_worker("another session was waiting for a worker")
+
+    def release(self, owner) -> None:
+        """Close the owner's worker (if any) and leave the queue."""
+        if owner in self.queue:
+            self.queue.remove(owner)
+        w = self.holders.pop(owner, None)
+        if w is not None:
+            w.close()
+
+    def __len__(self) -> int:
+        return len(self.holders)
+
+
+_POOL: WorkerPool | None = None
+
+
+def default_pool() -> WorkerPool:
+    """The process-wide pool (one per server)."""
+    global _POOL
+    if _POOL is None:
+        _POOL = WorkerPool()
+    return _POOL
 
 
 @atexit.register

@@ -3,8 +3,8 @@
 # Debian, the chromium the browser tests drive), lint, then run the whole suite: physics/unit tests first, then
 # the browser tests in their own pytest process (pytest-playwright leaves an event loop running that breaks
 # later asyncio users).
-# Pythons: python3; under CI (CI=true) also every CPython 3.12 pyenv has, with the newest releases pip resolves
-# for each; or the list in ROTOR_TEST_PYTHONS (e.g. "python3 python3.12").
+# Pythons: python3; under CI (CI=true) also every CPython 3.12 pyenv has; or the list in ROTOR_TEST_PYTHONS
+# (e.g. "python3 python3.12"). The lock's Python installs the locked versions, the others the newest releases.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_ROOT_USER_ACTION=ignore
@@ -33,7 +33,12 @@ for py in "${pythons[@]}"; do
   echo "=== Python $version ($py) in $venv"
   "$py" -m venv "$venv"
   "$venv/bin/python" -m pip install -q -U pip
-  "$venv/bin/python" -m pip install -q -U -e '.[test]'
+  # On the container's Python the suite runs the locked versions (requirements/constraints.txt, the ones the
+  # image installs); on any other, the newest pip resolves.
+  constraints=()
+  lock_py=$(sed -n 's/.*on Python \([0-9]*\.[0-9]*\).*/\1/p' requirements/constraints.txt | head -1)
+  [ "$version" = "$lock_py" ] && constraints=(-c requirements/constraints.txt)
+  "$venv/bin/python" -m pip install -q -U -e '.[test]' "${constraints[@]}"
   "$venv/bin/python" -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|numba|param|panel|bokeh|playwright) ' | tr -s ' ' | paste -sd ';' -
   "$venv/bin/ruff" check . && "$venv/bin/ruff" format --check .
   "$venv/bin/python" -m pytest -q

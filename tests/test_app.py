@@ -114,3 +114,86 @@ def test_app_never_imports_the_command_line():
                 else ([node.module or ""] if isinstance(node, ast.ImportFrom) else [])
             )
             assert not any(n.startswith("rotor_core.cli") for n in names), path.name
+
+
+class FakeWorker:
+    """Stands in for a worker process in the pool's bookkeeping tests."""
+
+    def __init__(self):
+        self.sent, self.closed, self.alive, self.ready, self.exitcode = [], False, True, True, None
+
+    def send(self, m):
+        self.sent.append(m)
+        return True
+
+    def messages(self):
+        return []
+
+    def rss_mb(self):
+        return 100.0
+
+    def close(self):
+        self.closed, self.alive = True, False
+
+
+def test_the_pool_caps_workers_queues_sessions_and_says_so():
+    """Cap 2: a third session's run waits (the status says so, nothing is lost), starts when a slot frees up;
+    an idle session gives its worker up to a waiting one."""
+    from app.worker import WorkerPool
+
+    pool = WorkerPool(cap=2, factory=FakeWorker)
+    pool.idle_reclaim_s = 3600.0
+    a, b, c = (DashboardSession(pool=pool, start_worker=False) for _ in range(3))
+    for s in (a, b, c):
+        s.rotor.speed_rpm = 3000.0  # a run request each
+    assert len(pool) == 2 and a.worker and b.worker and c.worker is None
+    assert "waiting for a simulation worker: all 2 are busy" in c.status and c.running
+    a.close()
+    c.poll()
+    assert c.worker is not None and c.worker.sent and c.worker.sent[-1].job == c.job
+    pool.idle_reclaim_s = 0.0  # b is idle (its run 'finished'): it yields to a newcomer
+    b.running = False
+    b._idle_since = 0.0
+    d = DashboardSession(pool=pool, start_worker=False)
+    assert d.start_worker() and b.worker is None and "released" in b.status
+    for s in (b, c, d):
+        s.close()
+    assert len(pool) == 0 and not pool.queue
+
+
+def test_a_closed_page_gives_its_worker_back_within_a_second_and_a_half():
+    from app.worker import WorkerPool
+
+    pool = WorkerPool(cap=1, factory=FakeWorker)
+    attached = [True]
+    s = DashboardSession(pool=pool, connected=lambda: attached[0])
+    w = s.worker
+    attached[0] = False  # the tab closed: no websocket
+    t0 = time.perf_counter()
+    while s.worker is not None and time.perf_counter() - t0 < 5:
+        s.poll()
+        time.sleep(0.05)
+    assert s.worker is None and w.closed and time.perf_counter() - t0 < 1.5 and len(pool) == 0
+
+
+def test_a_worker_over_its_memory_limit_is_stopped_and_reported():
+    from app.worker import WorkerPool
+
+    pool = WorkerPool(cap=1, factory=FakeWorker, max_mb=50.0)  # the fake reports 100 MB
+    s = DashboardSession(pool=pool)
+    s.poll()
+    assert s.worker is None and "above this server's limit of 50 MB" in s.alert_text
+
+
+def test_a_dead_worker_is_reported_and_the_next_run_restarts_one():
+    s = DashboardSession()
+    wait_for(s, lambda: s.worker.ready)
+    s.worker.process.kill()  # as the OOM killer would
+    s.worker.process.join(5)
+    s.poll()
+    assert "stopped unexpectedly (exit code -9)" in s.alert_text and s.worker is None
+    s.run_seconds = 0.3
+    s.start_run()
+    wait_for(s, lambda: not s.running)
+    assert "done" in s.status and s.last_result is not None
+    s.close()

@@ -5,6 +5,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 
@@ -29,28 +30,43 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def server():
+def start_server(extra_args=(), env=None, script=False) -> dict:
+    """`panel serve` of the dashboard on a free loopback port, the way the README serves it (``script``: through
+    scripts/serve.sh, the container's command, configured by ``env``); waits for /liveness.
+    Returns {url, base, proc}."""
     port = free_port()
-    cmd = [
-        sys.executable,
-        "-m",
-        "panel",
-        "serve",
-        "app/dashboard.py",
-        "--address",
-        "127.0.0.1",
-        "--port",
-        str(port),
-        "--allow-websocket-origin",
-        f"127.0.0.1:{port}",
-        "--liveness",
-        "--check-unused-sessions",
-        "1000",
-        "--unused-session-lifetime",
-        "1000",
-    ]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if script:
+        env = dict(env or {}, ADDRESS="127.0.0.1", PORT=str(port), ALLOWED_ORIGIN=f"127.0.0.1:{port}")
+        env["PYTHON"] = sys.executable
+    cmd = (
+        ["sh", "scripts/serve.sh"]
+        if script
+        else [
+            sys.executable,
+            "-m",
+            "panel",
+            "serve",
+            "app/dashboard.py",
+            "--address",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--allow-websocket-origin",
+            f"127.0.0.1:{port}",
+            "--liveness",
+            "--check-unused-sessions",
+            "1000",
+            "--unused-session-lifetime",
+            "1000",
+            *extra_args,
+        ]
+    )
+    # the log goes to a file: a pipe nobody reads fills up over a long test and stalls the server
+    log = tempfile.NamedTemporaryFile("w+", prefix="panel-serve-", suffix=".log", delete=False)
+    proc = subprocess.Popen(
+        cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, text=True, env=dict(os.environ, **(env or {}))
+    )
+    proc.log_path = log.name
     base = f"http://127.0.0.1:{port}"
     t0 = time.time()
     while time.time() - t0 < 60:
@@ -61,13 +77,46 @@ def server():
             time.sleep(0.3)
     else:
         proc.kill()
-        raise RuntimeError("panel serve did not come up: " + (proc.stdout.read() if proc.stdout else ""))
-    yield dict(url=base + "/dashboard", base=base, proc=proc)
-    proc.terminate()
+        raise RuntimeError("panel serve did not come up: " + open(log.name).read()[-3000:])
+    return dict(url=base + "/dashboard", base=base, proc=proc)
+
+
+def stop_server(srv: dict) -> None:
+    srv["proc"].terminate()
     try:
-        proc.wait(10)
+        srv["proc"].wait(10)
     except subprocess.TimeoutExpired:
-        proc.kill()
+        srv["proc"].kill()
+
+
+@pytest.fixture(scope="session")
+def server():
+    srv = start_server()
+    yield srv
+    stop_server(srv)
+
+
+#: every request a page made to anything but loopback (blocked); the suite fails on any (conftest)
+EXTERNAL_REQUESTS: list = []
+LOCAL_PREFIXES = ("http://127.0.0.1:", "ws://127.0.0.1:", "http://localhost:", "ws://localhost:", "data:", "blob:")
+
+
+def _block_external(route) -> None:
+    url = route.request.url
+    if url.startswith(LOCAL_PREFIXES) or url.startswith("file:"):
+        route.continue_()
+    else:
+        EXTERNAL_REQUESTS.append(url)
+        route.abort()
+
+
+def new_page(browser, **kw):
+    """A page in its own context with every non-loopback request blocked and recorded."""
+    ctx = browser.new_context(**kw)
+    ctx.route("**/*", _block_external)
+    page = ctx.new_page()
+    page.on("close", lambda _: ctx.close())
+    return page
 
 
 @pytest.fixture(scope="session")
@@ -88,7 +137,7 @@ ORBIT_POINTS_JS = """() => { const d = (window.Bokeh && Bokeh.documents[0]); if 
 
 
 def open_dashboard(browser, url, errors=None, failed=None):
-    page = browser.new_page(viewport={"width": 1450, "height": 1200})
+    page = new_page(browser, viewport={"width": 1450, "height": 1200})
     if errors is not None:
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.on("pageerror", lambda e: errors.append(str(e)))

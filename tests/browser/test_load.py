@@ -34,7 +34,18 @@ def workers(proc) -> int:
     return n
 
 
-def test_eight_concurrent_sessions(server, browser):
+@pytest.fixture(scope="module")
+def wide_server():
+    """The cap raised to 8 workers: this test measures 8 sessions running at once, not the queue."""
+    from browser_helpers import start_server, stop_server
+
+    srv = start_server(env={"ROTOR_MAX_WORKERS": str(SESSIONS)})
+    yield srv
+    stop_server(srv)
+
+
+def test_eight_concurrent_sessions(wide_server, browser):
+    server = wide_server
     proc = psutil.Process(server["proc"].pid)
     pages = [open_dashboard(browser, server["url"]) for _ in range(SESSIONS)]
     # one worker each (an earlier test's closed tab may still be winding down its own)
@@ -68,8 +79,9 @@ def test_eight_concurrent_sessions(server, browser):
     assert max(live) < 2000
     for page in pages:
         page.close()
-    deadline = time.time() + 30  # closed tabs end their workers: none left (every test's tab is closed)
-    while workers(proc) > 0 and time.time() < deadline:
-        time.sleep(0.5)
+    t0 = time.time()  # closed tabs end their workers, even right after a busy test: none left within 5 s
+    while workers(proc) > 0 and time.time() - t0 < 5:
+        time.sleep(0.1)
+    print(f"all workers gone {time.time() - t0:.1f} s after the last tab closed")
     assert workers(proc) == 0
     assert liveness_ms(server["base"]) < 2000

@@ -1,0 +1,44 @@
+"""The container recipe stays buildable and pinned (no Docker engine runs here, so it is checked, not built):
+a full-version base image, every COPY source present, and the lock pinning every dependency the app
+installs, with the versions this suite runs on Python 3.11."""
+
+import re
+import sys
+from importlib.metadata import requires, version
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCKERFILE = (ROOT / "Dockerfile").read_text()
+LOCK = {
+    m.group(1).lower().replace("_", "-"): m.group(2)
+    for m in re.finditer(r"^([A-Za-z0-9_.-]+)==(\S+)$", (ROOT / "requirements/constraints.txt").read_text(), re.M)
+}
+
+
+def test_base_image_is_pinned_to_a_full_version():
+    m = re.search(r"^FROM python:(\d+)\.(\d+)\.(\d+)-slim-\w+$", DOCKERFILE, re.M)
+    assert m, "FROM must name python:X.Y.Z-slim-<debian>"
+    lock_python = re.search(r"Python (\d+\.\d+\.\d+)", (ROOT / "requirements/constraints.txt").read_text())
+    assert lock_python and lock_python.group(1) == ".".join(m.groups())  # the lock was made on that Python
+
+
+def test_every_copied_path_exists_and_the_command_is_the_serve_script():
+    for line in re.findall(r"^COPY (.+) \S+$", DOCKERFILE, re.M):
+        for src in line.split():
+            assert (ROOT / src).exists(), src
+    assert 'CMD ["sh", "scripts/serve.sh"]' in DOCKERFILE and "-c requirements/constraints.txt" in DOCKERFILE
+
+
+def test_the_lock_pins_every_app_dependency():
+    deps = [r for r in requires("rotor-core") if "extra ==" not in r or 'extra == "app"' in r]
+    for req in deps:
+        name = re.match(r"[A-Za-z0-9_.-]+", req).group(0).lower().replace("_", "-")
+        assert name in LOCK, f"{name} is not in requirements/constraints.txt (run scripts/lock.sh)"
+
+
+@pytest.mark.skipif(sys.version_info[:2] != (3, 11), reason="the lock is for the container's Python 3.11")
+def test_the_suite_runs_the_locked_versions_of_the_core_libraries():
+    for name in ("numpy", "scipy", "numba", "param", "panel", "bokeh"):
+        assert version(name) == LOCK[name], f"{name}: installed {version(name)}, locked {LOCK[name]}"
