@@ -32,6 +32,9 @@ pn.extension("tabulator", raw_css=[CSS], throttled=True)  # sliders report on re
 _pn_resources.use_cdn = lambda: False
 
 
+RING_CHOICES = {"Recommended: hysteretic ring (causal, passive)": "passive", "Paper's ring (skew, eq. 10)": "paper"}
+
+
 def build(session: DashboardSession) -> pn.viewable.Viewable:
     panel = ParameterPanel(session)
     run = pn.widgets.Button(name="Run", button_type="primary", css_classes=["w-run"])
@@ -44,11 +47,28 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     fig10.on_click(lambda e: session.run_comparison_set())
     clear = pn.widgets.Button(name="Clear kept orbits")
     clear.on_click(lambda e: session.clear_overlays())
+    # the model in one click: the recommended ring or the paper's (a preset switch keeps the operating point)
+    ring = pn.widgets.RadioButtonGroup(
+        options=list(RING_CHOICES),
+        value=next((k for k, v in RING_CHOICES.items() if v == session.preset), list(RING_CHOICES)[0]),
+        orientation="vertical",
+        button_type="default",
+        css_classes=["w-ring-choice"],
+        sizing_mode="stretch_width",
+    )
+    ring.param.watch(lambda e: setattr(session, "preset", RING_CHOICES[e.new]), ["value"])
+    session.param.watch(
+        lambda e: setattr(ring, "value", next((k for k, v in RING_CHOICES.items() if v == e.new), ring.value)),
+        ["preset"],
+    )
     controls = pn.Param(
         session,
-        parameters=["preset", "run_seconds", "auto_run"],
+        parameters=["preset", "orbit_node", "run_seconds", "auto_run"],
         show_name=False,
-        widgets={"run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5, "css_classes": ["w-run-seconds"]}},
+        widgets={
+            "run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5, "css_classes": ["w-run-seconds"]},
+            "orbit_node": {"type": pn.widgets.Select, "css_classes": ["w-orbit-node"]},
+        },
     )
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
@@ -56,6 +76,8 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     warning = pn.pane.Alert(session.param.alert_text, alert_type="danger", visible=False, css_classes=["w-warning"])
     session.param.watch(lambda e: setattr(warning, "visible", bool(e.new)), ["alert_text"])
     modes = pn.pane.Markdown(session.param.modes_text, sizing_mode="stretch_width", css_classes=["w-modes"])
+    share = pn.pane.Markdown(_share_text(session.share_query), css_classes=["w-share"])
+    session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
     downloads = pn.Row(
         pn.widgets.FileDownload(
             callback=session.export_csv, filename="rotor_run.csv", label="Data (CSV)", css_classes=["w-csv"]
@@ -71,16 +93,29 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         ),
     )
     sidebar = pn.Column(
-        pn.pane.Markdown("### Operating point"), panel, pn.Row(run, stop), controls, panel.advanced, width=330
+        pn.pane.Markdown("### Model"),
+        ring,
+        pn.pane.Markdown("### Operating point"),
+        panel,
+        pn.Row(run, stop),
+        controls,
+        share,
+        panel.advanced,
+        width=340,
     )
     main = pn.Column(
         pn.pane.Markdown(
             "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
         ),
-        pn.Row(status, progress),
+        pn.Row(status, progress, sizing_mode="stretch_width"),
         warning,
         modes,
-        pn.Row(OrbitView(session), pn.Column(WaveformView(session), SpectrumView(session))),
+        pn.Row(
+            OrbitView(session),
+            pn.Column(WaveformView(session), sizing_mode="stretch_width"),
+            sizing_mode="stretch_width",
+        ),
+        SpectrumView(session),
         pn.Row(
             pn.Column(
                 pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"), ToneTable(session)
@@ -88,8 +123,13 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
             pn.Column(pn.Row(keep, fig10, clear), OverlayView(session)),
         ),
         downloads,
+        sizing_mode="stretch_width",
     )
-    return pn.Row(sidebar, main)
+    return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+def _share_text(query: str) -> str:
+    return f"[Link to this view]({query}) (the operating point, model and run length; copy it to share)"
 
 
 def browser_attached(doc) -> callable:
@@ -117,7 +157,12 @@ def serve_session():
     pin_local_assets(pn.state.curdoc)
     # the worker starts when a browser connects (onload), not on the page request: a bare GET starts no process
     session = DashboardSession(start_worker=False, connected=browser_attached(pn.state.curdoc))
-    pn.state.onload(session.start_worker)
+    session.auto_run = False  # a shared link's values are applied at once, then the first run starts
+    session.apply_query(dict(pn.state.session_args or {}))
+    session.auto_run = True
+    session.status = "starting the first run: the paper's machine at the operating point shown"
+    # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
+    pn.state.onload(session.start_run)
     layout = build(session)
     pn.state.add_periodic_callback(session.poll, period=100)
     pn.state.on_session_destroyed(lambda ctx: session.close())

@@ -29,6 +29,13 @@ from .worker import WorkerPool, default_pool
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
 LIVE_PARAMS = live_params()
+#: the operating point a preset switch keeps (the preset changes the model, not where it runs)
+OPERATING_POINT = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm")
+#: the first view: the paper's machine at its operating point, shaken at 100 Hz, 0.2 mm
+FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
+NODE_CHOICES = {"midspan": None, "left bearing": 0, "right bearing": -1}
+#: session settings a shared link carries besides the live parameters
+SHARED_SESSION = ("preset", "run_seconds", "orbit_node")
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7
@@ -47,7 +54,15 @@ def _merge(chunks: list[RunChunk]) -> RunChunk:
 class DashboardSession(param.Parameterized):
     """State of one dashboard session (testable without a browser)."""
 
-    preset = param.Selector(default="paper", objects=sorted(RotorParams.PRESETS), doc="Parameter preset")
+    preset = param.Selector(
+        default="passive",
+        objects=sorted(RotorParams.PRESETS),
+        doc="Model preset: 'passive' (the recommended causal hysteretic ring) or 'paper' (the paper's skew ring); "
+        "switching keeps the operating point",
+    )
+    orbit_node = param.Selector(
+        default="midspan", objects=list(NODE_CHOICES), doc="Shaft node drawn: midspan or either bearing"
+    )
     run_seconds = param.Number(1.5, bounds=(0.1, 30.0), doc="Simulated time per run [s]")
     auto_run = param.Boolean(True, doc="Start a run whenever a parameter changes")
     status = param.String("starting the worker...")
@@ -61,6 +76,7 @@ class DashboardSession(param.Parameterized):
     runs_cancelled = param.Integer(0)
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
+    share_query = param.String("", doc="URL query that opens this view with the same parameters")
 
     def __init__(
         self,
@@ -71,7 +87,7 @@ class DashboardSession(param.Parameterized):
         **kw,
     ) -> None:
         super().__init__(**kw)
-        self.rotor = rotor or RotorParams.preset(self.preset)
+        self.rotor = rotor or RotorParams.preset(self.preset, **FIRST_VIEW)
         self.pool = pool if pool is not None else default_pool()  # (an empty pool is falsy: it has a len)
         self.worker = None
         self._pending = None  # a request waiting for a worker
@@ -93,8 +109,16 @@ class DashboardSession(param.Parameterized):
         self.first_points_s: float | None = None
         self._t_request = None
         self._report_token = 0
+        self.poincare = ColumnDataSource(dict(x=[], y=[]), name="poincare_source")
+        self.peak_labels = ColumnDataSource(dict(f=[], a=[], text=[]), name="peak_label_source")
+        self.steady_from_s = 0.0
+        self.spectrum_resolution_hz: float | None = None
         self.rotor.param.watch(self._on_param_change, LIVE_PARAMS)
+        self.rotor.param.watch(lambda *e: self._update_share(), LIVE_PARAMS)
         self.param.watch(self._on_preset, ["preset"])
+        self.param.watch(self._on_param_change, ["orbit_node"])
+        self.param.watch(lambda *e: self._update_share(), list(SHARED_SESSION))
+        self._update_share()
 
     def start_worker(self) -> bool:
         """This session's worker from the pool: True when it has one, else it waits in the queue (said in the
@@ -138,11 +162,52 @@ class DashboardSession(param.Parameterized):
             self.start_run()
 
     def _on_preset(self, event) -> None:
+        """The preset's model, at the operating point in force (speed, base excitation, unbalance kept)."""
         values = RotorParams.preset(event.new).values()
+        kept = {k: getattr(self.rotor, k) for k in OPERATING_POINT}
         with param.parameterized.batch_call_watchers(self.rotor):
-            self.rotor.param.update(**{k: v for k, v in values.items() if k in self.rotor.param})
+            self.rotor.param.update(**{k: v for k, v in values.items() if k in self.rotor.param and k not in kept})
+        self.status = f"preset '{event.new}' ({self.rotor.ring_model} ring); operating point kept"
         if self.auto_run:
             self.start_run()
+
+    def node_index(self) -> int:
+        n = NODE_CHOICES[self.orbit_node]
+        return self.rotor.middle_node if n is None else (self.rotor.n_elements if n == -1 else n)
+
+    def _update_share(self) -> None:
+        from urllib.parse import urlencode
+
+        values = {k: getattr(self.rotor, k) for k in LIVE_PARAMS}
+        values.update({k: getattr(self, k) for k in SHARED_SESSION})
+        self.share_query = "?" + urlencode({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in values.items()})
+
+    def apply_query(self, args: dict) -> list[str]:
+        """Set parameters from a shared link's query (``{name: [bytes or str]}``, as Panel gives them): each
+        checked like a typed value; returns the reasons for the ones refused (the rest are applied)."""
+        refused = []
+        with param.parameterized.batch_call_watchers(self.rotor):
+            for key, raw in args.items():
+                text = raw[0].decode() if isinstance(raw[0], bytes) else str(raw[0])
+                if key in SHARED_SESSION:
+                    try:
+                        par = self.param[key]
+                        value = float(text) if isinstance(par, param.Number) else text
+                        self.param.update(**{key: value})
+                    except (ValueError, TypeError) as e:
+                        refused.append(f"{key}: {e}")
+                elif key in LIVE_PARAMS:
+                    par = self.rotor.param[key]
+                    try:
+                        value = text if isinstance(par, param.Selector) else float(text)
+                    except ValueError:
+                        refused.append(f"{key}: cannot read {text!r}")
+                        continue
+                    reason = self.set_value(key, value)
+                    if reason:
+                        refused.append(reason)
+        self.input_error = "; ".join(refused)
+        return refused
 
     def set_value(self, name: str, value) -> str | None:
         """Set one parameter from the page (SI value) after checking that the model still runs with it: in its
@@ -218,17 +283,20 @@ class DashboardSession(param.Parameterized):
         self.status = f"run {self.job}: starting, {steps:,} steps" + (
             f" (run {self.job - 1} cancelled)" if dropped else ""
         )
-        self._send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds)))
+        self._send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds, node=self.node_index())))
 
     def stop(self) -> None:
+        """Stop the run: the worker ends it keeping what it computed (shown and exportable, see _on_done)."""
         if self.running:
-            if self.worker is not None:
+            self.runs_cancelled += 1
+            if self.worker is not None and self._pending is None:
                 self.worker.send(msg.Cancel(self.job))
+                self.status = f"run {self.job}: stopping at {self.progress}%"
+                return
             self._pending = None
             self.running = False
             self._idle_since = time.perf_counter()
-            self.runs_cancelled += 1
-            self.status = f"run {self.job}: stopped"
+            self.status = f"run {self.job}: stopped before it started"
 
     def run_comparison_set(self, ratios=(1 / 3, 0.5, 2.0, 3.0)) -> None:
         """The paper's Fig. 10 set: f_base = f_vc x ratios at the current parameters, overlaid."""
@@ -369,7 +437,10 @@ class DashboardSession(param.Parameterized):
             self.progress = 100
             self.status = f"run {self.job}: comparison set done"
         elif isinstance(m, msg.Cancelled):
-            self.running = False
+            if self.running:  # dropped without a final result (a run that had not started)
+                self.running = False
+                self._idle_since = time.perf_counter()
+                self.status = f"run {self.job}: stopped at {self.progress}%"
         elif isinstance(m, msg.Failed):
             self.running = False
             self.alert_text = f"Simulation error: {m.text.splitlines()[0]}"
@@ -378,13 +449,18 @@ class DashboardSession(param.Parameterized):
     def _on_started(self, e: RunStarted) -> None:
         self.marks = dict(f_vc_hz=e.f_vc_hz, f_base_hz=e.f_base_hz)
         self.static_xy = (e.static_x_m, e.static_y_m)
+        self.steady_from_s = e.steady_from_s
+        self.poincare.data = dict(x=[], y=[])
+        self.peak_labels.data = dict(f=[], a=[], text=[])
         self.status = f"run {self.job}: running (dt {e.dt_s * 1e6:.1f} us, {e.n_steps} steps)"
 
     def _on_chunk(self, c: RunChunk) -> None:
         x0, y0 = self.static_xy
         xs = (np.asarray(c.x) - x0) * 1e6
         ys = (np.asarray(c.y) - y0) * 1e6
-        self.orbit.stream(dict(x=xs, y=ys), rollover=ORBIT_ROLLOVER)
+        steady = np.asarray(c.t) >= self.steady_from_s  # the orbit leaves the start-up transient out
+        if steady.any():
+            self.orbit.stream(dict(x=xs[steady], y=ys[steady]), rollover=ORBIT_ROLLOVER)
         self.wave.stream(dict(t=np.asarray(c.t), x=xs, y=ys), rollover=WAVE_ROLLOVER)
         self.chunks_received += 1
         if self.first_points_s is None and self._t_request is not None:
@@ -396,6 +472,18 @@ class DashboardSession(param.Parameterized):
         self.spectrum.data = dict(f=np.asarray(s.f_hz), a_x=np.maximum(s.a_x_m, 1e-13), a_y=np.maximum(s.a_y_m, 1e-13))
         cols = table_columns(s.table)
         self.table_rows = [dict(zip(cols, row)) for row in zip(*cols.values())]
+        self.spectrum_resolution_hz = s.resolution_hz
+        labelled = sorted((r for r in s.table if r["relation"]), key=lambda r: -r["amplitude_m"])[:10]
+        self.peak_labels.data = dict(
+            f=[r["freq_hz"] for r in labelled],
+            a=[max(r["amplitude_m"], 1e-13) for r in labelled],
+            text=[r["relation"] for r in labelled],
+        )
+        if s.poincare_x_m is not None:
+            x0, y0 = self.static_xy
+            self.poincare.data = dict(
+                x=(np.asarray(s.poincare_x_m) - x0) * 1e6, y=(np.asarray(s.poincare_y_m) - y0) * 1e6
+            )
 
     def _on_modes(self, e: RunModes) -> None:
         d = e.summary
@@ -422,11 +510,14 @@ class DashboardSession(param.Parameterized):
     def _on_done(self, e: RunDone) -> None:
         self.running = False
         self._idle_since = time.perf_counter()
-        self.progress = 100
+        self.progress = int(round(100 * e.progress))
         self.last_done = e
         self.last_result = e.result
         st = e.steady
-        if st.diverged:
+        if e.stopped:
+            t_end = float(e.result.t[-1]) if len(e.result.t) else 0.0
+            self.status = f"run {self.job}: stopped at {self.progress}% (t = {t_end:.3f} s); its data can be exported"
+        elif st.diverged:
             self.alert_text = st.divergence_reason or "diverged"
             self.status = f"run {self.job}: DIVERGED at t = {st.diverged_at_s:.3f} s"
         else:

@@ -158,46 +158,104 @@ class ParameterPanel(pn.viewable.Viewer):
 
 
 class OrbitView(pn.viewable.Viewer):
+    """The chosen node's orbit after the start-up transient, relative to its housing, equal-aspect, with the
+    Poincare section (one point per base period) beside it."""
+
     def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
-        self.figure = figures.orbit_plot(
-            session.orbit, "orbit at the middle node (about the static equilibrium)", 430, 400
+        self.session = session
+        self.figure = figures.orbit_plot(session.orbit, self._title(), 420, 400, equal_aspect=True)
+        self.figure.scatter("x", "y", source=session.poincare, size=5, color=figures.COLORS[1], legend_label="Poincare")
+        self.figure.legend.location = "top_left"
+        self.figure.legend.label_text_font_size = "8pt"
+        self.poincare = figures.orbit_plot(
+            figures.source(x=[], y=[]), "Poincare section (once per base period)", 300, 300, equal_aspect=True
         )
+        self.poincare.renderers = []
+        self.poincare.scatter("x", "y", source=session.poincare, size=6, color=figures.COLORS[1])
+        session.param.watch(lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job"])
+
+    def _title(self) -> str:
+        return f"orbit at the {self.session.orbit_node} relative to its housing, about static equilibrium (um)"
 
     def __panel__(self):
-        return pn.pane.Bokeh(self.figure)
+        return pn.Row(pn.pane.Bokeh(self.figure), pn.pane.Bokeh(self.poincare))
 
 
 class WaveformView(pn.viewable.Viewer):
     def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
-        self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)")
+        self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)", sizing_mode="stretch_width")
 
     def __panel__(self):
-        return pn.pane.Bokeh(self.figure)
+        return pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
 
 
 class SpectrumView(pn.viewable.Viewer):
-    """Spectra of the latest window with f_vc and f_base marked (moved when a run starts)."""
+    """Spectra over the whole steady record so far (resolution in the title), f_vc and f_base marked, the
+    strongest explained peaks labelled with their relation; log or linear amplitude."""
 
     def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
+        from bokeh.models import LabelSet
+
         self.session = session
-        self.figure = figures.spectrum_plot(session.spectrum, "amplitude spectrum of the last window (Hann)")
-        self.spans = dict(
-            zip(("f_vc_hz", "f_base_hz"), figures.frequency_marks(self.figure, [(0, "f_vc"), (0, "f_base")]))
+        self.figures = {}
+        self.marks = {}
+        for scale in ("log", "linear"):
+            fig = figures.spectrum_plot(
+                session.spectrum, self._title(), log=scale == "log", sizing_mode="stretch_width", height=300
+            )
+            fig.add_layout(
+                LabelSet(
+                    x="f",
+                    y="a",
+                    text="text",
+                    source=session.peak_labels,
+                    text_font_size="8pt",
+                    angle=0.6,
+                    x_offset=3,
+                    y_offset=3,
+                    text_color="#333",
+                )
+            )
+            pairs = figures.frequency_marks(fig, [(0, "f_vc"), (0, "f_base")], with_labels=True)
+            self.marks[scale] = dict(zip(("f_vc_hz", "f_base_hz"), pairs))
+            self.figures[scale] = fig
+        for pairs in self.marks.values():
+            for span, text in pairs.values():
+                span.visible = text.visible = False
+        self.scale = pn.widgets.RadioButtonGroup(
+            options=["log", "linear"], value="log", css_classes=["w-spectrum-scale"], button_type="light"
         )
-        for span in self.spans.values():
-            span.visible = False
+        self.panes = {
+            k: pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()
+        }
+        self.scale.param.watch(self._scale, ["value"])
         session.param.watch(self._marks, ["marks"])
+        session.param.watch(self._retitle, ["table_rows"])
+
+    def _title(self) -> str:
+        res = self.session.spectrum_resolution_hz
+        return "amplitude spectrum of the steady record (Hann)" + (f", resolution {res:.2g} Hz" if res else "")
+
+    def _retitle(self, event) -> None:
+        for fig in self.figures.values():
+            fig.title.text = self._title()
+
+    def _scale(self, event) -> None:
+        for k, pane in self.panes.items():
+            pane.visible = k == event.new
 
     def _marks(self, event) -> None:
-        for key, span in self.spans.items():
-            span.visible = bool(event.new.get(key))
-            span.location = event.new.get(key) or 0.0
+        for pairs in self.marks.values():
+            for key, (span, text) in pairs.items():
+                f = event.new.get(key)
+                span.visible = text.visible = bool(f)
+                span.location = text.x = f or 0.0
 
     def __panel__(self):
-        return pn.pane.Bokeh(self.figure)
+        return pn.Column(self.scale, *self.panes.values(), sizing_mode="stretch_width")
 
 
 class ToneTable(pn.viewable.Viewer):

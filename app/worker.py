@@ -24,6 +24,10 @@ class _Preempted(Exception):
     """A newer request (or a cancel of this job) arrived while a run was going: drop the run."""
 
 
+class _Stopped(_Preempted):
+    """A cancel of this job (the Stop button): end the run keeping what it computed."""
+
+
 class _Runner:
     def __init__(self, conn) -> None:
         self.conn = conn
@@ -40,7 +44,7 @@ class _Runner:
             m = self.conn.recv()
             if isinstance(m, msg.Cancel):
                 if m.job == job:
-                    raise _Preempted()
+                    raise _Stopped()
                 continue
             if isinstance(m, msg.ReportRequest):
                 self.report(m.token)
@@ -66,7 +70,7 @@ class _Runner:
 
     def run(self, request: msg.Run) -> None:
         from rotor_core import RotorParams
-        from rotor_core.live import RunDone, RunOptions, live_run
+        from rotor_core.live import RunDone, RunOptions, StopRun, live_run
 
         events = live_run(RotorParams(**request.params), RunOptions(**request.options))
         try:
@@ -74,7 +78,13 @@ class _Runner:
                 if isinstance(event, RunDone):
                     self.last_result = event.result
                 self.send(msg.Event(request.job, event))
-                self.check(request.job)
+                try:
+                    self.check(request.job)
+                except _Stopped:  # Stop: the run ends with what it has (shown and exportable), then Cancelled
+                    final = events.throw(StopRun())
+                    self.last_result = final.result
+                    self.send(msg.Event(request.job, final))
+                    raise
         finally:
             events.close()
 

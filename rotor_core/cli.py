@@ -191,6 +191,21 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--only", help="comma-separated subset: fig6,fig7,fig8,fig9,fig10,fig11,fig12_13,fig14")
     rp.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    bf = sub.add_parser(
+        "bifurcation", help="Poincare sections over f_base, each run classified (periodic, quasi-periodic, chaotic)"
+    )
+    _add_common(bf)
+    _flag(bf, "base_amplitude_m")
+    _flag(bf, "base_direction")
+    bf.add_argument("--f-base", dest="f_base_range", required=True, metavar="VALUES", help="a:b:n or a,b,c [Hz]")
+    bf.add_argument("--duration", type=float, default=3.0, help="steady record per run [s] (default 3)")
+    bf.add_argument("--node", default="mid", help="shaft node: 'mid' or an index 0..NE")
+    bf.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    bf.add_argument("--scheduler", help="Dask scheduler address")
+    bf.add_argument("--out", help="save the points to FILE.json")
+    bf.add_argument("--no-progress", action="store_true", help="no progress bar")
+    bf.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
     for flag, name in SWEEP_ALIASES.items():
@@ -481,6 +496,58 @@ def _reproduce_command(args) -> int:
     return EXIT_OK
 
 
+def _bifurcation_command(args) -> int:
+    from .bifurcation import bifurcation
+    from .sweep import parse_values
+
+    p = _params_from(args)
+    node = _parse_node(args.node, p)
+    _check_duration(args.duration)
+    _check_output(args.out, ".json", "--out")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    if args.scheduler:
+        _check_scheduler(args.scheduler)
+    if p.base_amplitude_m <= 0:
+        raise BadInput("--amplitude: must be > 0 for a bifurcation diagram (the section samples the base period)")
+    try:
+        freqs = parse_values(args.f_base_range, "--f-base")
+        if any(isinstance(f, str) for f in freqs):
+            raise ValueError(f"--f-base: numbers only, got {args.f_base_range!r}")
+        hi = RotorParams.param["base_frequency_hz"].bounds[1]
+        for f in freqs:
+            if not 0 < f <= hi:
+                raise ValueError(f"--f-base: {f:g} is outside the allowed range (0, {hi:g}] Hz")
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    base = p.values()
+    steps = sum(math.ceil((args.duration + 8.0) / time_step_of(dict(base, base_frequency_hz=f))) for f in freqs)
+    _confirm_cost(args, steps, f"this diagram ({len(freqs)} runs)")
+    try:
+        for f in freqs:
+            RotorParams(**dict(base, base_frequency_hz=f)).check()
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    out = bifurcation(p, freqs, args.duration, node, args.workers, args.scheduler, progress=not args.no_progress)
+    out["n_points"] = len(out["points"])
+    if args.out:
+        with open(args.out, "w") as fh:
+            json.dump(out, fh)
+        out["out"] = args.out
+    if args.json:
+        print(json.dumps(out))
+        return EXIT_OK
+    print(f"bifurcation over f_base at node {out['node']} ({assumption_text(p)}); {out['test']}")
+    for pt in out["points"]:
+        what = pt["kind"] + (f", period {pt['period']}" if pt.get("period") else "")
+        if pt.get("k_01") is not None:
+            what += f", K = {pt['k_01']:.2f}"
+        if pt["kind"] == "diverged" and pt.get("growth_rate_1_s") is not None:
+            what += f", growth {pt['growth_rate_1_s']:.1f} 1/s"
+        print(f"  {pt['f_base_hz']:8.2f} Hz: {what}")
+    return EXIT_OK
+
+
 def _runup_command(args) -> int:
     from .simulate import run_up
 
@@ -639,6 +706,7 @@ def _float_or_bad(text: str, flag: str) -> float:
 
 
 COMMANDS = {
+    "bifurcation": _bifurcation_command,
     "statics": _statics_command,
     "modes": _modes_command,
     "simulate": _simulate_command,

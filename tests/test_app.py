@@ -197,3 +197,65 @@ def test_a_dead_worker_is_reported_and_the_next_run_restarts_one():
     wait_for(s, lambda: not s.running)
     assert "done" in s.status and s.last_result is not None
     s.close()
+
+
+def test_the_first_view_is_the_paper_machine_shaken_with_the_recommended_ring():
+    s = DashboardSession(start_worker=False)
+    p = s.rotor
+    assert (p.speed_rpm, p.base_frequency_hz, p.base_amplitude_m) == (4200.0, 100.0, 2e-4)
+    assert s.preset == "passive" and p.ring_model == "hysteretic"
+    s.auto_run = False
+    s.preset = "paper"  # the paper's ring, one click away: the operating point stays
+    assert p.ring_model == "skew" and (p.speed_rpm, p.base_frequency_hz, p.base_amplitude_m) == (4200.0, 100.0, 2e-4)
+    assert "operating point kept" in s.status
+    s.close()
+
+
+def test_a_shared_link_opens_the_same_view():
+    a = DashboardSession(start_worker=False)
+    a.auto_run = False
+    a.rotor.param.update(speed_rpm=3600.0, base_frequency_hz=75.0, ring_model="viscous")
+    a.param.update(run_seconds=2.5, orbit_node="left bearing")
+    from urllib.parse import parse_qs
+
+    b = DashboardSession(start_worker=False)
+    b.auto_run = False
+    assert b.apply_query({k: [v.encode() for v in vs] for k, vs in parse_qs(a.share_query[1:]).items()}) == []
+    for name in ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "ring_model", "loss_factor"):
+        assert getattr(b.rotor, name) == getattr(a.rotor, name), name
+    assert (b.run_seconds, b.orbit_node) == (2.5, "left bearing")
+    refused = b.apply_query({"speed_rpm": [b"1e9"], "base_frequency_hz": [b"abc"]})  # a tampered link
+    assert len(refused) == 2 and b.rotor.speed_rpm == 3600.0
+    a.close()
+    b.close()
+
+
+def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_data(session):
+    """1.6 s at f_base = 100 Hz (hysteretic ring, Rayleigh 1 %): after the 0.5 s start-up the spectrum is over
+    the whole steady record (resolution under 1 Hz), which tells 24, 76 and 124 Hz apart and labels them; the
+    Poincare section has one point per base period; the orbit is the left bearing node's, relative to its
+    housing. Then a long run stopped midway keeps what it computed, and it can be exported."""
+    session.auto_run = False
+    session.preset = "passive"
+    session.rotor.param.update(
+        speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4, rayleigh_xi1=0.01, rayleigh_xi2=0.01
+    )
+    session.param.update(run_seconds=1.6, orbit_node="left bearing")
+    session.start_run()
+    wait_for(session, lambda: not session.running)
+    assert session.spectrum_resolution_hz < 1.0
+    relations = {r["relation"] for r in session.table_rows}
+    assert {"f_vc - 2 f_base", "3 f_base - f_vc", "f_vc - f_base"} <= relations
+    assert set(session.peak_labels.data["text"]) <= relations and session.peak_labels.data["text"]
+    assert abs(len(session.poincare.data["x"]) - 1.1 * 100) <= 2
+    r = session.last_result
+    assert r.node == 0 and "support_left.x" in r.dof_names and r.t[0] >= 0.5  # bearing node, housing, no start-up
+    session.run_seconds = 20.0
+    session.start_run()
+    wait_for(session, lambda: session.progress >= 5)
+    session.stop()
+    wait_for(session, lambda: not session.running, timeout=20)
+    assert "stopped at" in session.status and "exported" in session.status
+    assert session.last_done.stopped and 0.05 <= session.last_done.progress < 1.0
+    assert session.export_csv().getvalue().count(b"\n") > 100
+    session.param.update(run_seconds=1.0, orbit_node="midspan")

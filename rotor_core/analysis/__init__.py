@@ -2,6 +2,7 @@
 
 from .combination import combination_table, explain, relation_text
 from .growth import dominant_frequency, growth_rate
+from .poincare import classify, poincare_samples, zero_one_test
 from .response import (
     amplitude_ratio,
     campbell_crossings,
@@ -20,12 +21,14 @@ __all__ = [
     "amplitude_ratio",
     "amplitude_spectrum",
     "campbell_crossings",
+    "classify",
     "combination_table",
     "every_kth",
     "dominant_frequency",
     "explain",
     "growth_rate",
     "peak_preserving",
+    "poincare_samples",
     "relation_text",
     "response_peaks",
     "result_combination_table",
@@ -36,4 +39,5 @@ __all__ = [
     "tone_table",
     "transmissibility",
     "window_spectrum",
+    "zero_one_test",
 ]

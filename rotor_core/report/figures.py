@@ -74,14 +74,14 @@ def waveform_plot(src, title: str = "waveforms", width=560, height=250, **fig_kw
     return fig
 
 
-def spectrum_plot(src, title: str, axes=("x", "y"), width=560, height=260, **fig_kw):
-    """Amplitude spectra (log scale) from fields ``f`` [Hz] and ``a_x``, ``a_y`` [m]."""
+def spectrum_plot(src, title: str, axes=("x", "y"), width=560, height=260, log=True, **fig_kw):
+    """Amplitude spectra (log scale, or linear) from fields ``f`` [Hz] and ``a_x``, ``a_y`` [m]."""
     plotting, models, _ = _bk()
     fig = plotting.figure(
         title=title,
         width=width,
         height=height,
-        y_axis_type="log",
+        y_axis_type="log" if log else "linear",
         x_axis_label="frequency [Hz]",
         y_axis_label="amplitude [m]",
         tools=TOOLS,
@@ -96,15 +96,17 @@ def spectrum_plot(src, title: str, axes=("x", "y"), width=560, height=260, **fig
     return fig
 
 
-def frequency_marks(fig, marks) -> list:
-    """Dashed vertical lines with labels at (frequency, label) pairs; returns the Span models."""
+def frequency_marks(fig, marks, with_labels: bool = False) -> list:
+    """Dashed vertical lines with labels at (frequency, label) pairs; returns the Span models (with
+    ``with_labels``: (Span, Label) pairs, to move both)."""
     _, models, _ = _bk()
     spans = []
     for f, label in marks:
         span = models.Span(location=f, dimension="height", line_dash="dashed", line_color="#888")
         fig.add_layout(span)
-        fig.add_layout(models.Label(x=f, y=5, y_units="screen", text=label, text_font_size="8pt", text_color="#555"))
-        spans.append(span)
+        text = models.Label(x=f, y=5, y_units="screen", text=label, text_font_size="8pt", text_color="#555")
+        fig.add_layout(text)
+        spans.append((span, text) if with_labels else span)
     return spans
 
 

@@ -136,7 +136,7 @@ ORBIT_POINTS_JS = """() => { const d = (window.Bokeh && Bokeh.documents[0]); if 
   const s = d.get_model_by_name('orbit_source'); return s ? s.data.x.length : -1 }"""
 
 
-def open_dashboard(browser, url, errors=None, failed=None):
+def open_dashboard(browser, url, errors=None, failed=None, wait_first_run=True):
     page = new_page(browser, viewport={"width": 1450, "height": 1200})
     if errors is not None:
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
@@ -145,7 +145,8 @@ def open_dashboard(browser, url, errors=None, failed=None):
         page.on("requestfailed", lambda r: failed.append(r.url))
     page.goto(url)
     page.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)
-    page.locator("pre", has_text="ready").first.wait_for(timeout=60000)  # the worker is up
+    if wait_first_run:  # the page starts its first run by itself: wait until it has finished
+        page.locator("pre", has_text="run 1: done").first.wait_for(timeout=90000)
     return page
 
 

@@ -26,10 +26,38 @@ def test_page_loads_without_console_errors(server, browser):
     page.close()
 
 
+def test_the_page_opens_on_a_finished_meaningful_run(server, browser):
+    """Nothing to press: the first run (4200 rpm, f_base = 100 Hz, A = 0.2 mm, hysteretic ring) starts when
+    the page connects and finishes within seconds, with its orbit, spectrum labels and tone table drawn."""
+    t0 = time.time()
+    page = open_dashboard(browser, server["url"])
+    took = time.time() - t0
+    print(f"page open to first run done: {took:.1f} s")
+    assert page.evaluate(ORBIT_POINTS_JS) > 0
+    page.locator(".tabulator-row").first.wait_for(timeout=20000)
+    labels = page.evaluate("() => Bokeh.documents[0].get_model_by_name('peak_label_source').data.text.length")
+    assert labels > 0
+    assert took < 30.0
+
+
+def test_a_value_that_cannot_run_is_refused_at_its_box(server, browser):
+    page = open_dashboard(browser, server["url"])
+    page.get_by_text("Advanced parameters (Run to apply)").click()
+    page.get_by_text("Solver", exact=True).click()
+    box = page.locator(".w-newmark_beta input").first
+    box.fill("0")
+    box.press("Enter")
+    page.locator(".w-input-error", has_text="unconditionally stable").first.wait_for(timeout=10000)
+    t0 = time.time()
+    while box.input_value() not in ("0.25", "0.250") and time.time() - t0 < 5:
+        page.wait_for_timeout(100)
+    assert float(box.input_value()) == 0.25
+    page.close()
+
+
 def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser):
     errors, failed = [], []
     page = open_dashboard(browser, server["url"], errors, failed)
-    assert page.evaluate(ORBIT_POINTS_JS) == 0
     t0 = time.time()
     move_slider(page, 0, 0.25)  # shaft speed to ~5000 rpm
     wait_points(page)

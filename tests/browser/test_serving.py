@@ -36,7 +36,7 @@ def wait_until(cond, timeout_s: float, step_s: float = 0.05) -> float:
 def test_a_closed_tabs_worker_ends_within_two_seconds(server, browser):
     proc = psutil.Process(server["proc"].pid)
     wait_until(lambda: not worker_pids(proc), 20)  # earlier tests' workers gone
-    page = open_dashboard(browser, server["url"])
+    page = open_dashboard(browser, server["url"], wait_first_run=False)
     wait_until(lambda: len(worker_pids(proc)) == 1, 20)
     (pid,) = worker_pids(proc)
     page.close()
@@ -83,10 +83,8 @@ def test_the_worker_cap_queues_a_session_and_says_so(browser):
         proc = psutil.Process(srv["proc"].pid)
         first = open_dashboard(browser, srv["url"])
         second = new_page(browser, viewport={"width": 1450, "height": 1200})
-        second.goto(srv["url"])
-        second.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)
-        second.get_by_role("button", name="Run", exact=True).click()
-        wait_until(lambda: "waiting for a simulation worker" in status_text(second), 20, 0.2)
+        second.goto(srv["url"])  # its first run asks for a worker: it waits, and says so
+        wait_until(lambda: "waiting for a simulation worker" in status_text(second), 30, 0.2)
         assert len(worker_pids(proc)) == 1
         first.close()  # its worker goes; the waiting run starts on a new one
         wait_points(second, 60)

@@ -1,0 +1,99 @@
+"""Bifurcation diagram over f_base: each steady run's Poincare samples (once per base period) stacked against
+f_base, each run classified by :func:`rotor_core.analysis.classify` (periodic with its period, quasi-periodic,
+chaotic) or reported as diverged with its growth rate. What the paper calls "chaotic" by eye, tested.
+
+>>> from rotor_core import RotorParams
+>>> from rotor_core.bifurcation import bifurcation
+>>> d = bifurcation(RotorParams.preset("passive", base_amplitude_m=2e-4), [112.0], duration_s=1.0, workers=1)
+>>> d["points"][0]["kind"], d["points"][0]["period"]   # f_vc = 224 Hz = 2 f_base: period 1
+('periodic', 1)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .params import RotorParams, assumptions
+
+
+def run_poincare_case(payload: dict) -> dict:
+    """One steady run at one f_base (picklable, for the worker pool): its Poincare section and its kind."""
+    from .analysis import classify, poincare_samples, steady_state
+    from .simulate import Simulation
+    from .threads import single_blas_thread
+
+    single_blas_thread()
+    p = RotorParams(**payload["values"])
+    node = p.middle_node if payload.get("node") is None else payload["node"]
+    out = dict(f_base_hz=p.base_frequency_hz)
+    try:
+        r = Simulation(p, node=node).run(
+            duration_s=payload["duration_s"], max_discard_s=payload.get("max_discard_s", 8.0)
+        )
+    except ValueError as e:
+        return dict(out, kind="failed", error=str(e), diverged=False)
+    st = steady_state(r)
+    if r.diverged:
+        return dict(
+            out,
+            kind="diverged",
+            diverged=True,
+            diverged_at_s=r.diverged_at_s,
+            growth_rate_1_s=st.growth_rate_1_s,
+            growth_frequency_hz=st.growth_frequency_hz,
+            period=None,
+            k_01=None,
+            poincare_x_m=[],
+            poincare_y_m=[],
+        )
+    x, y = r.orbit()
+    px, py = poincare_samples(r.t, x, y, p.base_frequency_hz)
+    kind = classify(px, py, scale=max(st.pp_x_m, st.pp_y_m, 1e-3 * p.clearance_m))
+    return dict(
+        out,
+        **kind,
+        diverged=False,
+        settled=r.settled,
+        pp_x_m=st.pp_x_m,
+        pp_y_m=st.pp_y_m,
+        poincare_x_m=px.tolist(),
+        poincare_y_m=py.tolist(),
+    )
+
+
+def bifurcation(
+    p: RotorParams,
+    f_base_hz: list[float],
+    duration_s: float = 3.0,
+    node: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool | Callable | None = None,
+) -> dict:
+    """Run every f_base (the rest of ``p`` as it is; A must be > 0) and return {points, assumptions, test,
+    duration_s, wall_s}: one point per f_base with its kind, period, 0-1 test K and Poincare samples."""
+    from .sweep import map_cases
+
+    if p.base_amplitude_m <= 0:
+        raise ValueError("bifurcation: the base excitation amplitude must be > 0 (the section samples its period)")
+    t0 = time.perf_counter()
+    payloads = [
+        dict(values=dict(p.values(), base_frequency_hz=float(f)), duration_s=duration_s, node=node) for f in f_base_hz
+    ]
+    points, backend = map_cases(
+        run_poincare_case, payloads, workers=workers, scheduler=scheduler, progress=progress, desc="bifurcation"
+    )
+    from .analysis import classify
+
+    return dict(
+        points=points,
+        assumptions=assumptions(p),
+        test=classify(np.zeros(0), np.zeros(0))["test"],
+        duration_s=duration_s,
+        node=p.middle_node if node is None else node,
+        backend=backend,
+        wall_s=time.perf_counter() - t0,
+    )
