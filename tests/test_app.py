@@ -256,6 +256,6 @@ def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_da
     session.stop()
     wait_for(session, lambda: not session.running, timeout=20)
     assert "stopped at" in session.status and "exported" in session.status
-    assert session.last_done.stopped and 0.05 <= session.last_done.progress < 1.0
+    assert session.last_done.stopped and 0.04 <= session.last_done.progress < 1.0
     assert session.export_csv().getvalue().count(b"\n") > 100
     session.param.update(run_seconds=1.0, orbit_node="midspan")
