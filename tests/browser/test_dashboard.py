@@ -6,7 +6,7 @@ import urllib.request
 import pytest  # noqa: E402
 from browser_helpers import (
     ORBIT_POINTS_JS,
-    click_run,
+    _run_number,
     move_slider,
     open_dashboard,
     open_offline,
@@ -36,6 +36,7 @@ def test_the_page_opens_on_a_finished_meaningful_run(server, browser):
     assert page.evaluate(ORBIT_POINTS_JS) > 0
     page.locator(".tabulator-row").first.wait_for(timeout=20000)
     labels = page.evaluate("() => Bokeh.documents[0].get_model_by_name('peak_label_source').data.text.length")
+    page.close()
     assert labels > 0
     assert took < 30.0
 
@@ -77,34 +78,26 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
 
 def test_second_slider_move_cancels_the_first(server, browser):
     page = open_dashboard(browser, server["url"])
-    run_s = page.locator(".w-run-seconds input").first  # 'Run seconds'
-    run_s.fill("20")
-    run_s.press("Enter")
-    move_slider(page, 0, 0.3)
-    wait_points(page)
-    move_slider(page, 2, 0.1)  # base frequency: a new run while the first still goes
-    page.wait_for_timeout(300)
-    text = status_text(page)
-    assert "cancelled" in text or "run 2" in text, text
-    t0 = time.time()
-    while "run 2" not in status_text(page) and time.time() - t0 < 10:
-        page.wait_for_timeout(50)
-    assert "run 2" in status_text(page)
-    page.get_by_role("button", name="Stop", exact=True).click()  # do not leave a 20 s run behind
-    page.close()
+    try:
+        run_s = page.locator(".w-run-seconds input").first  # 'Run seconds'
+        run_s.fill("20")
+        run_s.press("Enter")
+        move_slider(page, 0, 0.3)
+        first = _run_number(page)
+        wait_points(page)
+        move_slider(page, 2, 0.1)  # base frequency: a new run while the first still goes
+        t0 = time.time()
+        while _run_number(page) <= first and time.time() - t0 < 10:
+            page.wait_for_timeout(50)
+        text = status_text(page)
+        assert _run_number(page) == first + 1, text
+    finally:
+        page.get_by_role("button", name="Stop", exact=True).click()  # do not leave a 20 s run behind
+        page.close()
 
 
 def test_report_download_opens_offline(server, browser, tmp_path):
-    page = open_dashboard(browser, server["url"])
-    run_s = page.locator(".w-run-seconds input").first
-    run_s.fill("0.5")
-    run_s.press("Enter")
-    page.wait_for_timeout(300)
-    click_run(page)
-    t0 = time.time()
-    while "done" not in status_text(page) and time.time() - t0 < 120:
-        page.wait_for_timeout(100)
-    assert "done" in status_text(page)
+    page = open_dashboard(browser, server["url"])  # its first run has finished: report that one
     with page.expect_download(timeout=60000) as dl:
         page.get_by_role("button", name="Report (HTML, offline)").click()
     path = tmp_path / "report.html"
