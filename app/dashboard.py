@@ -86,12 +86,20 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
             callback=session.export_npz, filename="rotor_run.npz", label="Data (NPZ)", css_classes=["w-npz"]
         ),
         pn.widgets.FileDownload(
+            callback=session.export_params,
+            filename="rotor_parameters.json",
+            label="Parameters (JSON)",
+            css_classes=["w-params-json"],
+        ),
+        pn.widgets.FileDownload(
             callback=session.export_report,
             filename="rotor_report.html",
             label="Report (HTML, offline)",
             css_classes=["w-report"],
         ),
     )
+    upload = pn.widgets.FileInput(accept=".json", css_classes=["w-params-upload"], sizing_mode="stretch_width")
+    upload.param.watch(lambda e: session.load_params(e.new) if e.new else None, ["value"])
     sidebar = pn.Column(
         pn.pane.Markdown("### Model"),
         ring,
@@ -100,6 +108,8 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         pn.Row(run, stop),
         controls,
         share,
+        pn.pane.Markdown("Load parameters (a JSON file saved from here):"),
+        upload,
         panel.advanced,
         width=340,
     )

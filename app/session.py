@@ -556,6 +556,27 @@ class DashboardSession(param.Parameterized):
             writer.writerows([f"{v:.9g}" for v in row] for row in np.column_stack([r.t, r.values]))
         return io.BytesIO(buf.getvalue().encode())
 
+    def export_params(self) -> io.BytesIO:
+        """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
+        return io.BytesIO(self.rotor.to_json().encode())
+
+    def load_params(self, data: bytes) -> str | None:
+        """Take every parameter from an uploaded JSON file (checked as a whole first); the reason if refused."""
+        try:
+            loaded = RotorParams.from_json(data.decode("utf-8", errors="replace"))
+        except ValueError as e:
+            self.input_error = str(e)
+            return self.input_error
+        cost = self._cost_problem(loaded)
+        if cost:
+            self.input_error = f"parameters file: {cost}"
+            return self.input_error
+        self.input_error = ""
+        with param.parameterized.batch_call_watchers(self.rotor):
+            self.rotor.param.update(**loaded.values())
+        self.status = "parameters loaded from the file"
+        return None
+
     def export_npz(self) -> io.BytesIO:
         out = io.BytesIO()
         if self.last_result is not None:

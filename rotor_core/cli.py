@@ -88,6 +88,9 @@ def _add_common(sp, speed=True) -> None:
         help="any other RotorParams parameter, e.g. --set rayleigh_xi1=0.02 (repeatable; 'none' for a "
         "derived default such as b_n)",
     )
+    sp.add_argument(
+        "--params", metavar="FILE.json", help="start from parameters saved as JSON (the dashboard's download)"
+    )
     sp.add_argument("--json", action="store_true", help="print JSON instead of text")
 
 
@@ -116,6 +119,14 @@ def parse_setting(item: str):
 
 def _params_from(args) -> RotorParams:
     p = RotorParams.preset(args.preset)
+    if getattr(args, "params", None):
+        try:
+            with open(args.params) as fh:
+                p = RotorParams.from_json(fh.read())
+        except OSError as e:
+            raise BadInput(f"--params: cannot read {args.params!r}: {e.strerror}") from None
+        except ValueError as e:
+            raise BadInput(f"--params: {e}") from None
     for flag, name in flag_params().items():
         value = getattr(args, name, None)
         if value is not None:
@@ -165,6 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     _flag(s, "dt_s")
     s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
+    s.add_argument("--pdf", help="also print the report to FILE.pdf (headless Chromium; the HTML beside it)")
     s.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
 
     ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
@@ -190,6 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--scheduler", help="Dask scheduler address to run the cases on a cluster")
     rp.add_argument("--only", help="comma-separated subset: fig6,fig7,fig8,fig9,fig10,fig11,fig12_13,fig14")
     rp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rp.add_argument("--pdf", action="store_true", help="also print the report to OUT/report.pdf (headless Chromium)")
 
     bf = sub.add_parser(
         "bifurcation", help="Poincare sections over f_base, each run classified (periodic, quasi-periodic, chaotic)"
@@ -329,6 +342,10 @@ def _simulate_command(args) -> int:
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
     _check_output(args.out, ".npz", "--out")
     _check_output(args.report, ".html", "--report")
+    if args.pdf:
+        _check_output(args.pdf, ".pdf", "--pdf")
+        _check_pdf_printer()
+        args.report = args.report or args.pdf[:-4] + ".html"
     _confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
     nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
     record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
@@ -356,6 +373,10 @@ def _simulate_command(args) -> int:
 
         run_report(result, args.report, steady)
         out["report"] = args.report
+        if args.pdf:
+            from .report.pdf import html_to_pdf
+
+            out["pdf"] = html_to_pdf(args.report, args.pdf)
     if args.json:
         print(json.dumps(out))
     else:
@@ -478,6 +499,8 @@ def _reproduce_command(args) -> int:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
     if args.scheduler:
         _check_scheduler(args.scheduler)
+    if args.pdf:
+        _check_pdf_printer()
     try:
         os.makedirs(args.out, exist_ok=True)
     except OSError as e:
@@ -487,11 +510,15 @@ def _reproduce_command(args) -> int:
         quick=args.quick, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress, only=only
     )
     paths = studies_report(studies, args.out)
+    if args.pdf:
+        from .report.pdf import html_to_pdf
+
+        paths["pdf"] = html_to_pdf(paths["html"], os.path.join(args.out, "report.pdf"))
     n = studies["meta"]["n_cases"]
     div = sum(1 for k, v in studies.items() if isinstance(v, list) for c in v if c.get("diverged"))
     print(
         f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
-        f"report: {paths['html']}, data: {paths['data']}"
+        f"report: {paths['html']}, data: {paths['data']}" + (f", pdf: {paths['pdf']}" if "pdf" in paths else "")
     )
     return EXIT_OK
 
@@ -679,6 +706,13 @@ def _check_writable(folder: str, flag: str) -> None:
             pass
     except OSError as e:
         raise BadInput(f"{flag}: cannot write in {folder!r} ({e.strerror})") from None
+
+
+def _check_pdf_printer() -> None:
+    from .report.pdf import find_chromium
+
+    if find_chromium() is None:
+        raise BadInput("--pdf: needs Chromium (apt-get install chromium, or set ROTOR_CHROMIUM to its path)")
 
 
 def _check_scheduler(address: str) -> None:

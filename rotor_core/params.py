@@ -287,6 +287,37 @@ class RotorParams(param.Parameterized):
         """Plain dict of every parameter value (for saving with results)."""
         return {k: v for k, v in self.param.values().items() if k != "name"}
 
+    def to_json(self) -> str:
+        """Every parameter as JSON (SI units), with the code version that wrote it: load with from_json."""
+        import json
+
+        from . import __version__
+
+        return json.dumps(dict(rotor_core=__version__, parameters=self.values()), indent=1)
+
+    @classmethod
+    def from_json(cls, text: str) -> RotorParams:
+        """Parameters saved by :meth:`to_json` (or a plain {name: value} object), checked like typed values:
+        an unknown name, a value out of bounds or a model that cannot run raise ValueError naming it."""
+        import json
+
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"parameters file: not JSON ({e.msg}, line {e.lineno})") from None
+        values = data.get("parameters", data) if isinstance(data, dict) else None
+        if not isinstance(values, dict):
+            raise ValueError("parameters file: expected an object of parameter names and values")
+        unknown = sorted(k for k in values if k not in cls.param or k == "name")
+        if unknown:
+            raise ValueError(f"parameters file: unknown parameters {unknown}")
+        try:
+            p = cls(**values)
+        except (ValueError, TypeError) as e:
+            raise ValueError(f"parameters file: {e}") from None
+        p.check()
+        return p
+
 
 def highest_excitation_hz(v: dict) -> float:
     """The fastest excitation frequency [Hz] of parameter values v: f_vc at the top speed, f_rot with

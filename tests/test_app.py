@@ -259,3 +259,17 @@ def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_da
     assert session.last_done.stopped and 0.04 <= session.last_done.progress < 1.0
     assert session.export_csv().getvalue().count(b"\n") > 100
     session.param.update(run_seconds=1.0, orbit_node="midspan")
+
+
+def test_parameters_save_and_load_as_json():
+    a = DashboardSession(start_worker=False)
+    a.auto_run = False
+    a.rotor.param.update(speed_rpm=3100.0, clearance_m=25e-6, ring_model="viscous")
+    data = a.export_params().getvalue()
+    b = DashboardSession(start_worker=False)
+    b.auto_run = False
+    assert b.load_params(data) is None and b.rotor.values() == a.rotor.values()
+    assert b.load_params(b'{"speed_rpm": -1}') and b.rotor.speed_rpm == 3100.0 and "speed_rpm" in b.input_error
+    assert b.load_params(b"not json") and "not JSON" in b.input_error
+    a.close()
+    b.close()

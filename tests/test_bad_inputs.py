@@ -208,3 +208,23 @@ def test_a_refused_box_goes_back_and_says_why(session):
     assert session.rotor.b_n is None
     session.rotor.param.update(clearance_m=20e-6, b_n=3.2)
     assert box.value == pytest.approx(20.0) and bn.value == "3.2"  # boxes follow changes made elsewhere
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["{", "[1, 2]", '{"nope": 1}', '{"speed_rpm": -5}', '{"speed_rpm": "fast"}', '{"newmark_beta": 0}', ""],
+)
+def test_a_bad_parameters_file_is_refused(text, tmp_path, capsys, no_work):
+    f = tmp_path / "p.json"
+    f.write_text(text)
+    rc, err = _run(["simulate", "--params", str(f)], capsys)
+    assert rc == 2 and err.startswith("error: --params") and "\n" not in err, err
+
+
+def test_saved_parameters_come_back_exactly(tmp_path, capsys):
+    """The JSON the dashboard downloads (RotorParams.to_json) is what --params reads: every value identical."""
+    p = RotorParams.preset("passive", speed_rpm=3333.0, base_frequency_hz=77.0, clearance_m=25e-6)
+    assert RotorParams.from_json(p.to_json()).values() == p.values()
+    f = tmp_path / "p.json"
+    f.write_text(p.to_json())
+    assert main(["statics", "--params", str(f), "--json"]) == 0
