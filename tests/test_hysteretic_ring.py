@@ -226,3 +226,15 @@ def test_agrees_with_the_viscous_ring_at_the_reference_frequency(matched_runs):
     h, v = matched_runs["hysteretic"], matched_runs["viscous"]
     assert h.settled and v.settled and not h.diverged
     assert h.pp("shaft[10].y") == pytest.approx(v.pp("shaft[10].y"), rel=0.02)
+
+
+def test_campbell_with_the_hysteretic_ring_lists_vibration_modes_not_relaxations():
+    """The ring's relaxation modes (real eigenvalues of its massless nodes) stay out of the Campbell diagram's
+    modes: the first curve at 0 rpm is the 57.5 Hz isolation mode, every point stable (a passive ring)."""
+    from rotor_core.modal import campbell
+
+    p = RotorParams.preset("passive")
+    camp = campbell(p, np.array([0.0, 4200.0, 8000.0]), n_modes=6)
+    assert np.all(camp.frequencies_hz > 1.0) and camp.stable.all()
+    assert camp.frequencies_hz[1, 0] == pytest.approx(57.5, abs=0.5)
+    assert all("relaxation" not in row for row in camp.whirl)
