@@ -18,6 +18,8 @@ if ROOT not in sys.path:  # served from a checkout without installing
     sys.path.insert(0, ROOT)
 
 from app.session import DashboardSession  # noqa: E402
+from app.studies import VIEWS  # noqa: E402
+from app.study_views import StudyView  # noqa: E402
 from app.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView  # noqa: E402
 
 with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
@@ -39,7 +41,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     panel = ParameterPanel(session)
     run = pn.widgets.Button(name="Run", button_type="primary", css_classes=["w-run"])
     stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=["w-stop"])
-    run.on_click(lambda e: session.start_run())
+    run.on_click(lambda e: session.run_now())
     stop.on_click(lambda e: session.stop())
     keep = pn.widgets.Button(name="Keep orbit", css_classes=["w-keep"])
     keep.on_click(lambda e: session.keep_orbit())
@@ -113,10 +115,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         panel.advanced,
         width=340,
     )
-    main = pn.Column(
-        pn.pane.Markdown(
-            "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
-        ),
+    single = pn.Column(
         pn.Row(status, progress, sizing_mode="stretch_width"),
         warning,
         modes,
@@ -133,6 +132,20 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
             pn.Column(pn.Row(keep, fig10, clear), OverlayView(session)),
         ),
         downloads,
+        sizing_mode="stretch_width",
+        css_classes=["w-view-run"],
+    )
+    views = [(name, single if kind is None else StudyView(session, kind)) for name, kind in VIEWS.items()]
+    tabs = pn.Tabs(*views, dynamic=False, sizing_mode="stretch_width", css_classes=["w-views"])
+    names = list(VIEWS)
+    tabs.active = names.index(session.view)
+    tabs.param.watch(lambda e: setattr(session, "view", names[e.new]), ["active"])
+    session.param.watch(lambda e: setattr(tabs, "active", names.index(e.new)), ["view"])
+    main = pn.Column(
+        pn.pane.Markdown(
+            "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
+        ),
+        tabs,
         sizing_mode="stretch_width",
     )
     return pn.Row(sidebar, main, sizing_mode="stretch_width")
@@ -172,7 +185,7 @@ def serve_session():
     session.auto_run = True
     session.status = "starting the first run: the paper's machine at the operating point shown"
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
-    pn.state.onload(session.start_run)
+    pn.state.onload(session.start_first)
     layout = build(session)
     pn.state.add_periodic_callback(session.poll, period=100)
     pn.state.on_session_destroyed(lambda ctx: session.close())

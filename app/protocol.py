@@ -1,8 +1,9 @@
 """The messages between a dashboard session (server side) and its worker process, as dataclasses.
 
-Session -> worker: :class:`Run`, :class:`Batch`, :class:`Cancel`, :class:`ReportRequest`, :class:`Stop`.
+Session -> worker: :class:`Run`, :class:`Study`, :class:`Batch`, :class:`Cancel`, :class:`ReportRequest`, :class:`Stop`.
 Worker -> session: :class:`Ready` once, then per job :class:`Event` (a :mod:`rotor_core.live` event:
-RunStarted, RunChunk, RunSpectrum, RunModes, RunDone), :class:`BatchItem`, :class:`BatchDone`,
+RunStarted, RunChunk, RunSpectrum, RunModes, RunDone, or a
+:mod:`rotor_core.live_studies` event), :class:`BatchItem`, :class:`BatchDone`,
 :class:`Cancelled`, :class:`Failed`, and :class:`Report` answering a :class:`ReportRequest`.
 Everything crosses the pipe pickled; a new message is a new dataclass here and a handler in the session.
 """
@@ -32,6 +33,17 @@ class Batch:
 
 
 @dataclass
+class Study:
+    """A study (:mod:`rotor_core.live_studies`): its events come back as :class:`Event`, like a run's."""
+
+    job: int
+    params: dict  # RotorParams.values()
+    spec: dict  # rotor_core.live_studies.StudySpec fields
+    workers: int = 1  # processes for its cases (1: in the worker itself)
+    scheduler: str | None = None  # a Dask scheduler address: the cases run there
+
+
+@dataclass
 class Cancel:
     job: int
 
@@ -39,6 +51,7 @@ class Cancel:
 @dataclass
 class ReportRequest:
     token: str
+    study: str | None = None  # a study kind: that study's last result; None: the last run
 
 
 @dataclass

@@ -21,10 +21,12 @@ from bokeh.models import ColumnDataSource
 
 from rotor_core import RotorParams
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
+from rotor_core.live_studies import KINDS, StudyDone, StudyPoint, StudyStarted, StudyTick
 from rotor_core.params import live_params
 from rotor_core.report.figures import table_columns
 
 from . import protocol as msg
+from .studies import MAX_STUDY_STEPS, VIEWS, StudyStore
 from .worker import WorkerPool, default_pool
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
@@ -35,7 +37,20 @@ OPERATING_POINT = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_d
 FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
 NODE_CHOICES = {"midspan": None, "left bearing": 0, "right bearing": -1}
 #: session settings a shared link carries besides the live parameters
-SHARED_SESSION = ("preset", "run_seconds", "orbit_node")
+SHARED_SESSION = ("preset", "run_seconds", "orbit_node", "view")
+STUDY_EVENTS = (StudyStarted, StudyPoint, StudyTick, StudyDone)
+#: a study view's settings a shared link carries (as ``<kind>.<name>``)
+SHARED_STUDY = (
+    "start",
+    "stop",
+    "n",
+    "variable",
+    "duration_s",
+    "max_discard_s",
+    "accel_rad_s2",
+    "unbalance_g_mm",
+    "with_base_excitation",
+)
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7
@@ -64,7 +79,8 @@ class DashboardSession(param.Parameterized):
         default="midspan", objects=list(NODE_CHOICES), doc="Shaft node drawn: midspan or either bearing"
     )
     run_seconds = param.Number(1.5, bounds=(0.1, 30.0), doc="Simulated time per run [s]")
-    auto_run = param.Boolean(True, doc="Start a run whenever a parameter changes")
+    auto_run = param.Boolean(True, doc="Start a run whenever a parameter changes (in the single-run view)")
+    view = param.Selector(default="single run", objects=list(VIEWS), doc="The view shown: the single run or a study")
     status = param.String("starting the worker...")
     progress = param.Integer(0, bounds=(0, 100))
     job = param.Integer(0, doc="Id of the newest run request")
@@ -113,11 +129,19 @@ class DashboardSession(param.Parameterized):
         self.peak_labels = ColumnDataSource(dict(f=[], a=[], text=[]), name="peak_label_source")
         self.steady_from_s = 0.0
         self.spectrum_resolution_hz: float | None = None
+        self.clearance = ColumnDataSource(dict(x=[], y=[], r=[]), name="clearance_source")
+        self.studies = {kind: StudyStore(kind) for kind in KINDS}
+        self.active_study: str | None = None  # the kind of the job in force, None: a run (or nothing)
+        self._run_values: dict | None = None  # what the last single run was asked with
+        self._switching = False
         self.rotor.param.watch(self._on_param_change, LIVE_PARAMS)
         self.rotor.param.watch(lambda *e: self._update_share(), LIVE_PARAMS)
         self.param.watch(self._on_preset, ["preset"])
         self.param.watch(self._on_param_change, ["orbit_node"])
+        self.param.watch(self._on_view, ["view"])
         self.param.watch(lambda *e: self._update_share(), list(SHARED_SESSION))
+        for store in self.studies.values():
+            store.param.watch(lambda *e: self._update_share(), list(SHARED_STUDY))
         self._update_share()
 
     def start_worker(self) -> bool:
@@ -135,9 +159,13 @@ class DashboardSession(param.Parameterized):
                 return False
         return True
 
+    def busy(self) -> bool:
+        """A run or a study is going."""
+        return self.running or any(s.running for s in self.studies.values())
+
     def idle_s(self) -> float:
         """How long this session has had nothing running [s] (the pool reclaims idle workers for others)."""
-        if self.running or self._idle_since is None:
+        if self.busy() or self._idle_since is None:
             return 0.0
         return time.perf_counter() - self._idle_since
 
@@ -158,8 +186,28 @@ class DashboardSession(param.Parameterized):
 
     # ------------------------------------------------------------------ requests
     def _on_param_change(self, *events) -> None:
-        if self.auto_run:
+        if self.auto_run and self.view == "single run":
             self.start_run()
+
+    def _on_view(self, event) -> None:
+        """Back in the single-run view after changing parameters elsewhere: run them (a study's point may have
+        been opened)."""
+        if self._switching:
+            return
+        if event.new == "single run" and self.auto_run and self._run_values != self._request_values():
+            self.start_run()
+
+    def run_now(self) -> None:
+        """The Run button: a single run now, shown in the single-run view."""
+        self._switching = True
+        try:
+            self.view = "single run"
+        finally:
+            self._switching = False
+        self.start_run()
+
+    def _request_values(self) -> dict:
+        return dict(self.rotor.values(), run_seconds=self.run_seconds, node=self.node_index())
 
     def _on_preset(self, event) -> None:
         """The preset's model, at the operating point in force (speed, base excitation, unbalance kept)."""
@@ -168,7 +216,7 @@ class DashboardSession(param.Parameterized):
         with param.parameterized.batch_call_watchers(self.rotor):
             self.rotor.param.update(**{k: v for k, v in values.items() if k in self.rotor.param and k not in kept})
         self.status = f"preset '{event.new}' ({self.rotor.ring_model} ring); operating point kept"
-        if self.auto_run:
+        if self.auto_run and self.view == "single run":
             self.start_run()
 
     def node_index(self) -> int:
@@ -180,6 +228,10 @@ class DashboardSession(param.Parameterized):
 
         values = {k: getattr(self.rotor, k) for k in LIVE_PARAMS}
         values.update({k: getattr(self, k) for k in SHARED_SESSION})
+        kind = VIEWS.get(self.view)
+        if kind:  # a study view: its range too
+            store = self.studies[kind]
+            values.update({f"{kind}.{k}": getattr(store, k) for k in SHARED_STUDY})
         self.share_query = "?" + urlencode({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in values.items()})
 
     def apply_query(self, args: dict) -> list[str]:
@@ -189,7 +241,12 @@ class DashboardSession(param.Parameterized):
         with param.parameterized.batch_call_watchers(self.rotor):
             for key, raw in args.items():
                 text = raw[0].decode() if isinstance(raw[0], bytes) else str(raw[0])
-                if key in SHARED_SESSION:
+                if "." in key and key.split(".", 1)[0] in self.studies:
+                    kind, name = key.split(".", 1)
+                    reason = self._apply_study_value(self.studies[kind], name, text)
+                    if reason:
+                        refused.append(f"{key}: {reason}")
+                elif key in SHARED_SESSION:
                     try:
                         par = self.param[key]
                         value = float(text) if isinstance(par, param.Number) else text
@@ -208,6 +265,35 @@ class DashboardSession(param.Parameterized):
                         refused.append(reason)
         self.input_error = "; ".join(refused)
         return refused
+
+    @staticmethod
+    def _apply_study_value(store: StudyStore, name: str, text: str) -> str | None:
+        if name not in SHARED_STUDY:
+            return "not a study setting"
+        par = store.param[name]
+        try:
+            if isinstance(par, param.Boolean):
+                value = {"true": True, "false": False}[text.lower()]
+            elif isinstance(par, param.Integer):
+                value = int(text)
+            elif isinstance(par, param.Number):
+                value = float(text)
+                if not np.isfinite(value):
+                    raise ValueError(f"must be finite, got {text}")
+            else:
+                value = text
+            store.param.update(**{name: value})
+        except (ValueError, KeyError, TypeError) as e:
+            return str(e) or f"cannot read {text!r}"
+        return None
+
+    def start_first(self) -> None:
+        """What a browser sees first: the open view's study if a link opened one, else the single run."""
+        kind = VIEWS.get(self.view)
+        if kind:
+            self.start_study(kind)
+        else:
+            self.start_run()
 
     def set_value(self, name: str, value) -> str | None:
         """Set one parameter from the page (SI value) after checking that the model still runs with it: in its
@@ -262,9 +348,11 @@ class DashboardSession(param.Parameterized):
         if too_big:
             self.alert_text = f"Run refused: {too_big}"
             return
+        self._drop_study("a run started")
         self.job += 1
         self.runs_started += 1
         self._idle_since = None
+        self._run_values = self._request_values()
         dropped = self.running
         if dropped:
             self.runs_cancelled += 1
@@ -285,8 +373,78 @@ class DashboardSession(param.Parameterized):
         )
         self._send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds, node=self.node_index())))
 
+    def start_study(self, kind: str) -> str | None:
+        """Start the study ``kind`` from the current parameters and its view's range (a run or another study
+        in force is dropped). Returns the reason if refused (also in the study's status), else None."""
+        from rotor_core.live_studies import StudySpec  # noqa: F401  (the store makes it)
+
+        store = self.studies[kind]
+        try:
+            spec = store.spec()
+            self.rotor.check()
+            spec.check(self.rotor)
+        except ValueError as e:
+            store.status = f"refused: {e}"
+            return store.status
+        steps = spec.estimated_steps(self.rotor)
+        if steps > MAX_STUDY_STEPS:
+            store.status = (
+                f"refused: this study could take up to {steps:.3g} time steps, above the dashboard's cap of "
+                f"{MAX_STUDY_STEPS:.0e}; fewer points, a shorter window, or the CLI's sweep"
+            )
+            return store.status
+        if self.running:  # a single run in force is dropped
+            self.runs_cancelled += 1
+            self.running = False
+            self.status = f"run {self.job}: cancelled (a {kind} study started)"
+        self._drop_study("another study started")
+        self.job += 1
+        self.active_study = kind
+        self._idle_since = None
+        workers, scheduler = self.pool_settings()
+        backend = f"on the Dask scheduler {scheduler}" if scheduler else (
+            f"{workers} local processes" if workers > 1 else "in this session's worker"
+        )
+        store.begin(self.job, spec, steps, backend)
+        from dataclasses import asdict
+
+        self._send(msg.Study(self.job, self.rotor.values(), asdict(spec), workers=workers, scheduler=scheduler))
+        return None
+
+    def pool_settings(self) -> tuple[int, str | None]:
+        """(processes per study, Dask scheduler address or None): the server's, from its pool."""
+        return getattr(self.pool, "study_workers", 1), getattr(self.pool, "scheduler", None)
+
+    def _drop_study(self, why: str) -> None:
+        kind, self.active_study = self.active_study, None
+        if kind and self.studies[kind].running:
+            store = self.studies[kind]
+            store.running = False
+            store.status = f"study {store.job}: cancelled ({why}) after {store.points} points"
+
+    def open_point(self, kind: str, si_value: float) -> None:
+        """Open a study's point in the single-run view: its value set (f_base or A), the view switched (which
+        runs it)."""
+        name = {"response": self.studies["response"].variable, "bifurcation": "base_frequency_hz"}[kind]
+        reason = self.set_value(name, float(si_value))
+        if reason is None:
+            self.view = "single run"
+            if self._run_values != self._request_values():
+                self.start_run()
+
     def stop(self) -> None:
-        """Stop the run: the worker ends it keeping what it computed (shown and exportable, see _on_done)."""
+        """Stop the run or study: the worker ends it keeping what it computed (shown and exportable)."""
+        kind = self.active_study
+        if kind and self.studies[kind].running:
+            store = self.studies[kind]
+            if self.worker is not None and self._pending is None:
+                self.worker.send(msg.Cancel(self.job))
+                store.status = f"study {store.job}: stopping after {store.points} points"
+            else:
+                self._pending = None
+                store.running = False
+                store.status = f"study {store.job}: stopped before it started"
+            return
         if self.running:
             self.runs_cancelled += 1
             if self.worker is not None and self._pending is None:
@@ -363,7 +521,7 @@ class DashboardSession(param.Parameterized):
             self._dispatch(m)
         if chunks:
             self._on_chunk(_merge(chunks))
-        if not self.running and self._idle_since is None:
+        if not self.busy() and self._idle_since is None:
             self._idle_since = time.perf_counter()
 
     def _watch_connection(self) -> bool:
@@ -420,6 +578,10 @@ class DashboardSession(param.Parameterized):
             self.worker_cancelled_jobs.append(m.job)
         if getattr(m, "job", None) != self.job:
             return  # a dropped run's last words
+        study = self.studies.get(self.active_study) if self.active_study else None
+        if study is not None:
+            self._dispatch_study(study, m)
+            return
         if isinstance(m, msg.Event):
             handler = {
                 RunStarted: self._on_started,
@@ -446,10 +608,28 @@ class DashboardSession(param.Parameterized):
             self.alert_text = f"Simulation error: {m.text.splitlines()[0]}"
             self.status = f"run {self.job}: failed"
 
+    def _dispatch_study(self, store: StudyStore, m) -> None:
+        if isinstance(m, msg.Event) and isinstance(m.event, STUDY_EVENTS):
+            store.on_event(m.event)
+            if isinstance(m.event, StudyDone):
+                self._idle_since = time.perf_counter()
+        elif isinstance(m, msg.Failed):
+            store.failed(m.text.splitlines()[0])
+        elif isinstance(m, msg.Cancelled) and store.running:
+            store.running = False
+            store.status = f"study {store.job}: stopped after {store.points} points"
+
     def _on_started(self, e: RunStarted) -> None:
         self.marks = dict(f_vc_hz=e.f_vc_hz, f_base_hz=e.f_base_hz)
         self.static_xy = (e.static_x_m, e.static_y_m)
         self.steady_from_s = e.steady_from_s
+        # at a bearing node the orbit is relative to its outer ring: the clearance circle, centred where the
+        # rings are concentric (the orbit is drawn about static equilibrium)
+        at_bearing = e.node in (0, self.rotor.n_elements) and e.relative_to_housing
+        c = self.rotor.clearance_m * 1e6
+        self.clearance.data = (
+            dict(x=[-e.static_x_m * 1e6], y=[-e.static_y_m * 1e6], r=[c]) if at_bearing else dict(x=[], y=[], r=[])
+        )
         self.poincare.data = dict(x=[], y=[])
         self.peak_labels.data = dict(f=[], a=[], text=[])
         self.status = f"run {self.job}: running (dt {e.dt_s * 1e6:.1f} us, {e.n_steps} steps)"
@@ -588,12 +768,14 @@ class DashboardSession(param.Parameterized):
         out.seek(0)
         return out
 
-    def export_report(self) -> io.BytesIO:
-        """The last finished run's offline HTML report, made by the worker (see worker.report)."""
+    def export_report(self, study: str | None = None) -> io.BytesIO:
+        """The last finished run's (or study's) offline HTML report, made by the worker (see worker.report)."""
         self._report_token += 1
-        ready = self.last_result is not None and self.worker is not None
-        html = self.worker.request_report(f"report-{self._report_token}") if ready else None
-        return io.BytesIO(html or b"<html><body><p>No finished run yet.</p></body></html>")
+        have = self.studies[study].result is not None if study else self.last_result is not None
+        ready = have and self.worker is not None
+        html = self.worker.request_report(f"report-{self._report_token}", study=study) if ready else None
+        what = "study" if study else "run"
+        return io.BytesIO(html or f"<html><body><p>No finished {what} yet.</p></body></html>".encode())
 
     def close(self) -> None:
         self._pending = None

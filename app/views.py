@@ -166,6 +166,17 @@ class OrbitView(pn.viewable.Viewer):
         self.session = session
         self.figure = figures.orbit_plot(session.orbit, self._title(), 420, 400, equal_aspect=True)
         self.figure.scatter("x", "y", source=session.poincare, size=5, color=figures.COLORS[1], legend_label="Poincare")
+        # at a bearing node: the radial clearance around the concentric position (empty elsewhere)
+        self.figure.circle(
+            "x",
+            "y",
+            radius="r",
+            source=session.clearance,
+            fill_alpha=0,
+            line_color="#777",
+            line_dash="dashed",
+            legend_label="clearance",
+        )
         self.figure.legend.location = "top_left"
         self.figure.legend.label_text_font_size = "8pt"
         self.poincare = figures.orbit_plot(
@@ -176,7 +187,9 @@ class OrbitView(pn.viewable.Viewer):
         session.param.watch(lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job"])
 
     def _title(self) -> str:
-        return f"orbit at the {self.session.orbit_node} relative to its housing, about static equilibrium (um)"
+        node = self.session.orbit_node
+        housing = "its outer ring" if node != "midspan" else "the supports"
+        return f"orbit at the {node} relative to {housing}, about static equilibrium (um)"
 
     def __panel__(self):
         return pn.Row(pn.pane.Bokeh(self.figure), pn.pane.Bokeh(self.poincare))

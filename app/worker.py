@@ -33,6 +33,7 @@ class _Runner:
         self.conn = conn
         self.pending = None
         self.last_result = None
+        self.last_study: dict = {}  # kind -> the last finished (or stopped) study's result
 
     def send(self, message) -> None:
         self.conn.send(message)
@@ -47,46 +48,75 @@ class _Runner:
                     raise _Stopped()
                 continue
             if isinstance(m, msg.ReportRequest):
-                self.report(m.token)
+                self.report(m.token, m.study)
                 continue
             self.pending = m  # latest wins: keep only the newest request
             raise _Preempted()
 
-    def report(self, token: str) -> None:
-        """The offline HTML report of the last finished run. Made here, not in the server: a Panel server
-        process adds Panel's CDN stylesheets to every Bokeh document it renders, which breaks offline use."""
-        if self.last_result is None:
+    def report(self, token: str, study: str | None = None) -> None:
+        """The offline HTML report of the last finished run (or of the last study of kind ``study``). Made here,
+        not in the server: a Panel server process adds Panel's CDN stylesheets to every Bokeh document it
+        renders, which breaks offline use."""
+        source = self.last_study.get(study) if study else self.last_result
+        if source is None:
             self.send(msg.Report(token, None))
             return
         import tempfile
 
-        from rotor_core.report import run_report
+        from rotor_core.report import run_report, study_report
 
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, "report.html")
-            run_report(self.last_result, path)
+            (study_report if study else run_report)(source, path)
             with open(path, "rb") as fh:
                 self.send(msg.Report(token, fh.read()))
 
     def run(self, request: msg.Run) -> None:
         from rotor_core import RotorParams
-        from rotor_core.live import RunDone, RunOptions, StopRun, live_run
+        from rotor_core.live import RunOptions, live_run
 
-        events = live_run(RotorParams(**request.params), RunOptions(**request.options))
+        self._forward(request.job, live_run(RotorParams(**request.params), RunOptions(**request.options)))
+
+    def study(self, request: msg.Study) -> None:
+        from rotor_core import RotorParams
+        from rotor_core.live_studies import StudySpec, live_study
+
+        events = live_study(
+            RotorParams(**request.params),
+            StudySpec(**request.spec),
+            workers=request.workers,
+            scheduler=request.scheduler,
+        )
+        self._forward(request.job, events)
+
+    def _forward(self, job: int, events) -> None:
+        """Send each event of a live run or study, looking at the pipe between them; Stop throws StopRun in
+        (the generator ends with what it has, which is sent), a newer request closes it."""
+        from rotor_core.live import StopRun
+
         try:
             for event in events:
-                if isinstance(event, RunDone):
-                    self.last_result = event.result
-                self.send(msg.Event(request.job, event))
+                self._keep(event)
+                self.send(msg.Event(job, event))
                 try:
-                    self.check(request.job)
+                    self.check(job)
                 except _Stopped:  # Stop: the run ends with what it has (shown and exportable), then Cancelled
                     final = events.throw(StopRun())
-                    self.last_result = final.result
-                    self.send(msg.Event(request.job, final))
+                    self._keep(final)
+                    self.send(msg.Event(job, final))
                     raise
         finally:
             events.close()
+
+    def _keep(self, event) -> None:
+        """Remember a finished run or study for its report."""
+        from rotor_core.live import RunDone
+        from rotor_core.live_studies import StudyDone
+
+        if isinstance(event, RunDone):
+            self.last_result = event.result
+        elif isinstance(event, StudyDone):
+            self.last_study[event.kind] = event.result
 
     def batch(self, request: msg.Batch) -> None:
         from rotor_core import RotorParams, Simulation
@@ -120,12 +150,13 @@ class _Runner:
             if isinstance(m, msg.Stop):
                 return
             if isinstance(m, msg.ReportRequest):
-                self.report(m.token)
+                self.report(m.token, m.study)
                 continue
-            if not isinstance(m, (msg.Run, msg.Batch)):
+            handler = {msg.Run: self.run, msg.Batch: self.batch, msg.Study: self.study}.get(type(m))
+            if handler is None:
                 continue  # a cancel for a run that already ended
             try:
-                self.run(m) if isinstance(m, msg.Run) else self.batch(m)
+                handler(m)
             except _Preempted:
                 self.send(msg.Cancelled(m.job))
             except Exception as e:  # reported to the session, the worker lives on
@@ -180,9 +211,10 @@ class WorkerHandle:
         except (BrokenPipeError, OSError):
             return False
 
-    def request_report(self, token: str, timeout: float = 30.0) -> bytes | None:
-        """Ask for the last run's report and wait for it; other messages are kept for :meth:`messages`."""
-        if not self.send(msg.ReportRequest(token)):
+    def request_report(self, token: str, timeout: float = 30.0, study: str | None = None) -> bytes | None:
+        """Ask for the last run's (or study's) report and wait for it; other messages are kept for
+        :meth:`messages`."""
+        if not self.send(msg.ReportRequest(token, study)):
             return None
         t0 = time.time()
         while time.time() - t0 < timeout:
@@ -263,7 +295,9 @@ class WorkerPool:
     keeps a core busy while it runs), ``ROTOR_WORKER_MAX_MB`` (a worker above this resident memory is stopped
     and the page says so; default 1500, about 6x what a run of the paper's model needs), ``ROTOR_IDLE_RECLAIM_S``
     (a session idle this long gives its worker up when another session waits; default 10 s) and
-    ``ROTOR_WORKER_NICE`` (default 0: a niced worker starved on a busy machine).
+    ``ROTOR_WORKER_NICE`` (default 0: a niced worker starved on a busy machine). A study's cases run in the
+    session's worker, or in ``ROTOR_STUDY_WORKERS`` local processes, or on the Dask scheduler at
+    ``ROTOR_SCHEDULER``.
     """
 
     def __init__(self, cap: int | None = None, factory=None, max_mb: float | None = None) -> None:
@@ -272,6 +306,10 @@ class WorkerPool:
             raise SystemExit("ROTOR_MAX_WORKERS must be at least 1")
         self.max_mb = max_mb if max_mb is not None else _env_number("ROTOR_WORKER_MAX_MB", 1500.0)
         self.idle_reclaim_s = _env_number("ROTOR_IDLE_RECLAIM_S", 10.0)
+        # a study's cases: in the session's worker (1, the default: the cap above then bounds the cores used),
+        # in that many local processes, or on a Dask cluster (ROTOR_SCHEDULER=tcp://host:8786)
+        self.study_workers = max(1, int(_env_number("ROTOR_STUDY_WORKERS", 1, int)))
+        self.scheduler = os.environ.get("ROTOR_SCHEDULER") or None
         nice = int(_env_number("ROTOR_WORKER_NICE", 0, int))
         self.factory = factory or (lambda: WorkerHandle(nice))
         self.holders: dict = {}  # owner -> WorkerHandle

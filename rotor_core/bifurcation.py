@@ -30,18 +30,32 @@ def run_poincare_case(payload: dict) -> dict:
     node = p.middle_node if payload.get("node") is None else payload["node"]
     out = dict(f_base_hz=p.base_frequency_hz)
     try:
-        r = Simulation(p, node=node).run(
-            duration_s=payload["duration_s"], max_discard_s=payload.get("max_discard_s", 8.0)
-        )
+        sim = Simulation(p, node=node)
+        r = sim.run(duration_s=payload["duration_s"], max_discard_s=payload.get("max_discard_s", 8.0))
     except ValueError as e:
         return dict(out, kind="failed", error=str(e), diverged=False)
     st = steady_state(r)
-    if r.diverged:
+    if not r.diverged:
+        x, y = r.orbit()
+        t = r.t
+        px, py = poincare_samples(t, x, y, p.base_frequency_hz)
+        scale = max(st.pp_x_m, st.pp_y_m, 1e-3 * p.clearance_m)
+        kind = classify(px, py, scale=scale)
+        if kind["kind"] == "too short" and kind.get("needed"):
+            # not periodic: record enough base periods for the 0-1 test (a short record fakes chaos)
+            more = sim.advance_time((kind["needed"] - len(px) + 2) / p.base_frequency_hz)
+            if not sim.finished_badly:
+                t = np.concatenate([t, more.t])
+                x = np.concatenate([x, more.values[:, 0]])
+                y = np.concatenate([y, more.values[:, 1]])
+                px, py = poincare_samples(t, x, y, p.base_frequency_hz)
+                kind = classify(px, py, scale=scale)
+    if r.diverged or sim.finished_badly:
         return dict(
             out,
             kind="diverged",
             diverged=True,
-            diverged_at_s=r.diverged_at_s,
+            diverged_at_s=r.diverged_at_s if r.diverged else sim.failed_at_s,
             growth_rate_1_s=st.growth_rate_1_s,
             growth_frequency_hz=st.growth_frequency_hz,
             period=None,
@@ -49,19 +63,32 @@ def run_poincare_case(payload: dict) -> dict:
             poincare_x_m=[],
             poincare_y_m=[],
         )
-    x, y = r.orbit()
-    px, py = poincare_samples(r.t, x, y, p.base_frequency_hz)
-    kind = classify(px, py, scale=max(st.pp_x_m, st.pp_y_m, 1e-3 * p.clearance_m))
     return dict(
         out,
         **kind,
         diverged=False,
         settled=r.settled,
+        record_s=float(t[-1] - t[0]),
         pp_x_m=st.pp_x_m,
         pp_y_m=st.pp_y_m,
         poincare_x_m=px.tolist(),
         poincare_y_m=py.tolist(),
     )
+
+
+def poincare_payloads(
+    p: RotorParams, f_base_hz: list[float], duration_s: float, node: int | None = None, max_discard_s: float = 8.0
+) -> list[dict]:
+    """One :func:`run_poincare_case` payload per f_base, the rest of ``p`` as it is."""
+    return [
+        dict(
+            values=dict(p.values(), base_frequency_hz=float(f)),
+            duration_s=duration_s,
+            node=node,
+            max_discard_s=max_discard_s,
+        )
+        for f in f_base_hz
+    ]
 
 
 def bifurcation(
@@ -80,9 +107,7 @@ def bifurcation(
     if p.base_amplitude_m <= 0:
         raise ValueError("bifurcation: the base excitation amplitude must be > 0 (the section samples its period)")
     t0 = time.perf_counter()
-    payloads = [
-        dict(values=dict(p.values(), base_frequency_hz=float(f)), duration_s=duration_s, node=node) for f in f_base_hz
-    ]
+    payloads = poincare_payloads(p, f_base_hz, duration_s, node)
     points, backend = map_cases(
         run_poincare_case, payloads, workers=workers, scheduler=scheduler, progress=progress, desc="bifurcation"
     )

@@ -2,8 +2,9 @@
 
 :func:`live_run` is a generator: it advances a :class:`~rotor_core.simulate.Simulation` in chunks of about
 ``chunk_wall_s`` of compute, and yields what a view draws: the start, thinned samples of the chosen node
-(relative to its housing by default), spectra over the whole steady record so far (1 Hz resolution once 1 s is
-in) with their combination tones and Poincare samples, the modal summary once, and the end with the
+(relative to its housing by default: a bearing node to its outer ring), spectra over the whole steady record so
+far (1 Hz resolution once 1 s is in) with their combination tones and Poincare samples, the modal summary once,
+and the end with the
 :class:`~rotor_core.results.SimulationResult` of the steady record and its
 :class:`~rotor_core.analysis.SteadyState`. The caller cancels by closing the generator (nothing runs between
 events), or stops it keeping what was computed by throwing :class:`StopRun` into it.
@@ -34,7 +35,7 @@ class RunOptions:
     window_s: float = 0.5  # the settle rule compares the last two windows of this length [s]
     transient_s: float | None = None  # start-up dropped from orbit, spectrum and result; None: min(0.5, run_s / 3)
     node: int | None = None  # shaft node drawn (None: midspan; 0 and NE: the bearing nodes)
-    relative_to_housing: bool = True  # draw the node relative to its housing (support), not absolute
+    relative_to_housing: bool = True  # relative to its housing (bearing node: its outer ring; else the supports)
     first_chunk_s: float = 0.02  # simulated time of the first chunk, so the first points come at once [s]
     chunk_wall_s: float = 0.1  # compute per later chunk [s]
     spectrum_every_s: float = 0.4  # wall time between spectra (at least 3x what one takes) [s]
@@ -103,11 +104,12 @@ class RunDone:
 
 
 def housing_names(node: int, n_elements: int) -> list[str]:
-    """The support DOFs a node is measured against: its own side's support at a bearing node, else both."""
+    """The DOFs a node is measured against: at a bearing node its outer ring (the clearance is between them, so
+    the orbit can be read against the clearance circle), elsewhere both supports."""
     if node == 0:
-        return ["support_left.x", "support_left.y"]
+        return ["outer_ring_left.x", "outer_ring_left.y"]
     if node == n_elements:
-        return ["support_right.x", "support_right.y"]
+        return ["outer_ring_right.x", "outer_ring_right.y"]
     return ["support_left.x", "support_left.y", "support_right.x", "support_right.y"]
 
 

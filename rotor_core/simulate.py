@@ -378,6 +378,49 @@ class RunUp:
         return out
 
 
+class RunUpRecord:
+    """A speed ramp recorded chunk by chunk (the node's X and Y every ``record_every`` steps), so a live view
+    can draw it as it goes; :meth:`result` makes the :class:`RunUp` of what was recorded."""
+
+    def __init__(self, p: RotorParams, record_every: int = 10) -> None:
+        self.sim = Simulation(p, record_every=record_every)
+        self._t0 = time.perf_counter()
+        self.ts: list = []
+        self.xs: list = []
+        self.ys: list = []
+
+    def chunks(self, duration_s: float, chunk_s: float = 1.0) -> Iterator[Chunk]:
+        """Advance and record in chunks of ``chunk_s`` simulated seconds until ``duration_s`` or a failure."""
+        for c in self.sim.stream(duration_s, chunk_s=chunk_s):
+            self.ts.append(c.t)
+            self.xs.append(c.values[:, 0])
+            self.ys.append(c.values[:, 1])
+            yield c
+
+    def result(self, window_s: float = 0.05) -> RunUp:
+        from .analysis import response_peaks, runup_envelope
+
+        sim = self.sim
+        t = np.concatenate(self.ts) if self.ts else np.zeros(0)
+        rpm = sim.system.speed.rpm(t)
+        s_x, a_x = runup_envelope(t, np.concatenate(self.xs) if self.xs else t, rpm, window_s)
+        s_y, a_y = runup_envelope(t, np.concatenate(self.ys) if self.ys else t, rpm, window_s)
+        diverged = sim.status != Status.OK
+        return RunUp(
+            s_y,
+            a_x,
+            a_y,
+            response_peaks(s_y, a_y),
+            diverged,
+            sim.failed_at_s if diverged else None,
+            float(sim.system.speed.rpm(sim.failed_at_s)) if diverged else None,
+            sim.step,
+            sim.dt,
+            time.perf_counter() - self._t0,
+            window_s,
+        )
+
+
 def run_up(
     p: RotorParams,
     duration_s: float,
@@ -388,32 +431,8 @@ def run_up(
     """A speed ramp (p.angular_accel_rad_s2 from p.speed_rpm to p.final_speed_rpm) for duration_s: the envelope
     of the node's X and Y in windows of window_s against speed, and its peaks. ``progress(fraction)`` is
     called after each simulated second."""
-    from .analysis import response_peaks, runup_envelope
-
-    t0 = time.perf_counter()
-    sim = Simulation(p, record_every=record_every)
-    ts, xs, ys = [], [], []
-    for c in sim.stream(duration_s, chunk_s=1.0):
-        ts.append(c.t)
-        xs.append(c.values[:, 0])
-        ys.append(c.values[:, 1])
+    rec = RunUpRecord(p, record_every)
+    for _ in rec.chunks(duration_s, chunk_s=1.0):
         if progress:
-            progress(min(sim.t / duration_s, 1.0))
-    t = np.concatenate(ts) if ts else np.zeros(0)
-    rpm = sim.system.speed.rpm(t)
-    s_x, a_x = runup_envelope(t, np.concatenate(xs) if xs else t, rpm, window_s)
-    s_y, a_y = runup_envelope(t, np.concatenate(ys) if ys else t, rpm, window_s)
-    diverged = sim.status != Status.OK
-    return RunUp(
-        s_y,
-        a_x,
-        a_y,
-        response_peaks(s_y, a_y),
-        diverged,
-        sim.failed_at_s if diverged else None,
-        float(sim.system.speed.rpm(sim.failed_at_s)) if diverged else None,
-        sim.step,
-        sim.dt,
-        time.perf_counter() - t0,
-        window_s,
-    )
+            progress(min(rec.sim.t / duration_s, 1.0))
+    return rec.result(window_s)

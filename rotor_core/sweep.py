@@ -20,8 +20,9 @@ import multiprocessing
 import os
 import threading
 import time
-from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
+from concurrent.futures import wait as futures_wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,8 @@ METRICS = (
     "settle_change",
     "diverged",
     "diverged_at_s",
+    "growth_rate_1_s",
+    "growth_frequency_hz",
     "wall_s",
     "n_steps",
 )
@@ -116,7 +119,9 @@ def run_case(payload: dict) -> dict:
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
         r = Simulation(p, node=payload.get("node")).run(
-            duration_s=payload["duration_s"], discard_s=payload["discard_s"]
+            duration_s=payload["duration_s"],
+            discard_s=payload["discard_s"],
+            max_discard_s=payload.get("max_discard_s", 8.0),
         )
         st = steady_state(r)
         row.update(
@@ -128,6 +133,8 @@ def run_case(payload: dict) -> dict:
             settle_change=_nan(st.settle_change),
             diverged=st.diverged,
             diverged_at_s=_nan(st.diverged_at_s),
+            growth_rate_1_s=_nan(st.growth_rate_1_s),
+            growth_frequency_hz=_nan(st.growth_frequency_hz),
             n_steps=st.n_steps,
             error=st.divergence_reason,
         )
@@ -258,6 +265,72 @@ def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
         ) from None
 
 
+def iter_cases(
+    func: Callable[[dict], dict],
+    payloads: list,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    tick_s: float | None = None,
+) -> Iterator[tuple[int, dict] | None]:
+    """Apply a picklable ``func`` to every payload in parallel, yielding ``(index, result)`` as each finishes
+    (completion order). With ``tick_s`` it also yields None at least that often while waiting, so a caller that
+    streams (the dashboard's worker) can look for a cancel; closing the generator cancels the cases not started
+    (local processes are shut down, Dask futures released). The backend's name is in :func:`backend_name`.
+    """
+    if scheduler:
+        from distributed import Client, wait
+
+        check_scheduler(scheduler)
+        with Client(scheduler, timeout="10s") as client:
+            futures = client.map(func, payloads, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            pending = set(futures)
+            try:
+                while pending:
+                    done, pending = wait(list(pending), timeout=tick_s, return_when="FIRST_COMPLETED")
+                    for fut in done:
+                        yield index[fut.key], fut.result()
+                    if not done:
+                        yield None
+            finally:
+                client.cancel(list(pending))
+        return
+    n = _local_workers(workers, len(payloads))
+    if n <= 1:
+        for i, pl in enumerate(payloads):
+            yield i, func(pl)
+        return
+    # fork is cheap and works from any script; beside other working threads (a server) forking is unsafe, so
+    # spawn then (which needs the caller's script to be import-safe). Daemon helpers such as tqdm's monitor do
+    # not count.
+    busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
+    ctx = multiprocessing.get_context("spawn" if busy else "fork")
+    ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
+    finished = False
+    try:
+        futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
+        pending = set(futures)
+        while pending:
+            done, pending = futures_wait(pending, timeout=tick_s, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield futures[fut], fut.result()
+            if not done:
+                yield None
+        finished = True
+    finally:
+        # all done: wait for the pool's threads to end (a later call must not see them and pick spawn);
+        # closed early: cancel what has not started and do not wait for the cases running
+        ex.shutdown(wait=finished, cancel_futures=not finished)
+
+
+def _local_workers(workers: int | None, n_payloads: int) -> int:
+    return min(workers or os.cpu_count() or 1, max(n_payloads, 1))
+
+
+def backend_name(workers: int | None, scheduler: str | None, n_payloads: int) -> str:
+    return f"dask {scheduler}" if scheduler else f"local processes x{_local_workers(workers, n_payloads)}"
+
+
 def map_cases(
     func: Callable[[dict], dict],
     payloads: list,
@@ -266,7 +339,8 @@ def map_cases(
     progress: bool | Callable | None = None,
     desc: str = "sweep",
 ) -> tuple[list, str]:
-    """Apply a picklable ``func`` to every payload in parallel; results in payload order, and the backend name.
+    """Apply a picklable ``func`` to every payload in parallel (:func:`iter_cases`); results in payload order,
+    and the backend name.
 
     ``progress``: None, True (tqdm on stderr), or a callable ``(done, total)``.
     """
@@ -277,46 +351,16 @@ def map_cases(
 
         bar = tqdm(total=len(payloads), unit="case", desc=desc)
     count = 0
-
-    def done(i, value) -> None:
-        nonlocal count
+    for i, value in iter_cases(func, payloads, workers, scheduler):
         out[i] = value
         count += 1
         if bar is not None:
             bar.update(1)
         elif callable(progress):
             progress(count, len(payloads))
-
-    if scheduler:
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-
-        check_scheduler(scheduler)
-        with Client(scheduler, timeout="10s") as client:
-            futures = client.map(func, payloads, pure=False)
-            index = {f.key: i for i, f in enumerate(futures)}
-            for fut in dask_completed(futures):
-                done(index[fut.key], fut.result())
-        backend = f"dask {scheduler}"
-    else:
-        n = min(workers or os.cpu_count() or 1, max(len(payloads), 1))
-        if n <= 1:
-            for i, pl in enumerate(payloads):
-                done(i, func(pl))
-        else:
-            # fork is cheap and works from any script; beside other working threads (a server) forking is
-            # unsafe, so spawn then (which needs the caller's script to be import-safe). Daemon helpers such as
-            # tqdm's monitor do not count.
-            busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
-            ctx = multiprocessing.get_context("spawn" if busy else "fork")
-            with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-                futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
-                for fut in as_completed(futures):
-                    done(futures[fut], fut.result())
-        backend = f"local processes x{n}"
     if bar is not None:
         bar.close()
-    return out, backend
+    return out, backend_name(workers, scheduler, len(payloads))
 
 
 def run_sweep(

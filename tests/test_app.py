@@ -249,7 +249,8 @@ def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_da
     assert set(session.peak_labels.data["text"]) <= relations and session.peak_labels.data["text"]
     assert abs(len(session.poincare.data["x"]) - 1.1 * 100) <= 2
     r = session.last_result
-    assert r.node == 0 and "support_left.x" in r.dof_names and r.t[0] >= 0.5  # bearing node, housing, no start-up
+    # bearing node, relative to its outer ring (the clearance is between them), no start-up
+    assert r.node == 0 and "outer_ring_left.x" in r.dof_names and r.t[0] >= 0.5
     session.run_seconds = 20.0
     session.start_run()
     wait_for(session, lambda: session.progress >= 5)

@@ -9,7 +9,7 @@ import pytest
 from rotor_core.analysis import classify, poincare_samples, zero_one_test
 
 F = 100.0  # the sampling (base) frequency [Hz]
-T = np.arange(0.0, 4.0, 1e-4)
+T = np.arange(0.0, 12.0, 1e-4)  # 1200 base periods: enough for the 0-1 test
 
 
 def section(signal_x, signal_y=None):
@@ -33,9 +33,20 @@ def test_two_incommensurate_tones_are_quasi_periodic():
     assert kind["kind"] == "quasi-periodic" and abs(kind["k_01"]) < 0.2
 
 
+def test_a_short_record_is_not_called_chaotic():
+    """The 0-1 test on ~100 samples of this model's quasi-periodic responses gave K up to 0.92; on fewer than
+    MIN_SAMPLES_01 samples a non-periodic section is "too short" (with the number needed), never chaotic."""
+    from rotor_core.analysis.poincare import MIN_SAMPLES_01
+
+    x = np.sin(2 * np.pi * F * T) + 0.5 * np.sin(2 * np.pi * F * np.sqrt(2) * T)
+    px, py = section(x, np.cos(2 * np.pi * F * np.sqrt(2) * T))
+    kind = classify(px[:120], py[:120], scale=3.0)
+    assert kind["kind"] == "too short" and kind["needed"] == MIN_SAMPLES_01
+
+
 def test_the_logistic_map_at_r_4_is_chaotic():
     """x -> 4 x (1 - x) is chaotic (Lyapunov exponent ln 2): the 0-1 test gives K near 1."""
-    x = np.empty(400)
+    x = np.empty(1200)
     x[0] = 0.3
     for i in range(1, len(x)):
         x[i] = 4 * x[i - 1] * (1 - x[i - 1])

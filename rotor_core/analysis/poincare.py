@@ -11,12 +11,19 @@ frequency f_vc incommensurate with f_base) and a cloud if it is chaotic. :func:`
    samples: K near 0 for regular (quasi-periodic) motion, near 1 for chaotic motion; K above ``k_chaos`` is
    called chaotic.
 
-The 0-1 test needs a few hundred samples: a 3 s steady record at 100 Hz gives 300.
+The 0-1 test needs long series: it is applied only to at least ``min_samples_01`` (1000) samples, fewer give
+"too short". Measured on this model (passive ring, 4200 rpm, A = 0.2 mm, f_base = 85, 95, 125, 135 Hz, where
+f_vc / f_base has no small denominator): with 85-135 samples (1 s) K was 0.50-0.92, "chaotic"; with 340-540
+(4 s) 0.00-0.26; with 850-1350 (10 s) below 0.02, quasi-periodic. The short-record K values were artefacts.
+:func:`rotor_core.bifurcation.run_poincare_case` records that many base periods when a run is not periodic.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+#: the fewest Poincare samples the 0-1 test is applied to (see the module's note)
+MIN_SAMPLES_01 = 1000
 
 
 def poincare_samples(t: np.ndarray, x: np.ndarray, y: np.ndarray, freq_hz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +66,7 @@ def classify(
     tol: float = 1e-4,
     max_period: int = 64,
     k_chaos: float = 0.5,
+    min_samples_01: int = MIN_SAMPLES_01,
 ) -> dict:
     """{kind: 'periodic' | 'quasi-periodic' | 'chaotic' | 'too short', period, k_01, n_samples, test}.
 
@@ -69,8 +77,8 @@ def classify(
     out = dict(kind="too short", period=None, k_01=None, n_samples=n)
     out["test"] = (
         f"periodic: smallest p <= {max_period} with every Poincare sample within {tol:g} of the orbit's size "
-        f"of the one p before; else the 0-1 test (K > {k_chaos:g}: chaotic, else quasi-periodic, which includes "
-        f"periodic motion of more than {max_period} base periods)"
+        f"of the one p before; else, on at least {min_samples_01} samples, the 0-1 test (K > {k_chaos:g}: chaotic, "
+        f"else quasi-periodic, which includes periodic motion of more than {max_period} base periods)"
     )
     if n < 8:
         return out
@@ -80,6 +88,8 @@ def classify(
     for p in range(1, min(max_period, len(hx) // 2) + 1):
         if np.max(np.hypot(hx[p:] - hx[:-p], hy[p:] - hy[:-p])) <= tol * scale:
             return dict(out, kind="periodic", period=p)
+    if n < min_samples_01:
+        return dict(out, needed=min_samples_01)
     k = zero_one_test(px)
     out["k_01"] = k
     if not np.isfinite(k):

@@ -212,3 +212,77 @@ def run_report(result, path: str, steady=None) -> dict:
     with open(data_path, "w") as fh:
         json.dump(jsonable(dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)), fh)
     return dict(html=path, data=data_path)
+
+
+def study_report(result: dict, path: str) -> dict:
+    """One dashboard study's report (:mod:`rotor_core.live_studies` result): its figures, its table, what it
+    ran and on what assumptions (offline HTML, and the study as JSON beside it)."""
+    from ..live_studies import scalar_rows
+    from . import study_figures as sf
+
+    _, _, layouts = _bk()
+    kind, rows, meta, spec = result["kind"], result["rows"], result["meta"], result["spec"]
+    head = (
+        f"<h1>rotor_core {html.escape(STUDY_TITLES.get(kind, kind))}</h1><p>{html.escape(code_version())}, "
+        f"{_dt.datetime.now().isoformat(timespec='seconds')}; assumptions: {html.escape(result['assumption_text'])}; "
+        f"{len(rows)} points in {result['wall_s']:.1f} s" + (" (stopped early)" if result["stopped"] else "") + "</p>"
+    )
+    blocks = [div(head)]
+    if kind == "response":
+        figs = sf.response_plots(
+            source(**sf.response_columns(rows, meta["variable"])),
+            source(**sf.response_diverged_columns(rows, meta["variable"])),
+            meta["variable"],
+        )
+        blocks.append(layouts.row(*figs))
+    elif kind == "campbell":
+        lines = sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])
+        blocks.append(
+            sf.campbell_live_plot(
+                source(**sf.campbell_columns(rows)),
+                source(**sf.campbell_unstable_columns(rows)),
+                source(**lines),
+                source(**sf.crossing_columns(meta["crossings"])),
+            )
+        )
+    elif kind == "bifurcation":
+        blocks.append(sf.bifurcation_plot(source(**sf.bifurcation_columns(rows))))
+        blocks.append(div(f"<p>Test: {html.escape(meta['test'])}</p>"))
+    elif kind == "runup":
+        env = meta.get("envelope", {})
+        figs = sf.runup_plots(
+            source(**sf.envelope_columns(env.get("speed_rpm", []), env.get("amp_y_m", []))),
+            source(**sf.cascade_columns(rows)),
+            source(**sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])),
+            source(**sf.crossing_columns(meta["crossings"])),
+            meta["f_max_hz"],
+        )
+        blocks += list(figs)
+    cols, table = scalar_rows(result)
+    if kind == "bifurcation":  # one line per run, not per sample
+        cols, table = ["f_base_hz", "kind"], [[r["f_base_hz"], sf.kind_text(r)] for r in rows]
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>" for row in table[:500]
+    )
+    heads = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    blocks.append(div(f"<h3>Points</h3><table border=1 cellpadding=3><tr>{heads}</tr>{body}</table>"))
+    blocks.append(sec.params_block(result["params"], _docs(), "Parameters"))
+    write_html(layouts.column(*blocks), path, f"rotor_core {kind} study")
+    data_path = os.path.splitext(path)[0] + ".json"
+    with open(data_path, "w") as fh:
+        json.dump(jsonable(dict(result, version=code_version())), fh)
+    return dict(html=path, data=data_path)
+
+
+STUDY_TITLES = {
+    "response": "frequency response",
+    "runup": "run-up",
+    "campbell": "Campbell diagram and stability",
+    "bifurcation": "bifurcation diagram",
+}
+
+
+def _cell(v) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.5g}" if isinstance(v, float) else str(v)

@@ -1,0 +1,240 @@
+"""One session's study views' stores: what each study runs over (in display units), its state, and the sources
+its figures stream from. The session owns one :class:`StudyStore` per kind and routes the worker's
+:mod:`rotor_core.live_studies` events to it; the store turns rows into columns with the report's own functions
+(:mod:`rotor_core.report.study_figures`), so the dashboard and the study report draw the same thing.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+
+import param
+from bokeh.models import ColumnDataSource
+
+from rotor_core.live_studies import StudyDone, StudyPoint, StudySpec, StudyStarted, StudyTick, study_csv, study_npz
+from rotor_core.report import study_figures as sf
+
+#: the views, as the page's selector names them (the first is the single run)
+VIEWS = {
+    "single run": None,
+    "frequency response": "response",
+    "run-up": "runup",
+    "Campbell": "campbell",
+    "bifurcation": "bifurcation",
+}
+#: each study's defaults: (from, to, points) in the unit its view shows
+DEFAULTS = {
+    "response": (10.0, 300.0, 20),
+    "runup": (0.0, 10000.0, 50),
+    "campbell": (0.0, 20000.0, 41),
+    "bifurcation": (60.0, 140.0, 17),
+}
+#: the frequency response's range per swept quantity: f_base [Hz] or A [mm]
+RESPONSE_RANGES = {"base_frequency_hz": (10.0, 300.0, 20), "base_amplitude_m": (0.1, 0.8, 8)}
+#: a study above this many time steps at most is refused (about 5 minutes of one core at 3 us a step)
+MAX_STUDY_STEPS = 1e8
+
+
+class StudyStore(param.Parameterized):
+    """One study view's state: the range it runs over (display units: Hz, mm, rpm), what it has received, its
+    sources; :meth:`spec` makes the SI :class:`~rotor_core.live_studies.StudySpec`."""
+
+    start = param.Number(0.0, doc="From (Hz, mm or rpm as the view says)")
+    stop = param.Number(1.0, doc="To (Hz, mm or rpm as the view says)")
+    n = param.Integer(10, bounds=(1, 400), doc="Number of cases, speeds or frames")
+    variable = param.Selector(
+        default="base_frequency_hz", objects=["base_frequency_hz", "base_amplitude_m"], doc="Swept quantity"
+    )
+    duration_s = param.Number(0.5, bounds=(0.05, 10.0), doc="Steady window recorded per case [s]")
+    max_discard_s = param.Number(4.0, bounds=(0.0, 20.0), doc="Longest start-up discarded while settling [s]")
+    accel_rad_s2 = param.Number(200.0, bounds=(1e-3, 1e5), doc="Run-up acceleration [rad/s^2]")
+    unbalance_g_mm = param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)")
+    with_base_excitation = param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)")
+    status = param.String("not run yet: press Start (it uses the parameters on the left)")
+    progress = param.Integer(0, bounds=(0, 100))
+    running = param.Boolean(False)
+    job = param.Integer(0)
+    points = param.Integer(0, doc="Points received")
+    summary = param.String("", doc="What the finished study found, in computed words")
+
+    def __init__(self, kind: str, **kw) -> None:
+        super().__init__(**kw)
+        self.kind = kind
+        self.start, self.stop, self.n = DEFAULTS[kind]
+        if kind == "bifurcation":
+            self.duration_s, self.max_discard_s = 1.0, 4.0
+        self.param.watch(self._variable_range, ["variable"])
+        self.result: dict | None = None
+        self.rows: list = []
+        self.meta: dict = {}
+        self.started: StudyStarted | None = None
+        self.src = ColumnDataSource(self._empty(), name=f"{kind}_source")
+        self.bad_src = ColumnDataSource(sf.response_diverged_columns([], "base_frequency_hz"), name=f"{kind}_bad")
+        self.extra_src = ColumnDataSource(sf.campbell_unstable_columns([]), name=f"{kind}_unstable")
+        self.env_src = ColumnDataSource(sf.envelope_columns([], []), name=f"{kind}_envelope")
+        self.lines_src = ColumnDataSource(sf.order_line_columns(0.0, 0.0, 1.0), name=f"{kind}_lines")
+        self.cross_src = ColumnDataSource(sf.crossing_columns([]), name=f"{kind}_crossings")
+
+    def _variable_range(self, event) -> None:
+        """A sweep over A starts from its own range (mm), over f_base from its (Hz)."""
+        self.start, self.stop, self.n = RESPONSE_RANGES[event.new]
+
+    def _empty(self) -> dict:
+        return {
+            "response": lambda: sf.response_columns([], "base_frequency_hz"),
+            "campbell": lambda: sf.campbell_columns([]),
+            "bifurcation": lambda: sf.bifurcation_columns([]),
+            "runup": lambda: sf.cascade_columns([]),
+        }[self.kind]()
+
+    # ------------------------------------------------------------------ the request
+    def spec(self) -> StudySpec:
+        """The SI spec of what the view shows (A is typed in mm, unbalance in g mm)."""
+        scale = 1e-3 if self.kind == "response" and self.variable == "base_amplitude_m" else 1.0
+        return StudySpec(
+            kind=self.kind,
+            start=float(self.start) * scale,
+            stop=float(self.stop) * scale,
+            n=int(self.n),
+            variable=self.variable,
+            duration_s=float(self.duration_s),
+            max_discard_s=float(self.max_discard_s),
+            accel_rad_s2=float(self.accel_rad_s2),
+            unbalance_kgm=float(self.unbalance_g_mm) * 1e-6,
+            with_base_excitation=bool(self.with_base_excitation),
+        )
+
+    def begin(self, job: int, spec: StudySpec, steps: int, backend: str) -> None:
+        self.job, self.running, self.progress, self.points = job, True, 0, 0
+        self.result, self.rows, self.meta, self.started, self.summary = None, [], {}, None, ""
+        self.src.data = self._empty()
+        if self.kind == "response":
+            self.bad_src.data = sf.response_diverged_columns([], spec.variable)
+        self.extra_src.data = sf.campbell_unstable_columns([])
+        self.env_src.data = sf.envelope_columns([], [])
+        self.cross_src.data = sf.crossing_columns([])
+        self.status = f"study {job}: starting ({f'at most {steps:,} time steps, ' if steps else ''}{backend})"
+
+    # ------------------------------------------------------------------ the events
+    def on_event(self, e) -> None:
+        if isinstance(e, StudyStarted):
+            self.started, self.meta = e, dict(e.meta)
+            spec = self.spec()
+            if self.kind in ("campbell", "runup"):
+                self.lines_src.data = sf.order_line_columns(spec.start, spec.stop, e.meta["b_n"])
+            if self.kind == "runup":
+                self.cross_src.data = sf.crossing_columns(e.meta["crossings"])
+            self.status = f"study {self.job}: {e.text}"
+        elif isinstance(e, StudyPoint):
+            self._points(e)
+        elif isinstance(e, StudyTick):
+            self.status = f"study {self.job}: {e.done} of {e.total} done, waiting for cases running elsewhere"
+        elif isinstance(e, StudyDone):
+            self._done(e)
+
+    def _points(self, e: StudyPoint) -> None:
+        self.rows += e.rows
+        self.points = len(self.rows)
+        self.progress = int(round(100 * e.done / max(e.total, 1)))
+        if self.kind == "response":
+            ordered = sorted(self.rows, key=lambda r: r["value"])  # cases may finish out of order elsewhere
+            variable = self.meta.get("variable", "base_frequency_hz")
+            self.src.data = sf.response_columns(ordered, variable)
+            self.bad_src.data = sf.response_diverged_columns(ordered, variable)
+        elif self.kind == "campbell":
+            self.src.stream(sf.campbell_columns(e.rows))
+            self.extra_src.stream(sf.campbell_unstable_columns(e.rows))
+        elif self.kind == "bifurcation":
+            self.src.stream(sf.bifurcation_columns(e.rows))
+        else:
+            self.src.stream(sf.cascade_columns(e.rows))
+            for r in e.rows:
+                self.env_src.stream(sf.envelope_columns(r["env_speed_rpm"], r["env_amp_y_m"]))
+        self.status = f"study {self.job}: {e.done} of {e.total} ({self.progress}%)"
+
+    def _done(self, e: StudyDone) -> None:
+        self.result, self.running = e.result, False
+        self.meta = e.result["meta"]
+        if self.kind == "campbell":
+            self.cross_src.data = sf.crossing_columns(self.meta["crossings"])
+        if self.kind == "runup":
+            env = self.meta["envelope"]
+            self.env_src.data = sf.envelope_columns(env["speed_rpm"], env["amp_y_m"])
+        self.summary = summary_text(e.result)
+        how = "stopped" if e.stopped else "done"
+        self.status = f"study {self.job}: {how}, {len(e.result['rows'])} points in {e.wall_s:.1f} s; it can be exported"
+
+    def failed(self, text: str) -> None:
+        self.running = False
+        self.status = f"study {self.job}: failed: {text}"
+
+    # ------------------------------------------------------------------ export
+    def export_csv(self) -> io.BytesIO:
+        if self.result is None:
+            return io.BytesIO(b"# no finished study yet\n")
+        return io.BytesIO(study_csv(self.result).encode())
+
+    def export_npz(self) -> io.BytesIO:
+        out = io.BytesIO()
+        if self.result is not None:
+            with tempfile.TemporaryDirectory() as d:
+                path = os.path.join(d, "study.npz")
+                study_npz(self.result, path)
+                with open(path, "rb") as fh:
+                    out.write(fh.read())
+        out.seek(0)
+        return out
+
+
+def summary_text(result: dict) -> str:
+    """What a finished study found, from its rows (no fixed sentences)."""
+    rows, kind, meta = result["rows"], result["kind"], result["meta"]
+    if not rows:
+        return "no points"
+    if kind == "response":
+        ok = [r for r in rows if r["status"] == "ok"]
+        bad = [r for r in rows if r["status"] != "ok"]
+        unit, scale = ("Hz", 1.0) if meta["variable"] == "base_frequency_hz" else ("mm", 1e3)
+        parts = []
+        if ok:
+            top = max(ok, key=lambda r: r["transmissibility"])
+            pp = top["pp_" + top["axis"] + "_m"]
+            parts.append(
+                f"largest transmissibility {top['transmissibility']:.3g} (amplitude ratio "
+                f"{top['amplitude_ratio']:.3g}, p-p {pp * 1e6:.3g} um) at {top['value'] * scale:.4g} {unit}"
+            )
+        if bad:
+            parts.append(
+                f"{len(bad)} of {len(rows)} without a steady state: "
+                + "; ".join(f"{r['value'] * scale:.4g} {unit} {sf._why(r)}" for r in bad[:6])
+            )
+        return "; ".join(parts)
+    if kind == "campbell":
+        cross = meta["crossings"]
+        unstable = [(r["speed_rpm"], u) for r in rows for u in r["closed_clearance_unstable"]]
+        text = (
+            "critical speeds: "
+            + (", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
+               or "none in range")
+        )
+        if unstable:
+            s0, s1 = min(s for s, _ in unstable), max(s for s, _ in unstable)
+            worst = min((u for _, u in unstable), key=lambda u: u["damping_ratio"])
+            text += (
+                f"; with the clearance closed unstable from {s0:.0f} to {s1:.0f} rpm (least damping "
+                f"{worst['damping_ratio']:.3g} at {worst['freq_hz']:.1f} Hz, {worst['whirl']} whirl)"
+            )
+        else:
+            text += "; with the clearance closed every mode is damped over the range"
+        return text
+    if kind == "bifurcation":
+        return "; ".join(f"{r['f_base_hz']:.4g} Hz: {sf.kind_text(r)}" for r in rows)
+    peaks = meta.get("peaks", [])
+    text = "envelope peaks: " + (
+        ", ".join(f"{pk['amplitude_m'] * 1e6:.3g} um at {pk['speed_rpm']:.0f} rpm" for pk in peaks[:4]) or "none"
+    )
+    if meta.get("diverged"):
+        text += f"; diverged at {meta['divergence_speed_rpm']:.0f} rpm"
+    return text

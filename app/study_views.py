@@ -1,0 +1,165 @@
+"""The study views: one :class:`StudyView` per study kind, on the session's :class:`~app.studies.StudyStore`.
+Each has its range inputs (in the view's units), Start / Stop, a status line and progress bar, the figures of
+:mod:`rotor_core.report.study_figures` streaming from the store's sources, what it found in words, and its
+exports (CSV, NPZ, offline HTML report). Tapping a frequency-response or bifurcation point opens that case in
+the single-run view.
+"""
+
+from __future__ import annotations
+
+import panel as pn
+
+from rotor_core.report import study_figures as sf
+
+from .session import DashboardSession
+
+#: per kind: (title, help, the store fields shown with their labels)
+LAYOUT = {
+    "response": (
+        "Frequency response (the paper's Figs. 11, 13, 14)",
+        "One steady run per value at the parameters on the left, plus a fixed-foundation reference for the "
+        "amplitude ratio; cases without a steady state are marked with their growth. Tap a point to open it.",
+        {
+            "variable": "Swept quantity",
+            "start": "From [Hz, or mm for A]",
+            "stop": "To [Hz, or mm for A]",
+            "n": "Cases",
+            "duration_s": "Steady window per case [s]",
+            "max_discard_s": "Longest start-up discarded [s]",
+        },
+    ),
+    "runup": (
+        "Run-up (the paper's Figs. 7, 8)",
+        "A speed ramp with unbalance: the amplitude envelope against speed, and the cascade of spectra with the "
+        "1X and VC (B_N x speed) lines; triangles and circles mark where the Campbell diagram crosses them.",
+        {
+            "start": "From [rpm]",
+            "stop": "To [rpm]",
+            "n": "Frames",
+            "accel_rad_s2": "Acceleration [rad/s^2]",
+            "unbalance_g_mm": "Unbalance [g mm]",
+            "with_base_excitation": "With the base excitation",
+        },
+    ),
+    "campbell": (
+        "Campbell diagram and stability",
+        "Natural frequencies against speed for the ring chosen on the left, about static equilibrium (colour: "
+        "whirl); red crosses: modes with negative damping when the clearance is closed.",
+        {"start": "From [rpm]", "stop": "To [rpm]", "n": "Speeds"},
+    ),
+    "bifurcation": (
+        "Bifurcation diagram",
+        "One steady run per f_base: its Poincare samples (once per base period) stacked against f_base, each run "
+        "classified by the stated test. Tap a point to open that run.",
+        {
+            "start": "From f_base [Hz]",
+            "stop": "To f_base [Hz]",
+            "n": "Runs",
+            "duration_s": "Steady window per run [s]",
+            "max_discard_s": "Longest start-up discarded [s]",
+        },
+    ),
+}
+VARIABLE_NAMES = {"f_base (Fig. 11/13)": "base_frequency_hz", "A (Fig. 14)": "base_amplitude_m"}
+
+
+class StudyView(pn.viewable.Viewer):
+    def __init__(self, session: DashboardSession, kind: str, **params) -> None:
+        super().__init__(**params)
+        self.session, self.kind = session, kind
+        self.store = store = session.studies[kind]
+        title, help_text, fields = LAYOUT[kind]
+        widgets = {}
+        for name, lab in fields.items():
+            css = [f"w-{kind}-{name}"]
+            if name == "variable":
+                widgets[name] = {"type": pn.widgets.Select, "options": VARIABLE_NAMES, "name": lab, "css_classes": css}
+            elif name == "n":
+                widgets[name] = {"type": pn.widgets.IntInput, "name": lab, "css_classes": css}
+            elif name == "with_base_excitation":
+                widgets[name] = {"type": pn.widgets.Checkbox, "name": lab, "css_classes": css}
+            else:
+                widgets[name] = {"type": pn.widgets.FloatInput, "name": lab, "css_classes": css}
+        self.inputs = pn.Param(store, parameters=list(fields), widgets=widgets, show_name=False, default_layout=pn.Row)
+        start = pn.widgets.Button(name="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
+        stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=[f"w-{kind}-stop"])
+        start.on_click(lambda e: session.start_study(kind))
+        stop.on_click(lambda e: session.stop())
+        progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"])
+        store.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
+        status = pn.pane.Str(store.param.status, css_classes=["rotor-status", f"w-{kind}-status"])
+        summary = pn.pane.Markdown(store.param.summary, css_classes=[f"w-{kind}-summary"], sizing_mode="stretch_width")
+        downloads = pn.Row(
+            pn.widgets.FileDownload(
+                callback=store.export_csv, filename=f"rotor_{kind}.csv", label="Data (CSV)", css_classes=[f"w-{kind}-csv"]
+            ),
+            pn.widgets.FileDownload(
+                callback=store.export_npz, filename=f"rotor_{kind}.npz", label="Data (NPZ)", css_classes=[f"w-{kind}-npz"]
+            ),
+            pn.widgets.FileDownload(
+                callback=lambda: session.export_report(kind),
+                filename=f"rotor_{kind}_report.html",
+                label="Report (HTML, offline)",
+                css_classes=[f"w-{kind}-report"],
+            ),
+        )
+        self.figures = self._figures()
+        self.layout = pn.Column(
+            pn.pane.Markdown(f"### {title}\n{help_text}", sizing_mode="stretch_width"),
+            self.inputs,
+            pn.Row(start, stop),
+            pn.Row(status, progress, sizing_mode="stretch_width"),
+            *[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+            summary,
+            downloads,
+            sizing_mode="stretch_width",
+            css_classes=[f"w-view-{kind}"],
+        )
+
+    def _figures(self) -> list:
+        s, kind = self.store, self.kind
+        if kind == "response":
+            figs = list(sf.response_plots(s.src, s.bad_src, "base_frequency_hz", sizing_mode="stretch_width"))
+            s.param.watch(self._relabel_response, ["variable"])
+            s.src.selected.on_change("indices", self._tapped(s.src))
+            s.bad_src.selected.on_change("indices", self._tapped(s.bad_src))
+            return figs
+        if kind == "campbell":
+            fig = sf.campbell_live_plot(s.src, s.extra_src, s.lines_src, s.cross_src, sizing_mode="stretch_width")
+            s.param.watch(lambda e: self._campbell_range(fig), ["points"])
+            return [fig]
+        if kind == "bifurcation":
+            fig = sf.bifurcation_plot(s.src, sizing_mode="stretch_width")
+            fig.add_tools("tap")
+            s.src.selected.on_change("indices", self._tapped(s.src, column="f"))
+            return [fig]
+        env, cas = sf.runup_plots(s.env_src, s.src, s.lines_src, s.cross_src, 1000.0, sizing_mode="stretch_width")
+        s.param.watch(lambda e: self._cascade_range(cas), ["points"])
+        return [env, cas]
+
+    def _tapped(self, src, column: str = "si_value"):
+        def cb(attr, old, new) -> None:
+            if new:
+                value = src.data[column][new[0]]
+                src.selected.indices = []
+                self.session.open_point(self.kind, value)
+
+        return cb
+
+    def _relabel_response(self, event) -> None:
+        label, _ = sf.VARIABLE_AXIS[event.new]
+        for f in self.figures:
+            f.xaxis.axis_label = label
+
+    def _campbell_range(self, fig) -> None:
+        freqs = self.store.src.data["freq"]
+        if freqs:
+            fig.y_range.end = 1.15 * max(freqs)
+
+    def _cascade_range(self, fig) -> None:
+        f_max = self.store.meta.get("f_max_hz")
+        if f_max:
+            fig.y_range.end = f_max
+
+    def __panel__(self):
+        return self.layout

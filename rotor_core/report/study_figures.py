@@ -1,0 +1,287 @@
+"""The studies' figures (:mod:`rotor_core.live_studies`), shared by the dashboard's study views and the study
+report: ``*_columns(rows)`` turns a study's rows (SI) into a source's columns in display units (um, mm, Hz, rpm),
+and ``*_plot(src, ...)`` draws from such a source, so the dashboard streams the same columns into the same
+figures that the offline report fills at once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .figures import COLORS, TOOLS, _bk
+
+KIND_COLORS = {
+    "periodic": COLORS[2],
+    "quasi-periodic": COLORS[3],
+    "chaotic": COLORS[1],
+    "diverged": "black",
+    "too short": "#999",
+    "failed": "#999",
+}
+WHIRL_COLORS = {"forward": COLORS[0], "backward": COLORS[1], "planar": "#888"}
+VARIABLE_AXIS = {"base_frequency_hz": ("f_base [Hz]", 1.0), "base_amplitude_m": ("A [mm]", 1e3)}
+
+
+def _f(v) -> float:
+    return math.nan if v is None else float(v)
+
+
+# ---------------------------------------------------------------------------------------------- frequency response
+def response_columns(rows: list, variable: str) -> dict:
+    """One point per bounded case: value (Hz or mm), p-p [um], amplitude ratio, transmissibility, and a hover
+    text; diverged and failed cases are in :func:`response_diverged_columns`."""
+    _, scale = VARIABLE_AXIS[variable]
+    ok = [r for r in rows if r["status"] == "ok"]
+    return dict(
+        value=[r["value"] * scale for r in ok],
+        si_value=[r["value"] for r in ok],
+        pp_x_um=[_f(r["pp_x_m"]) * 1e6 for r in ok],
+        pp_y_um=[_f(r["pp_y_m"]) * 1e6 for r in ok],
+        ratio=[_f(r["amplitude_ratio"]) for r in ok],
+        trans=[_f(r["transmissibility"]) for r in ok],
+        settled=["settled" if r["settled"] else "not settled" for r in ok],
+    )
+
+
+def response_diverged_columns(rows: list, variable: str) -> dict:
+    """The cases that did not give a steady state, drawn on the transmissibility axis at 0 with why."""
+    _, scale = VARIABLE_AXIS[variable]
+    bad = [r for r in rows if r["status"] != "ok"]
+    return dict(
+        value=[r["value"] * scale for r in bad],
+        si_value=[r["value"] for r in bad],
+        zero=[0.0] * len(bad),
+        why=[_why(r) for r in bad],
+    )
+
+
+def _why(r: dict) -> str:
+    if r.get("diverged"):
+        rate, f = _f(r.get("growth_rate_1_s")), _f(r.get("growth_frequency_hz"))
+        grows = f"grows at {rate:.3g} 1/s" if math.isfinite(rate) else "grows"
+        return f"diverged at {_f(r.get('diverged_at_s')):.3g} s: {grows}" + (
+            f" at {f:.4g} Hz" if math.isfinite(f) else ""
+        )
+    return f"{r.get('status')}: {r.get('error') or ''}"
+
+
+def response_plots(src, bad_src, variable: str, width=520, height=320, **fig_kw) -> tuple:
+    """(amplitude ratio figure [log], transmissibility figure with the unbounded cases marked at 0); points
+    are tappable (TapTool) so a view can open one."""
+    plotting, models, _ = _bk()
+    x_label, _ = VARIABLE_AXIS[variable]
+    hover = [("value", "@value{0.[000]}"), ("p-p y", "@pp_y_um{0.[00]} um"), ("p-p x", "@pp_x_um{0.[00]} um")]
+    hover += [("ratio", "@ratio{0.[000]}"), ("T", "@trans{0.[000]}"), ("", "@settled")]
+    ratio = plotting.figure(
+        title="amplitude ratio: p-p with base excitation / p-p on a fixed foundation",
+        x_axis_label=x_label,
+        y_axis_label="amplitude ratio",
+        y_axis_type="log",
+        width=width,
+        height=height,
+        tools=TOOLS + ",tap",
+        **fig_kw,
+    )
+    ratio.line("value", "ratio", source=src, color=COLORS[0])
+    ratio.scatter("value", "ratio", source=src, size=7, color=COLORS[0])
+    trans = plotting.figure(
+        title="transmissibility p-p / 2A (cases without a steady state: x at 0)",
+        x_axis_label=x_label,
+        y_axis_label="transmissibility",
+        width=width,
+        height=height,
+        tools=TOOLS + ",tap",
+        **fig_kw,
+    )
+    trans.line("value", "trans", source=src, color=COLORS[2])
+    trans.scatter("value", "trans", source=src, size=7, color=COLORS[2])
+    bad = trans.scatter("value", "zero", source=bad_src, marker="x", size=12, line_width=2, color=COLORS[1])
+    for fig in (ratio, trans):
+        fig.add_tools(models.HoverTool(tooltips=hover, renderers=[fig.renderers[1]]))
+    trans.add_tools(models.HoverTool(tooltips=[("value", "@value"), ("", "@why")], renderers=[bad]))
+    return ratio, trans
+
+
+# ---------------------------------------------------------------------------------------------- Campbell
+def campbell_columns(rows: list) -> dict:
+    """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, whirl and its colour."""
+    out = dict(speed=[], freq=[], zeta=[], whirl=[], color=[])
+    for r in rows:
+        for f, z, w in zip(r["frequencies_hz"], r["damping_ratios"], r["whirl"]):
+            out["speed"].append(r["speed_rpm"])
+            out["freq"].append(f)
+            out["zeta"].append(z)
+            out["whirl"].append(w)
+            out["color"].append(WHIRL_COLORS.get(w, "#888"))
+    return out
+
+
+def campbell_unstable_columns(rows: list) -> dict:
+    """The closed-clearance modes with negative damping, per speed: where the ring feeds whirl."""
+    out = dict(speed=[], freq=[], zeta=[], whirl=[])
+    for r in rows:
+        for u in r["closed_clearance_unstable"]:
+            out["speed"].append(r["speed_rpm"])
+            out["freq"].append(u["freq_hz"])
+            out["zeta"].append(u["damping_ratio"])
+            out["whirl"].append(u["whirl"])
+    return out
+
+
+def order_line_columns(speed_from: float, speed_to: float, b_n: float) -> dict:
+    """1X and the VC line (B_N x speed) over the range, as multi_line columns."""
+    s = [speed_from, speed_to]
+    return dict(
+        xs=[s, s],
+        ys=[[v / 60 for v in s], [b_n * v / 60 for v in s]],
+        label=["1X", f"VC ({b_n:.3g}X)"],
+        color=["black", "#777"],
+    )
+
+
+def crossing_columns(crossings: list) -> dict:
+    return dict(
+        speed=[c["speed_rpm"] for c in crossings],
+        freq=[c["freq_hz"] for c in crossings],
+        line=[c["line"] for c in crossings],
+        whirl=[c.get("whirl") or "" for c in crossings],
+        zero=[0.0] * len(crossings),
+    )
+
+
+def campbell_live_plot(src, unstable_src, lines_src, cross_src, width=640, height=400, f_max_hz=400.0, **fig_kw):
+    plotting, models, _ = _bk()
+    fig = plotting.figure(
+        title="Campbell diagram: modes about static equilibrium (colour: whirl); x: unstable with the clearance closed",
+        x_axis_label="speed [rpm]",
+        y_axis_label="frequency [Hz]",
+        y_range=(0, f_max_hz),
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    modes = fig.scatter("speed", "freq", source=src, color="color", size=5, legend_field="whirl")
+    bad = fig.scatter("speed", "freq", source=unstable_src, marker="x", size=11, line_width=2, color="red")
+    fig.multi_line("xs", "ys", source=lines_src, color="color", line_dash="dashed", line_width=1.5)
+    fig.scatter("speed", "freq", source=cross_src, marker="circle", size=9, fill_alpha=0, line_color="black")
+    fig.add_tools(
+        models.HoverTool(
+            tooltips=[("speed", "@speed{0} rpm"), ("f", "@freq{0.0} Hz"), ("zeta", "@zeta{0.0000}"), ("", "@whirl")],
+            renderers=[modes, bad],
+        )
+    )
+    fig.legend.location = "top_left"
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------- bifurcation
+def bifurcation_columns(rows: list) -> dict:
+    """One point per Poincare sample: f_base [Hz], the sample's y and x [um] about that run's mean, its run's
+    kind and colour; a run without samples (diverged, failed) is one point at 0."""
+    out = dict(f=[], x=[], y=[], kind=[], color=[], label=[])
+    for r in rows:
+        xs = np.asarray(r.get("poincare_x_m") or [], float)
+        ys = np.asarray(r.get("poincare_y_m") or [], float)
+        kind = r.get("kind", "failed")
+        text = kind_text(r)
+        if len(ys) == 0:
+            xs, ys = np.zeros(1), np.zeros(1)
+        else:
+            xs, ys = xs - xs.mean(), ys - ys.mean()
+        n = len(ys)
+        out["f"] += [r["f_base_hz"]] * n
+        out["x"] += (xs * 1e6).tolist()
+        out["y"] += (ys * 1e6).tolist()
+        out["kind"] += [kind] * n
+        out["color"] += [KIND_COLORS.get(kind, "#999")] * n
+        out["label"] += [text] * n
+    return out
+
+
+def kind_text(r: dict) -> str:
+    kind = r.get("kind", "failed")
+    if kind == "periodic":
+        return f"periodic, period {r['period']}"
+    if kind in ("chaotic", "quasi-periodic") and r.get("k_01") is not None:
+        return f"{kind}, K = {r['k_01']:.2f}"
+    if kind == "diverged":
+        rate = _f(r.get("growth_rate_1_s"))
+        return "diverged" + (f", grows at {rate:.3g} 1/s" if math.isfinite(rate) else "")
+    return kind
+
+
+def bifurcation_plot(src, width=640, height=400, **fig_kw):
+    plotting, models, _ = _bk()
+    fig = plotting.figure(
+        title="bifurcation diagram: Poincare samples (once per base period) of y about each run's mean",
+        x_axis_label="f_base [Hz]",
+        y_axis_label="y at the Poincare section [um]",
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    r = fig.scatter("f", "y", source=src, color="color", size=4, legend_field="kind")
+    fig.add_tools(models.HoverTool(tooltips=[("f_base", "@f{0.0} Hz"), ("", "@label")], renderers=[r]))
+    fig.legend.location = "top_left"
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------- run-up
+def cascade_columns(rows: list) -> dict:
+    """The run-up's cascade as rectangles: per frame and frequency bin, speed [rpm], frequency [Hz], their
+    sizes and log10 of the amplitude [um]."""
+    out = dict(speed=[], f=[], w=[], h=[], level=[])
+    for r in rows:
+        f = np.asarray(r["spec_f_hz"], float)
+        a = np.asarray(r["spec_a_m"], float)
+        if len(f) < 2:
+            continue
+        h = np.gradient(f)
+        out["speed"] += [r["speed_rpm"]] * len(f)
+        out["f"] += f.tolist()
+        out["w"] += [r.get("frame_rpm", 0.0)] * len(f)
+        out["h"] += h.tolist()
+        out["level"] += np.log10(np.maximum(a * 1e6, 1e-6)).tolist()
+    return out
+
+
+def envelope_columns(speed_rpm, amp_y_m) -> dict:
+    return dict(speed=list(speed_rpm), amp=[a * 1e6 for a in amp_y_m])
+
+
+def runup_plots(env_src, cascade_src, lines_src, cross_src, f_max_hz: float, width=640, height=300, **fig_kw):
+    """(envelope against speed with the critical-speed crossings marked at 0, cascade of spectra against speed
+    as a colour map [log10 um] with 1X, the VC line and the crossings)."""
+    plotting, models, _ = _bk()
+    env = plotting.figure(
+        title="run-up: single amplitude of y against speed (triangles: Campbell crossings with 1X and VC)",
+        x_axis_label="speed [rpm]",
+        y_axis_label="amplitude [um]",
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    env.line("speed", "amp", source=env_src, color=COLORS[0])
+    marks = env.scatter("speed", "zero", source=cross_src, marker="triangle", size=10, color="black")
+    env.add_tools(models.HoverTool(tooltips=[("", "@line @speed{0} rpm, @freq{0.0} Hz, @whirl")], renderers=[marks]))
+    mapper = models.LinearColorMapper(palette="Viridis256", low=-3, high=2)
+    cas = plotting.figure(
+        title="cascade: spectrum of y against speed (colour: log10 amplitude [um]), 1X and VC dashed",
+        x_axis_label="speed [rpm]",
+        y_axis_label="frequency [Hz]",
+        y_range=(0, f_max_hz),
+        width=width,
+        height=height + 60,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    cas.rect("speed", "f", "w", "h", source=cascade_src, fill_color={"field": "level", "transform": mapper}, line_color=None)
+    cas.multi_line("xs", "ys", source=lines_src, color="white", line_dash="dashed", line_width=1.5)
+    cas.scatter("speed", "freq", source=cross_src, marker="circle", size=9, fill_alpha=0, line_color="white")
+    cas.add_layout(models.ColorBar(color_mapper=mapper, title="log10 um"), "right")
+    return env, cas

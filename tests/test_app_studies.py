@@ -1,0 +1,116 @@
+"""The dashboard's study views' state without a browser: a study started from the session's parameters streams
+into its store, can be stopped keeping its points, exported, shared by link, and a point opened as a run."""
+
+from __future__ import annotations
+
+import json
+from urllib.parse import parse_qs
+
+import numpy as np
+import pytest
+
+pytest.importorskip("panel")
+
+from app.session import DashboardSession  # noqa: E402
+from tests.test_app import wait_for  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def session():
+    s = DashboardSession()
+    s.auto_run = False
+    wait_for(s, lambda: s.worker.ready)
+    yield s
+    s.close()
+
+
+def test_campbell_study_streams_and_finishes(session):
+    store = session.studies["campbell"]
+    store.param.update(start=0.0, stop=6000.0, n=7)
+    assert session.start_study("campbell") is None
+    assert store.running and session.busy()
+    wait_for(session, lambda: not store.running)
+    assert store.points == 7 and "done" in store.status
+    assert len(store.src.data["speed"]) == 7 * 8  # 8 modes a speed
+    assert store.result["assumptions"]["ring_model"] == session.rotor.ring_model
+    assert "critical speeds" in store.summary
+    text = store.export_csv().getvalue().decode()
+    assert text.startswith("# rotor_core campbell study") and len(text.strip().splitlines()) == 9
+    with np.load(store.export_npz()) as z:
+        assert json.loads(str(z["study_json"]))["rows"][0]["speed_rpm"] == 0.0
+    html = session.export_report("campbell").getvalue()
+    assert b"Campbell diagram and stability" in html
+
+
+def test_a_study_is_stopped_keeping_its_points(session):
+    store = session.studies["bifurcation"]
+    store.param.update(start=60.0, stop=140.0, n=40, duration_s=1.0)
+    session.start_study("bifurcation")
+    wait_for(session, lambda: store.points >= 1, timeout=120)
+    session.stop()
+    wait_for(session, lambda: not store.running, timeout=60)
+    assert store.result is not None and store.result["stopped"]
+    assert 1 <= len(store.result["rows"]) < 40
+    assert "stopped" in store.status
+    assert not session.busy()
+
+
+def test_a_run_drops_a_running_study_and_says_so(session):
+    store = session.studies["runup"]
+    store.param.update(start=0.0, stop=20000.0, n=50, accel_rad_s2=100.0)
+    session.start_study("runup")
+    wait_for(session, lambda: store.points >= 1, timeout=60)
+    session.run_now()
+    assert not store.running and "cancelled (a run started)" in store.status
+    assert session.view == "single run" and session.running
+    wait_for(session, lambda: not session.running)
+
+
+def test_bad_range_is_refused_in_the_view(session):
+    store = session.studies["response"]
+    store.param.update(start=300.0, stop=10.0)
+    job = session.job
+    reason = session.start_study("response")
+    assert reason and "to: must not be below from" in reason and store.status.startswith("refused")
+    assert session.job == job
+    store.param.update(start=10.0, stop=300.0)
+
+
+def test_response_point_opens_as_a_run_and_the_link_carries_the_view(session):
+    store = session.studies["response"]
+    store.param.update(start=90.0, stop=110.0, n=2, duration_s=0.2, max_discard_s=0.5)
+    session.view = "frequency response"
+    session.start_study("response")
+    wait_for(session, lambda: not store.running, timeout=120)
+    assert store.points == 2 and len(store.src.data["value"]) == 2
+    q = parse_qs(session.share_query[1:])
+    assert q["view"] == ["frequency response"] and q["response.n"] == ["2"]
+    # a copied link opens the same view with the same range
+    other = DashboardSession(start_worker=False)
+    assert other.apply_query({k: [v[0].encode()] for k, v in q.items()}) == []
+    assert other.view == "frequency response" and other.studies["response"].stop == 110.0
+    other.close()
+    session.auto_run = True
+    try:
+        session.open_point("response", 110.0)
+        assert session.view == "single run" and session.rotor.base_frequency_hz == 110.0 and session.running
+        wait_for(session, lambda: not session.running)
+    finally:
+        session.auto_run = False
+
+
+def test_clearance_circle_only_at_bearing_nodes(session):
+    session.param.update(orbit_node="right bearing", run_seconds=0.3)
+    session.start_run()
+    wait_for(session, lambda: not session.running)
+    assert session.clearance.data["r"] == [pytest.approx(session.rotor.clearance_m * 1e6)]
+    x0, y0 = session.clearance.data["x"][0], session.clearance.data["y"][0]
+    # the circle is centred where the rings are concentric, and the orbit is drawn about static equilibrium
+    # (0, 0): under gravity the shaft rests on the bottom balls, just beyond the clearance below the centre (by
+    # the Hertz deflection), not beside it
+    c = session.rotor.clearance_m * 1e6
+    assert abs(x0) < 0.05 * c and c < y0 < 1.5 * c
+    session.param.update(orbit_node="midspan")
+    session.start_run()
+    wait_for(session, lambda: not session.running)
+    assert session.clearance.data["r"] == []

@@ -1,0 +1,226 @@
+"""The dashboard's studies (rotor_core.live_studies): physics of what they report, streaming, stop and export.
+
+Every case sets its ring law, Rayleigh ratio and imperfection through the preset it names (passive: hysteretic
+ring; paper: skew ring), with the operating point given explicitly."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from rotor_core import RotorParams
+from rotor_core.live import StopRun
+from rotor_core.live_studies import (
+    StudyDone,
+    StudyPoint,
+    StudySpec,
+    StudyStarted,
+    live_study,
+    study_csv,
+    study_npz,
+)
+
+
+def passive(**kw) -> RotorParams:
+    return RotorParams.preset(
+        "passive", **dict(dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4), **kw)
+    )
+
+
+def run(p, spec, **kw):
+    events = list(live_study(p, spec, **kw))
+    assert isinstance(events[0], StudyStarted) and isinstance(events[-1], StudyDone)
+    return events
+
+
+def test_response_transmissibility_is_one_far_below_resonance_and_linear_in_amplitude():
+    """At 8 Hz (the first mode is near 57 Hz) the rotor follows its foundation: p-p = 2A, transmissibility 1;
+    and it stays 1 when A doubles (a base excitation applied as a force, or p-p scaled wrongly, fails this)."""
+    p = passive(base_frequency_hz=8.0)
+    events = run(p, StudySpec("response", 1e-4, 2e-4, 2, variable="base_amplitude_m", duration_s=0.5))
+    rows = events[-1].result["rows"]
+    assert [r["value"] for r in rows] == [1e-4, 2e-4]
+    for r in rows:
+        assert r["status"] == "ok"
+        assert r["transmissibility"] == pytest.approx(1.0, abs=0.05)
+        assert r["pp_y_m"] == pytest.approx(2 * r["base_amplitude_m"], rel=0.05)
+    # the amplitude ratio divides by the fixed-foundation case, the same for both points
+    ref = events[-1].result["meta"]["reference"]["pp_y_m"]
+    assert [r["amplitude_ratio"] for r in rows] == pytest.approx([r["pp_y_m"] / ref for r in rows])
+
+
+def test_response_points_stream_one_by_one_and_match_the_report_cases():
+    from rotor_core.studies import run_trace_case
+
+    p = passive()
+    spec = StudySpec("response", 60.0, 140.0, 3, duration_s=0.3, max_discard_s=1.0)
+    events = run(p, spec)
+    points = [e for e in events if isinstance(e, StudyPoint)]
+    assert [e.done for e in points] == [1, 2, 3] and all(len(e.rows) == 1 for e in points)
+    rows = events[-1].result["rows"]
+    case = run_trace_case(
+        dict(
+            key=0,
+            preset="passive",
+            overrides=dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4),
+            duration_s=0.3,
+            max_discard_s=1.0,
+            traces=False,
+        )
+    )
+    assert rows[1]["pp_y_m"] == pytest.approx(case["pp_y_m"], rel=1e-9)
+    # near the support resonance (60 Hz) the foundation motion is amplified, above it isolated
+    assert rows[0]["transmissibility"] > 1 > rows[2]["transmissibility"]
+
+
+def test_response_local_processes_give_the_same_numbers():
+    p = passive()
+    spec = StudySpec("response", 80.0, 120.0, 2, duration_s=0.2, max_discard_s=0.5)
+    one = run(p, spec, workers=1)[-1].result["rows"]
+    two = run(p, spec, workers=2, tick_s=0.05)[-1].result["rows"]
+    assert [r["pp_y_m"] for r in one] == [r["pp_y_m"] for r in two]
+
+
+def test_response_of_the_paper_ring_reports_growth_as_physics():
+    """The paper's skew ring at 100 Hz, Rayleigh 2%, with the tilt imperfection grows at its backward conical
+    mode near 122 Hz (MODEL-NOTES; tests/test_stability pins the linear prediction): the point says so."""
+    p = RotorParams.preset(
+        "paper", speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4, rayleigh_xi1=0.02, rayleigh_xi2=0.02
+    )
+    p.imperfection_m = 1e-8
+    rows = run(p, StudySpec("response", 100.0, 100.0, 1, duration_s=0.5, max_discard_s=2.0))[-1].result["rows"]
+    r = rows[0]
+    assert r["diverged"] and r["status"] != "ok"
+    assert r["growth_rate_1_s"] > 0
+    assert r["growth_frequency_hz"] == pytest.approx(122.0, rel=0.1)
+    assert math.isnan(r["amplitude_ratio"]) and math.isnan(r["transmissibility"])
+
+
+def test_bifurcation_period_is_the_denominator_of_f_vc_over_f_base():
+    """f_vc = 224 Hz: at f_base = 112 Hz the response repeats every base period (f_vc = 2 f_base); at 100 Hz
+    f_vc / f_base = 56/25, so it repeats every 25 base periods, not fewer."""
+    p = passive()
+    assert p.f_vc_hz == pytest.approx(224.0, rel=1e-3)
+    rows = run(p, StudySpec("bifurcation", 100.0, 112.0, 2, duration_s=1.0, max_discard_s=2.0))[-1].result["rows"]
+    kinds = {r["f_base_hz"]: (r["kind"], r["period"]) for r in rows}
+    assert kinds == {100.0: ("periodic", 25), 112.0: ("periodic", 1)}
+    assert len(rows[1]["poincare_y_m"]) >= 100
+
+
+def test_campbell_paper_ring_feeds_backward_whirl_and_the_passive_ring_none():
+    """With the clearance closed the paper's skew ring has negative-damping backward modes at speed; the causal
+    hysteretic ring is passive and has none. At standstill there is no gyroscopic splitting."""
+    spec = StudySpec("campbell", 0.0, 6000.0, 4)
+    paper = run(RotorParams.preset("paper"), spec)[-1].result
+    hyst = run(passive(), spec)[-1].result
+    unstable = [u for r in paper["rows"] for u in r["closed_clearance_unstable"]]
+    assert unstable and all(u["whirl"] == "backward" and u["damping_ratio"] < 0 for u in unstable)
+    assert not any(r["closed_clearance_unstable"] for r in hyst["rows"])
+    still = np.array(hyst["rows"][0]["frequencies_hz"])
+    spinning = np.array(hyst["rows"][-1]["frequencies_hz"])
+    assert not np.allclose(still, spinning, rtol=1e-6)  # gyroscopic effects split the modes with speed
+    for c in hyst["meta"]["crossings"]:
+        order = 1.0 if c["line"] == "1X" else hyst["meta"]["b_n"]
+        assert c["freq_hz"] == pytest.approx(order * c["speed_rpm"] / 60)
+
+
+def test_runup_envelope_peaks_sit_just_above_campbell_crossings():
+    """An accelerating unbalanced rotor peaks a little after it crosses a critical speed (1X or the VC line):
+    each of the two largest envelope peaks lies within 10% above a crossing the Campbell diagram predicts."""
+    events = run(passive(), StudySpec("runup", 0.0, 6000.0, 12, accel_rad_s2=300.0))
+    meta = events[-1].result["meta"]
+    crossings = [c["speed_rpm"] for c in meta["crossings"]]
+    for pk in meta["peaks"][:2]:
+        assert any(0.98 * c <= pk["speed_rpm"] <= 1.1 * c for c in crossings), (pk, crossings)
+    frames = [e for e in events if isinstance(e, StudyPoint)]
+    assert len(frames) == 12
+    speeds = [f.rows[0]["speed_rpm"] for f in frames]
+    assert np.all(np.diff(speeds) > 0)
+    assert events[-1].result["params"]["base_amplitude_m"] == 0.0  # the paper's run-ups: fixed foundation
+
+
+def test_runup_study_envelope_is_run_up_s():
+    from rotor_core.simulate import run_up
+
+    spec = StudySpec("runup", 0.0, 3000.0, 4, accel_rad_s2=400.0)
+    p = passive()
+    meta = run(p, spec)[-1].result["meta"]
+    ref = run_up(spec.runup_params(p), spec.runup_duration_s())
+    assert meta["envelope"]["amp_y_m"] == pytest.approx(ref.amp_y_m.tolist(), rel=1e-9)
+
+
+def test_stop_keeps_the_points_so_far():
+    events = live_study(passive(), StudySpec("campbell", 0.0, 6000.0, 30))
+    seen = []
+    for e in events:
+        if isinstance(e, StudyPoint):
+            seen.append(e)
+            if len(seen) == 3:
+                break
+    done = events.throw(StopRun())
+    assert isinstance(done, StudyDone) and done.stopped
+    assert len(done.result["rows"]) == 3
+
+
+def test_export_csv_and_npz_carry_the_assumptions_and_rows(tmp_path):
+    done = run(passive(), StudySpec("campbell", 0.0, 3000.0, 3))[-1]
+    text = study_csv(done.result)
+    assert text.startswith("# rotor_core campbell study: hysteretic ring")
+    assert len(text.strip().splitlines()) == 2 + 3
+    study_npz(done.result, str(tmp_path / "c.npz"))
+    with np.load(tmp_path / "c.npz") as z:
+        assert z["speed_rpm"].tolist() == [0.0, 1500.0, 3000.0]
+        assert json.loads(str(z["study_json"]))["kind"] == "campbell"
+
+
+def test_study_report_is_offline_and_states_the_assumptions(tmp_path):
+    from rotor_core.report import study_report
+
+    done = run(passive(), StudySpec("bifurcation", 112.0, 112.0, 1, duration_s=0.5, max_discard_s=1.0))[-1]
+    out = study_report(done.result, str(tmp_path / "b.html"))
+    html = open(out["html"]).read()
+    assert "hysteretic ring" in html and "periodic, period 1" in html
+    assert "cdn.bokeh.org" not in html and "https://" not in html.split("<body")[0]
+
+
+@pytest.mark.parametrize(
+    "spec, words",
+    [
+        (StudySpec("response", 10.0, 5.0, 3), "to: must not be below"),
+        (StudySpec("response", 0.0, 50.0, 3), "from: the swept"),
+        (StudySpec("response", 10.0, 50.0, 0), "points:"),
+        (StudySpec("response", 10.0, 50.0, 10_000), "points:"),
+        (StudySpec("response", 10.0, math.nan, 3), "stop: must be a finite"),
+        (StudySpec("response", 10.0, 50.0, 3, duration_s=0.0), "steady window"),
+        (StudySpec("response", 10.0, 50.0, 3, variable="speed"), "variable:"),
+        (StudySpec("bifurcation", 0.0, 50.0, 3), "from: f_base"),
+        (StudySpec("runup", 3000.0, 3000.0, 3), "to: the run-up must end above"),
+        (StudySpec("runup", 0.0, 3000.0, 3, accel_rad_s2=0.0), "acceleration:"),
+        (StudySpec("runup", 0.0, 3000.0, 3, unbalance_kgm=-1.0), "unbalance:"),
+        (StudySpec("campbell", -5.0, 3000.0, 3), "from: speed"),
+        (StudySpec("campbell", 0.0, 1e9, 3), "speed_rpm"),
+        (StudySpec("fourier", 0.0, 1.0, 3), "unknown kind"),
+    ],
+)
+def test_bad_specs_are_refused_before_anything_runs(spec, words):
+    with pytest.raises(ValueError, match=words.replace("(", r"\(")) as e:
+        live_study(passive(), spec)
+    assert "\n" not in str(e.value)
+
+
+def test_a_sweep_over_f_base_needs_a_base_amplitude():
+    with pytest.raises(ValueError, match="amplitude: must be > 0"):
+        live_study(passive(base_amplitude_m=0.0), StudySpec("response", 10.0, 50.0, 3))
+
+
+def test_csv_of_a_response_reads_back(tmp_path):
+    import csv
+
+    done = run(passive(base_frequency_hz=8.0), StudySpec("response", 8.0, 8.0, 1, duration_s=0.3))[-1]
+    rows = list(csv.reader(io.StringIO(study_csv(done.result))))
+    header, values = rows[1], rows[2]
+    assert float(values[header.index("transmissibility")]) == pytest.approx(1.0, abs=0.05)
