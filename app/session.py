@@ -402,8 +402,10 @@ class DashboardSession(param.Parameterized):
         self.active_study = kind
         self._idle_since = None
         workers, scheduler = self.pool_settings()
-        backend = f"on the Dask scheduler {scheduler}" if scheduler else (
-            f"{workers} local processes" if workers > 1 else "in this session's worker"
+        backend = (
+            f"on the Dask scheduler {scheduler}"
+            if scheduler
+            else (f"{workers} local processes" if workers > 1 else "in this session's worker")
         )
         store.begin(self.job, spec, steps, backend)
         from dataclasses import asdict

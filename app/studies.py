@@ -214,10 +214,9 @@ def summary_text(result: dict) -> str:
     if kind == "campbell":
         cross = meta["crossings"]
         unstable = [(r["speed_rpm"], u) for r in rows for u in r["closed_clearance_unstable"]]
-        text = (
-            "critical speeds: "
-            + (", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
-               or "none in range")
+        text = "critical speeds: " + (
+            ", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
+            or "none in range"
         )
         if unstable:
             s0, s1 = min(s for s, _ in unstable), max(s for s, _ in unstable)

@@ -82,19 +82,27 @@ class StudyView(pn.viewable.Viewer):
                 widgets[name] = {"type": pn.widgets.FloatInput, "name": lab, "css_classes": css}
         self.inputs = pn.Param(store, parameters=list(fields), widgets=widgets, show_name=False, default_layout=pn.Row)
         start = pn.widgets.Button(name="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
-        stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=[f"w-{kind}-stop"])
+        stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))
         stop.on_click(lambda e: session.stop())
-        progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"])
+        progress = pn.indicators.Progress(
+            value=0, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"]
+        )
         store.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
         status = pn.pane.Str(store.param.status, css_classes=["rotor-status", f"w-{kind}-status"])
         summary = pn.pane.Markdown(store.param.summary, css_classes=[f"w-{kind}-summary"], sizing_mode="stretch_width")
         downloads = pn.Row(
             pn.widgets.FileDownload(
-                callback=store.export_csv, filename=f"rotor_{kind}.csv", label="Data (CSV)", css_classes=[f"w-{kind}-csv"]
+                callback=store.export_csv,
+                filename=f"rotor_{kind}.csv",
+                label="Data (CSV)",
+                css_classes=[f"w-{kind}-csv"],
             ),
             pn.widgets.FileDownload(
-                callback=store.export_npz, filename=f"rotor_{kind}.npz", label="Data (NPZ)", css_classes=[f"w-{kind}-npz"]
+                callback=store.export_npz,
+                filename=f"rotor_{kind}.npz",
+                label="Data (NPZ)",
+                css_classes=[f"w-{kind}-npz"],
             ),
             pn.widgets.FileDownload(
                 callback=lambda: session.export_report(kind),

@@ -279,7 +279,9 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
     meta = dict(
         variable=spec.variable,
         axis=axis,
-        reference=None if ref is None else dict(status=ref.get("status"), pp_x_m=ref.get("pp_x_m"), pp_y_m=ref.get("pp_y_m")),
+        reference=None
+        if ref is None
+        else dict(status=ref.get("status"), pp_x_m=ref.get("pp_x_m"), pp_y_m=ref.get("pp_y_m")),
     )
     yield _finish("response", spec, p, rows, meta, stopped, t0)
 
@@ -547,7 +549,9 @@ def study_npz(result: dict, path: str) -> None:
     arrays = {}
     for j, c in enumerate(cols):
         col = [r[j] for r in rows]
-        arrays[c] = np.array(["" if v is None else v for v in col]) if any(isinstance(v, str) for v in col) else (
-            np.array([np.nan if v is None else v for v in col], dtype=float)
+        arrays[c] = (
+            np.array(["" if v is None else v for v in col])
+            if any(isinstance(v, str) for v in col)
+            else (np.array([np.nan if v is None else v for v in col], dtype=float))
         )
     np.savez_compressed(path, study_json=np.array(json.dumps(jsonable(result))), **arrays)

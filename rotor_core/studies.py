@@ -217,6 +217,23 @@ def study_cases(quick: bool = False) -> dict:
         for xi in xi_map
         for fb in f_map
     ]
+    # which of the paper's orbits are periodic, quasi-periodic or chaotic (it calls Fig. 9e-g "chaotic" by eye):
+    # Fig. 9b-h and Fig. 10 with each ring, classified by the stated Poincare test
+    panels = (
+        [(f"Fig. 9{'bcdefgh'[i]}", float(fb)) for i, fb in enumerate(f9[1:])]
+        if not quick
+        else [
+            ("Fig. 9f", 100.0),
+            ("Fig. 9h", 224.0),
+        ]
+    )
+    if not quick:
+        panels += [(f"Fig. 10 ({lab})", f_vc * r) for lab, r in (("f_vc/3", 1 / 3), ("f_vc/2", 0.5), ("2 f_vc", 2.0))]
+    cases["chaos"] = [
+        dict(c, runner="poincare", panel=panel)
+        for panel, fb in panels
+        for c in _both(panel, dict(base_amplitude_m=A, base_frequency_hz=fb), duration_s=dur)
+    ]
     ramp_s = 20.0 if not quick else 2.0
     alpha = 105.0 if not quick else 2 * math.pi * 20000 / 60 / ramp_s
     runup = dict(speed_rpm=0.0, angular_accel_rad_s2=alpha, final_speed_rpm=20000.0, unbalance_kgm=1e-5)
@@ -230,8 +247,35 @@ def study_cases(quick: bool = False) -> dict:
     return _limit(cases, **settle_max)
 
 
+def run_chaos_case(payload: dict) -> dict:
+    """:func:`~rotor_core.bifurcation.run_poincare_case` for one study payload: the run's kind by the Poincare
+    test, with the case's key, panel and preset."""
+    from .bifurcation import run_poincare_case
+
+    p = RotorParams.preset(payload["preset"], **payload["overrides"])
+    out = run_poincare_case(
+        dict(values=p.values(), duration_s=payload["duration_s"], max_discard_s=payload.get("max_discard_s", 8.0))
+    )
+    out.pop("poincare_x_m", None)  # the report states the kind; the samples stay out of report_data.json
+    out.pop("poincare_y_m", None)
+    return dict(
+        out,
+        key=payload["key"],
+        panel=payload.get("panel"),
+        preset=payload["preset"],
+        overrides=payload["overrides"],
+        ring_model=p.ring_model,
+        assumptions=assumption_text(p),
+    )
+
+
 def _runner(payload):
-    return run_runup_case(payload) if payload.get("runner") == "runup" else run_trace_case(payload)
+    runner = payload.get("runner")
+    if runner == "runup":
+        return run_runup_case(payload)
+    if runner == "poincare":
+        return run_chaos_case(payload)
+    return run_trace_case(payload)
 
 
 def modal_study(quick: bool = False) -> dict:

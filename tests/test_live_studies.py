@@ -224,3 +224,29 @@ def test_csv_of_a_response_reads_back(tmp_path):
     rows = list(csv.reader(io.StringIO(study_csv(done.result))))
     header, values = rows[1], rows[2]
     assert float(values[header.index("transmissibility")]) == pytest.approx(1.0, abs=0.05)
+
+
+def test_golden_ratio_forcing_is_quasi_periodic_not_chaotic():
+    """f_vc / f_base = the golden ratio (224 / 138.44 Hz): no period ever; the 0-1 test, on the 1000 samples the
+    run records for it, says regular motion (K near 0). A 1 s record (138 samples) had K = 0.42 here."""
+    rows = run(passive(), StudySpec("bifurcation", 138.44, 138.44, 1, duration_s=1.0))[-1].result["rows"]
+    r = rows[0]
+    assert r["kind"] == "quasi-periodic" and r["n_samples"] >= 1000 and abs(r["k_01"]) < 0.1
+
+
+def test_report_says_which_of_the_papers_orbits_are_chaotic(tmp_path):
+    """The paper calls Fig. 9e-g chaotic by eye; f_vc = 224 Hz is commensurate with its f_base values, so by
+    the test the hysteretic ring's orbits are periodic (100 Hz: period 25; 224 Hz: period 1), and the
+    section's sentence counts what was found."""
+    from rotor_core.report import studies_report
+    from rotor_core.report.sections import chaos_section
+    from rotor_core.studies import run_studies
+
+    out = run_studies(quick=True, workers=2, only=["chaos"])
+    passive_cases = {c["f_base_hz"]: c for c in out["chaos"] if c["preset"] == "passive"}
+    assert (passive_cases[100.0]["kind"], passive_cases[100.0]["period"]) == ("periodic", 25)
+    assert (passive_cases[224.0]["kind"], passive_cases[224.0]["period"]) == ("periodic", 1)
+    text = chaos_section(out["chaos"]).text
+    assert "hysteretic ring (&#x27;passive&#x27;): 2 periodic" in text
+    assert "None is chaotic by the test" in text
+    assert "chaotic by eye" in open(studies_report(out, str(tmp_path))["html"]).read()

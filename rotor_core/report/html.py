@@ -121,6 +121,8 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         )
     if "fig14" in studies:
         blocks.append(sec.fig14_section(studies["fig14"]))
+    if "chaos" in studies:
+        blocks.append(sec.chaos_section(studies["chaos"]))
     if "stability" in studies:
         blocks.append(sec.stability_section(studies["stability"], studies.get("stability_prediction", {})))
     html_path = os.path.join(out_dir, "report.html")
@@ -261,9 +263,7 @@ def study_report(result: dict, path: str) -> dict:
     cols, table = scalar_rows(result)
     if kind == "bifurcation":  # one line per run, not per sample
         cols, table = ["f_base_hz", "kind"], [[r["f_base_hz"], sf.kind_text(r)] for r in rows]
-    body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>" for row in table[:500]
-    )
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>" for row in table[:500])
     heads = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     blocks.append(div(f"<h3>Points</h3><table border=1 cellpadding=3><tr>{heads}</tr>{body}</table>"))
     blocks.append(sec.params_block(result["params"], _docs(), "Parameters"))

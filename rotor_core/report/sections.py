@@ -623,3 +623,48 @@ def params_block(values: dict, docs: dict, title: str):
         f"<details><summary><b>{html.escape(title)}</b></summary><table border=1 cellpadding=3 "
         f"style='font-size:9pt'><tr><th>parameter</th><th>value</th><th>meaning</th></tr>{rows}</table></details>"
     )
+
+
+def chaos_section(cases: list):
+    """Which of the paper's orbits are periodic, quasi-periodic or chaotic, by the Poincare test, per ring; the
+    sentences count what the test found."""
+    from .study_figures import kind_text
+
+    panels = list(dict.fromkeys(c["panel"] for c in cases))
+    presets = list(dict.fromkeys(c["preset"] for c in cases))
+    by = {(c["panel"], c["preset"]): c for c in cases}
+    head = "".join(f"<th>{html.escape(_ring_name(cases, pr))}</th>" for pr in presets)
+    rows = "".join(
+        f"<tr><td>{html.escape(panel)}</td><td>{by[(panel, presets[0])]['f_base_hz']:.4g}</td>"
+        + "".join(
+            f"<td>{html.escape(kind_text(by[(panel, pr)]))}</td>" if (panel, pr) in by else "<td></td>"
+            for pr in presets
+        )
+        + "</tr>"
+        for panel in panels
+    )
+    counts = []
+    for pr in presets:
+        kinds = [by[(panel, pr)]["kind"] for panel in panels if (panel, pr) in by]
+        tally = ", ".join(f"{kinds.count(k)} {k}" for k in dict.fromkeys(kinds))
+        counts.append(f"{_ring_name(cases, pr)}: {tally}")
+    chaotic = [c["panel"] for c in cases if c["kind"] == "chaotic"]
+    test = next((c.get("test") for c in cases if c.get("test")), "")
+    return div(
+        "<h2>Which of the paper's orbits are chaotic</h2>"
+        "<p>The paper calls the orbits of Fig. 9e-g chaotic by eye. Here each case is classified by the test "
+        "below (A = 0.2 mm, 4200 rpm; each ring's assumptions in report_data.json). "
+        f"Found: {html.escape('; '.join(counts))}."
+        + (
+            f" Chaotic by the test: {html.escape(', '.join(dict.fromkeys(chaotic)))}."
+            if chaotic
+            else " None is chaotic by the test."
+        )
+        + f"</p><p>Test: {html.escape(test)}</p>"
+        f"<table border=1 cellpadding=3><tr><th>case</th><th>f_base [Hz]</th>{head}</tr>{rows}</table>"
+    )
+
+
+def _ring_name(cases: list, preset: str) -> str:
+    c = next(c for c in cases if c["preset"] == preset)
+    return f"{c.get('ring_model', preset)} ring ('{preset}')"

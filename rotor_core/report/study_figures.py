@@ -280,7 +280,9 @@ def runup_plots(env_src, cascade_src, lines_src, cross_src, f_max_hz: float, wid
         tools=TOOLS,
         **fig_kw,
     )
-    cas.rect("speed", "f", "w", "h", source=cascade_src, fill_color={"field": "level", "transform": mapper}, line_color=None)
+    cas.rect(
+        "speed", "f", "w", "h", source=cascade_src, fill_color={"field": "level", "transform": mapper}, line_color=None
+    )
     cas.multi_line("xs", "ys", source=lines_src, color="white", line_dash="dashed", line_width=1.5)
     cas.scatter("speed", "freq", source=cross_src, marker="circle", size=9, fill_alpha=0, line_color="white")
     cas.add_layout(models.ColorBar(color_mapper=mapper, title="log10 um"), "right")

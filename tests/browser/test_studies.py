@@ -1,0 +1,168 @@
+"""The study views in real headless Chromium: each study starts from the page, streams its points into the
+figures, stops keeping what it has, and exports; the bifurcation view classifies a periodic and a
+non-periodic case; a tapped frequency-response point opens as a run; a shared link opens a study view."""
+
+import csv
+import io
+import time
+
+import pytest
+from browser_helpers import new_page, open_dashboard, status_text
+
+pytestmark = pytest.mark.browser
+
+SOURCE_LEN_JS = """(name) => { const d = (window.Bokeh && Bokeh.documents[0]); if (!d) return -1;
+  const s = d.get_model_by_name(name); if (!s) return -1; const k = Object.keys(s.data)[0];
+  return k === undefined ? 0 : s.data[k].length }"""
+
+
+def tab(page, name: str):
+    return page.locator(".bk-tab", has_text=name).filter(has_text=name).first
+
+
+def open_view(page, name: str) -> None:
+    tab(page, name).click()
+    page.wait_for_timeout(300)
+
+
+def active_tab(page) -> str:
+    return page.locator(".bk-tab.bk-active").first.inner_text()
+
+
+def set_inputs(page, kind: str, values: dict) -> None:
+    for name, value in values.items():
+        box = page.locator(f".w-{kind}-{name} input").first
+        box.fill(str(value))
+        box.press("Enter")
+    page.wait_for_timeout(300)  # the last value reaches the server before Start
+
+
+def study_status(page, kind: str) -> str:
+    loc = page.locator(f".w-{kind}-status pre")
+    return loc.first.inner_text() if loc.count() else ""
+
+
+def wait_status(page, kind: str, words: tuple, timeout_s: float = 120.0) -> str:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        text = study_status(page, kind)
+        if any(w in text for w in words):
+            return text
+        page.wait_for_timeout(200)
+    raise AssertionError(f"{kind}: status {study_status(page, kind)!r} never showed {words}")
+
+
+def start(page, kind: str) -> float:
+    """Press Start (again if a click lands during a re-render) until the status shows the study started."""
+    t0 = time.time()
+    while time.time() - t0 < 20:
+        page.locator(f".w-{kind}-run button").first.click()
+        for _ in range(30):
+            if "study " in study_status(page, kind):
+                return time.time() - t0
+            page.wait_for_timeout(100)
+    raise AssertionError(f"Start did not start the {kind} study: {study_status(page, kind)!r}")
+
+
+def wait_source(page, name: str, at_least: int, timeout_s: float = 120.0) -> float:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        if page.evaluate(SOURCE_LEN_JS, name) >= at_least:
+            return time.time() - t0
+        page.wait_for_timeout(100)
+    raise AssertionError(f"{name} never reached {at_least} points")
+
+
+def download(page, kind: str, label: str, tmp_path) -> str:
+    with page.expect_download(timeout=60000) as dl:
+        page.locator(f".w-{kind}-{label} button").first.click()
+    path = tmp_path / f"{kind}.{label}"
+    dl.value.save_as(path)
+    return path.read_text(errors="replace")
+
+
+@pytest.mark.parametrize(
+    "tab, kind, inputs, source, per_point",
+    [
+        ("frequency response", "response", dict(start=60, stop=140, n=30, duration_s=0.3), "response_source", 1),
+        ("run-up", "runup", dict(start=0, stop=20000, n=50, accel_rad_s2=100), "runup_envelope", 1),
+        ("Campbell", "campbell", dict(start=0, stop=20000, n=300), "campbell_source", 8),
+    ],
+)
+def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab, kind, inputs, source, per_point):
+    errors = []
+    page = open_dashboard(browser, server["url"], errors)
+    try:
+        open_view(page, tab)
+        set_inputs(page, kind, inputs)
+        t0 = time.time()
+        start(page, kind)
+        wait_source(page, source, 2 * per_point)
+        first_points = time.time() - t0
+        print(f"{kind}: Start to first points {first_points:.2f} s")
+        page.locator(f".w-{kind}-stop-button button").first.click()
+        text = wait_status(page, kind, ("stopped",), 60)
+        shown = page.evaluate(SOURCE_LEN_JS, source)
+        assert "it can be exported" in text or "stopped after" in text, text
+        data = download(page, kind, "csv", tmp_path)
+        assert data.startswith(f"# rotor_core {kind} study: hysteretic ring") and "(stopped early)" in data
+        rows = list(csv.reader(io.StringIO(data)))[2:]
+        assert rows and (kind == "runup" or len(rows) * per_point <= shown + per_point)
+        report = download(page, kind, "report", tmp_path)
+        assert "rotor_core" in report and "hysteretic ring" in report
+        assert errors == [], errors[:3]
+    finally:
+        page.close()
+
+
+def test_bifurcation_view_tells_periodic_from_quasi_periodic(server, browser):
+    """f_vc = 224 Hz: at f_base = 112 Hz the response repeats every base period; at 138.44 Hz (f_vc / f_base
+    the golden ratio) it never repeats, and the 0-1 test says regular: quasi-periodic, not chaotic."""
+    page = open_dashboard(browser, server["url"])
+    try:
+        open_view(page, "bifurcation")
+        set_inputs(page, "bifurcation", dict(start=112, stop=138.44, n=2, duration_s=1))
+        start(page, "bifurcation")
+        wait_status(page, "bifurcation", ("done",), 180)
+        summary = page.locator(".w-bifurcation-summary p").first.inner_text()
+        assert "112 Hz: periodic, period 1" in summary, summary
+        assert "138.4 Hz: quasi-periodic" in summary, summary
+        assert page.evaluate(SOURCE_LEN_JS, "bifurcation_source") >= 112 + 1000
+    finally:
+        page.close()
+
+
+def test_a_tapped_response_point_opens_as_a_run(server, browser):
+    page = open_dashboard(browser, server["url"])
+    try:
+        open_view(page, "frequency response")
+        set_inputs(page, "response", dict(start=90, stop=130, n=2, duration_s=0.2))
+        start(page, "response")
+        wait_status(page, "response", ("done",), 120)
+        before = status_text(page)
+        # what a tap on the second point does: select it in the browser (the selection syncs to the server)
+        page.evaluate(
+            """() => { const s = Bokeh.documents[0].get_model_by_name('response_source');
+                s.selected.indices = [1]; }"""
+        )
+        t0 = time.time()
+        while time.time() - t0 < 60 and not ("done" in status_text(page) and status_text(page) != before):
+            page.wait_for_timeout(200)
+        assert active_tab(page) == "single run"
+        assert "130" in page.locator(".w-base_frequency_hz .bk-slider-title").first.inner_text()
+        assert "done" in status_text(page)
+    finally:
+        page.close()
+
+
+def test_a_shared_link_opens_the_study_view_and_runs_it(server, browser):
+    page = new_page(browser, viewport={"width": 1450, "height": 1200})
+    try:
+        page.goto(server["url"] + "?view=Campbell&campbell.start=0&campbell.stop=9000&campbell.n=4")
+        page.locator(".bk-tab.bk-active", has_text="Campbell").first.wait_for(timeout=60000)
+        text = wait_status(page, "campbell", ("done",), 90)
+        assert "4 points" in text
+        assert page.evaluate(SOURCE_LEN_JS, "campbell_source") == 4 * 8  # 8 modes at each of the 4 speeds
+        assert page.locator(".w-campbell-stop input").first.input_value().startswith("9000")
+    finally:
+        page.close()
