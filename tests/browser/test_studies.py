@@ -82,14 +82,17 @@ def download(page, kind: str, label: str, tmp_path) -> str:
 
 
 @pytest.mark.parametrize(
-    "tab, kind, inputs, source, per_point",
+    "tab, kind, inputs, source, first, per_row",
     [
-        ("frequency response", "response", dict(start=60, stop=140, n=30, duration_s=0.3), "response_source", 1),
-        ("run-up", "runup", dict(start=0, stop=20000, n=50, accel_rad_s2=100), "runup_envelope", 1),
-        ("Campbell", "campbell", dict(start=0, stop=20000, n=300), "campbell_source", 8),
+        # (source drawn, entries it holds after the first points, its entries per CSV row; None: not comparable)
+        ("frequency response", "response", dict(start=60, stop=140, n=30, duration_s=0.3), "response_source", 2, 1),
+        ("run-up", "runup", dict(start=0, stop=20000, n=50, accel_rad_s2=100), "runup_envelope", 2, None),
+        ("Campbell", "campbell", dict(start=0, stop=20000, n=300), "campbell_source", 16, 8),  # 8 modes a speed
+        # one entry and one CSV row per Poincare sample, at least 60 a run
+        ("bifurcation", "bifurcation", dict(start=60, stop=140, n=30, duration_s=1), "bifurcation_source", 60, 1),
     ],
 )
-def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab, kind, inputs, source, per_point):
+def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab, kind, inputs, source, first, per_row):
     errors = []
     page = open_dashboard(browser, server["url"], errors)
     try:
@@ -97,7 +100,7 @@ def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab
         set_inputs(page, kind, inputs)
         t0 = time.time()
         start(page, kind)
-        wait_source(page, source, 2 * per_point)
+        wait_source(page, source, first)
         first_points = time.time() - t0
         print(f"{kind}: Start to first points {first_points:.2f} s")
         page.locator(f".w-{kind}-stop-button button").first.click()
@@ -107,7 +110,7 @@ def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab
         data = download(page, kind, "csv", tmp_path)
         assert data.startswith(f"# rotor_core {kind} study: hysteretic ring") and "(stopped early)" in data
         rows = list(csv.reader(io.StringIO(data)))[2:]
-        assert rows and (kind == "runup" or len(rows) * per_point <= shown + per_point)
+        assert rows and (per_row is None or len(rows) * per_row == shown), (len(rows), shown)
         report = download(page, kind, "report", tmp_path)
         assert "rotor_core" in report and "hysteretic ring" in report
         assert errors == [], errors[:3]
