@@ -21,7 +21,7 @@ from bokeh.models import ColumnDataSource
 
 from rotor_core import RotorParams
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
-from rotor_core.live_studies import KINDS, StudyDone, StudyPoint, StudyStarted, StudyTick
+from rotor_core.live_studies import KINDS, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 from rotor_core.params import live_params
 from rotor_core.report.figures import table_columns
 
@@ -38,7 +38,7 @@ FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e
 NODE_CHOICES = {"midspan": None, "left bearing": 0, "right bearing": -1}
 #: session settings a shared link carries besides the live parameters
 SHARED_SESSION = ("preset", "run_seconds", "orbit_node", "view")
-STUDY_EVENTS = (StudyStarted, StudyPoint, StudyTick, StudyDone)
+STUDY_EVENTS = (StudyStarted, StudyPoint, StudyCurve, StudyTick, StudyDone)
 #: a study view's settings a shared link carries (as ``<kind>.<name>``)
 SHARED_STUDY = (
     "start",
@@ -50,6 +50,7 @@ SHARED_STUDY = (
     "accel_rad_s2",
     "unbalance_g_mm",
     "with_base_excitation",
+    "harmonic_balance",
 )
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes

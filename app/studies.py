@@ -13,7 +13,16 @@ import tempfile
 import param
 from bokeh.models import ColumnDataSource
 
-from rotor_core.live_studies import StudyDone, StudyPoint, StudySpec, StudyStarted, StudyTick, study_csv, study_npz
+from rotor_core.live_studies import (
+    StudyCurve,
+    StudyDone,
+    StudyPoint,
+    StudySpec,
+    StudyStarted,
+    StudyTick,
+    study_csv,
+    study_npz,
+)
 from rotor_core.report import study_figures as sf
 
 #: the views, as the page's selector names them (the first is the single run)
@@ -52,6 +61,7 @@ class StudyStore(param.Parameterized):
     accel_rad_s2 = param.Number(200.0, bounds=(1e-3, 1e5), doc="Run-up acceleration [rad/s^2]")
     unbalance_g_mm = param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)")
     with_base_excitation = param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)")
+    harmonic_balance = param.Boolean(True, doc="Frequency response: the harmonic-balance curve first")
     status = param.String("not run yet: press Start (it uses the parameters on the left)")
     progress = param.Integer(0, bounds=(0, 100))
     running = param.Boolean(False)
@@ -76,6 +86,9 @@ class StudyStore(param.Parameterized):
         self.env_src = ColumnDataSource(sf.envelope_columns([], []), name=f"{kind}_envelope")
         self.lines_src = ColumnDataSource(sf.order_line_columns(0.0, 0.0, 1.0), name=f"{kind}_lines")
         self.cross_src = ColumnDataSource(sf.crossing_columns([]), name=f"{kind}_crossings")
+        self.hb_src = ColumnDataSource(sf.hb_columns([], "base_frequency_hz"), name=f"{kind}_harmonic_balance")
+        self.jump_src = ColumnDataSource(sf.jump_columns([], [], "base_frequency_hz"), name=f"{kind}_jumps")
+        self.curve_rows: list = []
 
     def _variable_range(self, event) -> None:
         """A sweep over A starts from its own range (mm), over f_base from its (Hz)."""
@@ -104,6 +117,7 @@ class StudyStore(param.Parameterized):
             accel_rad_s2=float(self.accel_rad_s2),
             unbalance_kgm=float(self.unbalance_g_mm) * 1e-6,
             with_base_excitation=bool(self.with_base_excitation),
+            harmonic_balance=bool(self.harmonic_balance),
         )
 
     def begin(self, job: int, spec: StudySpec, steps: int, backend: str) -> None:
@@ -115,6 +129,9 @@ class StudyStore(param.Parameterized):
         self.extra_src.data = sf.campbell_unstable_columns([])
         self.env_src.data = sf.envelope_columns([], [])
         self.cross_src.data = sf.crossing_columns([])
+        self.curve_rows = []
+        self.hb_src.data = sf.hb_columns([], spec.variable)
+        self.jump_src.data = sf.jump_columns([], [], spec.variable)
         self.status = f"study {job}: starting ({f'at most {steps:,} time steps, ' if steps else ''}{backend})"
 
     # ------------------------------------------------------------------ the events
@@ -129,6 +146,13 @@ class StudyStore(param.Parameterized):
             self.status = f"study {self.job}: {e.text}"
         elif isinstance(e, StudyPoint):
             self._points(e)
+        elif isinstance(e, StudyCurve):
+            self.curve_rows += e.rows
+            variable = self.meta.get("variable", "base_frequency_hz")
+            self.hb_src.data = sf.hb_columns(self.curve_rows, variable)
+            self.jump_src.data = sf.jump_columns(e.jumps, self.curve_rows, variable)
+            what = "done" if e.done else f"{len(self.curve_rows)} points"
+            self.status = f"study {self.job}: {e.text}: {what}; then the time simulations"
         elif isinstance(e, StudyTick):
             self.status = f"study {self.job}: {e.done} of {e.total} done, waiting for cases running elsewhere"
         elif isinstance(e, StudyDone):
@@ -162,6 +186,15 @@ class StudyStore(param.Parameterized):
         if self.kind == "runup":
             env = self.meta["envelope"]
             self.env_src.data = sf.envelope_columns(env["speed_rpm"], env["amp_y_m"])
+        # the whole study once more as the figures' data: what was streamed point by point, in full and in order
+        rows = e.result["rows"]
+        if self.kind == "campbell":
+            self.src.data = sf.campbell_columns(rows)
+            self.extra_src.data = sf.campbell_unstable_columns(rows)
+        elif self.kind == "bifurcation":
+            self.src.data = sf.bifurcation_columns(rows)
+        elif self.kind == "runup":
+            self.src.data = sf.cascade_columns(rows)
         self.summary = summary_text(e.result)
         how = "stopped" if e.stopped else "done"
         self.status = f"study {self.job}: {how}, {len(e.result['rows'])} points in {e.wall_s:.1f} s; it can be exported"

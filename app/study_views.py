@@ -17,8 +17,9 @@ from .session import DashboardSession
 LAYOUT = {
     "response": (
         "Frequency response (the paper's Figs. 11, 13, 14)",
-        "One steady run per value at the parameters on the left, plus a fixed-foundation reference for the "
-        "amplitude ratio; cases without a steady state are marked with their growth. Tap a point to open it.",
+        "First the harmonic-balance curve (solid stable, dashed unstable, diamonds where it jumps: a fold), then "
+        "one steady time simulation per value at the parameters on the left, plus a fixed-foundation reference for "
+        "the amplitude ratio; cases without a steady state are marked with their growth. Tap a point to open it.",
         {
             "variable": "Swept quantity",
             "start": "From [Hz, or mm for A]",
@@ -26,6 +27,7 @@ LAYOUT = {
             "n": "Cases",
             "duration_s": "Steady window per case [s]",
             "max_discard_s": "Longest start-up discarded [s]",
+            "harmonic_balance": "Harmonic-balance curve first",
         },
     ),
     "runup": (
@@ -76,7 +78,7 @@ class StudyView(pn.viewable.Viewer):
                 widgets[name] = {"type": pn.widgets.Select, "options": VARIABLE_NAMES, "name": lab, "css_classes": css}
             elif name == "n":
                 widgets[name] = {"type": pn.widgets.IntInput, "name": lab, "css_classes": css}
-            elif name == "with_base_excitation":
+            elif name in ("with_base_excitation", "harmonic_balance"):
                 widgets[name] = {"type": pn.widgets.Checkbox, "name": lab, "css_classes": css}
             else:
                 widgets[name] = {"type": pn.widgets.FloatInput, "name": lab, "css_classes": css}
@@ -127,7 +129,16 @@ class StudyView(pn.viewable.Viewer):
     def _figures(self) -> list:
         s, kind = self.store, self.kind
         if kind == "response":
-            figs = list(sf.response_plots(s.src, s.bad_src, "base_frequency_hz", sizing_mode="stretch_width"))
+            figs = list(
+                sf.response_plots(
+                    s.src,
+                    s.bad_src,
+                    "base_frequency_hz",
+                    hb_src=s.hb_src,
+                    jump_src=s.jump_src,
+                    sizing_mode="stretch_width",
+                )
+            )
             s.param.watch(self._relabel_response, ["variable"])
             s.src.selected.on_change("indices", self._tapped(s.src))
             s.bad_src.selected.on_change("indices", self._tapped(s.bad_src))

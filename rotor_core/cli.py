@@ -11,13 +11,14 @@ import json
 import math
 import os
 import sys
+import time
 from typing import Never
 
 import numpy as np
 import param
 
 from . import paper
-from .params import FIELDS, ModelError, RotorParams, assumption_text, flag_params, time_step_of
+from .params import FIELDS, ModelError, RotorParams, assumption_text, assumptions, flag_params, time_step_of
 from .results import divergence_explanation
 
 #: sweep flags: the parameter flags of every command, but the time step (a sweep sets it per case)
@@ -218,6 +219,29 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("--out", help="save the points to FILE.json")
     bf.add_argument("--no-progress", action="store_true", help="no progress bar")
     bf.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
+    fr = sub.add_parser(
+        "frc", help="frequency-response curve by multi-frequency harmonic balance (f_base, A or speed), with stability"
+    )
+    _add_common(fr)
+    _flag(fr, "base_amplitude_m")
+    _flag(fr, "base_direction")
+    _flag(fr, "unbalance_kgm")
+    what = fr.add_mutually_exclusive_group(required=True)
+    what.add_argument(
+        "--f-base", dest="f_base_range", metavar="A:B[:N]", help="f_base range [Hz] (N values, default 200)"
+    )
+    what.add_argument("--amplitude-range", metavar="A:B[:N]", help="base amplitude range [m]")
+    what.add_argument(
+        "--speed-range", metavar="A:B[:N]", help="speed range [rpm] (with --unbalance, or base excitation)"
+    )
+    fr.add_argument(
+        "--harmonics", type=int, default=6, help="lattice order |k|_1 <= H over the frequencies (default 6)"
+    )
+    fr.add_argument("--node", default="mid", help="shaft node for p-p and tones: 'mid' or an index 0..NE")
+    fr.add_argument("--arclength", action="store_true", help="pseudo-arclength continuation (follows folds)")
+    fr.add_argument("--out", help="save the curve to FILE.npz")
+    fr.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
@@ -523,6 +547,154 @@ def _reproduce_command(args) -> int:
     return EXIT_OK
 
 
+def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float, int]:
+    parts = str(text).split(":")
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError
+        a, b = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else 200
+    except ValueError:
+        raise BadInput(f"{flag}: expected A:B or A:B:N (numbers; N whole), got {text!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b)) or not (lo < a < b <= hi):
+        raise BadInput(f"{flag}: need {lo:g} < A < B <= {hi:g}, got {text!r}")
+    if not 2 <= n <= 5000:
+        raise BadInput(f"{flag}: N={n} is outside the allowed range [2, 5000]")
+    return a, b, n
+
+
+def _frc_command(args) -> int:
+    from .frequency import HarmonicBalance
+    from .frequency.continuation import averaged_stability, continuation, sweep
+
+    p = _params_from(args)
+    node = _parse_node(args.node, p)
+    _check_output(args.out, ".npz", "--out")
+    if not 1 <= args.harmonics <= 16:
+        raise BadInput(f"--harmonics: {args.harmonics} is outside the allowed range [1, 16]")
+    if args.f_base_range:
+        parameter, name = "f_base", "base_frequency_hz"
+        a, b, n = _frc_range(args.f_base_range, "--f-base", 0.0, RotorParams.param["base_frequency_hz"].bounds[1])
+        if p.base_amplitude_m <= 0:
+            raise BadInput("--amplitude: must be > 0 for a curve over f_base")
+    elif args.amplitude_range:
+        parameter, name = "amplitude", "base_amplitude_m"
+        a, b, n = _frc_range(
+            args.amplitude_range, "--amplitude-range", 0.0, RotorParams.param["base_amplitude_m"].bounds[1]
+        )
+        if p.base_frequency_hz <= 0:
+            raise BadInput(
+                "--f-base: a curve over A needs a base frequency > 0 (set it with --set base_frequency_hz=F)"
+            )
+        p.base_amplitude_m = a
+    else:
+        parameter, name = "speed", "speed_rpm"
+        a, b, n = _frc_range(args.speed_range, "--speed-range", 0.0, RotorParams.param["speed_rpm"].bounds[1])
+        if p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
+            raise BadInput("--unbalance: a curve over speed needs unbalance (or base excitation) > 0")
+    try:
+        for v in (a, b):
+            RotorParams(**dict(p.values(), **{name: v})).check()
+        if parameter == "f_base":
+            p.base_frequency_hz = a
+        if parameter == "speed":
+            p.speed_rpm = a
+        hb = HarmonicBalance(p, order=args.harmonics)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    values = np.linspace(a, b, n)
+    bar = _progress_bar(args, "frc")
+    t0 = time.perf_counter()
+    if args.arclength:
+        curve = continuation(hb, parameter, a, b, max_step=1.0 / max(n - 1, 1), progress=bar.update_to if bar else None)
+    else:
+        curve = sweep(hb, parameter, values, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
+    ref = None
+    if parameter != "speed" or p.base_amplitude_m > 0:
+        fixed = RotorParams(**dict(p.values(), base_amplitude_m=0.0))
+        hb0 = HarmonicBalance(fixed, order=args.harmonics)
+        s0 = hb0.solve(hb0.linear_parts())
+        ref = s0.pp(node) if s0.converged else None
+    axis = 1 if p.base_direction != "x" else 0
+    points = []
+    for pt in curve.points:
+        sol = pt.solution
+        pp = sol.pp(node)
+        A = pt.value if parameter == "amplitude" else p.base_amplitude_m
+        stab = averaged_stability(sol)
+        points.append(
+            {
+                name: float(pt.value),
+                "pp_x_m": pp[0],
+                "pp_y_m": pp[1],
+                "amplitude_ratio": pp[axis] / ref[axis] if ref and ref[axis] > 0 else None,
+                "transmissibility": pp[axis] / (2 * A) if A > 0 else None,
+                "stable": stab["stable"],
+                "growth_rate_1_s": stab["growth_rate_1_s"],
+                "least_stable_mode_hz": stab["mode_hz"],
+                "converged": sol.converged,
+                "residual": sol.residual,
+                "iterations": pt.iterations,
+            }
+        )
+    last = curve.points[-1].solution if curve.points else None
+    out = dict(
+        parameter=name,
+        points=points,
+        folds=[f for f in curve.folds if not f.get("jump")],
+        jumps=[f for f in curve.folds if f.get("jump")],
+        stopped=curve.stopped,
+        harmonics=dict(
+            order=args.harmonics,
+            frequencies=hb.names,
+            n_harmonics=hb.lattice.n_harmonics,
+            grid_points=hb.lattice.points,
+        ),
+        tones_at_last=last.tones(node)[:12] if last is not None else [],
+        node=node,
+        method="pseudo-arclength" if args.arclength else "natural continuation",
+        stability="eigenvalues of the linearisation with the links' tangent averaged over the torus",
+        assumptions=assumptions(p),
+        n_points=len(points),
+        wall_s=time.perf_counter() - t0,
+    )
+    if args.out:
+        np.savez_compressed(
+            args.out,
+            **{
+                k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
+                for k in points[0]
+                if k != "stable"
+            },
+            stable=np.array([pt["stable"] for pt in points]),
+            meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
+        )
+        out["out"] = args.out
+    if args.json:
+        print(json.dumps(out, default=float))
+        return EXIT_OK
+    print(f"frc over {name} ({out['method']}, order {args.harmonics} over {', '.join(hb.names)}; {assumption_text(p)})")
+    for pt in points[:: max(1, len(points) // 25)]:
+        print(
+            f"  {pt[name]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  "
+            + ("stable" if pt["stable"] else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s)")
+        )
+    if out["folds"]:
+        print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
+    if out["jumps"]:
+        print(
+            "jumps (the solution moved by more than half its size from the secant prediction: a fold, or too "
+            "coarse a grid; --arclength follows the branch) near "
+            + ", ".join(f"{f['value']:.5g}" for f in out["jumps"])
+        )
+    if curve.stopped:
+        print(f"stopped: {curve.stopped}")
+    print(f"{len(points)} points in {out['wall_s']:.1f} s")
+    return EXIT_OK
+
+
 def _bifurcation_command(args) -> int:
     from .bifurcation import bifurcation
     from .sweep import parse_values
@@ -741,6 +913,7 @@ def _float_or_bad(text: str, flag: str) -> float:
 
 COMMANDS = {
     "bifurcation": _bifurcation_command,
+    "frc": _frc_command,
     "statics": _statics_command,
     "modes": _modes_command,
     "simulate": _simulate_command,

@@ -61,6 +61,9 @@ class StudySpec:
     with_base_excitation: bool = False  # run-up: keep the base excitation (the paper's run-ups have none)
     node: int | None = None  # bifurcation: shaft node sampled (None: midspan; response: always midspan)
     n_modes: int = 8  # Campbell: modes kept per speed
+    harmonic_balance: bool = True  # response: draw the harmonic-balance curve first (rotor_core.frequency)
+    hb_points: int = 60  # response: points of that curve
+    hb_order: int = 6  # response: its lattice order
 
     def check(self, p: RotorParams) -> None:
         """Raise ValueError (one line, naming the field) when this study cannot run with ``p``."""
@@ -159,6 +162,17 @@ class StudyPoint:
 
 
 @dataclass
+class StudyCurve:
+    """Part of the frequency response's harmonic-balance curve (rows in order of the swept value)."""
+
+    kind: str
+    rows: list  # {value, pp_x_m, pp_y_m, amplitude_ratio, transmissibility, stable, growth_rate_1_s, converged}
+    done: bool  # the curve is complete
+    jumps: list  # values where the natural continuation jumped (a fold between two points)
+    text: str
+
+
+@dataclass
 class StudyTick:
     """Nothing new: cases are still running elsewhere (lets the caller look for a cancel)."""
 
@@ -252,8 +266,16 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
     )
     rows, waiting, ref = [], [], None
     stopped = False
-    cases = _cases(run_trace_case, payloads, workers, scheduler, tick_s)
+    curve: list = []
+    jumps: list = []
+    cases = None
     try:
+        if spec.harmonic_balance:
+            for event in _hb_curve(p, spec, axis):
+                curve += event.rows
+                jumps = event.jumps
+                yield event
+        cases = _cases(run_trace_case, payloads, workers, scheduler, tick_s)
         for item in cases:
             if item is None:
                 yield StudyTick(len(rows), len(values))
@@ -274,16 +296,66 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
     except StopRun:
         stopped = True
     finally:
-        cases.close()
+        if cases is not None:
+            cases.close()
     rows.sort(key=lambda r: r["value"])
     meta = dict(
         variable=spec.variable,
         axis=axis,
+        harmonic_balance=curve,
+        hb_jumps=jumps,
         reference=None
         if ref is None
         else dict(status=ref.get("status"), pp_x_m=ref.get("pp_x_m"), pp_y_m=ref.get("pp_y_m")),
     )
     yield _finish("response", spec, p, rows, meta, stopped, t0)
+
+
+def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve]:
+    """The harmonic-balance curve over the study's range, in chunks: natural continuation, each point's
+    amplitude ratio against the harmonic balance's own fixed-foundation solution, and its stability (the
+    averaged linearisation, :func:`rotor_core.frequency.continuation.averaged_stability`)."""
+    from .frequency import HarmonicBalance
+    from .frequency.continuation import averaged_stability, sweep
+
+    parameter = "f_base" if spec.variable == "base_frequency_hz" else "amplitude"
+    q = RotorParams(**dict(p.values(), **{spec.variable: spec.start}))
+    hb = HarmonicBalance(q, order=spec.hb_order)
+    fixed = HarmonicBalance(RotorParams(**dict(q.values(), base_amplitude_m=0.0)), order=spec.hb_order)
+    ref = fixed.solve(fixed.linear_parts())
+    j = 0 if axis == "x" else 1
+    ref_pp = ref.pp()[j] if ref.converged else None
+    values = np.linspace(spec.start, spec.stop, max(int(spec.hb_points), 2))
+    text = (
+        f"harmonic balance: order {spec.hb_order} over {', '.join(hb.names)}, {len(values)} points, stability of "
+        "the averaged linearisation (solid stable, dashed unstable)"
+    )
+    chunk = 10
+    part = None
+    jumps: list = []
+    for a in range(0, len(values), chunk):
+        part = sweep(hb, parameter, values[a : a + chunk], after=part)  # each chunk continues the last
+        jumps += [f["value"] for f in part.folds]
+        rows = []
+        for pt in part.points:
+            sol = pt.solution
+            pp = sol.pp()
+            A = pt.value if parameter == "amplitude" else q.base_amplitude_m
+            stab = averaged_stability(sol) if sol.converged else dict(stable=False, growth_rate_1_s=math.nan)
+            rows.append(
+                dict(
+                    value=float(pt.value),
+                    pp_x_m=pp[0],
+                    pp_y_m=pp[1],
+                    amplitude_ratio=pp[j] / ref_pp if ref_pp else math.nan,
+                    transmissibility=pp[j] / (2 * A) if A > 0 else math.nan,
+                    stable=bool(stab["stable"]),
+                    growth_rate_1_s=float(stab["growth_rate_1_s"]),
+                    converged=bool(sol.converged),
+                )
+            )
+        done = a + chunk >= len(values)
+        yield StudyCurve("response", rows, done, list(jumps), text)
 
 
 def _response_row(value, case, p, variable, axis, ref_pp) -> dict:

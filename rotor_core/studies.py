@@ -234,6 +234,39 @@ def study_cases(quick: bool = False) -> dict:
         for panel, fb in panels
         for c in _both(panel, dict(base_amplitude_m=A, base_frequency_hz=fb), duration_s=dur)
     ]
+    # the same curves by harmonic balance, drawn under the time simulations' points (Figs. 11 and 14)
+    hb_n = 60 if not quick else 12
+    cases["frc"] = [
+        dict(
+            key=f"fig11 A {a:g}",
+            preset=pr,
+            overrides=dict(base_amplitude_m=a, base_frequency_hz=10.0),
+            runner="frc",
+            figure="fig11",
+            group=a,
+            parameter="f_base",
+            start=10.0,
+            stop=300.0,
+            n=hb_n,
+        )
+        for pr in RINGS
+        for a in amps
+    ] + [
+        dict(
+            key=f"fig14 f {fb:g}",
+            preset=pr,
+            overrides=dict(base_amplitude_m=a14[0], base_frequency_hz=fb),
+            runner="frc",
+            figure="fig14",
+            group=fb,
+            parameter="amplitude",
+            start=a14[0],
+            stop=a14[-1],
+            n=10 if not quick else 3,
+        )
+        for pr in RINGS
+        for fb in f14
+    ]
     ramp_s = 20.0 if not quick else 2.0
     alpha = 105.0 if not quick else 2 * math.pi * 20000 / 60 / ramp_s
     runup = dict(speed_rpm=0.0, angular_accel_rad_s2=alpha, final_speed_rpm=20000.0, unbalance_kgm=1e-5)
@@ -269,8 +302,45 @@ def run_chaos_case(payload: dict) -> dict:
     )
 
 
+def run_frc_case(payload: dict) -> dict:
+    """One harmonic-balance curve (natural continuation, order 6) with each point's stability (the averaged
+    linearisation), for the report's overlay."""
+    from .frequency import HarmonicBalance
+    from .frequency.continuation import averaged_stability, sweep
+    from .threads import single_blas_thread
+
+    single_blas_thread()
+    t0 = time.perf_counter()
+    p = RotorParams.preset(payload["preset"], **payload["overrides"])
+    out = {k: payload[k] for k in ("key", "preset", "overrides", "figure", "group", "parameter")}
+    out.update(ring_model=p.ring_model, assumptions=assumption_text(p), method="harmonic balance, order 6")
+    hb = HarmonicBalance(p, order=6)
+    fixed = HarmonicBalance(RotorParams(**dict(p.values(), base_amplitude_m=0.0)), order=6)
+    ref = fixed.solve(fixed.linear_parts())
+    ref_pp = ref.pp()[1] if ref.converged else math.nan
+    curve = sweep(hb, payload["parameter"], np.linspace(payload["start"], payload["stop"], payload["n"]))
+    rows = []
+    for pt in curve.points:
+        pp_y = pt.solution.pp()[1]
+        A = pt.value if payload["parameter"] == "amplitude" else p.base_amplitude_m
+        rows.append(
+            dict(
+                value=float(pt.value),
+                pp_y_m=pp_y,
+                transmissibility_y=pp_y / (2 * A),
+                amplitude_ratio_y=pp_y / ref_pp,
+                stable=bool(averaged_stability(pt.solution)["stable"]),
+                converged=bool(pt.solution.converged),
+            )
+        )
+    out.update(rows=rows, jumps=[f["value"] for f in curve.folds], wall_s=time.perf_counter() - t0)
+    return out
+
+
 def _runner(payload):
     runner = payload.get("runner")
+    if runner == "frc":
+        return run_frc_case(payload)
     if runner == "runup":
         return run_runup_case(payload)
     if runner == "poincare":

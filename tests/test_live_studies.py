@@ -15,6 +15,7 @@ import pytest
 from rotor_core import RotorParams
 from rotor_core.live import StopRun
 from rotor_core.live_studies import (
+    StudyCurve,
     StudyDone,
     StudyPoint,
     StudySpec,
@@ -41,7 +42,9 @@ def test_response_transmissibility_is_one_far_below_resonance_and_linear_in_ampl
     """At 8 Hz (the first mode is near 57 Hz) the rotor follows its foundation: p-p = 2A, transmissibility 1;
     and it stays 1 when A doubles (a base excitation applied as a force, or p-p scaled wrongly, fails this)."""
     p = passive(base_frequency_hz=8.0)
-    events = run(p, StudySpec("response", 1e-4, 2e-4, 2, variable="base_amplitude_m", duration_s=0.5))
+    events = run(
+        p, StudySpec("response", 1e-4, 2e-4, 2, variable="base_amplitude_m", duration_s=0.5, harmonic_balance=False)
+    )
     rows = events[-1].result["rows"]
     assert [r["value"] for r in rows] == [1e-4, 2e-4]
     for r in rows:
@@ -61,6 +64,14 @@ def test_response_points_stream_one_by_one_and_match_the_report_cases():
     events = run(p, spec)
     points = [e for e in events if isinstance(e, StudyPoint)]
     assert [e.done for e in points] == [1, 2, 3] and all(len(e.rows) == 1 for e in points)
+    # the harmonic-balance curve comes first, and agrees with the time simulations where they meet
+    curves = [i for i, e in enumerate(events) if isinstance(e, StudyCurve)]
+    assert curves and max(curves) < events.index(points[0]) and events[max(curves)].done
+    curve = events[-1].result["meta"]["harmonic_balance"]
+    assert len(curve) == spec.hb_points and all(c["converged"] and c["stable"] for c in curve)
+    for r in events[-1].result["rows"]:
+        hb_pp = np.interp(r["value"], [c["value"] for c in curve], [c["pp_y_m"] for c in curve])
+        assert hb_pp == pytest.approx(r["pp_y_m"], rel=0.05)
     rows = events[-1].result["rows"]
     case = run_trace_case(
         dict(
@@ -79,7 +90,7 @@ def test_response_points_stream_one_by_one_and_match_the_report_cases():
 
 def test_response_local_processes_give_the_same_numbers():
     p = passive()
-    spec = StudySpec("response", 80.0, 120.0, 2, duration_s=0.2, max_discard_s=0.5)
+    spec = StudySpec("response", 80.0, 120.0, 2, duration_s=0.2, max_discard_s=0.5, harmonic_balance=False)
     one = run(p, spec, workers=1)[-1].result["rows"]
     two = run(p, spec, workers=2, tick_s=0.05)[-1].result["rows"]
     assert [r["pp_y_m"] for r in one] == [r["pp_y_m"] for r in two]
@@ -92,7 +103,8 @@ def test_response_of_the_paper_ring_reports_growth_as_physics():
         "paper", speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4, rayleigh_xi1=0.02, rayleigh_xi2=0.02
     )
     p.imperfection_m = 1e-8
-    rows = run(p, StudySpec("response", 100.0, 100.0, 1, duration_s=0.5, max_discard_s=2.0))[-1].result["rows"]
+    spec = StudySpec("response", 100.0, 100.0, 1, duration_s=0.5, max_discard_s=2.0, harmonic_balance=False)
+    rows = run(p, spec)[-1].result["rows"]
     r = rows[0]
     assert r["diverged"] and r["status"] != "ok"
     assert r["growth_rate_1_s"] > 0
@@ -220,7 +232,8 @@ def test_a_sweep_over_f_base_needs_a_base_amplitude():
 def test_csv_of_a_response_reads_back(tmp_path):
     import csv
 
-    done = run(passive(base_frequency_hz=8.0), StudySpec("response", 8.0, 8.0, 1, duration_s=0.3))[-1]
+    spec = StudySpec("response", 8.0, 8.0, 1, duration_s=0.3, harmonic_balance=False)
+    done = run(passive(base_frequency_hz=8.0), spec)[-1]
     rows = list(csv.reader(io.StringIO(study_csv(done.result))))
     header, values = rows[1], rows[2]
     assert float(values[header.index("transmissibility")]) == pytest.approx(1.0, abs=0.05)

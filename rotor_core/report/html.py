@@ -111,8 +111,19 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         blocks.append(
             sec.orbit_grid_section("Fig. 10: f_base = f_vc/3, f_vc/2, 2 f_vc, 3 f_vc", "fig10", studies["fig10"])
         )
+    curves = studies.get("frc", [])
     if "fig11" in studies:
-        blocks.append(sec.fig11_section(studies["fig11"]))
+        blocks.append(sec.fig11_section(studies["fig11"], curves))
+        if curves:
+            blocks.append(
+                div(
+                    "<p>"
+                    + html.escape(
+                        sec.frc_agreement(studies["fig11"], curves, "fig11", "base_frequency_hz", "base_amplitude_m")
+                    )
+                    + "</p>"
+                )
+            )
     if "fig12_13" in studies:
         blocks.append(
             sec.orbit_grid_section(
@@ -120,7 +131,17 @@ def studies_report(studies: dict, out_dir: str) -> dict:
             )
         )
     if "fig14" in studies:
-        blocks.append(sec.fig14_section(studies["fig14"]))
+        blocks.append(sec.fig14_section(studies["fig14"], curves))
+        if curves:
+            blocks.append(
+                div(
+                    "<p>"
+                    + html.escape(
+                        sec.frc_agreement(studies["fig14"], curves, "fig14", "base_amplitude_m", "base_frequency_hz")
+                    )
+                    + "</p>"
+                )
+            )
     if "chaos" in studies:
         blocks.append(sec.chaos_section(studies["chaos"]))
     if "stability" in studies:
@@ -231,10 +252,13 @@ def study_report(result: dict, path: str) -> dict:
     )
     blocks = [div(head)]
     if kind == "response":
+        curve = meta.get("harmonic_balance") or []
         figs = sf.response_plots(
             source(**sf.response_columns(rows, meta["variable"])),
             source(**sf.response_diverged_columns(rows, meta["variable"])),
             meta["variable"],
+            hb_src=source(**sf.hb_columns(curve, meta["variable"])) if curve else None,
+            jump_src=source(**sf.jump_columns(meta.get("hb_jumps", []), curve, meta["variable"])) if curve else None,
         )
         blocks.append(layouts.row(*figs))
     elif kind == "campbell":

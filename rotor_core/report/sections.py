@@ -395,7 +395,10 @@ def table1_section(cases):
 
 
 # ---------------------------------------------------------------------------------------------- Figs. 11 and 14
-def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibility_y"):
+def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibility_y", curves=()):
+    """Per ring, the time simulations' points against x_key, one line per group_key value; ``curves``: the
+    harmonic-balance curves of the same groups (``studies.run_frc_case``), drawn wide and pale beneath them,
+    dashed where unstable."""
     plotting, _, _ = _bk()
     figs = []
     y_label = (
@@ -423,6 +426,27 @@ def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibil
                 fig.scatter(
                     bad, [0.0] * len(bad), marker="x", size=8, color=COLORS[i % 8], legend_label=f"{lab}: diverged"
                 )
+        groups = sorted({c["overrides"][group_key] for c in cs})
+        for cv in (c for c in curves if c.get("ring_model") and ring in c.get("ring_model", "")):
+            if cv["group"] not in groups:
+                continue
+            color = COLORS[groups.index(cv["group"]) % 8]
+            rows = sorted(cv["rows"], key=lambda r: r["value"])
+            xs = np.array([r["value"] for r in rows])
+            ys = np.array([r[metric] if r["converged"] else math.nan for r in rows], dtype=float)
+            stable = np.array([r["stable"] for r in rows])
+            for mask, dash, what in ((stable, "solid", "stable"), (~stable, "dashed", "unstable")):
+                if mask.any():
+                    keep = mask | np.r_[False, mask[:-1]]  # join each segment to the point before it
+                    fig.line(
+                        xs,
+                        np.where(keep, ys, np.nan),
+                        color=color,
+                        line_width=4,
+                        alpha=0.35,
+                        line_dash=dash,
+                        legend_label=f"harmonic balance, {what}",
+                    )
         fig.legend.location = "top_right"
         fig.legend.label_text_font_size = "8pt"
         figs.append(fig)
@@ -448,9 +472,12 @@ def _spread_over(cases, ring, group_key):
     return out
 
 
-def fig11_section(cases):
+def fig11_section(cases, curves=()):
     _, _, layouts = _bk()
-    trans = ratio_figures(cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]", "transmissibility vs f_base")
+    curves = [c for c in curves if c.get("figure") == "fig11"]
+    trans = ratio_figures(
+        cases, "base_frequency_hz", "base_amplitude_m", "f_base [Hz]", "transmissibility vs f_base", curves=curves
+    )
     ratio = ratio_figures(
         cases,
         "base_frequency_hz",
@@ -458,6 +485,7 @@ def fig11_section(cases):
         "f_base [Hz]",
         "amplitude ratio vs f_base",
         metric="amplitude_ratio_y",
+        curves=curves,
     )
     texts = []
     for ring in rings_of(cases):
@@ -490,12 +518,21 @@ def fig11_section(cases):
     )
 
 
-def fig14_section(cases):
+def fig14_section(cases, curves=()):
     _, _, layouts = _bk()
+    curves = [c for c in curves if c.get("figure") == "fig14"]
     figs = ratio_figures(
-        cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "amplitude ratio vs A", metric="amplitude_ratio_y"
+        cases,
+        "base_amplitude_m",
+        "base_frequency_hz",
+        "A [m]",
+        "amplitude ratio vs A",
+        metric="amplitude_ratio_y",
+        curves=curves,
     )
-    figs += ratio_figures(cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "transmissibility vs A")
+    figs += ratio_figures(
+        cases, "base_amplitude_m", "base_frequency_hz", "A [m]", "transmissibility vs A", curves=curves
+    )
     texts = []
     for ring in rings_of(cases):
         spread = _spread_over(cases, ring, "base_frequency_hz")
@@ -668,3 +705,26 @@ def chaos_section(cases: list):
 def _ring_name(cases: list, preset: str) -> str:
     c = next(c for c in cases if c["preset"] == preset)
     return f"{c.get('ring_model', preset)} ring ('{preset}')"
+
+
+def frc_agreement(cases: list, curves: list, figure: str, x_key: str, group_key: str) -> str:
+    """How far the harmonic-balance curves lie from the time simulations' bounded points (computed), per ring."""
+    parts = []
+    for ring in rings_of(cases):
+        errs = []
+        for cv in (c for c in curves if c.get("figure") == figure and ring in c.get("ring_model", "")):
+            rows = sorted((r for r in cv["rows"] if r["converged"]), key=lambda r: r["value"])
+            if len(rows) < 2:
+                continue
+            xs = [r["value"] for r in rows]
+            for c in by_ring(cases, ring):
+                o = c["overrides"]
+                if c.get("status") == "ok" and o.get(group_key) == cv["group"] and xs[0] <= o[x_key] <= xs[-1]:
+                    hb = float(np.interp(o[x_key], xs, [r["pp_y_m"] for r in rows]))
+                    errs.append(abs(hb - c["pp_y_m"]) / c["pp_y_m"])
+        if errs:
+            parts.append(
+                f"{ring} ring: harmonic balance within {_pct(float(np.median(errs)))} (median) and "
+                f"{_pct(max(errs))} (worst) of the {len(errs)} bounded time simulations' p-p y"
+            )
+    return "; ".join(parts)

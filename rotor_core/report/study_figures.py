@@ -67,9 +67,43 @@ def _why(r: dict) -> str:
     return f"{r.get('status')}: {r.get('error') or ''}"
 
 
-def response_plots(src, bad_src, variable: str, width=520, height=320, **fig_kw) -> tuple:
+def hb_columns(rows: list, variable: str) -> dict:
+    """The harmonic-balance curve as two lines per quantity, stable and unstable (NaN where the other is; the
+    point where the verdict changes is on both, so the curve is unbroken)."""
+    _, scale = VARIABLE_AXIS[variable]
+    out = dict(value=[], ratio_stable=[], ratio_unstable=[], trans_stable=[], trans_unstable=[])
+    rows = sorted(rows, key=lambda r: r["value"])
+    for i, r in enumerate(rows):
+        before = rows[i - 1]["stable"] if i else r["stable"]
+        on_stable = r["stable"] or before
+        on_unstable = not r["stable"] or not before
+        out["value"].append(r["value"] * scale)
+        for key, name in (("amplitude_ratio", "ratio"), ("transmissibility", "trans")):
+            v = _f(r[key]) if r.get("converged", True) else math.nan
+            out[f"{name}_stable"].append(v if on_stable else math.nan)
+            out[f"{name}_unstable"].append(v if on_unstable else math.nan)
+    return out
+
+
+def jump_columns(values: list, rows: list, variable: str) -> dict:
+    """Where the natural continuation jumped (a fold between two points), at the curve's value there."""
+    _, scale = VARIABLE_AXIS[variable]
+    rows = sorted(rows, key=lambda r: r["value"])
+    xs = [r["value"] for r in rows]
+    out = dict(value=[], ratio=[], trans=[])
+    for v in values:
+        if not xs:
+            break
+        out["value"].append(v * scale)
+        out["ratio"].append(float(np.interp(v, xs, [_f(r["amplitude_ratio"]) for r in rows])))
+        out["trans"].append(float(np.interp(v, xs, [_f(r["transmissibility"]) for r in rows])))
+    return out
+
+
+def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=None, jump_src=None, **fig_kw) -> tuple:
     """(amplitude ratio figure [log], transmissibility figure with the unbounded cases marked at 0); points
-    are tappable (TapTool) so a view can open one."""
+    are tappable (TapTool) so a view can open one. With ``hb_src`` (:func:`hb_columns`) the harmonic-balance
+    curve under the points: solid where stable, dashed where not, jumps (``jump_src``) as diamonds."""
     plotting, models, _ = _bk()
     x_label, _ = VARIABLE_AXIS[variable]
     hover = [("value", "@value{0.[000]}"), ("p-p y", "@pp_y_um{0.[00]} um"), ("p-p x", "@pp_x_um{0.[00]} um")]
@@ -100,6 +134,37 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, **fig_kw)
     bad = trans.scatter("value", "zero", source=bad_src, marker="x", size=12, line_width=2, color=COLORS[1])
     for fig in (ratio, trans):
         fig.add_tools(models.HoverTool(tooltips=hover, renderers=[fig.renderers[1]]))
+    if hb_src is not None:
+        for fig, name in ((ratio, "ratio"), (trans, "trans")):
+            fig.line(
+                "value",
+                f"{name}_stable",
+                source=hb_src,
+                color="black",
+                line_width=1.5,
+                legend_label="harmonic balance, stable",
+            )
+            fig.line(
+                "value",
+                f"{name}_unstable",
+                source=hb_src,
+                color="black",
+                line_width=1.5,
+                line_dash="dashed",
+                legend_label="harmonic balance, unstable",
+            )
+            if jump_src is not None:
+                fig.scatter(
+                    "value",
+                    name,
+                    source=jump_src,
+                    marker="diamond",
+                    size=11,
+                    color=COLORS[3],
+                    legend_label="jump (fold)",
+                )
+            fig.legend.location = "top_right"
+            fig.legend.label_text_font_size = "8pt"
     trans.add_tools(models.HoverTool(tooltips=[("value", "@value"), ("", "@why")], renderers=[bad]))
     return ratio, trans
 

@@ -165,7 +165,8 @@ def test_a_shared_link_opens_the_study_view_and_runs_it(server, browser):
         page.locator(".bk-tab.bk-active", has_text="Campbell").first.wait_for(timeout=60000)
         text = wait_status(page, "campbell", ("done",), 90)
         assert "4 points" in text
-        assert page.evaluate(SOURCE_LEN_JS, "campbell_source") == 4 * 8  # 8 modes at each of the 4 speeds
+        wait_source(page, "campbell_source", 4 * 8, 30)  # 8 modes at each of the 4 speeds
+        assert page.evaluate(SOURCE_LEN_JS, "campbell_source") == 4 * 8
         assert page.locator(".w-campbell-stop input").first.input_value().startswith("9000")
     finally:
         page.close()

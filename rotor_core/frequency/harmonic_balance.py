@@ -1,0 +1,369 @@
+"""Multi-frequency harmonic balance of the coupled model, condensed onto its nonlinear link coordinates.
+
+The equations of motion are ``M x'' + (C + Omega G) x' + K x = F(t) + S^T g(S x, t)``: everything linear
+(shaft, rings, including the skew ring's circulatory stiffness and the hysteretic ring's massless internal
+nodes, supports, bearing damping) is in M, C, G, K; the nonlinear links g (the Hertzian bearings with their
+clearance and varying compliance, or any other law) act on the link coordinates u = S x. At a harmonic of
+frequency w the linear part is exact: ``X = D(w)^-1 (F + S^T G)`` with ``D(w) = K - w^2 M + i w (C + Omega
+G)``, so ``U = U_lin + R G`` with ``R = S D^-1 S^T`` (a few-by-few matrix per harmonic) and ``U_lin = S D^-1 F``.
+The unknowns are the harmonics of u alone (4 coordinates for the two bearings); the link force's harmonics G
+come from the alternating frequency-time scheme: u on the torus grid (:class:`~.lattice.Lattice`), the
+compiled link law evaluated at each grid point (the same law the time integrator calls), and the projection
+back. Newton on ``r(U) = U - U_lin - R G(U)`` with the exact Jacobian (the law's tangent through the same
+transforms).
+
+The torus angles: theta_base = 2 pi f_base t (the foundation moves as A sin(theta_base)), theta_vc = 2 pi
+f_vc t (the cage has turned by theta_vc / N_balls from its initial angle), theta_rot = 2 pi f_rot t (the
+unbalance), each present only when its excitation is. A link law sees the shaft angle theta_vc / B_N (it
+depends on the cage position only); its time argument is 0 (the laws here do not use it).
+
+Complex convention: a real coordinate ``a cos(w t) + b sin(w t)`` is ``Re(Z e^{i w t})`` with Z = a - i b.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from ..params import RotorParams
+from .lattice import Lattice
+
+
+@dataclass
+class LinearParts:
+    """The linear model at one operating point, per harmonic: how the links' forces and the loads move the
+    link coordinates, and (for reconstruction) every DOF."""
+
+    omegas: np.ndarray  # (n_h,) harmonic angular frequencies [rad/s]
+    R: np.ndarray  # (n_h, n_u, n_u) complex: link coordinates per unit link force
+    U_lin: np.ndarray  # (n_h, n_u) complex: link coordinates from the loads alone
+    X_F: np.ndarray  # (n_h, n_dof) complex: every DOF from the loads alone
+    X_S: np.ndarray  # (n_h, n_dof, n_u) complex: every DOF per unit link force
+    L: np.ndarray  # (n_u n_c, n_u n_c) real: R acting on real coefficients
+    c_lin: np.ndarray  # (n_u n_c,) real: U_lin as real coefficients
+
+
+class HarmonicBalance:
+    """The model ``p`` in the frequency domain at its operating point (speed, base excitation, unbalance).
+
+    ``order``: the lattice truncation |k|_1 <= order over the frequencies present (f_base when A > 0, f_vc
+    always, f_rot when there is unbalance). ``points``: torus grid points per dimension.
+    """
+
+    def __init__(self, p: RotorParams, order: int = 6, points: int | None = None, system=None) -> None:
+        from ..assembly import build_system
+        from ..elements.protocol import stacked_data
+
+        self.p = p
+        self.system = s = system or build_system(p)
+        self.names = ["f_base"] if p.base_amplitude_m > 0 else []
+        self.names.append("f_vc")
+        if p.unbalance_kgm > 0:
+            self.names.append("f_rot")
+        self.lattice = Lattice(len(self.names), order, points)
+        self.S = s.selection
+        self.n_u = self.S.shape[0]
+        self.gamma = self.lattice.basis()
+        self.proj = self.lattice.projection()
+        angles = self.lattice.grid()
+        vc = angles[:, self.names.index("f_vc")]
+        self.shaft_angles = vc / p.b_n_used  # the cage, which the bearing law reads, is at theta_vc / N_balls
+        self.groups = s.links.compiled_groups()
+        self.law_data = [stacked_data([g]) for g in self.groups]
+        # the DOF matrices as bands (they are banded in the chain's DOF order)
+        self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + self.S.T @ self.S)
+        # Without its bearings the shaft floats (K is singular at the mean harmonic): a reference stiffness
+        # k_ref on the link coordinates goes into D and comes back out of the link force, g~ = g + k_ref u,
+        # an exact rewriting. k_ref: the stiffest direction of the links' tangent at static equilibrium,
+        # averaged over their period (the clearance-closed bearing stiffness of modal.closed_clearance_modes).
+        from ..statics import static_equilibrium
+
+        has_shaft = any(n.startswith("shaft[") for n in s.dofs.names)
+        self.static = static_equilibrium(s) if has_shaft else None  # (a bare test system: start from rest)
+        self.r_static = self.S @ self.static.displacement if has_shaft else np.zeros(self.n_u)
+        T = s.links.tangent(self.r_static, 0.0, 0.0, averaged=True)
+        k = float(np.max(np.linalg.eigvalsh(0.5 * (T + T.T)))) if T.size else 0.0
+        self.k_ref = max(k, 1.0) * np.eye(self.n_u)
+        self.K_ref = s.stiffness + self.S.T @ self.k_ref @ self.S
+
+    # ------------------------------------------------------------------ the operating point
+    def base_hz(self, f_base_hz: float | None = None, speed_rpm: float | None = None) -> np.ndarray:
+        p = self.p
+        f_rot = (p.speed_rpm if speed_rpm is None else speed_rpm) / 60.0
+        freq = {"f_base": p.base_frequency_hz if f_base_hz is None else f_base_hz, "f_vc": p.b_n_used * f_rot}
+        freq["f_rot"] = f_rot
+        return np.array([freq[n] for n in self.names])
+
+    def linear_parts(
+        self, f_base_hz: float | None = None, amplitude_m: float | None = None, speed_rpm: float | None = None
+    ) -> LinearParts:
+        """D(w)^-1 applied to the loads and to S^T at every harmonic (banded complex solves)."""
+        s, p = self.system, self.p
+        base = self.base_hz(f_base_hz, speed_rpm)
+        omegas = 2 * np.pi * self.lattice.frequencies(base)
+        spin = 2 * np.pi * (p.speed_rpm if speed_rpm is None else speed_rpm) / 60.0
+        A = p.base_amplitude_m if amplitude_m is None else amplitude_m
+        loads = self._loads(base, A, spin)
+        n, n_u, n_h = s.n_dof, self.n_u, self.lattice.n_harmonics
+        X_F = np.empty((n_h, n), complex)
+        X_S = np.empty((n_h, n, n_u), complex)
+        rhs = np.hstack([np.zeros((n, 1)), self.S.T]).astype(complex)
+        CG = s.damping + spin * s.gyroscopic
+        for h, w in enumerate(omegas):
+            D = self.K_ref - w * w * s.mass + 1j * w * CG
+            rhs[:, 0] = loads[h]
+            sol = scipy.linalg.solve_banded((self._bw, self._bw), _bands(D, self._bw), rhs, check_finite=False)
+            X_F[h], X_S[h] = sol[:, 0], sol[:, 1:]
+        R = np.einsum("ui,hij->huj", self.S, X_S)
+        U_lin = X_F @ self.S.T
+        return LinearParts(omegas, R, U_lin, X_F, X_S, self._real_operator(R), self._real_vector(U_lin))
+
+    def _loads(self, base: np.ndarray, A: float, spin: float) -> np.ndarray:
+        """(n_h, n_dof) complex load amplitudes: gravity at the mean, the foundation forcing k y_s + c y_s' at
+        f_base (y_s = A sin), the unbalance at f_rot."""
+        s = self.system
+        ks = self.lattice.ks
+        out = np.zeros((len(ks), s.n_dof), complex)
+        out[0] = s.gravity_load
+        if "f_base" in self.names and A > 0:
+            from ..excitation import BaseExcitation
+
+            h = _unit(ks, self.names.index("f_base"))
+            motion = BaseExcitation(A, float(base[self.names.index("f_base")]), self.p.base_direction)
+            for support in s.supports:
+                for name, sin_c, cos_c in support.base_load(motion):  # k y_s + c y_s' for y_s = A sin
+                    out[h, s.dofs.index(name)] += cos_c - 1j * sin_c
+        if "f_rot" in self.names:
+            h = _unit(ks, self.names.index("f_rot"))
+            ix, iy = s.unbalance_dofs()
+            u = s.unbalance_kgm * spin * spin
+            out[h, ix] += u  # U w^2 cos(theta)
+            out[h, iy] += -1j * u  # U w^2 sin(theta)
+        return out
+
+    # ------------------------------------------------------------------ real coefficients
+    def _real_vector(self, Z: np.ndarray) -> np.ndarray:
+        """(n_h, n_u) complex -> (n_u, n_c) real [a_0, a_k..., b_k...] flattened coordinate by coordinate."""
+        a = Z.real
+        b = -Z.imag[1:]
+        return np.concatenate([a, b], axis=0).T.reshape(-1)
+
+    def _complex(self, c: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`_real_vector`: (n_h, n_u) complex."""
+        n_h = self.lattice.n_harmonics
+        C = c.reshape(self.n_u, -1).T
+        Z = C[:n_h].astype(complex)
+        Z[1:] -= 1j * C[n_h:]
+        return Z
+
+    def _real_operator(self, R: np.ndarray) -> np.ndarray:
+        """The real matrix of Z -> R Z on coefficient vectors (coordinate-major layout)."""
+        n_h, n_u = self.lattice.n_harmonics, self.n_u
+        n_c = self.lattice.n_coefficients
+        L = np.zeros((n_u, n_c, n_u, n_c))
+        idx_a = np.arange(n_h)
+        idx_b = np.concatenate([[-1], n_h + np.arange(n_h - 1)])  # b_k's position (none for the mean)
+        for h in range(n_h):
+            al, be = R[h].real, R[h].imag
+            ia = idx_a[h]
+            L[:, ia, :, ia] = al
+            if h > 0:
+                ib = idx_b[h]
+                # (al + i be)(a - i b) = (al a + be b) - i (al b - be a)
+                L[:, ia, :, ib] = be
+                L[:, ib, :, ia] = -be
+                L[:, ib, :, ib] = al
+        return L.reshape(n_u * n_c, n_u * n_c)
+
+    # ------------------------------------------------------------------ the nonlinear part
+    def link_forces(self, c: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """Harmonics of g(u) (real coefficients) and, if asked, their derivative by the coefficients of u."""
+        n_u, n_c = self.n_u, self.lattice.n_coefficients
+        u = self.gamma @ c.reshape(n_u, n_c).T  # (grid, n_u)
+        g, dg = _grid_forces(self.groups, self.law_data, u, self.shaft_angles, n_u)
+        g += u @ self.k_ref.T  # g~ = g + k_ref u (k_ref is in D)
+        dg += self.k_ref[None, :, :]
+        G = (self.proj @ g).T.reshape(-1)
+        if not jacobian:
+            return G, None
+        J = np.empty((n_u, n_c, n_u, n_c))
+        for i in range(n_u):
+            for j in range(n_u):
+                if np.any(dg[:, i, j]):
+                    J[i, :, j, :] = self.proj @ (dg[:, i, j][:, None] * self.gamma)
+                else:
+                    J[i, :, j, :] = 0.0
+        return G, J.reshape(n_u * n_c, n_u * n_c)
+
+    def residual(self, c: np.ndarray, lin: LinearParts, jacobian: bool = True):
+        """r = c - c_lin - L G(c) and dr/dc."""
+        G, dG = self.link_forces(c, jacobian)
+        r = c - lin.c_lin - lin.L @ G
+        if not jacobian:
+            return r, None
+        return r, np.eye(len(c)) - lin.L @ dG
+
+    def linear_guess(self, lin: LinearParts) -> np.ndarray:
+        """A start: the static link coordinates at the mean, elsewhere the loads' response with the links
+        replaced by their tangent at static equilibrium averaged over a ball pass (g~ ~ (k_ref - T) u)."""
+        r0 = self.r_static
+        T = self.system.links.tangent(r0, 0.0, 0.0, averaged=True)  # -dg/dr
+        Z = np.empty((self.lattice.n_harmonics, self.n_u), complex)
+        eye = np.eye(self.n_u)
+        for h in range(1, self.lattice.n_harmonics):
+            Z[h] = np.linalg.solve(eye - lin.R[h] @ (self.k_ref - T), lin.U_lin[h])
+        Z[0] = r0
+        return self._real_vector(Z)
+
+    def solve(
+        self, lin: LinearParts, guess: np.ndarray | None = None, tol: float = 1e-10, max_iter: int = 40
+    ) -> HBSolution:
+        """Newton from ``guess`` (default :meth:`linear_guess`); converged when the step is below ``tol`` times
+        the clearance and the residual too."""
+        c = self.linear_guess(lin) if guess is None else guess.copy()
+        # lengths relative to the clearance, or to the response itself when it is larger (or there is none)
+        scale = max(self.system.clearance_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
+        for it in range(1, max_iter + 1):
+            r, J = self.residual(c, lin)
+            step = np.linalg.solve(J, -r)
+            c += _damped(step, scale)
+            if np.max(np.abs(step)) < tol * scale:
+                r, _ = self.residual(c, lin, jacobian=False)
+                return HBSolution(self, lin, c, True, it, float(np.max(np.abs(r))) / scale)
+        r, _ = self.residual(c, lin, jacobian=False)
+        return HBSolution(self, lin, c, False, max_iter, float(np.max(np.abs(r))) / scale)
+
+
+@dataclass
+class HBSolution:
+    hb: HarmonicBalance
+    lin: LinearParts
+    c: np.ndarray  # real coefficients of the link coordinates
+    converged: bool
+    iterations: int
+    residual: float  # max |r| over the length scale (the clearance, or the linear response if larger)
+
+    def link_harmonics(self) -> np.ndarray:
+        """(n_h, n_u) complex."""
+        return self.hb._complex(self.c)
+
+    def dof_harmonics(self) -> np.ndarray:
+        """(n_h, n_dof) complex amplitudes of every DOF: X_F + X_S G."""
+        G, _ = self.hb.link_forces(self.c, jacobian=False)
+        Gz = self.hb._complex(G)
+        return self.lin.X_F + np.einsum("hnu,hu->hn", self.lin.X_S, Gz)
+
+    def signals(self, names: list[str], t: np.ndarray) -> np.ndarray:
+        """(len(t), len(names)) the named DOFs along the time trajectory theta_j = 2 pi f_j t."""
+        idx = self.hb.system.dofs.indices(names)
+        Z = self.dof_harmonics()[:, idx]
+        phase = np.outer(t, self.lin.omegas)
+        return np.cos(phase) @ Z.real - np.sin(phase) @ Z.imag
+
+    def pp(self, node: int | None = None, window_s: float = 1.0, samples_per_s: float = 20000.0) -> tuple:
+        """Peak-to-peak (x, y) [m] of a shaft node (default midspan) over ``window_s`` of the trajectory."""
+        p = self.hb.p
+        j = p.middle_node if node is None else node
+        t = np.arange(int(window_s * samples_per_s)) / samples_per_s
+        xy = self.signals([f"shaft[{j}].x", f"shaft[{j}].y"], t)
+        return float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1]))
+
+    def tones(self, node: int | None = None, min_amplitude_m: float = 1e-9) -> list[dict]:
+        """The harmonics of a shaft node, strongest first: each (k, frequency [Hz], amplitude in x and y [m])."""
+        p = self.hb.p
+        j = p.middle_node if node is None else node
+        idx = self.hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"])
+        Z = self.dof_harmonics()[:, idx]
+        freqs = self.lin.omegas / (2 * np.pi)
+        out = []
+        for h in range(1, len(freqs)):
+            ax, ay = np.abs(Z[h])
+            if max(ax, ay) >= min_amplitude_m:
+                k = self.hb.lattice.ks[h]
+                out.append(
+                    dict(
+                        k=dict(zip(self.hb.names, (int(v) for v in k))),
+                        freq_hz=float(abs(freqs[h])),
+                        amplitude_x_m=float(ax),
+                        amplitude_y_m=float(ay),
+                    )
+                )
+        return sorted(out, key=lambda d: -max(d["amplitude_x_m"], d["amplitude_y_m"]))
+
+
+# ---------------------------------------------------------------------------------------------- helpers
+def _unit(ks: np.ndarray, j: int) -> int:
+    e = np.zeros(ks.shape[1], int)
+    e[j] = 1
+    return int(np.flatnonzero((ks == e).all(axis=1))[0])
+
+
+def _half_bandwidth(A: np.ndarray) -> int:
+    i, j = np.nonzero(A)
+    return int(np.max(np.abs(i - j))) if len(i) else 0
+
+
+def _bands(A: np.ndarray, bw: int) -> np.ndarray:
+    """A in LAPACK's banded storage (solve_banded's ab) with bw sub- and super-diagonals."""
+    n = A.shape[0]
+    ab = np.zeros((2 * bw + 1, n), dtype=A.dtype)
+    for d in range(-bw, bw + 1):
+        diag = np.diagonal(A, d)
+        if d >= 0:
+            ab[bw - d, d:] = diag
+        else:
+            ab[bw - d, : n + d] = diag
+    return ab
+
+
+def _damped(step: np.ndarray, scale: float) -> np.ndarray:
+    """Newton steps longer than a clearance are cut to one (the contact law is stiff beyond it)."""
+    big = np.max(np.abs(step))
+    return step if big <= scale else step * (scale / big)
+
+
+def _grid_forces(groups, law_data, u: np.ndarray, shaft_angles: np.ndarray, n_u: int):
+    """g(u) and dg/du at every grid point, by each group's compiled law."""
+    m = len(u)
+    g = np.zeros((m, n_u))
+    dg = np.zeros((m, n_u, n_u))
+    start = 0
+    for law, (params, work) in zip(groups, law_data):
+        n = law.instances * law.coords
+        _evaluate(
+            law.prepare,
+            law.force,
+            np.ascontiguousarray(u[:, start : start + n]),
+            shaft_angles,
+            params,
+            work,
+            g[:, start : start + n],
+            dg[:, start : start + n, start : start + n],
+        )
+        start += n
+    return g, dg
+
+
+def _evaluate(prepare, force, u, shaft_angles, params, work, g, dg) -> None:
+    _evaluate_jit(prepare, force, u, shaft_angles, params, work, g, dg)
+
+
+try:
+    from numba import njit
+
+    @njit
+    def _evaluate_jit(prepare, force, u, shaft_angles, params, work, g, dg) -> None:
+        n = u.shape[1]
+        gi = np.zeros(n)
+        dgi = np.zeros((n, n))
+        for m in range(u.shape[0]):
+            prepare(0.0, shaft_angles[m], params, work)
+            gi[:] = 0.0
+            dgi[:, :] = 0.0
+            force(u[m], params, work, gi, dgi)
+            g[m, :] = gi
+            dg[m, :, :] = dgi
+except ImportError:  # pragma: no cover  (numba is a dependency)
+    raise

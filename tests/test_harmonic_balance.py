@@ -1,0 +1,222 @@
+"""Multi-frequency harmonic balance (rotor_core.frequency): the lattice, the exact linear condensation against the
+closed-form frequency response, the clearance/Hertz case against time integration, stability against Newmark
+runs started from the solution, continuation through folds, and the frc command.
+
+Operating point everywhere: 4200 rpm, A = 0.2 mm along y, imperfection as the preset's (the harmonic balance
+has none), Rayleigh 1% unless set."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from rotor_core import RotorParams
+from rotor_core.elements.cubic_spring import CubicSpring
+from rotor_core.elements.protocol import LinkSet
+from rotor_core.frequency import HarmonicBalance, Lattice
+from rotor_core.frequency.check import newmark_from
+from rotor_core.frequency.continuation import averaged_stability, continuation, sweep
+
+OP = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
+
+
+def with_springs(p: RotorParams, k1: float, k3: float, order: int = 4) -> HarmonicBalance:
+    """The model with its bearings replaced by springs g = -(k1 u + k3 u^3) on the same link coordinates."""
+    hb = HarmonicBalance(p, order=order)
+    coords = [c for lk in hb.system.links.links for c in lk.coordinates()]
+    spring = CubicSpring([a for a, _ in coords], [b for _, b in coords], k1, k3)
+    return HarmonicBalance(p, order=order, system=dataclasses.replace(hb.system, links=LinkSet([spring])))
+
+
+def test_lattice_projection_inverts_the_basis_and_counts_combination_tones():
+    lat = Lattice(2, 5)
+    assert lat.n_harmonics == 1 + (2 * 5 * 5 + 2 * 5) // 2  # half of the |k|_1 <= 5 diamond, plus the mean
+    np.testing.assert_allclose(lat.projection() @ lat.basis(), np.eye(lat.n_coefficients), atol=1e-12)
+    f = lat.frequencies([100.0, 224.0])
+    assert 24.0 in np.abs(f) and 76.0 in np.abs(f) and 124.0 in np.abs(f)  # the paper's Table 1 tones
+
+
+@pytest.mark.parametrize("preset", ["paper", "passive", "viscous"])
+def test_linear_links_give_the_closed_form_frequency_response(preset):
+    """With linear links (g = -k u) the condensed harmonic balance must give X = (D(w) + k S^T S)^-1 F at every
+    harmonic, for the skew ring's non-symmetric stiffness and the hysteretic ring's massless nodes too. A sign
+    error in the link force, a wrong complex convention or a projection scaled wrongly fails this."""
+    p = RotorParams.preset(preset, **OP)
+    k1 = 2e8
+    hb = with_springs(p, k1, 0.0)
+    lin = hb.linear_parts()
+    sol = hb.solve(lin, guess=np.zeros(hb.n_u * hb.lattice.n_coefficients))
+    assert sol.converged
+    s = hb.system
+    S = s.selection
+    X = sol.dof_harmonics()
+    loads = hb._loads(hb.base_hz(), p.base_amplitude_m, p.omega_rad_s)
+    for h, w in enumerate(lin.omegas):
+        D = s.stiffness + k1 * S.T @ S - w * w * s.mass + 1j * w * (s.damping + p.omega_rad_s * s.gyroscopic)
+        exact = np.linalg.solve(D, loads[h])
+        scale = max(np.max(np.abs(exact)), 1e-30)
+        assert np.max(np.abs(X[h] - exact)) <= 1e-9 * scale + 1e-18, (h, hb.lattice.ks[h])
+    # the response at f_base is the large one; at the mean, the static sag on the springs
+    assert np.max(np.abs(X[hb.lattice.ks.tolist().index([1, 0])])) > 1e-5
+
+
+def test_clearance_case_matches_time_integration():
+    """The Hertzian bearings with clearance and VC, the hysteretic ring, at f_base = 100 Hz: the midspan p-p in
+    y and the 100 Hz line within 2% of the Newmark run's settled steady state; order 8 moves p-p by < 0.5%."""
+    from rotor_core import Simulation
+    from rotor_core.analysis import steady_state
+
+    p = RotorParams.preset("passive", **OP)
+    sol6 = HarmonicBalance(p, order=6).solve(HarmonicBalance(p, order=6).linear_parts())
+    hb8 = HarmonicBalance(p, order=8)
+    sol8 = hb8.solve(hb8.linear_parts())
+    assert sol6.converged and sol8.converged and sol6.residual < 1e-9
+    r = Simulation(p).run(duration_s=1.0)
+    st = steady_state(r)
+    assert st.settled
+    pp6, pp8 = sol6.pp()[1], sol8.pp()[1]
+    assert pp6 == pytest.approx(st.pp_y_m, rel=0.02)
+    assert abs(pp8 - pp6) / pp6 < 0.005
+    line = next(t for t in sol6.tones() if t["k"] == {"f_base": 1, "f_vc": 0})
+    assert line["freq_hz"] == pytest.approx(100.0)
+    assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 100.0), rel=0.02)
+
+
+def test_a_stable_solution_stays_when_newmark_starts_from_it():
+    p = RotorParams.preset("passive", **OP)
+    hb = HarmonicBalance(p, order=6)
+    sol = hb.solve(hb.linear_parts())
+    assert averaged_stability(sol)["stable"]
+    run = newmark_from(sol, duration_s=0.4)
+    assert run["bounded"] and run["final_deviation_ratio"] < 0.05
+
+
+def test_skew_ring_solution_is_unstable_and_newmark_leaves_it_at_a_predicted_rate():
+    """The paper's skew ring at 80 Hz, Rayleigh 1%: a steady solution exists in the frequency domain, but the
+    ring feeds backward whirl: the averaged linearisation about it has the two growing backward modes of the
+    closed-clearance prediction (71 Hz at 11.8 1/s, 122 Hz at 32.0 1/s; MODEL-NOTES, docs/model.md), and a
+    Newmark run started on it leaves it at one of their rates. A passive ring law, or a stability test that
+    ignored the orbit, fails this."""
+    p = RotorParams.preset("paper", **dict(OP, base_frequency_hz=80.0))
+    hb = HarmonicBalance(p, order=6)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    stab = averaged_stability(sol)
+    assert not stab["stable"] and all(u["whirl"] == "backward" for u in stab["unstable"])
+    rates = {round(u["freq_hz"] / 10) * 10: u["growth_rate_1_s"] for u in stab["unstable"]}
+    assert rates.get(70) == pytest.approx(11.8, rel=0.25) and rates.get(120) == pytest.approx(32.0, rel=0.25)
+    run = newmark_from(sol, duration_s=0.6)
+    assert run["growth_rate_1_s"] is not None
+    assert any(abs(run["growth_rate_1_s"] - r) < 0.3 * r for r in rates.values()), (run["growth_rate_1_s"], rates)
+
+
+def duffing(m=1.0, k=1e6, zeta=0.01, k3=2.7e10, A=1e-4) -> tuple[HarmonicBalance, dict]:
+    """A mass on a spring and damper to a foundation that moves A sin(w t), with a hardening cubic spring:
+    m x'' + c x' + k x + k3 x^3 = k y + c y' (a support element and a cubic link, no rotor)."""
+    from rotor_core.assembly import CoupledSystem, DofMap
+    from rotor_core.elements.support import Support
+    from rotor_core.excitation import BaseExcitation, SpeedProfile
+
+    c = 2 * zeta * np.sqrt(k * m)
+    sup = Support(m, np.array([k, k]), np.array([c, c]), side="left")
+    dofs = DofMap(sup.bodies())
+    M, C, G, K, _ = dofs.scatter(sup.blocks())
+    link = CubicSpring(["support_left.y"], [None], 0.0, k3)
+    p = RotorParams.preset("passive", base_amplitude_m=A, base_frequency_hz=120.0, base_direction="y")
+    system = CoupledSystem(
+        dofs,
+        M,
+        C,
+        G,
+        K,
+        np.zeros(2),
+        dofs.selection(link.coordinates()),
+        LinkSet([link]),
+        [sup],
+        BaseExcitation(A, 120.0, "y"),
+        SpeedProfile(p.omega_rad_s),
+        0.0,
+        0,
+    )
+    return HarmonicBalance(p, order=5, system=system), dict(m=m, k=k, c=c, k3=k3, A=A)
+
+
+def test_continuation_goes_round_the_duffing_folds_on_its_backbone():
+    """A hardening Duffing oscillator under base excitation: the curve bends over, the arclength continuation
+    walks back between its two folds, the resonance peak sits on the backbone w^2 = w0^2 + 3/4 (k3/m) a^2 at
+    the amplitude energy balance gives, a = F0 / (c w) with F0 = A sqrt(k^2 + (c w)^2), and sweeping up and
+    down lands on different branches between the folds (the jump)."""
+    hb, d = duffing()
+    curve = continuation(hb, "f_base", 120.0, 260.0, max_step=1 / 80, max_points=800)
+    assert not curve.stopped and len(curve.folds) == 2
+    values = np.array([pt.value for pt in curve.points])
+    assert np.any(np.diff(values) < 0) and values[-1] >= 260.0 - 1e-9
+    h1 = hb.lattice.ks.tolist().index([1, 0])
+    amp = np.array([abs(pt.solution.link_harmonics()[h1, 0]) for pt in curve.points])
+    i = int(np.argmax(amp))
+    w, a = 2 * np.pi * values[i], amp[i]
+    backbone = np.sqrt(d["k"] / d["m"] + 0.75 * d["k3"] / d["m"] * a**2)
+    assert w == pytest.approx(backbone, rel=0.005)
+    assert a == pytest.approx(d["A"] * np.hypot(d["k"], d["c"] * w) / (d["c"] * w), rel=0.02)
+    upper, lower = max(f["value"] for f in curve.folds), min(f["value"] for f in curve.folds)
+    assert upper == pytest.approx(values[i], rel=0.005) and lower < upper
+    mid = 0.5 * (upper + lower)
+    up = sweep(hb, "f_base", np.linspace(120.0, mid, 60)).points[-1].solution
+    down = sweep(hb, "f_base", np.linspace(260.0, mid, 80)).points[-1].solution
+    a_up, a_down = abs(up.link_harmonics()[h1, 0]), abs(down.link_harmonics()[h1, 0])
+    assert a_up > 2 * a_down  # the upper branch from below, the lower from above
+
+
+def test_frc_command_prints_the_curve(capsys):
+    from rotor_core.cli import main
+
+    rc = main(["frc", "--preset", "passive", "--amplitude", "2e-4", "--f-base", "95:105:3", "--json", "--no-progress"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_points"] == 3 and out["harmonics"]["frequencies"] == ["f_base", "f_vc"]
+    pt = out["points"][1]
+    assert set(pt) >= {"base_frequency_hz", "pp_x_m", "pp_y_m", "amplitude_ratio", "transmissibility", "stable"}
+    assert pt["transmissibility"] == pytest.approx(pt["pp_y_m"] / 4e-4)
+    assert out["assumptions"]["ring_model"] == "hysteretic" and out["folds"] == []
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--f-base", "10"], "--f-base: expected A:B"),
+        (["--f-base", "300:10"], "need 0 < A < B"),
+        (["--f-base", "10:300:1"], "N=1"),
+        (["--f-base", "10:nan"], "need 0 < A < B"),
+        (["--f-base", "10:300", "--harmonics", "0"], "--harmonics"),
+        (["--f-base", "10:300", "--amplitude", "0"], "--amplitude: must be > 0"),
+        (["--speed-range", "100:2000", "--amplitude", "0"], "--unbalance"),
+        (["--f-base", "10:300", "--node", "99"], "--node"),
+    ],
+)
+def test_frc_bad_input_is_refused_in_one_line(argv, words, capsys):
+    from rotor_core.cli import main
+
+    base = ["frc", "--preset", "passive"] + ([] if "--amplitude" in argv else ["--amplitude", "2e-4"])
+    assert main(base + argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and "\n" not in err
+
+
+def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):
+    """reproduce's Figs. 11 and 14 carry the harmonic-balance curves (per ring and amplitude or f_base) and say,
+    computed, how far they lie from the bounded time simulations."""
+    from rotor_core.report import studies_report
+    from rotor_core.report.sections import frc_agreement
+    from rotor_core.studies import run_studies
+
+    out = run_studies(quick=True, workers=2, only=["fig14", "frc"])
+    curves = [c for c in out["frc"] if c["figure"] == "fig14"]
+    assert {c["ring_model"] for c in curves} == {"skew", "hysteretic"}
+    assert all(r["converged"] for c in curves for r in c["rows"])
+    text = frc_agreement(out["fig14"], out["frc"], "fig14", "base_amplitude_m", "base_frequency_hz")
+    assert "hysteretic ring: harmonic balance within" in text
+    html = open(studies_report(out, str(tmp_path))["html"]).read()
+    assert "harmonic balance, stable" in html
