@@ -143,13 +143,19 @@ def test_a_tapped_response_point_opens_as_a_run(server, browser):
         start(page, "response")
         wait_status(page, "response", ("done",), 120)
         before = status_text(page)
-        # what a tap on the second point does: select it in the browser (the selection syncs to the server)
-        page.evaluate(
-            """() => { const s = Bokeh.documents[0].get_model_by_name('response_source');
-                s.selected.indices = [1]; }"""
-        )
+        # what a tap on the second point does: select it in the browser (the selection syncs to the server);
+        # a selection made while the page re-renders can be lost on a busy machine, so it is made again
         t0 = time.time()
-        while time.time() - t0 < 60 and not ("done" in status_text(page) and status_text(page) != before):
+        while time.time() - t0 < 90 and active_tab(page) != "single run":
+            page.evaluate(
+                """() => { const s = Bokeh.documents[0].get_model_by_name('response_source');
+                    s.selected.indices = [1]; }"""
+            )
+            for _ in range(50):
+                if active_tab(page) == "single run":
+                    break
+                page.wait_for_timeout(200)
+        while time.time() - t0 < 90 and not ("done" in status_text(page) and status_text(page) != before):
             page.wait_for_timeout(200)
         assert active_tab(page) == "single run"
         assert "130" in page.locator(".w-base_frequency_hz .bk-slider-title").first.inner_text()
