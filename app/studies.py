@@ -151,8 +151,8 @@ class StudyStore(param.Parameterized):
             variable = self.meta.get("variable", "base_frequency_hz")
             self.hb_src.data = sf.hb_columns(self.curve_rows, variable)
             self.jump_src.data = sf.jump_columns(e.jumps, self.curve_rows, variable)
-            what = "done" if e.done else f"{len(self.curve_rows)} points"
-            self.status = f"study {self.job}: {e.text}: {what}; then the time simulations"
+            what = "complete" if e.done else "so far"
+            self.status = f"study {self.job}: {e.text}: {len(self.curve_rows)} points {what}; time simulations next"
         elif isinstance(e, StudyTick):
             self.status = f"study {self.job}: {e.done} of {e.total} done, waiting for cases running elsewhere"
         elif isinstance(e, StudyDone):

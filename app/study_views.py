@@ -158,7 +158,7 @@ class StudyView(pn.viewable.Viewer):
 
     def _tapped(self, src, column: str = "si_value"):
         def cb(attr, old, new) -> None:
-            if new:
+            if new and new[0] < len(src.data[column]):
                 value = src.data[column][new[0]]
                 src.selected.indices = []
                 self.session.open_point(self.kind, value)

@@ -44,7 +44,7 @@ def main() -> int:
                 while page.evaluate(SOURCE_LEN_JS, source) < 1:
                     page.wait_for_timeout(50)
                 first = time.time() - t0
-                while "done" not in study_status(page, kind) and time.time() - t0 < 600:
+                while ": done," not in study_status(page, kind) and time.time() - t0 < 600:
                     page.wait_for_timeout(200)
                 print(
                     f"{tab}: Start to first point {first:.1f} s, to done {time.time() - t0:.1f} s "

@@ -161,7 +161,7 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=No
                     marker="diamond",
                     size=11,
                     color=COLORS[3],
-                    legend_label="jump (fold)",
+                    legend_label="jump (a fold, or a coarse grid)",
                 )
             fig.legend.location = "top_right"
             fig.legend.label_text_font_size = "8pt"

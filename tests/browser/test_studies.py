@@ -126,7 +126,7 @@ def test_bifurcation_view_tells_periodic_from_quasi_periodic(server, browser):
         open_view(page, "bifurcation")
         set_inputs(page, "bifurcation", dict(start=112, stop=138.44, n=2, duration_s=1))
         start(page, "bifurcation")
-        wait_status(page, "bifurcation", ("done",), 180)
+        wait_status(page, "bifurcation", (": done,",), 180)
         summary = page.locator(".w-bifurcation-summary p").first.inner_text()
         assert "112 Hz: periodic, period 1" in summary, summary
         assert "138.4 Hz: quasi-periodic" in summary, summary
@@ -141,7 +141,7 @@ def test_a_tapped_response_point_opens_as_a_run(server, browser):
         open_view(page, "frequency response")
         set_inputs(page, "response", dict(start=90, stop=130, n=2, duration_s=0.2))
         start(page, "response")
-        wait_status(page, "response", ("done",), 120)
+        wait_status(page, "response", (": done,",), 120)
         before = status_text(page)
         # what a tap on the second point does: select it in the browser (the selection syncs to the server);
         # a selection made while the page re-renders can be lost on a busy machine, so it is made again
@@ -169,7 +169,7 @@ def test_a_shared_link_opens_the_study_view_and_runs_it(server, browser):
     try:
         page.goto(server["url"] + "?view=Campbell&campbell.start=0&campbell.stop=9000&campbell.n=4")
         page.locator(".bk-tab.bk-active", has_text="Campbell").first.wait_for(timeout=60000)
-        text = wait_status(page, "campbell", ("done",), 90)
+        text = wait_status(page, "campbell", (": done,",), 90)
         assert "4 points" in text
         wait_source(page, "campbell_source", 4 * 8, 30)  # 8 modes at each of the 4 speeds
         assert page.evaluate(SOURCE_LEN_JS, "campbell_source") == 4 * 8
