@@ -377,8 +377,6 @@ class DashboardSession(param.Parameterized):
     def start_study(self, kind: str) -> str | None:
         """Start the study ``kind`` from the current parameters and its view's range (a run or another study
         in force is dropped). Returns the reason if refused (also in the study's status), else None."""
-        from rotor_core.live_studies import StudySpec  # noqa: F401  (the store makes it)
-
         store = self.studies[kind]
         try:
             spec = store.spec()

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .harmonic_balance import HarmonicBalance, HBSolution
+from .harmonic_balance import HarmonicBalance, HBSolution, _grid_forces
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
 
@@ -184,8 +184,6 @@ def averaged_stability(sol: HBSolution) -> dict:
     s = hb.system
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
     u = hb.gamma @ sol.c.reshape(n_u, n_c).T
-    from .harmonic_balance import _grid_forces
-
     _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
     T = -dg.mean(axis=0)  # the links' stiffness averaged over the torus
     K = s.stiffness + hb.S.T @ T @ hb.S

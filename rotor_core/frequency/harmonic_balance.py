@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 from ..params import RotorParams
 from .lattice import Lattice
@@ -346,24 +347,16 @@ def _grid_forces(groups, law_data, u: np.ndarray, shaft_angles: np.ndarray, n_u:
     return g, dg
 
 
+@njit
 def _evaluate(prepare, force, u, shaft_angles, params, work, g, dg) -> None:
-    _evaluate_jit(prepare, force, u, shaft_angles, params, work, g, dg)
-
-
-try:
-    from numba import njit
-
-    @njit
-    def _evaluate_jit(prepare, force, u, shaft_angles, params, work, g, dg) -> None:
-        n = u.shape[1]
-        gi = np.zeros(n)
-        dgi = np.zeros((n, n))
-        for m in range(u.shape[0]):
-            prepare(0.0, shaft_angles[m], params, work)
-            gi[:] = 0.0
-            dgi[:, :] = 0.0
-            force(u[m], params, work, gi, dgi)
-            g[m, :] = gi
-            dg[m, :, :] = dgi
-except ImportError:  # pragma: no cover  (numba is a dependency)
-    raise
+    """One compiled law at every torus grid point (the law's functions are arguments: any law, one driver)."""
+    n = u.shape[1]
+    gi = np.zeros(n)
+    dgi = np.zeros((n, n))
+    for m in range(u.shape[0]):
+        prepare(0.0, shaft_angles[m], params, work)
+        gi[:] = 0.0
+        dgi[:, :] = 0.0
+        force(u[m], params, work, gi, dgi)
+        g[m, :] = gi
+        dg[m, :, :] = dgi

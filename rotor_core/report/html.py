@@ -114,16 +114,7 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     curves = studies.get("frc", [])
     if "fig11" in studies:
         blocks.append(sec.fig11_section(studies["fig11"], curves))
-        if curves:
-            blocks.append(
-                div(
-                    "<p>"
-                    + html.escape(
-                        sec.frc_agreement(studies["fig11"], curves, "fig11", "base_frequency_hz", "base_amplitude_m")
-                    )
-                    + "</p>"
-                )
-            )
+        blocks += _agreement(studies["fig11"], curves, "fig11", "base_frequency_hz", "base_amplitude_m")
     if "fig12_13" in studies:
         blocks.append(
             sec.orbit_grid_section(
@@ -132,16 +123,7 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         )
     if "fig14" in studies:
         blocks.append(sec.fig14_section(studies["fig14"], curves))
-        if curves:
-            blocks.append(
-                div(
-                    "<p>"
-                    + html.escape(
-                        sec.frc_agreement(studies["fig14"], curves, "fig14", "base_amplitude_m", "base_frequency_hz")
-                    )
-                    + "</p>"
-                )
-            )
+        blocks += _agreement(studies["fig14"], curves, "fig14", "base_amplitude_m", "base_frequency_hz")
     if "chaos" in studies:
         blocks.append(sec.chaos_section(studies["chaos"]))
     if "stability" in studies:
@@ -152,6 +134,13 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     with open(data_path, "w") as fh:
         json.dump(jsonable(dict(studies, version=code_version())), fh)
     return dict(html=html_path, data=data_path)
+
+
+def _agreement(cases, curves, figure, x_key, group_key) -> list:
+    """The harmonic balance's distance from a figure's time simulations, as a paragraph (none without curves)."""
+    if not curves:
+        return []
+    return [div("<p>" + html.escape(sec.frc_agreement(cases, curves, figure, x_key, group_key)) + "</p>")]
 
 
 def _um(v) -> str:
