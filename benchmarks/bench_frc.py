@@ -1,10 +1,15 @@
 """Harmonic balance against time simulation for the frequency-response curve, side by side (issue 11).
 
-The recommended passive (hysteretic) ring at 4200 rpm, A = 0.2 mm, Rayleigh 1%, imperfection 10 nm, B_N 3.2:
-20 f_base values over 10-300 Hz, each by the time simulation's settled steady state (the report's case
-runner, one process) and by the harmonic balance (``--order``, natural continuation over the same 20 values and
-over 200); prints the midspan p-p of both, their difference, the curve's peak at ``--order`` and at order + 2,
-and the wall times. Run by hand: ``python benchmarks/bench_frc.py`` (about 2 minutes on one core).
+The recommended passive (hysteretic) ring at 4200 rpm, A = 0.2 mm, Rayleigh 1%, imperfection 10 nm, B_N 3.2, one
+core (BLAS on one thread):
+
+- accuracy: at 20 f_base values over 10-300 Hz, the midspan p-p (y) by the time simulation's settled steady
+  state (the report's case runner) and by the harmonic balance (default orders, natural continuation);
+- convergence: the 200-point curve's peak at the default orders and at each order + 2;
+- speed: the 200-point curve (solutions; then p-p; then Hill's-method stability at every point) against the time
+  simulations of the same 200 values, run one after another in this process.
+
+Run by hand: ``python benchmarks/bench_frc.py`` (about 3 minutes; ``--sim-points 20`` skips the long side).
 """
 
 from __future__ import annotations
@@ -17,56 +22,75 @@ import numpy as np
 
 def main() -> None:
     from rotor_core import RotorParams
-    from rotor_core.frequency import HarmonicBalance
+    from rotor_core.frequency import HarmonicBalance, default_orders, hill_stability
     from rotor_core.frequency.continuation import sweep
     from rotor_core.studies import run_trace_case
     from rotor_core.threads import single_blas_thread
 
     ap = argparse.ArgumentParser()
-    ap.add_argument("--order", type=int, default=6)
-    ap.add_argument("--points", type=int, default=20)
+    ap.add_argument("--points", type=int, default=20, help="values compared for accuracy")
+    ap.add_argument("--curve-points", type=int, default=200)
+    ap.add_argument("--sim-points", type=int, default=200, help="time simulations timed against the curve")
     args = ap.parse_args()
     single_blas_thread()
     op = dict(speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=10.0)
     p = RotorParams.preset("passive", **op)
-    values = np.linspace(10.0, 300.0, args.points)
+    orders = default_orders(["f_base", "f_vc"])
+    higher = {k: v + 2 for k, v in orders.items()}
     HarmonicBalance(p, order=2).solve(HarmonicBalance(p, order=2).linear_parts())  # compile the grid driver
 
-    t0 = time.perf_counter()
-    hb = HarmonicBalance(p, order=args.order)
-    curve = sweep(hb, "f_base", values)
-    hb_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    dense = sweep(HarmonicBalance(p, order=args.order), "f_base", np.linspace(10.0, 300.0, 200))
-    dense_s = time.perf_counter() - t0
-    higher = sweep(HarmonicBalance(p, order=args.order + 2), "f_base", np.linspace(10.0, 300.0, 200))
+    def sim(f: float) -> dict:
+        payload = dict(key=0, preset="passive", overrides=dict(op, base_frequency_hz=float(f)), duration_s=0.5)
+        return run_trace_case(dict(payload, traces=False))
 
-    t0 = time.perf_counter()
-    sims = [
-        run_trace_case(
-            dict(key=i, preset="passive", overrides=dict(op, base_frequency_hz=float(f)), duration_s=0.5, traces=False)
-        )
-        for i, f in enumerate(values)
-    ]
-    sim_s = time.perf_counter() - t0
-
+    values = np.linspace(10.0, 300.0, args.points)
+    curve20 = sweep(HarmonicBalance(p), "f_base", values)
+    sims20 = [sim(f) for f in values]
+    print(f"orders {orders}; {args.points} values for accuracy")
     print(f"{'f_base':>7} {'time p-p y [um]':>16} {'HB p-p y [um]':>14} {'diff %':>7} {'settled':>8}")
     errs = []
-    for f, pt, sim in zip(values, curve.points, sims):
+    for f, pt, s in zip(values, curve20.points, sims20):
         hb_pp = pt.solution.pp()[1]
-        err = 100 * (hb_pp - sim["pp_y_m"]) / sim["pp_y_m"]
+        err = 100 * (hb_pp - s["pp_y_m"]) / s["pp_y_m"]
         errs.append(abs(err))
-        print(f"{f:7.1f} {sim['pp_y_m'] * 1e6:16.2f} {hb_pp * 1e6:14.2f} {err:7.2f} {str(sim['settled']):>8}")
-    peak = max(pt.solution.pp()[1] for pt in dense.points)
-    peak2 = max(pt.solution.pp()[1] for pt in higher.points)
-    print(f"max |diff| {max(errs):.2f}% (median {np.median(errs):.2f}%) over {len(values)} values, order {args.order}")
+        print(f"{f:7.1f} {s['pp_y_m'] * 1e6:16.2f} {hb_pp * 1e6:14.2f} {err:7.2f} {str(s['settled']):>8}")
+    within = sum(e <= 2.0 for e in errs)
+    print(f"max |diff| {max(errs):.2f}% (median {np.median(errs):.2f}%); {within} of {len(errs)} within 2%")
+
+    dense = np.linspace(10.0, 300.0, args.curve_points)
+    t0 = time.perf_counter()
+    curve = sweep(HarmonicBalance(p), "f_base", dense)
+    curve_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    pps = [pt.solution.pp()[1] for pt in curve.points]
+    pp_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    stab = [hill_stability(pt.solution) for pt in curve.points]
+    stab_s = time.perf_counter() - t0
+    up = sweep(HarmonicBalance(p, orders=higher), "f_base", dense)
+    peak, peak2 = max(pps), max(pt.solution.pp()[1] for pt in up.points)
     print(
-        f"curve peak: order {args.order} {peak * 1e6:.2f} um, order {args.order + 2} {peak2 * 1e6:.2f} um "
+        f"curve peak: orders {orders} {peak * 1e6:.2f} um, orders {higher} {peak2 * 1e6:.2f} um "
         f"({100 * (peak2 - peak) / peak:+.2f}%)"
     )
+    unstable = [pt.value for pt, s in zip(curve.points, stab) if not s["stable"]]
     print(
-        f"wall: time simulation {sim_s:.1f} s for {len(values)} cases; harmonic balance {hb_s:.1f} s for the same "
-        f"{len(values)} ({sim_s / hb_s:.0f}x), {dense_s:.1f} s for 200 points; folds (jumps) {dense.folds}"
+        f"{len(dense)}-point curve: solutions {curve_s:.1f} s, p-p {pp_s:.1f} s, Hill stability {stab_s:.1f} s "
+        f"({stab_s / len(dense) * 1e3:.0f} ms a point; unstable points: {len(unstable)}); "
+        f"jumps {[round(f['value'], 1) for f in curve.folds]}"
+    )
+    n_sim = min(args.sim_points, len(dense))
+    sim_values = dense[:: max(1, len(dense) // n_sim)][:n_sim]
+    t0 = time.perf_counter()
+    for f in sim_values:
+        sim(f)
+    sim_s = (time.perf_counter() - t0) * len(dense) / len(sim_values)
+    hb_s = curve_s + pp_s
+    print(
+        f"time simulation of the same {len(dense)} values: {sim_s:.1f} s"
+        + (f" (from {len(sim_values)} of them)" if len(sim_values) < len(dense) else "")
+        + f"; harmonic balance {hb_s:.1f} s without stability ({sim_s / hb_s:.1f}x), "
+        f"{hb_s + stab_s:.1f} s with Hill stability at every point ({sim_s / (hb_s + stab_s):.1f}x)"
     )
 
 

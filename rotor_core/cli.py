@@ -223,23 +223,44 @@ def build_parser() -> argparse.ArgumentParser:
     fr = sub.add_parser(
         "frc", help="frequency-response curve by multi-frequency harmonic balance (f_base, A or speed), with stability"
     )
-    _add_common(fr)
+    _add_common(fr, speed=False)
     _flag(fr, "base_amplitude_m")
     _flag(fr, "base_direction")
     _flag(fr, "unbalance_kgm")
-    what = fr.add_mutually_exclusive_group(required=True)
-    what.add_argument(
-        "--f-base", dest="f_base_range", metavar="A:B[:N]", help="f_base range [Hz] (N values, default 200)"
-    )
-    what.add_argument("--amplitude-range", metavar="A:B[:N]", help="base amplitude range [m]")
-    what.add_argument(
-        "--speed-range", metavar="A:B[:N]", help="speed range [rpm] (with --unbalance, or base excitation)"
+    fr.add_argument(
+        "--speed-rpm",
+        dest="speed_text",
+        metavar="RPM|A:B[:N]",
+        help="shaft speed [rpm]; a range A:B[:N] gives the curve over speed (with --unbalance, or base excitation)",
     )
     fr.add_argument(
-        "--harmonics", type=int, default=6, help="lattice order |k|_1 <= H over the frequencies (default 6)"
+        "--f-base", dest="f_base_range", metavar="A:B[:N]", help="f_base range [Hz] (N values, default 200)"
+    )
+    fr.add_argument("--amplitude-range", metavar="A:B[:N]", help="base amplitude range [m]")
+    fr.add_argument("--speed-range", metavar="A:B[:N]", help=argparse.SUPPRESS)  # 0.4's spelling of --speed-rpm A:B
+    fr.add_argument(
+        "--harmonics",
+        default=None,
+        metavar="H|NAME=H,...",
+        help="lattice orders: one H for every frequency (|k|_1 <= H) or per frequency, e.g. f_base=16,f_vc=4 "
+        "(default: rotor_core.frequency.default_orders, f_base=16,f_vc=4 for the base-excitation curves)",
     )
     fr.add_argument("--node", default="mid", help="shaft node for p-p and tones: 'mid' or an index 0..NE")
     fr.add_argument("--arclength", action="store_true", help="pseudo-arclength continuation (follows folds)")
+    fr.add_argument(
+        "--stability",
+        default="hill",
+        choices=("hill", "averaged", "none"),
+        help="each point's stability: Hill's method (default), the averaged linearisation, or none",
+    )
+    fr.add_argument(
+        "--check",
+        type=int,
+        default=3,
+        metavar="N",
+        help="start a Newmark run from the harmonic-balance state at N points (the peak, the least stable, the "
+        "ends) and report whether it stays (default 3; 0: none)",
+    )
     fr.add_argument("--out", help="save the curve to FILE.npz")
     fr.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -563,15 +584,68 @@ def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float
     return a, b, n
 
 
+def _frc_orders(text: str | None) -> tuple[int | None, dict]:
+    """--harmonics: 'H' (one order for all) or 'f_base=16,f_vc=4'; None: the defaults."""
+    if text is None:
+        return None, {}
+    text = str(text).strip()
+    try:
+        if "=" not in text:
+            order, orders = int(text), {}
+        else:
+            order = None
+            orders = {k.strip(): int(v) for k, v in (item.split("=") for item in text.split(","))}
+    except ValueError:
+        raise BadInput(f"--harmonics: expected H or NAME=H,... (whole numbers), got {text!r}") from None
+    unknown = set(orders) - {"f_base", "f_vc", "f_rot"}
+    if unknown:
+        raise BadInput(f"--harmonics: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+    for h in ([order] if order is not None else []) + list(orders.values()):
+        if not 1 <= h <= 32:
+            raise BadInput(f"--harmonics: {h} is outside the allowed range [1, 32]")
+    return order, orders
+
+
+def _frc_check_points(rows: list, n: int) -> list[int]:
+    """Where to start Newmark runs: the largest response, the least stable point, then the ends and evenly
+    spread points, n in all."""
+    if n <= 0 or not rows:
+        return []
+    ok = [i for i, r in enumerate(rows) if r["converged"]]
+    if not ok:
+        return []
+    picks = [max(ok, key=lambda i: max(rows[i]["pp_x_m"], rows[i]["pp_y_m"]))]
+    rate = [r["growth_rate_1_s"] if np.isfinite(r["growth_rate_1_s"]) else -math.inf for r in rows]
+    picks.append(max(ok, key=lambda i: rate[i]))
+    picks += [ok[0], ok[-1]] + [ok[int(k)] for k in np.linspace(0, len(ok) - 1, n + 2)[1:-1]]
+    return list(dict.fromkeys(picks))[:n]
+
+
 def _frc_command(args) -> int:
     from .frequency import HarmonicBalance
-    from .frequency.continuation import averaged_stability, continuation, sweep
+    from .frequency.check import newmark_from
+    from .frequency.continuation import continuation, curve_rows, reference_pp, sweep
 
     p = _params_from(args)
     node = _parse_node(args.node, p)
     _check_output(args.out, ".npz", "--out")
-    if not 1 <= args.harmonics <= 16:
-        raise BadInput(f"--harmonics: {args.harmonics} is outside the allowed range [1, 16]")
+    order, orders = _frc_orders(args.harmonics)
+    if args.check < 0 or args.check > 50:
+        raise BadInput(f"--check: {args.check} is outside the allowed range [0, 50]")
+    speed_text = args.speed_text if args.speed_text is not None else args.speed_range
+    speed_range = speed_text is not None and ":" in str(speed_text)
+    if speed_text is not None and not speed_range:
+        try:
+            set_param(p, "speed_rpm", float(speed_text), "--speed-rpm")
+        except ValueError:
+            raise BadInput(f"--speed-rpm: expected a number or A:B[:N], got {speed_text!r}") from None
+    chosen = [f for f, v in (("--f-base", args.f_base_range), ("--amplitude-range", args.amplitude_range)) if v]
+    chosen += ["--speed-rpm A:B"] if speed_range else []
+    if len(chosen) != 1:
+        raise BadInput(
+            "frc: give exactly one range, --f-base A:B[:N], --amplitude-range A:B[:N] or --speed-rpm A:B[:N]"
+            + (f" (got {', '.join(chosen)})" if chosen else "")
+        )
     if args.f_base_range:
         parameter, name = "f_base", "base_frequency_hz"
         a, b, n = _frc_range(args.f_base_range, "--f-base", 0.0, RotorParams.param["base_frequency_hz"].bounds[1])
@@ -589,7 +663,7 @@ def _frc_command(args) -> int:
         p.base_amplitude_m = a
     else:
         parameter, name = "speed", "speed_rpm"
-        a, b, n = _frc_range(args.speed_range, "--speed-range", 0.0, RotorParams.param["speed_rpm"].bounds[1])
+        a, b, n = _frc_range(speed_text, "--speed-rpm", 0.0, RotorParams.param["speed_rpm"].bounds[1])
         if p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
             raise BadInput("--unbalance: a curve over speed needs unbalance (or base excitation) > 0")
     try:
@@ -599,7 +673,7 @@ def _frc_command(args) -> int:
             p.base_frequency_hz = a
         if parameter == "speed":
             p.speed_rpm = a
-        hb = HarmonicBalance(p, order=args.harmonics)
+        hb = HarmonicBalance(p, order=order, orders=orders)
     except ValueError as e:
         raise BadInput(str(e)) from None
     values = np.linspace(a, b, n)
@@ -611,33 +685,26 @@ def _frc_command(args) -> int:
         curve = sweep(hb, parameter, values, progress=bar.update_to if bar else None)
     if bar:
         bar.close()
-    ref = None
-    if parameter != "speed" or p.base_amplitude_m > 0:
-        fixed = RotorParams(**dict(p.values(), base_amplitude_m=0.0))
-        hb0 = HarmonicBalance(fixed, order=args.harmonics)
-        s0 = hb0.solve(hb0.linear_parts())
-        ref = s0.pp(node) if s0.converged else None
+    curve_s = time.perf_counter() - t0
+    ref = reference_pp(hb, node) if parameter != "speed" or p.base_amplitude_m > 0 else None
     axis = 1 if p.base_direction != "x" else 0
-    points = []
-    for pt in curve.points:
-        sol = pt.solution
-        pp = sol.pp(node)
-        A = pt.value if parameter == "amplitude" else p.base_amplitude_m
-        stab = averaged_stability(sol)
-        points.append(
-            {
-                name: float(pt.value),
-                "pp_x_m": pp[0],
-                "pp_y_m": pp[1],
-                "amplitude_ratio": pp[axis] / ref[axis] if ref and ref[axis] > 0 else None,
-                "transmissibility": pp[axis] / (2 * A) if A > 0 else None,
-                "stable": stab["stable"],
-                "growth_rate_1_s": stab["growth_rate_1_s"],
-                "least_stable_mode_hz": stab["mode_hz"],
-                "converged": sol.converged,
-                "residual": sol.residual,
-                "iterations": pt.iterations,
-            }
+    method = None if args.stability == "none" else args.stability
+    rows = curve_rows(curve, p, ref, axis, node, method)
+    points = [dict({name: r.pop("value")}, **r) for r in rows]
+    wall_s = time.perf_counter() - t0
+    checks = []
+    for i in _frc_check_points(rows, args.check):
+        run = newmark_from(curve.points[i].solution, duration_s=0.5, node=node)
+        stays = bool(run["bounded"] and run["final_deviation_ratio"] < 0.1)
+        checks.append(
+            dict(
+                value=points[i][name],
+                stable=points[i]["stable"],
+                newmark_stays=stays,
+                newmark_growth_rate_1_s=run["growth_rate_1_s"],
+                final_deviation_ratio=run["final_deviation_ratio"],
+                agrees=None if points[i]["stable"] is None else stays == points[i]["stable"],
+            )
         )
     last = curve.points[-1].solution if curve.points else None
     out = dict(
@@ -647,18 +714,25 @@ def _frc_command(args) -> int:
         jumps=[f for f in curve.folds if f.get("jump")],
         stopped=curve.stopped,
         harmonics=dict(
-            order=args.harmonics,
+            orders=hb.orders,
             frequencies=hb.names,
             n_harmonics=hb.lattice.n_harmonics,
-            grid_points=hb.lattice.points,
+            grid_points=list(hb.lattice.shape),
         ),
         tones_at_last=last.tones(node)[:12] if last is not None else [],
         node=node,
         method="pseudo-arclength" if args.arclength else "natural continuation",
-        stability="eigenvalues of the linearisation with the links' tangent averaged over the torus",
+        stability=dict(
+            hill="Hill's method on the torus (rotor_core.frequency.stability.hill_stability)",
+            averaged="eigenvalues of the linearisation with the links' tangent averaged over the torus",
+            none="not computed",
+        )[args.stability],
+        checks=checks,
         assumptions=assumptions(p),
         n_points=len(points),
-        wall_s=time.perf_counter() - t0,
+        curve_s=curve_s,
+        wall_s=wall_s,
+        check_s=time.perf_counter() - t0 - wall_s,
     )
     if args.out:
         np.savez_compressed(
@@ -666,21 +740,26 @@ def _frc_command(args) -> int:
             **{
                 k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
                 for k in points[0]
-                if k != "stable"
+                if k not in ("stable", "least_stable_whirl")
             },
-            stable=np.array([pt["stable"] for pt in points]),
+            stable=np.array([bool(pt["stable"]) for pt in points]),
             meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
         )
         out["out"] = args.out
     if args.json:
         print(json.dumps(out, default=float))
         return EXIT_OK
-    print(f"frc over {name} ({out['method']}, order {args.harmonics} over {', '.join(hb.names)}; {assumption_text(p)})")
+    orders_text = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
+    print(f"frc over {name} ({out['method']}, orders {orders_text}; {assumption_text(p)})")
     for pt in points[:: max(1, len(points) // 25)]:
-        print(
-            f"  {pt[name]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  "
-            + ("stable" if pt["stable"] else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s)")
+        verdict = (
+            "stability not computed"
+            if pt["stable"] is None
+            else "stable"
+            if pt["stable"]
+            else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s at {pt['least_stable_mode_hz']:.4g} Hz)"
         )
+        print(f"  {pt[name]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
     if out["folds"]:
         print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
     if out["jumps"]:
@@ -689,9 +768,20 @@ def _frc_command(args) -> int:
             "coarse a grid; --arclength follows the branch) near "
             + ", ".join(f"{f['value']:.5g}" for f in out["jumps"])
         )
+    for c in checks:
+        print(
+            f"check at {c['value']:.5g}: harmonic balance "
+            + ("stable" if c["stable"] else "unstable")
+            + ", Newmark from its state "
+            + ("stays" if c["newmark_stays"] else "leaves")
+            + f" (deviation {100 * c['final_deviation_ratio']:.2g}% of p-p after 0.5 s)"
+        )
     if curve.stopped:
         print(f"stopped: {curve.stopped}")
-    print(f"{len(points)} points in {out['wall_s']:.1f} s")
+    print(
+        f"{len(points)} points in {out['wall_s']:.1f} s (curve {curve_s:.1f} s, stability and p-p "
+        f"{wall_s - curve_s:.1f} s)" + (f"; checks {out['check_s']:.1f} s" if checks else "")
+    )
     return EXIT_OK
 
 

@@ -63,7 +63,7 @@ class StudySpec:
     n_modes: int = 8  # Campbell: modes kept per speed
     harmonic_balance: bool = True  # response: draw the harmonic-balance curve first (rotor_core.frequency)
     hb_points: int = 60  # response: points of that curve
-    hb_order: int = 6  # response: its lattice order
+    hb_order: int | None = None  # response: one lattice order for all (None: frequency.default_orders)
 
     def check(self, p: RotorParams) -> None:
         """Raise ValueError (one line, naming the field) when this study cannot run with ``p``."""
@@ -313,22 +313,21 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
 
 def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve]:
     """The harmonic-balance curve over the study's range, in chunks: natural continuation, each point's
-    amplitude ratio against the harmonic balance's own fixed-foundation solution, and its stability (the
-    averaged linearisation, :func:`rotor_core.frequency.continuation.averaged_stability`)."""
+    amplitude ratio against the harmonic balance's own fixed-foundation solution, and its stability by Hill's
+    method (:func:`rotor_core.frequency.hill_stability`)."""
     from .frequency import HarmonicBalance
-    from .frequency.continuation import averaged_stability, sweep
+    from .frequency.continuation import curve_rows, reference_pp, sweep
 
     parameter = "f_base" if spec.variable == "base_frequency_hz" else "amplitude"
     q = RotorParams(**dict(p.values(), **{spec.variable: spec.start}))
     hb = HarmonicBalance(q, order=spec.hb_order)
-    fixed = HarmonicBalance(RotorParams(**dict(q.values(), base_amplitude_m=0.0)), order=spec.hb_order)
-    ref = fixed.solve(fixed.linear_parts())
     j = 0 if axis == "x" else 1
-    ref_pp = ref.pp()[j] if ref.converged else None
+    ref_pp = reference_pp(hb)
     values = np.linspace(spec.start, spec.stop, max(int(spec.hb_points), 2))
+    orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
     text = (
-        f"harmonic balance: order {spec.hb_order} over {', '.join(hb.names)}, {len(values)} points, stability of "
-        "the averaged linearisation (solid stable, dashed unstable)"
+        f"harmonic balance: orders {orders}, {len(values)} points, stability by Hill's method (solid stable, "
+        "dashed unstable)"
     )
     chunk = 10
     part = None
@@ -336,24 +335,9 @@ def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve
     for a in range(0, len(values), chunk):
         part = sweep(hb, parameter, values[a : a + chunk], after=part)  # each chunk continues the last
         jumps += [f["value"] for f in part.folds]
-        rows = []
-        for pt in part.points:
-            sol = pt.solution
-            pp = sol.pp()
-            A = pt.value if parameter == "amplitude" else q.base_amplitude_m
-            stab = averaged_stability(sol) if sol.converged else dict(stable=False, growth_rate_1_s=math.nan)
-            rows.append(
-                dict(
-                    value=float(pt.value),
-                    pp_x_m=pp[0],
-                    pp_y_m=pp[1],
-                    amplitude_ratio=pp[j] / ref_pp if ref_pp else math.nan,
-                    transmissibility=pp[j] / (2 * A) if A > 0 else math.nan,
-                    stable=bool(stab["stable"]),
-                    growth_rate_1_s=float(stab["growth_rate_1_s"]),
-                    converged=bool(sol.converged),
-                )
-            )
+        rows = curve_rows(part, q, ref_pp, j)
+        for r in rows:
+            r["stable"] = bool(r["stable"])  # not computed (no convergence) draws as not stable
         done = a + chunk >= len(values)
         yield StudyCurve("response", rows, done, list(jumps), text)
 

@@ -145,19 +145,32 @@ def modes_of(
 
 
 def _state_space_with_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray, massless: np.ndarray):
-    """Eigenvalues and displacement eigenvectors when some DOFs (f) have no mass (a ring's internal nodes).
+    """Eigenvalues and displacement eigenvectors when some DOFs (f) have no mass (a ring's internal nodes), from
+    the state matrix of :func:`state_space` (no infinite eigenvalues). Each massless DOF adds one first-order
+    (relaxation) mode."""
+    A, _, out = state_space(M, C, K)
+    lam, vec = scipy.linalg.eig(A)
+    return lam, out @ vec
 
-    Their rows are first order, ``C_ff x_f' = -(K_fm x_m + K_ff x_f + C_fm x_m')``, so the state is
-    ``z = (x_m, x_f, x_m')`` (2 n_m + n_f, no infinite eigenvalues) and the eigenproblem stays a standard one:
-    ``x_f'`` is eliminated from the massive rows. Each massless DOF adds one first-order (relaxation) mode."""
+
+def state_space(M: np.ndarray, C: np.ndarray, K: np.ndarray):
+    """``z' = A z + B F`` and ``x = out z`` for ``M x'' + C x' + K x = F``: (A, B, out).
+
+    Massive DOFs (m) carry displacement and velocity; massless ones (f, a ring's internal nodes) are first
+    order, ``C_ff x_f' = F_f - (K_fm x_m + K_ff x_f + C_fm x_m')``, so the state is ``z = (x_m, x_f, x_m')``
+    (2 n_m + n_f) and ``x_f'`` is eliminated from the massive rows."""
+    n = M.shape[0]
+    massless = ~np.any(M != 0.0, axis=1)
     m, f = np.flatnonzero(~massless), np.flatnonzero(massless)
     nm, nf = len(m), len(f)
     sub = lambda X, r, c: X[np.ix_(r, c)]  # noqa: E731
-    Cffi = scipy.linalg.solve(sub(C, f, f), np.eye(nf))
+    Cffi = scipy.linalg.solve(sub(C, f, f), np.eye(nf)) if nf else np.zeros((0, 0))
     Cmf = sub(C, m, f)
     Minv = scipy.linalg.solve(sub(M, m, m), np.eye(nm), assume_a="sym")
-    A = np.zeros((2 * nm + nf, 2 * nm + nf))
-    xm, xf, vm = slice(0, nm), slice(nm, nm + nf), slice(nm + nf, 2 * nm + nf)
+    N = 2 * nm + nf
+    A = np.zeros((N, N))
+    B = np.zeros((N, n))
+    xm, xf, vm = slice(0, nm), slice(nm, nm + nf), slice(nm + nf, N)
     A[xm, vm] = np.eye(nm)
     A[xf, xm] = -Cffi @ sub(K, f, m)
     A[xf, xf] = -Cffi @ sub(K, f, f)
@@ -165,11 +178,13 @@ def _state_space_with_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray, mass
     A[vm, xm] = -Minv @ (sub(K, m, m) + Cmf @ A[xf, xm])
     A[vm, xf] = -Minv @ (sub(K, m, f) + Cmf @ A[xf, xf])
     A[vm, vm] = -Minv @ (sub(C, m, m) + Cmf @ A[xf, vm])
-    lam, vec = scipy.linalg.eig(A)
-    shapes = np.zeros((M.shape[0], len(lam)), dtype=complex)
-    shapes[m] = vec[xm]
-    shapes[f] = vec[xf]
-    return lam, shapes
+    B[xf, f] = Cffi
+    B[vm, m] = Minv
+    B[vm, f] = -Minv @ Cmf @ Cffi
+    out = np.zeros((n, N))
+    out[m, np.arange(nm)] = 1.0
+    out[f, nm + np.arange(nf)] = 1.0
+    return A, B, out
 
 
 @dataclass

@@ -303,36 +303,27 @@ def run_chaos_case(payload: dict) -> dict:
 
 
 def run_frc_case(payload: dict) -> dict:
-    """One harmonic-balance curve (natural continuation, order 6) with each point's stability (the averaged
-    linearisation), for the report's overlay."""
+    """One harmonic-balance curve (natural continuation, the default lattice orders) with each point's stability
+    (Hill's method), for the report's overlay."""
     from .frequency import HarmonicBalance
-    from .frequency.continuation import averaged_stability, sweep
+    from .frequency.continuation import curve_rows, reference_pp, sweep
     from .threads import single_blas_thread
 
     single_blas_thread()
     t0 = time.perf_counter()
     p = RotorParams.preset(payload["preset"], **payload["overrides"])
     out = {k: payload[k] for k in ("key", "preset", "overrides", "figure", "group", "parameter")}
-    out.update(ring_model=p.ring_model, assumptions=assumption_text(p), method="harmonic balance, order 6")
-    hb = HarmonicBalance(p, order=6)
-    fixed = HarmonicBalance(RotorParams(**dict(p.values(), base_amplitude_m=0.0)), order=6)
-    ref = fixed.solve(fixed.linear_parts())
-    ref_pp = ref.pp()[1] if ref.converged else math.nan
+    hb = HarmonicBalance(p)
+    orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
+    out.update(
+        ring_model=p.ring_model,
+        assumptions=assumption_text(p),
+        method=f"harmonic balance (orders {orders}), Hill's-method stability",
+    )
     curve = sweep(hb, payload["parameter"], np.linspace(payload["start"], payload["stop"], payload["n"]))
-    rows = []
-    for pt in curve.points:
-        pp_y = pt.solution.pp()[1]
-        A = pt.value if payload["parameter"] == "amplitude" else p.base_amplitude_m
-        rows.append(
-            dict(
-                value=float(pt.value),
-                pp_y_m=pp_y,
-                transmissibility_y=pp_y / (2 * A),
-                amplitude_ratio_y=pp_y / ref_pp,
-                stable=bool(averaged_stability(pt.solution)["stable"]),
-                converged=bool(pt.solution.converged),
-            )
-        )
+    rows = curve_rows(curve, p, reference_pp(hb), 1)
+    for r in rows:  # the report's names for the y-axis quantities
+        r["transmissibility_y"], r["amplitude_ratio_y"] = r.pop("transmissibility"), r.pop("amplitude_ratio")
     out.update(rows=rows, jumps=[f["value"] for f in curve.folds], wall_s=time.perf_counter() - t0)
     return out
 

@@ -17,8 +17,7 @@ from rotor_core import RotorParams
 from rotor_core.elements.cubic_spring import CubicSpring
 from rotor_core.elements.protocol import LinkSet
 from rotor_core.frequency import HarmonicBalance, Lattice
-from rotor_core.frequency.check import newmark_from
-from rotor_core.frequency.continuation import averaged_stability, continuation, sweep
+from rotor_core.frequency.continuation import continuation, sweep
 
 OP = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
 
@@ -64,53 +63,60 @@ def test_linear_links_give_the_closed_form_frequency_response(preset):
 
 
 def test_clearance_case_matches_time_integration():
-    """The Hertzian bearings with clearance and VC, the hysteretic ring, at f_base = 100 Hz: the midspan p-p in
-    y and the 100 Hz line within 2% of the Newmark run's settled steady state; order 8 moves p-p by < 0.5%."""
+    """The Hertzian bearings with clearance and VC, the hysteretic ring, at f_base = 100 Hz, the default orders
+    (f_base 16, f_vc 4): the midspan p-p in y and the 100 Hz line within 1% of the Newmark run's settled steady
+    state; two more orders in each frequency move the p-p by < 0.5%."""
     from rotor_core import Simulation
     from rotor_core.analysis import steady_state
 
     p = RotorParams.preset("passive", **OP)
-    sol6 = HarmonicBalance(p, order=6).solve(HarmonicBalance(p, order=6).linear_parts())
-    hb8 = HarmonicBalance(p, order=8)
-    sol8 = hb8.solve(hb8.linear_parts())
-    assert sol6.converged and sol8.converged and sol6.residual < 1e-9
+    hb = HarmonicBalance(p)
+    assert hb.orders == {"f_base": 16, "f_vc": 4}
+    sol = hb.solve(hb.linear_parts())
+    hb2 = HarmonicBalance(p, orders={"f_base": 18, "f_vc": 6})
+    sol2 = hb2.solve(hb2.linear_parts())
+    assert sol.converged and sol2.converged and sol.residual < 1e-9
     r = Simulation(p).run(duration_s=1.0)
     st = steady_state(r)
     assert st.settled
-    pp6, pp8 = sol6.pp()[1], sol8.pp()[1]
-    assert pp6 == pytest.approx(st.pp_y_m, rel=0.02)
-    assert abs(pp8 - pp6) / pp6 < 0.005
-    line = next(t for t in sol6.tones() if t["k"] == {"f_base": 1, "f_vc": 0})
+    pp, pp2 = sol.pp()[1], sol2.pp()[1]
+    assert pp == pytest.approx(st.pp_y_m, rel=0.01)
+    assert abs(pp2 - pp) / pp < 0.005
+    line = next(t for t in sol.tones() if t["k"] == {"f_base": 1, "f_vc": 0})
     assert line["freq_hz"] == pytest.approx(100.0)
-    assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 100.0), rel=0.02)
+    assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 100.0), rel=0.01)
 
 
-def test_a_stable_solution_stays_when_newmark_starts_from_it():
+def test_jacobian_from_the_tangent_spectrum_is_the_derivative():
+    """The Jacobian read from the tangent's Fourier coefficients at k_p -+ k_q equals central differences of the
+    link forces' harmonics, on a lattice with different orders per frequency (a swapped sum and difference, a
+    lost factor 1/2 on the mean's row or a sign on the sine rows fails this)."""
     p = RotorParams.preset("passive", **OP)
-    hb = HarmonicBalance(p, order=6)
+    hb = HarmonicBalance(p, orders={"f_base": 5, "f_vc": 2})
     sol = hb.solve(hb.linear_parts())
-    assert averaged_stability(sol)["stable"]
-    run = newmark_from(sol, duration_s=0.4)
-    assert run["bounded"] and run["final_deviation_ratio"] < 0.05
+    _, J = hb.link_forces(sol.c)
+    rng = np.random.default_rng(1)
+    for j in rng.choice(len(sol.c), 12, replace=False):
+        h = 1e-9
+        e = np.zeros(len(sol.c))
+        e[j] = h
+        fd = (hb.link_forces(sol.c + e, False)[0] - hb.link_forces(sol.c - e, False)[0]) / (2 * h)
+        np.testing.assert_allclose(J[:, j], fd, rtol=1e-4, atol=1e-6 * np.max(np.abs(J)))
 
 
-def test_skew_ring_solution_is_unstable_and_newmark_leaves_it_at_a_predicted_rate():
-    """The paper's skew ring at 80 Hz, Rayleigh 1%: a steady solution exists in the frequency domain, but the
-    ring feeds backward whirl: the averaged linearisation about it has the two growing backward modes of the
-    closed-clearance prediction (71 Hz at 11.8 1/s, 122 Hz at 32.0 1/s; MODEL-NOTES, docs/model.md), and a
-    Newmark run started on it leaves it at one of their rates. A passive ring law, or a stability test that
-    ignored the orbit, fails this."""
-    p = RotorParams.preset("paper", **dict(OP, base_frequency_hz=80.0))
-    hb = HarmonicBalance(p, order=6)
-    sol = hb.solve(hb.linear_parts())
-    assert sol.converged
-    stab = averaged_stability(sol)
-    assert not stab["stable"] and all(u["whirl"] == "backward" for u in stab["unstable"])
-    rates = {round(u["freq_hz"] / 10) * 10: u["growth_rate_1_s"] for u in stab["unstable"]}
-    assert rates.get(70) == pytest.approx(11.8, rel=0.25) and rates.get(120) == pytest.approx(32.0, rel=0.25)
-    run = newmark_from(sol, duration_s=0.6)
-    assert run["growth_rate_1_s"] is not None
-    assert any(abs(run["growth_rate_1_s"] - r) < 0.3 * r for r in rates.values()), (run["growth_rate_1_s"], rates)
+def test_lattice_with_orders_per_frequency():
+    """sum_j |k_j| / H_j <= 1: (4, 0), (2, 1) and (0, 2) are in for orders (4, 2), (3, 1) is not; the grid is 16
+    by 16 and the projection inverts the basis on it; the FFT spectrum of cos(k . theta) is 1/2 at +-k."""
+    lat = Lattice(2, (4, 2))
+    ks = {tuple(k) for k in lat.ks}
+    assert {(4, 0), (2, 1), (2, -1), (0, 2), (1, -1)} <= ks and (3, 1) not in ks and (0, -2) not in ks
+    assert lat.shape == (16, 16)
+    np.testing.assert_allclose(lat.projection() @ lat.basis(), np.eye(lat.n_coefficients), atol=1e-12)
+    h = lat.ks.tolist().index([2, 1])
+    F = lat.spectrum(lat.basis()[:, h])
+    assert F[lat.index(np.array([2, 1]))] == pytest.approx(0.5)
+    assert F[lat.index(np.array([-2, -1]))] == pytest.approx(0.5)
+    assert np.sum(np.abs(F)) == pytest.approx(1.0)
 
 
 def duffing(m=1.0, k=1e6, zeta=0.01, k3=2.7e10, A=1e-4) -> tuple[HarmonicBalance, dict]:
@@ -192,7 +198,13 @@ def test_frc_command_prints_the_curve(capsys):
         (["--f-base", "10:nan"], "need 0 < A < B"),
         (["--f-base", "10:300", "--harmonics", "0"], "--harmonics"),
         (["--f-base", "10:300", "--amplitude", "0"], "--amplitude: must be > 0"),
-        (["--speed-range", "100:2000", "--amplitude", "0"], "--unbalance"),
+        (["--speed-rpm", "100:2000", "--amplitude", "0"], "--unbalance"),
+        (["--speed-rpm", "fast", "--f-base", "10:300"], "--speed-rpm: expected a number"),
+        (["--speed-rpm", "1000:2000", "--f-base", "10:300"], "exactly one range"),
+        ([], "exactly one range"),
+        (["--f-base", "10:300", "--harmonics", "f_bse=4"], "frequencies are f_base"),
+        (["--f-base", "10:300", "--harmonics", "f_base=x"], "--harmonics: expected"),
+        (["--f-base", "10:300", "--check", "-1"], "--check"),
         (["--f-base", "10:300", "--node", "99"], "--node"),
     ],
 )
@@ -203,6 +215,25 @@ def test_frc_bad_input_is_refused_in_one_line(argv, words, capsys):
     assert main(base + argv) == 2
     err = capsys.readouterr().err.strip()
     assert words in err and "\n" not in err
+
+
+def test_frc_over_speed_with_unbalance_and_its_newmark_checks(capsys):
+    """--speed-rpm A:B with unbalance and a fixed foundation: the torus of f_vc and f_rot, the vertical p-p
+    growing with speed below the first critical (the unbalance force goes as speed squared), and the Newmark
+    checks agreeing with Hill's verdict."""
+    from rotor_core.cli import main
+
+    argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "3000:4200:3"]
+    rc = main(argv + ["--check", "2", "--json", "--no-progress"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["harmonics"]["frequencies"] == ["f_vc", "f_rot"] and out["parameter"] == "speed_rpm"
+    assert [pt["speed_rpm"] for pt in out["points"]] == [3000.0, 3600.0, 4200.0]
+    assert all(pt["converged"] and pt["stable"] for pt in out["points"])
+    pp_y = [pt["pp_y_m"] for pt in out["points"]]
+    assert pp_y[0] < pp_y[1] < pp_y[2]
+    assert len(out["checks"]) == 2 and all(c["agrees"] for c in out["checks"])
+    assert all(pt["amplitude_ratio"] is None or not np.isfinite(pt["amplitude_ratio"]) for pt in out["points"])
 
 
 def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):

@@ -22,9 +22,10 @@ def newmark_from(sol: HBSolution, duration_s: float = 0.5, node: int | None = No
     from ..simulate import Simulation
 
     hb = sol.hb
-    p = hb.p
+    p = sol.params()  # the solution's own operating point, not the HarmonicBalance's starting one
     j = p.middle_node if node is None else node
-    sim = Simulation(p, record=[f"shaft[{j}].x", f"shaft[{j}].y"], system=hb.system, static=hb.static)
+    # its own system: the base excitation and speed live in it
+    sim = Simulation(p, record=[f"shaft[{j}].x", f"shaft[{j}].y"])
     Z = sol.dof_harmonics()  # (n_h, n_dof): x(t) = Re(Z e^{i w t})
     w = sol.lin.omegas
     sim.x = Z.real.sum(axis=0)

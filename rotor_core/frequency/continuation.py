@@ -7,23 +7,20 @@ predicts along the tangent (the null vector of [dr/dc, dr/dlambda]) and corrects
 the arclength condition; the step grows after an easy correction, halves after a failed one. A fold is where
 the tangent's lambda component changes sign; it is located by linear interpolation between the two points.
 
-Stability of each point: the eigenvalues of the linearisation about the harmonic-balance solution with the
-links' tangent averaged over the torus (:func:`averaged_stability`). That is the closed-clearance
-linearisation of ``modal`` taken at the actual orbit: it sees the skew ring's circulatory instability, and
-any mode the orbit's mean contact stiffness destabilises; it does not see parametric (Floquet) instability from
-the tangent's variation along the orbit. Curves are cross-checked by Newmark runs started from their states
-(tests).
+Stability of each point is :mod:`.stability`'s (Hill's method; the averaged linearisation as the cheap
+variant), asked for by the caller: a curve is the solutions alone. Curves are cross-checked by Newmark runs
+started from their states (:mod:`.check`, ``rotor-core frc --check``).
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .harmonic_balance import HarmonicBalance, HBSolution, _grid_forces
+from .harmonic_balance import HarmonicBalance, HBSolution
+from .stability import averaged_stability  # noqa: F401  (its old home)
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
 
@@ -174,48 +171,8 @@ def _correct(system, xp: np.ndarray, tangent: np.ndarray, tol: float, max_iter: 
     return x, False, max_iter, lin, Jx
 
 
-def averaged_stability(sol: HBSolution) -> dict:
-    """Eigenvalues of the model linearised about the solution with the links' tangent averaged over the torus:
-    ``{stable, growth_rate_1_s, mode_hz, whirl}`` of the least stable mode (growth rate = max Re(lambda)) and
-    ``unstable``: every growing mode, fastest first."""
-    from ..modal import modes_of
-
-    hb = sol.hb
-    s = hb.system
-    n_u, n_c = hb.n_u, hb.lattice.n_coefficients
-    u = hb.gamma @ sol.c.reshape(n_u, n_c).T
-    _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
-    T = -dg.mean(axis=0)  # the links' stiffness averaged over the torus
-    K = s.stiffness + hb.S.T @ T @ hb.S
-    rpm = hb.p.speed_rpm
-    modes = modes_of(
-        s.mass,
-        s.damping + rpm * 2 * np.pi / 60 * s.gyroscopic,
-        K,
-        s.dofs.shaft_indices("x"),
-        s.dofs.shaft_indices("y"),
-        rpm,
-    )
-    lam = modes.eigenvalues
-    j = int(np.argmax(lam.real))
-    rate = float(lam[j].real)
-    scale = max(float(np.max(np.abs(lam))), 1.0)
-    unstable = [
-        dict(freq_hz=float(abs(lam[i].imag) / (2 * math.pi)), growth_rate_1_s=float(lam[i].real), whirl=modes.whirl[i])
-        for i in np.argsort(-lam.real)
-        if lam[i].real > 1e-9 * scale
-    ]
-    return dict(
-        stable=not unstable,
-        growth_rate_1_s=rate,
-        mode_hz=float(abs(lam[j].imag) / (2 * math.pi)),
-        whirl=modes.whirl[j] if j < len(modes.whirl) else None,
-        unstable=unstable,
-    )
-
-
 def sweep(
-    hb: HarmonicBalance, parameter: str, values, tol: float = 1e-10, progress=None, after: Curve | None = None
+    hb: HarmonicBalance, parameter: str, values, tol: float = 1e-8, progress=None, after: Curve | None = None
 ) -> Curve:
     """Natural-parameter continuation: solve at each value in turn, starting from the previous two solutions'
     secant extrapolation. A fold between two values shows as a jump (the solution moves by more than half its
@@ -228,6 +185,7 @@ def sweep(
     curve = Curve(parameter)
     prev: list = [(pt.value, pt.solution.c) for pt in (after.points if after else []) if pt.solution.converged][-2:]
     values = [float(v) for v in values]
+    prev_factor = None
     for i, v in enumerate(values):
         lin = _lin(hb, parameter, v)
         guess = None
@@ -236,7 +194,7 @@ def sweep(
         elif len(prev) >= 2:
             (v1, c1), (v2, c2) = prev[-2], prev[-1]
             guess = c2 + (c2 - c1) * (v - v2) / (v2 - v1) if v2 != v1 else c2
-        sol = hb.solve(lin, guess=guess, tol=tol)
+        sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor)
         if not sol.converged and guess is not None:
             sol = hb.solve(lin, tol=tol)  # from the linear guess instead
         if guess is not None and sol.converged:
@@ -246,7 +204,56 @@ def sweep(
         curve.points.append(CurvePoint(v, sol, 1.0, sol.iterations))
         if sol.converged:
             prev = (prev + [(v, sol.c)])[-2:]
+            prev_factor = sol.factor
         if progress:
             progress((i + 1) / len(values))
     curve.wall_s = time.perf_counter() - t0
     return curve
+
+
+def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
+    """The fixed-foundation steady state's midspan (or ``node``) p-p (x, y) [m], the amplitude ratio's
+    denominator, with the same lattice orders as ``hb``; None if it does not converge."""
+    from ..params import RotorParams
+
+    fixed = HarmonicBalance(
+        RotorParams(**dict(hb.p.values(), base_amplitude_m=0.0)), orders={n: hb.orders[n] for n in hb.names}
+    )
+    ref = fixed.solve(fixed.linear_parts())
+    return ref.pp(node) if ref.converged else None
+
+
+def curve_rows(
+    curve: Curve, p, ref_pp: tuple | None, axis: int, node: int | None = None, stability_method: str | None = "hill"
+) -> list[dict]:
+    """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
+    transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
+    averaged or None) with the least stable exponent, and the solver's own figures."""
+    from .stability import stability
+
+    rows = []
+    for pt in curve.points:
+        sol = pt.solution
+        pp = sol.pp(node)
+        A = pt.value if curve.parameter == "amplitude" else p.base_amplitude_m
+        if stability_method and sol.converged:
+            st = stability(sol, stability_method)
+        else:
+            st = dict(stable=None, growth_rate_1_s=float("nan"), mode_hz=float("nan"), whirl=None)
+        rows.append(
+            dict(
+                value=float(pt.value),
+                pp_x_m=pp[0],
+                pp_y_m=pp[1],
+                amplitude_ratio=pp[axis] / ref_pp[axis] if ref_pp and ref_pp[axis] > 0 else float("nan"),
+                transmissibility=pp[axis] / (2 * A) if A > 0 else float("nan"),
+                stable=st["stable"],
+                growth_rate_1_s=float(st["growth_rate_1_s"]),
+                least_stable_mode_hz=float(st["mode_hz"]),
+                least_stable_whirl=st["whirl"],
+                converged=bool(sol.converged),
+                residual=float(sol.residual),
+                iterations=int(pt.iterations),
+            )
+        )
+    return rows

@@ -22,14 +22,38 @@ Complex convention: a real coordinate ``a cos(w t) + b sin(w t)`` is ``Re(Z e^{i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 from numba import njit
 
 from ..params import RotorParams
 from .lattice import Lattice
+
+_gbsv = scipy.linalg.lapack.zgbsv
+
+
+def default_orders(names: list[str]) -> dict:
+    """The lattice orders used when none are given, per frequency present.
+
+    f_base with f_vc (the paper's frequency responses): 16 and 4. The bearing closes once per f_base cycle, so
+    f_base's harmonics up to about the 12th carry the response of the 2 kHz shaft modes, while the VC
+    modulation needs few sidebands; at 4200 rpm, A = 0.2 mm this puts the midspan p-p within 1 % of the time
+    simulation where |k|_1 <= 6 was 2.6 % off (benchmarks/bench_frc.py). The others, not measured to that
+    standard, keep the Newton problem near the same size: f_vc alone 8; f_vc with f_rot 4 and 8; all three 8,
+    2 and 4."""
+    present = set(names)
+    if present == {"f_base", "f_vc"}:
+        table = {"f_base": 16, "f_vc": 4}
+    elif present == {"f_vc"}:
+        table = {"f_vc": 8}
+    elif present == {"f_vc", "f_rot"}:
+        table = {"f_vc": 4, "f_rot": 8}
+    else:
+        table = {"f_base": 8, "f_vc": 2, "f_rot": 4}
+    return {n: table[n] for n in names}
 
 
 @dataclass
@@ -42,18 +66,30 @@ class LinearParts:
     U_lin: np.ndarray  # (n_h, n_u) complex: link coordinates from the loads alone
     X_F: np.ndarray  # (n_h, n_dof) complex: every DOF from the loads alone
     X_S: np.ndarray  # (n_h, n_dof, n_u) complex: every DOF per unit link force
-    L: np.ndarray  # (n_u n_c, n_u n_c) real: R acting on real coefficients
+    L: tuple  # R acting on real coefficients, per coefficient (see HarmonicBalance._real_operator)
     c_lin: np.ndarray  # (n_u n_c,) real: U_lin as real coefficients
+    base_hz: np.ndarray  # the lattice's base frequencies at this point [Hz]
+    speed_rpm: float
+    amplitude_m: float
 
 
 class HarmonicBalance:
     """The model ``p`` in the frequency domain at its operating point (speed, base excitation, unbalance).
 
-    ``order``: the lattice truncation |k|_1 <= order over the frequencies present (f_base when A > 0, f_vc
-    always, f_rot when there is unbalance). ``points``: torus grid points per dimension.
+    The frequencies present: f_base when A > 0, f_vc always, f_rot when there is unbalance. ``orders``: the
+    truncation per frequency (``{"f_base": 16, "f_vc": 4}``: sum_j |k_j| / H_j <= 1, see :mod:`.lattice`);
+    ``order``: one order for every frequency not in ``orders`` (|k|_1 <= order); with neither,
+    :func:`default_orders`. ``points``: torus grid points per dimension.
     """
 
-    def __init__(self, p: RotorParams, order: int = 6, points: int | None = None, system=None) -> None:
+    def __init__(
+        self,
+        p: RotorParams,
+        order: int | None = None,
+        points: int | None = None,
+        system=None,
+        orders: dict | None = None,
+    ) -> None:
         from ..assembly import build_system
         from ..elements.protocol import stacked_data
 
@@ -63,7 +99,18 @@ class HarmonicBalance:
         self.names.append("f_vc")
         if p.unbalance_kgm > 0:
             self.names.append("f_rot")
-        self.lattice = Lattice(len(self.names), order, points)
+        orders = dict(orders or {})
+        unknown = set(orders) - {"f_base", "f_vc", "f_rot"}
+        if unknown:
+            raise ValueError(f"orders: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+        fallback = default_orders(self.names) if order is None else dict.fromkeys(self.names, order)
+        self.orders = {n: int(orders.get(n, fallback[n])) for n in self.names}
+        self.lattice = Lattice(len(self.names), tuple(self.orders.values()), points)
+        ks = self.lattice.ks
+        self._i_minus = self.lattice.index(ks[:, None, :] - ks[None, :, :])  # k_p - k_q
+        self._i_plus = self.lattice.index(ks[:, None, :] + ks[None, :, :])  # k_p + k_q
+        n_h = len(ks)
+        self._pair = np.concatenate([[0], n_h + np.arange(n_h - 1), np.arange(1, n_h)])  # a_k <-> b_k
         self.S = s.selection
         self.n_u = self.S.shape[0]
         self.gamma = self.lattice.basis()
@@ -75,6 +122,7 @@ class HarmonicBalance:
         self.law_data = [stacked_data([g]) for g in self.groups]
         # the DOF matrices as bands (they are banded in the chain's DOF order)
         self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + self.S.T @ self.S)
+        # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them
         # Without its bearings the shaft floats (K is singular at the mean harmonic): a reference stiffness
         # k_ref on the link coordinates goes into D and comes back out of the link force, g~ = g + k_ref u,
         # an exact rewriting. k_ref: the stiffest direction of the links' tangent at static equilibrium,
@@ -88,6 +136,7 @@ class HarmonicBalance:
         k = float(np.max(np.linalg.eigvalsh(0.5 * (T + T.T)))) if T.size else 0.0
         self.k_ref = max(k, 1.0) * np.eye(self.n_u)
         self.K_ref = s.stiffness + self.S.T @ self.k_ref @ self.S
+        self._banded = [_bands(X, self._bw) for X in (self.K_ref, s.mass, s.damping, s.gyroscopic)]
 
     # ------------------------------------------------------------------ the operating point
     def base_hz(self, f_base_hz: float | None = None, speed_rpm: float | None = None) -> np.ndarray:
@@ -111,15 +160,23 @@ class HarmonicBalance:
         X_F = np.empty((n_h, n), complex)
         X_S = np.empty((n_h, n, n_u), complex)
         rhs = np.hstack([np.zeros((n, 1)), self.S.T]).astype(complex)
-        CG = s.damping + spin * s.gyroscopic
+        bw = self._bw
+        Kb, Mb, Cb, Gb = self._banded
+        CGb = Cb + spin * Gb
+        ab = np.zeros((3 * bw + 1, n), complex)  # LAPACK gbsv's storage: bw extra rows for the pivoting
         for h, w in enumerate(omegas):
-            D = self.K_ref - w * w * s.mass + 1j * w * CG
+            ab[bw:] = Kb - w * w * Mb + 1j * w * CGb
             rhs[:, 0] = loads[h]
-            sol = scipy.linalg.solve_banded((self._bw, self._bw), _bands(D, self._bw), rhs, check_finite=False)
+            _, _, sol, info = _gbsv(bw, bw, ab, rhs, overwrite_ab=True)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"harmonic balance: D(w) singular at {w / (2 * np.pi):.6g} Hz")
             X_F[h], X_S[h] = sol[:, 0], sol[:, 1:]
         R = np.einsum("ui,hij->huj", self.S, X_S)
         U_lin = X_F @ self.S.T
-        return LinearParts(omegas, R, U_lin, X_F, X_S, self._real_operator(R), self._real_vector(U_lin))
+        rpm = p.speed_rpm if speed_rpm is None else speed_rpm
+        return LinearParts(
+            omegas, R, U_lin, X_F, X_S, self._real_operator(R), self._real_vector(U_lin), base, float(rpm), float(A)
+        )
 
     def _loads(self, base: np.ndarray, A: float, spin: float) -> np.ndarray:
         """(n_h, n_dof) complex load amplitudes: gravity at the mean, the foundation forcing k y_s + c y_s' at
@@ -144,6 +201,19 @@ class HarmonicBalance:
             out[h, iy] += -1j * u  # U w^2 sin(theta)
         return out
 
+    def fine_basis(self, max_samples: int = 1 << 15) -> np.ndarray:
+        """The lattice's basis on a torus grid four times finer than the AFT grid in each dimension (at most
+        ``max_samples`` points), for maxima and minima: the error in a harmonic of order H_j sampled there is
+        below 1 - cos(pi H_j / (4 points_j)) < 2 % of that (small) harmonic, 1e-4 of the fundamental."""
+        if getattr(self, "_fine", None) is None:
+            shape = np.array(self.lattice.shape) * 4
+            while np.prod(shape) > max_samples:
+                shape = np.maximum(shape // 2, 8)
+            axes = [2 * np.pi * np.arange(n) / n for n in shape]
+            grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
+            self._fine = self.lattice.basis(grid)
+        return self._fine
+
     # ------------------------------------------------------------------ real coefficients
     def _real_vector(self, Z: np.ndarray) -> np.ndarray:
         """(n_h, n_u) complex -> (n_u, n_c) real [a_0, a_k..., b_k...] flattened coordinate by coordinate."""
@@ -159,24 +229,25 @@ class HarmonicBalance:
         Z[1:] -= 1j * C[n_h:]
         return Z
 
-    def _real_operator(self, R: np.ndarray) -> np.ndarray:
-        """The real matrix of Z -> R Z on coefficient vectors (coordinate-major layout)."""
-        n_h, n_u = self.lattice.n_harmonics, self.n_u
-        n_c = self.lattice.n_coefficients
-        L = np.zeros((n_u, n_c, n_u, n_c))
-        idx_a = np.arange(n_h)
-        idx_b = np.concatenate([[-1], n_h + np.arange(n_h - 1)])  # b_k's position (none for the mean)
-        for h in range(n_h):
-            al, be = R[h].real, R[h].imag
-            ia = idx_a[h]
-            L[:, ia, :, ia] = al
-            if h > 0:
-                ib = idx_b[h]
-                # (al + i be)(a - i b) = (al a + be b) - i (al b - be a)
-                L[:, ia, :, ib] = be
-                L[:, ib, :, ia] = -be
-                L[:, ib, :, ib] = al
-        return L.reshape(n_u * n_c, n_u * n_c)
+    def _real_operator(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Z -> R Z on real coefficient vectors, per coefficient a: ``(L c)_a = L_same[a] c_a + L_pair[a]
+        c_pair(a)`` (the cos and sin coefficients of one harmonic mix; harmonics do not)."""
+        n_h = self.lattice.n_harmonics
+        ia, ib = np.arange(1, n_h), n_h + np.arange(n_h - 1)
+        al, be = R.real, R.imag
+        same = np.concatenate([al, al[1:]])  # (n_c, n_u, n_u)
+        # (al + i be)(a - i b) = (al a + be b) - i (al b - be a)
+        pair = np.zeros_like(same)
+        pair[ia], pair[ib] = be[1:], -be[1:]
+        return same, pair
+
+    def _apply_L(self, lin: LinearParts, X: np.ndarray) -> np.ndarray:
+        """The linear map L (link coordinates per unit link force, real coefficients) on a vector or the columns
+        of a matrix, harmonic by harmonic."""
+        n_u, n_c = self.n_u, self.lattice.n_coefficients
+        Xr = X.reshape(n_u, n_c, -1).transpose(1, 0, 2)  # (n_c, n_u, columns)
+        out = lin.L[0] @ Xr + lin.L[1] @ Xr[self._pair]
+        return out.transpose(1, 0, 2).reshape(X.shape)
 
     # ------------------------------------------------------------------ the nonlinear part
     def link_forces(self, c: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -189,22 +260,34 @@ class HarmonicBalance:
         G = (self.proj @ g).T.reshape(-1)
         if not jacobian:
             return G, None
-        J = np.empty((n_u, n_c, n_u, n_c))
-        for i in range(n_u):
-            for j in range(n_u):
-                if np.any(dg[:, i, j]):
-                    J[i, :, j, :] = self.proj @ (dg[:, i, j][:, None] * self.gamma)
-                else:
-                    J[i, :, j, :] = 0.0
-        return G, J.reshape(n_u * n_c, n_u * n_c)
+        return G, self._jacobian(dg)
+
+    def _jacobian(self, dg: np.ndarray) -> np.ndarray:
+        """d(harmonics of g)/d(harmonics of u) from the Fourier coefficients of the tangent dg on the grid: the
+        grid product proj diag(dg) basis, read at k_p - k_q and k_p + k_q (cos cos = (cos(-) + cos(+)) / 2 and
+        its kin), so O(n_c^2) per coordinate pair instead of a grid-sized product."""
+        n_u, n_c, n_h = self.n_u, self.lattice.n_coefficients, self.lattice.n_harmonics
+        pairs = np.flatnonzero(np.any(dg != 0.0, axis=0).reshape(-1))  # coordinate pairs the links couple
+        D = self.lattice.spectrum(dg.reshape(len(dg), n_u * n_u)[:, pairs])
+        Dm, Dp = D[self._i_minus], D[self._i_plus]  # (n_h, n_h, pairs)
+        blocks = np.empty((n_c, n_c, len(pairs)))
+        blocks[:n_h, :n_h] = Dm.real + Dp.real
+        blocks[:n_h, n_h:] = (Dm.imag - Dp.imag)[:, 1:]
+        blocks[0] *= 0.5  # the mean's row: (1/N) sum, not (2/N)
+        blocks[n_h:, :n_h] = -(Dp.imag + Dm.imag)[1:]
+        blocks[n_h:, n_h:] = (Dm.real - Dp.real)[1:, 1:]
+        J = np.zeros((n_u, n_c, n_u, n_c))
+        for q, ij in enumerate(pairs):
+            J[ij // n_u, :, ij % n_u, :] = blocks[:, :, q]
+        return J.reshape(n_u * n_c, n_u * n_c)
 
     def residual(self, c: np.ndarray, lin: LinearParts, jacobian: bool = True):
         """r = c - c_lin - L G(c) and dr/dc."""
         G, dG = self.link_forces(c, jacobian)
-        r = c - lin.c_lin - lin.L @ G
+        r = c - lin.c_lin - self._apply_L(lin, G)
         if not jacobian:
             return r, None
-        return r, np.eye(len(c)) - lin.L @ dG
+        return r, np.eye(len(c)) - self._apply_L(lin, dG)
 
     def linear_guess(self, lin: LinearParts) -> np.ndarray:
         """A start: the static link coordinates at the mean, elsewhere the loads' response with the links
@@ -219,22 +302,56 @@ class HarmonicBalance:
         return self._real_vector(Z)
 
     def solve(
-        self, lin: LinearParts, guess: np.ndarray | None = None, tol: float = 1e-10, max_iter: int = 40
+        self,
+        lin: LinearParts,
+        guess: np.ndarray | None = None,
+        tol: float = 1e-10,
+        max_iter: int = 40,
+        factor: tuple | None = None,
     ) -> HBSolution:
-        """Newton from ``guess`` (default :meth:`linear_guess`); converged when the step is below ``tol`` times
-        the clearance and the residual too."""
+        """Newton from ``guess`` (default :meth:`linear_guess`) with a line search, as a chord method: the
+        Jacobian's LU factors are kept while the residual falls fast. ``factor``: factors to start with (a
+        neighbouring solution's, :attr:`HBSolution.factor`: a curve's next point needs no new Jacobian to
+        start). Converged when the step is below ``tol`` times the clearance (or the linear response)."""
         c = self.linear_guess(lin) if guess is None else guess.copy()
         # lengths relative to the clearance, or to the response itself when it is larger (or there is none)
         scale = max(self.system.clearance_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
-        for it in range(1, max_iter + 1):
+        if factor is None:
             r, J = self.residual(c, lin)
-            step = np.linalg.solve(J, -r)
-            c += _damped(step, scale)
-            if np.max(np.abs(step)) < tol * scale:
-                r, _ = self.residual(c, lin, jacobian=False)
-                return HBSolution(self, lin, c, True, it, float(np.max(np.abs(r))) / scale)
-        r, _ = self.residual(c, lin, jacobian=False)
-        return HBSolution(self, lin, c, False, max_iter, float(np.max(np.abs(r))) / scale)
+            lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+        else:
+            (r, _), lu, fresh = self.residual(c, lin, jacobian=False), factor, False
+        norm = float(np.linalg.norm(r))
+        it = 0
+        while it < max_iter:
+            it += 1
+            step = _damped(scipy.linalg.lu_solve(lu, -r, check_finite=False), scale)
+            # backtracking on |r|: a full Newton step across the contact's kink can land farther away
+            alpha, small = 1.0, False
+            for _ in range(8):
+                trial = c + alpha * step
+                r_t, _ = self.residual(trial, lin, jacobian=False)
+                n_t = float(np.linalg.norm(r_t))
+                small = np.max(np.abs(alpha * step)) < tol * scale
+                if n_t <= (1 - 1e-4 * alpha) * norm or small:
+                    break
+                alpha *= 0.5
+            else:
+                if not fresh:  # the kept Jacobian has gone stale: refresh it and try again from c
+                    r, J = self.residual(c, lin)
+                    lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+                    continue
+            c, r = trial, r_t
+            if small:
+                return HBSolution(self, lin, c, True, it, float(np.max(np.abs(r))) / scale, lu)
+            # the chord method: the Jacobian (and its factors) is kept while |r| falls fast, renewed otherwise
+            if n_t > 0.5 * norm:
+                r, J = self.residual(c, lin)
+                lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+            else:
+                fresh = False
+            norm = n_t
+        return HBSolution(self, lin, c, False, max_iter, float(np.max(np.abs(r))) / scale, lu)
 
 
 @dataclass
@@ -245,30 +362,42 @@ class HBSolution:
     converged: bool
     iterations: int
     residual: float  # max |r| over the length scale (the clearance, or the linear response if larger)
+    factor: tuple | None = field(default=None, repr=False)  # the last Jacobian's LU factors (for a neighbour)
+
+    def params(self) -> RotorParams:
+        """The model's parameters at this solution's operating point (a curve moves f_base, A or the speed away
+        from the HarmonicBalance's own)."""
+        values = dict(self.hb.p.values(), speed_rpm=self.lin.speed_rpm, base_amplitude_m=self.lin.amplitude_m)
+        if "f_base" in self.hb.names:
+            values["base_frequency_hz"] = float(self.lin.base_hz[self.hb.names.index("f_base")])
+        return RotorParams(**values)
 
     def link_harmonics(self) -> np.ndarray:
         """(n_h, n_u) complex."""
         return self.hb._complex(self.c)
 
-    def dof_harmonics(self) -> np.ndarray:
-        """(n_h, n_dof) complex amplitudes of every DOF: X_F + X_S G."""
+    def dof_harmonics(self, idx: np.ndarray | None = None) -> np.ndarray:
+        """(n_h, n_dof) complex amplitudes of every DOF (or of the DOFs ``idx``): X_F + X_S G."""
         G, _ = self.hb.link_forces(self.c, jacobian=False)
         Gz = self.hb._complex(G)
-        return self.lin.X_F + np.einsum("hnu,hu->hn", self.lin.X_S, Gz)
+        if idx is None:
+            return self.lin.X_F + np.einsum("hnu,hu->hn", self.lin.X_S, Gz)
+        return self.lin.X_F[:, idx] + np.einsum("hnu,hu->hn", self.lin.X_S[:, idx], Gz)
 
     def signals(self, names: list[str], t: np.ndarray) -> np.ndarray:
         """(len(t), len(names)) the named DOFs along the time trajectory theta_j = 2 pi f_j t."""
-        idx = self.hb.system.dofs.indices(names)
-        Z = self.dof_harmonics()[:, idx]
+        Z = self.dof_harmonics(self.hb.system.dofs.indices(names))
         phase = np.outer(t, self.lin.omegas)
         return np.cos(phase) @ Z.real - np.sin(phase) @ Z.imag
 
-    def pp(self, node: int | None = None, window_s: float = 1.0, samples_per_s: float = 20000.0) -> tuple:
-        """Peak-to-peak (x, y) [m] of a shaft node (default midspan) over ``window_s`` of the trajectory."""
+    def pp(self, node: int | None = None) -> tuple:
+        """Peak-to-peak (x, y) [m] of a shaft node (default midspan) in the steady state: max - min over the
+        torus (a fine grid of it, :meth:`HarmonicBalance.fine_basis`), which is the p-p over a long time when
+        the frequencies are incommensurate."""
         p = self.hb.p
         j = p.middle_node if node is None else node
-        t = np.arange(int(window_s * samples_per_s)) / samples_per_s
-        xy = self.signals([f"shaft[{j}].x", f"shaft[{j}].y"], t)
+        Z = self.dof_harmonics(self.hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"]))
+        xy = self.hb.fine_basis() @ self.hb._real_vector(Z).reshape(2, -1).T
         return float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1]))
 
     def tones(self, node: int | None = None, min_amplitude_m: float = 1e-9) -> list[dict]:

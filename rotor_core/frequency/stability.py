@@ -1,0 +1,216 @@
+"""Stability of a harmonic-balance steady state: Hill's method on the torus, and the averaged linearisation.
+
+A small perturbation of the steady state obeys ``M dx'' + (C + Omega G) dx' + K dx = S^T dg(theta(t)) S dx``,
+with dg = dg/du the links' tangent along the orbit: a linear system whose coefficients are quasi-periodic over
+the same torus as the solution. Hill's method (Floquet theory in the frequency domain; for several base
+frequencies the ansatz is the same, the exponents are those of the quasi-periodic linear system) writes the
+perturbation as ``e^{mu t} sum_p eta_p e^{i w_p t}`` over the full lattice p (both signs, orders ``hill_orders``)
+and solves for mu: an eigenproblem whose diagonal blocks are the averaged system shifted by ``-i w_p`` and whose
+off-diagonal blocks couple harmonics p and q through the tangent's Fourier coefficient at k_p - k_q.
+
+Two reductions keep it small, both stated in the result:
+- The averaged system is diagonalised once (its modes: the closed-clearance linearisation of ``modal`` taken at
+  the actual orbit) and only its modes below ``mode_cutoff_hz`` are kept: the Hill matrix is
+  ``diag(lambda_r - i w_p) + left D(k_p - k_q) right`` on them (a Galerkin truncation; the modes left out are
+  far above every frequency of the lattice, and their coupling through the links is what is neglected).
+- Of the Hill matrix's eigenvalues, each exponent appears once per lattice shift i w_p; the ones kept are the
+  central ones (the eigenvector's largest block is p = 0), which also drops the truncation's spurious edge
+  eigenvalues. Stability is max Re(mu) over them <= 0.
+
+With the tangent's variation switched off (hill_orders 0) this is exactly :func:`averaged_stability`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from .harmonic_balance import HBSolution, _grid_forces
+from .lattice import Lattice
+
+
+def hill_exponents(
+    lam: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    coupling,
+    ks: np.ndarray,
+    omegas: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Floquet exponents of ``eta' = diag(lam) eta + left dG(t) right eta`` by Hill's method.
+
+    ``lam`` (r,): the averaged system's eigenvalues; ``left`` (r, n_u) and ``right`` (n_u, r): how a link force
+    enters the modal coordinates and how the link coordinates read them; ``coupling(dk)`` the tangent's Fourier
+    coefficients (..., n_u, n_u) at integer lattice differences dk (..., dims) (its mean is in ``lam``: only
+    dk != 0 is asked for); ``ks`` (n_F, dims) the full Hill lattice, row 0 the mean, ``omegas`` (n_F,) their
+    angular frequencies [rad/s]. Returns the exponents whose eigenvectors are centred within 3/4 of the
+    truncation in every dimension (each exponent appears once per lattice shift; the truncation's spurious
+    eigenvalues sit at its edge), the angular frequency of each one's dominant harmonic block, that block (the
+    perturbation's shape there, in modal coordinates, one row per exponent) and the centre (0: on the mean
+    harmonic; the most central copy of an exponent is the best resolved)."""
+    r = len(lam)
+    n_f = len(ks)
+    H = np.zeros((n_f, r, n_f, r), complex)
+    diff = ks[:, None, :] - ks[None, :, :]
+    off = ~np.eye(n_f, dtype=bool)
+    D = np.zeros((n_f, n_f) + (left.shape[1],) * 2, complex)
+    D[off] = coupling(diff[off])
+    H[:] = np.einsum("ru,pquv,vs->prqs", left, D, right, optimize=True)
+    for p in range(n_f):
+        H[p, :, p, :] += np.diag(lam - 1j * omegas[p])
+    mu, Y = scipy.linalg.eig(H.reshape(n_f * r, n_f * r), check_finite=False)
+    weight = np.sum(np.abs(Y.reshape(n_f, r, -1)) ** 2, axis=1)
+    weight /= weight.sum(axis=0)  # (n_f, n_f r): each eigenvector's share per harmonic block
+    # centre of each eigenvector in the lattice, in units of the truncation per dimension: the copies of an
+    # exponent shifted by i w_p sit at every centre, the truncation's inaccurate (spurious) ones at the edge
+    reach = np.maximum(np.max(np.abs(ks), axis=0), 1)
+    centre = np.max(np.abs(weight.T @ ks) / reach, axis=1) if n_f > 1 else np.zeros(len(mu))
+    kept = centre <= 0.75
+    dominant = np.argmax(weight, axis=0)
+    idx = np.flatnonzero(kept)
+    return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], centre[idx]
+
+
+def hill_stability(sol: HBSolution, hill_orders: dict | int | None = None, mode_cutoff_hz: float | None = None) -> dict:
+    """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
+    unstable, method, hill_orders, modes_kept, mode_cutoff_hz}`` (``unstable``: every growing central exponent,
+    fastest first). ``hill_orders``: the perturbation's lattice (default: each of the solution's orders // 4,
+    between 1 and 2: order 1 holds the principal parametric and combination tongues, 2 the next ones);
+    ``mode_cutoff_hz``: the averaged modes kept (default: 1.5 times the Hill lattice's highest frequency, at
+    least twice the highest base frequency and 500 Hz)."""
+    from ..modal import _whirl, state_space
+
+    hb = sol.hb
+    s = hb.system
+    names = hb.names
+    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}
+    if isinstance(hill_orders, dict):
+        orders = tuple(int(hill_orders.get(n, default[n])) for n in names)
+    elif hill_orders is not None:
+        orders = (int(hill_orders),) * len(names)
+    else:
+        orders = tuple(default.values())
+    n_u, n_c = hb.n_u, hb.lattice.n_coefficients
+    u = hb.gamma @ sol.c.reshape(n_u, n_c).T
+    _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
+    D = hb.lattice.spectrum(dg)  # (grid, n_u, n_u): Fourier coefficients of dg/du over the torus
+    spin = 2 * math.pi * sol.lin.speed_rpm / 60.0
+    K = s.stiffness - hb.S.T @ D[0].real @ hb.S  # the links' tangent averaged over the torus (T = -dg)
+    A, B, out = state_space(s.mass, s.damping + spin * s.gyroscopic, K)
+    lam, V = scipy.linalg.eig(A, check_finite=False)
+    base_hz = sol.lin.base_hz
+    ks = _full_lattice(orders)
+    omegas = 2 * math.pi * ks @ base_hz
+    if mode_cutoff_hz is None:
+        top = float(np.max(np.abs(omegas))) / (2 * math.pi)
+        mode_cutoff_hz = max(1.5 * top, 2 * float(np.max(base_hz)), 500.0)
+    keep = np.abs(lam) <= 2 * math.pi * mode_cutoff_hz
+    if not keep.any():
+        keep[np.argmin(np.abs(lam))] = True
+    Vk = V[:, keep]
+    left = np.linalg.solve(V, B @ hb.S.T)[keep]  # (r, n_u): a link force into the kept modal coordinates
+    right = hb.S @ out @ Vk  # (n_u, r)
+    mu, shift, Y0, centre = hill_exponents(lam[keep], left, right, lambda dk: D[hb.lattice.index(dk)], ks, omegas)
+    dominant = mu.imag + shift  # the perturbation's dominant angular frequency (its strongest harmonic block)
+    freq_hz = np.abs(dominant) / (2 * math.pi)
+    # the shape at that block, turned to positive frequency (a negative one reverses the whirl's sense)
+    shapes = out @ Vk @ Y0.T
+    shapes[:, dominant < 0] = shapes[:, dominant < 0].conj()
+    x_idx, y_idx = s.dofs.shaft_indices("x"), s.dofs.shaft_indices("y")
+    scale = max(float(np.max(np.abs(lam[keep]))), 1.0)
+    # copies of one exponent (lattice shifts, and the conjugate) share its growth rate and dominant frequency:
+    # grouped, each reported by its most central copy
+    groups: list[list[int]] = []
+    for i in np.argsort(-mu.real):
+        for g in groups:
+            if abs(freq_hz[g[0]] - freq_hz[i]) <= 5e-3 * max(freq_hz[i], 1.0) and abs(
+                mu[g[0]].real - mu[i].real
+            ) <= 1e-2 * max(abs(mu[g[0]].real), 1e-3):
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    reps = [min(g, key=lambda i: centre[i]) for g in groups]
+    found = [
+        dict(freq_hz=float(freq_hz[i]), growth_rate_1_s=float(mu[g[0]].real), whirl=_whirl(shapes[:, i], x_idx, y_idx))
+        for g, i in zip(groups, reps)
+    ]
+    unstable = [f for f in found if f["growth_rate_1_s"] > 1e-9 * scale]
+    least = found[0]
+    return dict(
+        stable=not unstable,
+        growth_rate_1_s=least["growth_rate_1_s"],
+        mode_hz=least["freq_hz"],
+        whirl=least["whirl"],
+        unstable=unstable,
+        method="hill",
+        hill_orders=dict(zip(names, orders)),
+        modes_kept=int(keep.sum()),
+        mode_cutoff_hz=float(mode_cutoff_hz),
+    )
+
+
+def _full_lattice(orders: tuple) -> np.ndarray:
+    """The full lattice (both signs) of the given orders; a frequency of order 0 does not vary."""
+    ks = np.zeros((1, len(orders)), int)
+    live = [j for j, h in enumerate(orders) if h > 0]
+    if live:
+        ks = np.zeros((0, len(orders)), int)
+        sub = Lattice(len(live), tuple(orders[j] for j in live)).full()
+        ks = np.zeros((len(sub), len(orders)), int)
+        ks[:, live] = sub
+    return ks
+
+
+def averaged_stability(sol: HBSolution) -> dict:
+    """Eigenvalues of the model linearised about the solution with the links' tangent averaged over the torus:
+    ``{stable, growth_rate_1_s, mode_hz, whirl}`` of the least stable mode (growth rate = max Re(lambda)) and
+    ``unstable``: every growing mode, fastest first. It sees the skew ring's circulatory instability and any
+    mode the orbit's mean contact stiffness destabilises, not parametric instability (:func:`hill_stability`
+    does)."""
+    from ..modal import modes_of
+
+    hb = sol.hb
+    s = hb.system
+    n_u, n_c = hb.n_u, hb.lattice.n_coefficients
+    u = hb.gamma @ sol.c.reshape(n_u, n_c).T
+    _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
+    T = -dg.mean(axis=0)  # the links' stiffness averaged over the torus
+    K = s.stiffness + hb.S.T @ T @ hb.S
+    rpm = sol.lin.speed_rpm
+    modes = modes_of(
+        s.mass,
+        s.damping + rpm * 2 * np.pi / 60 * s.gyroscopic,
+        K,
+        s.dofs.shaft_indices("x"),
+        s.dofs.shaft_indices("y"),
+        rpm,
+    )
+    lam = modes.eigenvalues
+    j = int(np.argmax(lam.real))
+    rate = float(lam[j].real)
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    unstable = [
+        dict(freq_hz=float(abs(lam[i].imag) / (2 * math.pi)), growth_rate_1_s=float(lam[i].real), whirl=modes.whirl[i])
+        for i in np.argsort(-lam.real)
+        if lam[i].real > 1e-9 * scale
+    ]
+    return dict(
+        stable=not unstable,
+        growth_rate_1_s=rate,
+        mode_hz=float(abs(lam[j].imag) / (2 * math.pi)),
+        whirl=modes.whirl[j] if j < len(modes.whirl) else None,
+        unstable=unstable,
+        method="averaged",
+    )
+
+
+def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
+    """:func:`hill_stability` or :func:`averaged_stability` by name."""
+    if method == "hill":
+        return hill_stability(sol, **kw)
+    if method == "averaged":
+        return averaged_stability(sol)
+    raise ValueError(f"stability method: hill or averaged, got {method!r}")

@@ -1,0 +1,116 @@
+"""Hill's method (rotor_core.frequency.stability): against Floquet multipliers found by integrating the monodromy
+matrix of a damped Mathieu oscillator (an independent method), against the closed-form first tongue, and on the
+coupled model against the averaged linearisation (its order-0 limit) and a Newmark run started on the solution.
+
+Model cases: 4200 rpm, A = 0.2 mm along y, Rayleigh 1%, B_N from the bearing geometry (the presets' defaults)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from rotor_core import RotorParams
+from rotor_core.frequency import HarmonicBalance, Lattice, averaged_stability, hill_stability
+from rotor_core.frequency.check import newmark_from
+from rotor_core.frequency.stability import hill_exponents
+
+W, ZETA, EPS = 2 * np.pi * 10.0, 0.01, 0.2  # x'' + 2 zeta w x' + w^2 (1 + eps cos(Omega t)) x = 0
+
+
+def mathieu_floquet(omega: float) -> float:
+    """The largest Floquet exponent [1/s] from the monodromy matrix over one period (DOP853)."""
+    period = 2 * np.pi / omega
+
+    def rhs(t, z):
+        A = np.array([[0.0, 1.0], [-W * W * (1 + EPS * np.cos(omega * t)), -2 * ZETA * W]])
+        return (A @ z.reshape(2, 2)).ravel()
+
+    run = solve_ivp(rhs, (0.0, period), np.eye(2).ravel(), method="DOP853", rtol=1e-11, atol=1e-12)
+    rho = np.linalg.eigvals(run.y[:, -1].reshape(2, 2))
+    return float(np.max(np.log(np.abs(rho))) / period)
+
+
+def mathieu_hill(omega: float, order: int) -> float:
+    """The same by Hill's method: the averaged oscillator's two modes, the link coordinate x, and the stiffness
+    modulation -w^2 eps cos(Omega t) as the tangent's harmonics +-1."""
+    A = np.array([[0.0, 1.0], [-W * W, -2 * ZETA * W]])
+    lam, V = np.linalg.eig(A)
+    left = np.linalg.solve(V, np.array([[0.0], [1.0]]))
+    right = np.array([[1.0, 0.0]]) @ V
+    ks = Lattice(1, order).full()
+
+    def coupling(dk):
+        out = np.zeros(dk.shape[:-1] + (1, 1), complex)
+        out[np.abs(dk[..., 0]) == 1] = -W * W * EPS / 2
+        return out
+
+    mu, _, _, _ = hill_exponents(lam, left, right, coupling, ks, omega * ks[:, 0])
+    return float(np.max(mu.real))
+
+
+@pytest.mark.parametrize(
+    "ratio, order",
+    [(2.0, 4), (2.06, 4), (1.94, 4), (2.06, 8), (1.0, 4), (1.3, 4), (2.4, 4)],
+)
+def test_hill_matches_floquet_multipliers_of_the_damped_mathieu_equation(ratio, order):
+    """Inside the principal tongue (Omega near 2w: growth), inside the second (Omega = w, a width of order
+    eps^2) and outside (decay at -zeta w): Hill's exponent within 1e-3 of the monodromy matrix's. A wrong sign of
+    the lattice shift, coupling at k_p + k_q instead of k_p - k_q, or picking only the eigenvalues whose largest
+    block is the mean (the unstable one is shared between two blocks near Omega = 2.06 w) all fail here."""
+    floquet = mathieu_floquet(ratio * W)
+    assert mathieu_hill(ratio * W, order) == pytest.approx(floquet, abs=1e-3 * W)
+
+
+def test_hill_principal_tongue_growth_is_the_closed_form():
+    """At Omega = 2 w the first-order averaging result is mu = eps w / 4 - zeta w."""
+    assert mathieu_hill(2 * W, 4) == pytest.approx(EPS * W / 4 - ZETA * W, rel=0.01)
+    # and order 1 misses the second tongue (its width is eps^2): the truncation matters where it should
+    assert mathieu_hill(W, 1) < mathieu_floquet(W) - 0.1
+
+
+@pytest.fixture(scope="module")
+def skew_solution():
+    p = RotorParams.preset("paper", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=80.0)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    return sol
+
+
+def test_hill_of_order_zero_is_the_averaged_linearisation(skew_solution):
+    """With no harmonics of the tangent, Hill's exponents are the averaged system's eigenvalues (the modes it
+    keeps): the same growing modes at the same rates."""
+    h0 = hill_stability(skew_solution, hill_orders=0, mode_cutoff_hz=2000.0)
+    avg = averaged_stability(skew_solution)
+    assert [round(u["freq_hz"], 3) for u in h0["unstable"]] == [round(u["freq_hz"], 3) for u in avg["unstable"]]
+    for a, b in zip(h0["unstable"], avg["unstable"]):
+        assert a["growth_rate_1_s"] == pytest.approx(b["growth_rate_1_s"], rel=1e-9)
+
+
+def test_skew_ring_instability_by_hill_is_the_backward_whirl_newmark_sees(skew_solution):
+    """The paper's skew ring at 80 Hz: Hill's method (default orders) finds the ring's two growing backward modes
+    (71 Hz at 11.8 1/s, 122 Hz at 32 1/s, the closed-clearance prediction of docs/model.md) on the steady state
+    itself; a Newmark run started there leaves it at one of those rates."""
+    h = hill_stability(skew_solution)
+    assert not h["stable"] and h["method"] == "hill"
+    assert all(u["whirl"] == "backward" for u in h["unstable"])
+    rates = {round(u["freq_hz"] / 10) * 10: u["growth_rate_1_s"] for u in h["unstable"]}
+    assert rates.get(70) == pytest.approx(11.8, rel=0.1) and rates.get(120) == pytest.approx(32.0, rel=0.1)
+    run = newmark_from(skew_solution, duration_s=0.6)
+    assert run["growth_rate_1_s"] is not None
+    assert any(abs(run["growth_rate_1_s"] - r) < 0.3 * r for r in rates.values()), (run["growth_rate_1_s"], rates)
+
+
+def test_passive_ring_curve_points_are_stable_and_newmark_stays_on_them():
+    """The recommended passive ring: a curve's points away from its start (169 and 238 Hz) are stable by Hill's
+    method, and Newmark runs started from them, at their own f_base, stay within 5% of their p-p. (A check that
+    ran the simulation at the curve's first f_base instead leaves by more than its p-p.)"""
+    from rotor_core.frequency.continuation import sweep
+
+    p = RotorParams.preset("passive", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=100.0)
+    curve = sweep(HarmonicBalance(p), "f_base", [100.0, 169.0, 238.0])
+    for pt in curve.points[1:]:
+        assert hill_stability(pt.solution)["stable"]
+        run = newmark_from(pt.solution, duration_s=0.3)
+        assert run["bounded"] and run["final_deviation_ratio"] < 0.05, (pt.value, run["final_deviation_ratio"])
