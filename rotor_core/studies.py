@@ -81,6 +81,8 @@ def run_trace_case(payload: dict) -> dict:
                 spec = st.spectrum
                 out["spec_f_x"], out["spec_a_x"] = peak_preserving(spec.f_hz, spec.a_x_m, f_max, SPECTRUM_POINTS)
                 out["spec_f_y"], out["spec_a_y"] = peak_preserving(spec.f_hz, spec.a_y_m, f_max, SPECTRUM_POINTS)
+        if payload.get("harmonic_balance"):
+            out.update(_hb_orbit(p, out.get("t")))
     except Exception as e:  # recorded; the study goes on
         out.update(
             status="failed",
@@ -91,6 +93,34 @@ def run_trace_case(payload: dict) -> dict:
             pp_y_m=math.nan,
         )
     out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def _hb_orbit(p: RotorParams, t) -> dict:
+    """The harmonic-balance steady state at the case's operating point (default orders), its midspan orbit at
+    the time simulation's own orbit instants ``t`` (both start with every torus angle at 0, so a settled run
+    lies on it), else over a quarter second, and its p-p and Hill's-method stability."""
+    from .frequency import HarmonicBalance, hill_stability
+    from .frequency.continuation import solve_from_rest
+
+    hb = HarmonicBalance(p)
+    sol = solve_from_rest(hb, hb.linear_parts())
+    out = dict(hb_converged=bool(sol.converged), hb_orders=hb.orders)
+    if not sol.converged:
+        return out
+    t = np.asarray(t) if t is not None and len(t) else np.linspace(0.0, 0.25, ORBIT_POINTS)
+    j = p.middle_node
+    xy = sol.signals([f"shaft[{j}].x", f"shaft[{j}].y"], t)
+    st = hill_stability(sol)
+    pp = sol.pp()
+    out.update(
+        hb_x=xy[:, 0],
+        hb_y=xy[:, 1],
+        hb_pp_x_m=pp[0],
+        hb_pp_y_m=pp[1],
+        hb_stable=bool(st["stable"]),
+        hb_growth_rate_1_s=float(st["growth_rate_1_s"]),
+    )
     return out
 
 
@@ -177,7 +207,11 @@ def study_cases(quick: bool = False) -> dict:
         for fb in f12
         for a in amps
         for c in _both(
-            f"f_base {fb:g} Hz A {a:g}", dict(base_amplitude_m=a, base_frequency_hz=fb), duration_s=dur, f_max_hz=1500.0
+            f"f_base {fb:g} Hz A {a:g}",
+            dict(base_amplitude_m=a, base_frequency_hz=fb),
+            duration_s=dur,
+            f_max_hz=1500.0,
+            harmonic_balance=True,  # Fig. 13's orbits by both methods
         )
     ]
     f14 = [10.0, 40.0, 100.0, 112.0, 140.0, 224.0] if not quick else [10.0, 224.0]

@@ -251,3 +251,29 @@ def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):
     assert "hysteretic ring: harmonic balance within" in text
     html = open(studies_report(out, str(tmp_path))["html"]).read()
     assert "harmonic balance, stable" in html
+
+
+def test_fig13_orbits_carry_the_harmonic_balance_orbit_at_the_same_instants():
+    """A Fig. 12-13 case (hysteretic ring, f_base 10 Hz, A = 0.4 mm) run with harmonic_balance=True carries the
+    harmonic-balance orbit at the time simulation's own instants: on top of it to 1% of its p-p in y (both start
+    with every torus angle at 0), stable by Hill's method, and drawn in the case's orbit plot; the section's text
+    states the p-p agreement it computed."""
+    from bokeh.models import Div, GlyphRenderer
+
+    from rotor_core.report.figures import case_orbit
+    from rotor_core.report.sections import orbit_grid_section
+    from rotor_core.studies import run_trace_case
+
+    overrides = dict(base_amplitude_m=4e-4, base_frequency_hz=10.0)
+    case = run_trace_case(
+        dict(key="A 0.4", preset="passive", overrides=overrides, duration_s=0.3, harmonic_balance=True)
+    )
+    assert case["status"] == "ok" and case["hb_converged"] and case["hb_stable"]
+    y, hb_y = np.asarray(case["y"]), np.asarray(case["hb_y"])
+    assert np.max(np.abs(hb_y - y)) < 0.01 * np.ptp(y)
+    assert case["hb_pp_y_m"] == pytest.approx(case["pp_y_m"], rel=0.01)
+    fig = case_orbit(case)
+    assert len([r for r in fig.renderers if isinstance(r, GlyphRenderer)]) >= 2
+    section = orbit_grid_section("Figs. 12-13", "fig12_13", [dict(case, ring_model="hysteretic")])
+    text = " ".join(d.text for d in section.select({"type": Div}))
+    assert "harmonic balance (black) p-p y within" in text

@@ -114,3 +114,34 @@ def test_passive_ring_curve_points_are_stable_and_newmark_stays_on_them():
         assert hill_stability(pt.solution)["stable"]
         run = newmark_from(pt.solution, duration_s=0.3)
         assert run["bounded"] and run["final_deviation_ratio"] < 0.05, (pt.value, run["final_deviation_ratio"])
+
+
+def test_hill_finds_the_parametric_half_vc_whirl_the_averaged_linearisation_misses():
+    """The skew ring at f_base = 10 Hz: the clearance is open enough that the averaged linearisation has no
+    growing mode, but the ball-pass modulation of the bearing stiffness drives a backward whirl at f_vc / 2 =
+    112 Hz (a principal parametric resonance of the 122 Hz backward mode). Hill's method finds it; a Newmark run
+    started on the steady state leaves it at the bearing node at that frequency and about that rate, and then
+    saturates (the subharmonic whirl at the shaft ends the time simulations show)."""
+    p = RotorParams.preset("paper", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=10.0)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert averaged_stability(sol)["stable"]
+    h = hill_stability(sol)
+    assert not h["stable"] and len(h["unstable"]) == 1
+    mode = h["unstable"][0]
+    assert mode["freq_hz"] == pytest.approx(p.f_vc_hz / 2, rel=0.01) and mode["whirl"] == "backward"
+    run = newmark_from(sol, duration_s=1.3, node=0)
+    t, d = run["t"], run["deviation_m"]
+    floor, top = np.median(d[t < 0.6]), np.max(d)
+    assert top > 30 * floor  # it leaves
+    # the growth: from where the deviation first clears its floor to where it first nears saturation
+    start = np.flatnonzero((d > 3 * floor) & (t > 0.3))[0]
+    stop = start + np.flatnonzero(d[start:] > 0.1 * top)[0]
+    edges = np.arange(t[start], t[stop], 0.01)
+    env = np.array([[e, np.max(d[(t >= e) & (t < e + 0.01)])] for e in edges])
+    rate = np.polyfit(env[:, 0], np.log(env[:, 1]), 1)[0]
+    assert rate == pytest.approx(mode["growth_rate_1_s"], rel=0.3)
+    x = run["deviation_xy_m"][start : start + 2 * (stop - start), 0]  # into the saturated whirl: same frequency
+    freqs = np.fft.rfftfreq(8 * len(x), np.mean(np.diff(t)))
+    peak = freqs[np.argmax(np.abs(np.fft.rfft(x * np.hanning(len(x)), 8 * len(x))))]
+    assert peak == pytest.approx(p.f_vc_hz / 2, rel=0.03)

@@ -15,8 +15,9 @@ from .harmonic_balance import HBSolution
 
 
 def newmark_from(sol: HBSolution, duration_s: float = 0.5, node: int | None = None) -> dict:
-    """{t, deviation_m, pp_m, bounded, growth_rate_1_s, max_deviation_ratio}: the node's distance from the
-    solution along the run, against the solution's own p-p."""
+    """{t, deviation_m, deviation_xy_m, pp_m, bounded, growth_rate_1_s, max_deviation_ratio,
+    final_deviation_ratio}: the node's distance from the solution along the run (and its x, y components),
+    against the solution's own p-p."""
     from ..analysis import growth_rate
     from ..integrate import Status
     from ..simulate import Simulation
@@ -37,13 +38,15 @@ def newmark_from(sol: HBSolution, duration_s: float = 0.5, node: int | None = No
     t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
     xy = np.vstack([c.values for c in chunks]) if chunks else np.zeros((0, 2))
     ref = sol.signals([f"shaft[{j}].x", f"shaft[{j}].y"], t)
-    dev = np.hypot(*(xy - ref).T)
+    dev_xy = xy - ref
+    dev = np.hypot(*dev_xy.T)
     pp = float(max(np.ptp(ref[:, 0]), np.ptp(ref[:, 1]))) if len(ref) else float("nan")
     bounded = sim.status == Status.OK
     rate = growth_rate(t, dev) if len(t) > 64 else None
     return dict(
         t=t,
         deviation_m=dev,
+        deviation_xy_m=dev_xy,
         pp_m=pp,
         bounded=bounded,
         growth_rate_1_s=rate,

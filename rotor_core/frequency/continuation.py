@@ -73,7 +73,7 @@ def continuation(
     if span == 0:
         raise ValueError("continuation: start and stop are equal")
     lin = _lin(hb, parameter, start)
-    first = hb.solve(lin, tol=tol)
+    first = solve_from_rest(hb, lin, tol=tol)
     # the harmonics are measured in units of the start's largest one: a change of the response by its own
     # size weighs as much as the whole parameter range
     scale_c = max(float(np.max(np.abs(first.c))), hb.system.clearance_m, 1e-9)
@@ -138,6 +138,37 @@ def continuation(
     return curve
 
 
+def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10) -> HBSolution:
+    """A solution at ``lin`` with no neighbour to start from: Newton from the linear guess and, if that fails
+    (near a strong resonance the linear guess is far off, and the branch may fold in A), pseudo-arclength
+    continuation in the base amplitude from a twentieth of it (where the response is nearly linear) up to it,
+    through any folds, then Newton at ``lin`` from where that arrives."""
+    sol = hb.solve(lin, tol=tol)
+    if sol.converged or "f_base" not in hb.names or lin.amplitude_m <= 0:
+        return sol
+    from ..params import RotorParams
+
+    f_base = float(lin.base_hz[hb.names.index("f_base")])
+    small = RotorParams(
+        **dict(hb.p.values(), base_frequency_hz=f_base, speed_rpm=lin.speed_rpm, base_amplitude_m=lin.amplitude_m)
+    )
+    path = continuation(
+        HarmonicBalance(small, orders=hb.orders, system=hb.system),
+        "amplitude",
+        0.05 * lin.amplitude_m,
+        lin.amplitude_m,
+        max_step=1 / 20,
+        tol=tol,
+    )
+    if path.stopped or len(path.points) < 2:
+        return sol
+    # the branch's last two points bracket A: interpolate between them for Newton's start
+    (a1, s1), (a2, s2) = [(pt.value, pt.solution.c) for pt in path.points[-2:]]
+    w = (lin.amplitude_m - a1) / (a2 - a1) if a2 != a1 else 1.0
+    again = hb.solve(lin, guess=s1 + w * (s2 - s1), tol=tol)
+    return again if again.converged else sol
+
+
 def _null_vector(J: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
     """Unit null vector of the N x (N+1) Jacobian, oriented like ``previous`` (or with increasing lambda)."""
     n = J.shape[0]
@@ -195,8 +226,8 @@ def sweep(
             (v1, c1), (v2, c2) = prev[-2], prev[-1]
             guess = c2 + (c2 - c1) * (v - v2) / (v2 - v1) if v2 != v1 else c2
         sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor)
-        if not sol.converged and guess is not None:
-            sol = hb.solve(lin, tol=tol)  # from the linear guess instead
+        if not sol.converged:
+            sol = solve_from_rest(hb, lin, tol=tol)  # from the linear guess, or along A from a small one
         if guess is not None and sol.converged:
             size = max(float(np.max(np.abs(sol.c))), 1e-300)
             if np.max(np.abs(sol.c - guess)) > 0.5 * size:
@@ -219,7 +250,7 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
     fixed = HarmonicBalance(
         RotorParams(**dict(hb.p.values(), base_amplitude_m=0.0)), orders={n: hb.orders[n] for n in hb.names}
     )
-    ref = fixed.solve(fixed.linear_parts())
+    ref = solve_from_rest(fixed, fixed.linear_parts())
     return ref.pp(node) if ref.converged else None
 
 

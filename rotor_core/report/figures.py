@@ -214,6 +214,20 @@ def case_orbit(case, width=260, height=260):
         src = source(x=[], y=[])
     fig = orbit_plot(src, case_title(case), width, height, color=case_color(case))
     fig.xaxis.axis_label, fig.yaxis.axis_label = "x - mean [um]", "y - mean [um]"
+    if "hb_x" in case:  # the harmonic-balance orbit at the same instants, about the same mean
+        ok = case.get("status") == "ok" and "x" in case
+        mx, my = (case["x_mean"], case["y_mean"]) if ok else (np.mean(case["hb_x"]), np.mean(case["hb_y"]))
+        fig.line(
+            (np.asarray(case["hb_x"]) - mx) * 1e6,
+            (np.asarray(case["hb_y"]) - my) * 1e6,
+            color="black",
+            line_width=1,
+            line_dash="solid" if case.get("hb_stable") else "dashed",
+            legend_label="harmonic balance" + ("" if case.get("hb_stable") else ", unstable"),
+        )
+        fig.legend.label_text_font_size = "7pt"
+        fig.legend.location = "top_left"
+        fig.legend.background_fill_alpha = 0.5
     if not (case.get("status") == "ok" and "x" in case):
         status_label(fig, case)
     return fig

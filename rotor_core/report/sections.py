@@ -296,11 +296,34 @@ def orbit_grid_section(title, claim_key, cases, spectra=False, ncols=4):
                 if ok
                 else ""
             )
+            + _hb_orbit_text(cs)
         )
     table = bearing_table(cases)
     if table is not None:
         blocks.append(table)
     return section(title, paper.CLAIMS[claim_key], ". ".join(texts) + ".", *blocks, cases=cases)
+
+
+def _hb_orbit_text(cases) -> str:
+    """What the harmonic-balance orbits drawn with the cases show, as computed: p-p y against the time
+    simulation's, the unstable ones, the ones with no solution."""
+    with_hb = [c for c in cases if "hb_converged" in c]
+    if not with_hb:
+        return ""
+    parts = []
+    both = [c for c in with_hb if c.get("status") == "ok" and "hb_pp_y_m" in c and c.get("pp_y_m", 0) > 0]
+    if both:
+        diffs = [100 * abs(c["hb_pp_y_m"] - c["pp_y_m"]) / c["pp_y_m"] for c in both]
+        parts.append(
+            f"harmonic balance (black) p-p y within {max(diffs):.2g}% of the time simulation's ({len(both)} cases)"
+        )
+    unstable = [c["key"] for c in with_hb if c.get("hb_converged") and not c.get("hb_stable", True)]
+    if unstable:
+        parts.append(f"unstable by Hill's method (dashed): {', '.join(unstable)}")
+    missing = [c["key"] for c in with_hb if not c.get("hb_converged")]
+    if missing:
+        parts.append(f"no harmonic-balance solution (Newton did not converge): {', '.join(missing)}")
+    return "; " + "; ".join(parts)
 
 
 def bearing_table(cases):
