@@ -20,6 +20,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "Hill couples k_p + k_q": (
+        "rotor_core/frequency/stability.py",
+        "diff = ks[:, None, :] - ks[None, :, :]",
+        "diff = ks[:, None, :] + ks[None, :, :]",
+    ),
+    "Hill without the tangent's harmonics": (
+        "rotor_core/frequency/stability.py",
+        "default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}",
+        "default = {n: 0 for n, h in zip(names, hb.lattice.orders)}",
+    ),
+    "AFT Jacobian sine rows flipped": (
+        "rotor_core/frequency/harmonic_balance.py",
+        "blocks[n_h:, :n_h] = -(Dp.imag + Dm.imag)[1:]",
+        "blocks[n_h:, :n_h] = (Dp.imag + Dm.imag)[1:]",
+    ),
     "gyroscopic matrix doubled": (
         "rotor_core/elements/shaft.py",
         "G += w * rhoIp * (np.outer(a_phi, a_psi) - np.outer(a_psi, a_phi))",
