@@ -31,11 +31,14 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=20, help="values compared for accuracy")
     ap.add_argument("--curve-points", type=int, default=200)
     ap.add_argument("--sim-points", type=int, default=200, help="time simulations timed against the curve")
+    ap.add_argument("--orders", help="lattice orders to measure, e.g. f_base=14,f_vc=4 (default: default_orders)")
     args = ap.parse_args()
     single_blas_thread()
     op = dict(speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=10.0)
     p = RotorParams.preset("passive", **op)
     orders = default_orders(["f_base", "f_vc"])
+    if args.orders:
+        orders = {k: int(v) for k, v in (item.split("=") for item in args.orders.split(","))}
     higher = {k: v + 2 for k, v in orders.items()}
     HarmonicBalance(p, order=2).solve(HarmonicBalance(p, order=2).linear_parts())  # compile the grid driver
 
@@ -44,7 +47,7 @@ def main() -> None:
         return run_trace_case(dict(payload, traces=False))
 
     values = np.linspace(10.0, 300.0, args.points)
-    curve20 = sweep(HarmonicBalance(p), "f_base", values)
+    curve20 = sweep(HarmonicBalance(p, orders=orders), "f_base", values)
     sims20 = [sim(f) for f in values]
     print(f"orders {orders}; {args.points} values for accuracy")
     print(f"{'f_base':>7} {'time p-p y [um]':>16} {'HB p-p y [um]':>14} {'diff %':>7} {'settled':>8}")
@@ -59,7 +62,7 @@ def main() -> None:
 
     dense = np.linspace(10.0, 300.0, args.curve_points)
     t0 = time.perf_counter()
-    curve = sweep(HarmonicBalance(p), "f_base", dense)
+    curve = sweep(HarmonicBalance(p, orders=orders), "f_base", dense)
     curve_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     pps = [pt.solution.pp()[1] for pt in curve.points]

@@ -203,13 +203,14 @@ def _correct(system, xp: np.ndarray, tangent: np.ndarray, tol: float, max_iter: 
 
 
 def sweep(
-    hb: HarmonicBalance, parameter: str, values, tol: float = 1e-8, progress=None, after: Curve | None = None
+    hb: HarmonicBalance, parameter: str, values, tol: float = 1e-6, progress=None, after: Curve | None = None
 ) -> Curve:
     """Natural-parameter continuation: solve at each value in turn, starting from the previous two solutions'
     secant extrapolation. A fold between two values shows as a jump (the solution moves by more than half its
     size from the prediction) and is listed in ``folds`` with ``jump=True``: the arclength
     :func:`continuation` follows the branch through it. ``after``: a curve this one continues (its last two
-    solutions start the secant)."""
+    solutions start the secant). ``tol``: Newton stops when its step is below tol times the length scale (1e-6:
+    on the 200-point 10-300 Hz curve the p-p moves by 2e-7 of itself from 1e-8, with a quarter fewer steps)."""
     if parameter not in PARAMETERS:
         raise ValueError(f"parameter: one of {', '.join(PARAMETERS)}, got {parameter!r}")
     t0 = time.perf_counter()
