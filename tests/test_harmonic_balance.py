@@ -277,3 +277,17 @@ def test_fig13_orbits_carry_the_harmonic_balance_orbit_at_the_same_instants():
     section = orbit_grid_section("Figs. 12-13", "fig12_13", [dict(case, ring_model="hysteretic")])
     text = " ".join(d.text for d in section.select({"type": Div}))
     assert "harmonic balance (black) p-p y within" in text
+
+
+def test_the_rotor_branch_folds_twice_in_amplitude_at_60_hz():
+    """The hysteretic ring at f_base = 60 Hz (between the 57.5 and 71 Hz modes): along A the branch turns back
+    and forward again (an S between 0.018 and 0.023 mm), which natural continuation cannot pass and pseudo-
+    arclength does; past the folds the response keeps growing with A. (A cold start at 60 Hz, A = 0.2 mm, takes
+    this path: continuation.solve_from_rest.)"""
+    p = RotorParams.preset("passive", speed_rpm=4200.0, base_amplitude_m=1e-5, base_frequency_hz=60.0)
+    curve = continuation(HarmonicBalance(p), "amplitude", 1e-5, 3e-5, max_step=1 / 30)
+    assert not curve.stopped and curve.points[-1].value >= 3e-5
+    folds = sorted(f["value"] for f in curve.folds)
+    assert len(folds) >= 2 and 1.6e-5 < folds[0] < folds[-1] < 2.5e-5
+    pp = [pt.solution.pp()[1] for pt in curve.points]
+    assert pp[-1] > pp[0] and all(b >= a * 0.98 for a, b in zip(pp, pp[1:]))  # p-p grows along the path
