@@ -67,6 +67,7 @@ class LinearParts:
     X_F: np.ndarray  # (n_h, n_dof) complex: every DOF from the loads alone
     X_S: np.ndarray  # (n_h, n_dof, n_u) complex: every DOF per unit link force
     L: tuple  # R acting on real coefficients, per coefficient (see HarmonicBalance._real_operator)
+    L_inv: tuple  # R^-1 likewise (Newton's matrix is formed as L^-1 - dG: no product with L)
     c_lin: np.ndarray  # (n_u n_c,) real: U_lin as real coefficients
     base_hz: np.ndarray  # the lattice's base frequencies at this point [Hz]
     speed_rpm: float
@@ -175,7 +176,17 @@ class HarmonicBalance:
         U_lin = X_F @ self.S.T
         rpm = p.speed_rpm if speed_rpm is None else speed_rpm
         return LinearParts(
-            omegas, R, U_lin, X_F, X_S, self._real_operator(R), self._real_vector(U_lin), base, float(rpm), float(A)
+            omegas,
+            R,
+            U_lin,
+            X_F,
+            X_S,
+            self._real_operator(R),
+            self._real_operator(np.linalg.inv(R)),
+            self._real_vector(U_lin),
+            base,
+            float(rpm),
+            float(A),
         )
 
     def _loads(self, base: np.ndarray, A: float, spin: float) -> np.ndarray:
@@ -241,13 +252,28 @@ class HarmonicBalance:
         pair[ia], pair[ib] = be[1:], -be[1:]
         return same, pair
 
-    def _apply_L(self, lin: LinearParts, X: np.ndarray) -> np.ndarray:
-        """The linear map L (link coordinates per unit link force, real coefficients) on a vector or the columns
-        of a matrix, harmonic by harmonic."""
+    def _apply_L(self, lin: LinearParts, X: np.ndarray, L: tuple | None = None) -> np.ndarray:
+        """The linear map L (link coordinates per unit link force, real coefficients), or another of its form
+        (``L``: ``lin.L_inv``), on a vector or the columns of a matrix, harmonic by harmonic."""
         n_u, n_c = self.n_u, self.lattice.n_coefficients
+        same, pair = lin.L if L is None else L
         Xr = X.reshape(n_u, n_c, -1).transpose(1, 0, 2)  # (n_c, n_u, columns)
-        out = lin.L[0] @ Xr + lin.L[1] @ Xr[self._pair]
+        out = same @ Xr + pair @ Xr[self._pair]
         return out.transpose(1, 0, 2).reshape(X.shape)
+
+    def _newton_matrix(self, c: np.ndarray, lin: LinearParts) -> tuple[np.ndarray, tuple]:
+        """r at c and the LU factors of L^-1 dr/dc = L^-1 - dG (Newton's step solves it against L^-1 r; forming
+        it needs no product with L)."""
+        G, dG = self.link_forces(c, True)
+        r = c - lin.c_lin - self._apply_L(lin, G)
+        n_u, n_c = self.n_u, self.lattice.n_coefficients
+        # L^-1 as a matrix: its per-coefficient blocks placed on the diagonal and the cos/sin pairs
+        A = -dG.reshape(n_u, n_c, n_u, n_c)
+        same, pair = lin.L_inv
+        a = np.arange(n_c)
+        A[:, a, :, a] += same
+        A[:, a, :, self._pair] += pair
+        return r, scipy.linalg.lu_factor(A.reshape(n_u * n_c, n_u * n_c), check_finite=False)
 
     # ------------------------------------------------------------------ the nonlinear part
     def link_forces(self, c: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -317,15 +343,15 @@ class HarmonicBalance:
         # lengths relative to the clearance, or to the response itself when it is larger (or there is none)
         scale = max(self.system.clearance_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
         if factor is None:
-            r, J = self.residual(c, lin)
-            lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+            r, lu = self._newton_matrix(c, lin)
+            fresh = True
         else:
             (r, _), lu, fresh = self.residual(c, lin, jacobian=False), factor, False
         norm = float(np.linalg.norm(r))
         it = 0
         while it < max_iter:
             it += 1
-            step = _damped(scipy.linalg.lu_solve(lu, -r, check_finite=False), scale)
+            step = _damped(scipy.linalg.lu_solve(lu, -self._apply_L(lin, r, lin.L_inv), check_finite=False), scale)
             # backtracking on |r|: a full Newton step across the contact's kink can land farther away
             alpha, small = 1.0, False
             for _ in range(8):
@@ -338,16 +364,16 @@ class HarmonicBalance:
                 alpha *= 0.5
             else:
                 if not fresh:  # the kept Jacobian has gone stale: refresh it and try again from c
-                    r, J = self.residual(c, lin)
-                    lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+                    r, lu = self._newton_matrix(c, lin)
+                    fresh = True
                     continue
             c, r = trial, r_t
             if small:
                 return HBSolution(self, lin, c, True, it, float(np.max(np.abs(r))) / scale, lu)
             # the chord method: the Jacobian (and its factors) is kept while |r| falls fast, renewed otherwise
             if n_t > 0.5 * norm:
-                r, J = self.residual(c, lin)
-                lu, fresh = scipy.linalg.lu_factor(J, check_finite=False), True
+                r, lu = self._newton_matrix(c, lin)
+                fresh = True
             else:
                 fresh = False
             norm = n_t
