@@ -82,9 +82,13 @@ def test_clearance_case_matches_time_integration():
     pp, pp2 = sol.pp()[1], sol2.pp()[1]
     assert pp == pytest.approx(st.pp_y_m, rel=0.01)
     assert abs(pp2 - pp) / pp < 0.005
-    line = next(t for t in sol.tones() if t["k"] == {"f_base": 1, "f_vc": 0})
-    assert line["freq_hz"] == pytest.approx(100.0)
+    tones = sol.tones()
+    line = next(t for t in tones if t["k"] == {"f_base": 1, "f_vc": 0})
+    assert line["freq_hz"] == pytest.approx(100.0) and line["relation"] == "f_base"
     assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 100.0), rel=0.01)
+    # labelled as the time-domain table labels them: |100 - 224| = 124 Hz is 'f_vc - f_base'
+    side = next(t for t in tones if t["k"] == {"f_base": 1, "f_vc": -1})
+    assert side["freq_hz"] == pytest.approx(124.0) and side["relation"] == "f_vc - f_base" and side["order"] == 2
 
 
 def test_jacobian_from_the_tangent_spectrum_is_the_derivative():
@@ -291,3 +295,22 @@ def test_the_rotor_branch_folds_twice_in_amplitude_at_60_hz():
     assert len(folds) >= 2 and 1.6e-5 < folds[0] < folds[-1] < 2.5e-5
     pp = [pt.solution.pp()[1] for pt in curve.points]
     assert pp[-1] > pp[0] and all(b >= a * 0.98 for a, b in zip(pp, pp[1:]))  # p-p grows along the path
+
+
+def test_pp_is_the_maximum_over_the_torus_not_over_a_grid():
+    """At 239 Hz the midspan x motion is rich in f_base harmonics: its p-p over a torus grid 8 times finer than
+    the AFT's is 0.4% above the twice-finer grid's alone, and the polished p-p is at least the fine grid's (no
+    sample can exceed the true extreme) and within 0.1% of it."""
+    p = RotorParams.preset("passive", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=238.9)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    j = p.middle_node
+    Z = sol.dof_harmonics(hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"]))
+    coefs = hb._real_vector(Z).reshape(2, -1).T
+    axes = [2 * np.pi * np.arange(8 * n) / (8 * n) for n in hb.lattice.shape]
+    fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    grid_pp = np.ptp(hb.lattice.basis(fine) @ coefs, axis=0)
+    coarse_pp = np.ptp(hb.fine_basis() @ coefs, axis=0)
+    pp = np.array(sol.pp())
+    assert np.all(pp >= grid_pp * (1 - 1e-12)) and np.all(pp <= grid_pp * 1.001)
+    assert coarse_pp[0] < grid_pp[0] * 0.999  # the grid alone would have been low

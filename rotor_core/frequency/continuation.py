@@ -236,7 +236,8 @@ def sweep(
         curve.points.append(CurvePoint(v, sol, 1.0, sol.iterations))
         if sol.converged:
             prev = (prev + [(v, sol.c)])[-2:]
-            prev_factor = sol.factor
+        # the next point starts from these factors; the curve does not keep them (2.4 MB a point at the defaults)
+        prev_factor, sol.factor = sol.factor or prev_factor, None
         if progress:
             progress((i + 1) / len(values))
     curve.wall_s = time.perf_counter() - t0

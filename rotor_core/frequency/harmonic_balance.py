@@ -212,17 +212,18 @@ class HarmonicBalance:
             out[h, iy] += -1j * u  # U w^2 sin(theta)
         return out
 
-    def fine_basis(self, max_samples: int = 1 << 15) -> np.ndarray:
-        """The lattice's basis on a torus grid four times finer than the AFT grid in each dimension (at most
-        ``max_samples`` points), for maxima and minima: the error in a harmonic of order H_j sampled there is
-        below 1 - cos(pi H_j / (4 points_j)) < 2 % of that (small) harmonic, 1e-4 of the fundamental."""
+    def fine_basis(self, max_samples: int = 1 << 13) -> np.ndarray:
+        """The lattice's basis on a torus grid twice as fine as the AFT grid in each dimension (at most
+        ``max_samples`` points), for maxima and minima: a harmonic sampled there loses at most 1 - cos(pi H_j /
+        (2 points_j)) of its amplitude at its peak, 3e-4 for the fundamental, 8% of the (small) highest one.
+        :meth:`HBSolution.pp` polishes the extremes it finds."""
         if getattr(self, "_fine", None) is None:
-            shape = np.array(self.lattice.shape) * 4
+            shape = np.array(self.lattice.shape) * 2
             while np.prod(shape) > max_samples:
                 shape = np.maximum(shape // 2, 8)
             axes = [2 * np.pi * np.arange(n) / n for n in shape]
             grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
-            self._fine = self.lattice.basis(grid)
+            self._fine, self._fine_angles = self.lattice.basis(grid), grid
         return self._fine
 
     # ------------------------------------------------------------------ real coefficients
@@ -418,32 +419,46 @@ class HBSolution:
 
     def pp(self, node: int | None = None) -> tuple:
         """Peak-to-peak (x, y) [m] of a shaft node (default midspan) in the steady state: max - min over the
-        torus (a fine grid of it, :meth:`HarmonicBalance.fine_basis`), which is the p-p over a long time when
-        the frequencies are incommensurate."""
+        torus, which is the p-p over a long time when the frequencies are incommensurate. The grid of
+        :meth:`HarmonicBalance.fine_basis` finds the extremes, Newton on the torus angles polishes the best few
+        (the sampled extreme alone is up to 0.7% low in x, where the high harmonics are strong)."""
         p = self.hb.p
         j = p.middle_node if node is None else node
         Z = self.dof_harmonics(self.hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"]))
-        xy = self.hb.fine_basis() @ self.hb._real_vector(Z).reshape(2, -1).T
-        return float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1]))
+        coefs = self.hb._real_vector(Z).reshape(2, -1)
+        both = np.vstack([coefs, -coefs])  # maxima of x, y and of -x, -y (their minima)
+        top = _polished(self.hb, both, self.hb.fine_basis() @ both.T)
+        return float(top[0] + top[2]), float(top[1] + top[3])
 
     def tones(self, node: int | None = None, min_amplitude_m: float = 1e-9) -> list[dict]:
-        """The harmonics of a shaft node, strongest first: each (k, frequency [Hz], amplitude in x and y [m])."""
+        """The harmonics of a shaft node, strongest first: each lattice vector ``k``, its frequency |k . f|
+        [Hz], its amplitude in x and y [m], and the combination-tone table's own labels (``relation`` such as
+        'f_vc - 2 f_base', ``m``, ``n``, ``k_rot``, ``order``; :mod:`rotor_core.analysis.combination`)."""
+        from ..analysis.combination import relation_text
+
         p = self.hb.p
         j = p.middle_node if node is None else node
         idx = self.hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"])
-        Z = self.dof_harmonics()[:, idx]
+        Z = self.dof_harmonics(idx)
         freqs = self.lin.omegas / (2 * np.pi)
         out = []
         for h in range(1, len(freqs)):
             ax, ay = np.abs(Z[h])
             if max(ax, ay) >= min_amplitude_m:
-                k = self.hb.lattice.ks[h]
+                k = dict(zip(self.hb.names, (int(v) for v in self.hb.lattice.ks[h])))
+                sign = 1 if freqs[h] >= 0 else -1  # the table names each tone with the sign that makes it positive
+                m, n, r = (sign * k.get(name, 0) for name in ("f_base", "f_vc", "f_rot"))
                 out.append(
                     dict(
-                        k=dict(zip(self.hb.names, (int(v) for v in k))),
+                        k=k,
                         freq_hz=float(abs(freqs[h])),
                         amplitude_x_m=float(ax),
                         amplitude_y_m=float(ay),
+                        relation=relation_text(m, n, r),
+                        m=m,
+                        n=n,
+                        k_rot=r,
+                        order=abs(m) + abs(n) + abs(r),
                     )
                 )
         return sorted(out, key=lambda d: -max(d["amplitude_x_m"], d["amplitude_y_m"]))
@@ -472,6 +487,34 @@ def _bands(A: np.ndarray, bw: int) -> np.ndarray:
         else:
             ab[bw - d, : n + d] = diag
     return ab
+
+
+def _polished(hb: HarmonicBalance, c: np.ndarray, samples: np.ndarray, candidates: int = 3) -> np.ndarray:
+    """The maxima over the torus of real series: ``c`` (m, n_c) coefficients, ``samples`` (grid, m) their values
+    on :meth:`HarmonicBalance.fine_basis`'s grid. Newton on the gradient from each series' ``candidates``
+    largest samples at once (a step that does not raise the value is not taken); (m,) maxima."""
+    ks = hb.lattice.ks[1:].astype(float)  # (n_h - 1, dims)
+    n_h = hb.lattice.n_harmonics
+    start = np.argpartition(samples, -candidates, axis=0)[-candidates:].T  # (m, candidates)
+    theta = hb._fine_angles[start]  # (m, candidates, dims)
+    value = np.take_along_axis(samples.T, start, axis=1)  # (m, candidates)
+    a, b = c[:, None, 1:n_h], c[:, None, n_h:]  # (m, 1, n_h - 1)
+    for _ in range(6):
+        ph = theta @ ks.T  # (m, candidates, n_h - 1)
+        cs, sn = np.cos(ph), np.sin(ph)
+        grad = (b * cs - a * sn) @ ks  # (m, candidates, dims)
+        hess = -np.einsum("mch,hi,hj->mcij", a * cs + b * sn, ks, ks)
+        ok = np.linalg.det(hess) != 0
+        step = np.zeros_like(theta)
+        step[ok] = -np.linalg.solve(hess[ok], grad[ok][..., None])[..., 0]
+        trial = theta + step
+        ph = trial @ ks.T
+        v = c[:, None, 0] + np.sum(a * np.cos(ph) + b * np.sin(ph), axis=-1)
+        better = v > value
+        theta[better], value[better] = trial[better], v[better]
+        if not better.any():
+            break
+    return np.maximum(value.max(axis=1), samples.max(axis=0))
 
 
 def _damped(step: np.ndarray, scale: float) -> np.ndarray:
