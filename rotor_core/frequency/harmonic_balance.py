@@ -121,9 +121,8 @@ class HarmonicBalance:
         self.shaft_angles = vc / p.b_n_used  # the cage, which the bearing law reads, is at theta_vc / N_balls
         self.groups = s.links.compiled_groups()
         self.law_data = [stacked_data([g]) for g in self.groups]
-        # the DOF matrices as bands (they are banded in the chain's DOF order)
+        # the DOF matrices are banded in the chain's DOF order
         self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + self.S.T @ self.S)
-        # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them
         # Without its bearings the shaft floats (K is singular at the mean harmonic): a reference stiffness
         # k_ref on the link coordinates goes into D and comes back out of the link force, g~ = g + k_ref u,
         # an exact rewriting. k_ref: the stiffest direction of the links' tangent at static equilibrium,
@@ -137,6 +136,7 @@ class HarmonicBalance:
         k = float(np.max(np.linalg.eigvalsh(0.5 * (T + T.T)))) if T.size else 0.0
         self.k_ref = max(k, 1.0) * np.eye(self.n_u)
         self.K_ref = s.stiffness + self.S.T @ self.k_ref @ self.S
+        # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them
         self._banded = [_bands(X, self._bw) for X in (self.K_ref, s.mass, s.damping, s.gyroscopic)]
 
     # ------------------------------------------------------------------ the operating point
