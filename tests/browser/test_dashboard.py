@@ -64,7 +64,9 @@ def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser
     wait_points(page)
     latency = time.time() - t0
     print(f"slider release to first orbit points: {latency:.2f} s")
-    assert latency < 3.0
+    # a bound for "they arrive", not a speed target (1.1-1.6 s here, idle; 4.3 s beside a second browser suite):
+    # the README's latencies are the measurement
+    assert latency < 30.0
     page.locator(".tabulator-row").first.wait_for(timeout=60000)
     assert page.locator(".tabulator-row").count() > 0
     page.wait_for_function("() => true")
