@@ -157,7 +157,6 @@ def _full_lattice(orders: tuple) -> np.ndarray:
     ks = np.zeros((1, len(orders)), int)
     live = [j for j, h in enumerate(orders) if h > 0]
     if live:
-        ks = np.zeros((0, len(orders)), int)
         sub = Lattice(len(live), tuple(orders[j] for j in live)).full()
         ks = np.zeros((len(sub), len(orders)), int)
         ks[:, live] = sub
