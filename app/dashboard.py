@@ -17,6 +17,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if ROOT not in sys.path:  # served from a checkout without installing
     sys.path.insert(0, ROOT)
 
+from app.heap import freeze_startup_heap  # noqa: E402
 from app.session import DashboardSession  # noqa: E402
 from app.studies import VIEWS  # noqa: E402
 from app.study_views import StudyView  # noqa: E402
@@ -193,4 +194,5 @@ def serve_session():
 
 
 if pn.state.served:
+    freeze_startup_heap()  # before the first session's objects exist: full collections then skip the imports
     serve_session().servable(title="rotor_core dashboard")

@@ -276,3 +276,21 @@ def test_parameters_save_and_load_as_json():
     assert b.load_params(b"not json") and "not JSON" in b.input_error
     a.close()
     b.close()
+
+
+def test_the_startup_heap_is_frozen_once_so_no_session_objects_are():
+    """Full collections skip what the imports made (app/heap.py); a second call (a later session) must not
+    freeze that session's objects, which would then never be collected."""
+    import gc
+
+    from app import heap
+
+    heap._frozen = False
+    try:
+        first = heap.freeze_startup_heap()
+        assert first > 1000  # the imported modules' objects
+        session_objects = [{"i": i} for i in range(5000)]  # noqa: F841 - alive during the second call
+        assert heap.freeze_startup_heap() == first
+    finally:
+        gc.unfreeze()
+        heap._frozen = False

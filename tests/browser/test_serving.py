@@ -140,5 +140,10 @@ def test_health_check_answers_fast_while_runs_go(server, browser):
         time.sleep(0.05)
     page.get_by_role("button", name="Stop", exact=True).click()
     page.close()
-    print(f"/liveness during a run: max {max(times) * 1e3:.0f} ms")
-    assert max(times) < 0.5
+    median = sorted(times)[len(times) // 2]
+    print(f"/liveness during a run: median {median * 1e3:.0f} ms, max {max(times) * 1e3:.0f} ms")
+    # The health check builds no document: a call that did (`?endpoint=`) took ~1.1 s each, every call. One
+    # call can still wait for a full garbage collection of a closed session's objects (0.15-0.46 s measured
+    # here, 0.96 s once in CI on shared cores; app/heap.py), so the typical call is held tight, the worst loosely.
+    assert median < 0.1
+    assert max(times) < 2.0
