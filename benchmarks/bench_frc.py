@@ -7,7 +7,8 @@ core (BLAS on one thread):
   state (the report's case runner) and by the harmonic balance (default orders, natural continuation);
 - convergence: the 200-point curve's peak at the default orders and at each order + 2;
 - speed: the 200-point curve (solutions; then p-p; then Hill's-method stability at every point) against the time
-  simulations of the same 200 values, run one after another in this process.
+  simulations of the same 200 values, in this process: the curve three times, each run followed by a third of
+  the simulations (the curve's figure is the median of its runs).
 
 Run by hand: ``python benchmarks/bench_frc.py`` (about 3 minutes; ``--sim-points 20`` skips the long side).
 """
@@ -31,6 +32,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=20, help="values compared for accuracy")
     ap.add_argument("--curve-points", type=int, default=200)
     ap.add_argument("--sim-points", type=int, default=200, help="time simulations timed against the curve")
+    ap.add_argument("--repeats", type=int, default=3, help="curve runs, each beside a share of the simulations")
     ap.add_argument("--orders", help="lattice orders to measure, e.g. f_base=14,f_vc=4 (default: default_orders)")
     args = ap.parse_args()
     single_blas_thread()
@@ -61,12 +63,27 @@ def main() -> None:
     print(f"max |diff| {max(errs):.2f}% (median {np.median(errs):.2f}%); {within} of {len(errs)} within 2%")
 
     dense = np.linspace(10.0, 300.0, args.curve_points)
-    t0 = time.perf_counter()
-    curve = sweep(HarmonicBalance(p, orders=orders), "f_base", dense)
-    curve_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    pps = [pt.solution.pp()[1] for pt in curve.points]
-    pp_s = time.perf_counter() - t0
+    n_sim = min(args.sim_points, len(dense))
+    sim_values = dense[:: max(1, len(dense) // n_sim)][:n_sim]
+    # side by side: the curve (solutions, then p-p) and a share of the time simulations in turn (--repeats times),
+    # so that a few seconds' slowdown of this shared machine lands on one repeat of the short side, not on all
+    # of it; the harmonic balance's figure is the median of its runs, the simulations' the sum of theirs
+    curve_runs, pp_runs, sim_s = [], [], 0.0
+    for block in np.array_split(sim_values, args.repeats):
+        t0 = time.perf_counter()
+        curve = sweep(HarmonicBalance(p, orders=orders), "f_base", dense)
+        curve_runs.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        pps = [pt.solution.pp()[1] for pt in curve.points]
+        pp_runs.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for f in block:
+            sim(f)
+        sim_s += time.perf_counter() - t0
+    sim_s *= len(dense) / len(sim_values)
+    hb_runs = [a + b for a, b in zip(curve_runs, pp_runs)]
+    k = int(np.argsort(hb_runs)[len(hb_runs) // 2])
+    curve_s, pp_s, hb_s = curve_runs[k], pp_runs[k], hb_runs[k]
     t0 = time.perf_counter()
     stab = [hill_stability(pt.solution) for pt in curve.points]
     stab_s = time.perf_counter() - t0
@@ -82,17 +99,12 @@ def main() -> None:
         f"({stab_s / len(dense) * 1e3:.0f} ms a point; unstable points: {len(unstable)}); "
         f"jumps {[round(f['value'], 1) for f in curve.folds]}"
     )
-    n_sim = min(args.sim_points, len(dense))
-    sim_values = dense[:: max(1, len(dense) // n_sim)][:n_sim]
-    t0 = time.perf_counter()
-    for f in sim_values:
-        sim(f)
-    sim_s = (time.perf_counter() - t0) * len(dense) / len(sim_values)
-    hb_s = curve_s + pp_s
     print(
         f"time simulation of the same {len(dense)} values: {sim_s:.1f} s"
         + (f" (from {len(sim_values)} of them)" if len(sim_values) < len(dense) else "")
-        + f"; harmonic balance {hb_s:.1f} s without stability ({sim_s / hb_s:.1f}x), "
+        + f"; harmonic balance {hb_s:.1f} s without stability (median of "
+        + ", ".join(f"{h:.1f}" for h in hb_runs)
+        + f" s; {sim_s / hb_s:.1f}x), "
         f"{hb_s + stab_s:.1f} s with Hill stability at every point ({sim_s / (hb_s + stab_s):.1f}x)"
     )
 

@@ -165,14 +165,17 @@ class HarmonicBalance:
         Kb, Mb, Cb, Gb = self._banded
         CGb = Cb + spin * Gb
         ab = np.zeros((3 * bw + 1, n), complex)  # LAPACK gbsv's storage: bw extra rows for the pivoting
+        band = ab[bw:]
         for h, w in enumerate(omegas):
-            ab[bw:] = Kb - w * w * Mb + 1j * w * CGb
+            np.multiply(Mb, -w * w, out=band.real)  # D(w) = K - w^2 M + i w (C + Omega G), in place
+            band.real += Kb
+            np.multiply(CGb, w, out=band.imag)
             rhs[:, 0] = loads[h]
             _, _, sol, info = _gbsv(bw, bw, ab, rhs, overwrite_ab=True)
             if info != 0:
                 raise np.linalg.LinAlgError(f"harmonic balance: D(w) singular at {w / (2 * np.pi):.6g} Hz")
             X_F[h], X_S[h] = sol[:, 0], sol[:, 1:]
-        R = np.einsum("ui,hij->huj", self.S, X_S)
+        R = self.S @ X_S  # (n_h, n_u, n_u), one batched product
         U_lin = X_F @ self.S.T
         rpm = p.speed_rpm if speed_rpm is None else speed_rpm
         return LinearParts(
