@@ -690,7 +690,9 @@ def _frc_command(args) -> int:
     axis = 1 if p.base_direction != "x" else 0
     method = None if args.stability == "none" else args.stability
     rows = curve_rows(curve, p, ref, axis, node, method)
-    points = [dict({name: r.pop("value")}, **r) for r in rows]
+    # each point names its value as the issue and `bifurcation` do for f_base (f_base_hz), else by its parameter
+    key = "f_base_hz" if parameter == "f_base" else name
+    points = [dict({key: r.pop("value")}, **r) for r in rows]
     wall_s = time.perf_counter() - t0
     checks = []
     for i in _frc_check_points(rows, args.check):
@@ -698,7 +700,7 @@ def _frc_command(args) -> int:
         stays = bool(run["bounded"] and run["final_deviation_ratio"] < 0.1)
         checks.append(
             dict(
-                value=points[i][name],
+                value=points[i][key],
                 stable=points[i]["stable"],
                 newmark_stays=stays,
                 newmark_growth_rate_1_s=run["growth_rate_1_s"],
@@ -759,7 +761,7 @@ def _frc_command(args) -> int:
             if pt["stable"]
             else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s at {pt['least_stable_mode_hz']:.4g} Hz)"
         )
-        print(f"  {pt[name]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
+        print(f"  {pt[key]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
     if out["folds"]:
         print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
     if out["jumps"]:

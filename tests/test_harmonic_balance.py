@@ -188,7 +188,7 @@ def test_frc_command_prints_the_curve(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["n_points"] == 3 and out["harmonics"]["frequencies"] == ["f_base", "f_vc"]
     pt = out["points"][1]
-    assert set(pt) >= {"base_frequency_hz", "pp_x_m", "pp_y_m", "amplitude_ratio", "transmissibility", "stable"}
+    assert set(pt) >= {"f_base_hz", "pp_x_m", "pp_y_m", "amplitude_ratio", "transmissibility", "stable"}
     assert pt["transmissibility"] == pytest.approx(pt["pp_y_m"] / 4e-4)
     assert out["assumptions"]["ring_model"] == "hysteretic" and out["folds"] == []
 
