@@ -130,7 +130,11 @@ def test_bifurcation_view_tells_periodic_from_quasi_periodic(server, browser):
         summary = page.locator(".w-bifurcation-summary p").first.inner_text()
         assert "112 Hz: periodic, period 1" in summary, summary
         assert "138.4 Hz: quasi-periodic" in summary, summary
-        assert page.evaluate(SOURCE_LEN_JS, "bifurcation_source") >= 112 + 1000
+        # every sample is drawn: 112 base periods of the periodic run and at least 1000 of the other. Waited for,
+        # not read once: Panel writes a pane's change (the summary, the status) to the socket at once, while a
+        # plain Bokeh source's new data follows the callback, so on busy cores the text can arrive first
+        # (seen beside a CPU hog: 112 points when the summary was already there)
+        wait_source(page, "bifurcation_source", 112 + 1000, 30)
     finally:
         page.close()
 
