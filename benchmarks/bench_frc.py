@@ -10,7 +10,7 @@ core (BLAS on one thread):
   simulations of the same 200 values, in this process: the curve three times, each run followed by a third of
   the simulations (the curve's figure is the median of its runs).
 
-Run by hand: ``python benchmarks/bench_frc.py`` (about 3 minutes; ``--sim-points 20`` skips the long side).
+Run by hand: ``python benchmarks/bench_frc.py`` (about 7 minutes, run alone; ``--sim-points 20`` skips the long side).
 """
 
 from __future__ import annotations

@@ -690,7 +690,7 @@ def _frc_command(args) -> int:
     axis = 1 if p.base_direction != "x" else 0
     method = None if args.stability == "none" else args.stability
     rows = curve_rows(curve, p, ref, axis, node, method)
-    # each point names its value as the issue and `bifurcation` do for f_base (f_base_hz), else by its parameter
+    # over f_base a point's value is f_base_hz, the name `bifurcation` prints; over A or speed, its parameter's
     key = "f_base_hz" if parameter == "f_base" else name
     points = [dict({key: r.pop("value")}, **r) for r in rows]
     wall_s = time.perf_counter() - t0
