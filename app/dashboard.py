@@ -8,20 +8,20 @@ streams the worker's results into the plots. Closing the tab ends the worker.
 from __future__ import annotations
 
 import os
-import sys
 
 import panel as pn
 import panel.io.resources as _pn_resources
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if ROOT not in sys.path:  # served from a checkout without installing
-    sys.path.insert(0, ROOT)
+# The dashboard's modules are the installed package `rotor_dashboard` (app/ installed under a real name, see
+# pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
+from rotor_dashboard.heap import freeze_startup_heap
+from rotor_dashboard.loop import off_loop
+from rotor_dashboard.session import DashboardSession
+from rotor_dashboard.studies import VIEWS
+from rotor_dashboard.study_views import StudyView
+from rotor_dashboard.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView
 
-from app.heap import freeze_startup_heap  # noqa: E402
-from app.session import DashboardSession  # noqa: E402
-from app.studies import VIEWS  # noqa: E402
-from app.study_views import StudyView  # noqa: E402
-from app.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
     CSS = _fh.read()
@@ -83,10 +83,10 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
     downloads = pn.Row(
         pn.widgets.FileDownload(
-            callback=session.export_csv, filename="rotor_run.csv", label="Data (CSV)", css_classes=["w-csv"]
+            callback=off_loop(session.export_csv), filename="rotor_run.csv", label="Data (CSV)", css_classes=["w-csv"]
         ),
         pn.widgets.FileDownload(
-            callback=session.export_npz, filename="rotor_run.npz", label="Data (NPZ)", css_classes=["w-npz"]
+            callback=off_loop(session.export_npz), filename="rotor_run.npz", label="Data (NPZ)", css_classes=["w-npz"]
         ),
         pn.widgets.FileDownload(
             callback=session.export_params,
@@ -95,7 +95,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
             css_classes=["w-params-json"],
         ),
         pn.widgets.FileDownload(
-            callback=session.export_report,
+            callback=off_loop(session.export_report),
             filename="rotor_report.html",
             label="Report (HTML, offline)",
             css_classes=["w-report"],
@@ -181,6 +181,7 @@ def serve_session():
     pin_local_assets(pn.state.curdoc)
     # the worker starts when a browser connects (onload), not on the page request: a bare GET starts no process
     session = DashboardSession(start_worker=False, connected=browser_attached(pn.state.curdoc))
+    session.attach_document(pn.state.curdoc)  # calls from Panel's thread pool (--num-threads) go to the loop
     session.auto_run = False  # a shared link's values are applied at once, then the first run starts
     session.apply_query(dict(pn.state.session_args or {}))
     session.auto_run = True

@@ -1,9 +1,11 @@
 """One browser session's store: its parameters, its worker and running job, and the data the views draw.
 
 A ``param.Parameterized`` store (Panel's "structure with a DataStore" pattern): views watch its parameters and
-draw from its ``ColumnDataSource``s; the store alone talks to the worker (:mod:`app.protocol` messages).
-Everything here runs on the server's event loop (widget watchers and a periodic poll); the simulation itself
-runs in the session's worker process.
+draw from its ``ColumnDataSource``s; the store alone talks to the worker (:mod:`rotor_dashboard.protocol` messages).
+Everything that changes the session's state or its Bokeh sources runs on the server's event loop, holding the
+document's lock: with ``panel serve --num-threads N`` Panel calls onload callbacks, periodic callbacks and
+widget watchers on a thread pool, so each entry point below (:func:`on_loop`) hands itself to the loop when
+called from another thread. The simulation itself runs in the session's worker process.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import io
 import json
 import os
 import tempfile
+import threading
 import time
 
 import numpy as np
@@ -26,6 +29,7 @@ from rotor_core.params import live_params
 from rotor_core.report.figures import table_columns
 
 from . import protocol as msg
+from .loop import on_loop
 from .studies import MAX_STUDY_STEPS, VIEWS, StudyStore
 from .worker import WorkerPool, default_pool
 
@@ -110,6 +114,8 @@ class DashboardSession(param.Parameterized):
         self._pending = None  # a request waiting for a worker
         self._idle_since = time.perf_counter()
         self._connected = connected  # () -> bool: a browser is attached (None: always)
+        self._doc = None  # the Bokeh document served (attach_document); None: calls run where they are made
+        self._loop_thread = threading.get_ident()
         self._gone_since = None
         self._mem_checked = 0.0
         if start_worker:
@@ -144,6 +150,12 @@ class DashboardSession(param.Parameterized):
         for store in self.studies.values():
             store.param.watch(lambda *e: self._update_share(), list(SHARED_STUDY))
         self._update_share()
+
+    def attach_document(self, doc) -> None:
+        """Serve this session in ``doc``: entry points called off the loop (see :func:`on_loop`) are queued on
+        it. Call from the thread that builds the page (the server's loop)."""
+        self._doc = doc
+        self._loop_thread = threading.get_ident()
 
     def start_worker(self) -> bool:
         """This session's worker from the pool: True when it has one, else it waits in the queue (said in the
@@ -186,10 +198,12 @@ class DashboardSession(param.Parameterized):
             self._pending = request
 
     # ------------------------------------------------------------------ requests
+    @on_loop
     def _on_param_change(self, *events) -> None:
         if self.auto_run and self.view == "single run":
             self.start_run()
 
+    @on_loop
     def _on_view(self, event) -> None:
         """Back in the single-run view after changing parameters elsewhere: run them (a study's point may have
         been opened)."""
@@ -198,6 +212,7 @@ class DashboardSession(param.Parameterized):
         if event.new == "single run" and self.auto_run and self._run_values != self._request_values():
             self.start_run()
 
+    @on_loop
     def run_now(self) -> None:
         """The Run button: a single run now, shown in the single-run view."""
         self._switching = True
@@ -210,6 +225,7 @@ class DashboardSession(param.Parameterized):
     def _request_values(self) -> dict:
         return dict(self.rotor.values(), run_seconds=self.run_seconds, node=self.node_index())
 
+    @on_loop
     def _on_preset(self, event) -> None:
         """The preset's model, at the operating point in force (speed, base excitation, unbalance kept)."""
         values = RotorParams.preset(event.new).values()
@@ -288,6 +304,7 @@ class DashboardSession(param.Parameterized):
             return str(e) or f"cannot read {text!r}"
         return None
 
+    @on_loop
     def start_first(self) -> None:
         """What a browser sees first: the open view's study if a link opened one, else the single run."""
         kind = VIEWS.get(self.view)
@@ -338,6 +355,7 @@ class DashboardSession(param.Parameterized):
             )
         return None
 
+    @on_loop
     def start_run(self) -> None:
         """Ask the worker for a new run with the current parameters; the previous run is dropped."""
         try:
@@ -374,6 +392,7 @@ class DashboardSession(param.Parameterized):
         )
         self._send(msg.Run(self.job, self.rotor.values(), dict(run_s=self.run_seconds, node=self.node_index())))
 
+    @on_loop
     def start_study(self, kind: str) -> str | None:
         """Start the study ``kind`` from the current parameters and its view's range (a run or another study
         in force is dropped). Returns the reason if refused (also in the study's status), else None."""
@@ -423,6 +442,7 @@ class DashboardSession(param.Parameterized):
             store.running = False
             store.status = f"study {store.job}: cancelled ({why}) after {store.points} points"
 
+    @on_loop
     def open_point(self, kind: str, si_value: float) -> None:
         """Open a study's point in the single-run view: its value set (f_base or A), the view switched (which
         runs it)."""
@@ -433,6 +453,7 @@ class DashboardSession(param.Parameterized):
             if self._run_values != self._request_values():
                 self.start_run()
 
+    @on_loop
     def stop(self) -> None:
         """Stop the run or study: the worker ends it keeping what it computed (shown and exportable)."""
         kind = self.active_study
@@ -457,6 +478,7 @@ class DashboardSession(param.Parameterized):
             self._idle_since = time.perf_counter()
             self.status = f"run {self.job}: stopped before it started"
 
+    @on_loop
     def run_comparison_set(self, ratios=(1 / 3, 0.5, 2.0, 3.0)) -> None:
         """The paper's Fig. 10 set: f_base = f_vc x ratios at the current parameters, overlaid."""
         self.job += 1
@@ -474,6 +496,7 @@ class DashboardSession(param.Parameterized):
         self.status = f"run {self.job}: comparison set of {len(items)} runs"
         self._send(msg.Batch(self.job, items, run_s=max(self.run_seconds, 1.0), window_s=0.2))
 
+    @on_loop
     def keep_orbit(self, label: str | None = None) -> None:
         """Overlay the current orbit for comparison with later runs."""
         x, y = list(self.orbit.data["x"]), list(self.orbit.data["y"])
@@ -492,10 +515,12 @@ class DashboardSession(param.Parameterized):
         d["color"].append(OVERLAY_COLORS[n % len(OVERLAY_COLORS)])
         self.overlays.data = d  # replaced whole (a handful of orbits) so the legend follows
 
+    @on_loop
     def clear_overlays(self) -> None:
         self.overlays.data = dict(xs=[], ys=[], label=[], color=[])
 
     # ------------------------------------------------------------------ results
+    @on_loop
     def poll(self) -> None:
         """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
         chunks: list[RunChunk] = []
@@ -741,6 +766,7 @@ class DashboardSession(param.Parameterized):
         """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
         return io.BytesIO(self.rotor.to_json().encode())
 
+    @on_loop
     def load_params(self, data: bytes) -> str | None:
         """Take every parameter from an uploaded JSON file (checked as a whole first); the reason if refused."""
         try:

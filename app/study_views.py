@@ -1,4 +1,4 @@
-"""The study views: one :class:`StudyView` per study kind, on the session's :class:`~app.studies.StudyStore`.
+"""The study views: one :class:`StudyView` per study kind, on its :class:`~rotor_dashboard.studies.StudyStore`.
 Each has its range inputs (in the view's units), Start / Stop, a status line and progress bar, the figures of
 :mod:`rotor_core.report.study_figures` streaming from the store's sources, what it found in words, and its
 exports (CSV, NPZ, offline HTML report). Tapping a frequency-response or bifurcation point opens that case in
@@ -11,6 +11,7 @@ import panel as pn
 
 from rotor_core.report import study_figures as sf
 
+from .loop import off_loop
 from .session import DashboardSession
 
 #: per kind: (title, help, the store fields shown with their labels)
@@ -95,19 +96,19 @@ class StudyView(pn.viewable.Viewer):
         summary = pn.pane.Markdown(store.param.summary, css_classes=[f"w-{kind}-summary"], sizing_mode="stretch_width")
         downloads = pn.Row(
             pn.widgets.FileDownload(
-                callback=store.export_csv,
+                callback=off_loop(store.export_csv),
                 filename=f"rotor_{kind}.csv",
                 label="Data (CSV)",
                 css_classes=[f"w-{kind}-csv"],
             ),
             pn.widgets.FileDownload(
-                callback=store.export_npz,
+                callback=off_loop(store.export_npz),
                 filename=f"rotor_{kind}.npz",
                 label="Data (NPZ)",
                 css_classes=[f"w-{kind}-npz"],
             ),
             pn.widgets.FileDownload(
-                callback=lambda: session.export_report(kind),
+                callback=off_loop(lambda: session.export_report(kind)),
                 filename=f"rotor_{kind}_report.html",
                 label="Report (HTML, offline)",
                 css_classes=[f"w-{kind}-report"],

@@ -6,7 +6,7 @@ between events and drops a run as soon as a newer request arrives) and a closed 
 process, so memory does not grow over sessions. The worker is started (and its numba kernel loaded) when a
 browser connects, so the first run does not pay for it; :class:`WorkerPool` caps how many run at once. This
 module is only process, pipe and cancellation: what a run computes is :func:`rotor_core.live.live_run`; the
-messages are :mod:`app.protocol`.
+messages are :mod:`rotor_dashboard.protocol`.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 import atexit
 import multiprocessing as mp
 import os
+import threading
 import time
 import traceback
 
@@ -202,6 +203,9 @@ class WorkerHandle:
         child.close()
         self.ready = False
         self._stash: list = []  # messages read while waiting for a reply, handed out by messages()
+        # the pipe has one reader at a time: the session's poll (on the server's loop) and a report request
+        # (an export, on a thread) both read it; each holds this for one short read, never for a whole wait
+        self._read_lock = threading.Lock()
         _LIVE.add(self)
 
     def send(self, message) -> bool:
@@ -218,28 +222,30 @@ class WorkerHandle:
             return None
         t0 = time.time()
         while time.time() - t0 < timeout:
-            if self.conn.poll(0.05):
+            with self._read_lock:
                 try:
-                    m = self.conn.recv()
+                    m = self.conn.recv() if self.conn.poll(0.05) else None
                 except (EOFError, OSError):
                     return None
-                if isinstance(m, msg.Report) and m.token == token:
-                    return m.html
-                self._stash.append(m)
-            elif not self.alive:
+                if m is not None:
+                    if isinstance(m, msg.Report) and m.token == token:
+                        return m.html
+                    self._stash.append(m)
+            if m is None and not self.alive:
                 return None
         return None
 
     def messages(self, limit: int = 200) -> list:
-        out, self._stash = self._stash, []
-        try:
-            while len(out) < limit and self.conn.poll():
-                m = self.conn.recv()
-                if isinstance(m, msg.Ready):
-                    self.ready = True
-                out.append(m)
-        except (EOFError, OSError):
-            pass
+        with self._read_lock:
+            out, self._stash = self._stash, []
+            try:
+                while len(out) < limit and self.conn.poll():
+                    m = self.conn.recv()
+                    if isinstance(m, msg.Ready):
+                        self.ready = True
+                    out.append(m)
+            except (EOFError, OSError):
+                pass
         return out
 
     @property

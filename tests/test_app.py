@@ -6,8 +6,8 @@ import pytest
 
 pytest.importorskip("panel")
 
-from app.session import DashboardSession  # noqa: E402
-from app.views import parameter_widgets  # noqa: E402
+from rotor_dashboard.session import DashboardSession  # noqa: E402
+from rotor_dashboard.views import parameter_widgets  # noqa: E402
 
 
 def wait_for(session, cond, timeout=60.0):
@@ -141,7 +141,7 @@ class FakeWorker:
 def test_the_pool_caps_workers_queues_sessions_and_says_so():
     """Cap 2: a third session's run waits (the status says so, nothing is lost), starts when a slot frees up;
     an idle session gives its worker up to a waiting one."""
-    from app.worker import WorkerPool
+    from rotor_dashboard.worker import WorkerPool
 
     pool = WorkerPool(cap=2, factory=FakeWorker)
     pool.idle_reclaim_s = 3600.0
@@ -164,7 +164,7 @@ def test_the_pool_caps_workers_queues_sessions_and_says_so():
 
 
 def test_a_closed_page_gives_its_worker_back_within_a_second_and_a_half():
-    from app.worker import WorkerPool
+    from rotor_dashboard.worker import WorkerPool
 
     pool = WorkerPool(cap=1, factory=FakeWorker)
     attached = [True]
@@ -179,7 +179,7 @@ def test_a_closed_page_gives_its_worker_back_within_a_second_and_a_half():
 
 
 def test_a_worker_over_its_memory_limit_is_stopped_and_reported():
-    from app.worker import WorkerPool
+    from rotor_dashboard.worker import WorkerPool
 
     pool = WorkerPool(cap=1, factory=FakeWorker, max_mb=50.0)  # the fake reports 100 MB
     s = DashboardSession(pool=pool)
@@ -283,7 +283,7 @@ def test_the_startup_heap_is_frozen_once_so_no_session_objects_are():
     freeze that session's objects, which would then never be collected."""
     import gc
 
-    from app import heap
+    from rotor_dashboard import heap
 
     heap._frozen = False
     try:

@@ -11,7 +11,8 @@ import pytest
 
 pytest.importorskip("panel")
 
-from app.session import DashboardSession  # noqa: E402
+from rotor_dashboard.session import DashboardSession  # noqa: E402
+
 from tests.test_app import wait_for  # noqa: E402
 
 

@@ -170,7 +170,7 @@ DASHBOARD_CASES = [
 @pytest.fixture(scope="module")
 def session():
     pytest.importorskip("panel")
-    from app.session import DashboardSession
+    from rotor_dashboard.session import DashboardSession
 
     s = DashboardSession(start_worker=False)
     yield s
@@ -188,7 +188,7 @@ def test_dashboard_refuses_values_that_cannot_run(session, name, value):
 def test_a_refused_box_goes_back_and_says_why(session):
     """Typed into the advanced box (display units: the clearance in um): 2000 um (above 1 mm) is refused, the box
     shows the value in force again and the message names the parameter; 30 um is taken (as 3e-5 m)."""
-    from app.views import ParameterPanel
+    from rotor_dashboard.views import ParameterPanel
 
     panel = ParameterPanel(session)
     box = panel.inputs["clearance_m"].widget

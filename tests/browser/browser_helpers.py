@@ -30,21 +30,30 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def start_server(extra_args=(), env=None, script=False) -> dict:
-    """`panel serve` of the dashboard on a free loopback port, the way the README serves it (``script``: through
-    scripts/serve.sh, the container's command, configured by ``env``); waits for /liveness.
-    Returns {url, base, proc}."""
+#: the ways the dashboard is served: the README's console script, ``python -m panel`` and the container's script
+SERVE_WAYS = ("console", "module", "script")
+
+
+def start_server(extra_args=(), env=None, script=False, how: str = "console", cwd: str = ROOT) -> dict:
+    """`panel serve` of the dashboard on a free loopback port: ``how`` is "console" (the `panel` console script
+    beside this Python, as the README serves it), "module" (``python -m panel serve``, which also puts the working
+    directory on sys.path) or "script" (scripts/serve.sh, the container's command with its own flags, configured by
+    ``env``; ``script=True`` means the same); waits for /liveness. Returns {url, base, proc}."""
     port = free_port()
-    if script:
+    how = "script" if script else how
+    if how == "script":
         env = dict(env or {}, ADDRESS="127.0.0.1", PORT=str(port), ALLOWED_ORIGIN=f"127.0.0.1:{port}")
         env["PYTHON"] = sys.executable
+    serve = (
+        [os.path.join(os.path.dirname(sys.executable), "panel")]
+        if how == "console"
+        else [sys.executable, "-m", "panel"]
+    )
     cmd = (
         ["sh", "scripts/serve.sh"]
-        if script
+        if how == "script"
         else [
-            sys.executable,
-            "-m",
-            "panel",
+            *serve,
             "serve",
             "app/dashboard.py",
             "--address",
@@ -64,7 +73,7 @@ def start_server(extra_args=(), env=None, script=False) -> dict:
     # the log goes to a file: a pipe nobody reads fills up over a long test and stalls the server
     log = tempfile.NamedTemporaryFile("w+", prefix="panel-serve-", suffix=".log", delete=False)
     proc = subprocess.Popen(
-        cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, text=True, env=dict(os.environ, **(env or {}))
+        cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, text=True, env=dict(os.environ, **(env or {}))
     )
     proc.log_path = log.name
     base = f"http://127.0.0.1:{port}"
@@ -221,3 +230,66 @@ def open_offline(browser, path, settle_ms: int = 1500) -> dict:
     seen["canvases"] = page.locator("canvas").count()
     ctx.close()
     return seen
+
+
+# ---------------------------------------------------------------------------------------------- study views
+SOURCE_LEN_JS = """(name) => { const d = (window.Bokeh && Bokeh.documents[0]); if (!d) return -1;
+  const s = d.get_model_by_name(name); if (!s) return -1; const k = Object.keys(s.data)[0];
+  return k === undefined ? 0 : s.data[k].length }"""
+
+
+def tab(page, name: str):
+    return page.locator(".bk-tab", has_text=name).filter(has_text=name).first
+
+
+def open_view(page, name: str) -> None:
+    tab(page, name).click()
+    page.wait_for_timeout(300)
+
+
+def active_tab(page) -> str:
+    return page.locator(".bk-tab.bk-active").first.inner_text()
+
+
+def set_inputs(page, kind: str, values: dict) -> None:
+    for name, value in values.items():
+        box = page.locator(f".w-{kind}-{name} input").first
+        box.fill(str(value))
+        box.press("Enter")
+    page.wait_for_timeout(300)  # the last value reaches the server before Start
+
+
+def study_status(page, kind: str) -> str:
+    loc = page.locator(f".w-{kind}-status pre")
+    return loc.first.inner_text() if loc.count() else ""
+
+
+def wait_status(page, kind: str, words: tuple, timeout_s: float = 120.0) -> str:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        text = study_status(page, kind)
+        if any(w in text for w in words):
+            return text
+        page.wait_for_timeout(200)
+    raise AssertionError(f"{kind}: status {study_status(page, kind)!r} never showed {words}")
+
+
+def start(page, kind: str) -> float:
+    """Press Start (again if a click lands during a re-render) until the status shows the study started."""
+    t0 = time.time()
+    while time.time() - t0 < 20:
+        page.locator(f".w-{kind}-run button").first.click()
+        for _ in range(30):
+            if "study " in study_status(page, kind):
+                return time.time() - t0
+            page.wait_for_timeout(100)
+    raise AssertionError(f"Start did not start the {kind} study: {study_status(page, kind)!r}")
+
+
+def wait_source(page, name: str, at_least: int, timeout_s: float = 120.0) -> float:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        if page.evaluate(SOURCE_LEN_JS, name) >= at_least:
+            return time.time() - t0
+        page.wait_for_timeout(100)
+    raise AssertionError(f"{name} never reached {at_least} points")

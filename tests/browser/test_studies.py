@@ -7,70 +7,20 @@ import io
 import time
 
 import pytest
-from browser_helpers import new_page, open_dashboard, status_text
+from browser_helpers import (
+    SOURCE_LEN_JS,
+    active_tab,
+    new_page,
+    open_dashboard,
+    open_view,
+    set_inputs,
+    start,
+    status_text,
+    wait_source,
+    wait_status,
+)
 
 pytestmark = pytest.mark.browser
-
-SOURCE_LEN_JS = """(name) => { const d = (window.Bokeh && Bokeh.documents[0]); if (!d) return -1;
-  const s = d.get_model_by_name(name); if (!s) return -1; const k = Object.keys(s.data)[0];
-  return k === undefined ? 0 : s.data[k].length }"""
-
-
-def tab(page, name: str):
-    return page.locator(".bk-tab", has_text=name).filter(has_text=name).first
-
-
-def open_view(page, name: str) -> None:
-    tab(page, name).click()
-    page.wait_for_timeout(300)
-
-
-def active_tab(page) -> str:
-    return page.locator(".bk-tab.bk-active").first.inner_text()
-
-
-def set_inputs(page, kind: str, values: dict) -> None:
-    for name, value in values.items():
-        box = page.locator(f".w-{kind}-{name} input").first
-        box.fill(str(value))
-        box.press("Enter")
-    page.wait_for_timeout(300)  # the last value reaches the server before Start
-
-
-def study_status(page, kind: str) -> str:
-    loc = page.locator(f".w-{kind}-status pre")
-    return loc.first.inner_text() if loc.count() else ""
-
-
-def wait_status(page, kind: str, words: tuple, timeout_s: float = 120.0) -> str:
-    t0 = time.time()
-    while time.time() - t0 < timeout_s:
-        text = study_status(page, kind)
-        if any(w in text for w in words):
-            return text
-        page.wait_for_timeout(200)
-    raise AssertionError(f"{kind}: status {study_status(page, kind)!r} never showed {words}")
-
-
-def start(page, kind: str) -> float:
-    """Press Start (again if a click lands during a re-render) until the status shows the study started."""
-    t0 = time.time()
-    while time.time() - t0 < 20:
-        page.locator(f".w-{kind}-run button").first.click()
-        for _ in range(30):
-            if "study " in study_status(page, kind):
-                return time.time() - t0
-            page.wait_for_timeout(100)
-    raise AssertionError(f"Start did not start the {kind} study: {study_status(page, kind)!r}")
-
-
-def wait_source(page, name: str, at_least: int, timeout_s: float = 120.0) -> float:
-    t0 = time.time()
-    while time.time() - t0 < timeout_s:
-        if page.evaluate(SOURCE_LEN_JS, name) >= at_least:
-            return time.time() - t0
-        page.wait_for_timeout(100)
-    raise AssertionError(f"{name} never reached {at_least} points")
 
 
 def download(page, kind: str, label: str, tmp_path) -> str:
