@@ -16,9 +16,10 @@ import panel.io.resources as _pn_resources
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
 from rotor_dashboard.heap import freeze_startup_heap
 from rotor_dashboard.loop import off_loop
-from rotor_dashboard.session import DashboardSession
+from rotor_dashboard.session import MAX_UPLOAD_BYTES, DashboardSession
 from rotor_dashboard.studies import VIEWS
 from rotor_dashboard.study_views import StudyView
+from rotor_dashboard.text import markdown_values, plain, plain_markdown
 from rotor_dashboard.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -75,10 +76,16 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     )
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
-    status = pn.pane.Str(session.param.status, css_classes=["rotor-status", "w-status"])
-    warning = pn.pane.Alert(session.param.alert_text, alert_type="danger", visible=False, css_classes=["w-warning"])
-    session.param.watch(lambda e: setattr(warning, "visible", bool(e.new)), ["alert_text"])
-    modes = pn.pane.Markdown(session.param.modes_text, sizing_mode="stretch_width", css_classes=["w-modes"])
+    status = pn.pane.Str(pn.bind(plain, session.param.status), css_classes=["rotor-status", "w-status"])
+    warning = pn.pane.Alert(
+        pn.bind(plain_markdown, session.param.alert_text),
+        alert_type="danger",
+        visible=session.param.alert_text.rx.bool(),
+        css_classes=["w-warning"],
+    )
+    modes = pn.pane.Markdown(
+        pn.bind(markdown_values, session.param.modes_text), sizing_mode="stretch_width", css_classes=["w-modes"]
+    )
     share = pn.pane.Markdown(_share_text(session.share_query), css_classes=["w-share"])
     session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
     downloads = pn.Row(
@@ -111,7 +118,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         pn.Row(run, stop),
         controls,
         share,
-        pn.pane.Markdown("Load parameters (a JSON file saved from here):"),
+        pn.pane.Markdown(f"Load parameters (a JSON file saved from here, at most {MAX_UPLOAD_BYTES // 1000} kB):"),
         upload,
         panel.advanced,
         width=340,
@@ -142,10 +149,18 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     tabs.active = names.index(session.view)
     tabs.param.watch(lambda e: setattr(session, "view", names[e.new]), ["active"])
     session.param.watch(lambda e: setattr(tabs, "active", names.index(e.new)), ["view"])
+    notice = pn.pane.Alert(
+        pn.bind(plain_markdown, session.param.link_notice),
+        alert_type="warning",
+        visible=session.param.link_notice.rx.bool(),
+        css_classes=["w-link-notice"],
+        sizing_mode="stretch_width",
+    )
     main = pn.Column(
         pn.pane.Markdown(
             "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
         ),
+        notice,
         tabs,
         sizing_mode="stretch_width",
     )

@@ -59,9 +59,16 @@ SHARED_STUDY = (
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7
+#: an uploaded parameters file above this is refused (one is ~3 kB); the page says so beside the upload box and
+#: the server's --websocket-max-message-size (dashboard.py's serving commands) lets a file this large through
+MAX_UPLOAD_BYTES = 100_000
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
+
+
+def _shown_value(v) -> str:
+    return f"{v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
 
 def _merge(chunks: list[RunChunk]) -> RunChunk:
@@ -92,6 +99,7 @@ class DashboardSession(param.Parameterized):
     running = param.Boolean(False)
     alert_text = param.String("", doc="Divergence or error explanation, empty when all is well")
     input_error = param.String("", doc="Why the last value typed into a parameter box was refused (empty: none)")
+    link_notice = param.String("", doc="Values a shared link or an uploaded file carried and the page refused")
     modes_text = param.String("modal summary: waiting for the first run")
     runs_started = param.Integer(0)
     runs_cancelled = param.Integer(0)
@@ -257,31 +265,61 @@ class DashboardSession(param.Parameterized):
         refused = []
         with param.parameterized.batch_call_watchers(self.rotor):
             for key, raw in args.items():
-                text = raw[0].decode() if isinstance(raw[0], bytes) else str(raw[0])
-                if "." in key and key.split(".", 1)[0] in self.studies:
-                    kind, name = key.split(".", 1)
-                    reason = self._apply_study_value(self.studies[kind], name, text)
-                    if reason:
-                        refused.append(f"{key}: {reason}")
-                elif key in SHARED_SESSION:
-                    try:
-                        par = self.param[key]
-                        value = float(text) if isinstance(par, param.Number) else text
-                        self.param.update(**{key: value})
-                    except (ValueError, TypeError) as e:
-                        refused.append(f"{key}: {e}")
-                elif key in LIVE_PARAMS:
-                    par = self.rotor.param[key]
-                    try:
-                        value = text if isinstance(par, param.Selector) else float(text)
-                    except ValueError:
-                        refused.append(f"{key}: cannot read {text!r}")
-                        continue
-                    reason = self.set_value(key, value)
-                    if reason:
-                        refused.append(reason)
-        self.input_error = "; ".join(refused)
+                try:
+                    text = raw[0].decode("utf-8") if isinstance(raw[0], bytes) else str(raw[0])
+                except UnicodeDecodeError:
+                    refused.append(f"{key}: not UTF-8 text ({bytes(raw[0])[:40]!r})")
+                    continue
+                if len(text) > 200:
+                    refused.append(f"{key}: a value of {len(text)} characters (at most 200)")
+                    continue
+                try:
+                    reason = self._apply_link_value(key, text)
+                except Exception as e:  # whatever a link holds, the page is built and says why
+                    reason = f"{key[:60]}: {type(e).__name__}: {e}"
+                if reason:
+                    refused.append(reason)
+        self.input_error = ""
+        self.link_notice = self._refusal_notice("The link", refused)
         return refused
+
+    def _apply_link_value(self, key: str, text: str) -> str | None:
+        """One value of a shared link, checked as if typed; the reason if refused."""
+        if "." in key and key.split(".", 1)[0] in self.studies:
+            kind, name = key.split(".", 1)
+            reason = self._apply_study_value(self.studies[kind], name, text)
+            return f"{key[:60]}: {reason}" if reason else None
+        if key in SHARED_SESSION:
+            par = self.param[key]
+            try:
+                value = float(text) if isinstance(par, param.Number) else text
+                if isinstance(value, float) and not np.isfinite(value):
+                    raise ValueError(f"must be finite, got {text}")
+                self.param.update(**{key: value})
+            except (ValueError, TypeError) as e:
+                return f"{key}: {e}"
+            return None
+        if key in LIVE_PARAMS:
+            par = self.rotor.param[key]
+            try:
+                value = text if isinstance(par, param.Selector) else float(text)
+            except ValueError:
+                return f"{key}: cannot read {text!r}"
+            return self.set_value(key, value)
+        return f"{key[:60]}: not a setting a link can carry"
+
+    def _refusal_notice(self, source: str, refused: list[str]) -> str:
+        """What the page says at its top about values it refused: each with its reason, and what it uses."""
+        if not refused:
+            return ""
+        shown = refused[:8] + ([f"... and {len(refused) - 8} more"] if len(refused) > 8 else [])
+        in_force = ", ".join(f"{k} = {_shown_value(getattr(self.rotor, k))}" for k in OPERATING_POINT)
+        return (
+            f"{source} had {len(refused)} value(s) this page refused: "
+            + "; ".join(shown)
+            + f". It runs with the values shown instead ({in_force}, preset {self.preset}, "
+            f"ring {self.rotor.ring_model})."
+        )
 
     @staticmethod
     def _apply_study_value(store: StudyStore, name: str, text: str) -> str | None:
@@ -770,15 +808,25 @@ class DashboardSession(param.Parameterized):
     def load_params(self, data: bytes) -> str | None:
         """Take every parameter from an uploaded JSON file (checked as a whole first); the reason if refused."""
         try:
-            loaded = RotorParams.from_json(data.decode("utf-8", errors="replace"))
+            if len(data) > MAX_UPLOAD_BYTES:
+                raise ValueError(
+                    f"parameters file: {len(data):,} bytes, above the {MAX_UPLOAD_BYTES // 1000:,} kB a parameters "
+                    "file may have here"
+                )
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError as e:
+                raise ValueError(f"parameters file: not UTF-8 text (byte {e.start})") from None
+            loaded = RotorParams.from_json(text)
+            cost = self._cost_problem(loaded)
+            if cost:
+                raise ValueError(f"parameters file: {cost}")
         except ValueError as e:
             self.input_error = str(e)
-            return self.input_error
-        cost = self._cost_problem(loaded)
-        if cost:
-            self.input_error = f"parameters file: {cost}"
+            self.link_notice = f"The uploaded file was refused: {e}. The page keeps the values shown."
             return self.input_error
         self.input_error = ""
+        self.link_notice = ""
         with param.parameterized.batch_call_watchers(self.rotor):
             self.rotor.param.update(**loaded.values())
         self.status = "parameters loaded from the file"

@@ -13,6 +13,7 @@ from rotor_core.report import study_figures as sf
 
 from .loop import off_loop
 from .session import DashboardSession
+from .text import markdown_values, plain
 
 #: per kind: (title, help, the store fields shown with their labels)
 LAYOUT = {
@@ -92,8 +93,12 @@ class StudyView(pn.viewable.Viewer):
             value=0, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"]
         )
         store.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
-        status = pn.pane.Str(store.param.status, css_classes=["rotor-status", f"w-{kind}-status"])
-        summary = pn.pane.Markdown(store.param.summary, css_classes=[f"w-{kind}-summary"], sizing_mode="stretch_width")
+        status = pn.pane.Str(pn.bind(plain, store.param.status), css_classes=["rotor-status", f"w-{kind}-status"])
+        summary = pn.pane.Markdown(
+            pn.bind(markdown_values, store.param.summary),
+            css_classes=[f"w-{kind}-summary"],
+            sizing_mode="stretch_width",
+        )
         downloads = pn.Row(
             pn.widgets.FileDownload(
                 callback=off_loop(store.export_csv),

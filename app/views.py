@@ -13,6 +13,7 @@ from rotor_core.params import FIELDS, GROUPS
 from rotor_core.report import figures
 
 from .session import LIVE_PARAMS, DashboardSession
+from .text import plain_markdown
 
 SLIDER_FORMAT = {
     "base_amplitude_m": "0.0[000]e+0",
@@ -134,9 +135,11 @@ class ParameterPanel(pn.viewable.Viewer):
             self.widgets[name] = w
         self.inputs = {name: AdvancedInput(session, name) for name in ADVANCED}
         self.input_alert = pn.pane.Alert(
-            session.param.input_error, alert_type="warning", visible=False, css_classes=["w-input-error"]
+            pn.bind(plain_markdown, session.param.input_error),
+            alert_type="warning",
+            visible=session.param.input_error.rx.bool(),
+            css_classes=["w-input-error"],
         )
-        session.param.watch(lambda e: setattr(self.input_alert, "visible", bool(e.new)), ["input_error"])
         self.advanced = pn.Card(
             self.input_alert,
             *[

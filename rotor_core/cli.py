@@ -18,7 +18,16 @@ import numpy as np
 import param
 
 from . import paper
-from .params import FIELDS, ModelError, RotorParams, assumption_text, assumptions, flag_params, time_step_of
+from .params import (
+    FIELDS,
+    MAX_PARAMS_TEXT,
+    ModelError,
+    RotorParams,
+    assumption_text,
+    assumptions,
+    flag_params,
+    time_step_of,
+)
 from .results import divergence_explanation
 
 #: sweep flags: the parameter flags of every command, but the time step (a sweep sets it per case)
@@ -121,9 +130,10 @@ def parse_setting(item: str):
 def _params_from(args) -> RotorParams:
     p = RotorParams.preset(args.preset)
     if getattr(args, "params", None):
+        _check_input_file(args.params, "--params")
         try:
-            with open(args.params) as fh:
-                p = RotorParams.from_json(fh.read())
+            with open(args.params, encoding="utf-8", errors="replace") as fh:
+                p = RotorParams.from_json(fh.read(MAX_PARAMS_TEXT + 1))
         except OSError as e:
             raise BadInput(f"--params: cannot read {args.params!r}: {e.strerror}") from None
         except ValueError as e:
@@ -948,9 +958,16 @@ def _confirm_cost(args, steps: float, what: str) -> None:
 
 
 def _check_output(path: str | None, ext: str, flag: str) -> None:
-    """An output file's name and folder, checked before any work: the folder exists and is writable."""
-    if not path:
+    """An output file's name and folder, checked before any work: the folder exists and is writable, and the name
+    is not a link, a pipe or a device (the file is written beside it and renamed over it when complete)."""
+    if path is None:
         return
+    if not path.strip():
+        raise BadInput(f"{flag}: an empty file name")
+    if os.path.islink(path):
+        raise BadInput(f"{flag}: {path!r} is a symbolic link; name the file itself")
+    if os.path.exists(path) and not os.path.isdir(path) and not os.path.isfile(path):
+        raise BadInput(f"{flag}: {path!r} is not a regular file (a pipe or a device)")
     if not path.endswith(ext):
         raise BadInput(f"{flag}: must name a {ext} file, got {path!r}")
     folder = os.path.dirname(os.path.abspath(path))
@@ -959,6 +976,14 @@ def _check_output(path: str | None, ext: str, flag: str) -> None:
     if os.path.isdir(path):
         raise BadInput(f"{flag}: {path!r} is a folder")
     _check_writable(folder, flag)
+
+
+def _check_input_file(path: str, flag: str) -> None:
+    """An input file that exists and is a regular file: a pipe or a device would block or never end."""
+    if not os.path.exists(path):
+        raise BadInput(f"{flag}: {path!r} does not exist")
+    if not os.path.isfile(path):
+        raise BadInput(f"{flag}: {path!r} is not a regular file")
 
 
 def _check_writable(folder: str, flag: str) -> None:
@@ -1017,6 +1042,7 @@ COMMANDS = {
 
 
 def main(argv=None) -> int:
+    from .interrupts import interrupted
     from .threads import single_blas_thread
 
     parser = build_parser()
@@ -1033,11 +1059,26 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `rotor-core ... | head`: the reader has gone; end quietly
+        _quiet_stdout()
+        return 141
     except Exception as e:  # an internal error: one line, not a traceback, unless asked for
+        if interrupted(e):  # Ctrl-C inside the compiled kernel comes back as a SystemError around it
+            print("interrupted", file=sys.stderr)
+            return 130
         if os.environ.get("ROTOR_CORE_DEBUG"):
             raise
         print(f"internal error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _quiet_stdout() -> None:
+    """After a closed pipe: point stdout at /dev/null so the interpreter's final flush does not complain."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 def console() -> None:

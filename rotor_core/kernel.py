@@ -239,7 +239,8 @@ def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
                 s += links.val[q] * xl[links.col[q]]
             r_lin[i] = s
         # Newton on r = r_lin + A g(r), from a quadratic extrapolation of the last three steps.
-        link_prepare(t, ang, links.params, links.work)
+        if m > 0:  # no links (a linear model): the law's arrays are placeholders, never indexed
+            link_prepare(t, ang, links.params, links.work)
         for i in range(m):  # quadratic extrapolation of the last three steps
             guess = 3.0 * r[i] - 3.0 * r_old[i] + r_old2[i]
             r_old2[i] = r_old[i]

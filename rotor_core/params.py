@@ -15,6 +15,7 @@ import param
 
 GRAVITY_M_S2 = 9.81
 MIN_STEPS_PER_PERIOD = 10  # a set dt_s must resolve the fastest excitation at least this well
+MAX_PARAMS_TEXT = 1_000_000  # characters: a parameters file is ~3 kB; a larger one is refused before parsing
 
 
 class ModelError(ValueError):
@@ -301,16 +302,27 @@ class RotorParams(param.Parameterized):
         an unknown name, a value out of bounds or a model that cannot run raise ValueError naming it."""
         import json
 
+        if len(text) > MAX_PARAMS_TEXT:
+            raise ValueError(
+                f"parameters file: {len(text):,} characters, more than a parameters file has (at most "
+                f"{MAX_PARAMS_TEXT:,})"
+            )
         try:
             data = json.loads(text)
         except json.JSONDecodeError as e:
             raise ValueError(f"parameters file: not JSON ({e.msg}, line {e.lineno})") from None
+        except RecursionError:
+            raise ValueError("parameters file: nested too deeply to be a parameters file") from None
         values = data.get("parameters", data) if isinstance(data, dict) else None
         if not isinstance(values, dict):
             raise ValueError("parameters file: expected an object of parameter names and values")
         unknown = sorted(k for k in values if k not in cls.param or k == "name")
         if unknown:
-            raise ValueError(f"parameters file: unknown parameters {unknown}")
+            more = f" and {len(unknown) - 5} more" if len(unknown) > 5 else ""
+            raise ValueError(f"parameters file: unknown parameters {[k[:60] for k in unknown[:5]]}{more}")
+        for k, v in values.items():  # JSON true/false is not a number (Python would take it as 1 or 0)
+            if isinstance(v, bool) and not isinstance(cls.param[k], param.Boolean):
+                raise ValueError(f"parameters file: {k} = {str(v).lower()} is not a number")
         try:
             p = cls(**values)
         except (ValueError, TypeError) as e:

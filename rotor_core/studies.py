@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
+from .interrupts import reraise_interrupt
 from .params import RotorParams, assumption_text
 from .sweep import map_cases
 
@@ -84,6 +85,7 @@ def run_trace_case(payload: dict) -> dict:
         if payload.get("harmonic_balance"):
             out.update(_hb_orbit(p, out.get("t")))
     except Exception as e:  # recorded; the study goes on
+        reraise_interrupt(e)  # Ctrl-C is not a failed case
         out.update(
             status="failed",
             diverged=False,

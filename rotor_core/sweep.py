@@ -29,6 +29,7 @@ import numpy as np
 import param
 
 from .analysis.response import amplitude_ratio, transmissibility
+from .interrupts import reraise_interrupt
 from .params import RotorParams
 
 METRICS = (
@@ -139,6 +140,7 @@ def run_case(payload: dict) -> dict:
             error=st.divergence_reason,
         )
     except Exception as e:  # recorded, the sweep goes on
+        reraise_interrupt(e)  # Ctrl-C is not a failed case
         row["error"] = f"{type(e).__name__}: {e}"
     row["wall_s"] = time.perf_counter() - t0
     return row

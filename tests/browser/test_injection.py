@@ -1,0 +1,84 @@
+"""No script from a link, a box or a file: a shared link carrying markup in every parameter's value (each of
+rotor_core's FIELDS, the session's and every study view's settings) and in its keys, markup typed into every
+parameter box, and an uploaded parameters file with markup in a key and a value. None of it runs; the page shows
+the refused values as text at its top and keeps running; bad bytes in a query are refused, not fatal."""
+
+import json
+from urllib.parse import quote
+
+import pytest
+from browser_helpers import open_dashboard
+
+from rotor_core.params import FIELDS, GROUPS, live_params
+
+pytestmark = pytest.mark.browser
+
+MARK = 'x"><img src=x onerror="window.__xss=(window.__xss||0)+1"><script>window.__xss=99</script>'
+SESSION_KEYS = ("preset", "run_seconds", "orbit_node", "view")
+STUDY_KEYS = ("response.start", "response.variable", "campbell.n", "runup.accel_rad_s2", "bifurcation.stop")
+
+
+def ran(page) -> int:
+    return page.evaluate("() => window.__xss || 0")
+
+
+def notice(page) -> str:
+    loc = page.locator(".w-link-notice p")  # the Markdown's paragraph, inside the pane's shadow root
+    loc.first.wait_for(timeout=20000)
+    return loc.first.inner_text()
+
+
+def test_a_link_with_markup_in_every_value_and_key_runs_nothing(server, browser):
+    live = list(live_params())  # first: the notice lists the first refusals with their values
+    keys = [*live, *(k for k in FIELDS if k not in live), *SESSION_KEYS, *STUDY_KEYS]
+    query = "&".join(f"{quote(k)}={quote(MARK)}" for k in keys)
+    query += f"&{quote('campbell.' + MARK)}=1&{quote(MARK)}=2"
+    page = open_dashboard(browser, server["url"] + "?" + query)  # the first run still finishes
+    text = notice(page)
+    assert "<img src=x" in text  # shown as the characters it is
+    assert f"{len(keys) + 2} value(s)" in text
+    assert ran(page) == 0
+    page.close()
+
+
+def test_bad_bytes_in_a_query_are_refused_not_fatal(server, browser):
+    page = open_dashboard(browser, server["url"] + "?base_frequency_hz=%ff%fe&speed_rpm=3000")
+    text = notice(page)
+    assert "base_frequency_hz: not UTF-8" in text and "1 value(s)" in text  # speed_rpm=3000 was taken
+    assert "speed_rpm = 3000" in text  # what the page runs with instead
+    page.close()
+
+
+def test_markup_typed_into_every_box_runs_nothing(server, browser):
+    page = open_dashboard(browser, server["url"])
+    page.get_by_text("Advanced parameters (Run to apply)").click()
+    for group in GROUPS:  # each component's card
+        page.get_by_text(group.capitalize(), exact=True).first.click()
+    page.wait_for_timeout(500)
+    typed = 0
+    for name in FIELDS:
+        box = page.locator(f".w-{name} input")
+        if box.count() == 0 or not box.first.is_visible():
+            continue
+        box.first.fill(MARK)
+        box.first.press("Enter")
+        typed += 1
+    page.wait_for_timeout(1500)
+    assert typed >= 10, typed
+    assert ran(page) == 0
+    page.close()
+
+
+def test_an_uploaded_file_with_markup_in_a_key_and_a_value_runs_nothing(server, browser, tmp_path):
+    page = open_dashboard(browser, server["url"])
+    for i, content in enumerate(
+        [{"parameters": {MARK: 1}}, {"parameters": {"ring_model": MARK}}, {"speed_rpm": True}, "[" * 100000]
+    ):
+        path = tmp_path / f"p{i}.json"
+        path.write_text(content if isinstance(content, str) else json.dumps(content))
+        page.locator(".w-params-upload input[type=file]").first.set_input_files(str(path))
+        page.wait_for_timeout(800)
+        text = notice(page)
+        assert "uploaded file was refused" in text, text
+    assert ran(page) == 0
+    page.close()
