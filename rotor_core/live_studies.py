@@ -64,6 +64,7 @@ class StudySpec:
     harmonic_balance: bool = True  # response: draw the harmonic-balance curve first (rotor_core.frequency)
     hb_points: int = 60  # response: points of that curve
     hb_order: int | None = None  # response: one lattice order for all (None: frequency.default_orders)
+    hb_budget_s: float = 60.0  # response: wall time the curve may take; past it the time simulations go on alone
 
     def check(self, p: RotorParams) -> None:
         """Raise ValueError (one line, naming the field) when this study cannot run with ``p``."""
@@ -327,18 +328,29 @@ def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve
     orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
     text = (
         f"harmonic balance: orders {orders}, {len(values)} points, stability by Hill's method (solid stable, "
-        "dashed unstable)"
+        f"dashed unstable), time budget {spec.hb_budget_s:g} s"
     )
-    chunk = 10
+    # one point at a time: each reaches the page as it is solved, and a Stop (looked for between events) or the
+    # budget ends the curve after the point in hand, not after a chunk
+    t0 = time.perf_counter()
     part = None
     jumps: list = []
-    for a in range(0, len(values), chunk):
-        part = sweep(hb, parameter, values[a : a + chunk], after=part)  # each chunk continues the last
+    for a in range(len(values)):
+        # each point continues the last; a point that has to be found from rest stops at the budget
+        part = sweep(hb, parameter, values[a : a + 1], after=part, deadline=t0 + spec.hb_budget_s)
         jumps += [f["value"] for f in part.folds]
         rows = curve_rows(part, q, ref_pp, j)
         for r in rows:
             r["stable"] = bool(r["stable"])  # not computed (no convergence) draws as not stable
-        done = a + chunk >= len(values)
+        done = a + 1 >= len(values)
+        spent = time.perf_counter() - t0
+        if spent > spec.hb_budget_s and not (done and all(r["converged"] for r in rows)):
+            stop_text = (
+                f"harmonic balance stopped after {a + 1} of {len(values)} points: {spent:.0f} s, above its "
+                f"{spec.hb_budget_s:g} s budget; the time simulations follow"
+            )
+            yield StudyCurve("response", rows, True, list(jumps), stop_text)
+            return
         yield StudyCurve("response", rows, done, list(jumps), text)
 
 

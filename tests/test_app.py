@@ -294,3 +294,28 @@ def test_the_startup_heap_is_frozen_once_so_no_session_objects_are():
     finally:
         gc.unfreeze()
         heap._frozen = False
+
+
+def test_text_from_outside_is_shown_as_the_characters_it_is():
+    """What the panes get: Markdown (markdown-it, Panel's renderer) of plain_markdown(s) shows s itself, no tag,
+    no link, no emphasis; plain(s) in a <pre> is s once the browser decodes the entities."""
+    import html
+    import re
+
+    from markdown_it import MarkdownIt
+    from rotor_dashboard.text import plain, plain_markdown
+
+    for s in [
+        '<img src=x onerror="alert(1)">',
+        "<script>alert(1)</script> & &amp; &lt;",
+        "[a link](javascript:alert(1)) **bold** _em_ `code` # heading",
+        "1. list\n- item\n> quote | a | b |",
+        "speed_rpm: cannot read 'x\"><svg onload=alert(1)>'",
+    ]:
+        rendered = MarkdownIt("gfm-like").render(plain_markdown(s))
+        assert (
+            "<img" not in rendered and "<script" not in rendered and "<a " not in rendered and "<strong" not in rendered
+        )
+        shown = html.unescape(re.sub(r"<[^>]+>", "", rendered)).strip()
+        assert shown.split() == s.split(), (s, shown)
+        assert html.unescape(plain(s)) == s and "<" not in plain(s)

@@ -228,3 +228,71 @@ def test_saved_parameters_come_back_exactly(tmp_path, capsys):
     f = tmp_path / "p.json"
     f.write_text(p.to_json())
     assert main(["statics", "--params", str(f), "--json"]) == 0
+
+
+# ---------------------------------------------------------------------------------------------- files and pipes
+@pytest.fixture
+def odd_files(tmp_path):
+    """A FIFO, a symlink to a file that must not be overwritten, and parameters files that must be refused."""
+    import json
+    import os
+
+    fifo = tmp_path / "fifo.npz"
+    os.mkfifo(fifo)
+    target = tmp_path / "precious.npz"
+    target.write_bytes(b"keep me")
+    (tmp_path / "link.npz").symlink_to(target)
+    files = {
+        "bool": {"speed_rpm": True},
+        "deep": "[" * 100000,
+        "keys": {f"k{i}": 1 for i in range(50000)},
+        "big": {"speed_rpm": 1.0, "pad": "x" * 1_100_000},
+    }
+    for name, content in files.items():
+        (tmp_path / f"{name}.json").write_text(content if isinstance(content, str) else json.dumps(content))
+    return tmp_path
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--out", ""],
+        ["simulate", "--out", "{d}/fifo.npz"],
+        ["simulate", "--out", "{d}/link.npz"],
+        ["simulate", "--params", "{d}/fifo.npz"],
+        ["simulate", "--params", "/dev/zero"],
+        ["simulate", "--params", "{d}/bool.json"],
+        ["simulate", "--params", "{d}/deep.json"],
+        ["simulate", "--params", "{d}/keys.json"],
+        ["simulate", "--params", "{d}/big.json"],
+    ],
+    ids=[
+        "out-empty",
+        "out-fifo",
+        "out-symlink",
+        "params-fifo",
+        "params-dev-zero",
+        "params-bool",
+        "params-deep",
+        "params-50k-keys",
+        "params-1MB",
+    ],
+)
+def test_files_that_would_hang_or_mislead_are_refused_in_one_short_line(argv, odd_files, capsys, no_work):
+    rc, err = _run([a.format(d=odd_files) for a in argv], capsys)
+    assert rc == 2, err
+    assert err.startswith("error: ") and "\n" not in err and len(err) < 400, err
+    assert (odd_files / "precious.npz").read_bytes() == b"keep me"
+
+
+def test_a_ctrl_c_inside_the_kernel_is_recognised_through_its_wrapping():
+    from rotor_core.interrupts import interrupted
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as inner:
+            raise SystemError("CPUDispatcher(<function run_steps>) returned a result with an exception set") from inner
+    except SystemError as e:
+        assert interrupted(e)
+    assert not interrupted(SystemError("a real failure")) and not interrupted(None)

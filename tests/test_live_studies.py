@@ -263,3 +263,27 @@ def test_report_says_which_of_the_papers_orbits_are_chaotic(tmp_path):
     assert "hysteretic ring (&#x27;passive&#x27;): 2 periodic" in text
     assert "None is chaotic by the test" in text
     assert "chaotic by eye" in open(studies_report(out, str(tmp_path))["html"]).read()
+
+
+def test_the_harmonic_balance_curve_streams_point_by_point_and_keeps_to_its_budget():
+    """Each curve point is its own event (so Stop is seen between points); past its stated budget the curve
+    ends, says so, and the time simulations still run."""
+    p = passive()
+    events = run(p, StudySpec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4))
+    curves = [e for e in events if isinstance(e, StudyCurve)]
+    assert [len(e.rows) for e in curves] == [1, 1, 1, 1] and curves[-1].done and "budget 60 s" in curves[0].text
+    spec = StudySpec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4, hb_budget_s=0.0)
+    events = run(p, spec)
+    curves = [e for e in events if isinstance(e, StudyCurve)]
+    assert len(curves) == 1 and curves[0].done and "stopped after 1 of 4 points" in curves[0].text
+    assert [e for e in events if isinstance(e, StudyPoint)]  # the time simulation followed
+
+
+def test_a_continuation_stops_at_its_deadline_and_says_so():
+    import time
+
+    from rotor_core.frequency import HarmonicBalance
+    from rotor_core.frequency.continuation import continuation
+
+    curve = continuation(HarmonicBalance(passive()), "f_base", 90.0, 110.0, deadline=time.perf_counter())
+    assert "time budget" in curve.stopped and len(curve.points) <= 1

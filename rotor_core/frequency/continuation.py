@@ -40,6 +40,7 @@ class Curve:
     folds: list = field(default_factory=list)  # [{value, index}]
     stopped: str = ""  # why the continuation ended early (empty: it reached the end)
     wall_s: float = 0.0
+    factor: object = None  # the last point's Newton factors (a sweep continuing this curve starts from them)
 
 
 def _lin(hb: HarmonicBalance, parameter: str, value: float):
@@ -61,11 +62,14 @@ def continuation(
     max_points: int = 2000,
     tol: float = 1e-9,
     progress=None,
+    deadline: float | None = None,
+    keep_last: int | None = None,
 ) -> Curve:
     """Follow the branch from ``start`` to ``stop`` (the parameter's SI unit). A step moves the parameter by at
     most ``max_step`` of the range (1 / 150: at least 150 points) and the response by at most ``max_arc`` of the
     start's largest harmonic; it shrinks when the corrector struggles. ``progress(fraction)`` after each
-    point."""
+    point. ``deadline`` (a ``time.perf_counter()`` instant): the continuation stops there and says so in
+    ``stopped``. ``keep_last``: keep only that many of the latest points (each holds its linear parts, MBs)."""
     if parameter not in PARAMETERS:
         raise ValueError(f"parameter: one of {', '.join(PARAMETERS)}, got {parameter!r}")
     t0 = time.perf_counter()
@@ -73,7 +77,7 @@ def continuation(
     if span == 0:
         raise ValueError("continuation: start and stop are equal")
     lin = _lin(hb, parameter, start)
-    first = solve_from_rest(hb, lin, tol=tol)
+    first = solve_from_rest(hb, lin, tol=tol, deadline=deadline)
     # the harmonics are measured in units of the start's largest one: a change of the response by its own
     # size weighs as much as the whole parameter range
     scale_c = max(float(np.max(np.abs(first.c))), hb.system.clearance_m, 1e-9)
@@ -101,7 +105,11 @@ def continuation(
         return r / scale_c, np.hstack([J, dr[:, None] / scale_c]), lin
 
     _, Jx, _ = system(x)
-    while len(curve.points) < max_points:
+    n_points = 1
+    while n_points < max_points:
+        if deadline is not None and time.perf_counter() > deadline:
+            curve.stopped = f"its time budget ran out at {lam_of(x[-1]):.6g}"
+            break
         tangent = _null_vector(Jx, tangent)
         accepted = False
         # the step is limited twice: by the parameter resolution asked for (max_step of the range) and by how
@@ -128,6 +136,9 @@ def continuation(
             w = prev.tangent_dlam / (prev.tangent_dlam - tn[-1])
             curve.folds.append(dict(value=lam_of(x[-1] + w * (xc[-1] - x[-1])), index=len(curve.points)))
         curve.points.append(CurvePoint(lam_of(xc[-1]), sol, float(tn[-1]), its))
+        n_points += 1
+        if keep_last and len(curve.points) > keep_last:
+            del curve.points[:-keep_last]
         x, tangent, Jx = xc, tn, Jc
         ds = ds * (1.6 if its <= 3 else 1.0 if its <= 6 else 0.5)
         if progress:
@@ -138,7 +149,7 @@ def continuation(
     return curve
 
 
-def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10) -> HBSolution:
+def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10, deadline: float | None = None) -> HBSolution:
     """A solution at ``lin`` with no neighbour to start from: Newton from the linear guess and, if that fails
     (near a strong resonance the linear guess is far off, and the branch may fold in A), pseudo-arclength
     continuation in the base amplitude from a twentieth of it (where the response is nearly linear) up to it,
@@ -159,6 +170,8 @@ def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10) -> HBSolution:
         lin.amplitude_m,
         max_step=1 / 20,
         tol=tol,
+        deadline=deadline,
+        keep_last=2,  # only the last two bracket A; a long path kept whole grew a worker past 1.5 GB
     )
     if path.stopped or len(path.points) < 2:
         return sol
@@ -203,7 +216,13 @@ def _correct(system, xp: np.ndarray, tangent: np.ndarray, tol: float, max_iter: 
 
 
 def sweep(
-    hb: HarmonicBalance, parameter: str, values, tol: float = 1e-6, progress=None, after: Curve | None = None
+    hb: HarmonicBalance,
+    parameter: str,
+    values,
+    tol: float = 1e-6,
+    progress=None,
+    after: Curve | None = None,
+    deadline: float | None = None,
 ) -> Curve:
     """Natural-parameter continuation: solve at each value in turn, starting from the previous two solutions'
     secant extrapolation. A fold between two values shows as a jump (the solution moves by more than half its
@@ -217,7 +236,7 @@ def sweep(
     curve = Curve(parameter)
     prev: list = [(pt.value, pt.solution.c) for pt in (after.points if after else []) if pt.solution.converged][-2:]
     values = [float(v) for v in values]
-    prev_factor = None
+    prev_factor = after.factor if after is not None else None  # a curve continued point by point keeps its chord
     for i, v in enumerate(values):
         lin = _lin(hb, parameter, v)
         guess = None
@@ -227,8 +246,8 @@ def sweep(
             (v1, c1), (v2, c2) = prev[-2], prev[-1]
             guess = c2 + (c2 - c1) * (v - v2) / (v2 - v1) if v2 != v1 else c2
         sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor)
-        if not sol.converged:
-            sol = solve_from_rest(hb, lin, tol=tol)  # from the linear guess, or along A from a small one
+        if not sol.converged:  # from the linear guess, or along A from a small one (until ``deadline``)
+            sol = solve_from_rest(hb, lin, tol=tol, deadline=deadline)
         if guess is not None and sol.converged:
             size = max(float(np.max(np.abs(sol.c))), 1e-300)
             if np.max(np.abs(sol.c - guess)) > 0.5 * size:
@@ -241,6 +260,7 @@ def sweep(
         if progress:
             progress((i + 1) / len(values))
     curve.wall_s = time.perf_counter() - t0
+    curve.factor = prev_factor  # the last point's factors, for a sweep that continues this one (``after``)
     return curve
 
 
