@@ -18,6 +18,7 @@ import numpy as np
 import param
 
 from . import paper
+from .atomic import atomic_open, atomic_path
 from .params import (
     FIELDS,
     MAX_PARAMS_TEXT,
@@ -470,7 +471,7 @@ def _simulate_command(args) -> int:
 
 
 def _sweep_command(args) -> int:
-    from .sweep import build_cases, parse_values, run_sweep, summary_text, validate_case
+    from .sweep import CasesInterrupted, build_cases, parse_values, run_sweep, summary_text, validate_case
 
     grid = {}
     try:
@@ -526,17 +527,24 @@ def _sweep_command(args) -> int:
             scheduler=args.scheduler,
             progress=not args.no_progress,
         )
+        status = EXIT_OK
     except ValueError as e:
         raise BadInput(str(e)) from None
+    except CasesInterrupted as e:  # Ctrl-C: the finished cases are kept (saved, printed), marked partial
+        res, status = e.table, 130
+        print(
+            f"interrupted: {res.meta['finished']} of {res.meta['total']} cases finished (kept, partial)",
+            file=sys.stderr,
+        )
     if args.out:
         res.save(args.out)
     if args.json:
-        print(json.dumps(res.rows(), default=str))
+        print(json.dumps(res.rows() if status == EXIT_OK else dict(partial=True, rows=res.rows()), default=str))
     else:
         print(summary_text(res))
         if args.out:
-            print(f"saved {args.out} (and {args.out[:-4]}.csv)")
-    return EXIT_OK
+            print(f"saved {args.out} (and {args.out[:-4]}.csv)" + (" (partial)" if status else ""))
+    return status
 
 
 def _reproduce_command(args) -> int:
@@ -747,16 +755,17 @@ def _frc_command(args) -> int:
         check_s=time.perf_counter() - t0 - wall_s,
     )
     if args.out:
-        np.savez_compressed(
-            args.out,
-            **{
-                k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
-                for k in points[0]
-                if k not in ("stable", "least_stable_whirl")
-            },
-            stable=np.array([bool(pt["stable"]) for pt in points]),
-            meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
-        )
+        with atomic_path(args.out) as tmp:
+            np.savez_compressed(
+                tmp,
+                **{
+                    k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
+                    for k in points[0]
+                    if k not in ("stable", "least_stable_whirl")
+                },
+                stable=np.array([bool(pt["stable"]) for pt in points]),
+                meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
+            )
         out["out"] = args.out
     if args.json:
         print(json.dumps(out, default=float))
@@ -832,7 +841,7 @@ def _bifurcation_command(args) -> int:
     out = bifurcation(p, freqs, args.duration, node, args.workers, args.scheduler, progress=not args.no_progress)
     out["n_points"] = len(out["points"])
     if args.out:
-        with open(args.out, "w") as fh:
+        with atomic_open(args.out) as fh:
             json.dump(out, fh)
         out["out"] = args.out
     if args.json:
@@ -871,13 +880,14 @@ def _runup_command(args) -> int:
     if bar:
         bar.close()
     if args.out:
-        np.savez_compressed(
-            args.out,
-            speed_rpm=res.speed_rpm,
-            amp_x_m=res.amp_x_m,
-            amp_y_m=res.amp_y_m,
-            params_json=json.dumps(p.values()),
-        )
+        with atomic_path(args.out) as tmp:
+            np.savez_compressed(
+                tmp,
+                speed_rpm=res.speed_rpm,
+                amp_x_m=res.amp_x_m,
+                amp_y_m=res.amp_y_m,
+                params_json=json.dumps(p.values()),
+            )
     out = dict(duration_s=duration, **res.to_dict())
     if args.json:
         print(json.dumps(out))

@@ -33,6 +33,7 @@ import numpy as np
 
 from .analysis import amplitude_ratio, amplitude_spectrum, campbell_crossings, peak_preserving, runup_envelope
 from .analysis import transmissibility as transmissibility_of
+from .atomic import atomic_path
 from .live import StopRun
 from .params import RotorParams, assumption_text, assumptions
 
@@ -622,4 +623,5 @@ def study_npz(result: dict, path: str) -> None:
             if any(isinstance(v, str) for v in col)
             else (np.array([np.nan if v is None else v for v in col], dtype=float))
         )
-    np.savez_compressed(path, study_json=np.array(json.dumps(jsonable(result))), **arrays)
+    with atomic_path(path) as tmp:
+        np.savez_compressed(tmp, study_json=np.array(json.dumps(jsonable(result))), **arrays)

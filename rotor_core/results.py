@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .atomic import atomic_path
+
 
 def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
     """How much two consecutive windows (samples x signals) differ: the largest change of any signal's
@@ -115,16 +117,17 @@ class SimulationResult:
                 "b_n_geometric",
             )
         }
-        np.savez_compressed(
-            path,
-            t=self.t,
-            values=self.values,
-            dof_names=np.array(self.dof_names),
-            all_dof_names=np.array(self.all_dof_names),
-            static_displacement=self.static_displacement,
-            params_json=json.dumps(self.params),
-            meta_json=json.dumps(meta),
-        )
+        with atomic_path(path) as tmp:  # an interrupted save leaves the old file or none
+            np.savez_compressed(
+                tmp,
+                t=self.t,
+                values=self.values,
+                dof_names=np.array(self.dof_names),
+                all_dof_names=np.array(self.all_dof_names),
+                static_displacement=self.static_displacement,
+                params_json=json.dumps(self.params),
+                meta_json=json.dumps(meta),
+            )
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimulationResult:

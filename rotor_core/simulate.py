@@ -28,6 +28,10 @@ from .params import ModelError, RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
 
+#: steps per call of the compiled kernel (about 0.1 s of wall time for the paper model): Ctrl-C is seen between
+#: calls, and a call costs tens of microseconds on top of its steps
+SEGMENT_STEPS = 20_000
+
 
 @dataclass
 class Chunk:
@@ -137,20 +141,27 @@ class Simulation:
         if self.status != Status.OK or n_steps <= 0:
             return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
         t0 = time.perf_counter()
-        status, done, n_rec, _ = self._kernel(
-            n_steps,
-            self.step,
-            self.dt,
-            State(self.x, self.v, self.a, self.link_history),
-            self._lin,
-            self._loads,
-            self._speed,
-            self._links,
-            self._controls,
-            Recorder(self.rec_idx, self.record_every, rec, rec_t),
-        )
+        done = n_rec = 0
+        status = Status.OK
+        # in segments: Python sees a Ctrl-C only between calls of the compiled kernel (recording follows the
+        # global step index, so segments give the same numbers as one call, bit for bit)
+        while done < n_steps and status == Status.OK:
+            status, seg_done, seg_rec, _ = self._kernel(
+                min(n_steps - done, SEGMENT_STEPS),
+                self.step,
+                self.dt,
+                State(self.x, self.v, self.a, self.link_history),
+                self._lin,
+                self._loads,
+                self._speed,
+                self._links,
+                self._controls,
+                Recorder(self.rec_idx, self.record_every, rec[n_rec:], rec_t[n_rec:]),
+            )
+            self.step += seg_done
+            done += seg_done
+            n_rec += seg_rec
         self.wall_s += time.perf_counter() - t0
-        self.step += done
         if status != Status.OK:
             self.status = Status(status)
             self.failed_at_s = self.t

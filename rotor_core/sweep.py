@@ -29,6 +29,7 @@ import numpy as np
 import param
 
 from .analysis.response import amplitude_ratio, transmissibility
+from .atomic import atomic_open, atomic_path
 from .interrupts import reraise_interrupt
 from .params import RotorParams
 
@@ -186,13 +187,14 @@ class SweepResult:
     def save(self, path: str) -> None:
         path = str(path)
         cols = {f"col_{k}": np.asarray(v) for k, v in self.columns.items()}
-        np.savez_compressed(path, meta_json=json.dumps(dict(self.meta, param_names=self.param_names)), **cols)
+        with atomic_path(path) as tmp:
+            np.savez_compressed(tmp, meta_json=json.dumps(dict(self.meta, param_names=self.param_names)), **cols)
         self.to_csv(os.path.splitext(path)[0] + ".csv")
 
     def to_csv(self, path: str) -> None:
         """One row per case, quoted by the csv module (messages with commas and quotes survive)."""
         keys = list(self.columns)
-        with open(path, "w", newline="") as fh:
+        with atomic_open(path, "w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow(keys)
             for row in self.rows():
@@ -309,8 +311,10 @@ def iter_cases(
     ctx = multiprocessing.get_context("spawn" if busy else "fork")
     ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
     finished = False
+    before = set(multiprocessing.active_children())
     try:
         futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
+        pool = set(multiprocessing.active_children()) - before  # this pool's processes
         pending = set(futures)
         while pending:
             done, pending = futures_wait(pending, timeout=tick_s, return_when=FIRST_COMPLETED)
@@ -323,6 +327,10 @@ def iter_cases(
         # all done: wait for the pool's threads to end (a later call must not see them and pick spawn);
         # closed early: cancel what has not started and do not wait for the cases running
         ex.shutdown(wait=finished, cancel_futures=not finished)
+        if not finished:  # closed early (a Ctrl-C, a Stop): the cases running are ended, not waited for
+            for proc in pool if "pool" in locals() else ():
+                if proc.is_alive():
+                    proc.terminate()
 
 
 def _local_workers(workers: int | None, n_payloads: int) -> int:
@@ -353,16 +361,31 @@ def map_cases(
 
         bar = tqdm(total=len(payloads), unit="case", desc=desc)
     count = 0
-    for i, value in iter_cases(func, payloads, workers, scheduler):
-        out[i] = value
-        count += 1
+    cases = iter_cases(func, payloads, workers, scheduler)
+    try:
+        for i, value in cases:
+            out[i] = value
+            count += 1
+            if bar is not None:
+                bar.update(1)
+            elif callable(progress):
+                progress(count, len(payloads))
+    except KeyboardInterrupt as e:
+        cases.close()  # the cases not finished are cancelled (processes shut down, futures released)
+        raise CasesInterrupted(out) from e
+    finally:
         if bar is not None:
-            bar.update(1)
-        elif callable(progress):
-            progress(count, len(payloads))
-    if bar is not None:
-        bar.close()
+            bar.close()
     return out, backend_name(workers, scheduler, len(payloads))
+
+
+class CasesInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`map_cases`: ``results`` holds the finished cases' results (None where not finished);
+    :func:`run_sweep` raises it with ``table``, the finished cases' table marked partial."""
+
+    def __init__(self, results: list, table: SweepResult | None = None) -> None:
+        super().__init__()
+        self.results, self.table = results, table
 
 
 def run_sweep(
@@ -389,16 +412,17 @@ def run_sweep(
         for i, c in enumerate(cases)
     ]
     t0 = time.perf_counter()
-    rows, backend = map_cases(run_case, payloads, workers=workers, scheduler=scheduler, progress=progress)
-    wall = time.perf_counter() - t0
-    return _table(
-        grid,
-        cases,
-        rows,
-        dict(
-            preset=preset, fixed=fixed or {}, duration_s=duration_s, discard_s=discard_s, backend=backend, wall_s=wall
-        ),
-    )
+    meta = dict(preset=preset, fixed=fixed or {}, duration_s=duration_s, discard_s=discard_s)
+    try:
+        rows, backend = map_cases(run_case, payloads, workers=workers, scheduler=scheduler, progress=progress)
+    except CasesInterrupted as e:  # keep what finished, marked partial; no row for a case that did not
+        done = [i for i, r in enumerate(e.results) if r is not None]
+        meta.update(backend=backend_name(workers, scheduler, len(payloads)), wall_s=time.perf_counter() - t0)
+        meta.update(partial=True, finished=len(done), total=len(cases))
+        e.table = _table(grid, [cases[i] for i in done], [e.results[i] for i in done], meta)
+        raise
+    meta.update(backend=backend, wall_s=time.perf_counter() - t0)
+    return _table(grid, cases, rows, meta)
 
 
 def _table(grid, cases, rows, meta) -> SweepResult:

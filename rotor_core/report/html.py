@@ -12,6 +12,7 @@ import subprocess
 import numpy as np
 
 from .. import __version__
+from ..atomic import atomic_open
 from ..params import RotorParams, assumption_text
 from . import sections as sec
 from .figures import (
@@ -60,7 +61,7 @@ def write_html(layout, path: str, title: str) -> None:
     from bokeh.embed import file_html
     from bokeh.resources import INLINE
 
-    with open(path, "w") as fh:
+    with atomic_open(path) as fh:  # an interrupted report leaves the old file or none
         fh.write(file_html(layout, resources=INLINE, title=title))
 
 
@@ -131,7 +132,7 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     html_path = os.path.join(out_dir, "report.html")
     write_html(layouts.column(*blocks), html_path, "rotor_core: the paper's studies")
     data_path = os.path.join(out_dir, "report_data.json")
-    with open(data_path, "w") as fh:
+    with atomic_open(data_path) as fh:
         json.dump(jsonable(dict(studies, version=code_version())), fh)
     return dict(html=html_path, data=data_path)
 
@@ -221,7 +222,7 @@ def run_report(result, path: str, steady=None) -> dict:
     blocks.append(sec.params_block(p, _docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, "rotor_core simulation")
     data_path = os.path.splitext(path)[0] + ".json"
-    with open(data_path, "w") as fh:
+    with atomic_open(data_path) as fh:
         json.dump(jsonable(dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)), fh)
     return dict(html=path, data=data_path)
 
@@ -282,7 +283,7 @@ def study_report(result: dict, path: str) -> dict:
     blocks.append(sec.params_block(result["params"], _docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, f"rotor_core {kind} study")
     data_path = os.path.splitext(path)[0] + ".json"
-    with open(data_path, "w") as fh:
+    with atomic_open(data_path) as fh:
         json.dump(jsonable(dict(result, version=code_version())), fh)
     return dict(html=path, data=data_path)
 

@@ -12,6 +12,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from ..atomic import atomic_path
+
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
 
@@ -31,19 +33,21 @@ def html_to_pdf(html_path: str, pdf_path: str, timeout_s: float = 180.0, render_
             "a PDF needs Chromium (apt-get install chromium, or set ROTOR_CHROMIUM); the HTML report was written"
         )
     src = Path(html_path).resolve().as_uri()
-    cmd = [
-        exe,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--no-pdf-header-footer",
-        f"--virtual-time-budget={int(render_ms)}",
-        f"--print-to-pdf={os.path.abspath(pdf_path)}",
-        src,
-    ]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
-    if not os.path.exists(pdf_path) or os.path.getsize(pdf_path) == 0:
-        raise RuntimeError(f"Chromium did not write {pdf_path}: {proc.stderr.strip()[-300:]}")
+    with atomic_path(pdf_path) as tmp:  # Chromium writes beside it; the PDF appears only when complete
+        os.remove(tmp)
+        cmd = [
+            exe,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--no-pdf-header-footer",
+            f"--virtual-time-budget={int(render_ms)}",
+            f"--print-to-pdf={os.path.abspath(tmp)}",
+            src,
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
+        if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
+            raise RuntimeError(f"Chromium did not write {pdf_path}: {proc.stderr.strip()[-300:]}")
     return pdf_path
