@@ -274,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fr.add_argument("--out", help="save the curve to FILE.npz")
     fr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    fr.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
 
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
@@ -305,6 +306,11 @@ def _modes_command(args) -> int:
     p = _params_from(args)
     if args.end_stiffness < 0 or not math.isfinite(args.end_stiffness):
         raise BadInput(f"--end-stiffness: must be a finite number >= 0 [N/m], got {args.end_stiffness}")
+    if args.end_stiffness > MAX_END_STIFFNESS:
+        raise BadInput(
+            f"--end-stiffness: {args.end_stiffness:g} N/m is above {MAX_END_STIFFNESS:g} N/m, where the eigenproblem "
+            "loses the shaft's own frequencies to round-off (they all print as 0 Hz); the ends are pinned well below"
+        )
     if args.shaft_only:
         m = shaft_modes(p, args.end_stiffness)
         out = m.to_dict()
@@ -402,6 +408,12 @@ def _simulate_command(args) -> int:
         _check_output(args.pdf, ".pdf", "--pdf")
         _check_pdf_printer()
         args.report = args.report or args.pdf[:-4] + ".html"
+    dt = p.time_step()
+    if args.duration < MIN_WINDOW_STEPS * dt:
+        raise BadInput(
+            f"--duration: {args.duration:g} s is under {MIN_WINDOW_STEPS} time steps (dt {dt:.3g} s): nothing to "
+            "measure a steady state on"
+        )
     _confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
     nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
     record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
@@ -694,8 +706,17 @@ def _frc_command(args) -> int:
         hb = HarmonicBalance(p, order=order, orders=orders)
     except ValueError as e:
         raise BadInput(str(e)) from None
+    per_point = SECONDS_PER_HB_POINT * (1.0 if args.stability == "hill" else 0.4)
+    estimate_s = n * per_point * len(hb.lattice.ks) / 69  # 69 harmonics: the default lattice's size
+    if estimate_s > LARGE_STEPS * SECONDS_PER_STEP and not args.yes:
+        raise BadInput(
+            f"this curve ({n} points, {len(hb.lattice.ks)} harmonics) is estimated at about {estimate_s / 60:.3g} min "
+            "on one core; pass --yes to run it"
+        )
+    if estimate_s > 30 and not args.json:
+        print(f"frc: {n} points, estimated at about {estimate_s:.0f} s on one core", file=sys.stderr)
     values = np.linspace(a, b, n)
-    bar = _progress_bar(args, "frc")
+    bar = _progress_bar(args, "frc: solutions")
     t0 = time.perf_counter()
     if args.arclength:
         curve = continuation(hb, parameter, a, b, max_step=1.0 / max(n - 1, 1), progress=bar.update_to if bar else None)
@@ -707,7 +728,10 @@ def _frc_command(args) -> int:
     ref = reference_pp(hb, node) if parameter != "speed" or p.base_amplitude_m > 0 else None
     axis = 1 if p.base_direction != "x" else 0
     method = None if args.stability == "none" else args.stability
-    rows = curve_rows(curve, p, ref, axis, node, method)
+    bar = _progress_bar(args, "frc: stability") if method else None
+    rows = curve_rows(curve, p, ref, axis, node, method, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
     # over f_base a point's value is f_base_hz, the name `bifurcation` prints; over A or speed, its parameter's
     key = "f_base_hz" if parameter == "f_base" else name
     points = [dict({key: r.pop("value")}, **r) for r in rows]
@@ -874,6 +898,13 @@ def _runup_command(args) -> int:
         raise BadInput(f"--window: {args.window:g} is outside the allowed range (0, 10] s")
     _check_output(args.out, ".npz", "--out")
     duration = (args.to_rpm - args.from_rpm) * 2 * math.pi / 60 / args.alpha
+    dt = p.time_step()
+    if args.window < MIN_WINDOW_STEPS * dt or duration / args.window > MAX_RUNUP_WINDOWS:
+        raise BadInput(
+            f"--window: {args.window:g} s gives {duration / args.window:.3g} windows of "
+            f"{args.window / dt:.3g} time steps over the {duration:.3g} s run-up; a window needs at least "
+            f"{MIN_WINDOW_STEPS} steps (dt {dt:.3g} s) and a run-up at most {MAX_RUNUP_WINDOWS:g} windows"
+        )
     _confirm_cost(args, p.estimated_steps(duration), f"this run-up ({duration:.3g} s simulated)")
     bar = _progress_bar(args, "run-up")
     res = run_up(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
@@ -944,7 +975,7 @@ def _campbell_command(args) -> int:
 
 def _progress_bar(args, desc):
     """A tqdm bar on stderr when it is a terminal and JSON is not asked for."""
-    if getattr(args, "json", False) or not sys.stderr.isatty():
+    if getattr(args, "json", False) or getattr(args, "no_progress", False) or not sys.stderr.isatty():
         return None
     from tqdm import tqdm
 
@@ -965,6 +996,18 @@ def _confirm_cost(args, steps: float, what: str) -> None:
         raise BadInput(
             f"{what} is estimated at {steps:.3g} time steps, about {minutes:.3g} min on one core; pass --yes to run it"
         )
+
+
+#: springs at the shaft's ends above this [N/m] leave the shaft's stiffness (~1e8 N/m) below double precision's
+#: resolution of the matrix: every frequency came out 0 Hz at 1e300
+MAX_END_STIFFNESS = 1e14
+#: a steady window or a run-up window must span at least this many time steps
+MIN_WINDOW_STEPS = 20
+#: a run-up's envelope has at most this many windows
+MAX_RUNUP_WINDOWS = 1e5
+#: a harmonic-balance point takes about this long with Hill's-method stability (20-75 ms measured: README);
+#: a curve estimated above the run cost cap's time asks for --yes like a long run
+SECONDS_PER_HB_POINT = 0.075
 
 
 def _check_output(path: str | None, ext: str, flag: str) -> None:

@@ -124,6 +124,11 @@ COMMAND_CASES = [
     ["modes", "--end-stiffness", "inf"],
     ["campbell", "--points", "0"],
     ["nonsense-command"],
+    # inputs that ran for ever or misled (issue 17)
+    ["simulate", "--duration", "1e-6", "--discard", "0"],
+    ["runup", "--window", "1e-9"],
+    ["frc", "--amplitude", "2e-4", "--unbalance", "1e-5", "--harmonics", "32", "--f-base", "10:300:3"],
+    ["modes", "--shaft-only", "--end-stiffness", "1e300"],
 ]
 
 

@@ -277,7 +277,13 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
 
 
 def curve_rows(
-    curve: Curve, p, ref_pp: tuple | None, axis: int, node: int | None = None, stability_method: str | None = "hill"
+    curve: Curve,
+    p,
+    ref_pp: tuple | None,
+    axis: int,
+    node: int | None = None,
+    stability_method: str | None = "hill",
+    progress=None,
 ) -> list[dict]:
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
@@ -309,4 +315,6 @@ def curve_rows(
                 iterations=int(pt.iterations),
             )
         )
+        if progress:
+            progress(len(rows) / len(curve.points))
     return rows

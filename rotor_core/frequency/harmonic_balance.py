@@ -74,6 +74,19 @@ class LinearParts:
     amplitude_m: float
 
 
+#: the harmonic balance refuses a lattice whose arrays would take more than this (before allocating any)
+MAX_MEMORY_BYTES = 4 * 2**30
+
+
+def memory_estimate_bytes(n_harmonics: int, n_frequencies: int, n_unknowns: int) -> float:
+    """The largest arrays of a harmonic balance, in bytes: the harmonic pair tables (k_p - k_q and k_p + k_q,
+    made with n_frequencies int64 components each) and Newton's dense real matrix over the bearing coordinates'
+    harmonics (a few copies: the matrix, its factors, the Jacobian)."""
+    pairs = n_harmonics**2 * (2 * n_frequencies * 8 + 2 * 8)
+    newton = 3 * (2 * n_harmonics * n_unknowns) ** 2 * 8
+    return float(pairs + newton)
+
+
 class HarmonicBalance:
     """The model ``p`` in the frequency domain at its operating point (speed, base excitation, unbalance).
 
@@ -108,6 +121,12 @@ class HarmonicBalance:
         self.orders = {n: int(orders.get(n, fallback[n])) for n in self.names}
         self.lattice = Lattice(len(self.names), tuple(self.orders.values()), points)
         ks = self.lattice.ks
+        need = memory_estimate_bytes(len(ks), len(self.names), s.selection.shape[0])
+        if need > MAX_MEMORY_BYTES:
+            raise ValueError(
+                f"harmonics: orders {self.orders} give {len(ks):,} harmonics, about {need / 2**30:.3g} GiB for the "
+                f"harmonic balance (at most {MAX_MEMORY_BYTES / 2**30:g} GiB); use lower orders"
+            )
         self._i_minus = self.lattice.index(ks[:, None, :] - ks[None, :, :])  # k_p - k_q
         self._i_plus = self.lattice.index(ks[:, None, :] + ks[None, :, :])  # k_p + k_q
         n_h = len(ks)
