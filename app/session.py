@@ -123,6 +123,8 @@ class DashboardSession(param.Parameterized):
         self._idle_since = time.perf_counter()
         self._connected = connected  # () -> bool: a browser is attached (None: always)
         self._doc = None  # the Bokeh document served (attach_document); None: calls run where they are made
+        self._last_heard = time.perf_counter()  # the worker's last message or CPU progress (_watch_stall)
+        self._last_cpu = None
         self._loop_thread = threading.get_ident()
         self._gone_since = None
         self._mem_checked = 0.0
@@ -575,7 +577,10 @@ class DashboardSession(param.Parameterized):
             return
         if not self._watch_memory():
             return
-        for m in self.worker.messages():
+        messages = self.worker.messages()
+        if not self._watch_stall(bool(messages)):
+            return
+        for m in messages:
             if isinstance(m, msg.Event) and m.job == self.job and isinstance(m.event, RunChunk):
                 chunks.append(m.event)  # merged below: one stream to the browser per poll
                 continue
@@ -610,28 +615,54 @@ class DashboardSession(param.Parameterized):
         self._mem_checked = now
         rss = self.worker.rss_mb()
         if rss is not None and rss > self.pool.max_mb:
-            self.pool.release(self)
-            self.worker = None
-            self.running = False
-            self.alert_text = (
-                f"The simulation worker used {rss:.0f} MB, above this server's limit of {self.pool.max_mb:.0f} MB "
-                "(ROTOR_WORKER_MAX_MB), and was stopped; the next run starts a new one."
+            self._lose_worker(
+                f"the simulation worker used {rss:.0f} MB, above this server's limit of {self.pool.max_mb:.0f} MB "
+                "(ROTOR_WORKER_MAX_MB), and was stopped"
+            )
+            return False
+        return True
+
+    def _watch_stall(self, heard: bool) -> bool:
+        """Replace a worker that stopped answering: busy, yet no message and no CPU time used for the pool's
+        ``stall_s`` (a stopped or deadlocked process; a long computation uses CPU, a case waiting on a Dask
+        cluster sends ticks). False when replaced."""
+        now = time.perf_counter()
+        cpu = getattr(self.worker, "cpu_s", lambda: None)()
+        if heard or not self.busy() or self._last_cpu is None or cpu is None or cpu != self._last_cpu:
+            self._last_heard, self._last_cpu = now, cpu
+            return True
+        limit = getattr(self.pool, "stall_s", 0.0)
+        if limit and now - self._last_heard > limit:
+            state = getattr(self.worker, "state", lambda: "?")()
+            self._lose_worker(
+                f"the simulation worker stopped answering: no message and no CPU time for {now - self._last_heard:.0f} "
+                f"s (process state {state}); it was ended and replaced"
             )
             return False
         return True
 
     def _worker_died(self) -> None:
-        code = self.worker.exitcode
+        self._lose_worker(f"the simulation worker stopped unexpectedly (exit code {self.worker.exitcode})")
+
+    def _lose_worker(self, why: str) -> None:
+        """The worker is gone (died, over its memory, stalled): said in the alert, the status and the open
+        study's tab; the next run or study starts a new one."""
         self.pool.release(self)
         self.worker = None
+        self._last_cpu = None
         was = self.running
         self.running = False
+        self._idle_since = time.perf_counter()
+        kind, self.active_study = self.active_study, None
+        store = self.studies.get(kind) if kind else None
+        what = f"run {self.job}" if was else (f"study {store.job}" if store is not None and store.running else None)
         self.alert_text = (
-            f"The simulation worker stopped unexpectedly (exit code {code})"
-            + (f" during run {self.job}" if was else "")
-            + "; the next run starts a new one."
+            f"{why[0].upper()}{why[1:]}" + (f" during {what}" if what else "") + ("; the next run starts a new one.")
         )
-        self.status = f"run {self.job}: worker lost" if was else "worker lost; the next run starts a new one"
+        if store is not None and store.running:
+            store.running = False
+            store.status = f"study {store.job}: stopped after {store.points} points: {why}; Start runs it again"
+        self.status = f"run {self.job}: worker lost ({why})" if was else "worker lost; the next run starts a new one"
 
     def _dispatch(self, m) -> None:
         if isinstance(m, msg.Ready):

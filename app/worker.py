@@ -264,6 +264,23 @@ class WorkerHandle:
         except (OSError, ValueError, IndexError, TypeError):
             return None
 
+    def _stat(self) -> list[str] | None:
+        try:
+            with open(f"/proc/{self.process.pid}/stat") as fh:
+                return fh.read().rsplit(")", 1)[1].split()  # after "(comm)", which may hold spaces
+        except (OSError, IndexError, TypeError):
+            return None
+
+    def cpu_s(self) -> float | None:
+        """CPU time the worker has used [s] (Linux /proc; None elsewhere or once it has ended)."""
+        f = self._stat()
+        return None if f is None else (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+    def state(self) -> str:
+        """The process state letter (R running, S sleeping, T stopped, Z zombie; ? unknown)."""
+        f = self._stat()
+        return f[0] if f else "?"
+
     def close(self, timeout: float = 0.5) -> None:
         """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x)."""
         _LIVE.discard(self)
@@ -300,7 +317,8 @@ class WorkerPool:
     Settings (environment, read once per server): ``ROTOR_MAX_WORKERS`` (default: the CPU count: each worker
     keeps a core busy while it runs), ``ROTOR_WORKER_MAX_MB`` (a worker above this resident memory is stopped
     and the page says so; default 1500, about 6x what a run of the paper's model needs), ``ROTOR_IDLE_RECLAIM_S``
-    (a session idle this long gives its worker up when another session waits; default 10 s) and
+    (a session idle this long gives its worker up when another session waits; default 10 s),
+    ``ROTOR_WORKER_STALL_S`` (a busy worker that sends nothing and uses no CPU this long is replaced; default 15 s) and
     ``ROTOR_WORKER_NICE`` (default 0: a niced worker starved on a busy machine). A study's cases run in the
     session's worker, or in ``ROTOR_STUDY_WORKERS`` local processes, or on the Dask scheduler at
     ``ROTOR_SCHEDULER``.
@@ -315,6 +333,8 @@ class WorkerPool:
         # a study's cases: in the session's worker (1, the default: the cap above then bounds the cores used),
         # in that many local processes, or on a Dask cluster (ROTOR_SCHEDULER=tcp://host:8786)
         self.study_workers = max(1, int(_env_number("ROTOR_STUDY_WORKERS", 1, int)))
+        # a busy worker with no message and no CPU time for this long is ended and replaced (0: never)
+        self.stall_s = _env_number("ROTOR_WORKER_STALL_S", 15.0)
         self.scheduler = os.environ.get("ROTOR_SCHEDULER") or None
         nice = int(_env_number("ROTOR_WORKER_NICE", 0, int))
         self.factory = factory or (lambda: WorkerHandle(nice))

@@ -201,6 +201,36 @@ def test_a_dead_worker_is_reported_and_the_next_run_restarts_one():
     s.close()
 
 
+def test_a_worker_that_stops_answering_is_replaced_and_the_open_study_says_why():
+    """SIGSTOP the worker during a study: no message and no CPU time for the pool's stall limit, so it is ended;
+    the study's own status says why, and the next run works."""
+    import os
+    import signal
+
+    from rotor_dashboard.worker import WorkerPool
+
+    pool = WorkerPool(cap=1)
+    pool.stall_s = 2.0
+    s = DashboardSession(pool=pool)
+    s.auto_run = False
+    wait_for(s, lambda: s.worker.ready)
+    store = s.studies["bifurcation"]
+    store.param.update(start=60.0, stop=140.0, n=17)
+    assert s.start_study("bifurcation") is None
+    wait_for(s, lambda: store.points >= 1 or "study" in store.status and store.running, 60)
+    pid = s.worker.process.pid
+    os.kill(pid, signal.SIGSTOP)
+    took = wait_for(s, lambda: s.worker is None, 30)
+    assert 2.0 <= took < 10.0, took
+    assert "stopped answering" in s.alert_text and "process state T" in s.alert_text
+    assert not store.running and "stopped answering" in store.status
+    s.run_seconds = 0.3
+    s.start_run()
+    wait_for(s, lambda: not s.running)
+    assert "done" in s.status
+    s.close()
+
+
 def test_the_first_view_is_the_paper_machine_shaken_with_the_recommended_ring():
     s = DashboardSession(start_worker=False)
     p = s.rotor

@@ -94,13 +94,14 @@ def test_the_worker_cap_queues_a_session_and_says_so(browser):
         stop_server(srv)
 
 
+SECRET = "test-cookie-secret-0123456789-abcdef"  # 36 bytes: serve.sh asks for at least 32
+
+
 def test_an_unauthenticated_browser_does_not_reach_the_dashboard(browser):
     """Served by scripts/serve.sh (the container's command) with ROTOR_BASIC_AUTH set: a plain request and a
     browser without the password get the login page (which loads nothing from outside), never the dashboard;
     a wrong password stays there; the right one gets in; the health check stays open."""
-    srv = start_server(
-        env={"ROTOR_BASIC_AUTH": "s3cret-pass", "ROTOR_COOKIE_SECRET": "test-cookie-secret-0123456789"}, script=True
-    )
+    srv = start_server(env={"ROTOR_BASIC_AUTH": "s3cret-pass", "ROTOR_COOKIE_SECRET": SECRET}, script=True)
     try:
         with urllib.request.urlopen(srv["url"], timeout=10) as r:  # follows the redirect
             body = r.read().decode(errors="replace")
