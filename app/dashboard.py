@@ -15,12 +15,19 @@ import panel.io.resources as _pn_resources
 # The dashboard's modules are the installed package `rotor_dashboard` (app/ installed under a real name, see
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
 from rotor_dashboard.heap import freeze_startup_heap
-from rotor_dashboard.loop import off_loop
 from rotor_dashboard.session import MAX_UPLOAD_BYTES, DashboardSession
 from rotor_dashboard.studies import VIEWS
 from rotor_dashboard.study_views import StudyView
 from rotor_dashboard.text import markdown_values, plain, plain_markdown
-from rotor_dashboard.views import OrbitView, OverlayView, ParameterPanel, SpectrumView, ToneTable, WaveformView
+from rotor_dashboard.views import (
+    OrbitView,
+    OverlayView,
+    ParameterPanel,
+    SpectrumView,
+    ToneTable,
+    WaveformView,
+    download_button,
+)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -88,25 +95,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     )
     share = pn.pane.Markdown(_share_text(session.share_query), css_classes=["w-share"])
     session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
+    fail = session.export_failed
     downloads = pn.Row(
-        pn.widgets.FileDownload(
-            callback=off_loop(session.export_csv), filename="rotor_run.csv", label="Data (CSV)", css_classes=["w-csv"]
-        ),
-        pn.widgets.FileDownload(
-            callback=off_loop(session.export_npz), filename="rotor_run.npz", label="Data (NPZ)", css_classes=["w-npz"]
-        ),
-        pn.widgets.FileDownload(
-            callback=session.export_params,
-            filename="rotor_parameters.json",
-            label="Parameters (JSON)",
-            css_classes=["w-params-json"],
-        ),
-        pn.widgets.FileDownload(
-            callback=off_loop(session.export_report),
-            filename="rotor_report.html",
-            label="Report (HTML, offline)",
-            css_classes=["w-report"],
-        ),
+        download_button("Data (CSV)", "w-csv", session.export_csv, "rotor_run.csv", fail),
+        download_button("Data (NPZ)", "w-npz", session.export_npz, "rotor_run.npz", fail),
+        download_button("Parameters (JSON)", "w-params-json", session.export_params, "rotor_parameters.json", fail),
+        download_button("Report (HTML, offline)", "w-report", session.export_report, "rotor_report.html", fail),
     )
     upload = pn.widgets.FileInput(accept=".json", css_classes=["w-params-upload"], sizing_mode="stretch_width")
     upload.param.watch(lambda e: session.load_params(e.new) if e.new else None, ["value"])

@@ -1,14 +1,13 @@
-"""Where a dashboard session's code runs: on the server's event loop (state and Bokeh sources) or off it (exports).
+"""Where a dashboard session's code runs: on the server's event loop, with its state and Bokeh sources.
 
 Bokeh server callbacks run on the loop holding the document's lock; with ``panel serve --num-threads N`` Panel
 runs onload callbacks, periodic callbacks and widget watchers on a thread pool instead, where a Bokeh source
 changed directly raises ``RuntimeError: _pending_writes should be non-None when we have a document lock`` (and
-races the loop's own updates). Long exports go the other way: off the loop, so no session waits for them.
+races the loop's own updates). Long exports go the other way, off the loop (views.download_button).
 """
 
 from __future__ import annotations
 
-import asyncio
 import functools
 import threading
 
@@ -29,13 +28,3 @@ def on_loop(method):
         return None
 
     return wrapper
-
-
-def off_loop(export):
-    """A download callback that makes its file on a worker thread: the server's loop (every session's) never
-    waits for a large CSV, an NPZ or a report (Panel awaits an async callback)."""
-
-    async def callback():
-        return await asyncio.to_thread(export)
-
-    return callback

@@ -103,4 +103,5 @@ class Failed:
 @dataclass
 class Report:
     token: str
-    html: bytes | None  # None: no finished run to report
+    html: bytes | None  # None: no finished run to report, or it could not be made (error says why)
+    error: str = ""

@@ -13,8 +13,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 import threading
 import time
 
@@ -31,6 +29,7 @@ from rotor_core.report.figures import table_columns
 from . import protocol as msg
 from .loop import on_loop
 from .studies import MAX_STUDY_STEPS, VIEWS, StudyStore
+from .text import plain
 from .worker import WorkerPool, default_pool
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
@@ -826,9 +825,9 @@ class DashboardSession(param.Parameterized):
             buf.write(f"# rotor_core run: {json.dumps(r.params)}\n")
             unit = {"phi": "rad", "psi": "rad"}
             header = ["t_s"] + [f"{n}_{unit.get(n.rsplit('.', 1)[-1], 'm')}" for n in r.dof_names]
-            writer = csv.writer(buf)
-            writer.writerow(header)
-            writer.writerows([f"{v:.9g}" for v in row] for row in np.column_stack([r.t, r.values]))
+            csv.writer(buf).writerow(header)
+            # one format per row (np.savetxt), not one f-string per value: 35 MB for an 8 s run in ~2 s, not ~6 s
+            np.savetxt(buf, np.column_stack([r.t, r.values]), fmt="%.9g", delimiter=",")
         return io.BytesIO(buf.getvalue().encode())
 
     def export_params(self) -> io.BytesIO:
@@ -866,11 +865,7 @@ class DashboardSession(param.Parameterized):
     def export_npz(self) -> io.BytesIO:
         out = io.BytesIO()
         if self.last_result is not None:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "run.npz")
-                self.last_result.save(path)
-                with open(path, "rb") as fh:
-                    out.write(fh.read())
+            self.last_result.save(out)  # in memory: no temporary file (a full TMPDIR cannot break it)
         out.seek(0)
         return out
 
@@ -879,9 +874,18 @@ class DashboardSession(param.Parameterized):
         self._report_token += 1
         have = self.studies[study].result is not None if study else self.last_result is not None
         ready = have and self.worker is not None
-        html = self.worker.request_report(f"report-{self._report_token}", study=study) if ready else None
         what = "study" if study else "run"
+        try:
+            html = self.worker.request_report(f"report-{self._report_token}", study=study) if ready else None
+        except RuntimeError as e:
+            self.export_failed("report", str(e))
+            return io.BytesIO(f"<html><body><p>The report could not be made: {plain(e)}</p></body></html>".encode())
         return io.BytesIO(html or f"<html><body><p>No finished {what} yet.</p></body></html>".encode())
+
+    @on_loop
+    def export_failed(self, what: str, why: str) -> None:
+        """An export that could not be made (called from the export's thread or the loop): said in the page."""
+        self.alert_text = f"The {what} download could not be made: {why}"
 
     def close(self) -> None:
         self._pending = None

@@ -11,9 +11,9 @@ import panel as pn
 
 from rotor_core.report import study_figures as sf
 
-from .loop import off_loop
 from .session import DashboardSession
 from .text import markdown_values, plain
+from .views import download_button
 
 #: per kind: (title, help, the store fields shown with their labels)
 LAYOUT = {
@@ -99,24 +99,16 @@ class StudyView(pn.viewable.Viewer):
             css_classes=[f"w-{kind}-summary"],
             sizing_mode="stretch_width",
         )
+        fail = session.export_failed
         downloads = pn.Row(
-            pn.widgets.FileDownload(
-                callback=off_loop(store.export_csv),
-                filename=f"rotor_{kind}.csv",
-                label="Data (CSV)",
-                css_classes=[f"w-{kind}-csv"],
-            ),
-            pn.widgets.FileDownload(
-                callback=off_loop(store.export_npz),
-                filename=f"rotor_{kind}.npz",
-                label="Data (NPZ)",
-                css_classes=[f"w-{kind}-npz"],
-            ),
-            pn.widgets.FileDownload(
-                callback=off_loop(lambda: session.export_report(kind)),
-                filename=f"rotor_{kind}_report.html",
-                label="Report (HTML, offline)",
-                css_classes=[f"w-{kind}-report"],
+            download_button("Data (CSV)", f"w-{kind}-csv", store.export_csv, f"rotor_{kind}.csv", fail),
+            download_button("Data (NPZ)", f"w-{kind}-npz", store.export_npz, f"rotor_{kind}.npz", fail),
+            download_button(
+                "Report (HTML, offline)",
+                f"w-{kind}-report",
+                lambda: session.export_report(kind),
+                f"rotor_{kind}_report.html",
+                fail,
             ),
         )
         self.figures = self._figures()

@@ -5,6 +5,8 @@ the declaration the CLI's flags use too.
 
 from __future__ import annotations
 
+import asyncio
+
 import panel as pn
 import param
 from bokeh.models import Legend, LegendItem
@@ -12,6 +14,7 @@ from bokeh.models import Legend, LegendItem
 from rotor_core.params import FIELDS, GROUPS
 from rotor_core.report import figures
 
+from . import downloads
 from .session import LIVE_PARAMS, DashboardSession
 from .text import plain_markdown
 
@@ -322,3 +325,44 @@ class OverlayView(pn.viewable.Viewer):
 def parameter_widgets(session: DashboardSession) -> dict:
     """The live parameters' widgets (kept for tests and callers that want them alone)."""
     return ParameterPanel(session).widgets
+
+
+# the browser fetches a published file: an <a download> clicked from script (the URL's #n makes each click new)
+_FETCH_JS = """
+if (cb_obj.value) {
+  const a = document.createElement('a');
+  a.href = cb_obj.value.split('#')[0];
+  a.download = '';
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+}
+"""
+
+
+def download_button(label: str, css: str, make, filename: str, on_error) -> pn.Column:
+    """A button that makes its file off the server's loop (``make() -> BytesIO``, on a thread), publishes it
+    (:mod:`rotor_dashboard.downloads`) and starts the browser's download of it; ``on_error(what, why)`` says in
+    the page why a file could not be made."""
+    button = pn.widgets.Button(name=label, css_classes=[css])
+    link = pn.widgets.TextInput(value="", visible=False, css_classes=[f"{css}-link"])
+    link.jscallback(value=_FETCH_JS)
+    clicks = [0]
+
+    async def click(event) -> None:
+        if not downloads.served():
+            on_error(filename, "this server was started without --plugins rotor_dashboard.downloads")
+            return
+        button.disabled, button.name = True, f"{label}: making..."
+        try:
+            url = await asyncio.to_thread(lambda: downloads.publish(make().getvalue(), filename))
+        except Exception as e:  # a full disk, a failed report: said in the page
+            on_error(filename, f"{type(e).__name__}: {e}")
+            return
+        finally:
+            button.disabled, button.name = False, label
+        clicks[0] += 1
+        link.value = f"{url}#{clicks[0]}"
+
+    button.on_click(click)
+    return pn.Column(button, link, margin=0)

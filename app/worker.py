@@ -66,11 +66,16 @@ class _Runner:
 
         from rotor_core.report import run_report, study_report
 
-        with tempfile.TemporaryDirectory() as d:
-            path = os.path.join(d, "report.html")
-            (study_report if study else run_report)(source, path)
-            with open(path, "rb") as fh:
-                self.send(msg.Report(token, fh.read()))
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                path = os.path.join(d, "report.html")
+                (study_report if study else run_report)(source, path)
+                with open(path, "rb") as fh:
+                    html = fh.read()
+        except Exception as e:  # a full TMPDIR, a figure that fails: said in the page; the worker lives on
+            self.send(msg.Report(token, None, f"{type(e).__name__}: {e}"))
+            return
+        self.send(msg.Report(token, html))
 
     def run(self, request: msg.Run) -> None:
         from rotor_core import RotorParams
@@ -217,7 +222,8 @@ class WorkerHandle:
 
     def request_report(self, token: str, timeout: float = 30.0, study: str | None = None) -> bytes | None:
         """Ask for the last run's (or study's) report and wait for it; other messages are kept for
-        :meth:`messages`."""
+        :meth:`messages`. None: no report (nothing finished, or no answer); RuntimeError: the worker could not
+        make it (its reason)."""
         if not self.send(msg.ReportRequest(token, study)):
             return None
         t0 = time.time()
@@ -229,6 +235,8 @@ class WorkerHandle:
                     return None
                 if m is not None:
                     if isinstance(m, msg.Report) and m.token == token:
+                        if m.error:
+                            raise RuntimeError(m.error)
                         return m.html
                     self._stash.append(m)
             if m is None and not self.alive:

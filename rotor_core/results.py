@@ -97,7 +97,8 @@ class SimulationResult:
         return 1.0 / float(np.median(np.diff(self.t))) if len(self.t) > 1 else float("nan")
 
     def save(self, path: str | os.PathLike) -> None:
-        """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`."""
+        """NPZ with the time histories, DOF names and parameters (JSON), reopenable with :meth:`load`; ``path`` may
+        be a binary file object (written directly) or a path (written whole or not at all)."""
         meta = {
             k: getattr(self, k)
             for k in (
@@ -117,17 +118,23 @@ class SimulationResult:
                 "b_n_geometric",
             )
         }
+        if hasattr(path, "write"):  # a file object (the dashboard's download, in memory)
+            self._savez(path, meta)
+            return
         with atomic_path(path) as tmp:  # an interrupted save leaves the old file or none
-            np.savez_compressed(
-                tmp,
-                t=self.t,
-                values=self.values,
-                dof_names=np.array(self.dof_names),
-                all_dof_names=np.array(self.all_dof_names),
-                static_displacement=self.static_displacement,
-                params_json=json.dumps(self.params),
-                meta_json=json.dumps(meta),
-            )
+            self._savez(tmp, meta)
+
+    def _savez(self, target, meta: dict) -> None:
+        np.savez_compressed(
+            target,
+            t=self.t,
+            values=self.values,
+            dof_names=np.array(self.dof_names),
+            all_dof_names=np.array(self.all_dof_names),
+            static_displacement=self.static_displacement,
+            params_json=json.dumps(self.params),
+            meta_json=json.dumps(meta),
+        )
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimulationResult:

@@ -41,6 +41,14 @@ for py in "${pythons[@]}"; do
   "$venv/bin/python" -m pip install -q -U -e '.[test]' "${constraints[@]}"
   "$venv/bin/python" -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|numba|param|panel|bokeh|playwright) ' | tr -s ' ' | paste -sd ';' -
   "$venv/bin/ruff" check . && "$venv/bin/ruff" format --check .
-  "$venv/bin/python" -m pytest -q
-  "$venv/bin/python" -m pytest -q -m browser tests/browser
+  if [ ${#constraints[@]} -gt 0 ]; then
+    # on the lock's Python the unit suite runs with numba's bounds checks on (an index outside an array raises
+    # instead of writing past it), compiled afresh into a cache of its own; the other Pythons run it as users do
+    NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR="$(mktemp -d)" "$venv/bin/python" -m pytest -q
+    browser_skip=()
+  else
+    "$venv/bin/python" -m pytest -q
+    browser_skip=(-k "not as_written_on_a_fresh_copy")  # the README's python3 command: tested once, above
+  fi
+  "$venv/bin/python" -m pytest -q -m browser tests/browser "${browser_skip[@]}"
 done

@@ -67,6 +67,8 @@ def start_server(extra_args=(), env=None, script=False, how: str = "console", cw
             "1000",
             "--unused-session-lifetime",
             "1000",
+            "--plugins",
+            "rotor_dashboard.downloads",
             *extra_args,
         ]
     )
