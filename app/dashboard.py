@@ -33,7 +33,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 with open(os.path.join(ROOT, "assets", "dashboard.css")) as _fh:
     CSS = _fh.read()
-pn.extension("tabulator", raw_css=[CSS], throttled=True)  # sliders report on release: one run per gesture
+pn.extension(
+    "tabulator", "filedropper", raw_css=[CSS], throttled=True
+)  # sliders report on release: one run per gesture
 
 # Served by `panel serve`, this page loads every Panel asset from the server's own /static. Panel picks where a
 # component's stylesheets come from through a process-global resource mode that its own rendering switches for a
@@ -102,8 +104,15 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         download_button("Parameters (JSON)", "w-params-json", session.export_params, "rotor_parameters.json", fail),
         download_button("Report (HTML, offline)", "w-report", session.export_report, "rotor_report.html", fail),
     )
-    upload = pn.widgets.FileInput(accept=".json", css_classes=["w-params-upload"], sizing_mode="stretch_width")
-    upload.param.watch(lambda e: session.load_params(e.new) if e.new else None, ["value"])
+    # FileDropper checks the size in the browser (a file above it is never sent: a 20 MB file through FileInput
+    # dropped the page's websocket without a word) and uploads in chunks
+    upload = pn.widgets.FileDropper(
+        max_file_size=f"{MAX_UPLOAD_BYTES // 1000}KB",
+        accepted_filetypes=[".json", "application/json"],
+        css_classes=["w-params-upload"],
+        sizing_mode="stretch_width",
+    )
+    upload.param.watch(lambda e: _load_upload(session, e.new), ["value"])
     sidebar = pn.Column(
         pn.pane.Markdown("### Model"),
         ring,
@@ -159,6 +168,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         sizing_mode="stretch_width",
     )
     return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+def _load_upload(session: DashboardSession, files: dict) -> None:
+    """The dropped file ({name: bytes or text}, one at most) into the session's parameters."""
+    for data in files.values():
+        session.load_params(data.encode() if isinstance(data, str) else data)
 
 
 def _share_text(query: str) -> str:

@@ -200,6 +200,7 @@ class DashboardSession(param.Parameterized):
 
     def _send(self, request) -> None:
         """Send a run request now, or keep it until the pool grants a worker."""
+        self._last_heard = time.perf_counter()  # the stall clock starts with the request, not the last poll
         if self.start_worker():
             self._pending = None
             self.worker.send(request)
@@ -567,6 +568,7 @@ class DashboardSession(param.Parameterized):
             return
         if self.worker is None:
             if self._pending is not None and self.start_worker():
+                self._last_heard = time.perf_counter()
                 self.worker.send(self._pending)
                 self._pending = None
                 self.status = f"run {self.job}: worker started, running"

@@ -999,8 +999,8 @@ def _confirm_cost(args, steps: float, what: str) -> None:
 
 
 #: springs at the shaft's ends above this [N/m] leave the shaft's stiffness (~1e8 N/m) below double precision's
-#: resolution of the matrix: every frequency came out 0 Hz at 1e300
-MAX_END_STIFFNESS = 1e14
+#: resolution of the matrix: the first mode came out 0 Hz at 1e20 (fine at 1e18), every one at 1e25
+MAX_END_STIFFNESS = 1e16
 #: a steady window or a run-up window must span at least this many time steps
 MIN_WINDOW_STEPS = 20
 #: a run-up's envelope has at most this many windows

@@ -143,11 +143,14 @@ class Simulation:
         t0 = time.perf_counter()
         done = n_rec = 0
         status = Status.OK
-        # in segments: Python sees a Ctrl-C only between calls of the compiled kernel (recording follows the
-        # global step index, so segments give the same numbers as one call, bit for bit)
+        # at constant speed in segments: Python sees a Ctrl-C only between calls of the compiled kernel, and
+        # recording follows the global step index, so segments give the same numbers as one call, bit for bit.
+        # A speed ramp refactors its linear part as the speed moves, counted from each call's start: it runs in
+        # one call, as it always did (its callers, run_up and the dashboard's stream, advance window by window).
+        segment = SEGMENT_STEPS if self._speed.alpha == 0 else n_steps
         while done < n_steps and status == Status.OK:
             status, seg_done, seg_rec, _ = self._kernel(
-                min(n_steps - done, SEGMENT_STEPS),
+                min(n_steps - done, segment),
                 self.step,
                 self.dt,
                 State(self.x, self.v, self.a, self.link_history),

@@ -42,3 +42,16 @@ def test_the_lock_pins_every_app_dependency():
 def test_the_suite_runs_the_locked_versions_of_the_core_libraries():
     for name in ("numpy", "scipy", "numba", "param", "panel", "bokeh"):
         assert version(name) == LOCK[name], f"{name}: installed {version(name)}, locked {LOCK[name]}"
+
+
+def test_every_package_of_the_checkout_is_installed():
+    """pyproject lists its packages by hand (app/ installs as rotor_dashboard): a new subpackage left off the list
+    would be missing from a non-editable install (the container's), not from the checkout the tests run in."""
+    import tomllib
+
+    conf = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "rotor_core").rglob("__init__.py")} | {
+        "rotor_dashboard"
+    }
+    assert set(conf["packages"]) == found
+    assert conf["package-dir"]["rotor_dashboard"] == "app" and (ROOT / "app" / "__init__.py").exists()

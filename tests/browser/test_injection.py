@@ -4,6 +4,7 @@ parameter box, and an uploaded parameters file with markup in a key and a value.
 the refused values as text at its top and keeps running; bad bytes in a query are refused, not fatal."""
 
 import json
+import time
 from urllib.parse import quote
 
 import pytest
@@ -71,14 +72,28 @@ def test_markup_typed_into_every_box_runs_nothing(server, browser):
 
 def test_an_uploaded_file_with_markup_in_a_key_and_a_value_runs_nothing(server, browser, tmp_path):
     page = open_dashboard(browser, server["url"])
+    box = page.locator(".w-params-upload input[type=file]").first
+    big = tmp_path / "big.json"
+    big.write_text("[" * 20_000_000)  # 20 MB: refused in the browser, never sent (it dropped the websocket)
+    box.set_input_files(str(big))
+    page.wait_for_timeout(1500)
+    previous = ""
     for i, content in enumerate(
-        [{"parameters": {MARK: 1}}, {"parameters": {"ring_model": MARK}}, {"speed_rpm": True}, "[" * 100000]
+        [{"parameters": {MARK: 1}}, {"parameters": {"ring_model": MARK}}, {"speed_rpm": True}, "[" * 50000]
     ):
         path = tmp_path / f"p{i}.json"
         path.write_text(content if isinstance(content, str) else json.dumps(content))
-        page.locator(".w-params-upload input[type=file]").first.set_input_files(str(path))
-        page.wait_for_timeout(800)
-        text = notice(page)
-        assert "uploaded file was refused" in text, text
+        box.set_input_files(str(path))
+        t0 = time.time()
+        text = ""
+        while time.time() - t0 < 10:  # each file's refusal (each says something else) replaces the last one
+            text = (
+                page.locator(".w-link-notice p").first.inner_text() if page.locator(".w-link-notice p").count() else ""
+            )
+            if "uploaded file was refused" in text and text != previous:
+                break
+            page.wait_for_timeout(200)
+        assert "uploaded file was refused" in text and text != previous, (i, text)  # alive after the 20 MB file
+        previous = text
     assert ran(page) == 0
     page.close()
