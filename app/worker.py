@@ -12,8 +12,10 @@ messages are :mod:`rotor_dashboard.protocol`.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import multiprocessing as mp
 import os
+import sys
 import threading
 import time
 import traceback
@@ -182,6 +184,27 @@ def worker_main(conn, nice: int = 0) -> None:
 
 
 _LIVE: set = set()
+_MAIN_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _main_script_hidden():
+    """Start a spawned child without re-running the server's main script in it. Spawn re-runs ``__main__`` in the
+    child by its path when it was started as a script: the ``panel`` console script (the README's command), whose
+    imports bring Panel into the worker, and with Panel imported the worker's offline reports came out referring to
+    Panel's extension files (``python -m panel`` is not re-run: spawn skips ``*.__main__`` modules). The worker needs
+    nothing from the main script: its code is ``rotor_dashboard.worker``, an installed module."""
+    main = sys.modules.get("__main__")
+    if main is None or getattr(main, "__spec__", None) is not None or not hasattr(main, "__file__"):
+        yield
+        return
+    with _MAIN_LOCK:
+        path = main.__file__
+        del main.__file__
+        try:
+            yield
+        finally:
+            main.__file__ = path
 
 
 class WorkerHandle:
@@ -198,7 +221,8 @@ class WorkerHandle:
         saved = {k: os.environ.get(k) for k in self.CHILD_ENV}
         os.environ.update(self.CHILD_ENV)
         try:
-            self.process.start()
+            with _main_script_hidden():
+                self.process.start()
         finally:
             for k, v in saved.items():
                 if v is None:
