@@ -1,7 +1,9 @@
 """Load on loopback: 8 concurrent sessions, each running simulations; slider-to-first-points latency per
 session, a server that answers throughout, and workers that end with their sessions. Bounded: 8 sessions x
-2 runs, every wait has a timeout. The sessions' sliders are moved one after another and polled afterwards, so
-each latency is an upper bound (it includes moving the later sessions' sliders)."""
+2 runs, every wait has a timeout. The sessions' sliders are moved one after another and every moved session is
+looked at after each move, so a latency is an upper bound by at most one other session's slider move (before,
+the sessions were looked at only after all eight moves: the first one's latency held all of them, 30-37 s on
+this machine with 0.5's code as with today's)."""
 
 import statistics
 import time
@@ -52,17 +54,21 @@ def test_eight_concurrent_sessions(wide_server, browser):
     assert workers(proc) >= SESSIONS
     latencies, live = [], []
     for rnd in range(ROUNDS):
-        moved = {}
+        moved, first = {}, {}
+
+        def look(moved=moved, first=first) -> None:  # every moved session's first points, as soon as seen
+            for j in moved:
+                if j not in first and pages[j].evaluate(ORBIT_POINTS_JS) > 0:
+                    first[j] = time.perf_counter() - moved[j]
+
         for i, page in enumerate(pages):
             # away from the handle (at 0.21 first, then where round 0 put it)
             moved[i] = time.perf_counter()
             move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i)
-        first = {}
+            look()  # between moves too: an early session's latency is not the time to move all the others
         deadline = time.perf_counter() + 120
         while len(first) < SESSIONS and time.perf_counter() < deadline:
-            for i, page in enumerate(pages):
-                if i not in first and page.evaluate(ORBIT_POINTS_JS) > 0:
-                    first[i] = time.perf_counter() - moved[i]
+            look()
             live.append(liveness_ms(server["base"]))
         assert len(first) == SESSIONS, f"round {rnd}: only {len(first)} sessions got points"
         latencies += list(first.values())
