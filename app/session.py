@@ -61,6 +61,7 @@ MAX_RUN_STEPS = 2e7
 #: an uploaded parameters file above this is refused (one is ~3 kB); the page says so beside the upload box and
 #: the server's --websocket-max-message-size (dashboard.py's serving commands) lets a file this large through
 MAX_UPLOAD_BYTES = 100_000
+CSV_BLOCK_ROWS = 5000  # rows a CSV export formats before it lets the server's loop run (about 30 ms of work)
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
@@ -828,8 +829,12 @@ class DashboardSession(param.Parameterized):
             unit = {"phi": "rad", "psi": "rad"}
             header = ["t_s"] + [f"{n}_{unit.get(n.rsplit('.', 1)[-1], 'm')}" for n in r.dof_names]
             csv.writer(buf).writerow(header)
-            # one format per row (np.savetxt), not one f-string per value: 35 MB for an 8 s run in ~2 s, not ~6 s
-            np.savetxt(buf, np.column_stack([r.t, r.values]), fmt="%.9g", delimiter=",")
+            # one format per row (np.savetxt), not one f-string per value: 35 MB for an 8 s run in ~2 s, not ~6 s;
+            # in blocks, letting the server's loop take the GIL between them (this runs on a thread beside it)
+            table = np.column_stack([r.t, r.values])
+            for a in range(0, len(table), CSV_BLOCK_ROWS):
+                np.savetxt(buf, table[a : a + CSV_BLOCK_ROWS], fmt="%.9g", delimiter=",")
+                time.sleep(0.002)
         return io.BytesIO(buf.getvalue().encode())
 
     def export_params(self) -> io.BytesIO:
