@@ -629,8 +629,11 @@ class DashboardSession(param.Parameterized):
         ``stall_s`` (a stopped or deadlocked process; a long computation uses CPU, a case waiting on a Dask
         cluster sends ticks). False when replaced."""
         now = time.perf_counter()
+        if heard or not self.busy():  # the usual poll: no /proc read
+            self._last_heard, self._last_cpu = now, None
+            return True
         cpu = getattr(self.worker, "cpu_s", lambda: None)()
-        if heard or not self.busy() or self._last_cpu is None or cpu is None or cpu != self._last_cpu:
+        if self._last_cpu is None or cpu is None or cpu != self._last_cpu:
             self._last_heard, self._last_cpu = now, cpu
             return True
         limit = getattr(self.pool, "stall_s", 0.0)

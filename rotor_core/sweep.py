@@ -312,6 +312,7 @@ def iter_cases(
     ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
     finished = False
     before = set(multiprocessing.active_children())
+    pool: set = set()
     try:
         futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
         pool = set(multiprocessing.active_children()) - before  # this pool's processes
@@ -328,7 +329,7 @@ def iter_cases(
         # closed early: cancel what has not started and do not wait for the cases running
         ex.shutdown(wait=finished, cancel_futures=not finished)
         if not finished:  # closed early (a Ctrl-C, a Stop): the cases running are ended, not waited for
-            for proc in pool if "pool" in locals() else ():
+            for proc in pool:
                 if proc.is_alive():
                     proc.terminate()
 
