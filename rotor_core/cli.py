@@ -1134,5 +1134,34 @@ def _quiet_stdout() -> None:
         pass
 
 
+#: after Ctrl-C a command has this long to end by itself (keep what finished, say so) before it is ended
+INTERRUPT_GRACE_S = 1.0
+
+
+def _honour_ctrl_c() -> None:
+    """Ctrl-C raises KeyboardInterrupt as usual, and the process ends with exit 130 at most INTERRUPT_GRACE_S later
+    whatever it was doing: a KeyboardInterrupt raised inside compiled or C code can be swallowed there (seen once in
+    a harmonic-balance curve that then kept running), and the outputs are written whole or not at all
+    (rotor_core.atomic), so ending then leaves no half-written file."""
+    import signal
+    import threading
+
+    fired = threading.Event()
+
+    def end_later() -> None:
+        time.sleep(INTERRUPT_GRACE_S)
+        print("interrupted", file=sys.stderr)
+        os._exit(130)
+
+    def handler(signum, frame):
+        if not fired.is_set():
+            fired.set()
+            threading.Thread(target=end_later, daemon=True).start()
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+
+
 def console() -> None:
+    _honour_ctrl_c()
     sys.exit(main())
