@@ -99,10 +99,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
     fail = session.export_failed
     downloads = pn.Row(
-        download_button("Data (CSV)", "w-csv", session.export_csv, "rotor_run.csv", fail),
-        download_button("Data (NPZ)", "w-npz", session.export_npz, "rotor_run.npz", fail),
+        download_button("Data (CSV)", "w-csv", lambda path: session.export("csv", path), "rotor_run.csv", fail),
+        download_button("Data (NPZ)", "w-npz", lambda path: session.export("npz", path), "rotor_run.npz", fail),
         download_button("Parameters (JSON)", "w-params-json", session.export_params, "rotor_parameters.json", fail),
-        download_button("Report (HTML, offline)", "w-report", session.export_report, "rotor_report.html", fail),
+        download_button(
+            "Report (HTML, offline)", "w-report", lambda path: session.export("report", path), "rotor_report.html", fail
+        ),
     )
     # FileDropper checks the size in the browser (a file above it is never sent: a 20 MB file through FileInput
     # dropped the page's websocket without a word) and uploads in chunks

@@ -1,9 +1,10 @@
 """Downloads served as files over HTTP, not pushed through the page's websocket.
 
 A ``FileDownload`` widget sends its file base64-encoded through the websocket, written by the server's loop: a
-35 MB CSV held every session's callbacks (and ``/liveness``) for about a second. Here an export is made on a
-thread, written whole (``rotor_core.atomic``) into this server's download folder under an unguessable token, and
-the browser fetches it from ``/rotor-downloads/<token>/<name>``, which Tornado streams in chunks.
+35 MB CSV held every session's callbacks (and ``/liveness``) for about a second. Here an export is written whole
+(``rotor_core.atomic``), by the session's worker process for a run's or study's files, into this server's download
+folder under an unguessable token, and the browser fetches it from ``/rotor-downloads/<token>/<name>``, which
+Tornado streams in chunks.
 
 The route comes from this module as a Panel plugin: serve with ``--plugins rotor_dashboard.downloads`` (the
 README's command, scripts/serve.sh and the tests do). The token (192 random bits, given only to the session that
@@ -23,8 +24,6 @@ from urllib.parse import quote
 
 import tornado.web
 
-from rotor_core.atomic import atomic_open
-
 ROUTE = "/rotor-downloads"
 LIFETIME_S = 600.0  # a download link works this long
 FOLDER = tempfile.mkdtemp(prefix="rotor-downloads-")  # one per server process, removed when it ends
@@ -37,13 +36,13 @@ def served() -> bool:
     return _served
 
 
-def publish(data: bytes, filename: str) -> str:
-    """Write ``data`` as ``filename`` under a new token; the page-relative URL that downloads it."""
+def publish(filename: str, write) -> str:
+    """Have ``write(path)`` write ``filename`` (whole or not at all) under a new token; the page-relative URL
+    that downloads it."""
     _expire()
     token = secrets.token_urlsafe(24)
     os.makedirs(os.path.join(FOLDER, token))
-    with atomic_open(os.path.join(FOLDER, token, filename), "wb") as fh:
-        fh.write(data)
+    write(os.path.join(FOLDER, token, filename))
     return f".{ROUTE}/{token}/{quote(filename)}"
 
 
@@ -59,7 +58,13 @@ def _expire() -> None:
 
 
 class DownloadHandler(tornado.web.StaticFileHandler):
-    """A published file, as an attachment, never cached."""
+    """A published file, as an attachment, never cached, never compressed."""
+
+    def get_content_type(self) -> str:
+        # Not text/csv or text/html: Panel 1.10+ turns on Tornado's compress_response, which gzips text responses
+        # on the server's loop as they are written (a 35 MB CSV held /liveness 2.3 s, a report 0.85 s). The
+        # browser names the file from Content-Disposition.
+        return "application/octet-stream"
 
     def set_extra_headers(self, path: str) -> None:
         self.set_header("Content-Disposition", f"attachment; filename*=UTF-8''{quote(os.path.basename(path))}")

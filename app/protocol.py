@@ -1,10 +1,10 @@
 """The messages between a dashboard session (server side) and its worker process, as dataclasses.
 
-Session -> worker: :class:`Run`, :class:`Study`, :class:`Batch`, :class:`Cancel`, :class:`ReportRequest`, :class:`Stop`.
+Session -> worker: :class:`Run`, :class:`Study`, :class:`Batch`, :class:`Cancel`, :class:`ExportRequest`, :class:`Stop`.
 Worker -> session: :class:`Ready` once, then per job :class:`Event` (a :mod:`rotor_core.live` event:
 RunStarted, RunChunk, RunSpectrum, RunModes, RunDone, or a
 :mod:`rotor_core.live_studies` event), :class:`BatchItem`, :class:`BatchDone`,
-:class:`Cancelled`, :class:`Failed`, and :class:`Report` answering a :class:`ReportRequest`.
+:class:`Cancelled`, :class:`Failed`, and :class:`Exported` answering an :class:`ExportRequest`.
 Everything crosses the pipe pickled; a new message is a new dataclass here and a handler in the session.
 """
 
@@ -49,9 +49,16 @@ class Cancel:
 
 
 @dataclass
-class ReportRequest:
+class ExportRequest:
+    """Write the last finished run's (or study's) file at ``path``: the worker holds the result, so the server's
+    process only waits on the pipe (formatting a 35 MB CSV on a server thread held /liveness 2.6 s)."""
+
     token: str
-    study: str | None = None  # a study kind: that study's last result; None: the last run
+    kind: str  # "csv", "npz" or "report"
+    path: str  # written whole or not at all (rotor_core.atomic)
+    job: int  # the run's (or study's) job: the worker writes only the result of that job
+    study: str | None = None  # a study kind: that study's result; None: the run's
+    source: object = None  # the result itself, when the worker said it does not hold that job's (a new worker)
 
 
 @dataclass
@@ -101,7 +108,7 @@ class Failed:
 
 
 @dataclass
-class Report:
+class Exported:
     token: str
-    html: bytes | None  # None: no finished run to report, or it could not be made (error says why)
-    error: str = ""
+    missing: bool = False  # the worker does not hold that job's result (ask again with ``source``)
+    error: str = ""  # the file could not be written: why

@@ -10,9 +10,6 @@ called from another thread. The simulation itself runs in the session's worker p
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import threading
 import time
 
@@ -21,6 +18,7 @@ import param
 from bokeh.models import ColumnDataSource
 
 from rotor_core import RotorParams
+from rotor_core.atomic import atomic_open
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
 from rotor_core.live_studies import KINDS, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 from rotor_core.params import live_params
@@ -29,8 +27,7 @@ from rotor_core.report.figures import table_columns
 from . import protocol as msg
 from .loop import on_loop
 from .studies import MAX_STUDY_STEPS, VIEWS, StudyStore
-from .text import plain
-from .worker import WorkerPool, default_pool
+from .worker import WorkerPool, default_pool, write_export
 
 # Changing any of these starts a new run (latest wins); the rest are set in the advanced section.
 LIVE_PARAMS = live_params()
@@ -61,7 +58,7 @@ MAX_RUN_STEPS = 2e7
 #: an uploaded parameters file above this is refused (one is ~3 kB); the page says so beside the upload box and
 #: the server's --websocket-max-message-size (dashboard.py's serving commands) lets a file this large through
 MAX_UPLOAD_BYTES = 100_000
-CSV_BLOCK_ROWS = 5000  # rows a CSV export formats before it lets the server's loop run (about 30 ms of work)
+EXPORT_TIMEOUT_S = 120.0  # an export the worker has not written by then is reported as failed
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
@@ -141,7 +138,8 @@ class DashboardSession(param.Parameterized):
         self.worker_cancelled_jobs: list = []  # jobs the worker confirmed it dropped
         self.first_points_s: float | None = None
         self._t_request = None
-        self._report_token = 0
+        self._export_token = 0
+        self.last_result_job = None  # the job of last_result
         self.poincare = ColumnDataSource(dict(x=[], y=[]), name="poincare_source")
         self.peak_labels = ColumnDataSource(dict(f=[], a=[], text=[]), name="peak_label_source")
         self.steady_from_s = 0.0
@@ -792,7 +790,7 @@ class DashboardSession(param.Parameterized):
         self._idle_since = time.perf_counter()
         self.progress = int(round(100 * e.progress))
         self.last_done = e
-        self.last_result = e.result
+        self.last_result, self.last_result_job = e.result, self.job
         st = e.steady
         if e.stopped:
             t_end = float(e.result.t[-1]) if len(e.result.t) else 0.0
@@ -822,27 +820,33 @@ class DashboardSession(param.Parameterized):
         self.status = f"run {self.job}: comparison {d.index + 1}/{d.count}"
 
     # ------------------------------------------------------------------ export
-    def export_csv(self) -> io.BytesIO:
-        r = self.last_result
-        buf = io.StringIO()
-        if r is None or len(r.t) == 0:
-            buf.write("# no finished run yet\n")
-        else:
-            buf.write(f"# rotor_core run: {json.dumps(r.params)}\n")
-            unit = {"phi": "rad", "psi": "rad"}
-            header = ["t_s"] + [f"{n}_{unit.get(n.rsplit('.', 1)[-1], 'm')}" for n in r.dof_names]
-            csv.writer(buf).writerow(header)
-            # one format per row (np.savetxt), not one f-string per value: 35 MB for an 8 s run in ~2 s, not ~6 s;
-            # in blocks, letting the server's loop take the GIL between them (this runs on a thread beside it)
-            table = np.column_stack([r.t, r.values])
-            for a in range(0, len(table), CSV_BLOCK_ROWS):
-                np.savetxt(buf, table[a : a + CSV_BLOCK_ROWS], fmt="%.9g", delimiter=",")
-                time.sleep(0.002)
-        return io.BytesIO(buf.getvalue().encode())
+    def export(self, kind: str, path: str, study: str | None = None) -> None:
+        """Write the last finished run's (or study's) ``kind`` file ("csv", "npz", "report") at ``path``; called
+        from an export's thread. The worker, which holds the same result, writes it: this process only waits on
+        the pipe, so its loop and GIL stay free (a 35 MB CSV formatted on a thread here held /liveness 2.6 s
+        under Panel 1.11). A worker started since that run (the old one was lost) is sent the result first."""
+        store = self.studies[study] if study else None
+        source, job = (store.result, store.job) if store else (self.last_result, self.last_result_job)
+        if source is None:
+            raise LookupError(f"no finished {'study' if study else 'run'} yet")
+        if self.worker is None:
+            write_export(kind, source, path, study=store is not None)  # no worker (tests): here, on this thread
+            return
+        self._export_token += 1
+        request = msg.ExportRequest(f"export-{self._export_token}", kind, path, job, study)
+        answer = self.worker.request_export(request, EXPORT_TIMEOUT_S)
+        if answer is not None and answer.missing:
+            request.source = source
+            answer = self.worker.request_export(request, EXPORT_TIMEOUT_S)
+        if answer is None:
+            raise RuntimeError(f"the worker gave no answer within {EXPORT_TIMEOUT_S:g} s")
+        if answer.error:
+            raise RuntimeError(answer.error)
 
-    def export_params(self) -> io.BytesIO:
+    def export_params(self, path: str) -> None:
         """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
-        return io.BytesIO(self.rotor.to_json().encode())
+        with atomic_open(path, "w") as fh:
+            fh.write(self.rotor.to_json())
 
     @on_loop
     def load_params(self, data: bytes) -> str | None:
@@ -871,26 +875,6 @@ class DashboardSession(param.Parameterized):
             self.rotor.param.update(**loaded.values())
         self.status = "parameters loaded from the file"
         return None
-
-    def export_npz(self) -> io.BytesIO:
-        out = io.BytesIO()
-        if self.last_result is not None:
-            self.last_result.save(out)  # in memory: no temporary file (a full TMPDIR cannot break it)
-        out.seek(0)
-        return out
-
-    def export_report(self, study: str | None = None) -> io.BytesIO:
-        """The last finished run's (or study's) offline HTML report, made by the worker (see worker.report)."""
-        self._report_token += 1
-        have = self.studies[study].result is not None if study else self.last_result is not None
-        ready = have and self.worker is not None
-        what = "study" if study else "run"
-        try:
-            html = self.worker.request_report(f"report-{self._report_token}", study=study) if ready else None
-        except RuntimeError as e:
-            self.export_failed("report", str(e))
-            return io.BytesIO(f"<html><body><p>The report could not be made: {plain(e)}</p></body></html>".encode())
-        return io.BytesIO(html or f"<html><body><p>No finished {what} yet.</p></body></html>".encode())
 
     @on_loop
     def export_failed(self, what: str, why: str) -> None:

@@ -6,10 +6,6 @@ its figures stream from. The session owns one :class:`StudyStore` per kind and r
 
 from __future__ import annotations
 
-import io
-import os
-import tempfile
-
 import param
 from bokeh.models import ColumnDataSource
 
@@ -20,8 +16,6 @@ from rotor_core.live_studies import (
     StudySpec,
     StudyStarted,
     StudyTick,
-    study_csv,
-    study_npz,
 )
 from rotor_core.report import study_figures as sf
 
@@ -202,23 +196,6 @@ class StudyStore(param.Parameterized):
     def failed(self, text: str) -> None:
         self.running = False
         self.status = f"study {self.job}: failed: {text}"
-
-    # ------------------------------------------------------------------ export
-    def export_csv(self) -> io.BytesIO:
-        if self.result is None:
-            return io.BytesIO(b"# no finished study yet\n")
-        return io.BytesIO(study_csv(self.result).encode())
-
-    def export_npz(self) -> io.BytesIO:
-        out = io.BytesIO()
-        if self.result is not None:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "study.npz")
-                study_npz(self.result, path)
-                with open(path, "rb") as fh:
-                    out.write(fh.read())
-        out.seek(0)
-        return out
 
 
 def summary_text(result: dict) -> str:

@@ -101,15 +101,16 @@ class StudyView(pn.viewable.Viewer):
         )
         fail = session.export_failed
         downloads = pn.Row(
-            download_button("Data (CSV)", f"w-{kind}-csv", store.export_csv, f"rotor_{kind}.csv", fail),
-            download_button("Data (NPZ)", f"w-{kind}-npz", store.export_npz, f"rotor_{kind}.npz", fail),
-            download_button(
-                "Report (HTML, offline)",
-                f"w-{kind}-report",
-                lambda: session.export_report(kind),
-                f"rotor_{kind}_report.html",
-                fail,
-            ),
+            *(
+                download_button(
+                    label, f"w-{kind}-{what}", lambda path, what=what: session.export(what, path, kind), name, fail
+                )
+                for label, what, name in (
+                    ("Data (CSV)", "csv", f"rotor_{kind}.csv"),
+                    ("Data (NPZ)", "npz", f"rotor_{kind}.npz"),
+                    ("Report (HTML, offline)", "report", f"rotor_{kind}_report.html"),
+                )
+            )
         )
         self.figures = self._figures()
         self.layout = pn.Column(

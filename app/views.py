@@ -340,8 +340,8 @@ if (cb_obj.value) {
 """
 
 
-def download_button(label: str, css: str, make, filename: str, on_error) -> pn.Column:
-    """A button that makes its file off the server's loop (``make() -> BytesIO``, on a thread), publishes it
+def download_button(label: str, css: str, write, filename: str, on_error) -> pn.Column:
+    """A button that has its file written off the server's loop (``write(path)``, on a thread), publishes it
     (:mod:`rotor_dashboard.downloads`) and starts the browser's download of it; ``on_error(what, why)`` says in
     the page why a file could not be made."""
     button = pn.widgets.Button(name=label, css_classes=[css])
@@ -355,7 +355,10 @@ def download_button(label: str, css: str, make, filename: str, on_error) -> pn.C
             return
         button.disabled, button.name = True, f"{label}: making..."
         try:
-            url = await asyncio.to_thread(lambda: downloads.publish(make().getvalue(), filename))
+            url = await asyncio.to_thread(downloads.publish, filename, write)
+        except LookupError as e:  # nothing to export yet
+            on_error(filename, str(e))
+            return
         except Exception as e:  # a full disk, a failed report: said in the page
             on_error(filename, f"{type(e).__name__}: {e}")
             return

@@ -35,14 +35,15 @@ class _Runner:
     def __init__(self, conn) -> None:
         self.conn = conn
         self.pending = None
-        self.last_result = None
-        self.last_study: dict = {}  # kind -> the last finished (or stopped) study's result
+        self.last_result = None  # (job, result) of the last finished (or stopped) run
+        self.last_study: dict = {}  # kind -> (job, result) of the last finished (or stopped) study of that kind
+        self.job = None  # the job being forwarded
 
     def send(self, message) -> None:
         self.conn.send(message)
 
     def check(self, job: int) -> None:
-        """Between events: a newer request or a cancel of this job preempts the run; a report request is
+        """Between events: a newer request or a cancel of this job preempts the run; an export request is
         answered on the spot and the run goes on."""
         while self.conn.poll():
             m = self.conn.recv()
@@ -50,34 +51,25 @@ class _Runner:
                 if m.job == job:
                     raise _Stopped()
                 continue
-            if isinstance(m, msg.ReportRequest):
-                self.report(m.token, m.study)
+            if isinstance(m, msg.ExportRequest):
+                self.export(m)
                 continue
             self.pending = m  # latest wins: keep only the newest request
             raise _Preempted()
 
-    def report(self, token: str, study: str | None = None) -> None:
-        """The offline HTML report of the last finished run (or of the last study of kind ``study``). Made here,
-        not in the server: a Panel server process adds Panel's CDN stylesheets to every Bokeh document it
-        renders, which breaks offline use."""
-        source = self.last_study.get(study) if study else self.last_result
+    def export(self, m: msg.ExportRequest) -> None:
+        """Write the run's (or study's) file that ``m`` asks for, if this worker holds that job's result."""
+        held = self.last_study.get(m.study) if m.study else self.last_result
+        source = m.source if m.source is not None else held[1] if held and held[0] == m.job else None
         if source is None:
-            self.send(msg.Report(token, None))
+            self.send(msg.Exported(m.token, missing=True))
             return
-        import tempfile
-
-        from rotor_core.report import run_report, study_report
-
         try:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "report.html")
-                (study_report if study else run_report)(source, path)
-                with open(path, "rb") as fh:
-                    html = fh.read()
-        except Exception as e:  # a full TMPDIR, a figure that fails: said in the page; the worker lives on
-            self.send(msg.Report(token, None, f"{type(e).__name__}: {e}"))
+            write_export(m.kind, source, m.path, study=m.study is not None)
+        except Exception as e:  # a full disk, a figure that fails: said in the page; the worker lives on
+            self.send(msg.Exported(m.token, error=f"{type(e).__name__}: {e}"))
             return
-        self.send(msg.Report(token, html))
+        self.send(msg.Exported(m.token))
 
     def run(self, request: msg.Run) -> None:
         from rotor_core import RotorParams
@@ -102,6 +94,7 @@ class _Runner:
         (the generator ends with what it has, which is sent), a newer request closes it."""
         from rotor_core.live import StopRun
 
+        self.job = job
         try:
             for event in events:
                 self._keep(event)
@@ -117,14 +110,14 @@ class _Runner:
             events.close()
 
     def _keep(self, event) -> None:
-        """Remember a finished run or study for its report."""
+        """Remember a finished run or study (with its job) for its exports."""
         from rotor_core.live import RunDone
         from rotor_core.live_studies import StudyDone
 
         if isinstance(event, RunDone):
-            self.last_result = event.result
+            self.last_result = (self.job, event.result)
         elif isinstance(event, StudyDone):
-            self.last_study[event.kind] = event.result
+            self.last_study[event.kind] = (self.job, event.result)
 
     def batch(self, request: msg.Batch) -> None:
         from rotor_core import RotorParams, Simulation
@@ -157,8 +150,8 @@ class _Runner:
             self.pending = None
             if isinstance(m, msg.Stop):
                 return
-            if isinstance(m, msg.ReportRequest):
-                self.report(m.token, m.study)
+            if isinstance(m, msg.ExportRequest):
+                self.export(m)
                 continue
             handler = {msg.Run: self.run, msg.Batch: self.batch, msg.Study: self.study}.get(type(m))
             if handler is None:
@@ -169,6 +162,33 @@ class _Runner:
                 self.send(msg.Cancelled(m.job))
             except Exception as e:  # reported to the session, the worker lives on
                 self.send(msg.Failed(m.job, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=3)}"))
+
+
+def write_export(kind: str, source, path: str, study: bool = False) -> None:
+    """A run's (``SimulationResult``) or study's (result dict) file of ``kind`` ("csv", "npz", "report") at ``path``,
+    written whole or not at all. Reports are made in the worker, not the server: a Panel server process adds
+    Panel's CDN stylesheets to every Bokeh document it renders, which breaks offline use."""
+    from rotor_core.atomic import atomic_open
+
+    if kind == "report":
+        from rotor_core.report import run_report, study_report
+
+        (study_report if study else run_report)(source, path)
+    elif kind == "csv" and study:
+        from rotor_core.live_studies import study_csv
+
+        with atomic_open(path, "w", newline="") as fh:
+            fh.write(study_csv(source))
+    elif kind == "csv":
+        source.save_csv(path)
+    elif kind == "npz" and study:
+        from rotor_core.live_studies import study_npz
+
+        study_npz(source, path)
+    elif kind == "npz":
+        source.save(path)
+    else:
+        raise ValueError(f"no export of kind {kind!r}")
 
 
 def worker_main(conn, nice: int = 0) -> None:
@@ -232,8 +252,9 @@ class WorkerHandle:
         child.close()
         self.ready = False
         self._stash: list = []  # messages read while waiting for a reply, handed out by messages()
-        # the pipe has one reader at a time: the session's poll (on the server's loop) and a report request
-        # (an export, on a thread) both read it; each holds this for one short read, never for a whole wait
+        self._answers: dict = {}  # token -> an export's answer, whichever reader took it off the pipe
+        # the pipe has one reader at a time: the session's poll (on the server's loop) and an export request
+        # (on a thread) both read it; each holds this for the reads of messages already there, never for a wait
         self._read_lock = threading.Lock()
         _LIVE.add(self)
 
@@ -244,38 +265,48 @@ class WorkerHandle:
         except (BrokenPipeError, OSError):
             return False
 
-    def request_report(self, token: str, timeout: float = 30.0, study: str | None = None) -> bytes | None:
-        """Ask for the last run's (or study's) report and wait for it; other messages are kept for
-        :meth:`messages`. None: no report (nothing finished, or no answer); RuntimeError: the worker could not
-        make it (its reason)."""
-        if not self.send(msg.ReportRequest(token, study)):
+    def request_export(self, request: msg.ExportRequest, timeout: float) -> msg.Exported | None:
+        """Send ``request`` and wait for its answer, which either reader may take off the pipe (other messages
+        are kept for :meth:`messages`); None: no answer (the worker is gone, or silent for ``timeout`` s)."""
+        if not self.send(request):
             return None
         t0 = time.time()
         while time.time() - t0 < timeout:
-            with self._read_lock:
-                try:
-                    m = self.conn.recv() if self.conn.poll(0.05) else None
-                except (EOFError, OSError):
-                    return None
-                if m is not None:
-                    if isinstance(m, msg.Report) and m.token == token:
-                        if m.error:
-                            raise RuntimeError(m.error)
-                        return m.html
-                    self._stash.append(m)
-            if m is None and not self.alive:
+            answer = self._answers.pop(request.token, None)
+            if answer is not None:
+                return answer
+            # wait without the lock: holding it through the wait starved the session's poll on the server's loop
+            # (a lock is not fair) for as long as the worker took, 2.3 s for a 35 MB CSV
+            try:
+                readable = self.conn.poll(0.05)
+            except (EOFError, OSError):
+                return None
+            if readable:
+                with self._read_lock:
+                    try:
+                        if self.conn.poll():
+                            self._route(self.conn.recv(), self._stash)
+                    except (EOFError, OSError):
+                        return None
+            elif not self.alive:
                 return None
         return None
+
+    def _route(self, m, out: list) -> None:
+        """A message read off the pipe: an export's answer is kept for its waiter, anything else goes to ``out``."""
+        if isinstance(m, msg.Exported):
+            self._answers[m.token] = m
+        else:
+            if isinstance(m, msg.Ready):
+                self.ready = True
+            out.append(m)
 
     def messages(self, limit: int = 200) -> list:
         with self._read_lock:
             out, self._stash = self._stash, []
             try:
                 while len(out) < limit and self.conn.poll():
-                    m = self.conn.recv()
-                    if isinstance(m, msg.Ready):
-                        self.ready = True
-                    out.append(m)
+                    self._route(self.conn.recv(), out)
             except (EOFError, OSError):
                 pass
         return out

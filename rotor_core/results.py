@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .atomic import atomic_path
+from .atomic import atomic_open, atomic_path
 
 
 def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
@@ -123,6 +124,17 @@ class SimulationResult:
             return
         with atomic_path(path) as tmp:  # an interrupted save leaves the old file or none
             self._savez(tmp, meta)
+
+    def save_csv(self, path: str | os.PathLike) -> None:
+        """CSV: a comment line with the parameters (JSON), a header naming each DOF with its unit, then one row a
+        sample (``t_s`` first); written whole or not at all."""
+        unit = {"phi": "rad", "psi": "rad"}
+        header = ["t_s"] + [f"{n}_{unit.get(n.rsplit('.', 1)[-1], 'm')}" for n in self.dof_names]
+        with atomic_open(path, "w", newline="") as fh:
+            fh.write(f"# rotor_core run: {json.dumps(self.params)}\n")
+            csv.writer(fh).writerow(header)
+            # one format a row (np.savetxt), not one f-string a value: 35 MB for an 8 s run in ~2 s, not ~6 s
+            np.savetxt(fh, np.column_stack([self.t, self.values]), fmt="%.9g", delimiter=",")
 
     def _savez(self, target, meta: dict) -> None:
         np.savez_compressed(

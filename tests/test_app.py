@@ -9,6 +9,8 @@ pytest.importorskip("panel")
 from rotor_dashboard.session import DashboardSession  # noqa: E402
 from rotor_dashboard.views import parameter_widgets  # noqa: E402
 
+from rotor_core import SimulationResult  # noqa: E402
+
 
 def wait_for(session, cond, timeout=60.0):
     t0 = time.time()
@@ -78,17 +80,27 @@ def test_divergence_is_explained(session):
     assert "backward" in session.alert_text and "viscous" in session.alert_text
 
 
-def test_exports_and_comparison_set(session):
+def test_exports_and_comparison_set(session, tmp_path):
     session.auto_run = False
     session.rotor.param.update(ring_model="viscous", base_amplitude_m=2e-4, base_frequency_hz=100.0)
     session.run_seconds = 0.6
     session.start_run()
     wait_for(session, lambda: not session.running)
-    csv = session.export_csv().getvalue().decode()
+    for kind in ("csv", "npz", "report"):  # written by the worker, which holds the same run
+        session.export(kind, str(tmp_path / f"run.{kind}"))
+    csv = (tmp_path / "run.csv").read_text()
     assert csv.startswith("# rotor_core run") and csv.count("\n") > 100
-    assert session.export_npz().getvalue()[:2] == b"PK"
-    html = session.export_report().getvalue().decode()
+    loaded = SimulationResult.load(tmp_path / "run.npz")
+    assert loaded.t[0] == session.last_result.t[0] and loaded.values.shape == session.last_result.values.shape
+    assert csv.count("\n") == len(loaded.t) + 2  # the parameters line, the header, one row a sample
+    html = (tmp_path / "run.report").read_text()
     assert "<script" in html and "cdn.bokeh.org" not in html
+    # a worker started since the run (the old one released) does not hold it: it is sent the run, writes the same
+    session.give_up_worker("test")
+    assert session.start_worker()
+    wait_for(session, lambda: session.worker.ready)
+    session.export("csv", str(tmp_path / "again.csv"))
+    assert (tmp_path / "again.csv").read_text() == csv
     session.keep_orbit()
     assert len(session.overlays.data["xs"]) == 1
     session.run_comparison_set()  # added to the kept orbit, not replacing it
@@ -262,7 +274,7 @@ def test_a_shared_link_opens_the_same_view():
     b.close()
 
 
-def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_data(session):
+def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_data(session, tmp_path):
     """1.6 s at f_base = 100 Hz (hysteretic ring, Rayleigh 1 %): after the 0.5 s start-up the spectrum is over
     the whole steady record (resolution under 1 Hz), which tells 24, 76 and 124 Hz apart and labels them; the
     Poincare section has one point per base period; the orbit is the left bearing node's, relative to its
@@ -290,15 +302,17 @@ def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_da
     wait_for(session, lambda: not session.running, timeout=20)
     assert "stopped at" in session.status and "exported" in session.status
     assert session.last_done.stopped and 0.04 <= session.last_done.progress < 1.0
-    assert session.export_csv().getvalue().count(b"\n") > 100
+    session.export("csv", str(tmp_path / "stopped.csv"))
+    assert (tmp_path / "stopped.csv").read_text().count("\n") > 100
     session.param.update(run_seconds=1.0, orbit_node="midspan")
 
 
-def test_parameters_save_and_load_as_json():
+def test_parameters_save_and_load_as_json(tmp_path):
     a = DashboardSession(start_worker=False)
     a.auto_run = False
     a.rotor.param.update(speed_rpm=3100.0, clearance_m=25e-6, ring_model="viscous")
-    data = a.export_params().getvalue()
+    a.export_params(str(tmp_path / "p.json"))
+    data = (tmp_path / "p.json").read_bytes()
     b = DashboardSession(start_worker=False)
     b.auto_run = False
     assert b.load_params(data) is None and b.rotor.values() == a.rotor.values()

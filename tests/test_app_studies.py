@@ -25,7 +25,7 @@ def session():
     s.close()
 
 
-def test_campbell_study_streams_and_finishes(session):
+def test_campbell_study_streams_and_finishes(session, tmp_path):
     store = session.studies["campbell"]
     store.param.update(start=0.0, stop=6000.0, n=7)
     assert session.start_study("campbell") is None
@@ -35,12 +35,13 @@ def test_campbell_study_streams_and_finishes(session):
     assert len(store.src.data["speed"]) == 7 * 8  # 8 modes a speed
     assert store.result["assumptions"]["ring_model"] == session.rotor.ring_model
     assert "critical speeds" in store.summary
-    text = store.export_csv().getvalue().decode()
+    for kind in ("csv", "npz", "report"):  # written by the worker, which holds the same study
+        session.export(kind, str(tmp_path / f"campbell.{kind}"), study="campbell")
+    text = (tmp_path / "campbell.csv").read_text()
     assert text.startswith("# rotor_core campbell study") and len(text.strip().splitlines()) == 9
-    with np.load(store.export_npz()) as z:
+    with np.load(tmp_path / "campbell.npz") as z:
         assert json.loads(str(z["study_json"]))["rows"][0]["speed_rpm"] == 0.0
-    html = session.export_report("campbell").getvalue()
-    assert b"Campbell diagram and stability" in html
+    assert b"Campbell diagram and stability" in (tmp_path / "campbell.report").read_bytes()
 
 
 def test_a_study_is_stopped_keeping_its_points(session):

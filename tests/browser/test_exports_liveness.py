@@ -1,10 +1,10 @@
 """The server's loop never waits on an export: while each download is made (a long run's CSV, NPZ and report;
-a study's CSV, NPZ and report), `/liveness` keeps answering within 0.5 s."""
+a study's CSV, NPZ and report), `/liveness` keeps answering within 0.5 s. Under Panel 1.10+ (which turns on
+Tornado's response compression) this caught the downloads being gzipped on the server's loop."""
 
-import threading
+import subprocess
+import sys
 import time
-import urllib.request
-from importlib.metadata import version
 
 import pytest
 from browser_helpers import open_dashboard, open_view, set_inputs, start, status_text, wait_status
@@ -12,24 +12,29 @@ from browser_helpers import open_dashboard, open_view, set_inputs, start, status
 pytestmark = pytest.mark.browser
 
 
+_PROBE = """
+import sys, time, urllib.request
+url = sys.argv[1]
+while True:
+    t0 = time.perf_counter()
+    urllib.request.urlopen(url, timeout=10).read()
+    print(f"{time.perf_counter() - t0:.4f}", flush=True)
+    time.sleep(0.05)
+"""
+
+
 def _liveness_during(base: str, action) -> float:
-    """Run ``action`` while timing /liveness every 50 ms; the worst time [s]."""
-    times, done = [], threading.Event()
-
-    def probe():
-        while not done.is_set():
-            t0 = time.perf_counter()
-            urllib.request.urlopen(base + "/liveness", timeout=10).read()
-            times.append(time.perf_counter() - t0)
-            time.sleep(0.05)
-
-    t = threading.Thread(target=probe, daemon=True)
-    t.start()
+    """Run ``action`` while another process times /liveness every 50 ms; the worst time [s]. (A probe thread in
+    this process would time this process too: Playwright's calls hold its GIL while a download is saved.)"""
+    probe = subprocess.Popen([sys.executable, "-c", _PROBE, base + "/liveness"], stdout=subprocess.PIPE, text=True)
     try:
+        time.sleep(0.3)  # the probe's first answers: before the export starts
         action()
+        time.sleep(0.2)
     finally:
-        done.set()
-        t.join(15)
+        probe.terminate()
+        out, _ = probe.communicate(15)
+    times = [float(x) for x in out.split()]
     assert times, "no /liveness answer at all"
     return max(times)
 
@@ -42,15 +47,6 @@ def _download(page, css: str, tmp_path) -> int:
     return path.stat().st_size
 
 
-PANEL_1_10_OR_NEWER = tuple(int(x) for x in version("panel").split(".")[:2]) >= (1, 10)
-
-
-@pytest.mark.xfail(
-    PANEL_1_10_OR_NEWER,
-    reason="open (issue 21): with Panel 1.11 / Bokeh 3.10 on Python 3.12 the run CSV (35 MB) and report exports "
-    "still held /liveness 2.8 s and 0.9 s here (Panel 1.9 / Bokeh 3.9: 0.18 s and 0.13 s); cause not found yet",
-    strict=False,
-)
 def test_liveness_stays_fast_while_each_export_is_made(server, browser, tmp_path):
     page = open_dashboard(browser, server["url"])
     run_s = page.locator(".w-run-seconds input").first
