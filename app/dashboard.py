@@ -22,6 +22,7 @@ from rotor_dashboard.text import markdown_values, plain, plain_markdown
 from rotor_dashboard.views import (
     OrbitView,
     OverlayView,
+    ParamBox,
     ParameterPanel,
     SpectrumView,
     ToneTable,
@@ -74,14 +75,17 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         lambda e: setattr(ring, "value", next((k for k, v in RING_CHOICES.items() if v == e.new), ring.value)),
         ["preset"],
     )
-    controls = pn.Param(
+    run_seconds = ParamBox(
         session,
-        parameters=["preset", "orbit_node", "run_seconds", "auto_run"],
-        show_name=False,
-        widgets={
-            "run_seconds": {"type": pn.widgets.FloatInput, "step": 0.5, "css_classes": ["w-run-seconds"]},
-            "orbit_node": {"type": pn.widgets.Select, "css_classes": ["w-orbit-node"]},
-        },
+        "run_seconds",
+        pn.widgets.FloatInput(label="Run seconds", step=0.5, css_classes=["w-run-seconds"]),
+        refused=lambda reason: setattr(session, "status", reason),
+    )
+    controls = pn.Column(
+        pn.widgets.Select.from_param(session.param.preset),
+        pn.widgets.Select.from_param(session.param.orbit_node, css_classes=["w-orbit-node"]),
+        run_seconds.widget,
+        pn.widgets.Checkbox.from_param(session.param.auto_run),
     )
     progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
     session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])

@@ -13,7 +13,7 @@ from rotor_core.report import study_figures as sf
 
 from .session import DashboardSession
 from .text import markdown_values, plain
-from .views import download_button
+from .views import ParamBox, download_button
 
 #: per kind: (title, help, the store fields shown with their labels)
 LAYOUT = {
@@ -73,18 +73,23 @@ class StudyView(pn.viewable.Viewer):
         self.session, self.kind = session, kind
         self.store = store = session.studies[kind]
         title, help_text, fields = LAYOUT[kind]
-        widgets = {}
+        inputs = []
+        self.boxes = {}  # numeric inputs: they never show a value not in force (a refusal goes to the status)
         for name, lab in fields.items():
             css = [f"w-{kind}-{name}"]
             if name == "variable":
-                widgets[name] = {"type": pn.widgets.Select, "options": VARIABLE_NAMES, "name": lab, "css_classes": css}
-            elif name == "n":
-                widgets[name] = {"type": pn.widgets.IntInput, "name": lab, "css_classes": css}
+                inputs.append(
+                    pn.widgets.Select.from_param(store.param[name], options=VARIABLE_NAMES, name=lab, css_classes=css)
+                )
             elif name in ("with_base_excitation", "harmonic_balance"):
-                widgets[name] = {"type": pn.widgets.Checkbox, "name": lab, "css_classes": css}
+                inputs.append(pn.widgets.Checkbox.from_param(store.param[name], name=lab, css_classes=css))
             else:
-                widgets[name] = {"type": pn.widgets.FloatInput, "name": lab, "css_classes": css}
-        self.inputs = pn.Param(store, parameters=list(fields), widgets=widgets, show_name=False, default_layout=pn.Row)
+                box = pn.widgets.IntInput if name == "n" else pn.widgets.FloatInput
+                self.boxes[name] = ParamBox(
+                    store, name, box(label=lab, css_classes=css), refused=lambda r: setattr(store, "status", r)
+                )
+                inputs.append(self.boxes[name].widget)
+        self.inputs = pn.Row(*inputs)
         start = pn.widgets.Button(name="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
         stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))

@@ -39,14 +39,68 @@ def _si_unit(name: str) -> str:
     return f.unit if f.scale == 1.0 else {"um": "m", "mm": "m", "GPa": "Pa", "%": "-", "us": "s"}.get(f.unit, f.unit)
 
 
-class AdvancedInput:
+class ParamBox:
+    """An entry box for ``obj.<name>`` that never shows a value not in force.
+
+    A typed value goes through ``accept(value)``, which returns None when the value is set or the reason it was
+    refused; refused (or not a value at all), the box goes back to the value in force and ``refused(reason)`` says
+    why in the page. A change made elsewhere (a preset, a link, a file) is followed. Without ``accept`` the value is
+    set with ``param`` and its bounds are the check."""
+
+    def __init__(self, obj, name: str, widget, accept=None, refused=None) -> None:
+        self.obj, self.name, self.widget = obj, name, widget
+        self.accept = accept or self._set
+        self.refused = refused or (lambda reason: None)
+        self._restoring = False
+        self.restore()
+        widget.param.watch(self._typed, ["value"])
+        obj.param.watch(lambda e: self.restore(), [name])
+
+    def to_value(self, shown):
+        """The parameter's value a widget value means (ValueError: it means none)."""
+        if shown is None:
+            raise ValueError(f"{self.name}: a value is required")
+        return shown
+
+    def to_shown(self, value):
+        return value
+
+    def _set(self, value) -> str | None:
+        try:
+            self.obj.param.update({self.name: value})
+        except ValueError as e:
+            label = self.widget.label or self.name
+            return f"{label}: {value:g} refused ({e}); {self.to_shown(getattr(self.obj, self.name)):g} stays in force"
+        return None
+
+    def _typed(self, event) -> None:
+        if self._restoring:
+            return
+        try:
+            reason = self.accept(self.to_value(event.new))
+        except ValueError as e:
+            reason = str(e)
+        if reason:
+            self.refused(reason)
+            self.restore()
+
+    def restore(self) -> None:
+        """Show the value in force."""
+        self._restoring = True
+        try:
+            self.widget.value = self.to_shown(getattr(self.obj, self.name))
+        finally:
+            self._restoring = False
+
+
+class AdvancedInput(ParamBox):
     """One advanced parameter's entry box, in its display unit (FIELDS: um, mm, %, ...; the solver stays SI).
 
     A typed value goes through :meth:`DashboardSession.set_value`; if the model cannot run with it, the box
     goes back to the value in force and the reason shows in the panel's message (``session.input_error``)."""
 
     def __init__(self, session: DashboardSession, name: str) -> None:
-        self.session, self.name = session, name
+        self.session = session
         f = FIELDS[name]
         par = session.rotor.param[name]
         self.scale = f.scale
@@ -54,25 +108,28 @@ class AdvancedInput:
         kw = dict(label=title, description=f.help(session.rotor, name), css_classes=[f"w-{name}"])
         kw["sizing_mode"] = "stretch_width"
         if isinstance(par, param.Selector):
-            self.widget = pn.widgets.Select(options=list(par.objects), value=getattr(session.rotor, name), **kw)
+            widget = pn.widgets.Select(options=list(par.objects), **kw)
         elif getattr(par, "allow_None", False):
             kw["placeholder"] = "empty: derived"
-            self.widget = pn.widgets.TextInput(value=self._text(getattr(session.rotor, name)), **kw)
+            widget = pn.widgets.TextInput(**kw)
         elif isinstance(par, param.Integer):
-            self.widget = pn.widgets.IntInput(value=getattr(session.rotor, name), step=int(f.step or 1), **kw)
+            widget = pn.widgets.IntInput(step=int(f.step or 1), **kw)
         else:
-            self.widget = pn.widgets.FloatInput(value=self._shown(getattr(session.rotor, name)), step=f.step, **kw)
-        self._restoring = False
-        self.widget.param.watch(self._typed, ["value"])
-        session.rotor.param.watch(self._changed, [name])
+            widget = pn.widgets.FloatInput(step=f.step, **kw)
 
-    def _shown(self, si):
+        def refused(reason: str) -> None:
+            session.input_error = reason
+
+        super().__init__(session.rotor, name, widget, lambda v: session.set_value(name, v), refused)
+
+    def to_shown(self, si):
+        if isinstance(self.widget, pn.widgets.TextInput):
+            return "" if si is None else f"{si * self.scale:.10g}"
+        if isinstance(self.widget, (pn.widgets.Select, pn.widgets.IntInput)):
+            return si
         return None if si is None else si * self.scale
 
-    def _text(self, si) -> str:
-        return "" if si is None else f"{si * self.scale:.10g}"
-
-    def _from_widget(self, v):
+    def to_value(self, v):
         """The SI value a widget value means, or a reason it means none."""
         par = self.session.rotor.param[self.name]
         if isinstance(self.widget, pn.widgets.TextInput):
@@ -92,33 +149,6 @@ class AdvancedInput:
                 raise ValueError(f"{self.name}: takes whole numbers, got {v}")
             return int(v)
         return float(v) / self.scale
-
-    def _typed(self, event) -> None:
-        if self._restoring:
-            return
-        try:
-            reason = self.session.set_value(self.name, self._from_widget(event.new))
-        except ValueError as e:
-            reason = self.session.input_error = str(e)
-        if reason:
-            self.restore()
-
-    def restore(self) -> None:
-        """Show the value in force again."""
-        si = getattr(self.session.rotor, self.name)
-        self._restoring = True
-        try:
-            if isinstance(self.widget, pn.widgets.TextInput):
-                self.widget.value = self._text(si)
-            elif isinstance(self.widget, (pn.widgets.Select, pn.widgets.IntInput)):
-                self.widget.value = si
-            else:
-                self.widget.value = self._shown(si)
-        finally:
-            self._restoring = False
-
-    def _changed(self, event) -> None:  # set elsewhere (a preset): follow it
-        self.restore()
 
 
 class ParameterPanel(pn.viewable.Viewer):

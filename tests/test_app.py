@@ -363,3 +363,32 @@ def test_text_from_outside_is_shown_as_the_characters_it_is():
         shown = html.unescape(re.sub(r"<[^>]+>", "", rendered)).strip()
         assert shown.split() == s.split(), (s, shown)
         assert html.unescape(plain(s)) == s and "<" not in plain(s)
+
+
+def test_a_box_never_shows_a_value_not_in_force():
+    """Run seconds and a study's inputs: a refused value (outside the bounds, none at all) puts the box back to the
+    value in force and says why where the box is; a value set elsewhere (a link, a file) shows in the box."""
+    import panel as pn
+    from rotor_dashboard.study_views import StudyView
+    from rotor_dashboard.views import ParamBox
+
+    s = DashboardSession(start_worker=False)
+    s.auto_run = False
+    box = ParamBox(
+        s, "run_seconds", pn.widgets.FloatInput(label="Run seconds"), refused=lambda r: setattr(s, "status", r)
+    )
+    for typed in (-1.0, 1e9, None):
+        box.widget.value = typed
+        assert s.run_seconds == 1.5 and box.widget.value == 1.5, typed
+        assert "run_seconds" in s.status if typed is None else f"{typed:g} refused" in s.status
+    box.widget.value = 4.0
+    assert s.run_seconds == 4.0
+    s.run_seconds = 2.0  # from a link
+    assert box.widget.value == 2.0
+    view = StudyView(s, "campbell")
+    store = s.studies["campbell"]
+    n = store.n
+    view.boxes["n"].widget.value = 0
+    assert store.n == n and view.boxes["n"].widget.value == n and "0 refused" in store.status
+    view.boxes["stop"].widget.value = 5000.0
+    assert store.stop == 5000.0

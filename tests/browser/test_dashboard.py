@@ -10,6 +10,7 @@ from browser_helpers import (
     move_slider,
     open_dashboard,
     open_offline,
+    open_view,
     status_text,
     wait_points,
 )
@@ -53,6 +54,32 @@ def test_a_value_that_cannot_run_is_refused_at_its_box(server, browser):
     while box.input_value() not in ("0.25", "0.250") and time.time() - t0 < 5:
         page.wait_for_timeout(100)
     assert float(box.input_value()) == 0.25
+    page.close()
+
+
+def test_a_refused_run_length_or_study_input_shows_the_value_in_force(server, browser):
+    """Run seconds -1 and a study's n = 0: the box goes back to the value in force, the status says why."""
+    page = open_dashboard(browser, server["url"])
+    box = page.locator(".w-run-seconds input").first
+    shown = box.input_value()
+    for typed in ("-1", "1e9"):
+        box.fill(typed)
+        box.press("Enter")
+        page.locator(".w-status", has_text=f"{float(typed):g} refused").first.wait_for(timeout=10000)
+        t0 = time.time()
+        while box.input_value() != shown and time.time() - t0 < 5:
+            page.wait_for_timeout(100)
+        assert box.input_value() == shown, typed
+    open_view(page, "Campbell")
+    n = page.locator(".w-campbell-n input").first
+    before = n.input_value()
+    n.fill("0")
+    n.press("Enter")
+    page.locator(".w-campbell-status", has_text="0 refused").first.wait_for(timeout=10000)
+    t0 = time.time()
+    while n.input_value() != before and time.time() - t0 < 5:
+        page.wait_for_timeout(100)
+    assert n.input_value() == before
     page.close()
 
 
