@@ -55,9 +55,13 @@ SHARED_STUDY = (
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7
-#: an uploaded parameters file above this is refused (one is ~3 kB); the page says so beside the upload box and
-#: the server's --websocket-max-message-size (dashboard.py's serving commands) lets a file this large through
+#: an uploaded parameters file above this is refused (one is ~3 kB); the page says so beside the upload box, and
+#: the browser's upload box refuses a larger file before sending it
 MAX_UPLOAD_BYTES = 100_000
+#: every serving command's --websocket-max-message-size (the README's, scripts/serve.sh's, the tests'): the
+#: largest message the server takes from a browser. An upload at MAX_UPLOAD_BYTES is one message of about 4/3 of
+#: it (base64); Bokeh's default, 20 MB, let any client push 20 MB messages at the server.
+WEBSOCKET_MAX_MESSAGE_BYTES = 1_000_000
 EXPORT_TIMEOUT_S = 120.0  # an export the worker has not written by then is reported as failed
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000

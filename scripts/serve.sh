@@ -13,7 +13,8 @@ cd "$(dirname "$0")/.."
 : "${ALLOWED_ORIGIN:?set ALLOWED_ORIGIN to the host:port browsers use}"
 set -- app/dashboard.py --address "${ADDRESS:-0.0.0.0}" --port "${PORT:-5006}" \
   --allow-websocket-origin "$ALLOWED_ORIGIN" --liveness --num-threads 2 \
-  --check-unused-sessions 1000 --unused-session-lifetime 5000 --plugins rotor_dashboard.downloads
+  --check-unused-sessions 1000 --unused-session-lifetime 5000 --plugins rotor_dashboard.downloads \
+  --websocket-max-message-size 1000000
 if [ -n "${ROTOR_BASIC_AUTH:-}" ]; then
   if [ "$(printf %s "${ROTOR_COOKIE_SECRET:-}" | wc -c)" -lt 32 ]; then
     echo "ROTOR_BASIC_AUTH is set: set ROTOR_COOKIE_SECRET to at least 32 bytes (it signs the login cookie)" >&2

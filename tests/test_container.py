@@ -55,3 +55,19 @@ def test_every_package_of_the_checkout_is_installed():
     }
     assert set(conf["packages"]) == found
     assert conf["package-dir"]["rotor_dashboard"] == "app" and (ROOT / "app" / "__init__.py").exists()
+
+
+def test_every_serving_command_bounds_browser_messages_to_what_an_upload_needs():
+    """The README's command, scripts/serve.sh and the browser suite's server all set the websocket message limit
+    the session states, and it lets the largest upload the page allows through (base64, 4/3, plus its envelope)."""
+    pytest.importorskip("panel")
+    from rotor_dashboard.session import MAX_UPLOAD_BYTES, WEBSOCKET_MAX_MESSAGE_BYTES
+
+    flag = f"--websocket-max-message-size {WEBSOCKET_MAX_MESSAGE_BYTES}"
+    readme = (ROOT / "README.md").read_text()
+    serve = next(line for line in readme.splitlines() if "/panel serve app/dashboard.py" in line)
+    assert flag in serve
+    assert flag in (ROOT / "scripts/serve.sh").read_text().replace("\\\n  ", "")
+    helpers = (ROOT / "tests/browser/browser_helpers.py").read_text()
+    assert '"--websocket-max-message-size",\n            str(WEBSOCKET_MAX_MESSAGE_BYTES)' in helpers
+    assert 4 / 3 * MAX_UPLOAD_BYTES + 64_000 < WEBSOCKET_MAX_MESSAGE_BYTES < 20_000_000

@@ -10,6 +10,7 @@ import time
 import urllib.request
 
 import pytest
+from rotor_dashboard.session import WEBSOCKET_MAX_MESSAGE_BYTES
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CHROMIUM_ARGS = [
@@ -69,6 +70,8 @@ def start_server(extra_args=(), env=None, script=False, how: str = "console", cw
             "1000",
             "--plugins",
             "rotor_dashboard.downloads",
+            "--websocket-max-message-size",
+            str(WEBSOCKET_MAX_MESSAGE_BYTES),
             *extra_args,
         ]
     )

@@ -10,6 +10,7 @@ from urllib.parse import quote
 import pytest
 from browser_helpers import open_dashboard
 
+from rotor_core import RotorParams
 from rotor_core.params import FIELDS, GROUPS, live_params
 
 pytestmark = pytest.mark.browser
@@ -95,5 +96,15 @@ def test_an_uploaded_file_with_markup_in_a_key_and_a_value_runs_nothing(server, 
             page.wait_for_timeout(200)
         assert "uploaded file was refused" in text and text != previous, (i, text)  # alive after the 20 MB file
         previous = text
+    # a good file just under the page's stated limit passes the server's websocket message limit (set to match)
+    from rotor_dashboard.session import MAX_UPLOAD_BYTES
+
+    rotor = RotorParams.preset("paper")
+    rotor.speed_rpm = 3123.0
+    good = rotor.to_json()
+    path = tmp_path / "padded.json"
+    path.write_text(good + " " * (MAX_UPLOAD_BYTES - 100 - len(good)))
+    box.set_input_files(str(path))
+    page.locator(".w-share a[href*='speed_rpm=3123']").first.wait_for(timeout=20000)
     assert ran(page) == 0
     page.close()
