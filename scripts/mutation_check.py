@@ -30,6 +30,16 @@ MUTATIONS = {
         "default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}",
         "default = {n: 0 for n, h in zip(names, hb.lattice.orders)}",
     ),
+    "Hill keeps every copy's exponent, not one per mode": (
+        "rotor_core/frequency/stability.py",
+        "if len(idx) == r:",
+        "if len(idx) == len(mu):",
+    ),
+    "Hill drops the left-out modes' residual flexibility": (
+        "rotor_core/frequency/stability.py",
+        "if residual_flexibility and drop.any():",
+        "if False:",
+    ),
     "AFT Jacobian sine rows flipped": (
         "rotor_core/frequency/harmonic_balance.py",
         "blocks[n_h:, :n_h] = -(Dp.imag + Dm.imag)[1:]",

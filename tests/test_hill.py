@@ -145,3 +145,40 @@ def test_hill_finds_the_parametric_half_vc_whirl_the_averaged_linearisation_miss
     freqs = np.fft.rfftfreq(8 * len(x), np.mean(np.diff(t)))
     peak = freqs[np.argmax(np.abs(np.fft.rfft(x * np.hanning(len(x)), 8 * len(x))))]
     assert peak == pytest.approx(p.f_vc_hz / 2, rel=0.03)
+
+
+@pytest.mark.parametrize(
+    "f_base_hz, xi, agree_rate",
+    [
+        (150.0, 0.01, True),  # grows: Hill 10.2 1/s, the perturbed runs 10.2 (the old selection said 17.5)
+        (80.0, 0.01, True),  # grows: 31.4 and 28.8
+        (150.0, 0.02, False),  # decays: -0.9 and -1.6 (the old selection said +6.7, its cutoff +2.1)
+        (250.0, 0.02, False),  # decays: -8.8 and -5.9
+    ],
+)
+def test_hill_verdict_agrees_with_perturbed_time_runs(f_base_hz, xi, agree_rate):
+    """The paper's skew ring, 4200 rpm, A = 0.2 mm along y, Rayleigh xi/xi as given: Hill's verdict (default
+    orders and modes) and the growth of a 1 nm random perturbation between twin Newmark runs started on the steady
+    state (frequency.check.perturbed_growth) agree in sign, and within 15 % in rate where it grows. Catches
+    keeping more than one exponent a mode (the spread copies), dropping the left-out modes' residual
+    flexibility, and too few modes kept."""
+    from rotor_core.frequency.check import perturbed_growth
+    from rotor_core.frequency.continuation import sweep
+
+    p = RotorParams.preset(
+        "paper",
+        speed_rpm=4200.0,
+        base_amplitude_m=2e-4,
+        base_frequency_hz=f_base_hz,
+        rayleigh_xi1=xi,
+        rayleigh_xi2=xi,
+        imperfection_m=0.0,
+    )
+    sol = sweep(HarmonicBalance(p), "f_base", [f_base_hz]).points[-1].solution
+    h = hill_stability(sol)
+    run = perturbed_growth(sol, duration_s=2.0, amplitude_m=1e-9, seed=0)
+    assert run["growth_rate_1_s"] is not None
+    assert (run["growth_rate_1_s"] > 0) == (not h["stable"]), (h["growth_rate_1_s"], run["growth_rate_1_s"])
+    if agree_rate:
+        assert h["growth_rate_1_s"] == pytest.approx(run["growth_rate_1_s"], rel=0.15)
+        assert h["mode_hz"] == pytest.approx(run["freq_hz"], rel=0.1) and h["whirl"] == "backward"

@@ -13,9 +13,14 @@ Two reductions keep it small, both stated in the result:
   the actual orbit) and only its modes below ``mode_cutoff_hz`` are kept: the Hill matrix is
   ``diag(lambda_r - i w_p) + left D(k_p - k_q) right`` on them (a Galerkin truncation; the modes left out are
   far above every frequency of the lattice, and their coupling through the links is what is neglected).
-- Of the Hill matrix's eigenvalues, each exponent appears once per lattice shift i w_p; the ones kept are the
-  central ones (the eigenvector's largest block is p = 0), which also drops the truncation's spurious edge
-  eigenvalues. Stability is max Re(mu) over them <= 0.
+  The left-out modes are not dropped outright: their quasi-static response to the varying link force (their
+  share of the static flexibility, as the link coordinates see it) is kept, a residual-flexibility correction.
+  Without it the exponents depended on the cutoff (paper's ring, Rayleigh 2 %, 150 Hz: +6.7 1/s with 10 modes,
+  +2.1 with 36); with it 10 modes give +2.0 (before the selection below).
+- Of the Hill matrix's eigenvalues, each exponent appears once per lattice shift i w_p; the ones kept are the r
+  (one per kept mode) whose eigenvectors weigh most on the mean block p = 0, which also drops the truncation's
+  spurious edge eigenvalues. Stability is max Re(mu) over them <= 0. The least stable oscillatory exponent is
+  reported as the point's margin and a real one (a relaxation pole: the hysteretic ring's internal state) apart.
 
 With the tangent's variation switched off (hill_orders 0) this is exactly :func:`averaged_stability`.
 """
@@ -30,6 +35,12 @@ import scipy.linalg
 from .harmonic_balance import HBSolution, _grid_forces
 from .lattice import Lattice
 
+#: the averaged modes below this are always kept. The left-out ones are taken as quasi-static (residual
+#: flexibility), which holds only well above the perturbation's frequencies: with 500 Hz, the skew ring's
+#: 112 Hz parametric whirl at f_base = 10 Hz (its copy at 112 + 224 Hz near a 600 Hz mode) was missed
+MIN_CUTOFF_HZ = 2000.0
+RELAXATION_HZ = 0.5  # an exponent whose dominant frequency is below this is a relaxation pole, not a whirl
+
 
 def hill_exponents(
     lam: np.ndarray,
@@ -38,6 +49,7 @@ def hill_exponents(
     coupling,
     ks: np.ndarray,
     omegas: np.ndarray,
+    residual: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floquet exponents of ``eta' = diag(lam) eta + left dG(t) right eta`` by Hill's method.
 
@@ -45,11 +57,16 @@ def hill_exponents(
     enters the modal coordinates and how the link coordinates read them; ``coupling(dk)`` the tangent's Fourier
     coefficients (..., n_u, n_u) at integer lattice differences dk (..., dims) (its mean is in ``lam``: only
     dk != 0 is asked for); ``ks`` (n_F, dims) the full Hill lattice, row 0 the mean, ``omegas`` (n_F,) their
-    angular frequencies [rad/s]. Returns the exponents whose eigenvectors are centred within 3/4 of the
-    truncation in every dimension (each exponent appears once per lattice shift; the truncation's spurious
-    eigenvalues sit at its edge), the angular frequency of each one's dominant harmonic block, that block (the
-    perturbation's shape there, in modal coordinates, one row per exponent) and the centre (0: on the mean
-    harmonic; the most central copy of an exponent is the best resolved)."""
+    angular frequencies [rad/s]; ``residual`` (n_u, n_u): the quasi-static flexibility of the modes left out, as
+    the link coordinates see it (None: none). Returns the r exponents (one per kept mode) whose eigenvectors are
+    most concentrated on the mean harmonic block (each exponent appears once per lattice shift i w_p; the copy
+    centred on p = 0 is the best resolved, and the truncation's spurious eigenvalues sit at its edge, away from
+    it), the angular frequency of each one's dominant harmonic block, that block (the perturbation's shape there,
+    in modal coordinates, one row per exponent) and each one's weight off the mean block (0: all on it).
+
+    The selection is by the weight on p = 0 itself, not by the eigenvector's centroid in the lattice: a vector
+    spread evenly over p = +1 and -1 has its centroid at 0 with nothing on the mean block, and on the coupled
+    model such vectors carried growing spurious exponents (+5.7 1/s at 150 Hz where the time runs decay)."""
     r = len(lam)
     n_f = len(ks)
     H = np.zeros((n_f, r, n_f, r), complex)
@@ -57,23 +74,48 @@ def hill_exponents(
     off = ~np.eye(n_f, dtype=bool)
     D = np.zeros((n_f, n_f) + (left.shape[1],) * 2, complex)
     D[off] = coupling(diff[off])
-    H[:] = np.einsum("ru,pquv,vs->prqs", left, D, right, optimize=True)
+    if residual is None:
+        H[:] = np.einsum("ru,pquv,vs->prqs", left, D, right, optimize=True)
+    else:
+        # the modes left out answer the varying link force quasi-statically, u_res = residual f: the link
+        # coordinates are u = right eta + residual D u, so u = (I - residual D)^-1 right eta
+        n_u = left.shape[1]
+        Dm = D.transpose(0, 2, 1, 3).reshape(n_f * n_u, n_f * n_u)
+        R = np.kron(np.eye(n_f), residual)
+        Ru = np.linalg.solve(np.eye(n_f * n_u) - R @ Dm, np.kron(np.eye(n_f), right))  # (n_f n_u, n_f r)
+        H[:] = (np.kron(np.eye(n_f), left) @ Dm @ Ru).reshape(n_f, r, n_f, r)
     for p in range(n_f):
         H[p, :, p, :] += np.diag(lam - 1j * omegas[p])
     mu, Y = scipy.linalg.eig(H.reshape(n_f * r, n_f * r), check_finite=False)
     weight = np.sum(np.abs(Y.reshape(n_f, r, -1)) ** 2, axis=1)
     weight /= weight.sum(axis=0)  # (n_f, n_f r): each eigenvector's share per harmonic block
-    # centre of each eigenvector in the lattice, in units of the truncation per dimension: the copies of an
-    # exponent shifted by i w_p sit at every centre, the truncation's inaccurate (spurious) ones at the edge
-    reach = np.maximum(np.max(np.abs(ks), axis=0), 1)
-    centre = np.max(np.abs(weight.T @ ks) / reach, axis=1) if n_f > 1 else np.zeros(len(mu))
-    kept = centre <= 0.75
+    # greedily by weight on p = 0, one copy per exponent: a candidate whose real part matches a kept one's and
+    # whose imaginary part differs from it by a lattice frequency is that exponent again (shifted); without this
+    # an exponent shared evenly between two blocks could be kept twice and another missed
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    steps = np.unique(np.abs(omegas))
+    idx: list[int] = []
+    for i in np.argsort(-weight[0], kind="stable"):
+        if len(idx) == r:
+            break
+        copy = any(
+            abs(mu[i].real - mu[j].real) <= 1e-6 * scale + 1e-3 * abs(mu[j].real)
+            and np.min(np.abs(np.abs(mu[i].imag - mu[j].imag) - steps)) <= 1e-6 * scale + 1e-3 * abs(mu[j].imag)
+            for j in idx
+        )
+        if not copy:
+            idx.append(i)
+    idx = np.array(idx, int)
     dominant = np.argmax(weight, axis=0)
-    idx = np.flatnonzero(kept)
-    return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], centre[idx]
+    return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx]
 
 
-def hill_stability(sol: HBSolution, hill_orders: dict | int | None = None, mode_cutoff_hz: float | None = None) -> dict:
+def hill_stability(
+    sol: HBSolution,
+    hill_orders: dict | int | None = None,
+    mode_cutoff_hz: float | None = None,
+    residual_flexibility: bool = True,
+) -> dict:
     """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
     unstable, method, hill_orders, modes_kept, mode_cutoff_hz}`` (``unstable``: every growing central exponent,
     fastest first). ``hill_orders``: the perturbation's lattice (default: each of the solution's orders // 4,
@@ -105,14 +147,23 @@ def hill_stability(sol: HBSolution, hill_orders: dict | int | None = None, mode_
     omegas = 2 * math.pi * ks @ base_hz
     if mode_cutoff_hz is None:
         top = float(np.max(np.abs(omegas))) / (2 * math.pi)
-        mode_cutoff_hz = max(1.5 * top, 2 * float(np.max(base_hz)), 500.0)
+        mode_cutoff_hz = max(1.5 * top, 2 * float(np.max(base_hz)), MIN_CUTOFF_HZ)
     keep = np.abs(lam) <= 2 * math.pi * mode_cutoff_hz
     if not keep.any():
         keep[np.argmin(np.abs(lam))] = True
     Vk = V[:, keep]
     left = np.linalg.solve(V, B @ hb.S.T)[keep]  # (r, n_u): a link force into the kept modal coordinates
     right = hb.S @ out @ Vk  # (n_u, r)
-    mu, shift, Y0, centre = hill_exponents(lam[keep], left, right, lambda dk: D[hb.lattice.index(dk)], ks, omegas)
+    full_left = np.linalg.solve(V, B @ hb.S.T)
+    drop = ~keep
+    residual = None
+    if residual_flexibility and drop.any():
+        # the left-out modes' quasi-static response of the link coordinates to a link force (their share of the
+        # averaged system's static flexibility S K^-1 S^T)
+        residual = np.real_if_close(-(hb.S @ out @ V[:, drop]) @ (full_left[drop] / lam[drop, None]))
+    mu, shift, Y0, centre = hill_exponents(
+        lam[keep], left, right, lambda dk: D[hb.lattice.index(dk)], ks, omegas, residual
+    )
     dominant = mu.imag + shift  # the perturbation's dominant angular frequency (its strongest harmonic block)
     freq_hz = np.abs(dominant) / (2 * math.pi)
     # the shape at that block, turned to positive frequency (a negative one reverses the whirl's sense)
@@ -134,21 +185,34 @@ def hill_stability(sol: HBSolution, hill_orders: dict | int | None = None, mode_
             groups.append([i])
     reps = [min(g, key=lambda i: centre[i]) for g in groups]
     found = [
-        dict(freq_hz=float(freq_hz[i]), growth_rate_1_s=float(mu[g[0]].real), whirl=_whirl(shapes[:, i], x_idx, y_idx))
+        dict(
+            freq_hz=float(freq_hz[i]),
+            growth_rate_1_s=float(mu[g[0]].real),
+            whirl=_whirl(shapes[:, i], x_idx, y_idx),
+            off_mean_weight=float(centre[i]),
+        )
         for g, i in zip(groups, reps)
     ]
+    # a relaxation pole (a ring's internal state, or the frame of a massless DOF) has a real exponent: no
+    # oscillation to whirl; reported apart, so the oscillatory modes' margin shows
+    relaxing = [f for f in found if f["freq_hz"] <= RELAXATION_HZ]
+    oscillatory = [f for f in found if f["freq_hz"] > RELAXATION_HZ]
+    for f in relaxing:
+        f["whirl"] = None
     unstable = [f for f in found if f["growth_rate_1_s"] > 1e-9 * scale]
-    least = found[0]
+    least = (oscillatory or found)[0]
     return dict(
         stable=not unstable,
         growth_rate_1_s=least["growth_rate_1_s"],
         mode_hz=least["freq_hz"],
         whirl=least["whirl"],
         unstable=unstable,
+        relaxation=relaxing[0] if relaxing else None,
         method="hill",
         hill_orders=dict(zip(names, orders)),
         modes_kept=int(keep.sum()),
         mode_cutoff_hz=float(mode_cutoff_hz),
+        residual_flexibility=residual is not None,
     )
 
 
