@@ -269,8 +269,9 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=3,
         metavar="N",
-        help="start a Newmark run from the harmonic-balance state at N points (the peak, the least stable, the "
-        "ends) and report whether it stays (default 3; 0: none)",
+        help="at N points (the peak, the least stable, the ends) start twin Newmark runs from the harmonic-balance "
+        "state, one with a 1 nm random perturbation, and report the growth rate of their distance beside Hill's "
+        "(default 3; 0: none)",
     )
     fr.add_argument("--out", help="save the curve to FILE.npz")
     fr.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -653,7 +654,7 @@ def _frc_check_points(rows: list, n: int) -> list[int]:
 
 def _frc_command(args) -> int:
     from .frequency import HarmonicBalance
-    from .frequency.check import newmark_from
+    from .frequency.check import perturbed_growth
     from .frequency.continuation import continuation, curve_rows, reference_pp, sweep
 
     p = _params_from(args)
@@ -738,16 +739,22 @@ def _frc_command(args) -> int:
     wall_s = time.perf_counter() - t0
     checks = []
     for i in _frc_check_points(rows, args.check):
-        run = newmark_from(curve.points[i].solution, duration_s=0.5, node=node)
-        stays = bool(run["bounded"] and run["final_deviation_ratio"] < 0.1)
+        run = perturbed_growth(curve.points[i].solution, duration_s=CHECK_DURATION_S)
+        rate = run["growth_rate_1_s"]
+        grows = None if rate is None else rate > 0
+        predicted = points[i]["growth_rate_1_s"]
         checks.append(
             dict(
                 value=points[i][key],
                 stable=points[i]["stable"],
-                newmark_stays=stays,
-                newmark_growth_rate_1_s=run["growth_rate_1_s"],
-                final_deviation_ratio=run["final_deviation_ratio"],
-                agrees=None if points[i]["stable"] is None else stays == points[i]["stable"],
+                predicted_growth_rate_1_s=predicted,
+                newmark_growth_rate_1_s=rate,
+                newmark_freq_hz=run["freq_hz"],
+                fit_from_s=run["fit_from_s"],
+                fit_to_s=run["fit_to_s"],
+                saturated=run["saturated"],
+                perturbation_m=run["perturbation_m"],
+                agrees=None if points[i]["stable"] is None or grows is None else grows != points[i]["stable"],
             )
         )
     last = curve.points[-1].solution if curve.points else None
@@ -814,12 +821,20 @@ def _frc_command(args) -> int:
             + ", ".join(f"{f['value']:.5g}" for f in out["jumps"])
         )
     for c in checks:
+        rate = c["newmark_growth_rate_1_s"]
+        seen = (
+            "no fit (too short a linear range)"
+            if rate is None
+            else f"{'grows' if rate > 0 else 'decays'} at {rate:.3g} 1/s"
+            + (f" ({c['newmark_freq_hz']:.4g} Hz)" if c["newmark_freq_hz"] else "")
+            + f", fitted {c['fit_from_s']:.2f}-{c['fit_to_s']:.2f} s"
+        )
+        predicted = c["predicted_growth_rate_1_s"]
         print(
             f"check at {c['value']:.5g}: harmonic balance "
             + ("stable" if c["stable"] else "unstable")
-            + ", Newmark from its state "
-            + ("stays" if c["newmark_stays"] else "leaves")
-            + f" (deviation {100 * c['final_deviation_ratio']:.2g}% of p-p after 0.5 s)"
+            + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
+            + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
         )
     if curve.stopped:
         print(f"stopped: {curve.stopped}")
@@ -1003,6 +1018,7 @@ def _confirm_cost(args, steps: float, what: str) -> None:
 MAX_END_STIFFNESS = 1e16
 #: a steady window or a run-up window must span at least this many time steps
 MIN_WINDOW_STEPS = 20
+CHECK_DURATION_S = 1.0  # frc --check: the twin runs' length (a rate of 2 1/s changes the distance e^2 in it)
 #: a run-up's envelope has at most this many windows
 MAX_RUNUP_WINDOWS = 1e5
 #: a harmonic-balance point takes about this long with Hill's-method stability (20-75 ms measured: README);

@@ -447,17 +447,23 @@ def _table(grid, cases, rows, meta) -> SweepResult:
     ref_pp = {}
     for i, c in enumerate(cases):
         if c["is_reference"]:
-            ref_pp[tuple(_py(cols[k][i]) for k in others)] = cols["pp_y_m"][i]
-    ratio = np.full(len(cases), math.nan)
-    trans = np.full(len(cases), math.nan)
+            ref_pp[tuple(_py(cols[k][i]) for k in others)] = (cols["pp_x_m"][i], cols["pp_y_m"][i])
+    # also on the shaken axis (x for base motion along x; y, the vertical, for "y" and "xy"), which leads
+    axis = ["x" if c["overrides"].get("base_direction", defaults.base_direction) == "x" else "y" for c in cases]
+    for col in ("amplitude_ratio", "transmissibility"):
+        for suffix in ("", "_y"):
+            cols[col + suffix] = np.full(len(cases), math.nan)
     for i, c in enumerate(cases):
         key = tuple(_py(cols[k][i]) for k in others)
         A = c["overrides"].get("base_amplitude_m", 0.0)
+        j = 0 if axis[i] == "x" else 1
+        pp = cols[f"pp_{axis[i]}_m"][i]
         if not c["is_reference"] and key in ref_pp:
-            ratio[i] = amplitude_ratio(cols["pp_y_m"][i], ref_pp[key])
-        trans[i] = transmissibility(cols["pp_y_m"][i], A)
-    cols["amplitude_ratio_y"] = ratio
-    cols["transmissibility_y"] = trans
+            cols["amplitude_ratio"][i] = amplitude_ratio(pp, ref_pp[key][j])
+            cols["amplitude_ratio_y"][i] = amplitude_ratio(cols["pp_y_m"][i], ref_pp[key][1])
+        cols["transmissibility"][i] = transmissibility(pp, A)
+        cols["transmissibility_y"][i] = transmissibility(cols["pp_y_m"][i], A)
+    cols["shaken_axis"] = np.array(axis)
     return SweepResult(names, cols, meta)
 
 
@@ -469,7 +475,15 @@ def summary_text(res: SweepResult, limit: int = 12) -> str:
         f"{int((st == 'ok').sum())} ok, {int((st == 'diverged').sum())} diverged, "
         f"{int((st == 'failed').sum())} failed"
     ]
-    head = res.param_names + ["status", "pp_y_m", "amplitude_ratio_y", "transmissibility_y", "settled"]
+    head = res.param_names + [
+        "status",
+        "shaken_axis",
+        "pp_x_m",
+        "pp_y_m",
+        "transmissibility",
+        "amplitude_ratio",
+        "settled",
+    ]
     lines.append("  ".join(f"{h:>16}" for h in head))
     shown = 0
     for row in res.rows():

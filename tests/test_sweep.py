@@ -85,3 +85,18 @@ def test_csv_round_trips_messages_with_quotes_and_commas(tmp_path):
         rows = list(csv.DictReader(fh))
     assert rows[1]["error"] == 'ValueError: "x", then y,\nline two'
     assert float(rows[0]["pp_y_m"]) == 1e-6 and rows[1]["status"] == "failed"
+
+
+def test_ratio_and_transmissibility_are_on_the_shaken_axis():
+    """Base motion along x (passive ring, 100 Hz, 0.2 mm): the leading transmissibility and amplitude ratio are
+    the x motion's (the shaken axis), which is far larger than the y response the table's *_y columns keep; the
+    paper's ratio divides by the fixed-foundation case's own x p-p."""
+    grid = {"base_amplitude_m": [2e-4]}
+    res = run_sweep(grid, fixed=dict(FIXED, base_direction="x", base_frequency_hz=100.0), duration_s=0.3, workers=1)
+    cols = res.columns
+    i = int(np.flatnonzero(~cols["is_reference"])[0])
+    r = int(np.flatnonzero(cols["is_reference"])[0])
+    assert cols["shaken_axis"][i] == "x" and cols["pp_x_m"][i] > 3 * cols["pp_y_m"][i]
+    assert cols["transmissibility"][i] > 3 * cols["transmissibility_y"][i]
+    assert cols["transmissibility"][i] == pytest.approx(cols["pp_x_m"][i] / 4e-4)
+    assert cols["amplitude_ratio"][i] == pytest.approx(cols["pp_x_m"][i] / cols["pp_x_m"][r])
