@@ -88,3 +88,18 @@ def test_bifurcation_bad_input_exits_2(argv, capsys):
     from rotor_core.cli import main
 
     assert main(argv) == 2 and capsys.readouterr().err.startswith("error: ")
+
+
+def test_a_near_commensurate_quasi_periodic_section_is_not_called_periodic():
+    """A section sampled once per base period of motion modulated at f_vc = 224 Hz: at f_base = 100 Hz the ratio is
+    56/25 and the section repeats every 25 samples (period 25); at 100.002 Hz it drifts by about 0.7 % of its own
+    spread every 25 samples, but only by 4e-5 of the orbit's size, which a tolerance against the orbit took for a
+    repeat. The tolerance is the section's spread."""
+    k = np.arange(400)
+    for f_base, periodic in ((100.0, True), (100.002, False)):
+        phase = 2 * np.pi * 224.0 * k / f_base
+        px, py = 1e-4 * (1 + 0.01 * np.cos(phase)), 1e-6 * np.sin(phase)
+        out = classify(px, py, scale=2e-4)  # the orbit: 0.2 mm p-p
+        assert (out["kind"] == "periodic") == periodic, (f_base, out)
+        if periodic:
+            assert out["period"] == 25

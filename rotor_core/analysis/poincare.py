@@ -5,8 +5,11 @@ that period, p points if its period is p forcing periods, a closed curve if it i
 frequency f_vc incommensurate with f_base) and a cloud if it is chaotic. :func:`classify` states its test:
 
 1. **periodic, period p**: the smallest p <= ``max_period`` (64) with every sample of the later half of the
-   record within ``tol`` (1e-4 of the orbit's peak-to-peak) of the one p samples before. A settled numerical
-   solution repeats to round-off (1e-12 measured), a start-up transient still decaying does not;
+   record within ``tol`` (1e-4) of the section's own spread of the one p samples before, or within ``floor``
+   (1e-7) of the orbit's peak-to-peak (a period-1 section's spread is round-off). A settled numerical solution
+   repeats to round-off (1e-12 measured), a start-up transient still decaying does not, and neither does a
+   quasi-periodic section near a commensurate ratio (f_base = 100.002 Hz drifts by about 1 % of its spread every
+   25 samples, which a tolerance against the orbit's size called "period 25");
 2. otherwise the **0-1 test for chaos** (Gottwald and Melbourne, 2004; the correlation form, 2009) on the x
    samples: K near 0 for regular (quasi-periodic) motion, near 1 for chaotic motion; K above ``k_chaos`` is
    called chaotic.
@@ -65,29 +68,35 @@ def classify(
     scale: float | None = None,
     tol: float = 1e-4,
     max_period: int = 64,
+    floor: float = 1e-7,
     k_chaos: float = 0.5,
     min_samples_01: int = MIN_SAMPLES_01,
 ) -> dict:
     """{kind: 'periodic' | 'quasi-periodic' | 'chaotic' | 'too short', period, k_01, n_samples, test}.
 
-    ``scale``: the size the tolerance is relative to, the orbit's peak-to-peak (default: the section's own
-    size, which is ~0 for a period-1 response)."""
+    ``scale``: the orbit's peak-to-peak, for the round-off ``floor`` (default: the section's own size).
+    ``tolerance_m`` (periodic): the distance the repeat was held to."""
     px, py = np.asarray(px, float), np.asarray(py, float)
     n = len(px)
     out = dict(kind="too short", period=None, k_01=None, n_samples=n)
     out["test"] = (
-        f"periodic: smallest p <= {max_period} with every Poincare sample within {tol:g} of the orbit's size "
-        f"of the one p before; else, on at least {min_samples_01} samples, the 0-1 test (K > {k_chaos:g}: chaotic, "
-        f"else quasi-periodic, which includes periodic motion of more than {max_period} base periods)"
+        f"periodic: smallest p <= {max_period} with every Poincare sample of the later half within {tol:g} of "
+        f"the section's spread (or {floor:g} of the orbit's size) of the one p before; else, on at least "
+        f"{min_samples_01} samples, the 0-1 test (K > {k_chaos:g}: chaotic, else quasi-periodic, which includes "
+        f"periodic motion of more than {max_period} base periods)"
     )
     if n < 8:
         return out
-    scale = max(np.ptp(px), np.ptp(py)) if scale is None else scale
-    scale = max(scale, 1e-300)
     hx, hy = px[n // 2 :], py[n // 2 :]  # the later half: the furthest from the start-up
+    spread = max(np.ptp(hx), np.ptp(hy))  # the section's own size: a quasi-periodic curve's, or p points'
+    scale = spread if scale is None else scale
+    # within tol of the section's spread (a near-commensurate quasi-periodic section drifts by a small fraction
+    # of the orbit every p samples, but not of its own spread: 100.002 Hz was "period 25" against the orbit),
+    # or within the round-off floor of the orbit (a period-1 section's spread is itself round-off)
+    limit = max(tol * spread, floor * scale, 1e-300)
     for p in range(1, min(max_period, len(hx) // 2) + 1):
-        if np.max(np.hypot(hx[p:] - hx[:-p], hy[p:] - hy[:-p])) <= tol * scale:
-            return dict(out, kind="periodic", period=p)
+        if np.max(np.hypot(hx[p:] - hx[:-p], hy[p:] - hy[:-p])) <= limit:
+            return dict(out, kind="periodic", period=p, tolerance_m=float(limit))
     if n < min_samples_01:
         return dict(out, needed=min_samples_01)
     k = zero_one_test(px)
