@@ -655,7 +655,7 @@ def _frc_check_points(rows: list, n: int) -> list[int]:
 def _frc_command(args) -> int:
     from .frequency import HarmonicBalance
     from .frequency.check import perturbed_growth
-    from .frequency.continuation import continuation, curve_rows, reference_pp, sweep
+    from .frequency.continuation import JUMP_REFINE_STEPS, continuation, curve_rows, reference_pp, sweep
 
     p = _params_from(args)
     node = _parse_node(args.node, p)
@@ -763,6 +763,7 @@ def _frc_command(args) -> int:
         points=points,
         folds=[f for f in curve.folds if not f.get("jump")],
         jumps=[f for f in curve.folds if f.get("jump")],
+        coarse=list(curve.coarse),
         stopped=curve.stopped,
         harmonics=dict(
             orders=hb.orders,
@@ -816,9 +817,16 @@ def _frc_command(args) -> int:
         print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
     if out["jumps"]:
         print(
-            "jumps (the solution moved by more than half its size from the secant prediction: a fold, or too "
-            "coarse a grid; --arclength follows the branch) near "
+            "jumps (the solution moved by more than half its size from the secant prediction, and still did with "
+            f"{JUMP_REFINE_STEPS} steps between: a fold or another branch; --arclength follows it) near "
             + ", ".join(f"{f['value']:.5g}" for f in out["jumps"])
+        )
+    if out["coarse"]:
+        print(
+            "grid too coarse near "
+            + ", ".join(f"{f['value']:.5g}" for f in out["coarse"])
+            + f" (the secant prediction missed by more than half the solution's size; {JUMP_REFINE_STEPS} "
+            "steps between follow the branch without a jump)"
         )
     for c in checks:
         rate = c["newmark_growth_rate_1_s"]

@@ -48,7 +48,10 @@ for py in "${pythons[@]}"; do
     browser_skip=()
   else
     "$venv/bin/python" -m pytest -q
-    browser_skip=(-k "not as_written_on_a_fresh_copy")  # the README's python3 command: tested once, above
+    # the README's python3 command is tested once, on the lock's Python; the two server-capacity tests (fifty
+    # sessions' memory, eight concurrent sessions: 6-20 min of the suite's 25-40 on two cores) run there too, so
+    # both Pythons fit CI's 90 minutes (79 min with them)
+    browser_skip=(-k "not as_written_on_a_fresh_copy and not fifty_sessions and not eight_concurrent")
   fi
-  "$venv/bin/python" -m pytest -q -m browser tests/browser "${browser_skip[@]}"
+  "$venv/bin/python" -m pytest -q --durations=10 -m browser tests/browser "${browser_skip[@]}"
 done

@@ -314,3 +314,13 @@ def test_pp_is_the_maximum_over_the_torus_not_over_a_grid():
     pp = np.array(sol.pp())
     assert np.all(pp >= grid_pp * (1 - 1e-12)) and np.all(pp <= grid_pp * 1.001)
     assert coarse_pp[0] < grid_pp[0] * 0.999  # the grid alone would have been low
+
+
+def test_a_coarse_grid_without_folds_reports_no_jump():
+    """The passive ring, 0.2 mm, f_base 40-90 Hz on a 10 Hz grid: the secant prediction misses by more than half
+    the solution's size at some steps, but refining each with smaller steps follows the branch without a jump:
+    the curve says the grid is coarse there and reports no jump (it reported four before the refinement)."""
+    p = RotorParams.preset("passive", base_amplitude_m=2e-4, base_frequency_hz=40.0)
+    curve = sweep(HarmonicBalance(p), "f_base", np.linspace(40.0, 90.0, 6))
+    assert all(pt.solution.converged for pt in curve.points)
+    assert not [f for f in curve.folds if f.get("jump")] and curve.coarse

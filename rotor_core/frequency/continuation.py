@@ -37,7 +37,8 @@ class CurvePoint:
 class Curve:
     parameter: str
     points: list = field(default_factory=list)
-    folds: list = field(default_factory=list)  # [{value, index}]
+    folds: list = field(default_factory=list)  # [{value, index}] (jump=True: a sweep's jump, confirmed)
+    coarse: list = field(default_factory=list)  # [{value, index}]: a sweep's jump that refining took away
     stopped: str = ""  # why the continuation ended early (empty: it reached the end)
     wall_s: float = 0.0
     factor: object = None  # the last point's Newton factors (a sweep continuing this curve starts from them)
@@ -226,7 +227,8 @@ def sweep(
 ) -> Curve:
     """Natural-parameter continuation: solve at each value in turn, starting from the previous two solutions'
     secant extrapolation. A fold between two values shows as a jump (the solution moves by more than half its
-    size from the prediction) and is listed in ``folds`` with ``jump=True``: the arclength
+    size from the prediction); it is refined with smaller steps (:func:`_jump_confirmed`) and listed in
+    ``folds`` with ``jump=True`` if still there, else in ``coarse`` (the grid was too coarse there). The arclength
     :func:`continuation` follows the branch through it. ``after``: a curve this one continues (its last two
     solutions start the secant). ``tol``: Newton stops when its step is below tol times the length scale (1e-6:
     on the 200-point 10-300 Hz curve the p-p moves by 2e-7 of itself from 1e-8, with a quarter fewer steps)."""
@@ -248,10 +250,12 @@ def sweep(
         sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor)
         if not sol.converged:  # from the linear guess, or along A from a small one (until ``deadline``)
             sol = solve_from_rest(hb, lin, tol=tol, deadline=deadline)
-        if guess is not None and sol.converged:
-            size = max(float(np.max(np.abs(sol.c))), 1e-300)
-            if np.max(np.abs(sol.c - guess)) > 0.5 * size:
-                curve.folds.append(dict(value=0.5 * (v + prev[-1][0]), index=len(curve.points), jump=True))
+        if guess is not None and sol.converged and _jumped(sol.c, guess):
+            where = dict(value=0.5 * (v + prev[-1][0]), index=len(curve.points))
+            if _jump_confirmed(hb, parameter, prev, v, sol, tol):
+                curve.folds.append(dict(where, jump=True))
+            else:
+                curve.coarse.append(where)
         curve.points.append(CurvePoint(v, sol, 1.0, sol.iterations))
         if sol.converged:
             prev = (prev + [(v, sol.c)])[-2:]
@@ -262,6 +266,34 @@ def sweep(
     curve.wall_s = time.perf_counter() - t0
     curve.factor = prev_factor  # the last point's factors, for a sweep that continues this one (``after``)
     return curve
+
+
+#: a sweep's jump is refined with this many natural steps between its two values before it is reported
+JUMP_REFINE_STEPS = 8
+
+
+def _jumped(c: np.ndarray, guess: np.ndarray) -> bool:
+    """The solution moved by more than half its size from the secant prediction."""
+    return bool(np.max(np.abs(c - guess)) > 0.5 * max(float(np.max(np.abs(c))), 1e-300))
+
+
+def _jump_confirmed(hb: HarmonicBalance, parameter: str, prev: list, v: float, sol, tol: float) -> bool:
+    """Whether a sweep's jump to ``sol`` at ``v`` is real: natural continuation from the last solutions over
+    :data:`JUMP_REFINE_STEPS` smaller steps still jumps (a fold: the branch ends between them), or arrives at
+    another solution than ``sol`` (it changed branch). A steep but single-valued stretch, which a coarse grid's
+    secant overshoots (five "jumps" on a 10 Hz grid of a curve without folds), gives neither."""
+    path = list(prev)
+    c_end = None
+    for w in np.linspace(prev[-1][0], v, JUMP_REFINE_STEPS + 1)[1:]:
+        (v1, c1), (v2, c2) = path[-2] if len(path) > 1 else path[-1], path[-1]
+        guess = c2 + (c2 - c1) * (w - v2) / (v2 - v1) if v2 != v1 else c2
+        sub = hb.solve(_lin(hb, parameter, float(w)), guess=guess, tol=tol)
+        if not sub.converged or _jumped(sub.c, guess):
+            return True
+        path = (path + [(float(w), sub.c)])[-2:]
+        c_end = sub.c
+    scale = max(float(np.max(np.abs(sol.c))), 1e-300)
+    return bool(np.max(np.abs(c_end - sol.c)) > 1e-3 * scale)
 
 
 def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
