@@ -11,6 +11,7 @@ import json
 import math
 import os
 import sys
+import threading
 import time
 from typing import Never
 
@@ -1140,7 +1141,9 @@ def main(argv=None) -> int:
         _quiet_stdout()
         return 141
     except Exception as e:  # an internal error: one line, not a traceback, unless asked for
-        if interrupted(e):  # Ctrl-C inside the compiled kernel comes back as a SystemError around it
+        # Ctrl-C inside the compiled kernel comes back as a SystemError around it; inside other C code it can come
+        # back as any exception without that context (seen once, under load): after Ctrl-C, every one is its end
+        if interrupted(e) or _SIGINT.is_set():
             print("interrupted", file=sys.stderr)
             return 130
         if os.environ.get("ROTOR_CORE_DEBUG"):
@@ -1160,6 +1163,7 @@ def _quiet_stdout() -> None:
 
 #: after Ctrl-C a command has this long to end by itself (keep what finished, say so) before it is ended
 INTERRUPT_GRACE_S = 1.0
+_SIGINT = threading.Event()  # set by the console's Ctrl-C handler (_honour_ctrl_c)
 
 
 def _honour_ctrl_c() -> None:
@@ -1168,9 +1172,6 @@ def _honour_ctrl_c() -> None:
     a harmonic-balance curve that then kept running), and the outputs are written whole or not at all
     (rotor_core.atomic), so ending then leaves no half-written file."""
     import signal
-    import threading
-
-    fired = threading.Event()
 
     def end_later() -> None:
         time.sleep(INTERRUPT_GRACE_S)
@@ -1178,8 +1179,8 @@ def _honour_ctrl_c() -> None:
         os._exit(130)
 
     def handler(signum, frame):
-        if not fired.is_set():
-            fired.set()
+        if not _SIGINT.is_set():
+            _SIGINT.set()
             threading.Thread(target=end_later, daemon=True).start()
         raise KeyboardInterrupt
 
