@@ -1185,6 +1185,15 @@ def _honour_ctrl_c() -> None:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, handler)
+    default_hook = sys.unraisablehook
+
+    def unraisable(u) -> None:
+        # Ctrl-C inside a C callback (numba compiling: llvmlite's object-cache notifier) cannot propagate and
+        # would print a traceback; the command still ends, by the KeyboardInterrupt that follows or the timer
+        if not (isinstance(u.exc_value, KeyboardInterrupt) and _SIGINT.is_set()):
+            default_hook(u)
+
+    sys.unraisablehook = unraisable
 
 
 def console() -> None:
