@@ -2,8 +2,9 @@
 there, and report whether it failed (the edit was caught).
 
 Run: python scripts/mutation_check.py [--only NAME,...] [--pytest-args "-x -q"]
-Prints one line per edit and a last line "N of M caught"; exits 1 if any edit survives. Not part of CI (it
-runs the suite once per edit); its duration is printed at the end.
+Runs the unmutated suite first (exit 2 if it fails: then no edit can be judged), then prints one line per edit,
+naming the first physics test that failed, and a last line "N of M caught"; exits 1 if any edit survives. Not
+part of CI (it runs the suite once per edit); its duration is printed at the end.
 """
 
 from __future__ import annotations
@@ -98,6 +99,11 @@ MUTATIONS = {
 }
 
 
+#: test files that check no physics (the container's pins, the docs' wording): left out of every run, so an edit
+#: is caught only by a physics test failing
+NOT_PHYSICS = ("tests/test_container.py", "tests/test_docs.py")
+
+
 def copy_repo(dest: str) -> None:
     ignore = shutil.ignore_patterns(".git", ".venv*", "__pycache__", ".pytest_cache", "*.egg-info", "out")
     shutil.copytree(ROOT, dest, ignore=ignore, dirs_exist_ok=True)
@@ -120,28 +126,39 @@ def main() -> int:
     args = ap.parse_args()
     names = [n.strip() for n in args.only.split(",")] if args.only else list(MUTATIONS)
     t_all = time.perf_counter()
+    pytest_args = args.pytest_args.split() + [f"--ignore={f}" for f in NOT_PHYSICS]
+    # the unmutated copy first: an edit counts as caught only when this passed (with library versions other than
+    # the lock, every edit was "caught" by tests/test_container.py's version check alone)
+    code, wall, failures = run_suite(None, pytest_args)
+    if code not in (0, 5):
+        print(f"baseline FAILS ({wall:.0f} s), so no edit can be judged: " + "; ".join(failures[:3]))
+        return 2
+    print(f"baseline passes ({wall:.0f} s)", flush=True)
     caught = 0
     for name in names:
-        file, old, new = MUTATIONS[name]
-        with tempfile.TemporaryDirectory(prefix="mutant_") as d:
-            copy_repo(d)
-            apply(d, file, old, new)
-            env = dict(os.environ, PYTHONPATH=d, NUMBA_CACHE_DIR=os.path.join(d, ".numba"))
-            t0 = time.perf_counter()
-            proc = subprocess.run(
-                [sys.executable, "-m", "pytest", *args.pytest_args.split()],
-                cwd=d,
-                env=env,
-                capture_output=True,
-                text=True,
-            )
-            wall = time.perf_counter() - t0
-        failed = proc.returncode not in (0, 5)
+        code, wall, failures = run_suite(MUTATIONS[name], pytest_args)
+        failed = code not in (0, 5) and bool(failures)
         caught += failed
-        first = next((ln for ln in proc.stdout.splitlines() if ln.startswith("FAILED")), "")
+        first = failures[0] if failures else ("" if code in (0, 5) else f"pytest exit {code}, no test named")
         print(f"{'caught ' if failed else 'SURVIVED'} {name:28s} {wall:5.0f} s  {first[:110]}", flush=True)
     print(f"{caught} of {len(names)} caught ({time.perf_counter() - t_all:.0f} s)")
     return 0 if caught == len(names) else 1
+
+
+def run_suite(mutation: tuple | None, pytest_args: list) -> tuple[int, float, list]:
+    """pytest on a copy of the repository with ``mutation`` (file, old, new) applied (None: as it is): its exit
+    code, wall time [s] and the FAILED lines (each names a test)."""
+    with tempfile.TemporaryDirectory(prefix="mutant_") as d:
+        copy_repo(d)
+        if mutation:
+            apply(d, *mutation)
+        env = dict(os.environ, PYTHONPATH=d, NUMBA_CACHE_DIR=os.path.join(d, ".numba"))
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", *pytest_args], cwd=d, env=env, capture_output=True, text=True
+        )
+        wall = time.perf_counter() - t0
+    return proc.returncode, wall, [ln for ln in proc.stdout.splitlines() if ln.startswith("FAILED")]
 
 
 if __name__ == "__main__":
