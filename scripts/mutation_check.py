@@ -31,7 +31,7 @@ MUTATIONS = {
         "default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}",
         "default = {n: 0 for n, h in zip(names, hb.lattice.orders)}",
     ),
-    "Hill keeps every copy's exponent, not one per mode": (
+    "Hill keeps every copy's exponent": (
         "rotor_core/frequency/stability.py",
         "if len(idx) == r:",
         "if len(idx) == len(mu):",
