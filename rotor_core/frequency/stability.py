@@ -152,9 +152,9 @@ def hill_stability(
     if not keep.any():
         keep[np.argmin(np.abs(lam))] = True
     Vk = V[:, keep]
-    left = np.linalg.solve(V, B @ hb.S.T)[keep]  # (r, n_u): a link force into the kept modal coordinates
+    full_left = np.linalg.solve(V, B @ hb.S.T)  # (2n, n_u): a link force into every modal coordinate
+    left = full_left[keep]  # (r, n_u): into the kept ones
     right = hb.S @ out @ Vk  # (n_u, r)
-    full_left = np.linalg.solve(V, B @ hb.S.T)
     drop = ~keep
     residual = None
     if residual_flexibility and drop.any():
