@@ -8,8 +8,9 @@ The integrator knows no rotordynamics. It solves
 
 with M, C, G, K banded (half-bandwidth ``bw``), a speed profile Omega(t) (constant or ramped) with shaft angle
 th, harmonic and rotating loads, and a local nonlinear force ``g`` on the few coordinates ``r = S x``. ``g`` is
-a :class:`~rotor_core.elements.protocol.CompiledLaw` passed in as compiled functions: numba compiles (and
-caches) one kernel per law, so a new law needs no edit here and costs no speed.
+a :class:`~rotor_core.elements.protocol.CompiledLaw` per group of links, bound as data
+(:mod:`rotor_core.elements.compiled`): numba compiles, and caches across processes, one kernel per combination of
+laws, so a new law needs no edit here and costs no speed.
 
 Each step is implicit (Newmark, average acceleration by default). Because the nonlinearity lives in
 ``m = len(r)`` coordinates only, the step is solved exactly around one factorisation of the effective stiffness
@@ -33,11 +34,6 @@ every machine, whatever BLAS threading is set.
 
 from __future__ import annotations
 
-import hashlib
-import importlib.util
-import os
-import re
-import sys
 from enum import IntEnum
 from typing import NamedTuple
 
@@ -159,80 +155,20 @@ def sparse_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 # ---------------------------------------------------------------------- one kernel per combination of laws
 _KERNELS: dict = {}
-_BINDING = re.compile(r"# --- link law binding.*?# --- end of link law binding ---", re.S)
-
-
-def _import_line(fn: object, alias: str) -> str:
-    py = getattr(fn, "py_func", fn)
-    return f"from {py.__module__} import {py.__name__} as {alias}"
-
-
-def _stacking_source(groups: list) -> str:
-    """Source of link_prepare / link_force calling each group's law on its rows and coordinates."""
-    lines = [_import_line(g.prepare, f"_prepare_{k}") + "  # noqa" for k, g in enumerate(groups)]
-    lines += [_import_line(g.force, f"_force_{k}") + "  # noqa" for k, g in enumerate(groups)]
-    prep, force = [], []
-    row = coord = 0
-    for k, g in enumerate(groups):
-        r0, r1, c0, c1 = row, row + g.instances, coord, coord + g.instances * g.coords
-        p_cols, w_cols = g.params.shape[1], max(g.work_size, 1)
-        prep.append(f"    _prepare_{k}(t, shaft_angle, params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}])")
-        force.append(
-            f"    _force_{k}(r[{c0}:{c1}], params[{r0}:{r1}, :{p_cols}], work[{r0}:{r1}, :{w_cols}], "
-            f"g[{c0}:{c1}], dg[{c0}:{c1}, {c0}:{c1}])"
-        )
-        row, coord = r1, c1
-    return "\n".join(
-        lines
-        + [
-            "",
-            "",
-            "@njit(cache=True)",
-            "def link_prepare(t, shaft_angle, params, work):",
-            *(prep or ["    pass"]),
-            "",
-            "",
-            "@njit(cache=True)",
-            "def link_force(r, params, work, g, dg):",
-            *(force or ["    pass"]),
-        ]
-    )
-
-
-def _kernel_dir() -> str:
-    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "rotor_core_kernels")
 
 
 def kernel_for(groups: list) -> object:
     """The compiled ``run_chunk`` for link laws ``groups`` (:class:`~rotor_core.elements.protocol.CompiledLaw`
-    per group of stacked links, in coordinate order)."""
-    from . import kernel as default
-    from .elements.ball_bearing import _force, _prepare
+    per group of stacked links, in coordinate order): the kernel of their binding
+    (:func:`rotor_core.elements.compiled.bind`), made once per binding in this process and cached by numba
+    across processes."""
+    from .elements.compiled import bind
+    from .kernel import run_chunk_for
 
-    key = tuple((g.prepare, g.force, g.instances, g.params.shape[1], g.work_size, g.coords) for g in groups)
-    if len(groups) == 1 and groups[0].prepare is _prepare and groups[0].force is _force:
-        return default.run_chunk
-    if key in _KERNELS:
-        return _KERNELS[key]
-    text = open(default.__file__).read()
-    text = _BINDING.sub(lambda _: _stacking_source(groups), text)
-    digest = hashlib.sha1(text.encode()).hexdigest()[:16]
-    folder = _kernel_dir()
-    os.makedirs(folder, exist_ok=True)
-    path = os.path.join(folder, f"kernel_{digest}.py")
-    if not os.path.exists(path):
-        tmp = f"{path}.{os.getpid()}.tmp"
-        with open(tmp, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)  # atomic: parallel workers never import a half-written file
-    name = f"rotor_core_kernel_{digest}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # numba's cache finds the module again by name when it reloads the kernel
-    spec.loader.exec_module(module)
-    _KERNELS[key] = module.run_chunk
-    return module.run_chunk
+    binding = bind(groups)
+    if binding.key not in _KERNELS:
+        _KERNELS[binding.key] = run_chunk_for(binding.prepare, binding.force, binding.salt)
+    return _KERNELS[binding.key]
 
 
 def run_chunk(
@@ -247,7 +183,5 @@ def run_chunk(
     ctl: Controls,
     rec: Recorder,
 ) -> tuple[int, int, int, int]:
-    """The default kernel (every link a ball bearing); see :func:`kernel_for` for others."""
-    from .kernel import run_chunk as default
-
-    return default(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec)
+    """The kernel of a model with no nonlinear links (a linear one); :func:`kernel_for` gives any other."""
+    return kernel_for([])(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec)

@@ -1,10 +1,9 @@
 """The compiled time-step kernel (see :mod:`rotor_core.integrate` for the method and its arguments).
 
-The link law is bound by the import line below, nothing else: this file as it stands serves the models whose
-links are all ball bearings (every preset). For any other combination of laws
-:func:`rotor_core.integrate.kernel_for` writes a copy of this file with that line replaced by the laws'
-own imports and a generated stacking of them, and imports it; numba caches that copy like this file, so a new
-law costs neither speed nor a recompile in the next process.
+:func:`run_chunk_for` makes the kernel for one binding of link laws (:func:`rotor_core.elements.compiled.bind`):
+a closure whose cells hold the bound ``prepare`` / ``force`` and the laws' source digest, compiled with
+``cache=True``, so each combination of laws compiles once and later processes load it from numba's cache.
+No source is generated; :func:`rotor_core.integrate.kernel_for` memoises one kernel per binding.
 """
 
 import numpy as np
@@ -12,12 +11,6 @@ from numba import njit
 
 from rotor_core.excitation import speed_state, unbalance_force
 from rotor_core.integrate import Status
-
-# isort: off
-# --- link law binding (replaced in generated copies) ---
-from rotor_core.elements.ball_bearing import _force as link_force, _prepare as link_prepare
-# --- end of link law binding ---
-# isort: on
 
 _FAST = {"reassoc", "contract"}
 
@@ -138,179 +131,188 @@ def _dense_matvec(Kinv, b, out) -> None:
         out[i] = s
 
 
-@njit(cache=True, fastmath=_FAST)
-def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
-    """Advance ``state`` in place by up to n_steps steps from step index step0 (t = step index * h).
+def run_chunk_for(link_prepare, link_force, salt: int):
+    """The kernel ``run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec)`` calling the bound
+    laws ``link_prepare`` (once per step) and ``link_force`` (once per Newton iteration); ``salt`` is the laws'
+    source digest, carried only to key the cache."""
 
-    ``state.link_history`` (3 x m) holds r at the last three steps (Newton's extrapolated start); it is read and
-    updated, so a run split into chunks is bit-for-bit the same as one run. Records x[rec.idx] every
-    rec.every-th step (global step index). A step ends the run when a link coordinate exceeds
-    ``ctl.link_limit`` (:attr:`Status.DIVERGED`), when any |x| (m or rad) exceeds ``ctl.limit`` or is not finite
-    (:attr:`Status.NUMERIC_GUARD`), or when Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
-    iterations (:attr:`Status.NEWTON_FAILED`).
-    Returns (status, steps_done, n_recorded, total_newton_iterations).
-    """
-    x, v, a = state.x, state.v, state.a
-    n = x.shape[0]
-    m = links.ptr.shape[0] - 1
-    beta, gamma = ctl.beta, ctl.gamma
-    a0 = 1.0 / (beta * h * h)
-    a1 = gamma / (beta * h)
-    a2 = 1.0 / (beta * h)
-    a3 = 1.0 / (2.0 * beta) - 1.0
-    a4 = gamma / beta - 1.0
-    a5 = h * (gamma / (2.0 * beta) - 1.0)
-    omega0, alpha, omega_max = speed.omega0, speed.alpha, speed.omega_max
-    ramp = alpha > 0.0
-    bw = lin.bw
-    nb = 2 * bw + 1
-    Mb = lin.mass
-    Ceff = np.empty_like(lin.damping)
-    Kinv = np.empty((n, n))
-    Z = np.empty((n, m))
-    A = np.empty((m, m))
-    om, _, _ = speed_state((step0 + 1) * h, omega0, alpha, omega_max)
-    _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
-    om_factored = om
+    @njit(cache=True, fastmath=_FAST)
+    def run_chunk(n_steps, step0, h, state, lin, loads, speed, links, ctl, rec):
+        """Advance ``state`` in place by up to n_steps steps from step index step0 (t = step index * h).
 
-    # tmp1, tmp2 carry bw zeros on each side so every diagonal is one fixed-length sweep
-    tmp1 = np.zeros(n + 2 * bw)
-    tmp2 = np.zeros(n + 2 * bw)
-    rhs = np.empty(n)
-    xl = np.empty(n)
-    r = np.empty(m)
-    r_old = np.empty(m)
-    r_old2 = np.empty(m)
-    r_lin = np.empty(m)
-    g = np.empty(m)
-    dg = np.zeros((m, m))
-    res = np.empty(m)
-    J = np.empty((m, m))
-    hist = state.link_history
-    for i in range(m):
-        r[i] = hist[0, i]
-        r_old[i] = hist[1, i]
-        r_old2[i] = hist[2, i]
-    f0 = loads.constant
-    until_rec = rec.every - (step0 % rec.every)  # steps to the next recorded one (global index % every == 0)
-    n_rec = 0
-    total_it = 0
-    for k in range(n_steps):
-        step = step0 + k + 1
-        t = step * h
-        om, al, ang = speed_state(t, omega0, alpha, omega_max)
-        if ramp and abs(om - om_factored) > ctl.refactor_tol * max(omega_max, 1.0):
-            _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
-            om_factored = om
-        # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal.
-        # (Made here from the state, not fused into the previous step's update: with FMA contraction the two
-        # places could round differently, and a run split into chunks must equal one run bit for bit.)
-        for i in range(n):
-            tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
-            tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
-            rhs[i] = f0[i]
-        kk = 0
-        while kk + 3 <= nb:  # three diagonals per sweep: a third of the passes over rhs
-            for i in range(n):
-                rhs[i] += (
-                    Mb[kk, i] * tmp1[i + kk]
-                    + Ceff[kk, i] * tmp2[i + kk]
-                    + Mb[kk + 1, i] * tmp1[i + kk + 1]
-                    + Ceff[kk + 1, i] * tmp2[i + kk + 1]
-                    + Mb[kk + 2, i] * tmp1[i + kk + 2]
-                    + Ceff[kk + 2, i] * tmp2[i + kk + 2]
-                )
-            kk += 3
-        while kk < nb:
-            for i in range(n):
-                rhs[i] += Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
-            kk += 1
-        for q in range(loads.harm_dof.shape[0]):
-            w = loads.harm_w[q]
-            rhs[loads.harm_dof[q]] += loads.harm_sin[q] * np.sin(w * t) + loads.harm_cos[q] * np.cos(w * t)
-        if loads.rot_u != 0.0:
-            fx, fy = unbalance_force(loads.rot_u, om, al, ang)
-            rhs[loads.rot_dof[0]] += fx
-            rhs[loads.rot_dof[1]] += fy
-        _dense_matvec(Kinv, rhs, xl)  # x_lin = K_hat^-1 rhs
+        ``state.link_history`` (3 x m) holds r at the last three steps (Newton's extrapolated start); it is read and
+        updated, so a run split into chunks is bit-for-bit the same as one run. Records x[rec.idx] every
+        rec.every-th step (global step index). A step ends the run when a link coordinate exceeds
+        ``ctl.link_limit`` (:attr:`Status.DIVERGED`), when any |x| (m or rad) exceeds ``ctl.limit`` or is not finite
+        (:attr:`Status.NUMERIC_GUARD`), or when Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
+        iterations (:attr:`Status.NEWTON_FAILED`).
+        Returns (status, steps_done, n_recorded, total_newton_iterations).
+        """
+        if salt < 0:  # never: the salt is in the closure so that it keys the cache
+            return Status.OK, 0, 0, 0
+        x, v, a = state.x, state.v, state.a
+        n = x.shape[0]
+        m = links.ptr.shape[0] - 1
+        beta, gamma = ctl.beta, ctl.gamma
+        a0 = 1.0 / (beta * h * h)
+        a1 = gamma / (beta * h)
+        a2 = 1.0 / (beta * h)
+        a3 = 1.0 / (2.0 * beta) - 1.0
+        a4 = gamma / beta - 1.0
+        a5 = h * (gamma / (2.0 * beta) - 1.0)
+        omega0, alpha, omega_max = speed.omega0, speed.alpha, speed.omega_max
+        ramp = alpha > 0.0
+        bw = lin.bw
+        nb = 2 * bw + 1
+        Mb = lin.mass
+        Ceff = np.empty_like(lin.damping)
+        Kinv = np.empty((n, n))
+        Z = np.empty((n, m))
+        A = np.empty((m, m))
+        om, _, _ = speed_state((step0 + 1) * h, omega0, alpha, omega_max)
+        _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+        om_factored = om
+
+        # tmp1, tmp2 carry bw zeros on each side so every diagonal is one fixed-length sweep
+        tmp1 = np.zeros(n + 2 * bw)
+        tmp2 = np.zeros(n + 2 * bw)
+        rhs = np.empty(n)
+        xl = np.empty(n)
+        r = np.empty(m)
+        r_old = np.empty(m)
+        r_old2 = np.empty(m)
+        r_lin = np.empty(m)
+        g = np.empty(m)
+        dg = np.zeros((m, m))
+        res = np.empty(m)
+        J = np.empty((m, m))
+        hist = state.link_history
         for i in range(m):
-            s = 0.0
-            for q in range(links.ptr[i], links.ptr[i + 1]):
-                s += links.val[q] * xl[links.col[q]]
-            r_lin[i] = s
-        # Newton on r = r_lin + A g(r), from a quadratic extrapolation of the last three steps.
-        if m > 0:  # no links (a linear model): the law's arrays are placeholders, never indexed
-            link_prepare(t, ang, links.params, links.work)
-        for i in range(m):  # quadratic extrapolation of the last three steps
-            guess = 3.0 * r[i] - 3.0 * r_old[i] + r_old2[i]
-            r_old2[i] = r_old[i]
-            r_old[i] = r[i]
-            r[i] = guess
-        it = 0
-        converged = m == 0
-        while not converged and it < ctl.newton_max:
-            it += 1
-            link_force(r, links.params, links.work, g, dg)
+            r[i] = hist[0, i]
+            r_old[i] = hist[1, i]
+            r_old2[i] = hist[2, i]
+        f0 = loads.constant
+        until_rec = rec.every - (step0 % rec.every)  # steps to the next recorded one (global index % every == 0)
+        n_rec = 0
+        total_it = 0
+        for k in range(n_steps):
+            step = step0 + k + 1
+            t = step * h
+            om, al, ang = speed_state(t, omega0, alpha, omega_max)
+            if ramp and abs(om - om_factored) > ctl.refactor_tol * max(omega_max, 1.0):
+                _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+                om_factored = om
+            # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal.
+            # (Made here from the state, not fused into the previous step's update: with FMA contraction the two
+            # places could round differently, and a run split into chunks must equal one run bit for bit.)
+            for i in range(n):
+                tmp1[bw + i] = a0 * x[i] + a2 * v[i] + a3 * a[i]
+                tmp2[bw + i] = a1 * x[i] + a4 * v[i] + a5 * a[i]
+                rhs[i] = f0[i]
+            kk = 0
+            while kk + 3 <= nb:  # three diagonals per sweep: a third of the passes over rhs
+                for i in range(n):
+                    rhs[i] += (
+                        Mb[kk, i] * tmp1[i + kk]
+                        + Ceff[kk, i] * tmp2[i + kk]
+                        + Mb[kk + 1, i] * tmp1[i + kk + 1]
+                        + Ceff[kk + 1, i] * tmp2[i + kk + 1]
+                        + Mb[kk + 2, i] * tmp1[i + kk + 2]
+                        + Ceff[kk + 2, i] * tmp2[i + kk + 2]
+                    )
+                kk += 3
+            while kk < nb:
+                for i in range(n):
+                    rhs[i] += Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
+                kk += 1
+            for q in range(loads.harm_dof.shape[0]):
+                w = loads.harm_w[q]
+                rhs[loads.harm_dof[q]] += loads.harm_sin[q] * np.sin(w * t) + loads.harm_cos[q] * np.cos(w * t)
+            if loads.rot_u != 0.0:
+                fx, fy = unbalance_force(loads.rot_u, om, al, ang)
+                rhs[loads.rot_dof[0]] += fx
+                rhs[loads.rot_dof[1]] += fy
+            _dense_matvec(Kinv, rhs, xl)  # x_lin = K_hat^-1 rhs
             for i in range(m):
-                s = r[i] - r_lin[i]
-                for j in range(m):
-                    s -= A[i, j] * g[j]
-                res[i] = -s
-                for j in range(m):
-                    sj = 0.0
-                    for q in range(m):
-                        sj -= A[i, q] * dg[q, j]
-                    J[i, j] = sj + (1.0 if i == j else 0.0)
-            _solve_small(J, res)
-            dmax = 0.0
-            for i in range(m):
-                r[i] += res[i]
-                if abs(res[i]) > dmax:
-                    dmax = abs(res[i])
-            if dmax < ctl.newton_tol:
-                converged = True
-                # g at the final r to first order (the step is below tolerance): saves a force evaluation
+                s = 0.0
+                for q in range(links.ptr[i], links.ptr[i + 1]):
+                    s += links.val[q] * xl[links.col[q]]
+                r_lin[i] = s
+            # Newton on r = r_lin + A g(r), from a quadratic extrapolation of the last three steps.
+            if m > 0:  # no links (a linear model): the law's arrays are placeholders, never indexed
+                link_prepare(t, ang, links.params, links.work)
+            for i in range(m):  # quadratic extrapolation of the last three steps
+                guess = 3.0 * r[i] - 3.0 * r_old[i] + r_old2[i]
+                r_old2[i] = r_old[i]
+                r_old[i] = r[i]
+                r[i] = guess
+            it = 0
+            converged = m == 0
+            while not converged and it < ctl.newton_max:
+                it += 1
+                link_force(r, links.params, links.work, g, dg)
                 for i in range(m):
-                    s = g[i]
+                    s = r[i] - r_lin[i]
                     for j in range(m):
-                        s += dg[i, j] * res[j]
-                    g[i] = s
-        total_it += it
-        if not converged:
-            _store(hist, r, r_old, r_old2)
-            return Status.NEWTON_FAILED, k, n_rec, total_it
-        # New state: x = x_lin + Z g; Newmark updates of a and v.
-        bad = False
-        escaped = False
-        for i in range(m):
-            if not (abs(r[i]) < ctl.link_limit):
-                escaped = True
-        for i in range(n):
-            xn = xl[i]
-            for j in range(m):
-                xn += Z[i, j] * g[j]
-            an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
-            v[i] = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
-            a[i] = an
-            x[i] = xn
-            if not (abs(xn) < ctl.limit):  # also catches NaN
-                bad = True
-        until_rec -= 1
-        if until_rec == 0:
-            until_rec = rec.every
-        if until_rec == rec.every and n_rec < rec.out.shape[0]:
-            for q in range(rec.idx.shape[0]):
-                rec.out[n_rec, q] = x[rec.idx[q]]
-            rec.t[n_rec] = t
-            n_rec += 1
-        if bad:
-            _store(hist, r, r_old, r_old2)
-            return Status.NUMERIC_GUARD, k + 1, n_rec, total_it
-        if escaped:
-            _store(hist, r, r_old, r_old2)
-            return Status.DIVERGED, k + 1, n_rec, total_it
-    _store(hist, r, r_old, r_old2)
-    return Status.OK, n_steps, n_rec, total_it
+                        s -= A[i, j] * g[j]
+                    res[i] = -s
+                    for j in range(m):
+                        sj = 0.0
+                        for q in range(m):
+                            sj -= A[i, q] * dg[q, j]
+                        J[i, j] = sj + (1.0 if i == j else 0.0)
+                _solve_small(J, res)
+                dmax = 0.0
+                for i in range(m):
+                    r[i] += res[i]
+                    if abs(res[i]) > dmax:
+                        dmax = abs(res[i])
+                if dmax < ctl.newton_tol:
+                    converged = True
+                    # g at the final r to first order (the step is below tolerance): saves a force evaluation
+                    for i in range(m):
+                        s = g[i]
+                        for j in range(m):
+                            s += dg[i, j] * res[j]
+                        g[i] = s
+            total_it += it
+            if not converged:
+                _store(hist, r, r_old, r_old2)
+                return Status.NEWTON_FAILED, k, n_rec, total_it
+            # New state: x = x_lin + Z g; Newmark updates of a and v.
+            bad = False
+            escaped = False
+            for i in range(m):
+                if not (abs(r[i]) < ctl.link_limit):
+                    escaped = True
+            for i in range(n):
+                xn = xl[i]
+                for j in range(m):
+                    xn += Z[i, j] * g[j]
+                an = a0 * (xn - x[i]) - a2 * v[i] - a3 * a[i]
+                v[i] = v[i] + h * ((1.0 - gamma) * a[i] + gamma * an)
+                a[i] = an
+                x[i] = xn
+                if not (abs(xn) < ctl.limit):  # also catches NaN
+                    bad = True
+            until_rec -= 1
+            if until_rec == 0:
+                until_rec = rec.every
+            if until_rec == rec.every and n_rec < rec.out.shape[0]:
+                for q in range(rec.idx.shape[0]):
+                    rec.out[n_rec, q] = x[rec.idx[q]]
+                rec.t[n_rec] = t
+                n_rec += 1
+            if bad:
+                _store(hist, r, r_old, r_old2)
+                return Status.NUMERIC_GUARD, k + 1, n_rec, total_it
+            if escaped:
+                _store(hist, r, r_old, r_old2)
+                return Status.DIVERGED, k + 1, n_rec, total_it
+        _store(hist, r, r_old, r_old2)
+        return Status.OK, n_steps, n_rec, total_it
+
+    return run_chunk
 
 
 @njit(cache=True)

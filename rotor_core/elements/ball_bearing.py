@@ -23,8 +23,8 @@ if TYPE_CHECKING:
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from .compiled import law_function
 from .protocol import Block, Body, CompiledLaw, two_point
 
 
@@ -142,7 +142,7 @@ def bearings_from_params(p: RotorParams) -> list[BallBearing]:
 # work row: [cos, sin] of that bearing's cage angle, computed once per step. r holds (dx, dy) per bearing.
 
 
-@njit(cache=True)
+@law_function
 def _prepare(t, shaft_angle, params, work) -> None:
     for b in range(params.shape[0]):
         if b > 0 and params[b, 3] == params[b - 1, 3] and params[b, 4] == params[b - 1, 4]:
@@ -154,7 +154,7 @@ def _prepare(t, shaft_angle, params, work) -> None:
         work[b, 1] = np.sin(phase)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@law_function(fastmath={"reassoc", "contract"})
 def _force(r, params, work, g, dg) -> None:
     for b in range(params.shape[0]):
         nb = int(params[b, 0])

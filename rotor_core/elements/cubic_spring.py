@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from .compiled import law_function
 from .protocol import Block, Body, CompiledLaw
 
 
@@ -49,12 +49,12 @@ class CubicSpring:
 # Compiled twin. params row: [k1, k3, coordinates]; no per-step work.
 
 
-@njit(cache=True)
+@law_function
 def _prepare(t, shaft_angle, params, work) -> None:
     pass
 
 
-@njit(cache=True)
+@law_function
 def _force(r, params, work, g, dg) -> None:
     q = 0
     for b in range(params.shape[0]):

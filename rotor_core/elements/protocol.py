@@ -78,7 +78,8 @@ class CompiledLaw(NamedTuple):
     instance i on link coordinates ``[i * coords, (i + 1) * coords)``. ``prepare(t, shaft_angle, params,
     work)`` runs once per step (e.g. each cage position's cos and sin); ``force(r, params, work, g, dg)``
     fills the force ``g`` on the coordinates ``r`` and its Jacobian ``dg = dg/dr`` (dense, zero where the
-    law does not couple), once per Newton iteration. Links of one law are stacked into one call.
+    law does not couple), once per Newton iteration. Links of one law are stacked into one call. Both are plain
+    functions marked :func:`~rotor_core.elements.compiled.law_function` (not ``@njit``: see that module).
     """
 
     prepare: Callable

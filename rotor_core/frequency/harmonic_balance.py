@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack
-from numba import njit
 
 from ..params import RotorParams
 from .lattice import Lattice
@@ -139,7 +138,7 @@ class HarmonicBalance:
         vc = angles[:, self.names.index("f_vc")]
         self.shaft_angles = vc / p.b_n_used  # the cage, which the bearing law reads, is at theta_vc / N_balls
         self.groups = s.links.compiled_groups()
-        self.law_data = [stacked_data([g]) for g in self.groups]
+        self.law_params, self.law_work = stacked_data(self.groups)
         # the DOF matrices are banded in the chain's DOF order
         self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + self.S.T @ self.S)
         # Without its bearings the shaft floats (K is singular at the mean harmonic): a reference stiffness
@@ -299,11 +298,23 @@ class HarmonicBalance:
         return r, scipy.linalg.lu_factor(A.reshape(n_u * n_c, n_u * n_c), check_finite=False)
 
     # ------------------------------------------------------------------ the nonlinear part
+    def grid_forces(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """g(u) and dg/du at every grid point (rows of ``u``, link coordinates [m]), by the links' compiled laws:
+        the same binding the time integrator calls (:mod:`rotor_core.elements.compiled`)."""
+        from ..elements.compiled import bind, evaluator_for
+
+        m, n_u = u.shape[0], self.n_u
+        g = np.zeros((m, n_u))
+        dg = np.zeros((m, n_u, n_u))
+        evaluate = evaluator_for(bind(self.groups))
+        evaluate(np.ascontiguousarray(u), self.shaft_angles, self.law_params, self.law_work, g, dg)
+        return g, dg
+
     def link_forces(self, c: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
         """Harmonics of g(u) (real coefficients) and, if asked, their derivative by the coefficients of u."""
         n_u, n_c = self.n_u, self.lattice.n_coefficients
         u = self.gamma @ c.reshape(n_u, n_c).T  # (grid, n_u)
-        g, dg = _grid_forces(self.groups, self.law_data, u, self.shaft_angles, n_u)
+        g, dg = self.grid_forces(u)
         g += u @ self.k_ref.T  # g~ = g + k_ref u (k_ref is in D)
         dg += self.k_ref[None, :, :]
         G = (self.proj @ g).T.reshape(-1)
@@ -543,40 +554,3 @@ def _damped(step: np.ndarray, scale: float) -> np.ndarray:
     """Newton steps longer than a clearance are cut to one (the contact law is stiff beyond it)."""
     big = np.max(np.abs(step))
     return step if big <= scale else step * (scale / big)
-
-
-def _grid_forces(groups, law_data, u: np.ndarray, shaft_angles: np.ndarray, n_u: int):
-    """g(u) and dg/du at every grid point, by each group's compiled law."""
-    m = len(u)
-    g = np.zeros((m, n_u))
-    dg = np.zeros((m, n_u, n_u))
-    start = 0
-    for law, (params, work) in zip(groups, law_data):
-        n = law.instances * law.coords
-        _evaluate(
-            law.prepare,
-            law.force,
-            np.ascontiguousarray(u[:, start : start + n]),
-            shaft_angles,
-            params,
-            work,
-            g[:, start : start + n],
-            dg[:, start : start + n, start : start + n],
-        )
-        start += n
-    return g, dg
-
-
-@njit
-def _evaluate(prepare, force, u, shaft_angles, params, work, g, dg) -> None:
-    """One compiled law at every torus grid point (the law's functions are arguments: any law, one driver)."""
-    n = u.shape[1]
-    gi = np.zeros(n)
-    dgi = np.zeros((n, n))
-    for m in range(u.shape[0]):
-        prepare(0.0, shaft_angles[m], params, work)
-        gi[:] = 0.0
-        dgi[:, :] = 0.0
-        force(u[m], params, work, gi, dgi)
-        g[m, :] = gi
-        dg[m, :, :] = dgi

@@ -32,7 +32,7 @@ import math
 import numpy as np
 import scipy.linalg
 
-from .harmonic_balance import HBSolution, _grid_forces
+from .harmonic_balance import HBSolution
 from .lattice import Lattice
 
 #: the averaged modes below this are always kept. The left-out ones are taken as quasi-static (residual
@@ -136,7 +136,7 @@ def hill_stability(
         orders = tuple(default.values())
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
     u = hb.gamma @ sol.c.reshape(n_u, n_c).T
-    _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
+    _, dg = hb.grid_forces(u)
     D = hb.lattice.spectrum(dg)  # (grid, n_u, n_u): Fourier coefficients of dg/du over the torus
     spin = 2 * math.pi * sol.lin.speed_rpm / 60.0
     K = s.stiffness - hb.S.T @ D[0].real @ hb.S  # the links' tangent averaged over the torus (T = -dg)
@@ -239,7 +239,7 @@ def averaged_stability(sol: HBSolution) -> dict:
     s = hb.system
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
     u = hb.gamma @ sol.c.reshape(n_u, n_c).T
-    _, dg = _grid_forces(hb.groups, hb.law_data, u, hb.shaft_angles, n_u)
+    _, dg = hb.grid_forces(u)
     T = -dg.mean(axis=0)  # the links' stiffness averaged over the torus
     K = s.stiffness + hb.S.T @ T @ hb.S
     rpm = sol.lin.speed_rpm
