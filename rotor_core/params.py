@@ -259,11 +259,12 @@ class RotorParams(param.Parameterized):
                 f"newmark_beta ({self.newmark_beta:g}) must be > 0 and at least newmark_gamma / 2 "
                 f"({self.newmark_gamma / 2:g}): Newmark is unconditionally stable only for 2 beta >= gamma >= 1/2"
             )
-        if self.ring_model == "hysteretic":
-            from .elements.hysteretic_ring import fit_chain
+        from .elements.ring_laws import ring_law
 
+        law = ring_law(self.ring_model)
+        if law.check is not None:
             try:
-                fit_chain(self.ring_stiffness, self.loss_factor, self.ring_reference_hz)
+                law.check(self)
             except ValueError as e:
                 raise ModelError(str(e)) from None
 
@@ -377,7 +378,9 @@ def assumption_text(values: dict | RotorParams) -> str:
     """One line of :func:`assumptions`, e.g. "skew ring, Rayleigh 1%/1%, imperfection 10 nm, B_N 3.2"."""
     a = assumptions(values)
     ring = a["ring_model"] + " ring"
-    if a["ring_model"] in ("viscous", "hysteretic"):
+    from .elements.ring_laws import ring_law
+
+    if ring_law(a["ring_model"]).uses_reference_hz:
         ring += f" (f_ref {a['ring_reference_hz']:g} Hz)"
     xi = "/".join(f"{100 * x:g}%" for x in a["rayleigh_xi"])
     b_n = "geometric" if a["b_n"] is None else f"{a['b_n']:g}"

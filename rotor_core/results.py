@@ -39,17 +39,17 @@ def divergence_explanation(params_values: object) -> str:
         if parts
         else ("No base excitation or unbalance: the bearings' VC vibration was the only forcing.")
     )
-    if ring == "skew":
+    from .elements.ring_laws import RING_LAWS, ring_law
+
+    ring_law_ = ring_law(ring)
+    if ring_law_.passive:
         law = (
-            "Ring: the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10), a circulatory stiffness that takes energy "
-            "out of forward whirl and puts energy into backward whirl; with the clearance closed it can make a "
-            "backward-whirl mode grow. The passive rings ('hysteretic', 'viscous') dissipate for every orbit."
+            f"Ring: '{ring}', {ring_law_.energy}; check the time step (dt_s) and parameters far outside the "
+            "physical range."
         )
     else:
-        law = (
-            f"Ring: '{ring}', passive (it dissipates for every orbit), so the growth did not come from the ring; "
-            "check the time step (dt_s) and parameters far outside the physical range."
-        )
+        passive = ", ".join(f"'{n}'" for n in sorted(RING_LAWS) if RING_LAWS[n].passive and n != "none")
+        law = f"Ring: {ring_law_.energy}. The passive rings ({passive}) dissipate for every orbit."
     return f"{forcing} {law}"
 
 

@@ -268,3 +268,69 @@ def test_the_kernel_and_the_harmonic_balance_evaluation_compile_once_then_load_f
     first, second = probe(), probe()
     assert first["kernel"] == [0, 1] and first["evaluator"] == [0, 1]
     assert second["kernel"] == [1, 0] and second["evaluator"] == [1, 0]
+
+
+# ---------------------------------------------------------------------- a ring law added from this file
+
+
+@dataclass(frozen=True)
+class TwiceDampedRing:
+    """A test ring law: the viscous ring's stiffness k1 with twice its damper, 2 eta k1 / (2 pi f_ref)."""
+
+    stiffness: float
+    damping: float
+    side: str
+
+    def bodies(self):
+        return []
+
+    def blocks(self):
+        from rotor_core.elements import Block, two_point
+
+        dofs = [f"outer_ring_{self.side}.{c}" for c in "xy"] + [f"support_{self.side}.{c}" for c in "xy"]
+        return [
+            Block(dofs, stiffness=two_point(self.stiffness * np.eye(2)), damping=two_point(self.damping * np.eye(2)))
+        ]
+
+
+def _refuse_stiff_loss(p):
+    if p.loss_factor > 1.0:
+        raise ValueError(f"twice_damped: loss_factor {p.loss_factor:g} > 1 is outside this law")
+
+
+def test_a_ring_law_from_a_test_file_is_a_ring_model_with_its_own_properties():
+    """Registered from here, the law is a ring_model at once: the assembly builds it (its modes are the viscous
+    ring's with eta doubled, which no built-in law with this eta gives), its check refuses parameters with its
+    reason, and the diverged-run explanation and the assumptions line read its entry, not a list of names."""
+    from rotor_core.elements import RING_LAWS, RingLaw, register_ring_law
+    from rotor_core.modal import coupled_modes
+    from rotor_core.params import ModelError, assumption_text
+    from rotor_core.results import divergence_explanation
+
+    law = RingLaw(
+        "twice_damped",
+        lambda p, side: TwiceDampedRing(
+            p.ring_stiffness, 2 * p.loss_factor * p.ring_stiffness / (2 * np.pi * p.ring_reference_hz), side
+        ),
+        passive=True,
+        uses_reference_hz=True,
+        energy="a test law that dissipates on every orbit",
+        check=_refuse_stiff_loss,
+    )
+    register_ring_law(law)
+    try:
+        with pytest.raises(ValueError, match="already registered"):
+            register_ring_law(law)
+        p = RotorParams.preset("paper", ring_model="twice_damped", loss_factor=0.12)
+        mine = coupled_modes(p)
+        doubled = coupled_modes(RotorParams.preset("paper", ring_model="viscous", loss_factor=0.24))
+        same_eta = coupled_modes(RotorParams.preset("paper", ring_model="viscous", loss_factor=0.12))
+        np.testing.assert_allclose(mine.eigenvalues, doubled.eigenvalues, rtol=1e-9)
+        assert np.max(np.abs(mine.damping_ratios[:4] - same_eta.damping_ratios[:4])) > 1e-3
+        with pytest.raises(ModelError, match="outside this law"):
+            RotorParams.preset("paper", ring_model="twice_damped", loss_factor=1.5).check()
+        assert "a test law that dissipates on every orbit" in divergence_explanation(p)
+        assert "twice_damped ring (f_ref 75 Hz)" in assumption_text(p)
+    finally:
+        RING_LAWS.pop("twice_damped", None)
+        RotorParams.param.ring_model.objects.remove("twice_damped")

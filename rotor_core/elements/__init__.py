@@ -6,7 +6,8 @@ See :mod:`rotor_core.elements.protocol` for what an element provides and ``docs/
 from .ball_bearing import BallBearing, bearings_from_params
 from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, CompiledLaw, LinearElement, LinkSet, NonlinearLink, two_point
-from .rings import DampingRing, rings_from_params
+from .ring_laws import RING_LAWS, RingLaw, register_ring_law, ring_law, rings_from_params
+from .rings import DampingRing
 from .shaft import Shaft
 from .support import Support, supports_from_params
 
@@ -20,9 +21,13 @@ __all__ = [
     "LinearElement",
     "LinkSet",
     "NonlinearLink",
+    "RING_LAWS",
+    "RingLaw",
     "Shaft",
     "Support",
     "bearings_from_params",
+    "register_ring_law",
+    "ring_law",
     "rings_from_params",
     "supports_from_params",
     "two_point",

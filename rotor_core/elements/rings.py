@@ -13,16 +13,10 @@ that dissipates, per cycle at ``Omega_ref``, what a hysteretic loss factor eta w
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from ..params import RotorParams
-
 from dataclasses import dataclass
 
 import numpy as np
 
-from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, two_point
 
 SIDES = ("left", "right")
@@ -68,14 +62,3 @@ class DampingRing:
     @property
     def equivalent_damping(self) -> float:
         return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
-
-
-def rings_from_params(p: RotorParams) -> list:
-    if p.ring_model == "hysteretic":
-        return [HystereticRing(p.ring_stiffness, p.loss_factor, p.ring_reference_hz, side) for side in SIDES]
-    return [
-        DampingRing(
-            p.ring_model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz, p.rigid_mount_stiffness, side=side
-        )
-        for side in SIDES
-    ]

@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import __version__
 from ..atomic import atomic_open
+from ..elements.ring_laws import ring_law
 from ..params import RotorParams, assumption_text
 from . import sections as sec
 from .figures import (
@@ -78,7 +79,7 @@ def studies_report(studies: dict, out_dir: str) -> dict:
     preset_text = "; ".join(
         f"'{name}': {v['ring_model']} ring, B_N = {v['b_n'] if v['b_n'] is not None else 'geometric'}, Rayleigh xi = "
         f"{100 * v['rayleigh_xi1']:.2g}%"
-        + (f", ring reference {v['ring_reference_hz']:g} Hz" if v["ring_model"] in ("viscous", "hysteretic") else "")
+        + (f", ring reference {v['ring_reference_hz']:g} Hz" if ring_law(v["ring_model"]).uses_reference_hz else "")
         + f", imperfection {v.get('imperfection_m', 0.0) * 1e9:g} nm"
         for name, v in presets.items()
     )

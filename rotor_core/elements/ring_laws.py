@@ -1,0 +1,110 @@
+"""Which damping-ring law a model uses, as data: ``ring_model`` names an entry of :data:`RING_LAWS`.
+
+An entry says how to build the law's element for one side from the parameters and what the rest of the code
+needs to know of the law, so that no other module switches on the law's name:
+
+* ``passive``: whether the law dissipates over every orbit (the skew ring does not: it feeds backward whirl),
+  read by the explanation of a diverged run;
+* ``uses_reference_hz``: whether ``ring_reference_hz`` enters the law (stated in the assumptions line);
+* ``energy``: one sentence on the law's energy balance, quoted when a run diverges;
+* ``check``: refuses parameters the law cannot represent, with the reason (``ValueError``).
+
+:func:`register_ring_law` adds a law from outside the package (a test does it from its own file); the name
+becomes a valid ``ring_model`` at once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from .hysteretic_ring import HystereticRing, fit_chain
+from .rings import DampingRing
+
+if TYPE_CHECKING:
+    from ..params import RotorParams
+
+
+@dataclass(frozen=True)
+class RingLaw:
+    name: str
+    make: Callable[[RotorParams, str], object]  # (parameters, side "left" | "right") -> the ring's element
+    passive: bool
+    uses_reference_hz: bool
+    energy: str
+    check: Callable[[RotorParams], None] | None = None
+
+
+RING_LAWS: dict[str, RingLaw] = {}
+
+
+def register_ring_law(law: RingLaw) -> RingLaw:
+    """Make ``law.name`` a ``ring_model`` (a name already taken is refused: laws are not replaced silently)."""
+    from ..params import RotorParams
+
+    if law.name in RING_LAWS:
+        raise ValueError(f"ring law {law.name!r} is already registered")
+    RING_LAWS[law.name] = law
+    objects = RotorParams.param.ring_model.objects
+    if law.name not in objects:
+        objects.append(law.name)
+    return law
+
+
+def ring_law(name: str) -> RingLaw:
+    try:
+        return RING_LAWS[name]
+    except KeyError:
+        raise ValueError(f"ring_model {name!r}: not a ring law (known: {', '.join(RING_LAWS)})") from None
+
+
+def rings_from_params(p: RotorParams) -> list:
+    """The two rings (left, right) of the law ``p.ring_model``."""
+    law = ring_law(p.ring_model)
+    return [law.make(p, side) for side in ("left", "right")]
+
+
+def _linear(model: str) -> Callable:
+    def make(p: RotorParams, side: str) -> DampingRing:
+        return DampingRing(
+            model, p.ring_stiffness, p.loss_factor, p.ring_reference_hz, p.rigid_mount_stiffness, side=side
+        )
+
+    return make
+
+
+def _check_hysteretic(p: RotorParams) -> None:
+    fit_chain(p.ring_stiffness, p.loss_factor, p.ring_reference_hz)
+
+
+_PASSIVE = "passive (it dissipates for every orbit), so the growth did not come from the ring"
+for _law in (
+    RingLaw(
+        "skew",
+        _linear("skew"),
+        passive=False,
+        uses_reference_hz=False,
+        energy="the paper's skew form k1 [[1, -eta], [eta, 1]] (eq. 10), a circulatory stiffness that takes energy "
+        "out of forward whirl and puts energy into backward whirl; with the clearance closed it can make a "
+        "backward-whirl mode grow",
+    ),
+    RingLaw("viscous", _linear("viscous"), passive=True, uses_reference_hz=True, energy=_PASSIVE),
+    RingLaw(
+        "hysteretic",
+        lambda p, side: HystereticRing(p.ring_stiffness, p.loss_factor, p.ring_reference_hz, side),
+        passive=True,
+        uses_reference_hz=True,
+        energy=_PASSIVE,
+        check=_check_hysteretic,
+    ),
+    RingLaw(
+        "none",
+        _linear("none"),
+        passive=True,
+        uses_reference_hz=False,
+        energy="no ring: the outer ring sits in its support through an undamped fit, which neither takes nor "
+        "gives energy, so the growth did not come from a ring",
+    ),
+):
+    RING_LAWS[_law.name] = _law
