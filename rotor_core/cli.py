@@ -274,6 +274,14 @@ def build_parser() -> argparse.ArgumentParser:
         "state, one with a 1 nm random perturbation, and report the growth rate of their distance beside Hill's "
         "(default 3; 0: none)",
     )
+    fr.add_argument(
+        "--hill-converge",
+        default="none",
+        choices=("none", "checks", "all"),
+        help="raise Hill's truncation (every order + 1 a rung) until the leading exponent stops moving, at the "
+        "--check points or at every point, and state the rungs (default none: each point at the default orders; "
+        "a rung can take tens of seconds)",
+    )
     fr.add_argument("--out", help="save the curve to FILE.npz")
     fr.add_argument("--no-progress", action="store_true", help="no progress bar")
     fr.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
@@ -656,7 +664,8 @@ def _frc_check_points(rows: list, n: int) -> list[int]:
 def _frc_command(args) -> int:
     from .frequency import HarmonicBalance
     from .frequency.check import perturbed_growth
-    from .frequency.continuation import JUMP_REFINE_STEPS, continuation, curve_rows, reference_pp, sweep
+    from .frequency.continuation import JUMP_REFINE_STEPS, continuation, curve_rows, reference_pp, sweep, verdict_by
+    from .frequency.stability import hill_converged
 
     p = _params_from(args)
     node = _parse_node(args.node, p)
@@ -730,6 +739,10 @@ def _frc_command(args) -> int:
     ref = reference_pp(hb, node) if parameter != "speed" or p.base_amplitude_m > 0 else None
     axis = 1 if p.base_direction != "x" else 0
     method = None if args.stability == "none" else args.stability
+    if method == "hill" and args.hill_converge == "all":
+        method = "hill-converged"
+    elif args.hill_converge != "none" and args.stability != "hill":
+        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill")
     bar = _progress_bar(args, "frc: stability") if method else None
     rows = curve_rows(curve, p, ref, axis, node, method, progress=bar.update_to if bar else None)
     if bar:
@@ -743,6 +756,16 @@ def _frc_command(args) -> int:
         run = perturbed_growth(curve.points[i].solution, duration_s=CHECK_DURATION_S)
         rate = run["growth_rate_1_s"]
         grows = None if rate is None else rate > 0
+        if args.hill_converge == "checks":  # the ladder's last rung is the point's verdict from now on
+            st = hill_converged(curve.points[i].solution)
+            points[i].update(
+                stable=st["stable"],
+                growth_rate_1_s=st["growth_rate_1_s"],
+                least_stable_mode_hz=st["mode_hz"],
+                least_stable_whirl=st["whirl"],
+                verdict_by=verdict_by(st),
+                hill_convergence=st["convergence"],
+            )
         predicted = points[i]["growth_rate_1_s"]
         checks.append(
             dict(
@@ -756,6 +779,7 @@ def _frc_command(args) -> int:
                 saturated=run["saturated"],
                 perturbation_m=run["perturbation_m"],
                 agrees=None if points[i]["stable"] is None or grows is None else grows != points[i]["stable"],
+                verdict_by=points[i]["verdict_by"],
             )
         )
     last = curve.points[-1].solution if curve.points else None
@@ -794,7 +818,7 @@ def _frc_command(args) -> int:
                 **{
                     k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
                     for k in points[0]
-                    if k not in ("stable", "least_stable_whirl")
+                    if all(isinstance(pt.get(k, ""), (int, float, type(None))) for pt in points) and k != "stable"
                 },
                 stable=np.array([bool(pt["stable"]) for pt in points]),
                 meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
@@ -844,6 +868,7 @@ def _frc_command(args) -> int:
             + ("stable" if c["stable"] else "unstable")
             + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
+            + (f"\n    verdict by {c['verdict_by']}" if c["verdict_by"] else "")
         )
     if curve.stopped:
         print(f"stopped: {curve.stopped}")

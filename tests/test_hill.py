@@ -182,3 +182,31 @@ def test_hill_verdict_agrees_with_perturbed_time_runs(f_base_hz, xi, agree_rate)
     if agree_rate:
         assert h["growth_rate_1_s"] == pytest.approx(run["growth_rate_1_s"], rel=0.15)
         assert h["mode_hz"] == pytest.approx(run["freq_hz"], rel=0.1) and h["whirl"] == "backward"
+
+
+@pytest.mark.slow
+def test_raising_the_truncation_finds_the_half_vc_instability_the_default_orders_miss():
+    """The passive (hysteretic) ring with unbalance 1e-5 kg m at 2100 rpm (B_N 3.2, Rayleigh 1 %, imperfection
+    10 nm: the preset's): twin Newmark runs from the steady state part at about 8 1/s near f_vc / 2 (56 Hz,
+    backward). Hill at the default orders (f_vc 1, f_rot 2) calls it stable; the ladder (hill_converged) raises
+    every order a rung at a time (measured: -27.3, -3.7, +4.0, +7.3, +8.1, +7.9 1/s) until two rungs agree, and
+    that converged rate is within 15 % of the runs' at their frequency. Catches a ladder that does not raise the
+    orders, a tangent read off a grid too coarse for the raised orders (aliased: +6.1 at (3, 4)), keeping only one
+    exponent a mode (the growing one, spread over the blocks, is left out from (5, 5) on: -14.4), and a dominant
+    frequency read from the modal weights (the same exponent's copy near 504 Hz)."""
+    from rotor_core.frequency.check import perturbed_growth
+    from rotor_core.frequency.stability import hill_converged
+
+    p = RotorParams.preset("passive", speed_rpm=2100.0, unbalance_kgm=1e-5)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    assert hill_stability(sol)["stable"]  # the default truncation misses it
+    h = hill_converged(sol)
+    run = perturbed_growth(sol, duration_s=1.0, amplitude_m=1e-9, seed=0)
+    rungs = h["convergence"]["rungs"]
+    assert len(rungs) >= 3 and rungs[-1]["hill_orders"]["f_vc"] > rungs[0]["hill_orders"]["f_vc"]
+    assert not h["stable"] and run["growth_rate_1_s"] > 2.0
+    assert h["growth_rate_1_s"] == pytest.approx(run["growth_rate_1_s"], rel=0.15)
+    assert h["mode_hz"] == pytest.approx(run["freq_hz"], rel=0.1) and h["whirl"] == "backward"
+    assert h["convergence"]["converged"] and h["convergence"]["stopped_by"] == "agreement"

@@ -308,6 +308,25 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
     return ref.pp(node) if ref.converged else None
 
 
+def verdict_by(st: dict) -> str | None:
+    """How a point's stability verdict was reached, in words (None: not computed)."""
+    if st.get("stable") is None:
+        return None
+    method = st.get("method")
+    if method in ("hill", "hill-converged"):
+        orders = ", ".join(f"{k} {v}" for k, v in st["hill_orders"].items())
+        text = f"Hill, orders {orders}, {st['modes_kept']} modes to {st['mode_cutoff_hz']:.0f} Hz" + (
+            " + residual flexibility" if st.get("residual_flexibility") else ""
+        )
+        conv = st.get("convergence")
+        if conv is None:
+            return text + "; truncation not raised"
+        from .stability import convergence_text
+
+        return text + "; ladder " + convergence_text(conv)
+    return str(method)
+
+
 def curve_rows(
     curve: Curve,
     p,
@@ -319,7 +338,8 @@ def curve_rows(
 ) -> list[dict]:
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
-    averaged or None) with the least stable exponent, and the solver's own figures."""
+    hill-converged, averaged or None) with the least stable exponent and how it was reached (``verdict_by``;
+    with hill-converged also ``hill_convergence``, the ladder of truncations), and the solver's own figures."""
     from .stability import stability
 
     rows = []
@@ -331,6 +351,9 @@ def curve_rows(
             st = stability(sol, stability_method)
         else:
             st = dict(stable=None, growth_rate_1_s=float("nan"), mode_hz=float("nan"), whirl=None)
+        row_extra = {}
+        if "convergence" in st:
+            row_extra["hill_convergence"] = st["convergence"]
         rows.append(
             dict(
                 value=float(pt.value),
@@ -342,9 +365,11 @@ def curve_rows(
                 growth_rate_1_s=float(st["growth_rate_1_s"]),
                 least_stable_mode_hz=float(st["mode_hz"]),
                 least_stable_whirl=st["whirl"],
+                verdict_by=verdict_by(st),
                 converged=bool(sol.converged),
                 residual=float(sol.residual),
                 iterations=int(pt.iterations),
+                **row_extra,
             )
         )
         if progress:

@@ -134,9 +134,7 @@ class HarmonicBalance:
         self.n_u = self.S.shape[0]
         self.gamma = self.lattice.basis()
         self.proj = self.lattice.projection()
-        angles = self.lattice.grid()
-        vc = angles[:, self.names.index("f_vc")]
-        self.shaft_angles = vc / p.b_n_used  # the cage, which the bearing law reads, is at theta_vc / N_balls
+        self.shaft_angles = self.shaft_angles_on(self.lattice)
         self.groups = s.links.compiled_groups()
         self.law_params, self.law_work = stacked_data(self.groups)
         # the DOF matrices are banded in the chain's DOF order
@@ -298,16 +296,23 @@ class HarmonicBalance:
         return r, scipy.linalg.lu_factor(A.reshape(n_u * n_c, n_u * n_c), check_finite=False)
 
     # ------------------------------------------------------------------ the nonlinear part
-    def grid_forces(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """g(u) and dg/du at every grid point (rows of ``u``, link coordinates [m]), by the links' compiled laws:
-        the same binding the time integrator calls (:mod:`rotor_core.elements.compiled`)."""
+    def shaft_angles_on(self, lattice: Lattice) -> np.ndarray:
+        """The shaft angle [rad] at each point of ``lattice``'s grid (same frequencies as this one's): the cage,
+        which the bearing law reads, is at theta_vc / N_balls."""
+        return lattice.grid()[:, self.names.index("f_vc")] / self.p.b_n_used
+
+    def grid_forces(self, u: np.ndarray, shaft_angles: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """g(u) and dg/du at every grid point (rows of ``u``, link coordinates [m]; ``shaft_angles`` theirs,
+        default this lattice's grid), by the links' compiled laws: the same binding the time integrator calls
+        (:mod:`rotor_core.elements.compiled`)."""
         from ..elements.compiled import bind, evaluator_for
 
         m, n_u = u.shape[0], self.n_u
         g = np.zeros((m, n_u))
         dg = np.zeros((m, n_u, n_u))
+        angles = self.shaft_angles if shaft_angles is None else shaft_angles
         evaluate = evaluator_for(bind(self.groups))
-        evaluate(np.ascontiguousarray(u), self.shaft_angles, self.law_params, self.law_work, g, dg)
+        evaluate(np.ascontiguousarray(u), np.ascontiguousarray(angles), self.law_params, self.law_work, g, dg)
         return g, dg
 
     def link_forces(self, c: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

@@ -19,8 +19,15 @@ Two reductions keep it small, both stated in the result:
   +2.1 with 36); with it 10 modes give +2.0 (before the selection below).
 - Of the Hill matrix's eigenvalues, each exponent appears once per lattice shift i w_p; the ones kept are the r
   (one per kept mode) whose eigenvectors weigh most on the mean block p = 0, which also drops the truncation's
-  spurious edge eigenvalues. Stability is max Re(mu) over them <= 0. The least stable oscillatory exponent is
-  reported as the point's margin and a real one (a relaxation pole: the hysteretic ring's internal state) apart.
+  spurious edge eigenvalues, and any other (not a shifted copy) with at least :data:`CENTRAL_WEIGHT` of its
+  vector there. Stability is max Re(mu) over them <= 0. The least stable oscillatory exponent is reported as the
+  point's margin (its frequency: the harmonic block its bearings' and midspan displacements show most) and a
+  real one (a relaxation pole: the hysteretic ring's internal state) apart.
+- The tangent's coefficients are read off a torus grid fine enough for the orders asked (no aliasing of
+  k_p - k_q), finer than the solution's own where needed.
+
+How settled a verdict is in the truncation: :func:`hill_converged` raises every order a rung at a time until two
+rungs agree, and states the rungs.
 
 With the tangent's variation switched off (hill_orders 0) this is exactly :func:`averaged_stability`.
 """
@@ -42,6 +49,13 @@ MIN_CUTOFF_HZ = 2000.0
 RELAXATION_HZ = 0.5  # an exponent whose dominant frequency is below this is a relaxation pole, not a whirl
 
 
+#: beyond one exponent a kept mode, every other exponent (not a shifted copy of one kept) with at least this share
+#: of its eigenvector on the mean block is kept too: where the coupling spreads the eigenvectors over many blocks
+#: (higher truncations), the r best-centred can all be well-damped modes' and leave out a growing one (passive
+#: ring, 2100 rpm, orders f_vc 5, f_rot 5: +8.1 1/s with 12 % on the mean block, the time runs +8.2)
+CENTRAL_WEIGHT = 0.1
+
+
 def hill_exponents(
     lam: np.ndarray,
     left: np.ndarray,
@@ -50,6 +64,7 @@ def hill_exponents(
     ks: np.ndarray,
     omegas: np.ndarray,
     residual: np.ndarray | None = None,
+    observe: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floquet exponents of ``eta' = diag(lam) eta + left dG(t) right eta`` by Hill's method.
 
@@ -62,33 +77,33 @@ def hill_exponents(
     most concentrated on the mean harmonic block (each exponent appears once per lattice shift i w_p; the copy
     centred on p = 0 is the best resolved, and the truncation's spurious eigenvalues sit at its edge, away from
     it), the angular frequency of each one's dominant harmonic block, that block (the perturbation's shape there,
-    in modal coordinates, one row per exponent) and each one's weight off the mean block (0: all on it).
+    in modal coordinates, one row per exponent) and each one's weight off the mean block (0: all on it). The
+    dominant block is the one of largest modal weight, or with ``observe`` (n_obs, r: displacements read from the
+    modal coordinates) the one of largest displacement there: the frequency a time run watching them would see.
 
     The selection is by the weight on p = 0 itself, not by the eigenvector's centroid in the lattice: a vector
     spread evenly over p = +1 and -1 has its centroid at 0 with nothing on the mean block, and on the coupled
     model such vectors carried growing spurious exponents (+5.7 1/s at 150 Hz where the time runs decay)."""
     r = len(lam)
     n_f = len(ks)
-    H = np.zeros((n_f, r, n_f, r), complex)
+    n_u = left.shape[1]
     diff = ks[:, None, :] - ks[None, :, :]
     off = ~np.eye(n_f, dtype=bool)
-    D = np.zeros((n_f, n_f) + (left.shape[1],) * 2, complex)
+    D = np.zeros((n_f, n_f, n_u, n_u), complex)
     D[off] = coupling(diff[off])
-    if residual is None:
-        H[:] = np.einsum("ru,pquv,vs->prqs", left, D, right, optimize=True)
-    else:
+    Dm = D.transpose(0, 2, 1, 3).reshape(n_f * n_u, n_f * n_u)
+    if residual is not None:
         # the modes left out answer the varying link force quasi-statically, u_res = residual f: the link
         # coordinates are u = right eta + residual D u, so u = (I - residual D)^-1 right eta
-        n_u = left.shape[1]
-        Dm = D.transpose(0, 2, 1, 3).reshape(n_f * n_u, n_f * n_u)
         R = np.kron(np.eye(n_f), residual)
-        Ru = np.linalg.solve(np.eye(n_f * n_u) - R @ Dm, np.kron(np.eye(n_f), right))  # (n_f n_u, n_f r)
-        H[:] = (np.kron(np.eye(n_f), left) @ Dm @ Ru).reshape(n_f, r, n_f, r)
-    for p in range(n_f):
-        H[p, :, p, :] += np.diag(lam - 1j * omegas[p])
-    mu, Y = scipy.linalg.eig(H.reshape(n_f * r, n_f * r), check_finite=False)
+        Dm = Dm @ np.linalg.inv(np.eye(n_f * n_u) - R @ Dm)
+    # H = diag(lam - i w_p) + kron(I, left) Dm kron(I, right): the coupling has rank n_f n_u, far below n_f r
+    diag = (lam[None, :] - 1j * omegas[:, None]).reshape(-1)
+    H = (np.kron(np.eye(n_f), left) @ Dm @ np.kron(np.eye(n_f), right)).astype(complex)
+    H[np.diag_indices_from(H)] += diag
+    mu, Y = scipy.linalg.eig(H, check_finite=False)
     weight = np.sum(np.abs(Y.reshape(n_f, r, -1)) ** 2, axis=1)
-    weight /= weight.sum(axis=0)  # (n_f, n_f r): each eigenvector's share per harmonic block
+    weight /= weight.sum(axis=0)  # (n_f, candidates): each eigenvector's share per harmonic block
     # greedily by weight on p = 0, one copy per exponent: a candidate whose real part matches a kept one's and
     # whose imaginary part differs from it by a lattice frequency is that exponent again (shifted); without this
     # an exponent shared evenly between two blocks could be kept twice and another missed
@@ -96,7 +111,7 @@ def hill_exponents(
     steps = np.unique(np.abs(omegas))
     idx: list[int] = []
     for i in np.argsort(-weight[0], kind="stable"):
-        if len(idx) == r:
+        if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:
             break
         copy = any(
             abs(mu[i].real - mu[j].real) <= 1e-6 * scale + 1e-3 * abs(mu[j].real)
@@ -106,7 +121,12 @@ def hill_exponents(
         if not copy:
             idx.append(i)
     idx = np.array(idx, int)
-    dominant = np.argmax(weight, axis=0)
+    if observe is None:
+        dominant = np.argmax(weight, axis=0)
+    else:
+        seen = np.einsum("or,prj->poj", observe, Y.reshape(n_f, r, -1)[:, :, idx], optimize=True)
+        dominant = np.zeros(Y.shape[1], int)
+        dominant[idx] = np.argmax(np.sum(np.abs(seen) ** 2, axis=1), axis=0)
     return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx]
 
 
@@ -135,9 +155,15 @@ def hill_stability(
     else:
         orders = tuple(default.values())
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
-    u = hb.gamma @ sol.c.reshape(n_u, n_c).T
-    _, dg = hb.grid_forces(u)
-    D = hb.lattice.spectrum(dg)  # (grid, n_u, n_u): Fourier coefficients of dg/du over the torus
+    # Hill couples harmonics p and q through the tangent's coefficient at k_p - k_q, up to twice the orders: the
+    # torus grid must resolve those without aliasing (N_j > 4 o_j), so the orbit is sampled on a finer grid
+    # when the solution's own is too coarse (at f_vc order 5 on a 16-point grid, D(10) read D(-6))
+    grid = hb.lattice
+    if any(n < 8 * o for n, o in zip(grid.shape, orders)):
+        grid = Lattice(grid.dims, grid.orders, tuple(max(n, 8 * o) for n, o in zip(grid.shape, orders)))
+    u = grid.basis() @ sol.c.reshape(n_u, n_c).T
+    _, dg = hb.grid_forces(u, hb.shaft_angles_on(grid))
+    D = grid.spectrum(dg)  # (grid, n_u, n_u): Fourier coefficients of dg/du over the torus
     spin = 2 * math.pi * sol.lin.speed_rpm / 60.0
     K = s.stiffness - hb.S.T @ D[0].real @ hb.S  # the links' tangent averaged over the torus (T = -dg)
     A, B, out = state_space(s.mass, s.damping + spin * s.gyroscopic, K)
@@ -161,8 +187,11 @@ def hill_stability(
         # the left-out modes' quasi-static response of the link coordinates to a link force (their share of the
         # averaged system's static flexibility S K^-1 S^T)
         residual = np.real_if_close(-(hb.S @ out @ V[:, drop]) @ (full_left[drop] / lam[drop, None]))
+    # the frequency reported is the one the bearings' relative displacements and the midspan show most
+    mid = [s.dofs.shaft(s.dofs.n_elements // 2, c) for c in "xy"]
+    watch = np.vstack([right, (out @ Vk)[mid]])
     mu, shift, Y0, centre = hill_exponents(
-        lam[keep], left, right, lambda dk: D[hb.lattice.index(dk)], ks, omegas, residual
+        lam[keep], left, right, lambda dk: D[grid.index(dk)], ks, omegas, residual, observe=watch
     )
     dominant = mu.imag + shift  # the perturbation's dominant angular frequency (its strongest harmonic block)
     freq_hz = np.abs(dominant) / (2 * math.pi)
@@ -270,10 +299,85 @@ def averaged_stability(sol: HBSolution) -> dict:
     )
 
 
+#: a Hill verdict has converged in the truncation when two successive rungs (every order raised by one) agree:
+#: the same verdict, the leading growth rate within CONVERGED_1_S or CONVERGED_REL of it, its frequency within 5 %
+CONVERGED_1_S = 0.5
+CONVERGED_REL = 0.05
+#: the ladder stops before a rung whose Hill matrix would have more unknowns (lattice points x modes kept) than
+#: this: 6000 is about 1.2 GB for the matrix and its eigenvectors and ~20 s here; a size, not a time, so the
+#: ladder (and the verdict) is the same on every machine
+LADDER_MAX_UNKNOWNS = 6000
+
+
+def hill_converged(sol: HBSolution, max_unknowns: int = LADDER_MAX_UNKNOWNS, max_rungs: int = 6) -> dict:
+    """Hill's method with its truncation raised until the leading exponent stops moving: the default orders,
+    then every order + 1, and so on, until two successive rungs agree (:data:`CONVERGED_1_S`,
+    :data:`CONVERGED_REL`, the same verdict, the frequency within 5 %), ``max_rungs`` are done, or the next rung
+    would exceed ``max_unknowns``. Returns the last rung's :func:`hill_stability` with ``convergence``:
+    ``rungs`` (orders, growth rate, frequency, verdict and seconds of each), ``converged`` and ``stopped_by``
+    ("agreement", "rungs", "size"). The verdict is the last rung's, converged or not: the stated rungs show how
+    far it is settled."""
+    import time
+
+    names = sol.hb.names
+    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, sol.hb.lattice.orders)}
+    orders = tuple(default.values())
+    rungs: list[dict] = []
+    result = None
+    stopped_by = "rungs"
+    for _ in range(max_rungs):
+        t0 = time.perf_counter()
+        h = hill_stability(sol, hill_orders=dict(zip(names, orders)))
+        dt = time.perf_counter() - t0
+        rungs.append(
+            dict(
+                hill_orders=h["hill_orders"],
+                growth_rate_1_s=h["growth_rate_1_s"],
+                mode_hz=h["mode_hz"],
+                stable=h["stable"],
+                seconds=dt,
+            )
+        )
+        result = h
+        if len(rungs) >= 2:
+            a, b = rungs[-2], rungs[-1]
+            close = abs(a["growth_rate_1_s"] - b["growth_rate_1_s"]) <= max(
+                CONVERGED_1_S, CONVERGED_REL * abs(b["growth_rate_1_s"])
+            )
+            same_mode = abs(a["mode_hz"] - b["mode_hz"]) <= 0.05 * max(b["mode_hz"], 1.0)
+            if close and same_mode and a["stable"] == b["stable"]:
+                stopped_by = "agreement"
+                break
+        nxt = tuple(o + 1 for o in orders)
+        if len(_full_lattice(nxt)) * h["modes_kept"] > max_unknowns:
+            stopped_by = "size"
+            break
+        orders = nxt
+    result["convergence"] = dict(rungs=rungs, converged=stopped_by == "agreement", stopped_by=stopped_by)
+    result["method"] = "hill-converged"
+    return result
+
+
+def convergence_text(conv: dict) -> str:
+    """One line of a :func:`hill_converged` ladder, e.g. "(1, 2) -27.3 -> (2, 3) -3.66 -> ...: converged"."""
+    steps = " -> ".join(
+        f"({', '.join(str(v) for v in r['hill_orders'].values())}) {r['growth_rate_1_s']:.3g} 1/s"
+        for r in conv["rungs"]
+    )
+    tail = dict(
+        agreement="converged (the last two agree)",
+        rungs="not converged in the rungs allowed",
+        size=f"not converged: the next rung would exceed {LADDER_MAX_UNKNOWNS} unknowns",
+    )[conv["stopped_by"]]
+    return f"{steps}: {tail}"
+
+
 def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
-    """:func:`hill_stability` or :func:`averaged_stability` by name."""
+    """:func:`hill_stability`, :func:`hill_converged` or :func:`averaged_stability` by name."""
     if method == "hill":
         return hill_stability(sol, **kw)
+    if method == "hill-converged":
+        return hill_converged(sol, **kw)
     if method == "averaged":
         return averaged_stability(sol)
-    raise ValueError(f"stability method: hill or averaged, got {method!r}")
+    raise ValueError(f"stability method: hill, hill-converged or averaged, got {method!r}")
