@@ -164,8 +164,16 @@ class CoupledSystem:
 
     @property
     def clearance_m(self) -> float:
-        """The largest bearing clearance (the natural length scale of the links) [m]."""
+        """The largest ball-bearing clearance [m] (0 without ball bearings)."""
         return max((b.clearance_m for b in self.bearings), default=0.0)
+
+    @property
+    def length_scale_m(self) -> float:
+        """The links' natural length scale [m], the largest any link law declares (``length_scale_m``: the ball
+        bearing's clearance): Newton's tolerance, the settling test and the harmonic balance's step limits are
+        fractions of it, whatever the laws (before, only ball bearings counted: another law got 0). 0 with no
+        links."""
+        return max((link.length_scale_m for link in self.links.links), default=0.0)
 
     def base_load_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(dof indices, sin coefficient, cos coefficient) [N] of the foundation forcing k y_s + c y_s'."""

@@ -90,7 +90,7 @@ class Simulation:
         groups = s.links.compiled_groups()
         self._kernel = kernel_for(groups)
         self._links = Links(*sparse_rows(s.selection), *stacked_data(groups))
-        self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.clearance_m, 1e-15)
+        self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.length_scale_m, 1e-15)
         self._controls = Controls(
             params.newmark_beta,
             params.newmark_gamma,
@@ -200,7 +200,7 @@ class Simulation:
         """
         if duration_s <= 0:
             raise ValueError(f"duration_s must be > 0, got {duration_s}")
-        floor = 1e-3 * self.system.clearance_m
+        floor = 1e-3 * self.system.length_scale_m
         change = float("inf")
         if discard_s == "auto":
             prev = None

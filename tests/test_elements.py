@@ -142,6 +142,8 @@ class AnisotropicBearing:
     def blocks(self):
         return []
 
+    length_scale_m = 0.0  # a linear law has no natural length
+
     def coordinates(self):
         return [(self.plus[0], None), (self.plus[1], None)]
 

@@ -40,6 +40,11 @@ class BallBearing:
     node: int = 0  # shaft node the inner ring sits on
     outer_ring_mass_kg: float = 0.0
 
+    @property
+    def length_scale_m(self) -> float:
+        """The law's natural length [m]: its clearance (the contact starts there)."""
+        return self.clearance_m
+
     # ------------------------------------------------------------------ kinematics
     @property
     def cage_ratio(self) -> float:

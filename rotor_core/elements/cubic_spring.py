@@ -23,6 +23,11 @@ class CubicSpring:
     linear_n_m: float  # k1 [N/m]
     cubic_n_m3: float  # k3 [N/m^3]
 
+    @property
+    def length_scale_m(self) -> float:
+        """Where the cubic term equals the linear one, sqrt(k1 / k3) [m] (0 for a linear spring: no scale)."""
+        return float(np.sqrt(self.linear_n_m / self.cubic_n_m3)) if self.cubic_n_m3 > 0 else 0.0
+
     # LinearElement: no DOFs, no linear matrices of its own (k1 is part of the law, so its tangent is exact)
     def bodies(self) -> list[Body]:
         return []

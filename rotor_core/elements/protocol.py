@@ -113,6 +113,12 @@ class NonlinearLink(Protocol):
         """(plus DOF, minus DOF) for each link coordinate."""
         ...
 
+    @property
+    def length_scale_m(self) -> float:
+        """The law's natural length [m] (a ball bearing's clearance): the solvers' tolerances are fractions of
+        it. Declared by every link; 0 where the law has none."""
+        ...
+
     def force(self, r: np.ndarray, t: float, shaft_angle: float) -> np.ndarray:
         """Force on the plus side [N] for link coordinates r [m] (numpy reference)."""
         ...

@@ -81,7 +81,7 @@ def continuation(
     first = solve_from_rest(hb, lin, tol=tol, deadline=deadline)
     # the harmonics are measured in units of the start's largest one: a change of the response by its own
     # size weighs as much as the whole parameter range
-    scale_c = max(float(np.max(np.abs(first.c))), hb.system.clearance_m, 1e-9)
+    scale_c = max(float(np.max(np.abs(first.c))), hb.system.length_scale_m, 1e-9)
     curve = Curve(parameter)
     if not first.converged:
         curve.stopped = f"no solution at the start ({start:g}): Newton did not converge (residual {first.residual:.2g})"

@@ -380,7 +380,7 @@ class HarmonicBalance:
         start). Converged when the step is below ``tol`` times the clearance (or the linear response)."""
         c = self.linear_guess(lin) if guess is None else guess.copy()
         # lengths relative to the clearance, or to the response itself when it is larger (or there is none)
-        scale = max(self.system.clearance_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
+        scale = max(self.system.length_scale_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
         if factor is None:
             r, lu = self._newton_matrix(c, lin)
             fresh = True
