@@ -829,6 +829,14 @@ def _frc_command(args) -> int:
         return EXIT_OK
     orders_text = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
     print(f"frc over {name} ({out['method']}, orders {orders_text}; {assumption_text(p)})")
+    shaken = "xy"[axis]
+    has_base = any(np.isfinite(pt["transmissibility"]) for pt in points)
+    if has_base:
+        print(
+            f"  transmissibility T = p-p {shaken} / 2A (base motion along {shaken}); the paper's amplitude ratio R = "
+            f"p-p {shaken} / the fixed-foundation p-p {shaken}, "
+            + (f"{ref[axis] * 1e6:.4g} um (the VC vibration alone)" if ref else "not available (did not converge)")
+        )
     for pt in points[:: max(1, len(points) // 25)]:
         verdict = (
             "stability not computed"
@@ -837,7 +845,12 @@ def _frc_command(args) -> int:
             if pt["stable"]
             else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s at {pt['least_stable_mode_hz']:.4g} Hz)"
         )
-        print(f"  {pt[key]:10.4g}  p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
+        lead = (
+            f"T {pt['transmissibility']:7.3g}  R {pt['amplitude_ratio']:7.3g}  "
+            if np.isfinite(pt["transmissibility"])
+            else ""
+        )
+        print(f"  {pt[key]:10.4g}  {lead}p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
     if out["folds"]:
         print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
     if out["jumps"]:

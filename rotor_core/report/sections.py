@@ -425,7 +425,9 @@ def ratio_figures(cases, x_key, group_key, x_label, title, metric="transmissibil
     plotting, _, _ = _bk()
     figs = []
     y_label = (
-        "transmissibility p-p / (2A)" if metric == "transmissibility_y" else "amplitude ratio (to fixed foundation)"
+        "transmissibility p-p / (2A)"
+        if metric == "transmissibility_y"
+        else "the paper's amplitude ratio (to the fixed-foundation p-p)"
     )
     for ring in rings_of(cases):
         cs = [c for c in by_ring(cases, ring) if c["overrides"].get("base_amplitude_m", 0) > 0]
