@@ -33,8 +33,23 @@ MUTATIONS = {
     ),
     "Hill keeps every copy's exponent": (
         "rotor_core/frequency/stability.py",
-        "if len(idx) == r:",
+        "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
         "if len(idx) == len(mu):",
+    ),
+    "Hill keeps one exponent a mode": (
+        "rotor_core/frequency/stability.py",
+        "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
+        "if len(idx) >= r:",
+    ),
+    "Hill reads the tangent off the solution's own grid": (
+        "rotor_core/frequency/stability.py",
+        "if any(n < 8 * o for n, o in zip(grid.shape, orders)):",
+        "if False:",
+    ),
+    "Hill ladder does not raise the orders": (
+        "rotor_core/frequency/stability.py",
+        "nxt = tuple(o + 1 for o in orders)",
+        "nxt = orders",
     ),
     "Hill drops the left-out modes' residual flexibility": (
         "rotor_core/frequency/stability.py",
@@ -77,12 +92,12 @@ MUTATIONS = {
         "Block(pair, damping=two_point(np.eye(2) * 0.0 * self.damping))",
     ),
     "ring loss factor halved": (
-        "rotor_core/elements/rings.py",
-        "p.ring_model, p.ring_stiffness, p.loss_factor,",
-        "p.ring_model, p.ring_stiffness, 0.5 * p.loss_factor,",
+        "rotor_core/elements/ring_laws.py",
+        "model, p.ring_stiffness, p.loss_factor,",
+        "model, p.ring_stiffness, 0.5 * p.loss_factor,",
     ),
     "hysteretic ring loss factor halved": (
-        "rotor_core/elements/rings.py",
+        "rotor_core/elements/ring_laws.py",
         "HystereticRing(p.ring_stiffness, p.loss_factor,",
         "HystereticRing(p.ring_stiffness, 0.5 * p.loss_factor,",
     ),
