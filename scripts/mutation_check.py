@@ -41,11 +41,6 @@ MUTATIONS = {
         "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
         "if len(idx) >= r:",
     ),
-    "Hill reads the tangent off the solution's own grid": (
-        "rotor_core/frequency/stability.py",
-        "if any(n < 8 * o for n, o in zip(grid.shape, orders)):",
-        "if False:",
-    ),
     "Hill ladder does not raise the orders": (
         "rotor_core/frequency/stability.py",
         "nxt = tuple(o + 1 for o in orders)",

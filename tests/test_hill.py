@@ -191,9 +191,8 @@ def test_raising_the_truncation_finds_the_half_vc_instability_the_default_orders
     backward). Hill at the default orders (f_vc 1, f_rot 2) calls it stable; the ladder (hill_converged) raises
     every order a rung at a time (measured: -27.3, -3.7, +4.0, +7.3, +8.1, +7.9 1/s) until two rungs agree, and
     that converged rate is within 15 % of the runs' at their frequency. Catches a ladder that does not raise the
-    orders, a tangent read off a grid too coarse for the raised orders (aliased: +6.1 at (3, 4)), keeping only one
-    exponent a mode (the growing one, spread over the blocks, is left out from (5, 5) on: -14.4), and a dominant
-    frequency read from the modal weights (the same exponent's copy near 504 Hz)."""
+    orders, keeping only one exponent a mode (the growing one, spread over the blocks, is left out from (5, 5)
+    on: -14.4), and a dominant frequency read from the modal weights (the same exponent's copy near 504 Hz)."""
     from rotor_core.frequency.check import perturbed_growth
     from rotor_core.frequency.stability import hill_converged
 

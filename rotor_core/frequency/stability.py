@@ -23,8 +23,9 @@ Two reductions keep it small, both stated in the result:
   vector there. Stability is max Re(mu) over them <= 0. The least stable oscillatory exponent is reported as the
   point's margin (its frequency: the harmonic block its bearings' and midspan displacements show most) and a
   real one (a relaxation pole: the hysteretic ring's internal state) apart.
-- The tangent's coefficients are read off a torus grid fine enough for the orders asked (no aliasing of
-  k_p - k_q), finer than the solution's own where needed.
+- The tangent's coefficients are read off a torus grid of at least 8 o_j points per frequency (the solution's own
+  where finer), so that k_p - k_q up to twice the orders is not wrapped round. The tangent is not smooth (balls
+  leave contact), and its coefficients still move with the grid beyond that: docs/model.md gives the figures.
 
 How settled a verdict is in the truncation: :func:`hill_converged` raises every order a rung at a time until two
 rungs agree, and states the rungs.
@@ -155,9 +156,9 @@ def hill_stability(
     else:
         orders = tuple(default.values())
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
-    # Hill couples harmonics p and q through the tangent's coefficient at k_p - k_q, up to twice the orders: the
-    # torus grid must resolve those without aliasing (N_j > 4 o_j), so the orbit is sampled on a finer grid
-    # when the solution's own is too coarse (at f_vc order 5 on a 16-point grid, D(10) read D(-6))
+    # Hill couples harmonics p and q through the tangent's coefficient at k_p - k_q, up to twice the orders: a
+    # grid of N_j > 4 o_j holds them without wrapping round (on a 16-point grid, D(10) reads D(-6)), so the
+    # orbit is sampled on a finer grid when the solution's own is coarser than 8 o_j
     grid = hb.lattice
     if any(n < 8 * o for n, o in zip(grid.shape, orders)):
         grid = Lattice(grid.dims, grid.orders, tuple(max(n, 8 * o) for n, o in zip(grid.shape, orders)))
