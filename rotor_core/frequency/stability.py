@@ -131,6 +131,13 @@ def hill_exponents(
     return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx]
 
 
+def _default_orders(hb) -> dict:
+    """Hill's default orders: each of the solution's orders // 4, between 1 and 2."""
+    names = hb.names
+    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}
+    return default
+
+
 def hill_stability(
     sol: HBSolution,
     hill_orders: dict | int | None = None,
@@ -148,7 +155,7 @@ def hill_stability(
     hb = sol.hb
     s = hb.system
     names = hb.names
-    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}
+    default = _default_orders(hb)
     if isinstance(hill_orders, dict):
         orders = tuple(int(hill_orders.get(n, default[n])) for n in names)
     elif hill_orders is not None:
@@ -321,8 +328,7 @@ def hill_converged(sol: HBSolution, max_unknowns: int = LADDER_MAX_UNKNOWNS, max
     import time
 
     names = sol.hb.names
-    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, sol.hb.lattice.orders)}
-    orders = tuple(default.values())
+    orders = tuple(_default_orders(sol.hb).values())
     rungs: list[dict] = []
     result = None
     stopped_by = "rungs"
