@@ -23,13 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .elements import (
-    LinkSet,
-    Shaft,
-    bearings_from_params,
-    rings_from_params,
-    supports_from_params,
-)
+from .elements import LinkSet, Shaft
 from .elements.protocol import Body
 from .elements.shaft import SHAFT_COMPONENTS, ShaftMatrices, node_name
 from .excitation import BaseExcitation, SpeedProfile
@@ -59,6 +53,9 @@ class DofMap:
 
     def __len__(self) -> int:
         return len(self.names)
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._index
 
     def index(self, name: str) -> int:
         try:
@@ -138,6 +135,8 @@ class CoupledSystem:
     unbalance_kgm: float
     unbalance_node: int
     rayleigh: dict = field(default_factory=dict)
+    model: object = None  # the RotorModel it was built from
+    stations: list = field(default_factory=list)  # (station key, shaft node) of each bearing, in model order
 
     @property
     def n_dof(self) -> int:
@@ -192,43 +191,134 @@ class CoupledSystem:
         return self.links.force(self.selection @ X, t, float(self.speed.angle(t)))
 
 
-def station_order(shaft: Shaft, left: list, right: list) -> list[Body]:
-    """Bodies in chain order: the left station's elements outside in, the shaft, the right station inside out.
-    ``left``/``right``: that station's elements from the foundation to the shaft."""
-    bodies = [b for e in left for b in e.bodies()]
-    bodies += shaft.bodies()
-    bodies += [b for e in reversed(right) for b in reversed(e.bodies())]
+def chain_order(shaft: Shaft, stations: list[tuple[int, list]]) -> list[Body]:
+    """Bodies in chain order, so that the matrices stay banded: each station's bodies next to its shaft node,
+    a station at the first node before it (from the foundation in), any other after its node (from the shaft
+    out). ``stations``: (node, that station's elements from the foundation to the shaft)."""
+    bodies: list[Body] = []
+    for j, node_body in enumerate(shaft.bodies()):
+        if j == 0:
+            for node, elements in stations:
+                if node == 0:
+                    bodies += [b for e in elements for b in e.bodies()]
+        bodies.append(node_body)
+        if j > 0:
+            for node, elements in stations:
+                if node == j:
+                    bodies += [b for e in reversed(elements) for b in reversed(e.bodies())]
     return bodies
 
 
 def build_system(p: RotorParams) -> CoupledSystem:
-    """Assemble the coupled rotor-bearing-ring-support system for parameters ``p``."""
+    """Assemble the coupled system ``p`` sets: the machine ``p.model`` names (the paper's: its description is
+    :func:`rotor_core.model.paper.paper_model`; any other: :func:`rotor_core.model.resolve.resolve_model`) at
+    ``p``'s operating point (speed profile, base excitation)."""
+    from .model.paper import paper_model
+    from .model.resolve import PAPER, resolve_model
+
     p.check()
-    shaft = Shaft.from_params(p)
-    bearings = bearings_from_params(p)
-    rings = rings_from_params(p)
-    supports = supports_from_params(p)
-    stations = {side: [supports[k], rings[k], bearings[k]] for k, side in enumerate(("left", "right"))}
-    dofs = DofMap(station_order(shaft, stations["left"], stations["right"]))
-    elements = [shaft, *bearings, *rings, *supports]
-    M, C, G, K, q = dofs.scatter([b for e in elements for b in e.blocks()])
-    links = LinkSet(list(bearings))
-    S = dofs.selection([pair for link in links.links for pair in link.coordinates()])
     base = BaseExcitation(p.base_amplitude_m, p.base_frequency_hz, p.base_direction)
     speed = SpeedProfile(p.omega_rad_s, p.angular_accel_rad_s2, p.final_speed_rpm * 2 * np.pi / 60)
+    if p.model != PAPER:
+        from .model.schema import Unbalance
+
+        model = resolve_model(p.model)
+        return build_model_system(model, base, speed, unbalance=Unbalance(p.unbalance_node_used, p.unbalance_kgm))
+    system = build_model_system(paper_model(p), base, speed)
+    system.rayleigh = dict(Shaft.from_params(p).rayleigh)
+    return system
+
+
+def station_key(name: str) -> str:
+    """A bearing station's name as it stands in DOF names (``outer_ring_<key>.x``): letters, digits, '_'."""
+    return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
+
+
+def station_elements(station, coefficient_speed_rad_s: float = 0.0) -> list:
+    """A :class:`~rotor_core.model.schema.BearingStation`'s elements from the foundation to the shaft:
+    [support], [ring], bearing."""
+    from .elements import BallBearing, Support, ring_law
+    from .elements.linear_bearing import LinearBearing, coefficients_at
+
+    key = station_key(station.name)
+    out = []
+    if station.support is not None:
+        sp = station.support
+        out.append(Support(sp.mass_kg, np.array(sp.stiffness_n_m, float), np.array(sp.damping_ns_m, float), side=key))
+    if station.ring is not None:
+        out.append(ring_law(station.ring.law).make(station.ring, key))
+    law = station.law
+    if law.kind == "ball":
+        out.append(
+            BallBearing(
+                n_balls=law.n_balls,
+                clearance_m=law.clearance_m,
+                contact_stiffness=law.contact_stiffness_n_m15,
+                damping=law.damping_ns_m,
+                b_n=law.b_n,
+                cage_angle0_rad=float(np.deg2rad(law.cage_angle0_deg)),
+                side=key,
+                node=station.node,
+                outer_ring_mass_kg=station.outer_ring_mass_kg,
+            )
+        )
+    else:
+        K, C = coefficients_at(law, coefficient_speed_rad_s)
+        below = f"support_{key}" if station.support is not None else None
+        out.append(LinearBearing(station.node, K, C, key, station.outer_ring_mass_kg, below))
+    return out
+
+
+def build_model_system(
+    model,
+    base: BaseExcitation | None = None,
+    speed: SpeedProfile | None = None,
+    coefficient_speed_rad_s: float | None = None,
+    unbalance=None,
+) -> CoupledSystem:
+    """Assemble the coupled system of a :class:`~rotor_core.model.schema.RotorModel` (checked here).
+
+    ``base``: the foundation's motion, applied to every support (default none); ``speed``: the speed profile
+    (default at rest). Speed-tabulated linear bearings are evaluated at ``coefficient_speed_rad_s`` (default
+    the profile's starting speed). ``unbalance``: an :class:`~rotor_core.model.schema.Unbalance` in place of the
+    model's own (the operating point's).
+    """
+    from .elements.shaft import Shaft as Rotor
+
+    model.check()
+    base = base or BaseExcitation(0.0, 0.0, "y")
+    speed = speed or SpeedProfile(0.0, 0.0, 0.0)
+    w_coeff = speed.omega0 if coefficient_speed_rad_s is None else coefficient_speed_rad_s
+    rotor = Rotor.from_model(model)
+    stations = [(st.node, station_elements(st, w_coeff)) for st in model.bearings]
+    dofs = DofMap(chain_order(rotor, stations))
+    # rotor, every bearing, every ring, every support: the order the blocks are summed in (kept from v0.5, so
+    # the paper's matrices are the same to the last bit)
+    parts = [
+        (els[-1], els[-2] if st.ring else None, els[0] if st.support else None)
+        for st, (_, els) in zip(model.bearings, stations)
+    ]
+    elements = [rotor] + [e for k in range(3) for trio in parts if (e := trio[k]) is not None]
+    M, C, G, K, q = dofs.scatter([b for e in elements for b in e.blocks()])
+    links = LinkSet([e for e in elements if hasattr(e, "coordinates")])
+    S = dofs.selection([pair for link in links.links for pair in link.coordinates()])
+    if unbalance is None:
+        unbalance = model.unbalances[0] if model.unbalances else None
     return CoupledSystem(
         dofs,
         M,
         C,
         G,
         K,
-        q * p.gravity_m_s2,
+        q * model.gravity_m_s2,
         S,
         links,
         elements,
         base,
         speed,
-        p.unbalance_kgm,
-        p.unbalance_node_used,
-        rayleigh=dict(shaft.rayleigh),
+        unbalance.amount_kgm if unbalance else 0.0,
+        unbalance.node if unbalance else (model.n_nodes - 1) // 2,
+        rayleigh=dict(rotor.rayleigh),
+        model=model,
+        stations=[(station_key(st.name), st.node) for st in model.bearings],
     )

@@ -212,13 +212,37 @@ def coupled_modes(
 ) -> Modes:
     """Modes of the whole coupled system linearised about static equilibrium, at speed_rpm (default p's)."""
     system = system or build_system(p)
+    return modes_at(system, p.speed_rpm if speed_rpm is None else speed_rpm, lin)
+
+
+def modes_at(system: CoupledSystem, speed_rpm: float, lin: LinearisedSystem | None = None) -> Modes:
+    """Modes of any model's system at a speed [rpm], linearised about its static equilibrium (speed-tabulated
+    bearings enter at the coefficients the system was built with: see :func:`model_modes`)."""
     lin = lin or linearise(system)
-    rpm = p.speed_rpm if speed_rpm is None else speed_rpm
-    omega = rpm * 2 * np.pi / 60
+    omega = speed_rpm * 2 * np.pi / 60
     d = system.dofs
     return modes_of(
-        lin.mass, lin.damping + omega * lin.gyroscopic, lin.stiffness, d.shaft_indices("x"), d.shaft_indices("y"), rpm
+        lin.mass,
+        lin.damping + omega * lin.gyroscopic,
+        lin.stiffness,
+        d.shaft_indices("x"),
+        d.shaft_indices("y"),
+        speed_rpm,
     )
+
+
+def _speed_tabulated(system: CoupledSystem) -> bool:
+    model = system.model
+    return model is not None and any(getattr(b.law, "speed_dependent", False) for b in model.bearings)
+
+
+def model_modes(model, speed_rpm: float) -> Modes:
+    """Modes of a :class:`~rotor_core.model.schema.RotorModel` at a speed [rpm]: its system built with the
+    bearings' coefficients at that speed, linearised about static equilibrium under the model's gravity."""
+    from .assembly import build_model_system
+
+    system = build_model_system(model, coefficient_speed_rad_s=speed_rpm * 2 * np.pi / 60)
+    return modes_at(system, speed_rpm)
 
 
 def shaft_modes(p: RotorParams, end_stiffness: float = 0.0, speed_rpm: float | None = None) -> Modes:
@@ -265,11 +289,20 @@ def campbell(
     """Frequencies, damping ratios and whirl of the first n_modes at each speed (about static equilibrium).
 
     The static equilibrium and bearing linearisation do not depend on speed (gravity only), so they are
-    computed once (or passed in).
+    computed once (or passed in); a model with bearings tabulated against speed is rebuilt at each speed.
     """
     system = system or build_system(p)
     lin = lin or linearise(system)
-    rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
+    if _speed_tabulated(system):
+        # bearings tabulated against speed: the system at each speed has its own coefficients (and statics)
+        from .assembly import build_model_system
+
+        def at(rpm):
+            return build_model_system(system.model, coefficient_speed_rad_s=rpm * 2 * np.pi / 60)
+
+        rows = [modes_at(sys_s, s) for s, sys_s in ((s, at(s)) for s in speeds_rpm)]
+    else:
+        rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
     return CampbellDiagram(
         speeds_rpm=np.asarray(speeds_rpm, float),
         frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),

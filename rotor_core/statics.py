@@ -46,8 +46,12 @@ def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int
 
     R = residual(X)
     it = 0
+    k_max = float(np.max(np.abs(K)))
     for it in range(1, max_iter + 1):  # noqa: B007 (it is the iteration count reported)
-        if np.max(np.abs(R)) < tol_n * scale:
+        # the residual a solve can reach is round-off of K X: a model with stiff springs (1e12 N/m bearings) sits
+        # above tol_n x load however exact its solve; 1e-14 |K| |X| is below tol_n x load for the paper's machine
+        floor = 1e-14 * k_max * float(np.max(np.abs(X)))
+        if np.max(np.abs(R)) < max(tol_n * scale, floor):
             break
         J = K + S.T @ link_tangent(system, X, averaged=False) @ S
         dX = scipy.linalg.lstsq(J, -R, lapack_driver="gelsd")[0]
@@ -88,21 +92,40 @@ def centre_free_directions(system: CoupledSystem, X: np.ndarray, rcond: float = 
 
 
 def static_report(system: CoupledSystem, state: StaticState) -> dict:
-    """The equilibrium in numbers (JSON form of ``statics --json``): per shaft node, per bearing (left, right)."""
+    """The equilibrium in numbers (JSON form of ``statics --json``): per shaft node, per bearing station (in
+    the model's order; the paper's: left, right). A station without an outer ring or a support reports None
+    there; ball loads are per ball of a ball bearing, None for a linear one."""
     X = state.displacement
     d = system.dofs
-    sides = ("left", "right")
     r = system.selection @ X
-    bearings = system.bearings
-    loads = [b.ball_loads(r[2 * k], r[2 * k + 1], b.cage_angle(0.0)).tolist() for k, b in enumerate(bearings)]
+    link_of = {}
+    for link, sl in zip(system.links.links, system.links.slices):
+        link_of[getattr(link, "side", None)] = (link, sl)
+
+    def body(key: str, kind: str, comp: str):
+        name = f"{kind}_{key}.{comp}"
+        return float(X[d.index(name)]) if name in d else None
+
+    keys = [k for k, _ in system.stations]
+    loads, relative = [], []
+    for k in keys:
+        link, sl = link_of.get(k, (None, None))
+        if link is not None and hasattr(link, "ball_loads"):
+            rr = r[sl]
+            loads.append(link.ball_loads(rr[0], rr[1], link.cage_angle(0.0)).tolist())
+            relative.append(rr.tolist())
+        else:
+            loads.append(None)
+            relative.append(None)
     return dict(
+        stations=keys,
         shaft_x_m=X[d.shaft_indices("x")].tolist(),
         shaft_y_m=X[d.shaft_indices("y")].tolist(),
-        ring_x_m=[float(X[d.body(s, "outer_ring", "x")]) for s in sides],
-        ring_y_m=[float(X[d.body(s, "outer_ring", "y")]) for s in sides],
-        support_x_m=[float(X[d.body(s, "support", "x")]) for s in sides],
-        support_y_m=[float(X[d.body(s, "support", "y")]) for s in sides],
-        bearing_relative_m=r.reshape(-1, 2).tolist(),
+        ring_x_m=[body(k, "outer_ring", "x") for k in keys],
+        ring_y_m=[body(k, "outer_ring", "y") for k in keys],
+        support_x_m=[body(k, "support", "x") for k in keys],
+        support_y_m=[body(k, "support", "y") for k in keys],
+        bearing_relative_m=relative,
         ball_loads_n=loads,
         bearing_forces_n=state.bearing_forces.tolist(),
         residual_n=state.residual_n,

@@ -132,10 +132,13 @@ def element_matrices(
     EI = youngs_modulus * section.second_moment_m4
     kGA = section.shear_coefficient * shear_modulus * section.area_m2
     phi_s = 12.0 * EI / (kGA * length**2)
-    rhoA = density * section.area_m2
-    rhoId = density * section.second_moment_m4
-    rhoIp = density * section.polar_moment_m4
+    props = (density * section.area_m2, density * section.second_moment_m4, density * section.polar_moment_m4, EI, kGA)
+    return _integrated(length, phi_s, lambda xi: props)
 
+
+def _integrated(length: float, phi_s: float, properties) -> ElementMatrices:
+    """The element's matrices by Gauss quadrature of the shape functions, with the section's properties
+    ``properties(xi) = (rho A, rho I_d, rho I_p, E I, kappa G A)`` at each point xi in [0, 1]."""
     M = np.zeros((8, 8))
     K = np.zeros((8, 8))
     G = np.zeros((8, 8))
@@ -143,6 +146,7 @@ def element_matrices(
     for gx, gw in zip(_GAUSS_X, _GAUSS_W):
         xi = 0.5 * (gx + 1.0)
         w = 0.5 * gw * length
+        rhoA, rhoId, rhoIp, EI, kGA = properties(xi)
         N, dN, B, dB = _shape_functions(xi, length, phi_s)
         ax, ay = _embed(N, "xz"), _embed(N, "yz")  # x(z), y(z)
         dax, day = _embed(dN, "xz"), _embed(dN, "yz")
@@ -210,6 +214,90 @@ def assemble_shaft(
     )
 
 
+def tapered_element_matrices(
+    length: float,
+    left: tuple[float, float],
+    right: tuple[float, float],
+    youngs_modulus: float,
+    poisson: float,
+    density: float,
+    shear_coefficient: float | None = None,
+) -> ElementMatrices:
+    """A Timoshenko element whose outer and inner diameters ``(outer, inner)`` [m] vary linearly from ``left``
+    to ``right``: area and second moment (in the inertia, bending and shear terms) are integrated along it
+    (Gauss, six points, exact for these polynomials); the shape functions' shear parameter and the shear
+    coefficient are the mid-length section's. This is ROSS's tapered element (its closed form, measured equal to
+    round-off); a uniform element gives :func:`element_matrices` to round-off."""
+    shear_modulus = youngs_modulus / (2.0 * (1.0 + poisson))
+    (ol, il), (orr, ir) = left, right
+    mid = hollow_section(0.25 * (il + ir), 0.25 * (ol + orr), poisson, shear_coefficient)
+    kappa_G = mid.shear_coefficient * shear_modulus
+    phi_s = 12.0 * youngs_modulus * mid.second_moment_m4 / (kappa_G * mid.area_m2 * length**2)
+
+    def properties(xi):
+        ro, ri = 0.5 * (ol + xi * (orr - ol)), 0.5 * (il + xi * (ir - il))
+        area, inertia = np.pi * (ro**2 - ri**2), np.pi * (ro**4 - ri**4) / 4.0
+        return density * area, density * inertia, 2 * density * inertia, youngs_modulus * inertia, kappa_G * area
+
+    return _integrated(length, phi_s, properties)
+
+
+def section_element_matrices(sec, length: float, z0: float) -> ElementMatrices:
+    """The matrices of one element of a model's :class:`~rotor_core.model.schema.ShaftSection` starting ``z0``
+    [m] into it, every layer summed (ROSS's layers: concentric tubes on the same nodes)."""
+    o_r, i_r = sec.diameters_right
+    frac0, frac1 = z0 / sec.length_m, (z0 + length) / sec.length_m
+    left = (
+        sec.outer_diameter_m + frac0 * (o_r - sec.outer_diameter_m),
+        sec.inner_diameter_m + frac0 * (i_r - sec.inner_diameter_m),
+    )
+    right = (
+        sec.outer_diameter_m + frac1 * (o_r - sec.outer_diameter_m),
+        sec.inner_diameter_m + frac1 * (i_r - sec.inner_diameter_m),
+    )
+    layers = [(left, right, sec.material, sec.shear_coefficient)]
+    layers += [((o, i), (o, i), mat, None) for o, i, mat in sec.layers]
+    parts = []
+    for lft, rgt, mat, kappa in layers:
+        if lft == rgt:
+            section = hollow_section(lft[1] / 2, lft[0] / 2, mat.poisson, kappa)
+            parts.append(element_matrices(length, section, mat.youngs_modulus_pa, mat.poisson, mat.density_kg_m3))
+        else:
+            parts.append(
+                tapered_element_matrices(length, lft, rgt, mat.youngs_modulus_pa, mat.poisson, mat.density_kg_m3, kappa)
+            )
+    if len(parts) == 1:
+        return parts[0]
+    return ElementMatrices(*(sum(getattr(e, f) for e in parts) for f in ("mass", "stiffness", "gyroscopic", "gravity")))
+
+
+def assemble_line(model) -> ShaftMatrices:
+    """The shafts of a :class:`~rotor_core.model.schema.RotorModel`, nodes numbered along the whole rotor (the
+    next shaft's first node follows the last; nothing joins them here: couplings are their own element)."""
+    n = DOFS_PER_NODE * model.n_nodes
+    M, K, G, q = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
+    z, node, mass = [0.0], 0, 0.0
+    for i_shaft, shaft in enumerate(model.shafts):
+        if i_shaft > 0:
+            z.append(z[-1])  # the next shaft starts where the last ended (a coupling has no length here)
+            node += 1
+        for sec in shaft.sections:
+            le = sec.length_m / sec.n_elements
+            for k in range(sec.n_elements):
+                e = section_element_matrices(sec, le, k * le)
+                s = slice(4 * node, 4 * node + 8)
+                M[s, s] += e.mass
+                K[s, s] += e.stiffness
+                G[s, s] += e.gyroscopic
+                q[s] += e.gravity
+                mass -= float(e.gravity[1] + e.gravity[5])  # the element's weight per unit g is its mass
+                node += 1
+                z.append(z[-1] + le)
+    first = model.shafts[0].sections[0]
+    section = hollow_section(first.inner_diameter_m / 2, first.outer_diameter_m / 2, first.material.poisson)
+    return ShaftMatrices(M, K, G, q, np.array(z), section, mass)
+
+
 def shaft_from_params(p: RotorParams) -> ShaftMatrices:
     return assemble_shaft(
         p.length_m,
@@ -238,17 +326,20 @@ def rayleigh_coefficients(xi1: float, xi2: float, w1: float, w2: float) -> tuple
 
 @dataclass
 class Shaft:
-    """The rotor as an element: Timoshenko shaft, the bearings' inner rings on its nodes, Rayleigh damping.
+    """The rotor as an element: the Timoshenko shafts, the bearings' inner rings on their nodes, disks,
+    couplings and the rotor's Rayleigh damping ``C = a M_r + b K_r`` (M_r and K_r of all of these).
 
-    Rayleigh damping ``C = a M_r + b K_r`` (M_r with the inner rings) takes xi1, xi2 at the shaft's first two
-    pinned-pinned bending frequencies: a property of the rotor alone, defined whatever the nonlinear bearings
-    do (the paper does not say which frequencies it used).
+    For the paper's machine (:meth:`from_params`) Rayleigh takes xi1, xi2 at the shaft's first two
+    pinned-pinned bending frequencies: a property of the rotor alone, defined whatever the nonlinear bearings do
+    (the paper does not say which frequencies it used). A model file states its own (:meth:`from_model`).
     """
 
     matrices: ShaftMatrices
     point_masses_kg: dict  # node -> mass on its x and y [kg] (the inner rings)
-    rayleigh_xi: tuple[float, float]
-    rayleigh: dict  # alpha [1/s], beta [s], f1_hz, f2_hz
+    rayleigh_xi: tuple[float, float] | None
+    rayleigh: dict  # alpha [1/s], beta [s], and f1_hz, f2_hz where ratios were given
+    disks: tuple = ()
+    couplings: tuple = ()
 
     @classmethod
     def from_params(cls, p) -> Shaft:
@@ -265,9 +356,53 @@ class Shaft:
             dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi),
         )
 
+    @classmethod
+    def from_model(cls, model) -> Shaft:
+        """The rotor of a :class:`~rotor_core.model.schema.RotorModel` (checked before)."""
+        from .coupling import Coupling
+        from .disk import Disk
+
+        sh = assemble_line(model)
+        masses: dict = {}
+        for b in model.bearings:
+            if b.inner_ring_mass_kg:
+                masses[b.node] = masses.get(b.node, 0.0) + b.inner_ring_mass_kg
+        d = model.damping
+        xi = None
+        if d.kind == "rayleigh_ratios":
+            w1, w2 = (2 * np.pi * f for f in d.at_hz)
+            a, b = rayleigh_coefficients(d.xi[0], d.xi[1], w1, w2)
+            ray = dict(alpha=a, beta=b, f1_hz=d.at_hz[0], f2_hz=d.at_hz[1])
+            xi = tuple(d.xi)
+        else:
+            ray = dict(
+                alpha=d.alpha_1_s if d.kind == "rayleigh" else 0.0, beta=d.beta_s if d.kind == "rayleigh" else 0.0
+            )
+        disks = tuple(
+            Disk(k.node, k.mass_kg, k.diametral_inertia_kgm2, k.polar_inertia_kgm2, k.name) for k in model.disks
+        )
+        last_node = {s.name: last for s, (_, last) in zip(model.shafts, model.shaft_node_ranges())}
+        couplings = tuple(
+            Coupling(
+                last_node[c.upstream],
+                c.lateral_stiffness_n_m,
+                c.angular_stiffness_nm_rad,
+                c.lateral_damping_ns_m,
+                c.angular_damping_nms_rad,
+                c.name,
+            )
+            for c in model.couplings
+        )
+        return cls(sh, masses, xi, ray, disks, couplings)
+
     @property
     def n_nodes(self) -> int:
         return len(self.matrices.node_z_m)
+
+    @property
+    def mass_kg(self) -> float:
+        """The rotor's mass [kg]: shafts, inner rings and disks."""
+        return self.matrices.mass_kg + sum(self.point_masses_kg.values()) + sum(d.mass_kg for d in self.disks)
 
     def bodies(self) -> list:
         from .protocol import Body
@@ -289,9 +424,19 @@ class Shaft:
         q = sh.gravity.copy()
         for node, m in self.point_masses_kg.items():
             q[4 * node + 1] -= m
+        G, K = sh.gyroscopic, sh.stiffness
+        if self.disks or self.couplings:
+            G, K = G.copy(), K.copy()
+        for disk in self.disks:
+            disk.add_to(M, G, q)
+        C_own = np.zeros_like(M) if self.couplings else None
+        for c in self.couplings:
+            c.add_to(K, C_own)
         names = [d for b in self.bodies() for d in b.dof_names]
-        C = self.rayleigh["alpha"] * M + self.rayleigh["beta"] * sh.stiffness
-        return [Block(names, mass=M, damping=C, stiffness=sh.stiffness, gyroscopic=sh.gyroscopic, gravity=q)]
+        C = self.rayleigh["alpha"] * M + self.rayleigh["beta"] * K
+        if C_own is not None:
+            C = C + C_own
+        return [Block(names, mass=M, damping=C, stiffness=K, gyroscopic=G, gravity=q)]
 
 
 def simply_supported_timoshenko_hz(

@@ -1,0 +1,452 @@
+"""A rotor described as data: shafts of sections, couplings, disks, bearings each with its ring and support.
+
+One schema, whatever the source: a model file (:mod:`rotor_core.model.files`), a ROSS ``Rotor.save()`` file
+(:mod:`rotor_core.model.ross`), the paper's machine (:func:`rotor_core.model.paper.paper_model`) or Python.
+Nodes are numbered along the whole rotor, first shaft first: a shaft of ``n`` elements has ``n + 1`` nodes and
+the next shaft's first node follows its last (a coupling joins the two). SI units throughout; every field name
+carries its unit.
+
+Nothing physical is added silently: the rotor's damping is what :class:`RotorDamping` states (Rayleigh
+coefficients, Rayleigh ratios at stated frequencies, or none), gravity is the stated value, and a bearing's
+outer ring, ring and support exist only where the file gives them.
+
+:meth:`RotorModel.check` checks the whole description and raises :class:`ModelFileError` naming the entry and
+the field (``bearings[2] ("hanger 3").ring.loss_factor: ...``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+from ..params import ModelError
+
+
+class ModelFileError(ModelError):
+    """A model description that cannot be built; the message names the entry and the field."""
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    youngs_modulus_pa: float
+    density_kg_m3: float
+    poisson: float  # from the shear modulus where a file gives G: nu = E / (2 G) - 1
+
+    @property
+    def shear_modulus_pa(self) -> float:
+        return self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson))
+
+
+@dataclass(frozen=True)
+class ShaftSection:
+    """A run of ``n_elements`` equal Timoshenko elements; diameters may differ at the two ends (tapered: they
+    vary linearly along the section)."""
+
+    length_m: float
+    outer_diameter_m: float
+    inner_diameter_m: float
+    material: Material
+    n_elements: int = 1
+    outer_diameter_right_m: float | None = None  # None: as the left end
+    inner_diameter_right_m: float | None = None
+    shear_coefficient: float | None = None  # None: Cowper's formula for the (mean) hollow section
+    layers: tuple = ()  # further concentric (outer, inner, material) on the same elements, ROSS's layers
+
+    @property
+    def diameters_right(self) -> tuple[float, float]:
+        o = self.outer_diameter_m if self.outer_diameter_right_m is None else self.outer_diameter_right_m
+        i = self.inner_diameter_m if self.inner_diameter_right_m is None else self.inner_diameter_right_m
+        return o, i
+
+    @property
+    def tapered(self) -> bool:
+        return self.diameters_right != (self.outer_diameter_m, self.inner_diameter_m)
+
+
+@dataclass(frozen=True)
+class Shaft:
+    name: str
+    sections: tuple[ShaftSection, ...]
+
+    @property
+    def n_elements(self) -> int:
+        return sum(s.n_elements for s in self.sections)
+
+    @property
+    def length_m(self) -> float:
+        return sum(s.length_m for s in self.sections)
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """A flexible coupling from the last node of shaft ``upstream`` to the first node of the shaft after it:
+    lateral springs and dampers on the two nodes' relative translation and rotation."""
+
+    name: str
+    upstream: str  # the shaft it follows
+    lateral_stiffness_n_m: float
+    angular_stiffness_nm_rad: float
+    lateral_damping_ns_m: float = 0.0
+    angular_damping_nms_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class Disk:
+    name: str
+    node: int
+    mass_kg: float
+    polar_inertia_kgm2: float
+    diametral_inertia_kgm2: float
+
+
+@dataclass(frozen=True)
+class BallBearingLaw:
+    """Hertzian deep-groove ball bearing with radial clearance and varying compliance (paper eqs. 1-7)."""
+
+    n_balls: int
+    clearance_m: float
+    contact_stiffness_n_m15: float
+    damping_ns_m: float
+    b_n: float  # f_vc / f_rot [-]: ball passes per shaft revolution
+    cage_angle0_deg: float = 0.0
+    kind: str = field(default="ball", init=False)
+
+
+@dataclass(frozen=True)
+class LinearBearingLaw:
+    """Linear stiffness and damping coefficients [N/m], [N s/m], optionally tabulated against shaft speed
+    (``speeds_rad_s``; each coefficient a list of that length, interpolated as ``interpolation`` says)."""
+
+    kxx: tuple
+    kxy: tuple
+    kyx: tuple
+    kyy: tuple
+    cxx: tuple
+    cxy: tuple
+    cyx: tuple
+    cyy: tuple
+    speeds_rad_s: tuple | None = None
+    interpolation: str = "linear"  # "linear" | "pchip"; beyond the table's ends, along its end slopes (as ROSS)
+    kind: str = field(default="linear", init=False)
+
+    COEFFICIENTS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+
+    @property
+    def speed_dependent(self) -> bool:
+        return self.speeds_rad_s is not None and len(self.speeds_rad_s) > 1
+
+
+@dataclass(frozen=True)
+class RingSpec:
+    """A damping ring between a bearing's outer ring and its support: ``law`` names an entry of
+    :data:`rotor_core.elements.RING_LAWS`."""
+
+    law: str
+    stiffness_n_m: float  # k1, the storage stiffness at reference_hz [N/m]
+    loss_factor: float  # eta [-]
+    reference_hz: float = 100.0
+    rigid_stiffness_n_m: float = 1e9  # the "none" law's direct fit [N/m]
+
+    # the ring factories and checks read RotorParams' names
+    @property
+    def ring_model(self) -> str:
+        return self.law
+
+    @property
+    def ring_stiffness(self) -> float:
+        return self.stiffness_n_m
+
+    @property
+    def ring_reference_hz(self) -> float:
+        return self.reference_hz
+
+    @property
+    def rigid_mount_stiffness(self) -> float:
+        return self.rigid_stiffness_n_m
+
+
+@dataclass(frozen=True)
+class SupportSpec:
+    """A support mass on springs and dampers to the (shaken) foundation."""
+
+    mass_kg: float
+    stiffness_n_m: tuple[float, float]  # (x, y)
+    damping_ns_m: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class BearingStation:
+    """A bearing at a shaft node, with its rings and support. The chain runs shaft node -> bearing law ->
+    outer ring (if any) -> ring (if any) -> support (if any) -> foundation; a missing link in the chain is a
+    rigid joint only where stated: a ring needs an outer ring and a support on its two sides."""
+
+    name: str
+    node: int
+    law: BallBearingLaw | LinearBearingLaw
+    inner_ring_mass_kg: float = 0.0  # on the shaft node
+    outer_ring_mass_kg: float | None = None  # None: no outer-ring body (the law acts on the next body down)
+    ring: RingSpec | None = None
+    support: SupportSpec | None = None
+
+
+@dataclass(frozen=True)
+class Unbalance:
+    node: int
+    amount_kgm: float
+    phase_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class RotorDamping:
+    """The rotor's own damping, as stated: ``C = alpha M_r + beta K_r`` on the rotor (shafts, disks,
+    couplings, inner rings). ``kind``: "none", "rayleigh" (alpha, beta given) or "rayleigh_ratios" (ratios
+    ``xi`` at the two frequencies ``at_hz``, converted to alpha and beta)."""
+
+    kind: str = "none"
+    alpha_1_s: float = 0.0
+    beta_s: float = 0.0
+    xi: tuple[float, float] | None = None
+    at_hz: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class RotorModel:
+    name: str
+    shafts: tuple[Shaft, ...]
+    bearings: tuple[BearingStation, ...]
+    disks: tuple[Disk, ...] = ()
+    couplings: tuple[Coupling, ...] = ()
+    unbalances: tuple[Unbalance, ...] = ()
+    damping: RotorDamping = RotorDamping()
+    gravity_m_s2: float = 9.81
+    source: str = ""  # where the description came from (a file path, "built-in", "python")
+    notes: str = ""  # the file's stated assumptions
+
+    @property
+    def n_elements(self) -> int:
+        return sum(s.n_elements for s in self.shafts)
+
+    @property
+    def n_nodes(self) -> int:
+        return self.n_elements + len(self.shafts)
+
+    def shaft_node_ranges(self) -> list[tuple[int, int]]:
+        """(first node, last node) of each shaft."""
+        out, first = [], 0
+        for s in self.shafts:
+            out.append((first, first + s.n_elements))
+            first += s.n_elements + 1
+        return out
+
+    def digest(self) -> str:
+        """A short hash of the description (what results cite beside the name): the same machine gives the same
+        digest whichever file or path it came from."""
+        described = asdict(self)
+        described.pop("source")  # where it was read from is not what it is
+        text = json.dumps(described, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    # ------------------------------------------------------------------ checks, naming the entry and field
+    def check(self) -> RotorModel:
+        if not self.shafts:
+            raise ModelFileError("shafts: a model needs at least one shaft")
+        names = [s.name for s in self.shafts]
+        if len(set(names)) != len(names):
+            raise ModelFileError(f"shafts: two shafts share a name ({names})")
+        for i, s in enumerate(self.shafts):
+            where = f"shafts[{i}] ({s.name!r})"
+            if not s.sections:
+                raise ModelFileError(f"{where}.sections: a shaft needs at least one section")
+            for j, sec in enumerate(s.sections):
+                check_section(f"{where}.sections[{j}]", sec)
+        n_nodes = self.n_nodes
+        for i, c in enumerate(self.couplings):
+            where = f"couplings[{i}] ({c.name!r})"
+            if c.upstream not in names[:-1]:
+                raise ModelFileError(
+                    f"{where}.upstream: {c.upstream!r} is not a shaft followed by another (shafts: {names})"
+                )
+            for f in ("lateral_stiffness_n_m", "angular_stiffness_nm_rad", "lateral_damping_ns_m"):
+                _nonneg(where, f, getattr(c, f))
+            _nonneg(where, "angular_damping_nms_rad", c.angular_damping_nms_rad)
+        joined = {c.upstream for c in self.couplings}
+        if len(joined) != len(self.couplings):
+            raise ModelFileError("couplings: two couplings follow the same shaft")
+        for name in names[:-1]:
+            if name not in joined:
+                raise ModelFileError(
+                    f"shafts: {name!r} is followed by another shaft but no coupling joins them (add a coupling "
+                    "with upstream = that name)"
+                )
+        for i, d in enumerate(self.disks):
+            where = f"disks[{i}] ({d.name!r})"
+            _node(where, d.node, n_nodes)
+            _positive(where, "mass_kg", d.mass_kg)
+            _nonneg(where, "polar_inertia_kgm2", d.polar_inertia_kgm2)
+            _nonneg(where, "diametral_inertia_kgm2", d.diametral_inertia_kgm2)
+        if not self.bearings:
+            raise ModelFileError("bearings: a model needs at least one bearing (a free rotor is not supported)")
+        bnames = [b.name for b in self.bearings]
+        if len(set(bnames)) != len(bnames):
+            raise ModelFileError(f"bearings: two bearings share a name ({bnames})")
+        for i, b in enumerate(self.bearings):
+            _check_station(f"bearings[{i}] ({b.name!r})", b, n_nodes)
+        if len(self.unbalances) > 1:
+            raise ModelFileError(
+                "unbalance: one unbalance per model for now (the solvers carry one unbalance force); "
+                f"got {len(self.unbalances)}"
+            )
+        for i, u in enumerate(self.unbalances):
+            where = f"unbalance[{i}]"
+            _node(where, u.node, n_nodes)
+            _nonneg(where, "amount_kgm", u.amount_kgm)
+            if u.phase_deg != 0.0:
+                raise ModelFileError(f"{where}.phase_deg: one unbalance carries no phase (it sets the time origin)")
+        _check_damping(self.damping)
+        if not (math.isfinite(self.gravity_m_s2) and 0.0 <= self.gravity_m_s2 <= 100.0):
+            raise ModelFileError(f"gravity_m_s2: {self.gravity_m_s2!r} is outside [0, 100]")
+        return self
+
+
+def _number(where: str, name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ModelFileError(f"{where}.{name}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _positive(where: str, name: str, value) -> None:
+    if _number(where, name, value) <= 0.0:
+        raise ModelFileError(f"{where}.{name}: must be positive, got {value!r}")
+
+
+def _nonneg(where: str, name: str, value) -> None:
+    if _number(where, name, value) < 0.0:
+        raise ModelFileError(f"{where}.{name}: must not be negative, got {value!r}")
+
+
+def _node(where: str, node, n_nodes: int) -> None:
+    if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node < n_nodes:
+        raise ModelFileError(f"{where}.node: must be a shaft node in 0..{n_nodes - 1}, got {node!r}")
+
+
+def _check_material(where: str, m: Material) -> None:
+    _positive(where, "youngs_modulus_pa", m.youngs_modulus_pa)
+    _positive(where, "density_kg_m3", m.density_kg_m3)
+    if not -1.0 < _number(where, "poisson", m.poisson) < 0.5:
+        raise ModelFileError(f"{where}.poisson: must lie in (-1, 0.5), got {m.poisson!r}")
+
+
+def check_section(where: str, s: ShaftSection) -> None:
+    _positive(where, "length_m", s.length_m)
+    if isinstance(s.n_elements, bool) or not isinstance(s.n_elements, int) or not 1 <= s.n_elements <= 500:
+        raise ModelFileError(f"{where}.n_elements: must be an integer in 1..500, got {s.n_elements!r}")
+    o_r, i_r = s.diameters_right
+    for name, o, i in (("", s.outer_diameter_m, s.inner_diameter_m), ("_right", o_r, i_r)):
+        _positive(where, f"outer_diameter{name}_m", o)
+        _nonneg(where, f"inner_diameter{name}_m", i)
+        if i >= o:
+            raise ModelFileError(f"{where}.inner_diameter{name}_m: {i!r} must be below the outer diameter ({o!r})")
+    _check_material(f"{where}.material", s.material)
+    if s.shear_coefficient is not None and not 0.0 < _number(where, "shear_coefficient", s.shear_coefficient) <= 1:
+        raise ModelFileError(f"{where}.shear_coefficient: must lie in (0, 1], got {s.shear_coefficient!r}")
+    for k, (o, i, mat) in enumerate(s.layers):
+        _positive(f"{where}.layers[{k}]", "outer_diameter_m", o)
+        _nonneg(f"{where}.layers[{k}]", "inner_diameter_m", i)
+        _check_material(f"{where}.layers[{k}].material", mat)
+
+
+def _check_station(where: str, b: BearingStation, n_nodes: int) -> None:
+    _node(where, b.node, n_nodes)
+    _nonneg(where, "inner_ring_mass_kg", b.inner_ring_mass_kg)
+    if b.outer_ring_mass_kg is not None:
+        _positive(where, "outer_ring_mass_kg", b.outer_ring_mass_kg)
+    law = b.law
+    lw = f"{where}.{law.kind}"
+    if isinstance(law, BallBearingLaw):
+        if isinstance(law.n_balls, bool) or not isinstance(law.n_balls, int) or not 3 <= law.n_balls <= 40:
+            raise ModelFileError(f"{lw}.n_balls: must be an integer in 3..40, got {law.n_balls!r}")
+        _nonneg(lw, "clearance_m", law.clearance_m)
+        _positive(lw, "contact_stiffness_n_m15", law.contact_stiffness_n_m15)
+        _nonneg(lw, "damping_ns_m", law.damping_ns_m)
+        _positive(lw, "b_n", law.b_n)
+        _number(lw, "cage_angle0_deg", law.cage_angle0_deg)
+        if b.outer_ring_mass_kg is None:
+            raise ModelFileError(
+                f"{where}.outer_ring_mass_kg: a ball bearing needs its outer ring as a body (its contact acts "
+                "between the shaft node and the outer ring)"
+            )
+    else:
+        n = None if law.speeds_rad_s is None else len(law.speeds_rad_s)
+        if n is not None:
+            if n < 1 or any(_number(lw, "speeds_rad_s", w) < 0 for w in law.speeds_rad_s):
+                raise ModelFileError(f"{lw}.speeds_rad_s: a list of speeds >= 0 rad/s, got {law.speeds_rad_s!r}")
+            if any(b2 <= a for a, b2 in zip(law.speeds_rad_s, law.speeds_rad_s[1:])):
+                raise ModelFileError(f"{lw}.speeds_rad_s: speeds must increase, got {list(law.speeds_rad_s)}")
+        for c in LinearBearingLaw.COEFFICIENTS:
+            values = getattr(law, c)
+            if len(values) != (n or 1):
+                raise ModelFileError(
+                    f"{lw}.{c}: {len(values)} value(s), but the speed table has {n or 1} (one per speed)"
+                )
+            for v in values:
+                _number(lw, c, v)
+        if law.interpolation not in ("linear", "pchip"):
+            raise ModelFileError(f"{lw}.interpolation: 'linear' or 'pchip', got {law.interpolation!r}")
+    if b.ring is not None:
+        rw = f"{where}.ring"
+        if b.outer_ring_mass_kg is None or b.support is None:
+            raise ModelFileError(f"{rw}: a ring acts between an outer ring and a support; give both")
+        from ..elements.ring_laws import RING_LAWS
+
+        if b.ring.law not in RING_LAWS:
+            raise ModelFileError(f"{rw}.law: {b.ring.law!r} is not a ring law (known: {', '.join(RING_LAWS)})")
+        _positive(rw, "stiffness_n_m", b.ring.stiffness_n_m)
+        _nonneg(rw, "loss_factor", b.ring.loss_factor)
+        _positive(rw, "reference_hz", b.ring.reference_hz)
+        _positive(rw, "rigid_stiffness_n_m", b.ring.rigid_stiffness_n_m)
+        check = RING_LAWS[b.ring.law].check
+        if check is not None:
+            try:
+                check(b.ring)
+            except ValueError as e:
+                raise ModelFileError(f"{rw}: {e}") from None
+    elif b.outer_ring_mass_kg is not None:
+        raise ModelFileError(
+            f"{where}.ring: an outer ring with no ring below it (it would float, or sit on its support with nothing "
+            "between); give the ring and the support (ring law 'none' with rigid_stiffness_n_m for a stiff mount)"
+        )
+    if b.support is not None:
+        sw = f"{where}.support"
+        _positive(sw, "mass_kg", b.support.mass_kg)
+        for name in ("stiffness_n_m", "damping_ns_m"):
+            v = getattr(b.support, name)
+            if len(v) != 2:
+                raise ModelFileError(f"{sw}.{name}: two values (x, y), got {v!r}")
+            for x in v:
+                _nonneg(sw, name, x)
+        if sum(b.support.stiffness_n_m) == 0.0:
+            raise ModelFileError(f"{sw}.stiffness_n_m: a support needs a spring to the foundation")
+
+
+def _check_damping(d: RotorDamping) -> None:
+    where = "damping"
+    if d.kind == "none":
+        return
+    if d.kind == "rayleigh":
+        _nonneg(where, "alpha_1_s", d.alpha_1_s)
+        _nonneg(where, "beta_s", d.beta_s)
+        return
+    if d.kind == "rayleigh_ratios":
+        if d.xi is None or d.at_hz is None or len(d.xi) != 2 or len(d.at_hz) != 2:
+            raise ModelFileError(f"{where}: rayleigh_ratios needs xi = [xi1, xi2] and at_hz = [f1, f2]")
+        for x in d.xi:
+            _nonneg(where, "xi", x)
+        for f in d.at_hz:
+            _positive(where, "at_hz", f)
+        if not d.at_hz[0] < d.at_hz[1]:
+            raise ModelFileError(f"{where}.at_hz: f1 must be below f2, got {list(d.at_hz)}")
+        return
+    raise ModelFileError(f"{where}.kind: 'none', 'rayleigh' or 'rayleigh_ratios', got {d.kind!r}")
