@@ -1,0 +1,490 @@
+"""Model files: a rotor described in TOML, read into a :class:`~rotor_core.model.schema.RotorModel`.
+
+The format, every key with its unit (``docs/models.md`` has the whole reference and an example)::
+
+    name = "my rotor"
+    notes = "assumptions, stated"          # optional; shown with every result
+    gravity_m_s2 = 9.81                   # optional
+    extends = "other.toml"                # optional: a ROSS file or a model file this one extends (its shafts)
+
+    [materials.steel]                     # any name; poisson or shear_modulus_pa
+    youngs_modulus_pa = 211e9
+    density_kg_m3 = 7810
+    poisson = 0.3
+
+    [[shafts]]                            # shafts in order; each after the first follows a coupling
+    name = "forward"
+    [[shafts.sections]]
+    length_m = 1.0
+    outer_diameter_m = 0.05               # outer_diameter_right_m, inner_diameter_right_m: tapered
+    inner_diameter_m = 0.04
+    material = "steel"
+    n_elements = 4
+
+    [[couplings]]
+    upstream = "forward"                  # joins that shaft's last node to the next shaft's first
+    lateral_stiffness_n_m = 1e7
+    angular_stiffness_nm_rad = 2e3
+
+    [[disks]]
+    shaft = "forward"                     # at a node: node = 4, or shaft + position_m along it
+    position_m = 0.5
+    mass_kg = 2.0
+    polar_inertia_kgm2 = 0.01
+    diametral_inertia_kgm2 = 0.005
+
+    [[bearings]]
+    name = "hanger 1"                     # a bearing named as one in the extended file replaces it
+    node = 0
+    inner_ring_mass_kg = 0.1
+    outer_ring_mass_kg = 0.2
+    ball = { n_balls = 8, clearance_m = 20e-6, contact_stiffness_n_m15 = 7e9, damping_ns_m = 300, b_n = 3.1 }
+    # or linear = { kxx = 1e7, kyy = 1e7, cxx = 100, cyy = 100 }  (lists with speeds_rad_s for a table)
+    ring = { law = "hysteretic", stiffness_n_m = 2e6, loss_factor = 0.3, reference_hz = 100 }
+    support = { mass_kg = 1.0, stiffness_n_m = [1e7, 1e7], damping_ns_m = [200, 200] }
+
+    [damping]                             # the rotor's damping, stated: kind = "none" | "rayleigh" |
+    kind = "rayleigh_ratios"              # "rayleigh_ratios" (xi at at_hz)
+    xi = [0.01, 0.01]
+    at_hz = [50.0, 200.0]
+
+    [[unbalance]]
+    node = 2
+    amount_kgm = 1e-5
+
+Every table is checked for unknown keys (a misspelt key is refused with the closest known one), and the
+whole description by :meth:`RotorModel.check`; errors name the entry and the field.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from pathlib import Path
+
+from .schema import (
+    BallBearingLaw,
+    BearingStation,
+    Coupling,
+    Disk,
+    LinearBearingLaw,
+    Material,
+    ModelFileError,
+    RingSpec,
+    RotorDamping,
+    RotorModel,
+    Shaft,
+    ShaftSection,
+    SupportSpec,
+    Unbalance,
+    check_section,
+)
+
+MAX_FILE_BYTES = 2_000_000
+MAX_EXTENDS_DEPTH = 4
+
+
+def _keys(where: str, table, allowed: set[str], required: set[str] = frozenset()) -> dict:
+    if not isinstance(table, dict):
+        raise ModelFileError(f"{where}: expected a table, got {type(table).__name__}")
+    for key in table:
+        if key not in allowed:
+            near = difflib.get_close_matches(key, sorted(allowed), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else f" (known: {', '.join(sorted(allowed))})"
+            raise ModelFileError(f"{where}.{key}: unknown key{hint}")
+    for key in sorted(required):
+        if key not in table:
+            raise ModelFileError(f"{where}.{key}: missing")
+    return table
+
+
+def _num(where: str, table: dict, key: str, default=None) -> float:
+    v = table.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ModelFileError(f"{where}.{key}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _int(where: str, table: dict, key: str, default=None) -> int:
+    v = table.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ModelFileError(f"{where}.{key}: expected an integer, got {v!r}")
+    return v
+
+
+def _pair(where: str, table: dict, key: str) -> tuple[float, float]:
+    v = table.get(key)
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        v = [v, v]
+    if not isinstance(v, list) or len(v) != 2:
+        raise ModelFileError(f"{where}.{key}: expected [x, y] (or one number for both), got {v!r}")
+    return (_num(where, {key: v[0]}, key), _num(where, {key: v[1]}, key))
+
+
+def read_toml(path: Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"{path}: no such model file")
+    if path.stat().st_size > MAX_FILE_BYTES:
+        raise ModelFileError(f"{path}: larger than {MAX_FILE_BYTES // 1_000_000} MB; not a model file")
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ModelFileError(f"{path.name}: not valid TOML ({e})") from None
+    except UnicodeDecodeError:
+        raise ModelFileError(f"{path.name}: not a text file") from None
+
+
+def _materials(data: dict) -> dict[str, Material]:
+    out = {}
+    for name, t in _keys("materials", data.get("materials", {}), set(data.get("materials", {}))).items():
+        where = f"materials.{name}"
+        _keys(
+            where,
+            t,
+            {"youngs_modulus_pa", "density_kg_m3", "poisson", "shear_modulus_pa"},
+            {"youngs_modulus_pa", "density_kg_m3"},
+        )
+        E = _num(where, t, "youngs_modulus_pa")
+        if ("poisson" in t) == ("shear_modulus_pa" in t):
+            raise ModelFileError(f"{where}: give poisson or shear_modulus_pa (one of them)")
+        nu = _num(where, t, "poisson") if "poisson" in t else E / (2 * _num(where, t, "shear_modulus_pa")) - 1
+        out[name] = Material(name, E, _num(where, t, "density_kg_m3"), nu)
+    return out
+
+
+_SECTION_KEYS = {
+    "length_m",
+    "outer_diameter_m",
+    "inner_diameter_m",
+    "outer_diameter_right_m",
+    "inner_diameter_right_m",
+    "material",
+    "n_elements",
+    "shear_coefficient",
+}
+
+
+def _shafts(data: dict, materials: dict) -> tuple[Shaft, ...]:
+    shafts = data.get("shafts", [])
+    if not isinstance(shafts, list):
+        raise ModelFileError("shafts: expected [[shafts]] entries")
+    out = []
+    for i, t in enumerate(shafts):
+        where = _entry("shafts", i, t)
+        _keys(where, t, {"name", "sections"}, {"sections"})
+        name = str(t.get("name", f"shaft {i}"))
+        sections = []
+        for j, st in enumerate(t["sections"] if isinstance(t["sections"], list) else [None]):
+            sw = f"{where}.sections[{j}]"
+            _keys(sw, st, _SECTION_KEYS, {"length_m", "outer_diameter_m", "material"})
+            mat = st["material"]
+            if mat not in materials:
+                raise ModelFileError(
+                    f"{sw}.material: {mat!r} is not in [materials] (known: {', '.join(materials) or 'none'})"
+                )
+            sections.append(
+                ShaftSection(
+                    _num(sw, st, "length_m"),
+                    _num(sw, st, "outer_diameter_m"),
+                    _num(sw, st, "inner_diameter_m", 0.0),
+                    materials[mat],
+                    _int(sw, st, "n_elements", 1),
+                    _num(sw, st, "outer_diameter_right_m") if "outer_diameter_right_m" in st else None,
+                    _num(sw, st, "inner_diameter_right_m") if "inner_diameter_right_m" in st else None,
+                    _num(sw, st, "shear_coefficient") if "shear_coefficient" in st else None,
+                )
+            )
+            check_section(sw, sections[-1])  # now: the nodes' positions below need sound lengths
+        out.append(Shaft(name, tuple(sections)))
+    return tuple(out)
+
+
+def _locate(where: str, t: dict, shafts: tuple[Shaft, ...]) -> int:
+    """A node given as ``node`` (numbered along the whole rotor) or as ``shaft`` + ``position_m`` along it."""
+    if "node" in t:
+        if "shaft" in t or "position_m" in t:
+            raise ModelFileError(f"{where}: give node, or shaft and position_m, not both")
+        return _int(where, t, "node")
+    if "shaft" not in t or "position_m" not in t:
+        raise ModelFileError(f"{where}: give node, or shaft and position_m")
+    first = 0
+    for s in shafts:
+        if s.name == t["shaft"]:
+            z, node = 0.0, first
+            positions = [(0.0, first)]
+            for sec in s.sections:
+                le = sec.length_m / sec.n_elements
+                for k in range(1, sec.n_elements + 1):
+                    positions.append((z + k * le, node + k))
+                z += sec.length_m
+                node += sec.n_elements
+            pos = _num(where, t, "position_m")
+            best = min(positions, key=lambda p: abs(p[0] - pos))
+            if abs(best[0] - pos) > 1e-6 * max(s.length_m, 1.0):
+                near = ", ".join(f"{p:.6g}" for p, _ in sorted(positions, key=lambda p: abs(p[0] - pos))[:3])
+                raise ModelFileError(
+                    f"{where}.position_m: {pos:g} m is not a node of shaft {s.name!r} (nearest nodes at {near} m)"
+                )
+            return best[1]
+        first += s.n_elements + 1
+    raise ModelFileError(f"{where}.shaft: {t['shaft']!r} is not a shaft (known: {', '.join(s.name for s in shafts)})")
+
+
+_BALL_KEYS = {
+    "n_balls",
+    "clearance_m",
+    "contact_stiffness_n_m15",
+    "damping_ns_m",
+    "b_n",
+    "inner_race_radius_m",
+    "outer_race_radius_m",
+    "cage_angle0_deg",
+}
+
+
+def _ball(where: str, t: dict) -> BallBearingLaw:
+    _keys(where, t, _BALL_KEYS, {"n_balls", "clearance_m", "contact_stiffness_n_m15", "damping_ns_m"})
+    n = _int(where, t, "n_balls")
+    if "b_n" in t:
+        if "inner_race_radius_m" in t or "outer_race_radius_m" in t:
+            raise ModelFileError(f"{where}: give b_n, or the two race radii, not both")
+        b_n = _num(where, t, "b_n")
+    elif "inner_race_radius_m" in t and "outer_race_radius_m" in t:
+        r, R = _num(where, t, "inner_race_radius_m"), _num(where, t, "outer_race_radius_m")
+        if r <= 0 or R <= 0:
+            raise ModelFileError(f"{where}: race radii must be positive")
+        b_n = n * r / (r + R)  # ball passes per shaft revolution, the paper's B_N (cage speed r / (r + R))
+    else:
+        raise ModelFileError(f"{where}: give b_n, or inner_race_radius_m and outer_race_radius_m")
+    return BallBearingLaw(
+        n,
+        _num(where, t, "clearance_m"),
+        _num(where, t, "contact_stiffness_n_m15"),
+        _num(where, t, "damping_ns_m"),
+        b_n,
+        _num(where, t, "cage_angle0_deg", 0.0),
+    )
+
+
+def _linear(where: str, t: dict) -> LinearBearingLaw:
+    _keys(where, t, set(LinearBearingLaw.COEFFICIENTS) | {"speeds_rad_s", "interpolation"}, {"kxx"})
+    speeds = t.get("speeds_rad_s")
+    if speeds is not None:
+        if not isinstance(speeds, list) or not speeds:
+            raise ModelFileError(f"{where}.speeds_rad_s: expected a list of speeds")
+        speeds = tuple(_num(where, {"speeds_rad_s": w}, "speeds_rad_s") for w in speeds)
+    size = len(speeds) if speeds else 1
+    defaults = dict(kyy=t["kxx"], cyy=t.get("cxx", 0.0))
+
+    def table(key: str) -> tuple:
+        v = t.get(key, defaults.get(key, 0.0))
+        values = v if isinstance(v, list) else [v] * size
+        return tuple(_num(where, {key: x}, key) for x in values)
+
+    return LinearBearingLaw(
+        **{k: table(k) for k in LinearBearingLaw.COEFFICIENTS},
+        speeds_rad_s=speeds,
+        interpolation=str(t.get("interpolation", "linear")),
+    )
+
+
+def _entry(kind: str, i: int, t) -> str:
+    """How an error names an entry: its index and, where it has one, its name."""
+    name = t.get("name") if isinstance(t, dict) else None
+    return f"{kind}[{i}]" + (f" ({name!r})" if isinstance(name, str) else "")
+
+
+def _bearing(i: int, t: dict, shafts) -> BearingStation:
+    where = _entry("bearings", i, t)
+    _keys(
+        where,
+        t,
+        {
+            "name",
+            "node",
+            "shaft",
+            "position_m",
+            "ball",
+            "linear",
+            "inner_ring_mass_kg",
+            "outer_ring_mass_kg",
+            "ring",
+            "support",
+        },
+        {"name"},
+    )
+    if ("ball" in t) == ("linear" in t):
+        raise ModelFileError(f"{where}: give its law, ball = {{...}} or linear = {{...}} (one of them)")
+    law = _ball(f"{where}.ball", t["ball"]) if "ball" in t else _linear(f"{where}.linear", t["linear"])
+    ring = None
+    if "ring" in t:
+        rw = f"{where}.ring"
+        r = _keys(
+            rw, t["ring"], {"law", "stiffness_n_m", "loss_factor", "reference_hz", "rigid_stiffness_n_m"}, {"law"}
+        )
+        ring = RingSpec(
+            str(r["law"]),
+            _num(rw, r, "stiffness_n_m", 1.0),
+            _num(rw, r, "loss_factor", 0.0),
+            _num(rw, r, "reference_hz", 100.0),
+            _num(rw, r, "rigid_stiffness_n_m", 1e9),
+        )
+        if ring.law != "none" and "stiffness_n_m" not in r:
+            raise ModelFileError(f"{rw}.stiffness_n_m: missing")
+    support = None
+    if "support" in t:
+        sw = f"{where}.support"
+        s = _keys(sw, t["support"], {"mass_kg", "stiffness_n_m", "damping_ns_m"}, {"mass_kg", "stiffness_n_m"})
+        support = SupportSpec(
+            _num(sw, s, "mass_kg"),
+            _pair(sw, s, "stiffness_n_m"),
+            _pair(sw, s, "damping_ns_m") if "damping_ns_m" in s else (0.0, 0.0),
+        )
+    return BearingStation(
+        str(t["name"]),
+        _locate(where, t, shafts),
+        law,
+        _num(where, t, "inner_ring_mass_kg", 0.0),
+        _num(where, t, "outer_ring_mass_kg") if "outer_ring_mass_kg" in t else None,
+        ring,
+        support,
+    )
+
+
+def _list(data: dict, key: str) -> list:
+    v = data.get(key, [])
+    if not isinstance(v, list):
+        raise ModelFileError(f"{key}: expected [[{key}]] entries")
+    return v
+
+
+_TOP_KEYS = {
+    "name",
+    "notes",
+    "gravity_m_s2",
+    "extends",
+    "materials",
+    "shafts",
+    "couplings",
+    "disks",
+    "bearings",
+    "damping",
+    "unbalance",
+}
+
+
+def model_from_dict(data: dict, name: str = "model", source: str = "", base: RotorModel | None = None) -> RotorModel:
+    """A model from a parsed model file; ``base`` is the model it extends (its shafts, disks and couplings are
+    kept and added to; its bearings are replaced by name or added to; the file's damping and unbalance, if
+    given, replace the base's)."""
+    _keys("model file", data, _TOP_KEYS)
+    if base is not None and "shafts" in data:
+        raise ModelFileError(
+            "shafts: a file that extends another keeps its shafts (its bearings, disks and couplings sit on their "
+            "nodes); to change the shafts, write the whole model"
+        )
+    materials = _materials(data)
+    shafts = _shafts(data, materials) if "shafts" in data else (base.shafts if base else ())
+    couplings = []
+    for i, t in enumerate(_list(data, "couplings")):
+        where = f"couplings[{i}]"
+        _keys(
+            where,
+            t,
+            {
+                "name",
+                "upstream",
+                "lateral_stiffness_n_m",
+                "angular_stiffness_nm_rad",
+                "lateral_damping_ns_m",
+                "angular_damping_nms_rad",
+            },
+            {"upstream", "lateral_stiffness_n_m", "angular_stiffness_nm_rad"},
+        )
+        couplings.append(
+            Coupling(
+                str(t.get("name", f"coupling {i}")),
+                str(t["upstream"]),
+                _num(where, t, "lateral_stiffness_n_m"),
+                _num(where, t, "angular_stiffness_nm_rad"),
+                _num(where, t, "lateral_damping_ns_m", 0.0),
+                _num(where, t, "angular_damping_nms_rad", 0.0),
+            )
+        )
+    disks = []
+    for i, t in enumerate(_list(data, "disks")):
+        where = f"disks[{i}]"
+        _keys(
+            where,
+            t,
+            {"name", "node", "shaft", "position_m", "mass_kg", "polar_inertia_kgm2", "diametral_inertia_kgm2"},
+            {"mass_kg"},
+        )
+        disks.append(
+            Disk(
+                str(t.get("name", f"disk {i}")),
+                _locate(where, t, shafts),
+                _num(where, t, "mass_kg"),
+                _num(where, t, "polar_inertia_kgm2", 0.0),
+                _num(where, t, "diametral_inertia_kgm2", 0.0),
+            )
+        )
+    bearings = list(base.bearings) if base else []
+    for i, t in enumerate(_list(data, "bearings")):
+        station = _bearing(i, t, shafts)
+        names = [b.name for b in bearings]
+        if base and station.name in [b.name for b in base.bearings]:
+            bearings[names.index(station.name)] = station
+        else:
+            bearings.append(station)
+    unbalances = []
+    for i, t in enumerate(_list(data, "unbalance")):
+        where = f"unbalance[{i}]"
+        _keys(where, t, {"node", "shaft", "position_m", "amount_kgm", "phase_deg"}, {"amount_kgm"})
+        unbalances.append(
+            Unbalance(_locate(where, t, shafts), _num(where, t, "amount_kgm"), _num(where, t, "phase_deg", 0.0))
+        )
+    if "damping" in data:
+        d = _keys("damping", data["damping"], {"kind", "alpha_1_s", "beta_s", "xi", "at_hz"}, {"kind"})
+        damping = RotorDamping(
+            str(d["kind"]),
+            _num("damping", d, "alpha_1_s", 0.0),
+            _num("damping", d, "beta_s", 0.0),
+            tuple(_pair("damping", d, "xi")) if "xi" in d else None,
+            tuple(_pair("damping", d, "at_hz")) if "at_hz" in d else None,
+        )
+    else:
+        damping = base.damping if base else RotorDamping("none")
+    model = RotorModel(
+        name=str(data.get("name", name)),
+        shafts=shafts,
+        bearings=tuple(bearings),
+        disks=tuple(base.disks if base else ()) + tuple(disks),
+        couplings=tuple(base.couplings if base else ()) + tuple(couplings),
+        unbalances=tuple(unbalances) if unbalances or not base else base.unbalances,
+        damping=damping,
+        gravity_m_s2=_num("model file", data, "gravity_m_s2", base.gravity_m_s2 if base else 9.81),
+        source=source,
+        notes=str(data.get("notes", "")) + (f" Extends {base.name} ({base.notes})" if base else ""),
+    )
+    return model.check()
+
+
+def load_model(path: str | Path, _depth: int = 0) -> RotorModel:
+    """A model from a file: a model file, or a ROSS ``Rotor.save()`` file (told apart by its keys)."""
+    from .ross import is_ross_file, ross_model
+
+    path = Path(path)
+    data = read_toml(path)
+    if is_ross_file(data):
+        return ross_model(data, name=path.stem, source=str(path))
+    base = None
+    if "extends" in data:
+        if _depth >= MAX_EXTENDS_DEPTH:
+            raise ModelFileError(f"{path.name}.extends: more than {MAX_EXTENDS_DEPTH} files deep")
+        target = (path.parent / str(data["extends"])).resolve()
+        base = load_model(target, _depth + 1)
+    return model_from_dict(data, name=path.stem, source=str(path), base=base)
