@@ -865,7 +865,7 @@ class DashboardSession(param.Parameterized):
                 text = data.decode("utf-8")
             except UnicodeDecodeError as e:
                 raise ValueError(f"parameters file: not UTF-8 text (byte {e.start})") from None
-            loaded = RotorParams.from_json(text)
+            loaded = RotorParams.from_json(text, models=False)  # the page runs the paper's machine
             cost = self._cost_problem(loaded)
             if cost:
                 raise ValueError(f"parameters file: {cost}")

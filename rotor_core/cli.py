@@ -20,6 +20,7 @@ import param
 
 from . import paper
 from .atomic import atomic_open, atomic_path
+from .model.resolve import machine_text
 from .params import (
     FIELDS,
     MAX_PARAMS_TEXT,
@@ -87,6 +88,7 @@ def _add_common(sp, speed=True) -> None:
     sp.add_argument(
         "--preset", default="paper", choices=sorted(RotorParams.PRESETS), help="parameter preset (default: paper)"
     )
+    _add_model(sp)
     if speed:
         _flag(sp, "speed_rpm")
     _flag(sp, "n_elements")
@@ -104,6 +106,50 @@ def _add_common(sp, speed=True) -> None:
         "--params", metavar="FILE.json", help="start from parameters saved as JSON (the dashboard's download)"
     )
     sp.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def _add_model(sp) -> None:
+    from .model.builtin import NAMES
+
+    sp.add_argument(
+        "--model",
+        metavar="NAME|FILE",
+        help=f"the machine: {', '.join(NAMES)} (built in), or a model file or ROSS Rotor.save() file (TOML); "
+        "default: paper, from the preset and its knobs",
+    )
+
+
+def _bind_model(p: RotorParams, args) -> None:
+    """Set the machine --model names; a paper knob given beside another model is refused (the file gives it)."""
+    from .model.resolve import MODEL_KNOBS, PAPER, bind_model
+
+    spec = getattr(args, "model", None)
+    if spec is None:
+        return
+    if spec == "":
+        raise BadInput("--model: empty; give a built-in name or a file")
+    if spec != PAPER:
+        given = [
+            f for f, name in flag_params().items() if name in MODEL_KNOBS and getattr(args, name, None) is not None
+        ]
+        given += [
+            f"--set {item.split('=', 1)[0].strip()}"
+            for item in getattr(args, "set", None) or []
+            if item.split("=", 1)[0].strip() in MODEL_KNOBS
+        ]
+        if given:
+            raise BadInput(
+                f"{given[0]}: describes the paper's machine; with --model {spec} the model file gives it (edit the "
+                "file, or write one that extends it)"
+            )
+        from .model.builtin import NAMES
+
+        if spec not in NAMES:
+            _check_input_file(spec, "--model")
+    try:
+        bind_model(p, spec)
+    except ValueError as e:
+        raise BadInput(f"--model: {e}") from None
 
 
 def parse_setting(item: str):
@@ -140,6 +186,7 @@ def _params_from(args) -> RotorParams:
             raise BadInput(f"--params: cannot read {args.params!r}: {e.strerror}") from None
         except ValueError as e:
             raise BadInput(f"--params: {e}") from None
+    _bind_model(p, args)
     for flag, name in flag_params().items():
         value = getattr(args, name, None)
         if value is not None:
@@ -197,7 +244,11 @@ def build_parser() -> argparse.ArgumentParser:
     ru.add_argument("--from-rpm", type=float, default=0.0, help="start speed [rpm] (default 0)")
     ru.add_argument("--to-rpm", type=float, default=20000.0, help="final speed [rpm] (default 20000)")
     ru.add_argument("--alpha", type=float, default=105.0, help="angular acceleration [rad/s^2] (default 105)")
-    ru.add_argument("--unbalance", type=float, default=1e-5, help="unbalance U [kg m] (default 1e-5 = 10 g mm)")
+    ru.add_argument(
+        "--unbalance",
+        type=float,
+        help="unbalance U [kg m] (default: the model file's; for the paper's machine 1e-5 = 10 g mm)",
+    )
     ru.add_argument("--window", type=float, default=0.05, help="envelope window [s] (default 0.05)")
     ru.add_argument("--out", help="save the envelope (speed, amplitudes) to FILE.npz")
     ru.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
@@ -288,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
+    _add_model(w)
     for flag, name in SWEEP_ALIASES.items():
         w.add_argument(
             flag, dest=name, metavar="VALUES", help=f"{name}: a:b:n (n values from a to b), a,b,c, or one value"
@@ -321,6 +373,10 @@ def _modes_command(args) -> int:
             f"--end-stiffness: {args.end_stiffness:g} N/m is above {MAX_END_STIFFNESS:g} N/m, where the eigenproblem "
             "loses the shaft's own frequencies to round-off (they all print as 0 Hz); the ends are pinned well below"
         )
+    if p.model != "paper":
+        if args.shaft_only:
+            raise BadInput("--shaft-only: the paper's bare tube; with --model the modes are the model's as a whole")
+        return _model_modes(p, args)
     if args.shaft_only:
         m = shaft_modes(p, args.end_stiffness)
         out = m.to_dict()
@@ -367,6 +423,67 @@ def _modes_command(args) -> int:
     return EXIT_OK
 
 
+def _model_facts(p: RotorParams, system_or_result) -> dict:
+    """What a result on a model names: the model (name, digest, source), its DOF count and its bearings."""
+    from .model.resolve import resolve_model
+
+    m = resolve_model(p.model)
+    names = getattr(system_or_result, "all_dof_names", None)
+    return dict(
+        rotor_model=dict(name=m.name, digest=m.digest(), source=m.source, notes=m.notes),
+        n_dof=len(names) if names is not None else system_or_result.n_dof,
+        bearings=[
+            dict(name=st.name, node=st.node, law=st.law.kind, ring=st.ring.law if st.ring else None)
+            for st in m.bearings
+        ],
+    )
+
+
+def _model_modes(p: RotorParams, args) -> int:
+    """``modes --model``: the model's modes about its static equilibrium, and with the clearance closed where it
+    has ball bearings."""
+    from .assembly import build_system
+    from .modal import closed_clearance_modes, linearise, modes_at
+
+    system = build_system(p)
+    lin = linearise(system)
+    m = modes_at(system, p.speed_rpm, lin)
+    out = m.to_dict()
+    out.update(_model_facts(p, system))
+    out["rayleigh"] = dict(system.rayleigh)
+    cc = None
+    if system.bearings:
+        cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
+        out["closed_clearance"] = dict(cc.to_dict(), bearing_stiffness_n_m=k_b)
+    if args.json:
+        print(json.dumps(out))
+        return EXIT_OK
+    facts = out["rotor_model"]
+    print(
+        f"modes of model {facts['name']!r} ({facts['digest']}, {facts['source']}) at {p.speed_rpm:g} rpm, "
+        f"{system.n_dof} DOFs, {len(system.stations)} bearings"
+    )
+    print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
+    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
+        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
+    print("stable" if m.stable else "UNSTABLE: modes with negative damping")
+    if cc is not None:
+        print(
+            "with the clearance closed (ball bearings isotropic, "
+            f"{out['closed_clearance']['bearing_stiffness_n_m']:.3g} N/m): "
+            + (
+                "stable"
+                if cc.stable
+                else "UNSTABLE: "
+                + ", ".join(
+                    f"{cc.whirl[i]} {cc.frequencies_hz[i]:.1f} Hz zeta {cc.damping_ratios[i]:.4f}"
+                    for i in cc.unstable_modes()
+                )
+            )
+        )
+    return EXIT_OK
+
+
 def _statics_command(args) -> int:
     from .assembly import build_system
     from .statics import static_equilibrium, static_report
@@ -375,19 +492,32 @@ def _statics_command(args) -> int:
     system = build_system(p)
     out = static_report(system, static_equilibrium(system))
     out.update(b_n=p.b_n_used, ring_model=p.ring_model, gravity_m_s2=p.gravity_m_s2)
+    if p.model != "paper":
+        out.update(_model_facts(p, system))
+        del out["ring_model"]
     if args.json:
         print(json.dumps(out))
         return EXIT_OK
-    mid = len(out["shaft_y_m"]) // 2
-    print(f"static equilibrium ({p.ring_model} ring, g = {p.gravity_m_s2:g} m/s^2), residual {out['residual_n']:.2g} N")
-    print(f"  shaft y at the ends {out['shaft_y_m'][0] * 1e6:.2f} um, at midspan {out['shaft_y_m'][mid] * 1e6:.2f} um")
-    for k, side in enumerate(("left", "right")):
-        dx, dy = out["bearing_relative_m"][k]
-        loads = ", ".join(f"{f:.1f}" for f in out["ball_loads_n"][k] if f > 0)
+    mid = p.middle_node
+    what = f"{p.ring_model} ring" if p.model == "paper" else f"model {system.model.name!r}"
+    print(f"static equilibrium ({what}, g = {p.gravity_m_s2:g} m/s^2), residual {out['residual_n']:.2g} N")
+    print(
+        f"  shaft y at the ends {out['shaft_y_m'][0] * 1e6:.2f} and {out['shaft_y_m'][-1] * 1e6:.2f} um, at node "
+        f"{mid} (midspan) {out['shaft_y_m'][mid] * 1e6:.2f} um"
+    )
+
+    def um(v):
+        return "-" if v is None else f"{v * 1e6:.2f}"
+
+    for k in range(len(out["stations"])):
+        rel = out["bearing_relative_m"][k]
+        where = f"  {system.model.bearings[k].name} bearing (node {system.stations[k][1]}): "
+        if rel is not None:
+            loads = ", ".join(f"{f:.1f}" for f in out["ball_loads_n"][k] if f > 0)
+            where += f"shaft - outer ring ({rel[0] * 1e6:.3f}, {rel[1] * 1e6:.3f}) um; loaded balls {loads} N; "
         print(
-            f"  {side} bearing: shaft - outer ring ({dx * 1e6:.3f}, {dy * 1e6:.3f}) um; loaded balls {loads} N; "
-            f"outer ring ({out['ring_x_m'][k] * 1e6:.2f}, {out['ring_y_m'][k] * 1e6:.2f}) um, "
-            f"support y {out['support_y_m'][k] * 1e6:.3f} um"
+            where + f"outer ring ({um(out['ring_x_m'][k])}, {um(out['ring_y_m'][k])}) um, "
+            f"support y {um(out['support_y_m'][k])} um"
         )
     return EXIT_OK
 
@@ -455,12 +585,19 @@ def _simulate_command(args) -> int:
             from .report.pdf import html_to_pdf
 
             out["pdf"] = html_to_pdf(args.report, args.pdf)
+    if p.model != "paper":
+        facts = _model_facts(p, result)
+        responses = {b["node"]: b for b in out.get("bearings", [])}  # each bearing's response, where recorded
+        for b in facts["bearings"]:
+            b.update({k: v for k, v in responses.get(b["node"], {}).items() if k != "node"})
+        out.update(facts)
     if args.json:
         print(json.dumps(out))
     else:
+        geometric = f", geometric {out['b_n_geometric']:.3f}" if p.model == "paper" else ""
         print(
             f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
-            f"B_N {out['b_n']:g}, geometric {out['b_n_geometric']:.3f}), ring {p.ring_model}, "
+            f"B_N {out['b_n']:g}{geometric}), {machine_text(p)}, "
             f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
         )
         print(f"assumptions: {assumption_text(p)}")
@@ -525,6 +662,24 @@ def _sweep_command(args) -> int:
     swept = {k: v for k, v in grid.items() if len(v) > 1} or {k: v for k, v in list(grid.items())[:1]}
     for k in swept:
         fixed.pop(k, None)
+    if args.model is not None and args.model != "paper":
+        from .model.resolve import MODEL_KNOBS, bind_model
+
+        knobs = sorted(set(grid) & MODEL_KNOBS)
+        if knobs:
+            raise BadInput(
+                f"{knobs[0]}: describes the paper's machine; with --model {args.model} the model file gives it"
+            )
+        from .model.builtin import NAMES
+
+        if args.model not in NAMES:
+            _check_input_file(args.model, "--model")
+        try:
+            bound = bind_model(RotorParams.preset(args.preset), args.model)
+        except ValueError as e:
+            raise BadInput(f"--model: {e}") from None
+        mirrored = ("model", "n_elements", "clearance_m", "b_n", "gravity_m_s2", "unbalance_kgm", "unbalance_node")
+        fixed = {k: getattr(bound, k) for k in mirrored if k not in swept} | fixed
     try:
         cases = build_cases(swept, fixed)
         base = RotorParams.preset(args.preset).values()
@@ -951,7 +1106,10 @@ def _runup_command(args) -> int:
     set_param(p, "speed_rpm", args.from_rpm, "--from-rpm")
     set_param(p, "final_speed_rpm", args.to_rpm, "--to-rpm")
     set_param(p, "angular_accel_rad_s2", args.alpha, "--alpha")
-    set_param(p, "unbalance_kgm", args.unbalance, "--unbalance")
+    if args.unbalance is not None or p.model == "paper":
+        set_param(p, "unbalance_kgm", 1e-5 if args.unbalance is None else args.unbalance, "--unbalance")
+    if p.unbalance_kgm <= 0 and args.unbalance is None:
+        raise BadInput("--unbalance: the model file has no unbalance; give one for the run-up [kg m]")
     if args.alpha <= 0:
         raise BadInput(f"--alpha: must be > 0 rad/s^2, got {args.alpha:g}")
     if args.to_rpm <= args.from_rpm:
@@ -987,7 +1145,7 @@ def _runup_command(args) -> int:
     else:
         print(
             f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
-            f"{res.n_steps} steps in {res.wall_s:.1f} s), ring {p.ring_model}, U {p.unbalance_kgm:g} kg m"
+            f"{res.n_steps} steps in {res.wall_s:.1f} s), {machine_text(p)}, U {p.unbalance_kgm:g} kg m"
         )
         if res.diverged:
             print(
@@ -1013,7 +1171,7 @@ def _campbell_command(args) -> int:
     if args.json:
         print(json.dumps(camp.to_dict()))
         return EXIT_OK
-    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, ring {p.ring_model}, B_N {camp.b_n:g}")
+    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {camp.b_n:g}")
     for name, cr in (("1X", camp.crossings_1x), (f"VC ({camp.b_n:g}X)", camp.crossings_vc)):
         print(
             f"  critical speeds, {name}: "

@@ -26,6 +26,13 @@ class ModelError(ValueError):
 class RotorParams(param.Parameterized):
     """Parameters of the rotor - ball bearing - damping ring - support model (SI units)."""
 
+    model = param.String(
+        "paper",
+        doc="The machine: 'paper' (the paper's, from these knobs), a built-in model (tail-rotor-driveline) or a "
+        "model file's path (a model file or a ROSS Rotor.save() file). For any but 'paper' the machine is the "
+        "file's: the shaft, bearing, ring and support knobs are not used (rotor_core.model.resolve).",
+    )
+
     # ---- shaft (hollow aluminium tube, Timoshenko elements) ----
     length_m = param.Number(1.4, bounds=(0.05, 20.0), doc="Shaft length L [m].")
     youngs_modulus_pa = param.Number(6.8e10, bounds=(1e8, 1e12), doc="Young's modulus E [Pa].")
@@ -226,6 +233,11 @@ class RotorParams(param.Parameterized):
 
     def check(self) -> None:
         """Cross-parameter checks that single-parameter bounds cannot express."""
+        if self.model != "paper":
+            from .model.resolve import check_bound
+
+            check_bound(self)
+            return  # the rest checks the paper's knobs, which a model does not use
         if self.inner_radius_m >= self.outer_radius_m:
             raise ModelError(
                 f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m ({self.outer_radius_m})"
@@ -298,9 +310,11 @@ class RotorParams(param.Parameterized):
         return json.dumps(dict(rotor_core=__version__, parameters=self.values()), indent=1)
 
     @classmethod
-    def from_json(cls, text: str) -> RotorParams:
+    def from_json(cls, text: str, models: bool = True) -> RotorParams:
         """Parameters saved by :meth:`to_json` (or a plain {name: value} object), checked like typed values:
-        an unknown name, a value out of bounds or a model that cannot run raise ValueError naming it."""
+        an unknown name, a value out of bounds or a model that cannot run raise ValueError naming it.
+        ``models=False`` refuses a ``model`` other than "paper" before any file is looked at (a server taking
+        uploads must not open paths a client names)."""
         import json
 
         if len(text) > MAX_PARAMS_TEXT:
@@ -321,6 +335,10 @@ class RotorParams(param.Parameterized):
         if unknown:
             more = f" and {len(unknown) - 5} more" if len(unknown) > 5 else ""
             raise ValueError(f"parameters file: unknown parameters {[k[:60] for k in unknown[:5]]}{more}")
+        if not models and values.get("model", "paper") != "paper":
+            raise ValueError(
+                f"parameters file: model {str(values['model'])[:60]!r}; only the paper's machine is taken here"
+            )
         for k, v in values.items():  # JSON true/false is not a number (Python would take it as 1 or 0)
             if isinstance(v, bool) and not isinstance(cls.param[k], param.Boolean):
                 raise ValueError(f"parameters file: {k} = {str(v).lower()} is not a number")
@@ -364,6 +382,10 @@ def assumptions(values: dict | RotorParams) -> dict:
     """The choices a result rests on that the paper does not fix: ring law, Rayleigh ratios, imperfection, B_N,
     divergence bound. Named in every result and figure."""
     v = values.values() if isinstance(values, RotorParams) else values
+    if v.get("model", "paper") != "paper":
+        from .model.resolve import model_assumptions
+
+        return model_assumptions(v)
     return dict(
         ring_model=v["ring_model"],
         rayleigh_xi=[v["rayleigh_xi1"], v["rayleigh_xi2"]],
@@ -377,6 +399,10 @@ def assumptions(values: dict | RotorParams) -> dict:
 def assumption_text(values: dict | RotorParams) -> str:
     """One line of :func:`assumptions`, e.g. "skew ring, Rayleigh 1%/1%, imperfection 10 nm, B_N 3.2"."""
     a = assumptions(values)
+    if "rotor_model" in a:
+        from .model.resolve import model_assumption_text
+
+        return model_assumption_text(a)
     ring = a["ring_model"] + " ring"
     from .elements.ring_laws import ring_law
 

@@ -101,6 +101,36 @@ MUTATIONS = {
         "stiffness=two_point(np.eye(2) * k), damping=two_point(np.eye(2) * c)",
         "stiffness=two_point(np.eye(2) * k), damping=two_point(np.eye(2) * 2 * c)",
     ),
+    "tapered shear stiffness at the mid-section": (
+        "rotor_core/elements/shaft.py",
+        "youngs_modulus * inertia, kappa_G * area",
+        "youngs_modulus * inertia, kappa_G * mid.area_m2",
+    ),
+    "shaft layers left out": (
+        "rotor_core/elements/shaft.py",
+        "layers += [((o, i), (o, i), mat, None) for o, i, mat in sec.layers]",
+        "layers += []",
+    ),
+    "disk gyroscopic sign flipped": (
+        "rotor_core/elements/disk.py",
+        "G[i + 2, i + 3] += self.polar_inertia_kgm2\n        G[i + 3, i + 2] -= self.polar_inertia_kgm2",
+        "G[i + 2, i + 3] -= self.polar_inertia_kgm2\n        G[i + 3, i + 2] += self.polar_inertia_kgm2",
+    ),
+    "coupling's angular spring on translations": (
+        "rotor_core/elements/coupling.py",
+        "self._pair(self.lateral_stiffness_n_m, self.angular_stiffness_nm_rad)",
+        "self._pair(self.lateral_stiffness_n_m + self.angular_stiffness_nm_rad, 0.0)",
+    ),
+    "bearing cross-coupling transposed": (
+        "rotor_core/elements/linear_bearing.py",
+        'K = np.array([[value("kxx"), value("kxy")], [value("kyx"), value("kyy")]])',
+        'K = np.array([[value("kxx"), value("kyx")], [value("kxy"), value("kyy")]])',
+    ),
+    "speed table held constant beyond its ends": (
+        "rotor_core/elements/linear_bearing.py",
+        "return float(spline(clipped)) + (speed - clipped) * slope",
+        "return float(spline(clipped))",
+    ),
     "imperfection symmetric": (
         "rotor_core/simulate.py",
         'e[d.shaft_indices("x")] = 1.0 - 2.0 * (z - z[0]) / length',

@@ -318,6 +318,9 @@ def test_parameters_save_and_load_as_json(tmp_path):
     assert b.load_params(data) is None and b.rotor.values() == a.rotor.values()
     assert b.load_params(b'{"speed_rpm": -1}') and b.rotor.speed_rpm == 3100.0 and "speed_rpm" in b.input_error
     assert b.load_params(b"not json") and "not JSON" in b.input_error
+    # a model path in an upload is refused before the server looks at the path (the page runs the paper's machine)
+    assert b.load_params(b'{"model": "/etc/passwd"}') and "only the paper's machine" in b.input_error
+    assert b.rotor.model == "paper"
     a.close()
     b.close()
 

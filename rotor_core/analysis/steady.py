@@ -17,6 +17,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ..results import SimulationResult
 
+from ..model.resolve import bearing_nodes, ring_label
 from ..params import assumptions
 from .combination import combination_table
 from .growth import dominant_frequency, growth_rate
@@ -166,11 +167,11 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
         n_steps=int(result.n_steps),
         dt_s=float(result.dt_s),
         solver_wall_s=float(result.solver_wall_s),
-        ring_model=p["ring_model"],
+        ring_model=ring_label(p),
         spectrum=spec,
         bearings=[
             node_response(result, j, n_peaks)
-            for j in (0, p["n_elements"])
+            for j in bearing_nodes(p)
             if f"shaft[{j}].x" in result.dof_names and f"shaft[{j}].y" in result.dof_names
         ],
         assumptions=assumptions(p),

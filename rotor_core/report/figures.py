@@ -248,3 +248,62 @@ def case_spectrum(case, axis="y", width=420, height=220, marks=()):
 def grid(figs, ncols):
     _, _, layouts = _bk()
     return layouts.gridplot([figs[i : i + ncols] for i in range(0, len(figs), ncols)], toolbar_location="right")
+
+
+# ---------------------------------------------------------------------------------------------- the machine
+def rotor_drawing(model, width=1000, height=260):
+    """The machine as an engineer checks it first: shaft sections to scale (outer and inner radius, mirrored
+    about the axis), disks (bars at their nodes: a disk is its inertia, not a shape), couplings (dashed), and
+    each bearing station below its node, named (its parts, law, ring and support, on hover). Axial position [m]
+    against radius [mm]."""
+    plotting, models, _ = _bk()
+    from ..elements.shaft import assemble_line
+
+    z = assemble_line(model).node_z_m
+    fig = plotting.figure(
+        title=f"{model.name}: {model.n_nodes} nodes, {len(model.bearings)} bearings",
+        width=width,
+        height=height,
+        x_axis_label="axial position [m]",
+        y_axis_label="radius [mm]",
+        tools=TOOLS,
+    )
+    node = 0
+    r_max = 0.0
+    for k, shaft in enumerate(model.shafts):
+        if k:
+            node += 1
+        for sec in shaft.sections:
+            o_r, i_r = sec.diameters_right
+            z0, z1 = z[node], z[node + sec.n_elements]
+            for sign in (1, -1):
+                outer = [sign * 500 * sec.outer_diameter_m, sign * 500 * o_r]
+                inner = [sign * 500 * sec.inner_diameter_m, sign * 500 * i_r]
+                fig.patch([z0, z1, z1, z0], [outer[0], outer[1], inner[1], inner[0]], color="#8c8c8c", alpha=0.8)
+            r_max = max(r_max, 500 * sec.outer_diameter_m, 500 * o_r)
+            node += sec.n_elements
+    for d in model.disks:
+        h = max(2.0 * r_max, 1.0)
+        w = 0.01 * (z[-1] - z[0] or 1.0)
+        fig.quad(left=z[d.node] - w / 2, right=z[d.node] + w / 2, bottom=-h, top=h, color=COLORS[3], alpha=0.7)
+    last = {s.name: b for s, (_, b) in zip(model.shafts, model.shaft_node_ranges())}
+    for c in model.couplings:
+        zc = z[last[c.upstream]]
+        fig.line([zc, zc], [-2.5 * r_max, 2.5 * r_max], color=COLORS[4], line_width=3, line_dash="dashed")
+    rows = dict(z=[], y=[], name=[], parts=[])
+    for b in model.bearings:
+        parts = [b.law.kind + " bearing"]
+        if b.ring is not None:
+            parts.append(f"{b.ring.law} ring")
+        if b.support is not None:
+            parts.append("support")
+        rows["z"].append(z[b.node])
+        rows["y"].append(-1.6 * r_max)
+        rows["name"].append(b.name)
+        rows["parts"].append(", ".join(parts))
+    src = source(**rows)
+    fig.scatter("z", "y", source=src, marker="triangle", size=14, color=COLORS[0])
+    fig.add_layout(models.LabelSet(x="z", y="y", text="name", source=src, y_offset=-22, text_font_size="8pt"))
+    fig.add_tools(models.HoverTool(tooltips=[("bearing", "@name"), ("parts", "@parts"), ("z [m]", "@z")]))
+    fig.y_range = models.Range1d(-3.2 * r_max, 3.2 * r_max)
+    return fig

@@ -165,6 +165,11 @@ def run_report(result, path: str, steady=None) -> dict:
             f"{html.escape(assumption_text(p))}</p>"
         )
     ]
+    if p.get("model", "paper") != "paper":
+        from ..model.resolve import resolve_model
+        from .figures import rotor_drawing
+
+        blocks.append(rotor_drawing(resolve_model(p["model"])))
     if result.diverged:
         blocks.append(div(f"<p style='color:#d62728'><b>{html.escape(result.divergence_reason or '')}</b></p>"))
     if steady.spectrum is not None:
@@ -209,7 +214,7 @@ def run_report(result, path: str, steady=None) -> dict:
         )
         blocks.append(
             div(
-                "<h3>Bearing nodes (shaft ends)</h3><table border=1 cellpadding=3><tr><th>node</th><th>p-p X [um]</th>"
+                "<h3>Bearing nodes</h3><table border=1 cellpadding=3><tr><th>node</th><th>p-p X [um]</th>"
                 f"<th>p-p Y [um]</th><th>peaks X</th><th>peaks Y</th></tr>{rows}</table>"
             )
         )

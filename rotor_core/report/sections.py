@@ -677,12 +677,25 @@ def stability_section(cases, prediction: dict):
 
 
 def params_block(values: dict, docs: dict, title: str):
+    """The parameters of a result, with their meaning; for a model, the model first (name, digest, source, its
+    stated assumptions) and none of the paper's knobs it does not use."""
+    from ..model.resolve import PAPER, resolve_model, unused_knobs
+
+    unused = unused_knobs(values)
     rows = "".join(
         f"<tr><td>{k}</td><td>{html.escape(str(v))}</td><td>{html.escape(docs.get(k, ''))}</td></tr>"
         for k, v in values.items()
+        if k not in unused
     )
+    head = ""
+    if values.get("model", PAPER) != PAPER:
+        m = resolve_model(values["model"])
+        head = (
+            f"<p>Model {html.escape(repr(m.name))} (digest {m.digest()}, {html.escape(m.source)}), "
+            f"{m.n_nodes} nodes, {len(m.bearings)} bearings: {html.escape(m.notes)}</p>"
+        )
     return div(
-        f"<details><summary><b>{html.escape(title)}</b></summary><table border=1 cellpadding=3 "
+        f"<details><summary><b>{html.escape(title)}</b></summary>{head}<table border=1 cellpadding=3 "
         f"style='font-size:9pt'><tr><th>parameter</th><th>value</th><th>meaning</th></tr>{rows}</table></details>"
     )
 

@@ -1,0 +1,356 @@
+"""Any rotor as data (issue 18): model files, ROSS rotors, couplings, disks, several bearings.
+
+Which wrong model each test would catch is said in its docstring.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotor_core.assembly import build_model_system, build_system
+from rotor_core.elements.shaft import element_matrices, hollow_section, tapered_element_matrices
+from rotor_core.modal import model_modes
+from rotor_core.model.files import load_model
+from rotor_core.model.resolve import bind_model
+from rotor_core.model.ross import read_ross
+from rotor_core.model.schema import (
+    BearingStation,
+    Coupling,
+    LinearBearingLaw,
+    Material,
+    ModelFileError,
+    RotorModel,
+    Shaft,
+    ShaftSection,
+)
+from rotor_core.params import ModelError, RotorParams
+from rotor_core.statics import static_equilibrium
+
+DATA = Path(__file__).parent / "data"
+ROSS = DATA / "ross"
+MODELS = DATA / "models"
+
+
+def _lateral_modes(model, speed_rad_s: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(damped natural frequencies [rad/s], log decrements) of the first n modes."""
+    m = model_modes(model, speed_rad_s * 60 / (2 * np.pi))
+    w = m.frequencies_hz[:n] * 2 * np.pi
+    z = m.damping_ratios[:n]
+    return w, 2 * np.pi * z / np.sqrt(1 - z**2)
+
+
+@pytest.mark.parametrize("name", ["rotor_example", "rotor_tapered", "rotor_hutchinson"])
+def test_a_ross_rotor_gives_ross_own_lateral_modes_at_every_speed(name):
+    """ROSS 3.1.0's own run_modal frequencies and log decrements (tests/data/ross/make_reference.py), to 1e-8.
+
+    The three files hold uniform, tapered (solid to hollow and back) and layered elements, Cowper's and
+    Hutchinson's shear coefficients, disks (given and from geometry), bearings and a seal with speed tables
+    (pchip and linear, evaluated between and beyond the tabulated speeds), cross-coupled coefficients and
+    global proportional damping. A tapered element with its shear stiffness at the mid-section (2e-5 off),
+    the wrong shear coefficient, a spline or clamped extrapolation, a disk's gyroscopic sign, or an ignored
+    layer, seal or alpha/beta each moves some of these numbers by far more than 1e-8."""
+    ref = json.loads((ROSS / f"{name}_modes.json").read_text())
+    model = read_ross(ROSS / f"{name}.toml")
+    for speed in ref["speeds_rad_s"]:
+        want_w = np.array(ref["damped_natural_frequencies_rad_s"][str(speed)])
+        want_ld = np.array(ref["log_decrements"][str(speed)])
+        w, ld = _lateral_modes(model, speed, len(want_w))
+        np.testing.assert_allclose(w, want_w, rtol=1e-8, err_msg=f"{name} at {speed} rad/s")
+        np.testing.assert_allclose(ld, want_ld, atol=1e-7, err_msg=f"{name} at {speed} rad/s")
+
+
+def test_a_tapered_element_with_equal_ends_is_the_uniform_element():
+    """The tapered element's integration (area, second moment and shear stiffness along it) reduces to the
+    uniform closed form when nothing tapers: a wrong weight or a missing term in it shows here first."""
+    nu = 0.3
+    uniform = element_matrices(0.2, hollow_section(0.01, 0.035, nu), 2e11, nu, 7800.0)
+    tapered = tapered_element_matrices(0.2, (0.07, 0.02), (0.07, 0.02), 2e11, nu, 7800.0)
+    for f in ("mass", "stiffness", "gyroscopic", "gravity"):
+        a, b = getattr(uniform, f), getattr(tapered, f)
+        assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(a)), f
+
+
+def test_the_paper_written_as_a_model_file_is_the_paper():
+    """tests/data/models/paper_as_file.toml states the paper's machine field by field; its system must equal
+    build_system(paper) to round-off. Catches a reader that takes diameters for radii, swaps a support's x and
+    y, drops the inner rings, misplaces a station's bodies or converts Rayleigh ratios wrongly."""
+    p = RotorParams.preset("paper")
+    a = build_system(p)
+    b = build_model_system(load_model(MODELS / "paper_as_file.toml"), a.base, a.speed)
+    assert a.dofs.names == b.dofs.names
+    for f in ("mass", "damping", "gyroscopic", "stiffness", "gravity_load", "selection"):
+        x, y = getattr(a, f), getattr(b, f)
+        assert np.max(np.abs(x - y)) <= 1e-13 * np.max(np.abs(x)), f
+
+
+def _tube(length: float, n: int) -> ShaftSection:
+    return ShaftSection(length, 0.05, 0.04, Material("steel", 2.1e11, 7800.0, 0.3), n)
+
+
+def _pinned(name: str, node: int) -> BearingStation:
+    k = (1e12,)
+    zero = (0.0,)
+    return BearingStation(name, node, LinearBearingLaw(k, zero, zero, k, zero, zero, zero, zero))
+
+
+def test_a_rigid_coupling_makes_two_shafts_one_and_a_free_one_two():
+    """Two 0.5 m tubes joined by a coupling of 1e12 N/m and 1e12 N m/rad have the modes of one 1 m tube on the
+    same pinned ends (to 1e-5); with a coupling of no angular stiffness and a pinned joint the two halves are
+    each a pinned-pinned 0.5 m tube. A coupling acting on the wrong DOFs, or on rotations as translations,
+    fails one of the two."""
+    one = RotorModel("one", (Shaft("a", (_tube(1.0, 8),)),), (_pinned("l", 0), _pinned("r", 8)), gravity_m_s2=0.0)
+    two = RotorModel(
+        "two",
+        (Shaft("a", (_tube(0.5, 4),)), Shaft("b", (_tube(0.5, 4),))),
+        (_pinned("l", 0), _pinned("r", 9)),
+        couplings=(Coupling("c", "a", 1e12, 1e12),),
+        gravity_m_s2=0.0,
+    )
+    w_one = model_modes(one, 0.0).frequencies_hz[:6]
+    w_two = model_modes(two, 0.0).frequencies_hz[:6]
+    np.testing.assert_allclose(w_two, w_one, rtol=1e-5)
+    hinge = replace(
+        two,
+        couplings=(Coupling("c", "a", 0.0, 0.0),),
+        bearings=(_pinned("l", 0), _pinned("j1", 4), _pinned("j2", 5), _pinned("r", 9)),
+    )
+    half = RotorModel("half", (Shaft("a", (_tube(0.5, 4),)),), (_pinned("l", 0), _pinned("r", 4)), gravity_m_s2=0.0)
+    w_half = model_modes(half, 0.0).frequencies_hz[:2]
+    w_hinge = model_modes(hinge, 0.0).frequencies_hz[:4]
+    np.testing.assert_allclose(w_hinge, np.repeat(w_half, 2), rtol=1e-6)
+
+
+def test_a_stiff_shaft_hanging_on_a_coupling_sags_as_a_bar_on_a_torsion_spring():
+    """Shaft B (0.5 m, a material 1000 times stiffer than steel: a rigid bar) hangs by a coupling of 1e10 N/m
+    laterally and k_r = 100 N m/rad angularly from shaft A (as rigid), held at both its nodes by 1e12 N/m. Under
+    gravity it turns about the coupling by theta = m g L / (2 k_r) and its free end drops theta L (a rigid bar
+    on a torsion spring), to 1e-4. A coupling whose angular spring acts on translations, or is left out, moves
+    the tip by orders of magnitude."""
+    rigid = Material("rigid", 2.1e14, 7800.0, 0.3)
+    bar = ShaftSection(0.5, 0.05, 0.04, rigid, 4)
+    k_r = 100.0
+    model = RotorModel(
+        "hinged bar",
+        (Shaft("a", (replace(bar, n_elements=1),)), Shaft("b", (bar,))),
+        (_pinned("p0", 0), _pinned("p1", 1)),
+        couplings=(Coupling("c", "a", 1e10, k_r),),
+    )
+    s = build_model_system(model)
+    X = static_equilibrium(s).displacement
+    m = 7800.0 * np.pi / 4 * (0.05**2 - 0.04**2) * 0.5
+    theta = m * 9.81 * 0.5 / (2 * k_r)
+    assert X[s.dofs.shaft(6, "y")] == pytest.approx(-theta * 0.5, rel=1e-4)
+    assert X[s.dofs.shaft(6, "phi")] == pytest.approx(theta, rel=1e-4)  # dy/dz = -phi: the tip drops
+
+
+def test_the_tail_rotor_drive_line_hangs_on_its_hangers_by_its_weight_and_symmetrically():
+    """Statics of the built-in drive line: the five supports' springs carry the whole weight (shafts, disks,
+    rings, supports) to 1e-9, and the fore-aft symmetric line loads hanger 1 as hanger 5 and hanger 2 as 4. A
+    station whose body is left out of the weight, or a coupling that transmits moment the wrong way, breaks
+    one of them."""
+    model = load_model(Path("rotor_core/model/builtin/tail_rotor_driveline.toml"))
+    s = build_model_system(model)
+    st = static_equilibrium(s)
+    X = st.displacement
+    carried = sum(-sp.stiffness[1] * X[s.dofs.index(f"{sp.body}.y")] for sp in s.supports)
+    weight = -s.gravity_load.sum()
+    assert carried == pytest.approx(weight, rel=1e-9)
+    loads = s.link_forces(X).reshape(-1, 2)[:, 1]
+    np.testing.assert_allclose(loads[0], loads[4], rtol=1e-6)
+    np.testing.assert_allclose(loads[1], loads[3], rtol=1e-6)
+    assert len(s.stations) == 5 and s.links.size == 10
+
+
+def test_a_time_run_on_a_linear_ross_rotor_is_its_frequency_response(tmp_path):
+    """Newmark on a model (ROSS's Hutchinson rotor extended with more mass-proportional damping, so its
+    transient dies within the discarded second; an unbalance on its disk node) settles to the closed-form steady
+    state of the same linear matrices, (K - W^2 M + i W (C + W G)) X = U W^2 (1, -i), within 1 % at the disk:
+    the model's unbalance DOFs, disk gyroscopics and bearing coefficients reach the integrator as they reach
+    the modes."""
+    path = tmp_path / "damped.toml"
+    path.write_text(f'extends = "{ROSS / "rotor_hutchinson.toml"}"\n[damping]\nkind = "rayleigh"\nalpha_1_s = 30.0\n')
+    p = bind_model(RotorParams.preset("paper"), str(path))
+    p.param.update(speed_rpm=2000.0, unbalance_kgm=1e-4, unbalance_node=2, base_amplitude_m=0.0, imperfection_m=0.0)
+    from rotor_core.simulate import simulate
+
+    res = simulate(p, duration_s=0.3, discard_s=1.0, node=2)
+    s = build_system(p)
+    W = p.omega_rad_s
+    Z = s.stiffness - W**2 * s.mass + 1j * W * (s.damping + W * s.gyroscopic)
+    F = np.zeros(s.n_dof, complex)
+    ix, iy = s.unbalance_dofs()
+    F[ix], F[iy] = 1e-4 * W**2, -1j * 1e-4 * W**2
+    X = np.linalg.solve(Z, F)
+    for c, i in (("x", ix), ("y", iy)):
+        assert res.pp(f"shaft[2].{c}") == pytest.approx(2 * abs(X[i]), rel=0.01)
+
+
+def test_a_model_file_extending_a_ross_rotor_swaps_its_bearings_for_hertzian_ones():
+    """tests/data/models/ross_with_hertz.toml extends ROSS's example: same shaft and disks, its two bearings
+    replaced by name with ball bearings in hysteretic rings on supports; the shaft sags into the clearance
+    (only bottom balls loaded) and the linearised modes are stable."""
+    base = read_ross(ROSS / "rotor_example.toml")
+    m = load_model(MODELS / "ross_with_hertz.toml")
+    assert m.shafts == base.shafts and m.disks == base.disks
+    assert [(b.name, b.node, b.law.kind) for b in m.bearings] == [("Bearing 0", 0, "ball"), ("Bearing 1", 6, "ball")]
+    s = build_model_system(m)
+    st = static_equilibrium(s)
+    r = (s.selection @ st.displacement).reshape(-1, 2)
+    clearance = m.bearings[0].law.clearance_m
+    assert np.all(r[:, 1] < -clearance)  # sagged through the clearance onto the bottom balls
+    assert model_modes(m, 3000.0).stable
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "m.toml"
+    path.write_text(text)
+    return path
+
+
+_GOOD = (MODELS / "paper_as_file.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (
+            ("outer_diameter_m = 0.18", "outer_diametre_m = 0.18"),
+            "shafts[0] ('tube').sections[0].outer_diametre_m: unknown key (did you mean 'outer_diameter_m'?)",
+        ),
+        (('material = "tube"', 'material = "steel"'), "shafts[0] ('tube').sections[0].material: 'steel' is not in"),
+        (("position_m = 1.4", "position_m = 1.35"), "bearings[1] ('right').position_m: 1.35 m is not a node"),
+        (('law = "skew"', 'law = "rubbery"'), "bearings[0] ('left').ring.law: 'rubbery' is not a ring law"),
+        (("loss_factor = 0.12", "loss_factor = -0.12"), "bearings[0] ('left').ring.loss_factor: must not be negative"),
+        (('name = "right"', 'name = "left"'), "bearings: two bearings share a name"),
+        (("n_balls = 8", "n_balls = 8.5"), "bearings[0] ('left').ball.n_balls: expected an integer"),
+        (("inner_diameter_m = 0.168", "inner_diameter_m = 0.19"), "inner_diameter_m: 0.19 must be below the outer"),
+        (("xi = [0.01, 0.01]", "xi = [0.01, true]"), "damping.xi: expected a finite number, got True"),
+        (("length_m = 1.4\n", "\n"), "shafts[0] ('tube').sections[0].length_m: missing"),
+        (("length_m = 1.4\n", "length_m = -1.4\n"), "shafts[0] ('tube').sections[0].length_m: must be positive"),
+        (("node = 0", "node = 99"), "bearings[0] ('left').node: must be a shaft node in 0..20, got 99"),
+        (("ball = {", "hertz = {"), "bearings[0] ('left').hertz: unknown key"),
+    ],
+)
+def test_a_bad_model_file_is_refused_naming_its_entry_and_field(tmp_path, edit, message):
+    text = _GOOD.replace(*edit, 1)
+    assert text != _GOOD
+    with pytest.raises(ModelFileError) as e:
+        load_model(_write(tmp_path, text))
+    assert message in str(e.value)
+
+
+def test_a_ring_without_its_support_and_files_that_are_not_models_are_refused(tmp_path):
+    no_support = _GOOD.replace(
+        "support = { mass_kg = 10.0, stiffness_n_m = [5e8, 5e8], damping_ns_m = [1050.0, 1050.0] }\n", "", 1
+    )
+    with pytest.raises(ModelFileError, match=r"bearings\[0\] \('left'\).ring: a ring acts between an outer ring"):
+        load_model(_write(tmp_path, no_support))
+    with pytest.raises(ModelFileError, match="not valid TOML"):
+        load_model(_write(tmp_path, "name = [unclosed"))
+    with pytest.raises(ModelFileError, match="no such model file"):
+        load_model(tmp_path / "missing.toml")
+    # a file that extends another keeps its shafts: new ones would leave its bearings on other nodes
+    (tmp_path / "base.toml").write_text(_GOOD)
+    shafts = _GOOD[_GOOD.index("[[shafts]]") : _GOOD.index("[[bearings]]")]
+    with pytest.raises(ModelFileError, match="shafts: a file that extends another keeps its shafts"):
+        load_model(
+            _write(
+                tmp_path,
+                'extends = "base.toml"\n[materials.tube]\nyoungs_modulus_pa = 7e10\n'
+                "density_kg_m3 = 2800.0\npoisson = 0.3\n" + shafts,
+            )
+        )
+    # a non-monotone speed table
+    bad = (
+        'extends = "base.toml"\n[[bearings]]\nname = "extra"\nnode = 10\n'
+        "linear = { kxx = [1e6, 2e6], speeds_rad_s = [10.0, 5.0] }\n"
+    )
+    with pytest.raises(ModelFileError, match=r"bearings\[2\] \('extra'\).linear.speeds_rad_s: speeds must increase"):
+        load_model(_write(tmp_path, bad))
+
+
+def test_parameters_for_a_model_must_mirror_it():
+    """A RotorParams naming a model but keeping the paper's node count (not bound) is refused: its midspan node
+    and time step would be the paper's, not the model's."""
+    p = RotorParams.preset("paper")
+    p.model = "tail-rotor-driveline"
+    with pytest.raises(ModelError, match="clearance_m = 2e-05 but model 'tail-rotor-driveline' has 1e-05"):
+        p.check()
+    bind_model(p, "tail-rotor-driveline")
+    p.check()
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "rotor_core", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_modes_and_simulate_take_a_model_and_name_it():
+    r = _cli("modes", "--model", str(ROSS / "rotor_example.toml"), "--speed-rpm", "0", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    f = np.array(out["frequencies_hz"])
+    assert np.all(np.diff(f) >= 0) and len(out["damping_ratios"]) == len(f)
+    ref = json.loads((ROSS / "rotor_example_modes.json").read_text())["damped_natural_frequencies_rad_s"]["0.0"]
+    np.testing.assert_allclose(f[: len(ref)] * 2 * np.pi, ref, rtol=1e-8)
+    assert out["rotor_model"]["digest"] == read_ross(ROSS / "rotor_example.toml").digest()
+    assert out["n_dof"] == 28 and [b["law"] for b in out["bearings"]] == ["linear", "linear"]
+    r = _cli(
+        "simulate",
+        "--model",
+        "tail-rotor-driveline",
+        "--speed-rpm",
+        "4500",
+        "--duration",
+        "0.05",
+        "--discard",
+        "0.05",
+        "--json",
+    )
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["rotor_model"]["name"] == "tail-rotor drive line" and out["n_dof"] == 164
+    assert [b["name"] for b in out["bearings"]] == [f"hanger {k}" for k in range(1, 6)]
+
+
+def test_a_paper_knob_beside_a_model_is_refused_in_one_line():
+    r = _cli("modes", "--model", "tail-rotor-driveline", "--eta", "0.3")
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        "error: --eta: describes the paper's machine; with --model tail-rotor-driveline the model file "
+        "gives it (edit the file, or write one that extends it)"
+    ]
+    r = _cli("modes", "--model", "no/such/file.toml")
+    assert r.returncode == 2 and "does not exist" in r.stderr
+
+
+def test_on_the_drive_line_the_harmonic_balance_and_time_integration_agree():
+    """Two solvers, one model: the drive line at 4500 rpm with its unbalance, shaken at 0.1 mm, 90 Hz: the
+    harmonic balance (condensed onto all five bearings) and a settled Newmark run give the centre hanger node's
+    p-p and its 90 Hz line within 2 % (x within 3 %). Measured: HB 318.9 um p-p y and 152.6 um at 90 Hz, Newmark
+    314.6 and 150.2 um (step-converged), a gap of 1.3-1.6 % that higher orders (f_base 12, f_vc 4, f_rot 8) and
+    a grid four times finer do not close (without the unbalance 0.9 %): an open discrepancy (docs/models.md),
+    where the paper's passive ring agrees to 0.2 %. A bearing left out of the condensation, a station's bodies
+    out of order or a support not shaken moves either by far more."""
+    from rotor_core.analysis import steady_state
+    from rotor_core.frequency.harmonic_balance import HarmonicBalance
+    from rotor_core.simulate import Simulation
+
+    p = bind_model(RotorParams.preset("paper"), "tail-rotor-driveline")
+    p.param.update(speed_rpm=4500.0, base_amplitude_m=1e-4, base_frequency_hz=90.0)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    st = steady_state(Simulation(p).run(duration_s=0.6))
+    assert st.settled
+    pp_x, pp_y = sol.pp()
+    assert pp_y == pytest.approx(st.pp_y_m, rel=0.02)
+    assert pp_x == pytest.approx(st.pp_x_m, rel=0.03)
+    line = next(t for t in sol.tones() if t["k"] == {"f_base": 1, "f_vc": 0, "f_rot": 0})
+    assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 90.0), rel=0.02)
