@@ -5,7 +5,7 @@ Run: python benchmarks/bench_models.py [--seconds 0.2] [--repeats 3]
 For each model, its DOFs, bearings (nonlinear links) and half-bandwidth, and the best of ``--repeats`` timed
 stretches of ``--seconds`` simulated time, in us per step, all measured in this one run on this machine:
 
-* the paper's machine (92 DOFs, 2 ball bearings);
+* the paper's machine (92 DOFs, 2 ball bearings; bench_solver.py's case);
 * ROSS's example rotor with its bearings swapped for ball bearings in hysteretic rings (tests/data/models);
 * the built-in tail-rotor drive line (164 DOFs, 5 ball bearings in hysteretic rings);
 * the same drive line with five times as many shaft elements (about 440 DOFs), built here in Python.
@@ -60,6 +60,8 @@ def measure(label: str, p, system, seconds: float, repeats: int) -> dict:
         t0 = time.perf_counter()
         sim.advance(n)
         best = min(best, time.perf_counter() - t0)
+    if sim.status != 0:  # a diverged run stops stepping: its time would not be a step's cost
+        raise SystemExit(f"{label}: the run stopped ({sim.status!r}); choose an operating point that stays bounded")
     s = system
     return dict(
         model=label,
@@ -82,7 +84,7 @@ def main() -> int:
     from rotor_core.model.resolve import bind_model, mirrored_values, resolve_model
 
     rows = []
-    paper = RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=100.0)
+    paper = RotorParams.preset("paper")  # bench_solver.py's case: 4200 rpm, the VC vibration alone
     rows.append(measure("paper", paper, build_system(paper), args.seconds, args.repeats))
     for label, spec, rpm in (
         ("ROSS example on ball bearings", os.path.join(ROOT, "tests/data/models/ross_with_hertz.toml"), 3000.0),
