@@ -237,8 +237,8 @@ def station_key(name: str) -> str:
 def station_elements(station, coefficient_speed_rad_s: float = 0.0) -> list:
     """A :class:`~rotor_core.model.schema.BearingStation`'s elements from the foundation to the shaft:
     [support], [ring], bearing."""
-    from .elements import BallBearing, Support, ring_law
-    from .elements.linear_bearing import LinearBearing, coefficients_at
+    from .elements import Support, ring_law
+    from .elements.bearing_laws import bearing_law
 
     key = station_key(station.name)
     out = []
@@ -247,25 +247,8 @@ def station_elements(station, coefficient_speed_rad_s: float = 0.0) -> list:
         out.append(Support(sp.mass_kg, np.array(sp.stiffness_n_m, float), np.array(sp.damping_ns_m, float), side=key))
     if station.ring is not None:
         out.append(ring_law(station.ring.law).make(station.ring, key))
-    law = station.law
-    if law.kind == "ball":
-        out.append(
-            BallBearing(
-                n_balls=law.n_balls,
-                clearance_m=law.clearance_m,
-                contact_stiffness=law.contact_stiffness_n_m15,
-                damping=law.damping_ns_m,
-                b_n=law.b_n,
-                cage_angle0_rad=float(np.deg2rad(law.cage_angle0_deg)),
-                side=key,
-                node=station.node,
-                outer_ring_mass_kg=station.outer_ring_mass_kg,
-            )
-        )
-    else:
-        K, C = coefficients_at(law, coefficient_speed_rad_s)
-        below = f"support_{key}" if station.support is not None else None
-        out.append(LinearBearing(station.node, K, C, key, station.outer_ring_mass_kg, below))
+    below = f"support_{key}" if station.support is not None else None
+    out.append(bearing_law(station.law.kind).make(station.law, station, key, coefficient_speed_rad_s, below))
     return out
 
 

@@ -354,3 +354,50 @@ def test_on_the_drive_line_the_harmonic_balance_and_time_integration_agree():
     assert pp_x == pytest.approx(st.pp_x_m, rel=0.03)
     line = next(t for t in sol.tones() if t["k"] == {"f_base": 1, "f_vc": 0, "f_rot": 0})
     assert line["amplitude_y_m"] == pytest.approx(st.spectrum.line("y", 90.0), rel=0.02)
+
+
+def test_a_bearing_law_added_from_this_file_reads_builds_and_checks_itself(tmp_path):
+    """A law registered here (an isotropic spring, its own table and check), with no package file edited: a
+    model file that extends ROSS's example with both bearings as this law gives the modes of the same springs
+    as linear bearings, and the law's own check refuses a bad value naming the entry."""
+    from dataclasses import dataclass
+
+    from rotor_core.elements.bearing_laws import BEARING_LAWS, BearingLaw, register_bearing_law
+    from rotor_core.elements.linear_bearing import LinearBearing
+    from rotor_core.model.fields import keys, num
+
+    @dataclass(frozen=True)
+    class IsotropicSpringLaw:
+        stiffness_n_m: float
+        kind: str = "isotropic_spring"
+
+        def check(self, where, station):
+            if not self.stiffness_n_m > 0:
+                raise ModelFileError(f"{where}.stiffness_n_m: a spring must be stiff, got {self.stiffness_n_m!r}")
+
+    def read(where, table):
+        keys(where, table, {"stiffness_n_m"}, {"stiffness_n_m"})
+        return IsotropicSpringLaw(num(where, table, "stiffness_n_m"))
+
+    def make(law, station, key, coefficient_speed_rad_s, below):
+        k = np.eye(2) * law.stiffness_n_m
+        return LinearBearing(station.node, k, np.zeros((2, 2)), key, station.outer_ring_mass_kg, below)
+
+    register_bearing_law(BearingLaw("isotropic_spring", read, make))
+    try:
+        text = f'extends = "{ROSS / "rotor_example.toml"}"\n'
+        for name, node in (("Bearing 0", 0), ("Bearing 1", 6)):
+            text += f'[[bearings]]\nname = "{name}"\nnode = {node}\nisotropic_spring = {{ stiffness_n_m = 1e6 }}\n'
+        springs = load_model(_write(tmp_path, text))
+        linear = load_model(
+            _write(tmp_path, text.replace("isotropic_spring = { stiffness_n_m = 1e6 }", "linear = { kxx = 1e6 }"))
+        )
+        np.testing.assert_allclose(
+            model_modes(springs, 3000.0).frequencies_hz[:8], model_modes(linear, 3000.0).frequencies_hz[:8], rtol=1e-12
+        )
+        with pytest.raises(
+            ModelFileError, match=r"bearings\[0\] \('Bearing 0'\).isotropic_spring.stiffness_n_m: a spring"
+        ):
+            load_model(_write(tmp_path, text.replace("stiffness_n_m = 1e6", "stiffness_n_m = -1e6", 1)))
+    finally:
+        BEARING_LAWS.pop("isotropic_spring")

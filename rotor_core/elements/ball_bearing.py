@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bearing_laws import BearingLaw, register_bearing_law
 from .compiled import law_function
 from .protocol import Block, Body, CompiledLaw, two_point
 
@@ -195,3 +196,62 @@ def _force(r, params, work, g, dg) -> None:
         dg[i0, i0 + 1] = -kxy
         dg[i0 + 1, i0] = -kxy
         dg[i0 + 1, i0 + 1] = -kyy
+
+
+# ---------------------------------------------------------------------- as a model file's law
+_BALL_KEYS = {
+    "n_balls",
+    "clearance_m",
+    "contact_stiffness_n_m15",
+    "damping_ns_m",
+    "b_n",
+    "inner_race_radius_m",
+    "outer_race_radius_m",
+    "cage_angle0_deg",
+}
+
+
+def read_law(where: str, t: dict):
+    """The ``ball = {...}`` table of a model file's bearing: a :class:`~rotor_core.model.schema.BallBearingLaw`."""
+    from ..model.fields import integer, keys, num
+    from ..model.schema import BallBearingLaw, ModelFileError
+
+    keys(where, t, _BALL_KEYS, {"n_balls", "clearance_m", "contact_stiffness_n_m15", "damping_ns_m"})
+    n = integer(where, t, "n_balls")
+    if "b_n" in t:
+        if "inner_race_radius_m" in t or "outer_race_radius_m" in t:
+            raise ModelFileError(f"{where}: give b_n, or the two race radii, not both")
+        b_n = num(where, t, "b_n")
+    elif "inner_race_radius_m" in t and "outer_race_radius_m" in t:
+        r, R = num(where, t, "inner_race_radius_m"), num(where, t, "outer_race_radius_m")
+        if r <= 0 or R <= 0:
+            raise ModelFileError(f"{where}: race radii must be positive")
+        b_n = n * r / (r + R)  # ball passes per shaft revolution, the paper's B_N (cage speed r / (r + R))
+    else:
+        raise ModelFileError(f"{where}: give b_n, or inner_race_radius_m and outer_race_radius_m")
+    return BallBearingLaw(
+        n,
+        num(where, t, "clearance_m"),
+        num(where, t, "contact_stiffness_n_m15"),
+        num(where, t, "damping_ns_m"),
+        b_n,
+        num(where, t, "cage_angle0_deg", 0.0),
+    )
+
+
+def make_bearing(law, station, key: str, coefficient_speed_rad_s: float, below: str | None) -> BallBearing:
+    """A station's ball bearing (on its outer ring: :meth:`BallBearingLaw.check` makes sure it has one)."""
+    return BallBearing(
+        n_balls=law.n_balls,
+        clearance_m=law.clearance_m,
+        contact_stiffness=law.contact_stiffness_n_m15,
+        damping=law.damping_ns_m,
+        b_n=law.b_n,
+        cage_angle0_rad=float(np.deg2rad(law.cage_angle0_deg)),
+        side=key,
+        node=station.node,
+        outer_ring_mass_kg=station.outer_ring_mass_kg,
+    )
+
+
+register_bearing_law(BearingLaw("ball", read_law, make_bearing))

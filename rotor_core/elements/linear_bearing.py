@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.interpolate
 
+from .bearing_laws import BearingLaw, register_bearing_law
 from .protocol import Block, Body, two_point
 
 
@@ -79,3 +80,39 @@ class LinearBearing:
             dofs = [*shaft, f"{other}.x", f"{other}.y"]
             blocks.append(Block(dofs, stiffness=two_point(self.stiffness), damping=two_point(self.damping)))
         return blocks
+
+
+# ---------------------------------------------------------------------- as a model file's law
+def read_law(where: str, t: dict):
+    """The ``linear = {...}`` table of a model file's bearing: a :class:`~rotor_core.model.schema.LinearBearingLaw`."""
+    from ..model.fields import keys, num
+    from ..model.schema import LinearBearingLaw, ModelFileError
+
+    keys(where, t, set(LinearBearingLaw.COEFFICIENTS) | {"speeds_rad_s", "interpolation"}, {"kxx"})
+    speeds = t.get("speeds_rad_s")
+    if speeds is not None:
+        if not isinstance(speeds, list) or not speeds:
+            raise ModelFileError(f"{where}.speeds_rad_s: expected a list of speeds")
+        speeds = tuple(num(where, {"speeds_rad_s": w}, "speeds_rad_s") for w in speeds)
+    size = len(speeds) if speeds else 1
+    defaults = dict(kyy=t["kxx"], cyy=t.get("cxx", 0.0))
+
+    def table(key: str) -> tuple:
+        v = t.get(key, defaults.get(key, 0.0))
+        values = v if isinstance(v, list) else [v] * size
+        return tuple(num(where, {key: x}, key) for x in values)
+
+    return LinearBearingLaw(
+        **{k: table(k) for k in LinearBearingLaw.COEFFICIENTS},
+        speeds_rad_s=speeds,
+        interpolation=str(t.get("interpolation", "linear")),
+    )
+
+
+def make_bearing(law, station, key: str, coefficient_speed_rad_s: float, below: str | None) -> LinearBearing:
+    """A station's linear bearing, its coefficients at ``coefficient_speed_rad_s``."""
+    K, C = coefficients_at(law, coefficient_speed_rad_s)
+    return LinearBearing(station.node, K, C, key, station.outer_ring_mass_kg, below)
+
+
+register_bearing_law(BearingLaw("linear", read_law, make_bearing))

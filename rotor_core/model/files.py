@@ -58,17 +58,15 @@ whole description by :meth:`RotorModel.check`; errors name the entry and the fie
 
 from __future__ import annotations
 
-import difflib
-import math
 import tomllib
 from pathlib import Path
 
+from ..elements.bearing_laws import BEARING_LAWS, bearing_law
+from .fields import integer, keys, num, pair
 from .schema import (
-    BallBearingLaw,
     BearingStation,
     Coupling,
     Disk,
-    LinearBearingLaw,
     Material,
     ModelFileError,
     RingSpec,
@@ -83,43 +81,6 @@ from .schema import (
 
 MAX_FILE_BYTES = 2_000_000
 MAX_EXTENDS_DEPTH = 4
-
-
-def _keys(where: str, table, allowed: set[str], required: set[str] = frozenset()) -> dict:
-    if not isinstance(table, dict):
-        raise ModelFileError(f"{where}: expected a table, got {type(table).__name__}")
-    for key in table:
-        if key not in allowed:
-            near = difflib.get_close_matches(key, sorted(allowed), n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else f" (known: {', '.join(sorted(allowed))})"
-            raise ModelFileError(f"{where}.{key}: unknown key{hint}")
-    for key in sorted(required):
-        if key not in table:
-            raise ModelFileError(f"{where}.{key}: missing")
-    return table
-
-
-def _num(where: str, table: dict, key: str, default=None) -> float:
-    v = table.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ModelFileError(f"{where}.{key}: expected a finite number, got {v!r}")
-    return float(v)
-
-
-def _int(where: str, table: dict, key: str, default=None) -> int:
-    v = table.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise ModelFileError(f"{where}.{key}: expected an integer, got {v!r}")
-    return v
-
-
-def _pair(where: str, table: dict, key: str) -> tuple[float, float]:
-    v = table.get(key)
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
-        v = [v, v]
-    if not isinstance(v, list) or len(v) != 2:
-        raise ModelFileError(f"{where}.{key}: expected [x, y] (or one number for both), got {v!r}")
-    return (_num(where, {key: v[0]}, key), _num(where, {key: v[1]}, key))
 
 
 def read_toml(path: Path) -> dict:
@@ -139,19 +100,19 @@ def read_toml(path: Path) -> dict:
 
 def _materials(data: dict) -> dict[str, Material]:
     out = {}
-    for name, t in _keys("materials", data.get("materials", {}), set(data.get("materials", {}))).items():
+    for name, t in keys("materials", data.get("materials", {}), set(data.get("materials", {}))).items():
         where = f"materials.{name}"
-        _keys(
+        keys(
             where,
             t,
             {"youngs_modulus_pa", "density_kg_m3", "poisson", "shear_modulus_pa"},
             {"youngs_modulus_pa", "density_kg_m3"},
         )
-        E = _num(where, t, "youngs_modulus_pa")
+        E = num(where, t, "youngs_modulus_pa")
         if ("poisson" in t) == ("shear_modulus_pa" in t):
             raise ModelFileError(f"{where}: give poisson or shear_modulus_pa (one of them)")
-        nu = _num(where, t, "poisson") if "poisson" in t else E / (2 * _num(where, t, "shear_modulus_pa")) - 1
-        out[name] = Material(name, E, _num(where, t, "density_kg_m3"), nu)
+        nu = num(where, t, "poisson") if "poisson" in t else E / (2 * num(where, t, "shear_modulus_pa")) - 1
+        out[name] = Material(name, E, num(where, t, "density_kg_m3"), nu)
     return out
 
 
@@ -174,12 +135,12 @@ def _shafts(data: dict, materials: dict) -> tuple[Shaft, ...]:
     out = []
     for i, t in enumerate(shafts):
         where = _entry("shafts", i, t)
-        _keys(where, t, {"name", "sections"}, {"sections"})
+        keys(where, t, {"name", "sections"}, {"sections"})
         name = str(t.get("name", f"shaft {i}"))
         sections = []
         for j, st in enumerate(t["sections"] if isinstance(t["sections"], list) else [None]):
             sw = f"{where}.sections[{j}]"
-            _keys(sw, st, _SECTION_KEYS, {"length_m", "outer_diameter_m", "material"})
+            keys(sw, st, _SECTION_KEYS, {"length_m", "outer_diameter_m", "material"})
             mat = st["material"]
             if mat not in materials:
                 raise ModelFileError(
@@ -187,14 +148,14 @@ def _shafts(data: dict, materials: dict) -> tuple[Shaft, ...]:
                 )
             sections.append(
                 ShaftSection(
-                    _num(sw, st, "length_m"),
-                    _num(sw, st, "outer_diameter_m"),
-                    _num(sw, st, "inner_diameter_m", 0.0),
+                    num(sw, st, "length_m"),
+                    num(sw, st, "outer_diameter_m"),
+                    num(sw, st, "inner_diameter_m", 0.0),
                     materials[mat],
-                    _int(sw, st, "n_elements", 1),
-                    _num(sw, st, "outer_diameter_right_m") if "outer_diameter_right_m" in st else None,
-                    _num(sw, st, "inner_diameter_right_m") if "inner_diameter_right_m" in st else None,
-                    _num(sw, st, "shear_coefficient") if "shear_coefficient" in st else None,
+                    integer(sw, st, "n_elements", 1),
+                    num(sw, st, "outer_diameter_right_m") if "outer_diameter_right_m" in st else None,
+                    num(sw, st, "inner_diameter_right_m") if "inner_diameter_right_m" in st else None,
+                    num(sw, st, "shear_coefficient") if "shear_coefficient" in st else None,
                 )
             )
             check_section(sw, sections[-1])  # now: the nodes' positions below need sound lengths
@@ -207,7 +168,7 @@ def _locate(where: str, t: dict, shafts: tuple[Shaft, ...]) -> int:
     if "node" in t:
         if "shaft" in t or "position_m" in t:
             raise ModelFileError(f"{where}: give node, or shaft and position_m, not both")
-        return _int(where, t, "node")
+        return integer(where, t, "node")
     if "shaft" not in t or "position_m" not in t:
         raise ModelFileError(f"{where}: give node, or shaft and position_m")
     first = 0
@@ -221,7 +182,7 @@ def _locate(where: str, t: dict, shafts: tuple[Shaft, ...]) -> int:
                     positions.append((z + k * le, node + k))
                 z += sec.length_m
                 node += sec.n_elements
-            pos = _num(where, t, "position_m")
+            pos = num(where, t, "position_m")
             best = min(positions, key=lambda p: abs(p[0] - pos))
             if abs(best[0] - pos) > 1e-6 * max(s.length_m, 1.0):
                 near = ", ".join(f"{p:.6g}" for p, _ in sorted(positions, key=lambda p: abs(p[0] - pos))[:3])
@@ -233,64 +194,6 @@ def _locate(where: str, t: dict, shafts: tuple[Shaft, ...]) -> int:
     raise ModelFileError(f"{where}.shaft: {t['shaft']!r} is not a shaft (known: {', '.join(s.name for s in shafts)})")
 
 
-_BALL_KEYS = {
-    "n_balls",
-    "clearance_m",
-    "contact_stiffness_n_m15",
-    "damping_ns_m",
-    "b_n",
-    "inner_race_radius_m",
-    "outer_race_radius_m",
-    "cage_angle0_deg",
-}
-
-
-def _ball(where: str, t: dict) -> BallBearingLaw:
-    _keys(where, t, _BALL_KEYS, {"n_balls", "clearance_m", "contact_stiffness_n_m15", "damping_ns_m"})
-    n = _int(where, t, "n_balls")
-    if "b_n" in t:
-        if "inner_race_radius_m" in t or "outer_race_radius_m" in t:
-            raise ModelFileError(f"{where}: give b_n, or the two race radii, not both")
-        b_n = _num(where, t, "b_n")
-    elif "inner_race_radius_m" in t and "outer_race_radius_m" in t:
-        r, R = _num(where, t, "inner_race_radius_m"), _num(where, t, "outer_race_radius_m")
-        if r <= 0 or R <= 0:
-            raise ModelFileError(f"{where}: race radii must be positive")
-        b_n = n * r / (r + R)  # ball passes per shaft revolution, the paper's B_N (cage speed r / (r + R))
-    else:
-        raise ModelFileError(f"{where}: give b_n, or inner_race_radius_m and outer_race_radius_m")
-    return BallBearingLaw(
-        n,
-        _num(where, t, "clearance_m"),
-        _num(where, t, "contact_stiffness_n_m15"),
-        _num(where, t, "damping_ns_m"),
-        b_n,
-        _num(where, t, "cage_angle0_deg", 0.0),
-    )
-
-
-def _linear(where: str, t: dict) -> LinearBearingLaw:
-    _keys(where, t, set(LinearBearingLaw.COEFFICIENTS) | {"speeds_rad_s", "interpolation"}, {"kxx"})
-    speeds = t.get("speeds_rad_s")
-    if speeds is not None:
-        if not isinstance(speeds, list) or not speeds:
-            raise ModelFileError(f"{where}.speeds_rad_s: expected a list of speeds")
-        speeds = tuple(_num(where, {"speeds_rad_s": w}, "speeds_rad_s") for w in speeds)
-    size = len(speeds) if speeds else 1
-    defaults = dict(kyy=t["kxx"], cyy=t.get("cxx", 0.0))
-
-    def table(key: str) -> tuple:
-        v = t.get(key, defaults.get(key, 0.0))
-        values = v if isinstance(v, list) else [v] * size
-        return tuple(_num(where, {key: x}, key) for x in values)
-
-    return LinearBearingLaw(
-        **{k: table(k) for k in LinearBearingLaw.COEFFICIENTS},
-        speeds_rad_s=speeds,
-        interpolation=str(t.get("interpolation", "linear")),
-    )
-
-
 def _entry(kind: str, i: int, t) -> str:
     """How an error names an entry: its index and, where it has one, its name."""
     name = t.get("name") if isinstance(t, dict) else None
@@ -298,57 +201,48 @@ def _entry(kind: str, i: int, t) -> str:
 
 
 def _bearing(i: int, t: dict, shafts) -> BearingStation:
+    bearing_law("ball")  # the package's own laws registered
     where = _entry("bearings", i, t)
-    _keys(
+    keys(
         where,
         t,
-        {
-            "name",
-            "node",
-            "shaft",
-            "position_m",
-            "ball",
-            "linear",
-            "inner_ring_mass_kg",
-            "outer_ring_mass_kg",
-            "ring",
-            "support",
-        },
+        {"name", "node", "shaft", "position_m", "inner_ring_mass_kg", "outer_ring_mass_kg", "ring", "support"}
+        | set(BEARING_LAWS),
         {"name"},
     )
-    if ("ball" in t) == ("linear" in t):
-        raise ModelFileError(f"{where}: give its law, ball = {{...}} or linear = {{...}} (one of them)")
-    law = _ball(f"{where}.ball", t["ball"]) if "ball" in t else _linear(f"{where}.linear", t["linear"])
+    given = [k for k in t if k in BEARING_LAWS]
+    if len(given) != 1:
+        laws = " or ".join(f"{k} = {{...}}" for k in BEARING_LAWS)
+        raise ModelFileError(f"{where}: give its law, one table named after it ({laws})")
+    law = BEARING_LAWS[given[0]].read(f"{where}.{given[0]}", t[given[0]])
     ring = None
     if "ring" in t:
         rw = f"{where}.ring"
-        r = _keys(
-            rw, t["ring"], {"law", "stiffness_n_m", "loss_factor", "reference_hz", "rigid_stiffness_n_m"}, {"law"}
-        )
+        r = keys(rw, t["ring"], {"law", "stiffness_n_m", "loss_factor", "reference_hz", "rigid_stiffness_n_m"}, {"law"})
         ring = RingSpec(
             str(r["law"]),
-            _num(rw, r, "stiffness_n_m", 1.0),
-            _num(rw, r, "loss_factor", 0.0),
-            _num(rw, r, "reference_hz", 100.0),
-            _num(rw, r, "rigid_stiffness_n_m", 1e9),
+            num(rw, r, "stiffness_n_m", 1.0),
+            num(rw, r, "loss_factor", 0.0),
+            num(rw, r, "reference_hz", 100.0),
+            num(rw, r, "rigid_stiffness_n_m", 1e9),
         )
         if ring.law != "none" and "stiffness_n_m" not in r:
             raise ModelFileError(f"{rw}.stiffness_n_m: missing")
     support = None
     if "support" in t:
         sw = f"{where}.support"
-        s = _keys(sw, t["support"], {"mass_kg", "stiffness_n_m", "damping_ns_m"}, {"mass_kg", "stiffness_n_m"})
+        s = keys(sw, t["support"], {"mass_kg", "stiffness_n_m", "damping_ns_m"}, {"mass_kg", "stiffness_n_m"})
         support = SupportSpec(
-            _num(sw, s, "mass_kg"),
-            _pair(sw, s, "stiffness_n_m"),
-            _pair(sw, s, "damping_ns_m") if "damping_ns_m" in s else (0.0, 0.0),
+            num(sw, s, "mass_kg"),
+            pair(sw, s, "stiffness_n_m"),
+            pair(sw, s, "damping_ns_m") if "damping_ns_m" in s else (0.0, 0.0),
         )
     return BearingStation(
         str(t["name"]),
         _locate(where, t, shafts),
         law,
-        _num(where, t, "inner_ring_mass_kg", 0.0),
-        _num(where, t, "outer_ring_mass_kg") if "outer_ring_mass_kg" in t else None,
+        num(where, t, "inner_ring_mass_kg", 0.0),
+        num(where, t, "outer_ring_mass_kg") if "outer_ring_mass_kg" in t else None,
         ring,
         support,
     )
@@ -380,7 +274,7 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
     """A model from a parsed model file; ``base`` is the model it extends (its shafts, disks and couplings are
     kept and added to; its bearings are replaced by name or added to; the file's damping and unbalance, if
     given, replace the base's)."""
-    _keys("model file", data, _TOP_KEYS)
+    keys("model file", data, _TOP_KEYS)
     if base is not None and "shafts" in data:
         raise ModelFileError(
             "shafts: a file that extends another keeps its shafts (its bearings, disks and couplings sit on their "
@@ -391,7 +285,7 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
     couplings = []
     for i, t in enumerate(_list(data, "couplings")):
         where = f"couplings[{i}]"
-        _keys(
+        keys(
             where,
             t,
             {
@@ -408,16 +302,16 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
             Coupling(
                 str(t.get("name", f"coupling {i}")),
                 str(t["upstream"]),
-                _num(where, t, "lateral_stiffness_n_m"),
-                _num(where, t, "angular_stiffness_nm_rad"),
-                _num(where, t, "lateral_damping_ns_m", 0.0),
-                _num(where, t, "angular_damping_nms_rad", 0.0),
+                num(where, t, "lateral_stiffness_n_m"),
+                num(where, t, "angular_stiffness_nm_rad"),
+                num(where, t, "lateral_damping_ns_m", 0.0),
+                num(where, t, "angular_damping_nms_rad", 0.0),
             )
         )
     disks = []
     for i, t in enumerate(_list(data, "disks")):
         where = f"disks[{i}]"
-        _keys(
+        keys(
             where,
             t,
             {"name", "node", "shaft", "position_m", "mass_kg", "polar_inertia_kgm2", "diametral_inertia_kgm2"},
@@ -427,9 +321,9 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
             Disk(
                 str(t.get("name", f"disk {i}")),
                 _locate(where, t, shafts),
-                _num(where, t, "mass_kg"),
-                _num(where, t, "polar_inertia_kgm2", 0.0),
-                _num(where, t, "diametral_inertia_kgm2", 0.0),
+                num(where, t, "mass_kg"),
+                num(where, t, "polar_inertia_kgm2", 0.0),
+                num(where, t, "diametral_inertia_kgm2", 0.0),
             )
         )
     bearings = list(base.bearings) if base else []
@@ -443,18 +337,18 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
     unbalances = []
     for i, t in enumerate(_list(data, "unbalance")):
         where = f"unbalance[{i}]"
-        _keys(where, t, {"node", "shaft", "position_m", "amount_kgm", "phase_deg"}, {"amount_kgm"})
+        keys(where, t, {"node", "shaft", "position_m", "amount_kgm", "phase_deg"}, {"amount_kgm"})
         unbalances.append(
-            Unbalance(_locate(where, t, shafts), _num(where, t, "amount_kgm"), _num(where, t, "phase_deg", 0.0))
+            Unbalance(_locate(where, t, shafts), num(where, t, "amount_kgm"), num(where, t, "phase_deg", 0.0))
         )
     if "damping" in data:
-        d = _keys("damping", data["damping"], {"kind", "alpha_1_s", "beta_s", "xi", "at_hz"}, {"kind"})
+        d = keys("damping", data["damping"], {"kind", "alpha_1_s", "beta_s", "xi", "at_hz"}, {"kind"})
         damping = RotorDamping(
             str(d["kind"]),
-            _num("damping", d, "alpha_1_s", 0.0),
-            _num("damping", d, "beta_s", 0.0),
-            tuple(_pair("damping", d, "xi")) if "xi" in d else None,
-            tuple(_pair("damping", d, "at_hz")) if "at_hz" in d else None,
+            num("damping", d, "alpha_1_s", 0.0),
+            num("damping", d, "beta_s", 0.0),
+            tuple(pair("damping", d, "xi")) if "xi" in d else None,
+            tuple(pair("damping", d, "at_hz")) if "at_hz" in d else None,
         )
     else:
         damping = base.damping if base else RotorDamping("none")
@@ -466,7 +360,7 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
         couplings=tuple(base.couplings if base else ()) + tuple(couplings),
         unbalances=tuple(unbalances) if unbalances or not base else base.unbalances,
         damping=damping,
-        gravity_m_s2=_num("model file", data, "gravity_m_s2", base.gravity_m_s2 if base else 9.81),
+        gravity_m_s2=num("model file", data, "gravity_m_s2", base.gravity_m_s2 if base else 9.81),
         source=source,
         notes=str(data.get("notes", "")) + (f" Extends {base.name} ({base.notes})" if base else ""),
     )

@@ -62,7 +62,7 @@ def resolve_model(spec: str) -> RotorModel:
 def mirrored_values(model: RotorModel) -> dict:
     """The knob values that mirror a model, so that what the solvers derive from the parameters is the
     model's (``RotorParams.check`` holds them equal)."""
-    balls = [b.law for b in model.bearings if b.law.kind == "ball"]
+    balls = [b.law for b in model.bearings if hasattr(b.law, "b_n")]  # laws with a clearance and a VC tone
     n_elements = model.n_nodes - 1
     if not 2 <= n_elements <= 200:
         raise ModelError(f"model {model.name!r}: {model.n_nodes} nodes; the solvers take 3 to 201")

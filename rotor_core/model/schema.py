@@ -114,6 +114,21 @@ class BallBearingLaw:
     cage_angle0_deg: float = 0.0
     kind: str = field(default="ball", init=False)
 
+    def check(self, where: str, station) -> None:
+        """Refuse values the law cannot take (``where``: the law's table, e.g. ``bearings[0] ('left').ball``)."""
+        if isinstance(self.n_balls, bool) or not isinstance(self.n_balls, int) or not 3 <= self.n_balls <= 40:
+            raise ModelFileError(f"{where}.n_balls: must be an integer in 3..40, got {self.n_balls!r}")
+        _nonneg(where, "clearance_m", self.clearance_m)
+        _positive(where, "contact_stiffness_n_m15", self.contact_stiffness_n_m15)
+        _nonneg(where, "damping_ns_m", self.damping_ns_m)
+        _positive(where, "b_n", self.b_n)
+        _number(where, "cage_angle0_deg", self.cage_angle0_deg)
+        if station.outer_ring_mass_kg is None:
+            raise ModelFileError(
+                f"{where.rsplit('.', 1)[0]}.outer_ring_mass_kg: a ball bearing needs its outer ring as a body (its "
+                "contact acts between the shaft node and the outer ring)"
+            )
+
 
 @dataclass(frozen=True)
 class LinearBearingLaw:
@@ -137,6 +152,25 @@ class LinearBearingLaw:
     @property
     def speed_dependent(self) -> bool:
         return self.speeds_rad_s is not None and len(self.speeds_rad_s) > 1
+
+    def check(self, where: str, station) -> None:
+        """Refuse tables the law cannot take (``where``: the law's table)."""
+        n = None if self.speeds_rad_s is None else len(self.speeds_rad_s)
+        if n is not None:
+            if n < 1 or any(_number(where, "speeds_rad_s", w) < 0 for w in self.speeds_rad_s):
+                raise ModelFileError(f"{where}.speeds_rad_s: a list of speeds >= 0 rad/s, got {self.speeds_rad_s!r}")
+            if any(b2 <= a for a, b2 in zip(self.speeds_rad_s, self.speeds_rad_s[1:])):
+                raise ModelFileError(f"{where}.speeds_rad_s: speeds must increase, got {list(self.speeds_rad_s)}")
+        for c in self.COEFFICIENTS:
+            values = getattr(self, c)
+            if len(values) != (n or 1):
+                raise ModelFileError(
+                    f"{where}.{c}: {len(values)} value(s), but the speed table has {n or 1} (one per speed)"
+                )
+            for v in values:
+                _number(where, c, v)
+        if self.interpolation not in ("linear", "pchip"):
+            raise ModelFileError(f"{where}.interpolation: 'linear' or 'pchip', got {self.interpolation!r}")
 
 
 @dataclass(frozen=True)
@@ -363,38 +397,14 @@ def _check_station(where: str, b: BearingStation, n_nodes: int) -> None:
     _nonneg(where, "inner_ring_mass_kg", b.inner_ring_mass_kg)
     if b.outer_ring_mass_kg is not None:
         _positive(where, "outer_ring_mass_kg", b.outer_ring_mass_kg)
-    law = b.law
-    lw = f"{where}.{law.kind}"
-    if isinstance(law, BallBearingLaw):
-        if isinstance(law.n_balls, bool) or not isinstance(law.n_balls, int) or not 3 <= law.n_balls <= 40:
-            raise ModelFileError(f"{lw}.n_balls: must be an integer in 3..40, got {law.n_balls!r}")
-        _nonneg(lw, "clearance_m", law.clearance_m)
-        _positive(lw, "contact_stiffness_n_m15", law.contact_stiffness_n_m15)
-        _nonneg(lw, "damping_ns_m", law.damping_ns_m)
-        _positive(lw, "b_n", law.b_n)
-        _number(lw, "cage_angle0_deg", law.cage_angle0_deg)
-        if b.outer_ring_mass_kg is None:
-            raise ModelFileError(
-                f"{where}.outer_ring_mass_kg: a ball bearing needs its outer ring as a body (its contact acts "
-                "between the shaft node and the outer ring)"
-            )
-    else:
-        n = None if law.speeds_rad_s is None else len(law.speeds_rad_s)
-        if n is not None:
-            if n < 1 or any(_number(lw, "speeds_rad_s", w) < 0 for w in law.speeds_rad_s):
-                raise ModelFileError(f"{lw}.speeds_rad_s: a list of speeds >= 0 rad/s, got {law.speeds_rad_s!r}")
-            if any(b2 <= a for a, b2 in zip(law.speeds_rad_s, law.speeds_rad_s[1:])):
-                raise ModelFileError(f"{lw}.speeds_rad_s: speeds must increase, got {list(law.speeds_rad_s)}")
-        for c in LinearBearingLaw.COEFFICIENTS:
-            values = getattr(law, c)
-            if len(values) != (n or 1):
-                raise ModelFileError(
-                    f"{lw}.{c}: {len(values)} value(s), but the speed table has {n or 1} (one per speed)"
-                )
-            for v in values:
-                _number(lw, c, v)
-        if law.interpolation not in ("linear", "pchip"):
-            raise ModelFileError(f"{lw}.interpolation: 'linear' or 'pchip', got {law.interpolation!r}")
+    from ..elements.bearing_laws import BEARING_LAWS, bearing_law
+
+    bearing_law("ball")  # the package's own laws registered
+    if b.law.kind not in BEARING_LAWS:
+        raise ModelFileError(
+            f"{where}: bearing law {b.law.kind!r} is not registered (known: {', '.join(BEARING_LAWS)})"
+        )
+    b.law.check(f"{where}.{b.law.kind}", b)
     if b.ring is not None:
         rw = f"{where}.ring"
         if b.outer_ring_mass_kg is None or b.support is None:
