@@ -229,18 +229,13 @@ def build_system(p: RotorParams) -> CoupledSystem:
     return system
 
 
-def station_key(name: str) -> str:
-    """A bearing station's name as it stands in DOF names (``outer_ring_<key>.x``): letters, digits, '_'."""
-    return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
-
-
 def station_elements(station, coefficient_speed_rad_s: float = 0.0) -> list:
     """A :class:`~rotor_core.model.schema.BearingStation`'s elements from the foundation to the shaft:
     [support], [ring], bearing."""
     from .elements import Support, ring_law
     from .elements.bearing_laws import bearing_law
 
-    key = station_key(station.name)
+    key = station.key
     out = []
     if station.support is not None:
         sp = station.support
@@ -303,5 +298,5 @@ def build_model_system(
         unbalance.node if unbalance else (model.n_nodes - 1) // 2,
         rayleigh=dict(rotor.rayleigh),
         model=model,
-        stations=[(station_key(st.name), st.node) for st in model.bearings],
+        stations=[(st.key, st.node) for st in model.bearings],
     )

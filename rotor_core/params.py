@@ -232,31 +232,16 @@ class RotorParams(param.Parameterized):
         return self.middle_node if self.unbalance_node is None else self.unbalance_node
 
     def check(self) -> None:
-        """Cross-parameter checks that single-parameter bounds cannot express."""
+        """Cross-parameter checks that single-parameter bounds cannot express: of the machine (the paper's
+        knobs, or a model's mirrors: :func:`rotor_core.model.resolve.check_bound`), then of the run."""
         if self.model != "paper":
             from .model.resolve import check_bound
 
             check_bound(self)
-            return  # the rest checks the paper's knobs, which a model does not use
-        if self.inner_radius_m >= self.outer_radius_m:
-            raise ModelError(
-                f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m ({self.outer_radius_m})"
-            )
-        if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
-            raise ModelError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
+        else:
+            self._check_paper_machine()
         if self.angular_accel_rad_s2 > 0 and self.final_speed_rpm < self.speed_rpm:
             raise ModelError("final_speed_rpm must be >= speed_rpm for a run-up")
-        # Rayleigh damping C = a M + b K is a damper only with a, b >= 0: xi2 within [xi1 w1/w2, xi1 w2/w1]
-        from .elements.shaft import Shaft
-
-        ray = Shaft.from_params(self).rayleigh
-        if ray["alpha"] < 0 or ray["beta"] < 0:
-            r = ray["f2_hz"] / ray["f1_hz"]
-            raise ModelError(
-                f"rayleigh_xi2 ({self.rayleigh_xi2:g}) must lie within [{self.rayleigh_xi1 / r:.3g}, "
-                f"{self.rayleigh_xi1 * r:.3g}] for rayleigh_xi1 = {self.rayleigh_xi1:g} (the modes' frequency ratio "
-                f"{r:.3g}): otherwise the Rayleigh damping matrix has a negative part and feeds the rotor's modes"
-            )
         if self.dt_s is not None:
             f_max = self._highest_excitation_hz()
             if f_max > 0 and 1.0 / (f_max * self.dt_s) < MIN_STEPS_PER_PERIOD:
@@ -270,6 +255,26 @@ class RotorParams(param.Parameterized):
             raise ModelError(
                 f"newmark_beta ({self.newmark_beta:g}) must be > 0 and at least newmark_gamma / 2 "
                 f"({self.newmark_gamma / 2:g}): Newmark is unconditionally stable only for 2 beta >= gamma >= 1/2"
+            )
+
+    def _check_paper_machine(self) -> None:
+        """The paper's knobs together: tube radii, the unbalance node, Rayleigh ratios, the ring law's limits."""
+        if self.inner_radius_m >= self.outer_radius_m:
+            raise ModelError(
+                f"inner_radius_m ({self.inner_radius_m}) must be below outer_radius_m ({self.outer_radius_m})"
+            )
+        if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
+            raise ModelError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
+        # Rayleigh damping C = a M + b K is a damper only with a, b >= 0: xi2 within [xi1 w1/w2, xi1 w2/w1]
+        from .elements.shaft import Shaft
+
+        ray = Shaft.from_params(self).rayleigh
+        if ray["alpha"] < 0 or ray["beta"] < 0:
+            r = ray["f2_hz"] / ray["f1_hz"]
+            raise ModelError(
+                f"rayleigh_xi2 ({self.rayleigh_xi2:g}) must lie within [{self.rayleigh_xi1 / r:.3g}, "
+                f"{self.rayleigh_xi1 * r:.3g}] for rayleigh_xi1 = {self.rayleigh_xi1:g} (the modes' frequency ratio "
+                f"{r:.3g}): otherwise the Rayleigh damping matrix has a negative part and feeds the rotor's modes"
             )
         from .elements.ring_laws import ring_law
 

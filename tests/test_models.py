@@ -267,6 +267,10 @@ def test_a_ring_without_its_support_and_files_that_are_not_models_are_refused(tm
                 "density_kg_m3 = 2800.0\npoisson = 0.3\n" + shafts,
             )
         )
+    # two names whose DOFs would be the same
+    twins = _GOOD.replace('name = "left"', 'name = "end 1"', 1).replace('name = "right"', 'name = "end_1"', 1)
+    with pytest.raises(ModelFileError, match=r"bearings: \['end 1', 'end_1'\] differ only in characters"):
+        load_model(_write(tmp_path, twins))
     # a non-monotone speed table
     bad = (
         'extends = "base.toml"\n[[bearings]]\nname = "extra"\nnode = 10\n'

@@ -225,6 +225,11 @@ class BearingStation:
     ring: RingSpec | None = None
     support: SupportSpec | None = None
 
+    @property
+    def key(self) -> str:
+        """Its name as it stands in DOF names (``outer_ring_<key>.x``): letters, digits and '_'."""
+        return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in self.name)
+
 
 @dataclass(frozen=True)
 class Unbalance:
@@ -326,6 +331,13 @@ class RotorModel:
         bnames = [b.name for b in self.bearings]
         if len(set(bnames)) != len(bnames):
             raise ModelFileError(f"bearings: two bearings share a name ({bnames})")
+        bkeys = [b.key for b in self.bearings]
+        if len(set(bkeys)) != len(bkeys):
+            twins = sorted({n for n, k in zip(bnames, bkeys) if bkeys.count(k) > 1})
+            raise ModelFileError(
+                f"bearings: {twins} differ only in characters other than letters, digits and '_' (their DOFs would "
+                "share names); rename one"
+            )
         for i, b in enumerate(self.bearings):
             _check_station(f"bearings[{i}] ({b.name!r})", b, n_nodes)
         if len(self.unbalances) > 1:
