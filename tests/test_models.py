@@ -338,10 +338,10 @@ def test_on_the_drive_line_the_harmonic_balance_and_time_integration_agree():
     """Two solvers, one model: the drive line at 4500 rpm with its unbalance, shaken at 0.1 mm, 90 Hz: the
     harmonic balance (condensed onto all five bearings) and a settled Newmark run give the centre hanger node's
     p-p and its 90 Hz line within 2 % (x within 3 %). Measured: HB 318.9 um p-p y and 152.6 um at 90 Hz, Newmark
-    314.6 and 150.2 um (step-converged), a gap of 1.3-1.6 % that higher orders (f_base 12, f_vc 4, f_rot 8) and
-    a grid four times finer do not close (without the unbalance 0.9 %): an open discrepancy (docs/models.md),
-    where the paper's passive ring agrees to 0.2 %. A bearing left out of the condensation, a station's bodies
-    out of order or a support not shaken moves either by far more."""
+    314.6 and 150.2 um (step-converged): the harmonic balance's truncation, which closes slowly with f_base's
+    order (12: 317.6 um; a finer grid and more f_vc or f_rot harmonics change nothing), as the interior hangers'
+    contact opens and closes each cycle (docs/models.md). A bearing left out of the condensation, a station's
+    bodies out of order or a support not shaken moves either by far more."""
     from rotor_core.analysis import steady_state
     from rotor_core.frequency.harmonic_balance import HarmonicBalance
     from rotor_core.simulate import Simulation
