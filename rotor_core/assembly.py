@@ -265,6 +265,14 @@ def build_model_system(
 
     model.check()
     base = base or BaseExcitation(0.0, 0.0, "y")
+    if base.amplitude_m > 0 and not any(st.support is not None for st in model.bearings):
+        from .params import ModelError
+
+        raise ModelError(
+            f"base excitation: model {model.name!r} has no supports, and the foundation moves the rotor only through "
+            "its supports (its bearings act on a fixed ground): give its bearings supports in a model file that "
+            "extends it, or set the amplitude to 0"
+        )
     speed = speed or SpeedProfile(0.0, 0.0, 0.0)
     w_coeff = speed.omega0 if coefficient_speed_rad_s is None else coefficient_speed_rad_s
     rotor = Rotor.from_model(model)

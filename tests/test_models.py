@@ -332,6 +332,12 @@ def test_a_paper_knob_beside_a_model_is_refused_in_one_line():
     ]
     r = _cli("modes", "--model", "no/such/file.toml")
     assert r.returncode == 2 and "does not exist" in r.stderr
+    # a model without supports cannot be shaken, and a linear one has nothing for the harmonic balance
+    example = str(ROSS / "rotor_example.toml")
+    r = _cli("simulate", "--model", example, "--amplitude", "1e-4", "--f-base", "50", "--duration", "0.1")
+    assert r.returncode == 2 and "has no supports, and the foundation moves the rotor only through" in r.stderr
+    r = _cli("frc", "--model", example, "--speed-rpm", "2000:3000:3", "--unbalance", "1e-4", "--no-progress")
+    assert r.returncode == 2 and "no nonlinear bearing to condense onto" in r.stderr
 
 
 def test_on_the_drive_line_the_harmonic_balance_and_time_integration_agree():

@@ -132,6 +132,13 @@ class HarmonicBalance:
         self._pair = np.concatenate([[0], n_h + np.arange(n_h - 1), np.arange(1, n_h)])  # a_k <-> b_k
         self.S = s.selection
         self.n_u = self.S.shape[0]
+        if self.n_u == 0:
+            from ..params import ModelError
+
+            raise ModelError(
+                "harmonic balance: the model has no nonlinear bearing to condense onto (its bearings are all linear); "
+                "its steady response is linear: use simulate, or modes for its frequencies"
+            )
         self.gamma = self.lattice.basis()
         self.proj = self.lattice.projection()
         self.shaft_angles = self.shaft_angles_on(self.lattice)
