@@ -71,6 +71,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         sizing_mode="stretch_width",
     )
     ring.param.watch(lambda e: setattr(session, "preset", RING_CHOICES[e.new]), ["value"])
+    # the machine: the paper's (the ring choice and the knobs below) or a built-in model (its file's rings)
+    machine = pn.widgets.Select.from_param(
+        session.param.machine, name="Machine", css_classes=["w-machine"], sizing_mode="stretch_width"
+    )
+    ring.disabled = session.machine != "paper"
+    session.param.watch(lambda e: setattr(ring, "disabled", e.new != "paper"), ["machine"])
     session.param.watch(
         lambda e: setattr(ring, "value", next((k for k, v in RING_CHOICES.items() if v == e.new), ring.value)),
         ["preset"],
@@ -121,6 +127,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     upload.param.watch(lambda e: _load_upload(session, e.new), ["value"])
     sidebar = pn.Column(
         pn.pane.Markdown("### Model"),
+        machine,
         ring,
         pn.pane.Markdown("### Operating point"),
         panel,
@@ -132,9 +139,17 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         panel.advanced,
         width=340,
     )
+    drawing = pn.pane.Bokeh(_drawing(session.machine), visible=session.machine != "paper", css_classes=["w-drawing"])
+
+    def redraw(event) -> None:
+        drawing.object = _drawing(event.new)
+        drawing.visible = event.new != "paper"
+
+    session.param.watch(redraw, ["machine"])
     single = pn.Column(
         pn.Row(status, progress, sizing_mode="stretch_width"),
         warning,
+        drawing,
         modes,
         pn.Row(
             OrbitView(session),
@@ -176,6 +191,16 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     return pn.Row(sidebar, main, sizing_mode="stretch_width")
 
 
+def _drawing(machine: str):
+    """The machine's drawing (shaft sections to scale, disks, couplings, bearings), None for the paper's."""
+    if machine == "paper":
+        return None
+    from rotor_core.model.resolve import resolve_model
+    from rotor_core.report.figures import rotor_drawing
+
+    return rotor_drawing(resolve_model(machine), width=900, height=230)
+
+
 def _load_upload(session: DashboardSession, files: dict) -> None:
     """The dropped file ({name: bytes or text}, one at most) into the session's parameters."""
     for data in files.values():
@@ -215,7 +240,8 @@ def serve_session():
     session.auto_run = False  # a shared link's values are applied at once, then the first run starts
     session.apply_query(dict(pn.state.session_args or {}))
     session.auto_run = True
-    session.status = "starting the first run: the paper's machine at the operating point shown"
+    what = "the paper's machine" if session.machine == "paper" else f"model '{session.machine}'"
+    session.status = f"starting the first run: {what} at the operating point shown"
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
     pn.state.onload(session.start_first)
     layout = build(session)

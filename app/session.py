@@ -21,7 +21,9 @@ from rotor_core import RotorParams
 from rotor_core.atomic import atomic_open
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
 from rotor_core.live_studies import KINDS, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
-from rotor_core.params import live_params
+from rotor_core.model.builtin import NAMES as MACHINES
+from rotor_core.model.resolve import MIRRORED, PAPER, bind_model, mirrored_values, resolve_model
+from rotor_core.params import assumption_text, live_params
 from rotor_core.report.figures import table_columns
 
 from . import protocol as msg
@@ -37,7 +39,7 @@ OPERATING_POINT = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_d
 FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
 NODE_CHOICES = {"midspan": None, "left bearing": 0, "right bearing": -1}
 #: session settings a shared link carries besides the live parameters
-SHARED_SESSION = ("preset", "run_seconds", "orbit_node", "view")
+SHARED_SESSION = ("machine", "preset", "run_seconds", "orbit_node", "view")
 STUDY_EVENTS = (StudyStarted, StudyPoint, StudyCurve, StudyTick, StudyDone)
 #: a study view's settings a shared link carries (as ``<kind>.<name>``)
 SHARED_STUDY = (
@@ -88,8 +90,14 @@ class DashboardSession(param.Parameterized):
         doc="Model preset: 'passive' (the recommended causal hysteretic ring) or 'paper' (the paper's skew ring); "
         "switching keeps the operating point",
     )
+    machine = param.Selector(
+        default="paper",
+        objects=list(MACHINES),
+        doc="The machine: the paper's (its knobs in the advanced parameters) or a built-in model (its file gives "
+        "the shafts, bearings, rings and supports; the page runs it at the operating point set here)",
+    )
     orbit_node = param.Selector(
-        default="midspan", objects=list(NODE_CHOICES), doc="Shaft node drawn: midspan or either bearing"
+        default="midspan", objects=list(NODE_CHOICES), doc="Shaft node drawn: midspan or a bearing's node"
     )
     run_seconds = param.Number(1.5, bounds=(0.1, 30.0), doc="Simulated time per run [s]")
     auto_run = param.Boolean(True, doc="Start a run whenever a parameter changes (in the single-run view)")
@@ -156,6 +164,7 @@ class DashboardSession(param.Parameterized):
         self.rotor.param.watch(self._on_param_change, LIVE_PARAMS)
         self.rotor.param.watch(lambda *e: self._update_share(), LIVE_PARAMS)
         self.param.watch(self._on_preset, ["preset"])
+        self.param.watch(self._on_machine, ["machine"])
         self.param.watch(self._on_param_change, ["orbit_node"])
         self.param.watch(self._on_view, ["view"])
         self.param.watch(lambda *e: self._update_share(), list(SHARED_SESSION))
@@ -242,14 +251,40 @@ class DashboardSession(param.Parameterized):
     def _on_preset(self, event) -> None:
         """The preset's model, at the operating point in force (speed, base excitation, unbalance kept)."""
         values = RotorParams.preset(event.new).values()
-        kept = {k: getattr(self.rotor, k) for k in OPERATING_POINT}
+        kept = {k: getattr(self.rotor, k) for k in (*OPERATING_POINT, "model")}
         with param.parameterized.batch_call_watchers(self.rotor):
             self.rotor.param.update(**{k: v for k, v in values.items() if k in self.rotor.param and k not in kept})
+            if self.machine != PAPER:  # the preset's knobs are the paper's; the model keeps its own mirrors
+                self.rotor.param.update(**mirrored_values(resolve_model(self.machine)))
         self.status = f"preset '{event.new}' ({self.rotor.ring_model} ring); operating point kept"
         if self.auto_run and self.view == "single run":
             self.start_run()
 
+    def _on_machine(self, event) -> None:
+        """Another machine at the operating point in force: a built-in model (its mirrors and its unbalance), or
+        the paper's again (the preset's knobs)."""
+        with param.parameterized.batch_call_watchers(self.rotor):
+            if event.new == PAPER:
+                base = RotorParams.preset(self.preset)
+                self.rotor.param.update(model=PAPER, unbalance_node=None, **{k: getattr(base, k) for k in MIRRORED})
+            else:
+                bind_model(self.rotor, event.new)
+        self.param.orbit_node.objects = self.node_choices()
+        self.orbit_node = "midspan"
+        what = "the paper's machine" if event.new == PAPER else f"model '{resolve_model(event.new).name}'"
+        self.status = f"{what}; operating point kept"
+        if self.auto_run and self.view == "single run":
+            self.start_run()
+
+    def node_choices(self) -> list[str]:
+        """The nodes the orbit can be drawn at: midspan and each bearing's."""
+        if self.machine == PAPER:
+            return list(NODE_CHOICES)
+        return ["midspan"] + [b.name for b in resolve_model(self.machine).bearings]
+
     def node_index(self) -> int:
+        if self.machine != PAPER and self.orbit_node != "midspan":
+            return next(b.node for b in resolve_model(self.machine).bearings if b.name == self.orbit_node)
         n = NODE_CHOICES[self.orbit_node]
         return self.rotor.middle_node if n is None else (self.rotor.n_elements if n == -1 else n)
 
@@ -782,11 +817,14 @@ class DashboardSession(param.Parameterized):
         )
         from rotor_core import paper
 
+        if self.machine == PAPER:
+            what = f"{d['ring_model']} ring, Rayleigh xi {100 * d['rayleigh_xi'][0]:.2g}%"
+            paper_line = f" Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz."
+        else:
+            what, paper_line = assumption_text(self.rotor.values()), ""
         self.modes_text = (
-            f"**Modes** ({d['ring_model']} ring, Rayleigh xi {100 * d['rayleigh_xi'][0]:.2g}%, "
-            f"linearised about static equilibrium): {freqs}; {verdict}. With the clearance closed "
-            f"(bearings {cc['bearing_stiffness_n_m']:.2g} N/m): {cc_text}. "
-            f"Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz."
+            f"**Modes** ({what}, linearised about static equilibrium): {freqs}; {verdict}. With the clearance "
+            f"closed (bearings {cc['bearing_stiffness_n_m']:.2g} N/m): {cc_text}.{paper_line}"
         )
 
     def _on_done(self, e: RunDone) -> None:

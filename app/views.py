@@ -11,6 +11,7 @@ import panel as pn
 import param
 from bokeh.models import Legend, LegendItem
 
+from rotor_core.model.resolve import MODEL_KNOBS, PAPER
 from rotor_core.params import FIELDS, GROUPS
 from rotor_core.report import figures
 
@@ -188,6 +189,20 @@ class ParameterPanel(pn.viewable.Viewer):
             collapsed=True,
             sizing_mode="stretch_width",
         )
+
+        session.param.watch(lambda e: self._machine_knobs(), ["machine"])
+        self._machine_knobs()
+
+    def _machine_knobs(self) -> None:
+        """The paper's knobs (ring, loss factor, the shaft, bearing, ring and support boxes) describe the paper's
+        machine: with a model they are off (its file gives them)."""
+        off = self.session.machine != PAPER
+        for name, w in self.widgets.items():
+            if name in MODEL_KNOBS:
+                w.disabled = off
+        for name, box in self.inputs.items():
+            if name in MODEL_KNOBS:
+                box.widget.disabled = off
 
     def __panel__(self):
         return pn.Column(*self.widgets.values())

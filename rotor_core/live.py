@@ -103,14 +103,25 @@ class RunDone:
     progress: float = 1.0
 
 
-def housing_names(node: int, n_elements: int) -> list[str]:
-    """The DOFs a node is measured against: at a bearing node its outer ring (the clearance is between them, so
-    the orbit can be read against the clearance circle), elsewhere both supports."""
-    if node == 0:
-        return ["outer_ring_left.x", "outer_ring_left.y"]
-    if node == n_elements:
-        return ["outer_ring_right.x", "outer_ring_right.y"]
-    return ["support_left.x", "support_left.y", "support_right.x", "support_right.y"]
+def housing_names(node: int, params) -> list[str]:
+    """The DOFs a node is measured against: at a bearing's node its outer ring (the clearance is between them, so
+    the orbit can be read against the clearance circle; without an outer ring, its support), elsewhere every
+    support (their mean). None of them (a model without supports): the node is drawn absolute."""
+    from .model.resolve import PAPER, resolve_model
+
+    if params.model == PAPER:
+        if node == 0:
+            return ["outer_ring_left.x", "outer_ring_left.y"]
+        if node == params.n_elements:
+            return ["outer_ring_right.x", "outer_ring_right.y"]
+        return ["support_left.x", "support_left.y", "support_right.x", "support_right.y"]
+    stations = resolve_model(params.model).bearings
+    here = next((b for b in stations if b.node == node), None)
+    if here is not None and here.outer_ring_mass_kg is not None:
+        return [f"outer_ring_{here.key}.x", f"outer_ring_{here.key}.y"]
+    if here is not None and here.support is not None:
+        return [f"support_{here.key}.x", f"support_{here.key}.y"]
+    return [f"support_{b.key}.{c}" for b in stations if b.support is not None for c in "xy"]
 
 
 def _drawn(values: np.ndarray, relative: bool) -> np.ndarray:
@@ -132,12 +143,13 @@ def live_run(
 
     o = options or RunOptions()
     node = next((n for n in (node, o.node) if n is not None), params.middle_node)
-    names = [f"shaft[{node}].x", f"shaft[{node}].y"] + housing_names(node, params.n_elements)
+    housing = housing_names(node, params)
+    names = [f"shaft[{node}].x", f"shaft[{node}].y"] + housing
     sim = Simulation(params, record=names, node=node)
     total = int(round(o.run_s / sim.dt))
     window_n = max(16, int(round(o.window_s / sim.dt)))
     transient = min(0.5, o.run_s / 3) if o.transient_s is None else o.transient_s
-    rel = o.relative_to_housing
+    rel = o.relative_to_housing and bool(housing)  # no housing to be relative to: absolute
     static_xy = _drawn(sim.static.displacement[sim.rec_idx][None, :], rel)[0]
     f_base = params.base_frequency_hz if params.base_amplitude_m > 0 else None
     f_poincare = f_base or params.f_rot_hz

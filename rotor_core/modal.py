@@ -19,6 +19,7 @@ import scipy.linalg
 
 from .assembly import CoupledSystem, build_system
 from .elements.shaft import shaft_from_params
+from .model.resolve import ring_label
 from .statics import StaticState, link_tangent, static_equilibrium
 
 
@@ -329,7 +330,7 @@ def closed_clearance_modes(
     system = system or build_system(p)
     lin = lin or linearise(system)
     T = lin.bearing_stiffness
-    k_b = float(max(np.linalg.eigvalsh(T[i : i + 2, i : i + 2]).max() for i in range(0, T.shape[0], 2)))
+    k_b = float(max((np.linalg.eigvalsh(T[i : i + 2, i : i + 2]).max() for i in range(0, T.shape[0], 2)), default=0.0))
     S = system.selection
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     d = system.dofs
@@ -476,6 +477,6 @@ def modal_summary(
         dict(system.rayleigh),
         p.b_n_used,
         p.b_n_geometric,
-        p.ring_model,
+        ring_label(p.values()),
         (p.rayleigh_xi1, p.rayleigh_xi2),
     )

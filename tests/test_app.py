@@ -395,3 +395,32 @@ def test_a_box_never_shows_a_value_not_in_force():
     assert store.n == n and view.boxes["n"].widget.value == n and "0 refused" in store.status
     view.boxes["stop"].widget.value = 5000.0
     assert store.stop == 5000.0
+
+
+def test_the_tail_rotor_drive_line_runs_in_the_page_and_its_paper_knobs_are_off():
+    """The machine selector: the built-in drive line runs at the page's operating point (its own five hangers,
+    their rings, its unbalance), the orbit can be drawn at a hanger relative to its outer ring, the modes line
+    names the model, the paper's knobs are disabled, and the link carries the machine; back to the paper's
+    machine, its knobs and bearings return."""
+    from rotor_dashboard.views import ParameterPanel
+
+    s = DashboardSession()
+    panel = ParameterPanel(s)
+    try:
+        wait_for(s, lambda: s.worker.ready)
+        s.machine = "tail-rotor-driveline"
+        assert "machine=tail-rotor-driveline" in s.share_query
+        assert panel.widgets["loss_factor"].disabled and panel.inputs["clearance_m"].widget.disabled
+        assert not panel.widgets["speed_rpm"].disabled
+        s.param.update(run_seconds=0.6)
+        s.orbit_node = "hanger 3"
+        wait_for(s, lambda: not s.running and s.last_done is not None and "done" in s.status, timeout=120)
+        done = s.last_done
+        assert s.last_result.params["model"] == "tail-rotor-driveline"
+        assert s.last_result.node == 10 and "outer_ring_hanger_3.x" in s.last_result.dof_names
+        assert done.steady.pp_x_m > 0 and "model 'tail-rotor drive line'" in s.modes_text
+        s.machine = "paper"
+        assert s.rotor.model == "paper" and s.rotor.clearance_m == 2e-5 and s.orbit_node == "midspan"
+        assert not panel.widgets["loss_factor"].disabled
+    finally:
+        s.close()
