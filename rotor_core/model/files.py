@@ -100,7 +100,10 @@ def read_toml(path: Path) -> dict:
 
 def _materials(data: dict) -> dict[str, Material]:
     out = {}
-    for name, t in keys("materials", data.get("materials", {}), set(data.get("materials", {}))).items():
+    table = data.get("materials", {})
+    if not isinstance(table, dict):
+        raise ModelFileError("materials: expected tables [materials.<name>], got a list or a value")
+    for name, t in table.items():
         where = f"materials.{name}"
         keys(
             where,
@@ -138,7 +141,9 @@ def _shafts(data: dict, materials: dict) -> tuple[Shaft, ...]:
         keys(where, t, {"name", "sections"}, {"sections"})
         name = str(t.get("name", f"shaft {i}"))
         sections = []
-        for j, st in enumerate(t["sections"] if isinstance(t["sections"], list) else [None]):
+        if not isinstance(t["sections"], list):
+            raise ModelFileError(f"{where}.sections: expected [[shafts.sections]] entries, got {t['sections']!r}")
+        for j, st in enumerate(t["sections"]):
             sw = f"{where}.sections[{j}]"
             keys(sw, st, _SECTION_KEYS, {"length_m", "outer_diameter_m", "material"})
             mat = st["material"]
@@ -362,7 +367,9 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
         damping=damping,
         gravity_m_s2=num("model file", data, "gravity_m_s2", base.gravity_m_s2 if base else 9.81),
         source=source,
-        notes=str(data.get("notes", "")) + (f" Extends {base.name} ({base.notes})" if base else ""),
+        notes=" ".join(
+            filter(None, [str(data.get("notes", "")), f"Extends {base.name} ({base.notes})." if base else ""])
+        ),
     )
     return model.check()
 
