@@ -25,7 +25,7 @@ import numpy as np
 
 from .elements import LinkSet, Shaft
 from .elements.protocol import Body
-from .elements.shaft import SHAFT_COMPONENTS, ShaftMatrices, node_name
+from .elements.shaft import SHAFT_COMPONENTS, ShaftMatrices, node_name, params_rayleigh
 from .excitation import BaseExcitation, SpeedProfile
 
 
@@ -225,7 +225,7 @@ def build_system(p: RotorParams) -> CoupledSystem:
         model = resolve_model(p.model)
         return build_model_system(model, base, speed, unbalance=Unbalance(p.unbalance_node_used, p.unbalance_kgm))
     system = build_model_system(paper_model(p), base, speed)
-    system.rayleigh = dict(Shaft.from_params(p).rayleigh)
+    system.rayleigh = params_rayleigh(p)  # with the pinned-pinned frequencies the ratios were given at
     return system
 
 

@@ -121,33 +121,38 @@ def _add_model(sp) -> None:
 
 def _bind_model(p: RotorParams, args) -> None:
     """Set the machine --model names; a paper knob given beside another model is refused (the file gives it)."""
-    from .model.resolve import MODEL_KNOBS, PAPER, bind_model
+    from .model.resolve import MODEL_KNOBS
 
     spec = getattr(args, "model", None)
     if spec is None:
         return
+    given = [f for f, name in flag_params().items() if name in MODEL_KNOBS and getattr(args, name, None) is not None]
+    given += [
+        f"--set {item.split('=', 1)[0].strip()}"
+        for item in getattr(args, "set", None) or []
+        if item.split("=", 1)[0].strip() in MODEL_KNOBS
+    ]
+    _bind_to(p, spec, given)
+
+
+def _bind_to(p: RotorParams, spec: str, paper_knobs: list[str]) -> RotorParams:
+    """``p`` bound to the machine ``spec`` (a built-in name or a file, checked here); ``paper_knobs``: the paper's
+    knobs the command line also gave, refused beside any other machine."""
+    from .model.builtin import NAMES
+    from .model.resolve import PAPER, bind_model
+
     if spec == "":
         raise BadInput("--model: empty; give a built-in name or a file")
     if spec != PAPER:
-        given = [
-            f for f, name in flag_params().items() if name in MODEL_KNOBS and getattr(args, name, None) is not None
-        ]
-        given += [
-            f"--set {item.split('=', 1)[0].strip()}"
-            for item in getattr(args, "set", None) or []
-            if item.split("=", 1)[0].strip() in MODEL_KNOBS
-        ]
-        if given:
+        if paper_knobs:
             raise BadInput(
-                f"{given[0]}: describes the paper's machine; with --model {spec} the model file gives it (edit the "
-                "file, or write one that extends it)"
+                f"{paper_knobs[0]}: describes the paper's machine; with --model {spec} the model file gives it (edit "
+                "the file, or write one that extends it)"
             )
-        from .model.builtin import NAMES
-
         if spec not in NAMES:
             _check_input_file(spec, "--model")
     try:
-        bind_model(p, spec)
+        return bind_model(p, spec)
     except ValueError as e:
         raise BadInput(f"--model: {e}") from None
 
@@ -396,9 +401,7 @@ def _modes_command(args) -> int:
         print(json.dumps(out))
         return EXIT_OK
     print(f"modes of the {out['model']} at {p.speed_rpm:g} rpm")
-    print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
-    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
-        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
+    _print_modes(m)
     print("stable" if out["stable"] else "UNSTABLE: modes with negative damping")
     if not args.shaft_only:
         print(f"first natural frequency: {out['first_natural_hz']:.1f} Hz (paper: {paper.FIRST_NATURAL_HZ:g} Hz)")
@@ -421,6 +424,13 @@ def _modes_command(args) -> int:
             )
         )
     return EXIT_OK
+
+
+def _print_modes(m) -> None:
+    """The first 16 modes, a line each: index, damped frequency, damping ratio, whirl."""
+    print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
+    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
+        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
 
 
 def _model_facts(p: RotorParams, system_or_result) -> dict:
@@ -463,9 +473,7 @@ def _model_modes(p: RotorParams, args) -> int:
         f"modes of model {facts['name']!r} ({facts['digest']}, {facts['source']}) at {p.speed_rpm:g} rpm, "
         f"{system.n_dof} DOFs, {len(system.stations)} bearings"
     )
-    print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
-    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
-        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
+    _print_modes(m)
     print("stable" if m.stable else "UNSTABLE: modes with negative damping")
     if cc is not None:
         print(
@@ -663,23 +671,11 @@ def _sweep_command(args) -> int:
     for k in swept:
         fixed.pop(k, None)
     if args.model is not None and args.model != "paper":
-        from .model.resolve import MODEL_KNOBS, bind_model
+        from .model.resolve import MIRRORED, MODEL_KNOBS
 
-        knobs = sorted(set(grid) & MODEL_KNOBS)
-        if knobs:
-            raise BadInput(
-                f"{knobs[0]}: describes the paper's machine; with --model {args.model} the model file gives it"
-            )
-        from .model.builtin import NAMES
-
-        if args.model not in NAMES:
-            _check_input_file(args.model, "--model")
-        try:
-            bound = bind_model(RotorParams.preset(args.preset), args.model)
-        except ValueError as e:
-            raise BadInput(f"--model: {e}") from None
-        mirrored = ("model", "n_elements", "clearance_m", "b_n", "gravity_m_s2", "unbalance_kgm", "unbalance_node")
-        fixed = {k: getattr(bound, k) for k in mirrored if k not in swept} | fixed
+        bound = _bind_to(RotorParams.preset(args.preset), args.model, sorted(set(grid) & MODEL_KNOBS))
+        carried = ("model", *MIRRORED, "unbalance_kgm", "unbalance_node")  # what a case's parameters need of it
+        fixed = {k: getattr(bound, k) for k in carried if k not in swept} | fixed
     try:
         cases = build_cases(swept, fixed)
         base = RotorParams.preset(args.preset).values()

@@ -266,9 +266,9 @@ class RotorParams(param.Parameterized):
         if self.unbalance_node is not None and self.unbalance_node > self.n_elements:
             raise ModelError(f"unbalance_node must be in 0..{self.n_elements} (n_elements), got {self.unbalance_node}")
         # Rayleigh damping C = a M + b K is a damper only with a, b >= 0: xi2 within [xi1 w1/w2, xi1 w2/w1]
-        from .elements.shaft import Shaft
+        from .elements.shaft import params_rayleigh
 
-        ray = Shaft.from_params(self).rayleigh
+        ray = params_rayleigh(self)
         if ray["alpha"] < 0 or ray["beta"] < 0:
             r = ray["f2_hz"] / ray["f1_hz"]
             raise ModelError(

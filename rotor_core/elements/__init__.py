@@ -3,13 +3,13 @@
 See :mod:`rotor_core.elements.protocol` for what an element provides and ``docs/elements.md`` for adding one.
 """
 
-from .ball_bearing import BallBearing, bearings_from_params
+from .ball_bearing import BallBearing
 from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, CompiledLaw, LinearElement, LinkSet, NonlinearLink, two_point
 from .ring_laws import RING_LAWS, RingLaw, register_ring_law, ring_law, rings_from_params
 from .rings import DampingRing
 from .shaft import Shaft
-from .support import Support, supports_from_params
+from .support import Support
 
 __all__ = [
     "BallBearing",
@@ -25,10 +25,8 @@ __all__ = [
     "RingLaw",
     "Shaft",
     "Support",
-    "bearings_from_params",
     "register_ring_law",
     "ring_law",
     "rings_from_params",
-    "supports_from_params",
     "two_point",
 ]

@@ -15,11 +15,6 @@ and the compiled twin (:func:`_prepare`, :func:`_force`) that the integrator cal
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from ..params import RotorParams
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,20 +122,6 @@ class BallBearing:
             ]
         )
         return CompiledLaw(_prepare, _force, params[None, :], 2, 2)
-
-
-def bearings_from_params(p: RotorParams) -> list[BallBearing]:
-    """The paper's two bearings, at the shaft's end nodes."""
-    common = dict(
-        n_balls=p.n_balls,
-        clearance_m=p.clearance_m,
-        contact_stiffness=p.contact_stiffness,
-        damping=p.bearing_damping,
-        b_n=p.b_n_used,
-        cage_angle0_rad=float(np.deg2rad(p.cage_angle0_deg)),
-        outer_ring_mass_kg=p.outer_ring_mass_kg,
-    )
-    return [BallBearing(side="left", node=0, **common), BallBearing(side="right", node=p.n_elements, **common)]
 
 
 # ---------------------------------------------------------------------- the compiled twin

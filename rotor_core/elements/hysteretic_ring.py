@@ -25,6 +25,7 @@ the generalised eigenproblem and the integrator starts them with a consistent ac
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -81,7 +82,21 @@ class KelvinChain:
 
 def fit_chain(k1: float, eta: float, reference_hz: float, band_hz: tuple[float, float] = BAND_HZ) -> KelvinChain:
     """The Kelvin chain whose loss factor is eta (within FIT_TOLERANCE) over ``band_hz`` and whose storage
-    stiffness is k1 at ``reference_hz``."""
+    stiffness is k1 at ``reference_hz``. A pure function of its arguments, fitted once per set of them (the
+    parameter check, the model check and each ring's element ask for the same fit: 30 ms each); the chain's
+    arrays are read-only, since every caller shares them."""
+    return _fitted(float(k1), float(eta), float(reference_hz), tuple(float(b) for b in band_hz))
+
+
+@functools.lru_cache(maxsize=256)
+def _fitted(k1: float, eta: float, reference_hz: float, band_hz: tuple[float, float]) -> KelvinChain:
+    chain = _fit_chain(k1, eta, reference_hz, band_hz)
+    for a in (chain.stiffness, chain.damping):
+        a.setflags(write=False)
+    return chain
+
+
+def _fit_chain(k1: float, eta: float, reference_hz: float, band_hz: tuple[float, float]) -> KelvinChain:
     if eta == 0.0:
         return KelvinChain(np.array([k1]), np.array([0.0]))
     f = np.logspace(np.log10(band_hz[0]), np.log10(band_hz[1]), 200)

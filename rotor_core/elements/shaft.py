@@ -283,8 +283,9 @@ def assemble_line(model) -> ShaftMatrices:
             node += 1
         for sec in shaft.sections:
             le = sec.length_m / sec.n_elements
+            same = None if sec.tapered else section_element_matrices(sec, le, 0.0)  # a uniform run: one element
             for k in range(sec.n_elements):
-                e = section_element_matrices(sec, le, k * le)
+                e = same or section_element_matrices(sec, le, k * le)
                 s = slice(4 * node, 4 * node + 8)
                 M[s, s] += e.mass
                 K[s, s] += e.stiffness
@@ -316,6 +317,17 @@ def node_name(node: int) -> str:
     return f"shaft[{node}]"
 
 
+def params_rayleigh(p) -> dict:
+    """The paper's machine's Rayleigh coefficients: xi1, xi2 at the tube's first two pinned-pinned bending
+    frequencies (alpha [1/s], beta [s], f1_hz, f2_hz), from the section alone (no matrices assembled)."""
+    section = hollow_section(p.inner_radius_m, p.outer_radius_m, p.poisson, p.shear_coefficient)
+    props = (p.length_m, section, p.youngs_modulus_pa, p.poisson, p.density_kg_m3)
+    w1 = 2 * np.pi * simply_supported_timoshenko_hz(1, *props)
+    w2 = 2 * np.pi * simply_supported_timoshenko_hz(2, *props)
+    a, b = rayleigh_coefficients(p.rayleigh_xi1, p.rayleigh_xi2, w1, w2)
+    return dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi)
+
+
 def rayleigh_coefficients(xi1: float, xi2: float, w1: float, w2: float) -> tuple[float, float]:
     """Mass and stiffness coefficients (a, b) of C = a M + b K (paper, after eq. 8) from damping ratios xi1,
     xi2 at circular frequencies w1, w2 [rad/s]."""
@@ -343,18 +355,8 @@ class Shaft:
 
     @classmethod
     def from_params(cls, p) -> Shaft:
-        sh = shaft_from_params(p)
-        props = (p.length_m, sh.section, p.youngs_modulus_pa, p.poisson, p.density_kg_m3)
-        w1 = 2 * np.pi * simply_supported_timoshenko_hz(1, *props)
-        w2 = 2 * np.pi * simply_supported_timoshenko_hz(2, *props)
-        a, b = rayleigh_coefficients(p.rayleigh_xi1, p.rayleigh_xi2, w1, w2)
         masses = {0: p.inner_ring_mass_kg, p.n_elements: p.inner_ring_mass_kg}
-        return cls(
-            sh,
-            masses,
-            (p.rayleigh_xi1, p.rayleigh_xi2),
-            dict(alpha=a, beta=b, f1_hz=w1 / 2 / np.pi, f2_hz=w2 / 2 / np.pi),
-        )
+        return cls(shaft_from_params(p), masses, (p.rayleigh_xi1, p.rayleigh_xi2), params_rayleigh(p))
 
     @classmethod
     def from_model(cls, model) -> Shaft:

@@ -6,11 +6,6 @@ only through the support's spring and damper, so the forcing on the support DOFs
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from ..params import RotorParams
-
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -58,9 +53,3 @@ class Support:
             if weight != 0.0:
                 out.append((f"{self.body}.{comp}", self.stiffness[axis] * weight, self.damping[axis] * weight * w))
         return out
-
-
-def supports_from_params(p: RotorParams) -> list[Support]:
-    k = np.array([p.support_stiffness_x, p.support_stiffness_y])
-    c = np.array([p.support_damping_x, p.support_damping_y])
-    return [Support(p.support_mass_kg, k, c, side=side) for side in ("left", "right")]

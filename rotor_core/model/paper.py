@@ -9,7 +9,7 @@ model's.
 
 from __future__ import annotations
 
-from ..elements.shaft import Shaft as Rotor
+from ..elements.shaft import params_rayleigh
 from .schema import (
     BallBearingLaw,
     BearingStation,
@@ -48,7 +48,7 @@ def paper_model(p) -> RotorModel:
         BearingStation(side, node, law, p.inner_ring_mass_kg, p.outer_ring_mass_kg, ring, support)
         for side, node in (("left", 0), ("right", p.n_elements))
     )
-    ray = Rotor.from_params(p).rayleigh
+    ray = params_rayleigh(p)
     return RotorModel(
         name="paper",
         shafts=(Shaft("tube", (tube,)),),

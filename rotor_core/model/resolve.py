@@ -96,8 +96,7 @@ def check_bound(p) -> None:
     """Refuse parameters whose mirror knobs are not their model's (set ``model`` with :func:`bind_model`)."""
     if p.model == PAPER:
         return
-    model = resolve_model(p.model)
-    model.check()
+    model = resolve_model(p.model)  # checked when it was read
     for name, value in mirrored_values(model).items():
         if getattr(p, name) != value:
             raise ModelError(
