@@ -453,7 +453,7 @@ def _model_modes(p: RotorParams, args) -> int:
     """``modes --model``: the model's modes about its static equilibrium, and with the clearance closed where it
     has ball bearings."""
     from .assembly import build_system
-    from .modal import closed_clearance_modes, linearise, modes_at
+    from .modal import closed_clearance_modes, critical_rayleigh_xi, linearise, modes_at, rayleigh_frequencies_hz
 
     system = build_system(p)
     lin = linearise(system)
@@ -465,6 +465,11 @@ def _model_modes(p: RotorParams, args) -> int:
     if system.bearings:
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
         out["closed_clearance"] = dict(cc.to_dict(), bearing_stiffness_n_m=k_b)
+    try:
+        at_hz = rayleigh_frequencies_hz(system.model)
+        out["critical_rayleigh"] = dict(xi=critical_rayleigh_xi(p, system, lin), at_hz=list(at_hz))
+    except ModelError as e:
+        out["critical_rayleigh"] = dict(xi=None, at_hz=None, why=str(e))
     if args.json:
         print(json.dumps(out))
         return EXIT_OK
@@ -488,6 +493,18 @@ def _model_modes(p: RotorParams, args) -> int:
                     for i in cc.unstable_modes()
                 )
             )
+        )
+    crit = out["critical_rayleigh"]
+    if crit["at_hz"] is None:
+        print(crit["why"])
+    else:
+        xi_c = crit["xi"]
+        print(
+            f"with the clearance closed every mode is stable from a rotor Rayleigh ratio of "
+            + ("0 (any)" if xi_c == 0 else "above 50%" if xi_c is None else f"{100 * xi_c:.2f}%")
+            + f" at {crit['at_hz'][0]:g} and {crit['at_hz'][1]:g} Hz (the model states "
+            + ", ".join(f"{100 * x:.3g}%" for x in system.model.damping.xi)
+            + ")"
         )
     return EXIT_OK
 

@@ -444,13 +444,32 @@ def critical_rayleigh_xi(
 ) -> float | None:
     """The smallest common Rayleigh ratio xi1 = xi2 at which every closed-clearance mode is stable (bisection to
     ``tol``): 0.0 when stable without rotor damping, None when still unstable at ``xi_max``. The static state
-    and bearing linearisation do not depend on damping, so they are computed once."""
+    and bearing linearisation do not depend on damping, so they are computed once.
+
+    On a model (``p.model`` not the paper's) the ratios replace the model's own at the two frequencies its file
+    states them at (:func:`rayleigh_frequencies_hz`); a model that states its damping another way raises
+    :class:`~rotor_core.params.ModelError`."""
     system = system or build_system(p)
     lin = lin or linearise(system)
+    if system.model is not None and p.model != "paper":
+        from dataclasses import replace
+
+        from .assembly import build_model_system
+        from .model.schema import RotorDamping
+
+        at_hz = rayleigh_frequencies_hz(system.model)
+
+        def damped(xi: float) -> CoupledSystem:
+            model = replace(system.model, damping=RotorDamping("rayleigh_ratios", xi=(xi, xi), at_hz=at_hz))
+            return build_model_system(model, system.base, system.speed)
+
+    else:
+
+        def damped(xi: float) -> CoupledSystem:
+            return build_system(type(p)(**dict(p.values(), rayleigh_xi1=xi, rayleigh_xi2=xi)))
 
     def stable(xi: float) -> bool:
-        q = type(p)(**dict(p.values(), rayleigh_xi1=xi, rayleigh_xi2=xi))
-        return closed_clearance_modes(q, system=build_system(q), lin=lin)[0].stable
+        return closed_clearance_modes(p, system=damped(xi), lin=lin)[0].stable
 
     if stable(0.0):
         return 0.0
@@ -461,6 +480,21 @@ def critical_rayleigh_xi(
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if stable(mid) else (mid, hi)
     return hi
+
+
+def rayleigh_frequencies_hz(model) -> tuple[float, float]:
+    """The two frequencies [Hz] a model states its Rayleigh ratios at (what a critical ratio is measured at);
+    a model whose damping is stated as alpha/beta or none has none, and :class:`~rotor_core.params.ModelError`
+    says so."""
+    from .params import ModelError
+
+    if model.damping.kind != "rayleigh_ratios":
+        raise ModelError(
+            f"critical Rayleigh ratio: model {model.name!r} states its damping as {model.damping.kind!r}, not as "
+            "ratios at two frequencies, so there are no frequencies to state a ratio at (write "
+            "[damping] kind = \"rayleigh_ratios\" with xi and at_hz in a file that extends it)"
+        )
+    return tuple(model.damping.at_hz)
 
 
 def modal_summary(

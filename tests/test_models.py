@@ -90,6 +90,21 @@ def test_the_paper_written_as_a_model_file_is_the_paper():
         assert np.max(np.abs(x - y)) <= 1e-13 * np.max(np.abs(x)), f
 
 
+def test_a_models_critical_rayleigh_ratio_replaces_its_own_damping_at_its_stated_frequencies():
+    """The paper written as a file states 1 % at the pinned-pinned frequencies, where the skew ring needs more:
+    its critical ratio must be the paper's own (the same bisection on the same closed-clearance modes, built from
+    the file). Catches a model path that keeps the file's 1 % (always unstable, None), ignores its frequencies,
+    or does not rebuild the damping at all; a model stating no ratios is refused with the reason."""
+    from rotor_core.modal import critical_rayleigh_xi
+
+    paper = critical_rayleigh_xi(RotorParams.preset("paper"), tol=1e-5)
+    as_file = critical_rayleigh_xi(bind_model(RotorParams.preset("paper"), str(MODELS / "paper_as_file.toml")), tol=1e-5)
+    assert 0.01 < paper < 0.1
+    assert as_file == pytest.approx(paper, abs=2e-5)
+    with pytest.raises(ModelError, match="states its damping as 'none'"):
+        critical_rayleigh_xi(bind_model(RotorParams(), str(ROSS / "rotor_example.toml")))
+
+
 def _tube(length: float, n: int) -> ShaftSection:
     return ShaftSection(length, 0.05, 0.04, Material("steel", 2.1e11, 7800.0, 0.3), n)
 
