@@ -500,7 +500,7 @@ def _model_modes(p: RotorParams, args) -> int:
     else:
         xi_c = crit["xi"]
         print(
-            f"with the clearance closed every mode is stable from a rotor Rayleigh ratio of "
+            "with the clearance closed every mode is stable from a rotor Rayleigh ratio of "
             + ("0 (any)" if xi_c == 0 else "above 50%" if xi_c is None else f"{100 * xi_c:.2f}%")
             + f" at {crit['at_hz'][0]:g} and {crit['at_hz'][1]:g} Hz (the model states "
             + ", ".join(f"{100 * x:.3g}%" for x in system.model.damping.xi)

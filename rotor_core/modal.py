@@ -492,7 +492,7 @@ def rayleigh_frequencies_hz(model) -> tuple[float, float]:
         raise ModelError(
             f"critical Rayleigh ratio: model {model.name!r} states its damping as {model.damping.kind!r}, not as "
             "ratios at two frequencies, so there are no frequencies to state a ratio at (write "
-            "[damping] kind = \"rayleigh_ratios\" with xi and at_hz in a file that extends it)"
+            '[damping] kind = "rayleigh_ratios" with xi and at_hz in a file that extends it)'
         )
     return tuple(model.damping.at_hz)
 

@@ -98,7 +98,8 @@ def test_a_models_critical_rayleigh_ratio_replaces_its_own_damping_at_its_stated
     from rotor_core.modal import critical_rayleigh_xi
 
     paper = critical_rayleigh_xi(RotorParams.preset("paper"), tol=1e-5)
-    as_file = critical_rayleigh_xi(bind_model(RotorParams.preset("paper"), str(MODELS / "paper_as_file.toml")), tol=1e-5)
+    file_params = bind_model(RotorParams.preset("paper"), str(MODELS / "paper_as_file.toml"))
+    as_file = critical_rayleigh_xi(file_params, tol=1e-5)
     assert 0.01 < paper < 0.1
     assert as_file == pytest.approx(paper, abs=2e-5)
     with pytest.raises(ModelError, match="states its damping as 'none'"):
