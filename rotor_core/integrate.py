@@ -20,16 +20,18 @@ Each step is implicit (Newmark, average acceleration by default). Because the no
 
 Newton works on the m-vector r alone; the full state follows from one rank-m update.
 
-Why a dense inverse: for the ~100 DOFs of this model a dense, contiguous matrix-vector product with K_hat^-1
-(four rows at a time, 0.80 us measured for n = 92) beats the banded triangular solves (a dependency chain
-through every row, ~1.6 us measured). The M and C products stay banded, stored diagonal by diagonal so each
-diagonal is one contiguous vectorised sweep (0.35 us for both, against 0.97 us row by row: see
-``benchmarks/bench_solver.py``). The inverse is made once at constant speed. On a speed ramp it is remade
+Why a dense inverse, and when a band instead: for about 100 DOFs a dense, contiguous matrix-vector product
+with K_hat^-1 (four rows at a time) beats triangular solves in the band, whose cost per row has a fixed part;
+its cost grows as n^2, the band's as n bw, so above n ~ 100 + 5 bw (:func:`prefers_band`) the kernel solves with
+K_hat's banded LU factors instead, column-oriented so each solved unknown updates the next bw rows in one
+contiguous sweep (figures: ``benchmarks/bench_models.py`` and the README). The M and C products stay banded,
+stored diagonal by diagonal so each diagonal is one contiguous vectorised sweep (``benchmarks/bench_solver.py``).
+The inverse is made once at constant speed. On a speed ramp it is remade
 whenever the speed has moved by more than ``refactor_tol`` times the top speed since the last one, so the
 gyroscopic term is within that fraction of its top-speed value of the exact ramp's (1e-3 by default: about 1000
 inversions over the paper's run-up; the unbalance force and the link laws follow the exact ramp every step).
-The inverse is written out (Gauss-Jordan) rather than taken from LAPACK so it runs in the calling thread on
-every machine, whatever BLAS threading is set.
+The inverse (Gauss-Jordan) and the factors are written out rather than taken from LAPACK so they run in the
+calling thread on every machine, whatever BLAS threading is set.
 """
 
 from __future__ import annotations
@@ -87,6 +89,37 @@ class Links(NamedTuple):
     work: np.ndarray
 
 
+class BandFactors(NamedTuple):
+    """Room for K_hat's banded LU factors (n x bw columns of L and U, the pivots' reciprocals and a sweep of
+    n + 2 bw), or (1, 1) placeholders: the kernel then uses the dense inverse. See :func:`band_factors`."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    pivot_inv: np.ndarray
+    work: np.ndarray
+
+
+NO_BAND = BandFactors(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(1), np.zeros(1))
+
+
+def prefers_band(n: int, bw: int) -> bool:
+    """Whether banded triangular solves beat the dense inverse's product for n DOFs at half-bandwidth bw.
+    Measured on this project's machine (``benchmarks/bench_models.py``): a solve costs about 12 ns + 0.6 bw ns
+    a row, the dense product 0.125 n ns a row, so the band pays above n ~ 100 + 5 bw. The paper's machine
+    (92 DOFs, bw 7) and the drive line (164, bw 23) stay dense, bit for bit as before."""
+    return n > 100 + 5 * bw
+
+
+def band_factors(n: int, bw: int, solver: str = "auto") -> BandFactors:
+    """The kernel's linear solver for n DOFs at half-bandwidth bw: ``solver`` "dense" (K_hat^-1, a contiguous
+    product a step), "banded" (LU factors in the band, two sweeps a step) or "auto" (:func:`prefers_band`)."""
+    if solver not in ("auto", "dense", "banded"):
+        raise ValueError(f"linear solver: 'auto', 'dense' or 'banded', got {solver!r}")
+    if solver == "dense" or n < 2 or bw < 1 or (solver == "auto" and not prefers_band(n, bw)):
+        return NO_BAND
+    return BandFactors(np.zeros((n, bw)), np.zeros((n, bw)), np.zeros(n), np.zeros(n + 2 * bw))
+
+
 class Controls(NamedTuple):
     beta: float
     gamma: float
@@ -95,6 +128,7 @@ class Controls(NamedTuple):
     newton_tol: float  # [m], on the link coordinates
     newton_max: int
     refactor_tol: float
+    band: BandFactors = NO_BAND  # the linear solver: banded factors, or placeholders for the dense inverse
 
 
 class Recorder(NamedTuple):

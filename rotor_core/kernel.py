@@ -49,31 +49,103 @@ def _invert(A, out) -> None:
 
 
 @njit(cache=True)
-def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A) -> None:
-    """C_eff = C + omega G (band), K_hat^-1 (dense), Z = K_hat^-1 S^T and A = S Z for this speed."""
+def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A, band) -> None:
+    """C_eff = C + omega G (band), then Z = K_hat^-1 S^T and A = S Z for this speed, through K_hat^-1 (dense,
+    ``Kinv``) or, where ``band.lower`` is sized n x bw, through K_hat's banded LU factors (see :func:`_band_lu`)."""
     bw = lin.bw
     nb, n = lin.mass.shape
     m = links.ptr.shape[0] - 1
-    Khat = np.zeros((n, n))
+    use_band = band.lower.shape[0] == n and n > 1
+    R = np.zeros((n, nb) if use_band else (1, 1))  # R[i, k] = K_hat[i, i + k - bw]
+    Khat = np.zeros((1, 1) if use_band else (n, n))
     for k in range(nb):
         for i in range(n):
             Ceff[k, i] = lin.damping[k, i] + omega * lin.gyroscopic[k, i]
             j = i + k - bw
             if 0 <= j < n:
-                Khat[i, j] = lin.stiffness[k, i] + a0 * lin.mass[k, i] + a1 * Ceff[k, i]
-    _invert(Khat, Kinv)
-    for i in range(n):
+                value = lin.stiffness[k, i] + a0 * lin.mass[k, i] + a1 * Ceff[k, i]
+                if use_band:
+                    R[i, k] = value
+                else:
+                    Khat[i, j] = value
+    if use_band:
+        _band_lu(R, bw, band)
+        col = band.work[bw : bw + n]
         for c in range(m):
-            s = 0.0
+            for i in range(n):
+                col[i] = 0.0
             for q in range(links.ptr[c], links.ptr[c + 1]):
-                s += Kinv[i, links.col[q]] * links.val[q]
-            Z[i, c] = s
+                col[links.col[q]] += links.val[q]
+            _band_solve(band, bw, col, col)
+            for i in range(n):
+                Z[i, c] = col[i]
+    else:
+        _invert(Khat, Kinv)
+        for i in range(n):
+            for c in range(m):
+                s = 0.0
+                for q in range(links.ptr[c], links.ptr[c + 1]):
+                    s += Kinv[i, links.col[q]] * links.val[q]
+                Z[i, c] = s
     for r in range(m):
         for c in range(m):
             s = 0.0
             for q in range(links.ptr[r], links.ptr[r + 1]):
                 s += links.val[q] * Z[links.col[q], c]
             A[r, c] = s
+
+
+@njit(cache=True)
+def _band_lu(R, bw, band) -> None:
+    """K_hat = L U without pivoting, from its rows ``R[i, k] = K_hat[i, i + k - bw]`` (overwritten), into
+    ``band``'s columns: ``lower[i, k] = L[i + 1 + k, i]``, ``upper[i, k] = U[i - bw + k, i]`` and
+    ``pivot_inv[i] = 1 / U[i, i]``. No pivoting keeps the band: K_hat = K + a0 M + a1 C_eff is dominated by
+    a0 M and a1 C on its diagonal (a0 ~ 1/h^2); a pivot that still collapses below 1e-10 of its row's size is
+    refused rather than used."""
+    n = R.shape[0]
+    for k in range(n):
+        size = 0.0
+        for c in range(2 * bw + 1):
+            size = max(size, abs(R[k, c]))
+        piv = R[k, bw]
+        if not abs(piv) > 1e-10 * size:
+            raise ZeroDivisionError("banded LU: a pivot collapsed (the effective stiffness needs pivoting)")
+        inv = 1.0 / piv
+        band.pivot_inv[k] = inv
+        for i in range(k + 1, min(n, k + bw + 1)):
+            ell = R[i, k - i + bw] * inv
+            R[i, k - i + bw] = ell
+            for j in range(k + 1, min(n, k + bw + 1)):
+                R[i, j - i + bw] -= ell * R[k, j - k + bw]
+    for i in range(n):
+        for k in range(bw):
+            r = i + 1 + k
+            band.lower[i, k] = R[r, i - r + bw] if r < n else 0.0
+            r = i - bw + k
+            band.upper[i, k] = R[r, i - r + bw] if r >= 0 else 0.0
+
+
+@njit(cache=True, fastmath=_FAST)
+def _band_solve(band, bw, b, out) -> None:
+    """out = K_hat^-1 b from the banded LU factors, column by column (each solved unknown updates the next bw
+    rows in one contiguous sweep: no dependency chain inside a row). ``band.work`` (n + 2 bw: bw of margin each
+    side, so every sweep has the same length) holds the sweep; ``b`` and ``out`` may be the same array or views
+    of it."""
+    n = b.shape[0]
+    w = band.work
+    for i in range(n):
+        w[bw + i] = b[i]
+    for i in range(n):
+        yi = w[bw + i]
+        for k in range(bw):
+            w[bw + i + 1 + k] -= band.lower[i, k] * yi
+    for i in range(n - 1, -1, -1):
+        xi = w[bw + i] * band.pivot_inv[i]
+        w[bw + i] = xi
+        for k in range(bw):
+            w[i + k] -= band.upper[i, k] * xi
+    for i in range(n):  # (the sweeps also write into the margins, which nothing reads)
+        out[i] = w[bw + i]
 
 
 @njit(cache=True)
@@ -166,11 +238,13 @@ def run_chunk_for(link_prepare, link_force, salt: int):
         nb = 2 * bw + 1
         Mb = lin.mass
         Ceff = np.empty_like(lin.damping)
-        Kinv = np.empty((n, n))
+        band = ctl.band  # banded LU factors where sized n x bw, else placeholders and the dense inverse
+        use_band = band.lower.shape[0] == n and n > 1
+        Kinv = np.empty((1, 1)) if use_band else np.empty((n, n))
         Z = np.empty((n, m))
         A = np.empty((m, m))
         om, _, _ = speed_state((step0 + 1) * h, omega0, alpha, omega_max)
-        _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+        _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A, band)
         om_factored = om
 
         # tmp1, tmp2 carry bw zeros on each side so every diagonal is one fixed-length sweep
@@ -200,7 +274,7 @@ def run_chunk_for(link_prepare, link_force, salt: int):
             t = step * h
             om, al, ang = speed_state(t, omega0, alpha, omega_max)
             if ramp and abs(om - om_factored) > ctl.refactor_tol * max(omega_max, 1.0):
-                _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A)
+                _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A, band)
                 om_factored = om
             # Effective load: F(t) + M (a0 x + a2 v + a3 a) + C_eff (a1 x + a4 v + a5 a), diagonal by diagonal.
             # (Made here from the state, not fused into the previous step's update: with FMA contraction the two
@@ -232,7 +306,10 @@ def run_chunk_for(link_prepare, link_force, salt: int):
                 fx, fy = unbalance_force(loads.rot_u, om, al, ang)
                 rhs[loads.rot_dof[0]] += fx
                 rhs[loads.rot_dof[1]] += fy
-            _dense_matvec(Kinv, rhs, xl)  # x_lin = K_hat^-1 rhs
+            if use_band:  # x_lin = K_hat^-1 rhs
+                _band_solve(band, bw, rhs, xl)
+            else:
+                _dense_matvec(Kinv, rhs, xl)
             for i in range(m):
                 s = 0.0
                 for q in range(links.ptr[i], links.ptr[i + 1]):

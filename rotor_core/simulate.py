@@ -23,7 +23,19 @@ import numpy as np
 from .assembly import CoupledSystem, build_system
 from .elements.protocol import stacked_data
 from .excitation import unbalance_force
-from .integrate import Controls, Links, Loads, Recorder, Speed, State, Status, banded, kernel_for, sparse_rows
+from .integrate import (
+    Controls,
+    Links,
+    Loads,
+    Recorder,
+    Speed,
+    State,
+    Status,
+    band_factors,
+    banded,
+    kernel_for,
+    sparse_rows,
+)
 from .params import ModelError, RotorParams
 from .results import SimulationResult, divergence_explanation, window_change
 from .statics import StaticState, static_equilibrium
@@ -47,7 +59,9 @@ class Chunk:
 class Simulation:
     """The coupled model set up for time integration from its static equilibrium under gravity.
 
-    ``record``: DOF names (or "all") to keep; ``record_every``: keep every k-th step (decimation).
+    ``record``: DOF names (or "all") to keep; ``record_every``: keep every k-th step (decimation);
+    ``linear_solver``: "auto" (dense inverse or band by size, :func:`rotor_core.integrate.prefers_band`),
+    "dense" or "banded".
     """
 
     NEWTON_TOL_FRACTION = 1e-9  # Newton stops when |dr| < this x clearance (or 1e-15 m)
@@ -62,6 +76,7 @@ class Simulation:
         record_every: int = 1,
         system: CoupledSystem | None = None,
         static: StaticState | None = None,
+        linear_solver: str = "auto",
     ) -> None:
         self.params = params
         self.system = system or build_system(params)
@@ -99,6 +114,7 @@ class Simulation:
             self._newton_tol,
             self.NEWTON_MAX,
             self.REFACTOR_TOL,
+            band_factors(s.n_dof, self._lin.bw, linear_solver),
         )
 
         self.static = static or static_equilibrium(s)

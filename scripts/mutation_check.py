@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "banded solve drops L's outermost diagonal": (
+        "rotor_core/kernel.py",
+        "w[bw + i + 1 + k] -= band.lower[i, k] * yi",
+        "w[bw + i + 1 + k] -= band.lower[i, k] * yi * (k < bw - 1)",
+    ),
     "Hill couples k_p + k_q": (
         "rotor_core/frequency/stability.py",
         "diff = ks[:, None, :] - ks[None, :, :]",

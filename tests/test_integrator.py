@@ -13,6 +13,7 @@ from rotor_core.integrate import (
     Speed,
     State,
     Status,
+    band_factors,
     banded,
     bandwidth,
     run_chunk,
@@ -20,8 +21,8 @@ from rotor_core.integrate import (
 )
 
 
-def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, gamma=0.5, v0=None):
-    """The kernel on a linear system with no links (it knows no rotordynamics)."""
+def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, gamma=0.5, v0=None, solver="dense"):
+    """The kernel on a linear system with no links (it knows no rotordynamics), its linear solver ``solver``."""
     n = M.shape[0]
     x, v = x0.astype(float).copy(), (np.zeros(n) if v0 is None else v0.copy())
     f0 = np.zeros(n) if f0 is None else f0
@@ -31,16 +32,17 @@ def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, g
     out = np.empty((n_steps + 1, len(rec_idx)))
     t = np.empty(n_steps + 1)
     no_links = Links(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros((1, 1)), np.zeros((1, 1)))
+    lin = banded(M, C, np.zeros_like(M), K)
     st, done, nrec, _ = run_chunk(
         n_steps,
         0,
         h,
         State(x, v, a, np.zeros((3, 0))),
-        banded(M, C, np.zeros_like(M), K),
+        lin,
         Loads(f0, hd, hs, hc, hw, np.zeros(2, np.int64), 0.0),
         Speed(0.0, 0.0, 0.0),
         no_links,
-        Controls(beta, gamma, 1e9, 1e9, 1e-15, 10, 1e-4),
+        Controls(beta, gamma, 1e9, 1e9, 1e-15, 10, 1e-4, band_factors(n, lin.bw, solver)),
         Recorder(rec_idx, 1, out, t),
     )
     assert st == Status.OK and done == n_steps
@@ -66,7 +68,10 @@ def test_band_storage_roundtrip_and_guard():
         to_band(A, 2)
 
 
-def test_average_acceleration_conserves_energy_of_undamped_shaft():
+@pytest.mark.parametrize("solver", ["dense", "banded"])
+def test_average_acceleration_conserves_energy_of_undamped_shaft(solver):
+    """Average acceleration conserves a linear system's energy exactly: with either linear solver (the dense
+    inverse, or the banded LU factors large models use) a wrong solve shows as drift."""
     p = RotorParams.preset("paper", n_elements=10)
     sh = shaft_from_params(p)
     K = sh.stiffness.copy()
@@ -78,11 +83,11 @@ def test_average_acceleration_conserves_energy_of_undamped_shaft():
     v0[0::4] = 0.01
     M, C = sh.mass, np.zeros_like(sh.mass)
     e0 = 0.5 * v0 @ M @ v0 + 0.5 * x0 @ K @ x0
-    _, _, x, v = _run(M, C, K, x0, 20000, 2e-5, v0=v0)
+    _, _, x, v = _run(M, C, K, x0, 20000, 2e-5, v0=v0, solver=solver)
     e1 = 0.5 * v @ M @ v + 0.5 * x @ K @ x
     assert e1 == pytest.approx(e0, rel=1e-9)
     # and with stiffness-proportional damping the energy can only fall
-    _, _, x, v = _run(M, 1e-5 * K, K, x0, 2000, 2e-5, v0=v0)
+    _, _, x, v = _run(M, 1e-5 * K, K, x0, 2000, 2e-5, v0=v0, solver=solver)
     assert 0.5 * v @ M @ v + 0.5 * x @ K @ x < 0.99 * e0
 
 
@@ -103,3 +108,25 @@ def test_base_excited_sdof_matches_transmissibility(ratio):
     amp = 0.5 * np.ptp(tail)
     exact = A * np.sqrt((k**2 + (c * w) ** 2) / ((k - m * w**2) ** 2 + (c * w) ** 2))
     assert amp == pytest.approx(exact, rel=2e-3)
+
+
+def test_the_banded_solver_steps_a_model_with_bearings_as_the_dense_inverse_does():
+    """The drive line (164 DOFs, 5 ball bearings in hysteretic rings, base-shaken) stepped with K_hat's banded
+    LU factors and with its dense inverse: the link influence Z = K_hat^-1 S^T and every step's solve must agree
+    to round-off. Catches a wrong factor (a misplaced band index, a pivot skipped, a margin not cleared between
+    solves), which the dense path used by the paper's machine would never show."""
+    from rotor_core import Simulation
+    from rotor_core.assembly import build_system
+    from rotor_core.model.resolve import bind_model
+
+    p = bind_model(RotorParams.preset("paper"), "tail-rotor-driveline")
+    p.param.update(speed_rpm=4500.0, base_amplitude_m=1e-4, base_frequency_hz=90.0)
+    system = build_system(p)
+    runs = {}
+    for solver in ("dense", "banded"):
+        sim = Simulation(p, system=system, record_every=10, linear_solver=solver)
+        sim.advance(3000)  # 39 ms: several base periods, clearance opening and closing
+        assert sim.status == Status.OK
+        runs[solver] = sim.x.copy()
+    scale = np.max(np.abs(runs["dense"]))
+    assert np.max(np.abs(runs["banded"] - runs["dense"])) <= 1e-9 * scale
