@@ -14,7 +14,9 @@ import panel.io.resources as _pn_resources
 
 # The dashboard's modules are the installed package `rotor_dashboard` (app/ installed under a real name, see
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
+from rotor_dashboard.bearing_panel import BearingPanel
 from rotor_dashboard.heap import freeze_startup_heap
+from rotor_dashboard.machines import MAX_MODEL_BYTES
 from rotor_dashboard.session import MAX_UPLOAD_BYTES, DashboardSession
 from rotor_dashboard.studies import VIEWS
 from rotor_dashboard.study_views import StudyView
@@ -51,15 +53,15 @@ RING_CHOICES = {"Recommended: hysteretic ring (causal, passive)": "passive", "Pa
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
     panel = ParameterPanel(session)
-    run = pn.widgets.Button(name="Run", button_type="primary", css_classes=["w-run"])
-    stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=["w-stop"])
+    run = pn.widgets.Button(label="Run", button_type="primary", css_classes=["w-run"])
+    stop = pn.widgets.Button(label="Stop", button_type="warning", css_classes=["w-stop"])
     run.on_click(lambda e: session.run_now())
     stop.on_click(lambda e: session.stop())
-    keep = pn.widgets.Button(name="Keep orbit", css_classes=["w-keep"])
+    keep = pn.widgets.Button(label="Keep orbit", css_classes=["w-keep"])
     keep.on_click(lambda e: session.keep_orbit())
-    fig10 = pn.widgets.Button(name="Run Fig. 10 set (f_vc/3, f_vc/2, 2 f_vc, 3 f_vc)", css_classes=["w-fig10"])
+    fig10 = pn.widgets.Button(label="Run Fig. 10 set (f_vc/3, f_vc/2, 2 f_vc, 3 f_vc)", css_classes=["w-fig10"])
     fig10.on_click(lambda e: session.run_comparison_set())
-    clear = pn.widgets.Button(name="Clear kept orbits")
+    clear = pn.widgets.Button(label="Clear kept orbits")
     clear.on_click(lambda e: session.clear_overlays())
     # the model in one click: the recommended ring or the paper's (a preset switch keeps the operating point)
     ring = pn.widgets.RadioButtonGroup(
@@ -105,8 +107,8 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     modes = pn.pane.Markdown(
         pn.bind(markdown_values, session.param.modes_text), sizing_mode="stretch_width", css_classes=["w-modes"]
     )
-    share = pn.pane.Markdown(_share_text(session.share_query), css_classes=["w-share"])
-    session.param.watch(lambda e: setattr(share, "object", _share_text(e.new)), ["share_query"])
+    share = pn.pane.Markdown(_share_text(session), css_classes=["w-share"])
+    session.param.watch(lambda e: setattr(share, "object", _share_text(session)), ["share_query", "machine"])
     fail = session.export_failed
     downloads = pn.Row(
         download_button("Data (CSV)", "w-csv", lambda path: session.export("csv", path), "rotor_run.csv", fail),
@@ -125,9 +127,27 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         sizing_mode="stretch_width",
     )
     upload.param.watch(lambda e: _load_upload(session, e.new), ["value"])
+    model_upload = pn.widgets.FileDropper(
+        max_file_size=f"{MAX_MODEL_BYTES // 1000}KB",  # any type: browsers give TOML no MIME type of its own
+        css_classes=["w-model-upload"],
+        sizing_mode="stretch_width",
+    )
+    model_upload.param.watch(lambda e: _load_model_upload(session, e.new), ["value"])
+    model_download = download_button(
+        "Model file (TOML)", "w-model-file", lambda path: _copy_model_file(session, path), "rotor_model.toml", fail
+    )
+    model_download.visible = session.machine != "paper"
+    session.param.watch(lambda e: setattr(model_download, "visible", e.new != "paper"), ["machine"])
     sidebar = pn.Column(
         pn.pane.Markdown("### Model"),
         machine,
+        pn.pane.Markdown(
+            f"Open a model file (TOML: a model file or a ROSS `Rotor.save()` file, at most {MAX_MODEL_BYTES // 1000} "
+            "kB; `docs/models.md`):"
+        ),
+        model_upload,
+        model_download,
+        BearingPanel(session),
         ring,
         pn.pane.Markdown("### Operating point"),
         panel,
@@ -201,14 +221,37 @@ def _drawing(machine: str):
     return rotor_drawing(resolve_model(machine), width=900, height=230)
 
 
+def _load_model_upload(session: DashboardSession, files: dict) -> None:
+    """The dropped model file ({name: bytes or text}, one at most) as the session's machine."""
+    for name, data in files.items():
+        session.load_model_file(data.encode() if isinstance(data, str) else data, name)
+
+
+def _copy_model_file(session: DashboardSession, path: str) -> None:
+    """The machine's model file, as the download (an edit's file extends the file it edits, by its name)."""
+    import shutil
+
+    source = session.machine_file()
+    if source is None:
+        raise LookupError("the paper's machine is described by its parameters: download those (JSON)")
+    shutil.copyfile(source, path)
+
+
 def _load_upload(session: DashboardSession, files: dict) -> None:
     """The dropped file ({name: bytes or text}, one at most) into the session's parameters."""
     for data in files.values():
         session.load_params(data.encode() if isinstance(data, str) else data)
 
 
-def _share_text(query: str) -> str:
-    return f"[Link to this view]({query}) (the operating point, model and run length; copy it to share)"
+def _share_text(session: DashboardSession) -> str:
+    query = session.share_query
+    if session.machine_shareable():
+        return f"[Link to this view]({query}) (the operating point, model and run length; copy it to share)"
+    machine = plain_markdown(session.machine_name())
+    return (
+        f"[Link to this operating point]({query}): it cannot carry {machine}, an uploaded or edited model kept "
+        "on this server only (it opens the paper's machine); send its model file (the Model file download) with it"
+    )
 
 
 def browser_attached(doc) -> callable:
@@ -240,8 +283,7 @@ def serve_session():
     session.auto_run = False  # a shared link's values are applied at once, then the first run starts
     session.apply_query(dict(pn.state.session_args or {}))
     session.auto_run = True
-    what = "the paper's machine" if session.machine == "paper" else f"model '{session.machine}'"
-    session.status = f"starting the first run: {what} at the operating point shown"
+    session.status = f"starting the first run: {session.machine_name()} at the operating point shown"
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
     pn.state.onload(session.start_first)
     layout = build(session)

@@ -22,12 +22,13 @@ from rotor_core.atomic import atomic_open
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
 from rotor_core.live_studies import KINDS, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 from rotor_core.model.builtin import NAMES as MACHINES
-from rotor_core.model.resolve import MIRRORED, PAPER, bind_model, mirrored_values, resolve_model
+from rotor_core.model.resolve import PAPER, mirrored_values, resolve_model
 from rotor_core.params import assumption_text, live_params
 from rotor_core.report.figures import table_columns
 
 from . import protocol as msg
 from .loop import on_loop
+from .machines import NODE_CHOICES, MachineChoice
 from .studies import MAX_STUDY_STEPS, VIEWS, StudyStore
 from .worker import WorkerPool, default_pool, write_export
 
@@ -37,7 +38,6 @@ LIVE_PARAMS = live_params()
 OPERATING_POINT = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm")
 #: the first view: the paper's machine at its operating point, shaken at 100 Hz, 0.2 mm
 FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
-NODE_CHOICES = {"midspan": None, "left bearing": 0, "right bearing": -1}
 #: session settings a shared link carries besides the live parameters
 SHARED_SESSION = ("machine", "preset", "run_seconds", "orbit_node", "view")
 STUDY_EVENTS = (StudyStarted, StudyPoint, StudyCurve, StudyTick, StudyDone)
@@ -81,7 +81,7 @@ def _merge(chunks: list[RunChunk]) -> RunChunk:
     )
 
 
-class DashboardSession(param.Parameterized):
+class DashboardSession(MachineChoice, param.Parameterized):
     """State of one dashboard session (testable without a browser)."""
 
     preset = param.Selector(
@@ -115,6 +115,7 @@ class DashboardSession(param.Parameterized):
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
     share_query = param.String("", doc="URL query that opens this view with the same parameters")
+    edit_refusals = param.Integer(0, doc="Bearing-panel edits refused (the panel shows the values in force again)")
 
     def __init__(
         self,
@@ -260,39 +261,13 @@ class DashboardSession(param.Parameterized):
         if self.auto_run and self.view == "single run":
             self.start_run()
 
-    def _on_machine(self, event) -> None:
-        """Another machine at the operating point in force: a built-in model (its mirrors and its unbalance), or
-        the paper's again (the preset's knobs)."""
-        with param.parameterized.batch_call_watchers(self.rotor):
-            if event.new == PAPER:
-                base = RotorParams.preset(self.preset)
-                self.rotor.param.update(model=PAPER, unbalance_node=None, **{k: getattr(base, k) for k in MIRRORED})
-            else:
-                bind_model(self.rotor, event.new)
-        self.param.orbit_node.objects = self.node_choices()
-        self.orbit_node = "midspan"
-        what = "the paper's machine" if event.new == PAPER else f"model '{resolve_model(event.new).name}'"
-        self.status = f"{what}; operating point kept"
-        if self.auto_run and self.view == "single run":
-            self.start_run()
-
-    def node_choices(self) -> list[str]:
-        """The nodes the orbit can be drawn at: midspan and each bearing's."""
-        if self.machine == PAPER:
-            return list(NODE_CHOICES)
-        return ["midspan"] + [b.name for b in resolve_model(self.machine).bearings]
-
-    def node_index(self) -> int:
-        if self.machine != PAPER and self.orbit_node != "midspan":
-            return next(b.node for b in resolve_model(self.machine).bearings if b.name == self.orbit_node)
-        n = NODE_CHOICES[self.orbit_node]
-        return self.rotor.middle_node if n is None else (self.rotor.n_elements if n == -1 else n)
-
     def _update_share(self) -> None:
         from urllib.parse import urlencode
 
         values = {k: getattr(self.rotor, k) for k in LIVE_PARAMS}
         values.update({k: getattr(self, k) for k in SHARED_SESSION})
+        if not self.machine_shareable():  # an upload or an edit lives on this server only: the page says so
+            del values["machine"], values["orbit_node"]
         kind = VIEWS.get(self.view)
         if kind:  # a study view: its range too
             store = self.studies[kind]

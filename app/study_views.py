@@ -90,8 +90,8 @@ class StudyView(pn.viewable.Viewer):
                 )
                 inputs.append(self.boxes[name].widget)
         self.inputs = pn.Row(*inputs)
-        start = pn.widgets.Button(name="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
-        stop = pn.widgets.Button(name="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
+        start = pn.widgets.Button(label="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
+        stop = pn.widgets.Button(label="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))
         stop.on_click(lambda e: session.stop())
         progress = pn.indicators.Progress(

@@ -389,7 +389,7 @@ def download_button(label: str, css: str, write, filename: str, on_error) -> pn.
     """A button that has its file written off the server's loop (``write(path)``, on a thread), publishes it
     (:mod:`rotor_dashboard.downloads`) and starts the browser's download of it; ``on_error(what, why)`` says in
     the page why a file could not be made."""
-    button = pn.widgets.Button(name=label, css_classes=[css])
+    button = pn.widgets.Button(label=label, css_classes=[css])
     link = pn.widgets.TextInput(value="", visible=False, css_classes=[f"{css}-link"])
     link.jscallback(value=_FETCH_JS)
     clicks = [0]
@@ -398,7 +398,7 @@ def download_button(label: str, css: str, write, filename: str, on_error) -> pn.
         if not downloads.served():
             on_error(filename, "this server was started without --plugins rotor_dashboard.downloads")
             return
-        button.disabled, button.name = True, f"{label}: making..."
+        button.disabled, button.label = True, f"{label}: making..."
         try:
             url = await asyncio.to_thread(downloads.publish, filename, write)
         except LookupError as e:  # nothing to export yet
@@ -408,7 +408,7 @@ def download_button(label: str, css: str, write, filename: str, on_error) -> pn.
             on_error(filename, f"{type(e).__name__}: {e}")
             return
         finally:
-            button.disabled, button.name = False, label
+            button.disabled, button.label = False, label
         clicks[0] += 1
         link.value = f"{url}#{clicks[0]}"
 

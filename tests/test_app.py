@@ -424,3 +424,62 @@ def test_the_tail_rotor_drive_line_runs_in_the_page_and_its_paper_knobs_are_off(
         assert not panel.widgets["loss_factor"].disabled
     finally:
         s.close()
+
+
+def test_an_uploaded_model_and_its_bearing_edits_run_as_files_and_no_link_carries_them(tmp_path):
+    """A model file uploaded to the page becomes the machine (kept as a file on the server, so the worker reads
+    it), its bearing panel edits a station (the machine becomes a file extending the upload: its own name, digest
+    and notes; earlier edits kept), a bad edit or a bad upload is refused with the reason and changes nothing, the
+    link leaves the machine out and says why, and the downloaded edit runs beside the uploaded file."""
+    import shutil
+
+    from rotor_dashboard.bearing_panel import BearingPanel
+    from rotor_dashboard.dashboard import _copy_model_file, _share_text
+
+    from rotor_core.model.files import load_model
+    from rotor_core.model.resolve import model_path, resolve_model
+
+    s = DashboardSession()
+    try:
+        wait_for(s, lambda: s.worker.ready)
+        s.auto_run = False
+        text = model_path("tail-rotor-driveline").read_bytes()
+        assert s.load_model_file(text, "my line.toml") is None
+        upload = s.machine
+        assert upload.endswith("my_line.toml") and s.param.machine.names["upload: tail-rotor drive line"] == upload
+        assert "machine=" not in s.share_query and "cannot carry" in _share_text(s)
+        panel = BearingPanel(s)
+        assert len(panel._layout.objects) == 1 + 5  # a heading and a card per hanger
+
+        assert s.edit_bearing("hanger 1", "ball", "clearance_m", 5e-6) is None
+        assert s.edit_bearing("hanger 5", "ring", "loss_factor", 0.4) is None
+        edited = resolve_model(s.machine)
+        base = resolve_model(upload)
+        assert edited.bearings[0].law.clearance_m == 5e-6 and edited.bearings[4].ring.loss_factor == 0.4
+        assert edited.bearings[1:4] == base.bearings[1:4] and edited.shafts == base.shafts
+        assert edited.name == "tail-rotor drive line, edited" and edited.digest() != base.digest()
+        assert "hanger 1 ball.clearance_m = 5e-06" in edited.notes and "hanger 5 ring.loss_factor = 0.4" in edited.notes
+
+        refusals = s.edit_refusals
+        assert "clearance_m" in s.edit_bearing("hanger 2", "ball", "clearance_m", -1e-6)
+        assert s.edit_refusals == refusals + 1 and resolve_model(s.machine) == edited
+        assert "names a file on this server" in s.load_model_file(b'extends = "/etc/x.toml"\n', "x.toml")
+        assert "not valid TOML" in s.load_model_file(b"name = \n", "x.toml")
+        assert resolve_model(s.machine) == edited
+
+        # the download: the edit's file, which runs beside the uploaded file it extends by name
+        shutil.copyfile(upload, tmp_path / "my_line.toml")
+        _copy_model_file(s, str(tmp_path / "edited.toml"))
+        assert load_model(tmp_path / "edited.toml").bearings == edited.bearings
+
+        s.run_seconds = 0.3
+        s.start_run()
+        wait_for(s, lambda: not s.running and s.last_done is not None and "done" in s.status, timeout=120)
+        assert s.last_result.params["model"] == s.machine
+        # another session's link cannot name this server's files
+        other = DashboardSession(start_worker=False)
+        assert any(r.startswith("machine") for r in other.apply_query({"machine": [s.machine.encode()]}))
+        assert other.machine == "paper"
+        other.close()
+    finally:
+        s.close()

@@ -116,3 +116,28 @@ def test_clearance_circle_only_at_bearing_nodes(session):
     session.start_run()
     wait_for(session, lambda: not session.running)
     assert session.clearance.data["r"] == []
+
+
+def test_the_studies_run_on_a_model_and_name_it(session):
+    """The Campbell and run-up views on the built-in drive line: its criticals (1X forward 4124 and 4646 rpm,
+    as `campbell --model tail-rotor-driveline` gives; the paper's machine has none below 6000 rpm) and a run-up
+    peak between them; the results name the model. Catches a study that builds the paper's machine whatever
+    the page's machine is."""
+    session.machine = "tail-rotor-driveline"
+    try:
+        store = session.studies["campbell"]
+        store.param.update(start=0.0, stop=6000.0, n=4)
+        assert session.start_study("campbell") is None
+        wait_for(session, lambda: not store.running, timeout=120)
+        assert "done" in store.status
+        assert "1X 4124 rpm (68.7 Hz, forward)" in store.summary and "1X 4646 rpm (77.4 Hz, forward)" in store.summary
+        assert store.result["params"]["model"] == "tail-rotor-driveline"
+        runup = session.studies["runup"]
+        runup.param.update(start=0.0, stop=6000.0, n=20)
+        assert session.start_study("runup") is None
+        wait_for(session, lambda: not runup.running, timeout=180)
+        assert "done" in runup.status
+        peak_rpm = float(runup.summary.split(" at ")[1].split(" rpm")[0])
+        assert 4100 < peak_rpm < 4700, runup.summary
+    finally:
+        session.machine = "paper"

@@ -427,3 +427,29 @@ def test_a_bearing_law_added_from_this_file_reads_builds_and_checks_itself(tmp_p
             load_model(_write(tmp_path, text.replace("stiffness_n_m = 1e6", "stiffness_n_m = -1e6", 1)))
     finally:
         BEARING_LAWS.pop("isotropic_spring")
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "tail-rotor-driveline",
+        str(MODELS / "ross_with_hertz.toml"),
+        str(ROSS / "rotor_tapered.toml"),  # linear laws tabulated against speed (pchip and linear), a seal
+        str(ROSS / "rotor_hutchinson.toml"),  # cross-coupled coefficients
+    ],
+)
+def test_stations_written_back_as_a_file_read_as_the_same_stations(spec, tmp_path):
+    """The dashboard's edits are model files that extend the edited one (`model/writer.py`): every station
+    written whole and read back must be the same station, every law's field and table kept (a dropped cage
+    angle, a speed table written as a number or a lost interpolation rule would change a run silently); a
+    built-in is extended by its name."""
+    from rotor_core.model.resolve import model_path
+    from rotor_core.model.writer import extension_text
+
+    base = load_model(model_path(spec))
+    extends = spec if spec == "tail-rotor-driveline" else str(Path(spec).resolve())
+    path = tmp_path / "copy.toml"
+    path.write_text(extension_text(extends, f"{base.name}, copied", list(base.bearings)))
+    copy = load_model(path)
+    assert copy.bearings == base.bearings and copy.shafts == base.shafts and copy.disks == base.disks
+    assert copy.name == f"{base.name}, copied"

@@ -5,7 +5,8 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     name = "my rotor"
     notes = "assumptions, stated"          # optional; shown with every result
     gravity_m_s2 = 9.81                   # optional
-    extends = "other.toml"                # optional: a ROSS file or a model file this one extends (its shafts)
+    extends = "other.toml"                # optional: a ROSS file or a model file this one extends (its shafts),
+                                          # relative to this file, or a built-in model's name
 
     [materials.steel]                     # any name; poisson or shear_modulus_pa
     youngs_modulus_pa = 211e9
@@ -374,6 +375,19 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
     return model.check()
 
 
+def extended_path(path: Path, extends) -> Path:
+    """The file an ``extends`` value in the file ``path`` names: a path relative to that file's folder, or a
+    built-in model's name (``extends = "tail-rotor-driveline"``) where no such file is there."""
+    from .builtin import FILES
+
+    if not isinstance(extends, str) or not extends:
+        raise ModelFileError(f"{path.name}.extends: a file name or a built-in model's name, got {extends!r}")
+    target = path.parent / extends
+    if extends in FILES and not target.exists():
+        return FILES[extends]
+    return target.resolve()
+
+
 def load_model(path: str | Path, _depth: int = 0) -> RotorModel:
     """A model from a file: a model file, or a ROSS ``Rotor.save()`` file (told apart by its keys)."""
     from .ross import is_ross_file, ross_model
@@ -386,6 +400,5 @@ def load_model(path: str | Path, _depth: int = 0) -> RotorModel:
     if "extends" in data:
         if _depth >= MAX_EXTENDS_DEPTH:
             raise ModelFileError(f"{path.name}.extends: more than {MAX_EXTENDS_DEPTH} files deep")
-        target = (path.parent / str(data["extends"])).resolve()
-        base = load_model(target, _depth + 1)
+        base = load_model(extended_path(path, data["extends"]), _depth + 1)
     return model_from_dict(data, name=path.stem, source=str(path), base=base)

@@ -11,8 +11,11 @@ from browser_helpers import (
     open_dashboard,
     open_offline,
     open_view,
+    set_inputs,
+    start,
     status_text,
     wait_points,
+    wait_status,
 )
 
 pytestmark = pytest.mark.browser
@@ -151,3 +154,34 @@ def test_a_link_opens_the_tail_rotor_drive_line_drawn_and_run(server, browser):
     assert page.locator(".w-ring-choice button").first.is_disabled()
     assert "done" in status_text(page)
     page.close()
+
+
+def test_a_model_file_uploaded_in_the_page_is_edited_studied_and_not_put_in_a_link(server, browser, tmp_path):
+    """The drive line's file dropped on the page's model box: its run names the model, its bearing card edits a
+    hanger's clearance (the machine becomes the edited file, which the next run names), the link says it cannot
+    carry it, and the Campbell view runs on it and finds the drive line's own critical speeds."""
+    from rotor_core.model.resolve import model_path
+
+    path = tmp_path / "my_line.toml"
+    path.write_bytes(model_path("tail-rotor-driveline").read_bytes())
+    errors = []
+    page = open_dashboard(browser, server["url"], errors)
+    try:
+        page.locator(".w-model-upload input[type=file]").first.set_input_files(str(path))
+        page.locator(".w-modes", has_text="model 'tail-rotor drive line'").first.wait_for(timeout=120000)
+        page.locator(".card-title", has_text="hanger 1: node").first.click()
+        box = page.locator(".w-bearing-hanger_1-ball-clearance_m input").first
+        box.wait_for(timeout=10000)
+        box.fill("5e-6")
+        box.press("Enter")
+        page.locator(".w-modes", has_text="model 'tail-rotor drive line, edited'").first.wait_for(timeout=120000)
+        page.locator(".w-share p", has_text="cannot carry").first.wait_for(timeout=20000)
+        open_view(page, "Campbell")
+        set_inputs(page, "campbell", dict(start=0, stop=6000, n=4))
+        start(page, "campbell")
+        text = wait_status(page, "campbell", (": done,",), 120)
+        assert "4 points" in text
+        page.locator(".w-campbell-summary p", has_text="1X 4124 rpm (68.7 Hz, forward)").first.wait_for(timeout=20000)
+        assert errors == [], errors[:3]
+    finally:
+        page.close()
