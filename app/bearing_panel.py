@@ -22,11 +22,11 @@ def station_fields(station) -> list[tuple[str, str, str, str, int | None, float]
     for part, fields in EDITABLE.items():
         if part == "station":
             target = station
-        elif part in ("ball", "linear"):
+        elif part in ("ball", "linear", "rigid"):
             if part != station.law.kind:
                 continue
             target = station.law
-            if part == "linear" and station.law.speed_dependent:
+            if getattr(station.law, "speed_dependent", False):
                 continue
         else:
             target = getattr(station, part)
@@ -50,11 +50,12 @@ def station_fields(station) -> list[tuple[str, str, str, str, int | None, float]
 
 def _summary(station) -> str:
     law = station.law
-    what = (
-        f"{law.n_balls} balls, B_N {law.b_n:.4g}"
-        if law.kind == "ball"
-        else "linear" + (f", tabulated at {len(law.speeds_rad_s)} speeds" if law.speed_dependent else "")
-    )
+    if law.kind == "ball":
+        what = f"{law.n_balls} balls, B_N {law.b_n:.4g}"
+    elif getattr(law, "speed_dependent", False):
+        what = f"{law.kind}, tabulated at {len(law.speeds_rad_s)} speeds"
+    else:
+        what = law.kind
     ring = f", {station.ring.law} ring" if station.ring else ", no ring"
     support = ", on a support" if station.support else ", on the ground"
     return f"{station.name}: node {station.node}, {what}{ring}{support}"

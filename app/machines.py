@@ -116,6 +116,7 @@ EDITABLE = {
         ("damping_ns_m", "damping", "N s/m"),
     ),
     "linear": (("kxx", "kxx", "N/m"), ("kyy", "kyy", "N/m"), ("cxx", "cxx", "N s/m"), ("cyy", "cyy", "N s/m")),
+    "rigid": (("stiffness_n_m", "penalty stiffness", "N/m"),),
     "ring": (("stiffness_n_m", "stiffness", "N/m"), ("loss_factor", "loss factor", "-")),
     "support": (("mass_kg", "mass", "kg"), ("stiffness_n_m", "stiffness", "N/m"), ("damping_ns_m", "damping", "N s/m")),
     "station": (("outer_ring_mass_kg", "outer ring mass", "kg"),),

@@ -453,3 +453,56 @@ def test_stations_written_back_as_a_file_read_as_the_same_stations(spec, tmp_pat
     copy = load_model(path)
     assert copy.bearings == base.bearings and copy.shafts == base.shafts and copy.disks == base.disks
     assert copy.name == f"{base.name}, copied"
+
+
+_RIGID = """
+name = "tube on rigid bearings"
+gravity_m_s2 = 0.0
+[materials.steel]
+youngs_modulus_pa = 2.1e11
+density_kg_m3 = 7800
+poisson = 0.3
+[[shafts]]
+name = "tube"
+[[shafts.sections]]
+length_m = 1.0
+outer_diameter_m = 0.05
+inner_diameter_m = 0.04
+material = "steel"
+n_elements = 20
+[[bearings]]
+name = "left"
+node = 0
+rigid = {RIGID}
+[[bearings]]
+name = "right"
+node = 20
+rigid = {RIGID}
+"""
+
+
+def test_a_tube_on_rigid_bearings_is_pinned_pinned(tmp_path):
+    """`rigid = {}` bearings at both ends of a 50/40 mm steel tube, 1 m: its first bending frequency is the
+    pinned-pinned Euler-Bernoulli one lowered by Timoshenko's first-order shear and rotary-inertia correction,
+    f1 = f_EB (1 - (pi r_g / L)^2 (1 + E / (kappa G)) / 2) with Cowper's kappa for a hollow circle (to 0.05 %),
+    and a penalty a hundred times stiffer moves it by less than 1e-4 (the rigid law's stated claim)."""
+    E, rho, nu, L, D, d = 2.1e11, 7800.0, 0.3, 1.0, 0.05, 0.04
+    inertia, area = np.pi / 64 * (D**4 - d**4), np.pi / 4 * (D**2 - d**2)
+    f_eb = (np.pi / L) ** 2 * np.sqrt(E * inertia / (rho * area)) / (2 * np.pi)
+    m2 = (d / D) ** 2
+    kappa = 6 * (1 + nu) * (1 + m2) ** 2 / ((7 + 6 * nu) * (1 + m2) ** 2 + (20 + 12 * nu) * m2)
+    shear = E / (kappa * E / (2 * (1 + nu)))
+    f_timoshenko = f_eb * (1 - (np.pi**2 * inertia / area / L**2) * (1 + shear) / 2)
+    freqs = {}
+    for label, table in (("default", "{}"), ("stiffer", "{ stiffness_n_m = 1e14 }")):
+        path = tmp_path / f"{label}.toml"
+        path.write_text(_RIGID.replace("{RIGID}", table))
+        freqs[label] = model_modes(load_model(path), 0.0).frequencies_hz
+    f1 = freqs["default"][0]
+    assert f1 == pytest.approx(f_timoshenko, rel=5e-4) and f1 < f_eb
+    assert freqs["default"][1] == pytest.approx(f1, rel=1e-9)  # isotropic: the pair
+    assert abs(freqs["stiffer"][0] - f1) < 1e-4 * f1
+    with pytest.raises(ModelFileError, match=r"rigid.stiffness_n_m"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(_RIGID.replace("{RIGID}", "{ stiffness_n_m = -1.0 }"))
+        load_model(bad)

@@ -1,5 +1,5 @@
 """Which bearing law a model file's bearing uses, as data: the key of its law table names an entry of
-:data:`BEARING_LAWS` (``ball = {...}``, ``linear = {...}``).
+:data:`BEARING_LAWS` (``ball = {...}``, ``linear = {...}``, ``rigid = {}``).
 
 An entry says how to read the law's table into its description (``read(where, table)``: the law's spec, an
 object with ``kind``, ``needs_outer_ring`` and ``check(where)``, errors naming ``where``) and how to build the
@@ -43,4 +43,4 @@ def bearing_law(name: str) -> BearingLaw:
 
 
 def _load_builtin() -> None:
-    from . import ball_bearing, linear_bearing  # noqa: F401 (they register themselves)
+    from . import ball_bearing, linear_bearing, rigid_bearing  # noqa: F401 (they register themselves)
