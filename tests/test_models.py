@@ -506,3 +506,21 @@ def test_a_tube_on_rigid_bearings_is_pinned_pinned(tmp_path):
         bad = tmp_path / "bad.toml"
         bad.write_text(_RIGID.replace("{RIGID}", "{ stiffness_n_m = -1.0 }"))
         load_model(bad)
+
+
+def test_a_ball_bearing_given_by_its_ball_and_pitch_diameters_has_the_outer_race_ball_pass_ratio():
+    """B_N from ball and pitch diameters is the outer-race ball-pass ratio of bearing kinematics,
+    N / 2 (1 - d / D) at zero contact angle (8 balls, d / D = 0.2: the paper's 3.2), the same as from the race
+    radii (D - d) / 2 and (D + d) / 2; mixing two ways, or a ball wider than its pitch circle, is refused."""
+    from rotor_core.elements.ball_bearing import read_law
+
+    base = dict(n_balls=8, clearance_m=2e-5, contact_stiffness_n_m15=7e9, damping_ns_m=300.0)
+    by_diameters = read_law("ball", dict(base, ball_diameter_m=0.01, pitch_diameter_m=0.05))
+    by_radii = read_law("ball", dict(base, inner_race_radius_m=0.02, outer_race_radius_m=0.03))
+    assert by_diameters.b_n == pytest.approx(3.2, rel=1e-12) and by_radii.b_n == pytest.approx(3.2, rel=1e-12)
+    with pytest.raises(ModelFileError, match="give one of b_n"):
+        read_law("ball", dict(base, b_n=3.2, ball_diameter_m=0.01, pitch_diameter_m=0.05))
+    with pytest.raises(ModelFileError, match="give one of b_n"):
+        read_law("ball", dict(base, ball_diameter_m=0.01))
+    with pytest.raises(ModelFileError, match="not below the pitch diameter"):
+        read_law("ball", dict(base, ball_diameter_m=0.06, pitch_diameter_m=0.05))

@@ -188,8 +188,14 @@ _BALL_KEYS = {
     "b_n",
     "inner_race_radius_m",
     "outer_race_radius_m",
+    "ball_diameter_m",
+    "pitch_diameter_m",
     "cage_angle0_deg",
 }
+
+
+#: the ways a file gives B_N: itself, the race radii at the contacts, or the ball and pitch diameters
+_B_N_FROM = (("b_n",), ("inner_race_radius_m", "outer_race_radius_m"), ("ball_diameter_m", "pitch_diameter_m"))
 
 
 def read_law(where: str, t: dict):
@@ -199,17 +205,24 @@ def read_law(where: str, t: dict):
 
     keys(where, t, _BALL_KEYS, {"n_balls", "clearance_m", "contact_stiffness_n_m15", "damping_ns_m"})
     n = integer(where, t, "n_balls")
-    if "b_n" in t:
-        if "inner_race_radius_m" in t or "outer_race_radius_m" in t:
-            raise ModelFileError(f"{where}: give b_n, or the two race radii, not both")
+    given = [g for g in _B_N_FROM if all(k in t for k in g)]
+    partial = [k for g in _B_N_FROM for k in g if k in t and g not in given]
+    if len(given) != 1 or partial:
+        raise ModelFileError(
+            f"{where}: give one of b_n, inner_race_radius_m and outer_race_radius_m, or ball_diameter_m and "
+            f"pitch_diameter_m (got {', '.join(k for g in _B_N_FROM for k in g if k in t) or 'none'})"
+        )
+    if given[0] == ("b_n",):
         b_n = num(where, t, "b_n")
-    elif "inner_race_radius_m" in t and "outer_race_radius_m" in t:
-        r, R = num(where, t, "inner_race_radius_m"), num(where, t, "outer_race_radius_m")
-        if r <= 0 or R <= 0:
-            raise ModelFileError(f"{where}: race radii must be positive")
-        b_n = n * r / (r + R)  # ball passes per shaft revolution, the paper's B_N (cage speed r / (r + R))
     else:
-        raise ModelFileError(f"{where}: give b_n, or inner_race_radius_m and outer_race_radius_m")
+        a, b = (num(where, t, k) for k in given[0])
+        if a <= 0 or b <= 0:
+            raise ModelFileError(f"{where}: {given[0][0]} and {given[0][1]} must be positive")
+        if given[0] == ("ball_diameter_m", "pitch_diameter_m"):
+            if a >= b:
+                raise ModelFileError(f"{where}.ball_diameter_m: {a:g} m, not below the pitch diameter {b:g} m")
+            a, b = (b - a) / 2, (b + a) / 2  # the race radii at the ball contacts (radial contact, angle 0)
+        b_n = n * a / (a + b)  # ball passes per shaft revolution, the paper's B_N (cage speed r / (r + R))
     return BallBearingLaw(
         n,
         num(where, t, "clearance_m"),

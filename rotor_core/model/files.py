@@ -41,6 +41,7 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     outer_ring_mass_kg = 0.2
     ball = { n_balls = 8, clearance_m = 20e-6, contact_stiffness_n_m15 = 7e9, damping_ns_m = 300, b_n = 3.1 }
     # or linear = { kxx = 1e7, kyy = 1e7, cxx = 100, cyy = 100 }  (lists with speeds_rad_s for a table)
+    # (b_n, or inner_race_radius_m + outer_race_radius_m, or ball_diameter_m + pitch_diameter_m)
     # or rigid = {}                       (a 1e12 N/m penalty spring, or rigid = { stiffness_n_m = ... })
     ring = { law = "hysteretic", stiffness_n_m = 2e6, loss_factor = 0.3, reference_hz = 100 }
     support = { mass_kg = 1.0, stiffness_n_m = [1e7, 1e7], damping_ns_m = [200, 200] }
