@@ -524,3 +524,38 @@ def test_a_ball_bearing_given_by_its_ball_and_pitch_diameters_has_the_outer_race
         read_law("ball", dict(base, ball_diameter_m=0.01))
     with pytest.raises(ModelFileError, match="not below the pitch diameter"):
         read_law("ball", dict(base, ball_diameter_m=0.06, pitch_diameter_m=0.05))
+
+
+def test_a_disk_given_by_its_geometry_has_a_cylinders_mass_and_inertias(tmp_path):
+    """A disk by outer and inner diameter, width and material: a solid one has a solid cylinder's textbook mass
+    rho pi r^2 w, I_p = m r^2 / 2 and I_d = m (3 r^2 + w^2) / 12; a thin ring's I_p tends to m R^2 (a
+    diameter taken for a radius, a missing width term or a hollow disk's bore ignored would show)."""
+    rho = 7850.0
+    disks = """
+[[disks]]
+name = "solid"
+node = 10
+outer_diameter_m = 0.2
+width_m = 0.03
+material = "tube"
+[[disks]]
+name = "ring"
+node = 12
+outer_diameter_m = 0.2
+inner_diameter_m = 0.198
+width_m = 0.001
+material = "tube"
+"""
+    path = tmp_path / "disks.toml"
+    path.write_text(_GOOD.replace("density_kg_m3 = 2800.0", f"density_kg_m3 = {rho}") + disks)
+    model = load_model(path)
+    solid, ring = model.disks
+    r, w = 0.1, 0.03
+    m = rho * np.pi * r**2 * w
+    assert solid.mass_kg == pytest.approx(m, rel=1e-12)
+    assert solid.polar_inertia_kgm2 == pytest.approx(m * r**2 / 2, rel=1e-12)
+    assert solid.diametral_inertia_kgm2 == pytest.approx(m * (3 * r**2 + w**2) / 12, rel=1e-12)
+    assert ring.polar_inertia_kgm2 == pytest.approx(ring.mass_kg * r**2, rel=0.011)
+    with pytest.raises(ModelFileError, match="not both"):
+        path.write_text(_GOOD + disks.replace('width_m = 0.03', 'width_m = 0.03\nmass_kg = 1.0'))
+        load_model(path)

@@ -27,8 +27,8 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     lateral_stiffness_n_m = 1e7
     angular_stiffness_nm_rad = 2e3
 
-    [[disks]]
-    shaft = "forward"                     # at a node: node = 4, or shaft + position_m along it
+    [[disks]]                             # mass_kg and inertias, or outer_diameter_m, inner_diameter_m,
+    shaft = "forward"                     # width_m and material; at a node: node = 4, or shaft + position_m
     position_m = 0.5
     mass_kg = 2.0
     polar_inertia_kgm2 = 0.01
@@ -63,6 +63,8 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+
+import numpy as np
 
 from ..elements.bearing_laws import BEARING_LAWS, bearing_law
 from .fields import integer, keys, num, pair
@@ -256,6 +258,40 @@ def _bearing(i: int, t: dict, shafts) -> BearingStation:
     )
 
 
+_DISK_INERTIA = {"mass_kg", "polar_inertia_kgm2", "diametral_inertia_kgm2"}
+_DISK_GEOMETRY = {"outer_diameter_m", "inner_diameter_m", "width_m", "material"}
+
+
+def _disk_inertia(where: str, t: dict, materials: dict) -> tuple[float, float, float]:
+    """(mass [kg], polar and diametral inertia [kg m^2]) of a disk given by them, or by its geometry: a hollow
+    cylinder of outer and inner diameter D, d and width w of a listed material, m = rho pi (D^2 - d^2) w / 4,
+    I_p = m (D^2 + d^2) / 8, I_d = I_p / 2 + m w^2 / 12 (about its own centre, as ROSS's from_geometry)."""
+    by_geometry = [k for k in t if k in _DISK_GEOMETRY]
+    by_inertia = [k for k in t if k in _DISK_INERTIA]
+    if by_geometry and by_inertia:
+        raise ModelFileError(f"{where}: give mass_kg and inertias, or the geometry, not both")
+    if not by_geometry:
+        if "mass_kg" not in t:
+            raise ModelFileError(f"{where}.mass_kg: missing (or give outer_diameter_m, width_m and material)")
+        return (
+            num(where, t, "mass_kg"),
+            num(where, t, "polar_inertia_kgm2", 0.0),
+            num(where, t, "diametral_inertia_kgm2", 0.0),
+        )
+    for k in ("outer_diameter_m", "width_m", "material"):
+        if k not in t:
+            raise ModelFileError(f"{where}.{k}: missing (a disk by geometry gives outer_diameter_m, width_m, material)")
+    mat = str(t["material"])
+    if mat not in materials:
+        raise ModelFileError(f"{where}.material: {mat!r} is not in [materials] (known: {', '.join(materials) or 'none'})")
+    D, d, w = num(where, t, "outer_diameter_m"), num(where, t, "inner_diameter_m", 0.0), num(where, t, "width_m")
+    if not (D > 0 and w > 0 and 0 <= d < D):
+        raise ModelFileError(f"{where}: needs outer_diameter_m > inner_diameter_m >= 0 and width_m > 0")
+    mass = materials[mat].density_kg_m3 * np.pi * (D**2 - d**2) * w / 4
+    polar = mass * (D**2 + d**2) / 8
+    return mass, polar, polar / 2 + mass * w**2 / 12
+
+
 def _list(data: dict, key: str) -> list:
     v = data.get(key, [])
     if not isinstance(v, list):
@@ -319,21 +355,9 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
     disks = []
     for i, t in enumerate(_list(data, "disks")):
         where = f"disks[{i}]"
-        keys(
-            where,
-            t,
-            {"name", "node", "shaft", "position_m", "mass_kg", "polar_inertia_kgm2", "diametral_inertia_kgm2"},
-            {"mass_kg"},
-        )
-        disks.append(
-            Disk(
-                str(t.get("name", f"disk {i}")),
-                _locate(where, t, shafts),
-                num(where, t, "mass_kg"),
-                num(where, t, "polar_inertia_kgm2", 0.0),
-                num(where, t, "diametral_inertia_kgm2", 0.0),
-            )
-        )
+        keys(where, t, {"name", "node", "shaft", "position_m"} | _DISK_INERTIA | _DISK_GEOMETRY)
+        mass, polar, diametral = _disk_inertia(where, t, materials)
+        disks.append(Disk(str(t.get("name", f"disk {i}")), _locate(where, t, shafts), mass, polar, diametral))
     bearings = list(base.bearings) if base else []
     for i, t in enumerate(_list(data, "bearings")):
         station = _bearing(i, t, shafts)
