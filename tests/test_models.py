@@ -557,5 +557,5 @@ material = "tube"
     assert solid.diametral_inertia_kgm2 == pytest.approx(m * (3 * r**2 + w**2) / 12, rel=1e-12)
     assert ring.polar_inertia_kgm2 == pytest.approx(ring.mass_kg * r**2, rel=0.011)
     with pytest.raises(ModelFileError, match="not both"):
-        path.write_text(_GOOD + disks.replace('width_m = 0.03', 'width_m = 0.03\nmass_kg = 1.0'))
+        path.write_text(_GOOD + disks.replace("width_m = 0.03", "width_m = 0.03\nmass_kg = 1.0"))
         load_model(path)

@@ -283,7 +283,8 @@ def _disk_inertia(where: str, t: dict, materials: dict) -> tuple[float, float, f
             raise ModelFileError(f"{where}.{k}: missing (a disk by geometry gives outer_diameter_m, width_m, material)")
     mat = str(t["material"])
     if mat not in materials:
-        raise ModelFileError(f"{where}.material: {mat!r} is not in [materials] (known: {', '.join(materials) or 'none'})")
+        known = ", ".join(materials) or "none"
+        raise ModelFileError(f"{where}.material: {mat!r} is not in [materials] (known: {known})")
     D, d, w = num(where, t, "outer_diameter_m"), num(where, t, "inner_diameter_m", 0.0), num(where, t, "width_m")
     if not (D > 0 and w > 0 and 0 <= d < D):
         raise ModelFileError(f"{where}: needs outer_diameter_m > inner_diameter_m >= 0 and width_m > 0")
