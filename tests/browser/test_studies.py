@@ -130,3 +130,34 @@ def test_a_shared_link_opens_the_study_view_and_runs_it(server, browser):
         assert page.locator(".w-campbell-stop input").first.input_value().startswith("9000")
     finally:
         page.close()
+
+
+@pytest.mark.parametrize(
+    "query, kind, words",
+    [
+        # the curve by harmonic balance is off: on the drive line's five bearings a point takes ~25 s (README)
+        (
+            "view=frequency+response&response.start=60&response.stop=100&response.n=2&response.duration_s=0.2"
+            "&response.harmonic_balance=false",
+            "response",
+            "largest transmissibility",
+        ),
+        ("view=run-up&runup.start=0&runup.stop=6000&runup.n=20", "runup", "envelope peaks"),
+        (
+            "view=bifurcation&bifurcation.start=60&bifurcation.stop=80&bifurcation.n=2&bifurcation.duration_s=0.5",
+            "bifurcation",
+            "60 Hz:",
+        ),
+    ],
+)
+def test_each_study_view_runs_on_the_drive_line_from_a_link(server, browser, query, kind, words):
+    """The frequency-response, run-up and bifurcation views on the tail-rotor drive line (the Campbell view is
+    run on an uploaded copy in test_dashboard.py): each finishes from a shared link and summarises its points."""
+    page = new_page(browser, viewport={"width": 1450, "height": 1200})
+    try:
+        page.goto(server["url"] + "?machine=tail-rotor-driveline&" + query)
+        text = wait_status(page, kind, (": done,",), 150)
+        assert "2 points" in text or "20 points" in text, text
+        page.locator(f".w-{kind}-summary p", has_text=words).first.wait_for(timeout=20000)
+    finally:
+        page.close()
