@@ -38,6 +38,7 @@ class _Runner:
         self.last_result = None  # (job, result) of the last finished (or stopped) run
         self.last_study: dict = {}  # kind -> (job, result) of the last finished (or stopped) study of that kind
         self.job = None  # the job being forwarded
+        self._interrupt = None  # a Stop or newer request seen inside long work, raised at the next check
 
     def send(self, message) -> None:
         self.conn.send(message)
@@ -45,6 +46,9 @@ class _Runner:
     def check(self, job: int) -> None:
         """Between events: a newer request or a cancel of this job preempts the run; an export request is
         answered on the spot and the run goes on."""
+        if self._interrupt is not None:  # seen inside long work (interrupt_requested): raised at the next event
+            seen, self._interrupt = self._interrupt, None
+            raise seen
         while self.conn.poll():
             m = self.conn.recv()
             if isinstance(m, msg.Cancel):
@@ -56,6 +60,16 @@ class _Runner:
                 continue
             self.pending = m  # latest wins: keep only the newest request
             raise _Preempted()
+
+    def interrupt_requested(self, job: int) -> bool:
+        """Inside work that runs long between two events (a harmonic-balance point): whether a Stop of this job or
+        a newer request has come, which the next :meth:`check` then raises."""
+        if self._interrupt is None:
+            try:
+                self.check(job)
+            except (_Stopped, _Preempted) as e:
+                self._interrupt = e
+        return self._interrupt is not None
 
     def export(self, m: msg.ExportRequest) -> None:
         """Write the run's (or study's) file that ``m`` asks for, if this worker holds that job's result."""
@@ -86,6 +100,7 @@ class _Runner:
             StudySpec(**request.spec),
             workers=request.workers,
             scheduler=request.scheduler,
+            interrupt=lambda: self.interrupt_requested(request.job),
         )
         self._forward(request.job, events)
 
@@ -156,6 +171,7 @@ class _Runner:
             handler = {msg.Run: self.run, msg.Batch: self.batch, msg.Study: self.study}.get(type(m))
             if handler is None:
                 continue  # a cancel for a run that already ended
+            self._interrupt = None  # (one seen as the last job ended belongs to it)
             try:
                 handler(m)
             except _Preempted:

@@ -191,12 +191,21 @@ class StudyDone:
 
 
 def live_study(
-    p: RotorParams, spec: StudySpec, workers: int | None = 1, scheduler: str | None = None, tick_s: float = 0.2
+    p: RotorParams,
+    spec: StudySpec,
+    workers: int | None = 1,
+    scheduler: str | None = None,
+    tick_s: float = 0.2,
+    interrupt=None,
 ) -> Iterator:
-    """The study ``spec.kind`` as a generator of events (checked first: ValueError before anything runs)."""
+    """The study ``spec.kind`` as a generator of events (checked first: ValueError before anything runs).
+
+    ``interrupt()`` (optional) says whether the caller wants the study to end: looked at inside work that runs
+    long between two events (a harmonic-balance point: every continuation step), which then ends early so the
+    caller's Stop lands within about a second; between events the caller throws :class:`StopRun` in."""
     spec.check(p)
     run = {"response": _response, "runup": _runup, "campbell": _campbell, "bifurcation": _bifurcation}[spec.kind]
-    return run(p, spec, workers=workers, scheduler=scheduler, tick_s=tick_s)
+    return run(p, spec, workers=workers, scheduler=scheduler, tick_s=tick_s, interrupt=interrupt)
 
 
 def _finish(kind, spec, p, rows, meta, stopped, t0) -> StudyDone:
@@ -227,7 +236,7 @@ def response_axis(p: RotorParams) -> str:
     return "x" if p.base_direction == "x" else "y"
 
 
-def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> Iterator:
+def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, interrupt=None) -> Iterator:
     # the report's case runner: p-p at midspan, growth fitted on midspan and both bearing nodes (a conical mode,
     # such as the skew ring's backward one, has its node at midspan)
     from .studies import run_trace_case
@@ -273,7 +282,7 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
     cases = None
     try:
         if spec.harmonic_balance:
-            for event in _hb_curve(p, spec, axis):
+            for event in _hb_curve(p, spec, axis, interrupt):
                 curve += event.rows
                 jumps = event.jumps
                 yield event
@@ -313,7 +322,7 @@ def _response(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> It
     yield _finish("response", spec, p, rows, meta, stopped, t0)
 
 
-def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve]:
+def _hb_curve(p: RotorParams, spec: StudySpec, axis: str, interrupt=None) -> Iterator[StudyCurve]:
     """The harmonic-balance curve over the study's range, in chunks: natural continuation, each point's
     amplitude ratio against the harmonic balance's own fixed-foundation solution, and its stability by Hill's
     method (:func:`rotor_core.frequency.hill_stability`)."""
@@ -336,9 +345,19 @@ def _hb_curve(p: RotorParams, spec: StudySpec, axis: str) -> Iterator[StudyCurve
     t0 = time.perf_counter()
     part = None
     jumps: list = []
+
+    def must_stop() -> bool:  # the budget, or the caller's Stop (looked at every continuation step)
+        return time.perf_counter() > t0 + spec.hb_budget_s or (interrupt is not None and interrupt())
+
     for a in range(len(values)):
-        # each point continues the last; a point that has to be found from rest stops at the budget
-        part = sweep(hb, parameter, values[a : a + 1], after=part, deadline=t0 + spec.hb_budget_s)
+        # each point continues the last; a point that has to be found from rest stops at the budget or a Stop
+        part = sweep(hb, parameter, values[a : a + 1], after=part, deadline=must_stop)
+        if interrupt is not None and interrupt():
+            rows = [r for r in curve_rows(part, q, ref_pp, j) if r["converged"]]
+            for r in rows:
+                r["stable"] = bool(r["stable"])
+            yield StudyCurve("response", rows, True, list(jumps), f"harmonic balance stopped after {a} points")
+            return
         jumps += [f["value"] for f in part.folds]
         rows = curve_rows(part, q, ref_pp, j)
         for r in rows:
@@ -386,7 +405,7 @@ def _with_ratio(row: dict, ref_pp) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------- run-up
-def _runup(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> Iterator:
+def _runup(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, interrupt=None) -> Iterator:
     from .assembly import build_system
     from .modal import campbell_analysis, linearise
     from .simulate import RunUpRecord
@@ -460,7 +479,7 @@ def _runup(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> Itera
 
 
 # ---------------------------------------------------------------------------------------------- Campbell
-def _campbell(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> Iterator:
+def _campbell(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, interrupt=None) -> Iterator:
     from .assembly import build_system
     from .modal import campbell, closed_clearance_modes, linearise
 
@@ -517,7 +536,7 @@ def campbell_crossings_of(rows: list, b_n: float) -> list:
 
 
 # ---------------------------------------------------------------------------------------------- bifurcation
-def _bifurcation(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s) -> Iterator:
+def _bifurcation(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, interrupt=None) -> Iterator:
     from .analysis import classify
     from .bifurcation import poincare_payloads, run_poincare_case
 

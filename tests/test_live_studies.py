@@ -287,3 +287,26 @@ def test_a_continuation_stops_at_its_deadline_and_says_so():
 
     curve = continuation(HarmonicBalance(passive()), "f_base", 90.0, 110.0, deadline=time.perf_counter())
     assert "time budget" in curve.stopped and len(curve.points) <= 1
+
+
+def test_a_stop_ends_a_harmonic_balance_point_in_hand():
+    """The caller's ``interrupt()`` is looked at inside a harmonic-balance point, not only between events: on the
+    drive line at 60 Hz the first point is not found from the linear guess (Newton's 40 iterations, then a
+    continuation in A: ~50 s), and a Stop asked at the fifth look ends the curve there, saying so, before any
+    point is solved. (Before, Stop waited for the point: 52.7 s in the page, measured.)"""
+    from rotor_core.model.resolve import bind_model
+
+    p = bind_model(passive(base_frequency_hz=60.0), "tail-rotor-driveline")
+    looks = []
+
+    def interrupt() -> bool:
+        looks.append(1)
+        return len(looks) >= 5
+
+    events = live_study(p, StudySpec("response", 60.0, 100.0, 2, duration_s=0.2), interrupt=interrupt)
+    assert isinstance(next(events), StudyStarted)
+    curve = next(events)
+    assert isinstance(curve, StudyCurve) and curve.done and curve.rows == []
+    assert "stopped after 0 points" in curve.text
+    assert len(looks) < 20  # it ended at the Stop: a few more looks on the way out, not the rest of the point
+    events.close()

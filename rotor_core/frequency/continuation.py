@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .harmonic_balance import HarmonicBalance, HBSolution
+from .harmonic_balance import HarmonicBalance, HBSolution, past
 from .stability import averaged_stability  # noqa: F401  (its old home)
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
@@ -63,13 +63,14 @@ def continuation(
     max_points: int = 2000,
     tol: float = 1e-9,
     progress=None,
-    deadline: float | None = None,
+    deadline=None,
     keep_last: int | None = None,
 ) -> Curve:
     """Follow the branch from ``start`` to ``stop`` (the parameter's SI unit). A step moves the parameter by at
     most ``max_step`` of the range (1 / 150: at least 150 points) and the response by at most ``max_arc`` of the
     start's largest harmonic; it shrinks when the corrector struggles. ``progress(fraction)`` after each
-    point. ``deadline`` (a ``time.perf_counter()`` instant): the continuation stops there and says so in
+    point. ``deadline`` (a ``time.perf_counter()`` instant, or a callable: :func:`past`): the continuation stops
+    there and says so in
     ``stopped``. ``keep_last``: keep only that many of the latest points (each holds its linear parts, MBs)."""
     if parameter not in PARAMETERS:
         raise ValueError(f"parameter: one of {', '.join(PARAMETERS)}, got {parameter!r}")
@@ -84,7 +85,11 @@ def continuation(
     scale_c = max(float(np.max(np.abs(first.c))), hb.system.length_scale_m, 1e-9)
     curve = Curve(parameter)
     if not first.converged:
-        curve.stopped = f"no solution at the start ({start:g}): Newton did not converge (residual {first.residual:.2g})"
+        curve.stopped = (
+            f"its time budget ran out before the start ({start:g}) was solved"
+            if past(deadline)
+            else f"no solution at the start ({start:g}): Newton did not converge (residual {first.residual:.2g})"
+        )
         return curve
     x = np.append(first.c / scale_c, 0.0)  # lambda scaled: 0 at start, 1 at stop
     tangent = None
@@ -108,7 +113,7 @@ def continuation(
     _, Jx, _ = system(x)
     n_points = 1
     while n_points < max_points:
-        if deadline is not None and time.perf_counter() > deadline:
+        if past(deadline):
             curve.stopped = f"its time budget ran out at {lam_of(x[-1]):.6g}"
             break
         tangent = _null_vector(Jx, tangent)
@@ -150,13 +155,13 @@ def continuation(
     return curve
 
 
-def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10, deadline: float | None = None) -> HBSolution:
+def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10, deadline=None) -> HBSolution:
     """A solution at ``lin`` with no neighbour to start from: Newton from the linear guess and, if that fails
     (near a strong resonance the linear guess is far off, and the branch may fold in A), pseudo-arclength
     continuation in the base amplitude from a twentieth of it (where the response is nearly linear) up to it,
     through any folds, then Newton at ``lin`` from where that arrives."""
-    sol = hb.solve(lin, tol=tol)
-    if sol.converged or "f_base" not in hb.names or lin.amplitude_m <= 0:
+    sol = hb.solve(lin, tol=tol, deadline=deadline)
+    if sol.converged or "f_base" not in hb.names or lin.amplitude_m <= 0 or past(deadline):
         return sol
     from ..params import RotorParams
 
@@ -223,7 +228,7 @@ def sweep(
     tol: float = 1e-6,
     progress=None,
     after: Curve | None = None,
-    deadline: float | None = None,
+    deadline=None,
 ) -> Curve:
     """Natural-parameter continuation: solve at each value in turn, starting from the previous two solutions'
     secant extrapolation. A fold between two values shows as a jump (the solution moves by more than half its
@@ -247,7 +252,7 @@ def sweep(
         elif len(prev) >= 2:
             (v1, c1), (v2, c2) = prev[-2], prev[-1]
             guess = c2 + (c2 - c1) * (v - v2) / (v2 - v1) if v2 != v1 else c2
-        sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor)
+        sol = hb.solve(lin, guess=guess, tol=tol, factor=prev_factor, deadline=deadline)
         if not sol.converged:  # from the linear guess, or along A from a small one (until ``deadline``)
             sol = solve_from_rest(hb, lin, tol=tol, deadline=deadline)
         if guess is not None and sol.converged and _jumped(sol.c, guess):

@@ -22,6 +22,7 @@ Complex convention: a real coordinate ``a cos(w t) + b sin(w t)`` is ``Re(Z e^{i
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -71,6 +72,16 @@ class LinearParts:
     base_hz: np.ndarray  # the lattice's base frequencies at this point [Hz]
     speed_rpm: float
     amplitude_m: float
+
+
+def past(deadline) -> bool:
+    """Whether work given ``deadline`` must end now: a ``time.perf_counter()`` instant, a callable that says
+    so (a budget or a caller's Stop), or None (never)."""
+    if deadline is None:
+        return False
+    if callable(deadline):
+        return bool(deadline())
+    return time.perf_counter() > deadline
 
 
 #: the harmonic balance refuses a lattice whose arrays would take more than this (before allocating any)
@@ -161,6 +172,7 @@ class HarmonicBalance:
         self.K_ref = s.stiffness + self.S.T @ self.k_ref @ self.S
         # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them
         self._banded = [_bands(X, self._bw) for X in (self.K_ref, s.mass, s.damping, s.gyroscopic)]
+        self._solved = None  # (frequencies and speed, the solves there): see linear_parts
 
     # ------------------------------------------------------------------ the operating point
     def base_hz(self, f_base_hz: float | None = None, speed_rpm: float | None = None) -> np.ndarray:
@@ -173,17 +185,36 @@ class HarmonicBalance:
     def linear_parts(
         self, f_base_hz: float | None = None, amplitude_m: float | None = None, speed_rpm: float | None = None
     ) -> LinearParts:
-        """D(w)^-1 applied to the loads and to S^T at every harmonic (banded complex solves)."""
-        s, p = self.system, self.p
+        """D(w)^-1 applied to the loads and to S^T at every harmonic (banded complex solves).
+
+        The loads are affine in the base amplitude A (gravity and unbalance, plus A times the foundation's
+        forcing) and D(w) does not depend on it, so the solves at one set of frequencies and speed are kept
+        (the latest) and a call at another A only recombines them: a continuation in A, or the finite
+        difference in A of its Jacobian, costs no solve."""
+        p = self.p
         base = self.base_hz(f_base_hz, speed_rpm)
-        omegas = 2 * np.pi * self.lattice.frequencies(base)
-        spin = 2 * np.pi * (p.speed_rpm if speed_rpm is None else speed_rpm) / 60.0
+        rpm = float(p.speed_rpm if speed_rpm is None else speed_rpm)
         A = p.base_amplitude_m if amplitude_m is None else amplitude_m
-        loads = self._loads(base, A, spin)
+        key = (tuple(float(b) for b in base), rpm)
+        if self._solved is None or self._solved[0] != key:
+            self._solved = (key, self._solve_parts(base, rpm))
+        omegas, X_F0, X_F1, X_S, R, L, L_inv = self._solved[1]
+        X_F = X_F0 + A * X_F1 if A else X_F0
+        U_lin = X_F @ self.S.T
+        return LinearParts(omegas, R, U_lin, X_F, X_S, L, L_inv, self._real_vector(U_lin), base, rpm, float(A))
+
+    def _solve_parts(self, base: np.ndarray, rpm: float) -> tuple:
+        """The solves behind :meth:`linear_parts` at the base frequencies ``base`` and speed ``rpm``."""
+        s = self.system
+        omegas = 2 * np.pi * self.lattice.frequencies(base)
+        spin = 2 * np.pi * rpm / 60.0
+        at_rest = self._loads(base, 0.0, spin)
+        per_metre = self._loads(base, 1.0, spin) - at_rest  # the foundation's forcing per metre of amplitude
         n, n_u, n_h = s.n_dof, self.n_u, self.lattice.n_harmonics
-        X_F = np.empty((n_h, n), complex)
+        X_F0 = np.empty((n_h, n), complex)
+        X_F1 = np.empty((n_h, n), complex)
         X_S = np.empty((n_h, n, n_u), complex)
-        rhs = np.hstack([np.zeros((n, 1)), self.S.T]).astype(complex)
+        rhs = np.hstack([np.zeros((n, 2)), self.S.T]).astype(complex)
         bw = self._bw
         Kb, Mb, Cb, Gb = self._banded
         CGb = Cb + spin * Gb
@@ -193,27 +224,14 @@ class HarmonicBalance:
             np.multiply(Mb, -w * w, out=band.real)  # D(w) = K - w^2 M + i w (C + Omega G), in place
             band.real += Kb
             np.multiply(CGb, w, out=band.imag)
-            rhs[:, 0] = loads[h]
+            rhs[:, 0] = at_rest[h]
+            rhs[:, 1] = per_metre[h]
             _, _, sol, info = _gbsv(bw, bw, ab, rhs, overwrite_ab=True)
             if info != 0:
                 raise np.linalg.LinAlgError(f"harmonic balance: D(w) singular at {w / (2 * np.pi):.6g} Hz")
-            X_F[h], X_S[h] = sol[:, 0], sol[:, 1:]
+            X_F0[h], X_F1[h], X_S[h] = sol[:, 0], sol[:, 1], sol[:, 2:]
         R = self.S @ X_S  # (n_h, n_u, n_u), one batched product
-        U_lin = X_F @ self.S.T
-        rpm = p.speed_rpm if speed_rpm is None else speed_rpm
-        return LinearParts(
-            omegas,
-            R,
-            U_lin,
-            X_F,
-            X_S,
-            self._real_operator(R),
-            self._real_operator(np.linalg.inv(R)),
-            self._real_vector(U_lin),
-            base,
-            float(rpm),
-            float(A),
-        )
+        return omegas, X_F0, X_F1, X_S, R, self._real_operator(R), self._real_operator(np.linalg.inv(R))
 
     def _loads(self, base: np.ndarray, A: float, spin: float) -> np.ndarray:
         """(n_h, n_dof) complex load amplitudes: gravity at the mean, the foundation forcing k y_s + c y_s' at
@@ -380,11 +398,13 @@ class HarmonicBalance:
         tol: float = 1e-10,
         max_iter: int = 40,
         factor: tuple | None = None,
+        deadline=None,
     ) -> HBSolution:
         """Newton from ``guess`` (default :meth:`linear_guess`) with a line search, as a chord method: the
         Jacobian's LU factors are kept while the residual falls fast. ``factor``: factors to start with (a
         neighbouring solution's, :attr:`HBSolution.factor`: a curve's next point needs no new Jacobian to
-        start). Converged when the step is below ``tol`` times the clearance (or the linear response)."""
+        start). Converged when the step is below ``tol`` times the clearance (or the linear response).
+        ``deadline`` (:func:`past`): looked at each iteration; Newton ends there unconverged."""
         c = self.linear_guess(lin) if guess is None else guess.copy()
         # lengths relative to the clearance, or to the response itself when it is larger (or there is none)
         scale = max(self.system.length_scale_m, float(np.max(np.abs(lin.c_lin))), 1e-12)
@@ -395,7 +415,7 @@ class HarmonicBalance:
             (r, _), lu, fresh = self.residual(c, lin, jacobian=False), factor, False
         norm = float(np.linalg.norm(r))
         it = 0
-        while it < max_iter:
+        while it < max_iter and not past(deadline):
             it += 1
             step = _damped(scipy.linalg.lu_solve(lu, -self._apply_L(lin, r, lin.L_inv), check_finite=False), scale)
             # backtracking on |r|: a full Newton step across the contact's kink can land farther away
@@ -423,7 +443,7 @@ class HarmonicBalance:
             else:
                 fresh = False
             norm = n_t
-        return HBSolution(self, lin, c, False, max_iter, float(np.max(np.abs(r))) / scale, lu)
+        return HBSolution(self, lin, c, False, it, float(np.max(np.abs(r))) / scale, lu)
 
 
 @dataclass
