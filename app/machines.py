@@ -238,7 +238,7 @@ class MachineChoice:
         """An uploaded model file as the machine (checked as a whole first); the reason if refused."""
         try:
             path, model = store_upload(data, filename)
-        except (ModelFileError, ValueError) as e:
+        except (ModelFileError, ValueError, OSError) as e:  # OSError: this server could not store it
             self.input_error = str(e)
             self.link_notice = f"The uploaded model file was refused: {e}. The page keeps {self.machine_name()}."
             return self.input_error
@@ -274,7 +274,7 @@ class MachineChoice:
             changes.append(f"{name} {part}.{field}{axis} = {float(value):g}")
             path = store_edit(base_spec, base, [edits[k] for k in edits], changes)
             model = resolve_model(path)  # the whole edited model checked (a ring without a support, a bad value)
-        except (ModelFileError, ValueError) as e:
+        except (ModelFileError, ValueError, OSError) as e:
             self.input_error = str(e)
             self.status = f"edit refused: {e}"
             self.edit_refusals += 1  # the bearing panel shows the values in force again
