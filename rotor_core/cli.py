@@ -18,7 +18,7 @@ from typing import Never
 import numpy as np
 import param
 
-from . import paper
+from . import cli_environment, paper
 from .atomic import atomic_open, atomic_path
 from .model.resolve import machine_text
 from .params import (
@@ -243,6 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
     s.add_argument("--pdf", help="also print the report to FILE.pdf (headless Chromium; the HTML beside it)")
     s.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(s)
 
     ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
     _add_common(ru, speed=False)
@@ -566,6 +567,8 @@ def _simulate_command(args) -> int:
     p = _params_from(args)
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
+    if cli_environment.wanted(args):
+        return cli_environment.run(args, p)
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
     _check_output(args.out, ".npz", "--out")
     _check_output(args.report, ".html", "--report")
@@ -1067,6 +1070,8 @@ def _bifurcation_command(args) -> int:
     p = _params_from(args)
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
+    if cli_environment.wanted(args):
+        return cli_environment.run(args, p)
     _check_output(args.out, ".json", "--out")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")

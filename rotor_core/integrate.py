@@ -71,6 +71,14 @@ class Loads(NamedTuple):
     harm_w: np.ndarray  # [rad/s]
     rot_dof: np.ndarray  # int64 (x, y) of the unbalance node
     rot_u: float  # U [kg m]
+    # foundation motion sampled on the step grid (sample j at t = j h, repeating past the end):
+    # rhs[table_dof] += table_k u_b[j, table_axis] + table_c u_b'[j, table_axis]
+    table_dof: np.ndarray = np.zeros(0, np.int64)
+    table_axis: np.ndarray = np.zeros(0, np.int64)
+    table_k: np.ndarray = np.zeros(0)  # [N/m]
+    table_c: np.ndarray = np.zeros(0)  # [N s/m]
+    table_x: np.ndarray = np.zeros((1, 2))  # [m]
+    table_v: np.ndarray = np.zeros((1, 2))  # [m/s]
 
 
 class Speed(NamedTuple):

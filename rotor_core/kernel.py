@@ -302,6 +302,13 @@ def run_chunk_for(link_prepare, link_force, salt: int):
             for q in range(loads.harm_dof.shape[0]):
                 w = loads.harm_w[q]
                 rhs[loads.harm_dof[q]] += loads.harm_sin[q] * np.sin(w * t) + loads.harm_cos[q] * np.cos(w * t)
+            if loads.table_dof.shape[0] > 0:
+                j = step % loads.table_x.shape[0]
+                for q in range(loads.table_dof.shape[0]):
+                    ax = loads.table_axis[q]
+                    rhs[loads.table_dof[q]] += (
+                        loads.table_k[q] * loads.table_x[j, ax] + loads.table_c[q] * loads.table_v[j, ax]
+                    )
             if loads.rot_u != 0.0:
                 fx, fy = unbalance_force(loads.rot_u, om, al, ang)
                 rhs[loads.rot_dof[0]] += fx

@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import CoupledSystem, build_system
+from .base_motion import BaseMotion, MotionError, time_step_for
 from .elements.protocol import stacked_data
-from .excitation import unbalance_force
+from .excitation import BaseExcitation, unbalance_force
 from .integrate import (
     Controls,
     Links,
@@ -77,9 +78,11 @@ class Simulation:
         system: CoupledSystem | None = None,
         static: StaticState | None = None,
         linear_solver: str = "auto",
+        base_motion: BaseMotion | None = None,
     ) -> None:
         self.params = params
         self.system = system or build_system(params)
+        self.base_motion = base_motion
         s = self.system
         self.node = params.middle_node if node is None else node
         if not 0 <= self.node <= params.n_elements:
@@ -93,13 +96,20 @@ class Simulation:
         self.dof_names = names
         self.rec_idx = s.dofs.indices(names)
         self.record_every = max(1, int(record_every))
-        self.dt = params.time_step()
+        # a sampled foundation motion was made on its own grid (by time_step_for, or a caller's step): the run
+        # steps on it; tones alone take the paper's rule with their frequencies among the excitations
+        sampled = base_motion.sampled if base_motion is not None else None
+        self.dt = sampled.dt_s if sampled is not None else time_step_for(params, base_motion)
 
         self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness)
-        harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
-        harm_w = np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz)
+        if base_motion is None:
+            harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
+            harm_w = np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz)
+            table = ()
+        else:
+            harm_dof, harm_sin, harm_cos, harm_w, table = self._motion_loads(base_motion)
         self._loads = Loads(
-            s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(), float(s.unbalance_kgm)
+            s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(), float(s.unbalance_kgm), *table
         )
         self._speed = Speed(s.speed.omega0, s.speed.alpha, s.speed.top)
         groups = s.links.compiled_groups()
@@ -130,11 +140,63 @@ class Simulation:
         self.wall_s = 0.0
 
     # ---------------------------------------------------------------- set-up helpers
+    def _motion_loads(self, motion: BaseMotion):
+        """The kernel's load arrays of a :class:`~rotor_core.base_motion.BaseMotion`: one harmonic row per
+        tone and support DOF (``u_b = A sin(w t + phase)`` gives k A sin(w t + phase) + c A w cos(w t + phase)),
+        and the sampled part's table of gains."""
+        s = self.system
+        if s.base.amplitude_m > 0:
+            raise ValueError("base_motion replaces the parameters' base sine: set base_amplitude_m = 0")
+        if not s.supports and any(motion.axes_used):
+            raise ModelError(
+                f"base motion: model {getattr(s.model, 'name', '?')!r} has no supports, and the foundation moves "
+                "the rotor only through them"
+            )
+        dofs, sins, coss, ws = [], [], [], []
+        for tone in motion.tones:
+            ph = np.deg2rad(tone.phase_deg)
+            unit = BaseExcitation(tone.amplitude_m, tone.frequency_hz, tone.direction)
+            for support in s.supports:
+                for dof, ks, cs in support.base_load(unit):
+                    dofs.append(dof)
+                    if tone.phase_deg == 0.0:  # the paper's sine, bit for bit
+                        sins.append(ks)
+                        coss.append(cs)
+                    else:
+                        sins.append(ks * np.cos(ph) - cs * np.sin(ph))
+                        coss.append(ks * np.sin(ph) + cs * np.cos(ph))
+                    ws.append(2 * np.pi * tone.frequency_hz)
+        table = ()
+        sampled = motion.sampled
+        if sampled is not None:
+            gains = [g for support in s.supports for g in support.base_gains()]
+            table = (
+                s.dofs.indices([g[0] for g in gains]),
+                np.array([g[1] for g in gains], dtype=np.int64),
+                np.array([g[2] for g in gains], dtype=float),
+                np.array([g[3] for g in gains], dtype=float),
+                np.ascontiguousarray(sampled.displacement),
+                np.ascontiguousarray(sampled.velocity),
+            )
+        return (
+            s.dofs.indices(dofs),
+            np.array(sins, dtype=float),
+            np.array(coss, dtype=float),
+            np.array(ws, dtype=float),
+            table,
+        )
+
     def _initial_acceleration(self) -> np.ndarray:
         s = self.system
         loads = self._loads
         f = s.gravity_load + s.selection.T @ s.link_forces(self.x, 0.0) - s.stiffness @ self.x
         np.add.at(f, loads.harm_dof, loads.harm_cos)  # cos(0) = 1, sin(0) = 0
+        if loads.table_dof.shape[0]:
+            np.add.at(
+                f,
+                loads.table_dof,
+                loads.table_k * loads.table_x[0, loads.table_axis] + loads.table_c * loads.table_v[0, loads.table_axis],
+            )
         if s.unbalance_kgm:
             f[loads.rot_dof] += unbalance_force(s.unbalance_kgm, s.speed.omega0, float(s.speed.accel(0.0)), 0.0)
         return consistent_acceleration(s.mass, s.damping, f)
@@ -156,6 +218,12 @@ class Simulation:
         rec_t = np.empty(cap)
         if self.status != Status.OK or n_steps <= 0:
             return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
+        lasts = self.base_motion.lasts_s() if self.base_motion is not None else None
+        if lasts is not None and self.step + n_steps >= self.base_motion.sampled.displacement.shape[0]:
+            raise MotionError(
+                f"the base motion lasts {lasts:.6g} s; a run to {(self.step + n_steps) * self.dt:.6g} s would "
+                "outlast it"
+            )
         t0 = time.perf_counter()
         done = n_rec = 0
         status = Status.OK

@@ -21,6 +21,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "sampled foundation motion without the support damper's term": (
+        "rotor_core/kernel.py",
+        "loads.table_k[q] * loads.table_x[j, ax] + loads.table_c[q] * loads.table_v[j, ax]",
+        "loads.table_k[q] * loads.table_x[j, ax]",
+    ),
+    "random motion's lines at the two-sided amplitude": (
+        "rotor_core/base_motion.py",
+        "amp = np.sqrt(2.0 * table(f) * df)",
+        "amp = np.sqrt(table(f) * df)",
+    ),
     "banded solve drops L's outermost diagonal": (
         "rotor_core/kernel.py",
         "w[bw + i + 1 + k] -= band.lower[i, k] * yi",

@@ -61,10 +61,12 @@ class BallBearing:
         p = self.contact_stiffness * np.where(d > 0, d, 0.0) ** 1.5
         return -np.array([np.sum(p * np.cos(th)), np.sum(p * np.sin(th))])
 
-    def ball_loads(self, dx: float, dy: float, cage_angle_rad: float) -> np.ndarray:
-        """Contact force of each ball [N] (ball i at cage + 2 pi i / N), zero where it is clear."""
-        th = self.ball_angles(cage_angle_rad)
-        d = dx * np.cos(th) + dy * np.sin(th) - self.clearance_m
+    def ball_loads(self, dx, dy, cage_angle_rad) -> np.ndarray:
+        """Contact force of each ball [N] (ball i at cage + 2 pi i / N), zero where it is clear; for arrays of
+        samples (dx, dy, cage angle), one row per sample."""
+        th = np.asarray(cage_angle_rad, dtype=float)[..., None] + 2.0 * np.pi * np.arange(self.n_balls) / self.n_balls
+        d = np.asarray(dx, dtype=float)[..., None] * np.cos(th) + np.asarray(dy, dtype=float)[..., None] * np.sin(th)
+        d = d - self.clearance_m
         return self.contact_stiffness * np.where(d > 0, d, 0.0) ** 1.5
 
     def contact_tangent(self, dx: float, dy: float, cage_angle_rad: float) -> np.ndarray:

@@ -53,3 +53,10 @@ class Support:
             if weight != 0.0:
                 out.append((f"{self.body}.{comp}", self.stiffness[axis] * weight, self.damping[axis] * weight * w))
         return out
+
+    def base_gains(self) -> list[tuple[str, int, float, float]]:
+        """(DOF, axis 0/1, k [N/m], c [N s/m]) of the foundation forcing ``k u_b + c u_b'`` along X and Y."""
+        return [
+            (f"{self.body}.{comp}", axis, float(self.stiffness[axis]), float(self.damping[axis]))
+            for axis, comp in enumerate("xy")
+        ]
