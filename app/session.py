@@ -54,6 +54,10 @@ SHARED_STUDY = (
     "with_base_excitation",
     "harmonic_balance",
 )
+#: the environment view's motion, carried by a link beside SHARED_STUDY (its PSD table and an upload are not)
+SHARED_ENVIRONMENT = ("motion_kind", "tones", "seed", "shock")
+#: an uploaded foundation record above this is refused (the page's upload limit)
+MAX_RECORD_BYTES = 100_000
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7
@@ -68,6 +72,11 @@ EXPORT_TIMEOUT_S = 120.0  # an export the worker has not written by then is repo
 ORBIT_ROLLOVER = 6000
 WAVE_ROLLOVER = 4000
 OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
+
+
+def _shared_fields(kind: str) -> tuple:
+    """What a link carries of a study view's settings."""
+    return SHARED_STUDY + (SHARED_ENVIRONMENT if kind == "environment" else ())
 
 
 def _shown_value(v) -> str:
@@ -170,7 +179,7 @@ class DashboardSession(MachineChoice, param.Parameterized):
         self.param.watch(self._on_view, ["view"])
         self.param.watch(lambda *e: self._update_share(), list(SHARED_SESSION))
         for store in self.studies.values():
-            store.param.watch(lambda *e: self._update_share(), list(SHARED_STUDY))
+            store.param.watch(lambda *e: self._update_share(), list(_shared_fields(store.kind)))
         self._update_share()
 
     def attach_document(self, doc) -> None:
@@ -271,7 +280,7 @@ class DashboardSession(MachineChoice, param.Parameterized):
         kind = VIEWS.get(self.view)
         if kind:  # a study view: its range too
             store = self.studies[kind]
-            values.update({f"{kind}.{k}": getattr(store, k) for k in SHARED_STUDY})
+            values.update({f"{kind}.{k}": getattr(store, k) for k in _shared_fields(kind)})
         self.share_query = "?" + urlencode({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in values.items()})
 
     def apply_query(self, args: dict) -> list[str]:
@@ -338,7 +347,7 @@ class DashboardSession(MachineChoice, param.Parameterized):
 
     @staticmethod
     def _apply_study_value(store: StudyStore, name: str, text: str) -> str | None:
-        if name not in SHARED_STUDY:
+        if name not in _shared_fields(store.kind):
             return "not a study setting"
         par = store.param[name]
         try:
@@ -894,6 +903,32 @@ class DashboardSession(MachineChoice, param.Parameterized):
         return None
 
     @on_loop
+    @on_loop
+    def store_record(self, data: bytes, filename: str) -> str | None:
+        """An uploaded foundation record kept on this server for the environment view (checked when the study
+        starts: refusals name the line there). Returns the reason if refused now (its size)."""
+        import hashlib
+        import re
+        import tempfile
+        from pathlib import Path
+
+        from rotor_core.atomic import atomic_open
+
+        store = self.studies["environment"]
+        if len(data) > MAX_RECORD_BYTES:
+            return f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here"
+        suffix = ".npz" if str(filename).lower().endswith(".npz") else ".csv"
+        folder = Path(tempfile.gettempdir()) / "rotor-records" / hashlib.sha256(data).hexdigest()[:16]
+        folder.mkdir(parents=True, exist_ok=True)
+        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(filename or "record").stem)[:60].strip("._") or "record"
+        path = folder / (stem + suffix)
+        with atomic_open(path, "wb") as fh:
+            fh.write(data)
+        store.param.update(
+            record_path=str(path), record_name=f"{stem}{suffix} ({len(data):,} bytes)", motion_kind="record"
+        )
+        return None
+
     def export_failed(self, what: str, why: str) -> None:
         """An export that could not be made (called from the export's thread or the loop): said in the page."""
         self.alert_text = f"The {what} download could not be made: {why}"

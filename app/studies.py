@@ -17,6 +17,7 @@ from rotor_core.live_studies import (
     StudyStarted,
     StudyTick,
 )
+from rotor_core.report import environment_figures as ef
 from rotor_core.report import study_figures as sf
 
 #: the views, as the page's selector names them (the first is the single run)
@@ -26,6 +27,7 @@ VIEWS = {
     "run-up": "runup",
     "Campbell": "campbell",
     "bifurcation": "bifurcation",
+    "environment": "environment",
 }
 #: each study's defaults: (from, to, points) in the unit its view shows
 DEFAULTS = {
@@ -33,7 +35,13 @@ DEFAULTS = {
     "runup": (0.0, 10000.0, 50),
     "campbell": (0.0, 20000.0, 41),
     "bifurcation": (60.0, 140.0, 17),
+    "environment": (0.0, 0.0, 1),  # no range: one run in the motion the view describes
 }
+#: the environment view's first PSD table: assets/environments/helicopter_like_psd.csv's (a stated, helicopter-like
+#: profile, not a standard's), with the 4/rev and 8/rev tones of a 5.4 Hz main rotor on top
+DEFAULT_PSD = "frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n"
+DEFAULT_TONES = "21.6:2.66e-4,43.2:4.0e-5"
+MOTION_KINDS = ("random", "tones", "shock", "record")
 #: the frequency response's range per swept quantity: f_base [Hz] or A [mm]
 RESPONSE_RANGES = {"base_frequency_hz": (10.0, 300.0, 20), "base_amplitude_m": (0.1, 0.8, 8)}
 #: a study above this many time steps at most is refused (about 5 minutes of one core at 3 us a step)
@@ -56,6 +64,15 @@ class StudyStore(param.Parameterized):
     unbalance_g_mm = param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)")
     with_base_excitation = param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)")
     harmonic_balance = param.Boolean(True, doc="Frequency response: the harmonic-balance curve first")
+    motion_kind = param.Selector(default="random", objects=list(MOTION_KINDS), doc="Environment: the kind of motion")
+    tones = param.String(
+        DEFAULT_TONES, doc="Environment: tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... (on random too)"
+    )
+    psd_csv = param.String(DEFAULT_PSD, doc="Environment: the acceleration PSD table (CSV: frequency_hz,psd_g2_hz)")
+    seed = param.Integer(1, bounds=(0, 2**31 - 1), doc="Environment: the random motion's seed")
+    shock = param.String("half-sine:20:11", doc="Environment: shock SHAPE:PEAK_G:MS (half-sine or haversine)")
+    record_path = param.String("", doc="Environment: the uploaded record's file on this server (set by the upload)")
+    record_name = param.String("", doc="Environment: the uploaded record's name, as shown")
     status = param.String("not run yet: press Start (it uses the parameters on the left)")
     progress = param.Integer(0, bounds=(0, 100))
     running = param.Boolean(False)
@@ -69,6 +86,8 @@ class StudyStore(param.Parameterized):
         self.start, self.stop, self.n = DEFAULTS[kind]
         if kind == "bifurcation":
             self.duration_s, self.max_discard_s = 1.0, 4.0
+        if kind == "environment":
+            self.duration_s, self.max_discard_s = 2.0, 0.5  # the record, the lead-in from rest
         self.param.watch(self._variable_range, ["variable"])
         self.result: dict | None = None
         self.rows: list = []
@@ -83,6 +102,10 @@ class StudyStore(param.Parameterized):
         self.hb_src = ColumnDataSource(sf.hb_columns([], "base_frequency_hz"), name=f"{kind}_harmonic_balance")
         self.jump_src = ColumnDataSource(sf.jump_columns([], [], "base_frequency_hz"), name=f"{kind}_jumps")
         self.curve_rows: list = []
+        self.input_src = ColumnDataSource(ef.input_columns(None), name=f"{kind}_input_psd")
+        self.table_src = ColumnDataSource(ef.table_columns(None), name=f"{kind}_psd_table")
+        self.response_src = ColumnDataSource(ef.response_columns(None), name=f"{kind}_response_psd")
+        self.table_rows: list = []
 
     def _variable_range(self, event) -> None:
         """A sweep over A starts from its own range (mm), over f_base from its (Hz)."""
@@ -94,6 +117,7 @@ class StudyStore(param.Parameterized):
             "campbell": lambda: sf.campbell_columns([]),
             "bifurcation": lambda: sf.bifurcation_columns([]),
             "runup": lambda: sf.cascade_columns([]),
+            "environment": lambda: {},
         }[self.kind]()
 
     # ------------------------------------------------------------------ the request
@@ -112,7 +136,21 @@ class StudyStore(param.Parameterized):
             unbalance_kgm=float(self.unbalance_g_mm) * 1e-6,
             with_base_excitation=bool(self.with_base_excitation),
             harmonic_balance=bool(self.harmonic_balance),
+            motion=self.motion() if self.kind == "environment" else {},
         )
+
+    def motion(self) -> dict:
+        """The environment view's motion description (rotor_core.environment.motion_from_spec)."""
+        tones = self.tones.strip()
+        if self.motion_kind == "tones":
+            return {"tones": tones}
+        if self.motion_kind == "random":
+            return {"psd_csv": self.psd_csv, "seed": int(self.seed), **({"tones": tones} if tones else {})}
+        if self.motion_kind == "shock":
+            return {"shock": self.shock.strip()}
+        if not self.record_path:
+            raise ValueError("record: upload a recorded acceleration (CSV or NPZ) first")
+        return {"record_path": self.record_path}
 
     def begin(self, job: int, spec: StudySpec, steps: int, backend: str) -> None:
         self.job, self.running, self.progress, self.points = job, True, 0, 0
@@ -126,6 +164,10 @@ class StudyStore(param.Parameterized):
         self.curve_rows = []
         self.hb_src.data = sf.hb_columns([], spec.variable)
         self.jump_src.data = sf.jump_columns([], [], spec.variable)
+        self.input_src.data = ef.input_columns(None)
+        self.table_src.data = ef.table_columns(None)
+        self.response_src.data = ef.response_columns(None)
+        self.table_rows = []
         self.status = f"study {job}: starting ({f'at most {steps:,} time steps, ' if steps else ''}{backend})"
 
     # ------------------------------------------------------------------ the events
@@ -156,6 +198,9 @@ class StudyStore(param.Parameterized):
         self.rows += e.rows
         self.points = len(self.rows)
         self.progress = int(round(100 * e.done / max(e.total, 1)))
+        if self.kind == "environment":
+            self.status = f"study {self.job}: running, {self.progress}%"
+            return
         if self.kind == "response":
             ordered = sorted(self.rows, key=lambda r: r["value"])  # cases may finish out of order elsewhere
             variable = self.meta.get("variable", "base_frequency_hz")
@@ -189,9 +234,15 @@ class StudyStore(param.Parameterized):
             self.src.data = sf.bifurcation_columns(rows)
         elif self.kind == "runup":
             self.src.data = sf.cascade_columns(rows)
+        elif self.kind == "environment":
+            self.input_src.data = ef.input_columns(self.meta)
+            self.table_src.data = ef.table_columns(self.meta)
+            self.response_src.data = ef.response_columns(self.meta)
+            self.table_rows = rows
         self.summary = summary_text(e.result)
         how = "stopped" if e.stopped else "done"
-        self.status = f"study {self.job}: {how}, {len(e.result['rows'])} points in {e.wall_s:.1f} s; it can be exported"
+        what = "one run" if self.kind == "environment" else f"{len(e.result['rows'])} points"
+        self.status = f"study {self.job}: {how}, {what} in {e.wall_s:.1f} s; it can be exported"
 
     def failed(self, text: str) -> None:
         self.running = False
@@ -201,6 +252,13 @@ class StudyStore(param.Parameterized):
 def summary_text(result: dict) -> str:
     """What a finished study found, from its rows (no fixed sentences)."""
     rows, kind, meta = result["rows"], result["kind"], result["meta"]
+    if kind == "environment":
+        from rotor_core.environment import motion_text
+        from rotor_core.environment import summary_text as environment_text
+
+        said = environment_text(meta) if not result["stopped"] else f"stopped at t = {meta['stopped_at_s']:.3f} s"
+        motion = motion_text(meta["motion"] if result["stopped"] else meta["base_motion"])
+        return "\n\n".join([f"foundation motion: {motion}", *said.splitlines()])  # one paragraph a line
     if not rows:
         return "no points"
     if kind == "response":

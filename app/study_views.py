@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import panel as pn
 
+from rotor_core.report import environment_figures as ef
 from rotor_core.report import study_figures as sf
 
 from .session import DashboardSession
@@ -64,7 +65,43 @@ LAYOUT = {
         },
     ),
 }
+LAYOUT["environment"] = (
+    "Foundation environment: tones, random motion, a shock or a record",
+    "One run of the machine on the left (its base sine off: this motion replaces it) in the foundation motion "
+    "described here, on every support. Random motion is synthesised from the PSD table (log-log between its "
+    "points) with the seed; the tones are added on top (sine on random) or run alone; a shock is a half-sine or "
+    "haversine pulse SHAPE:PEAK_G:MS; a record is an uploaded acceleration file (time_s, accel_y_g, ...). "
+    "Shown: the input's realised PSD beside its table, the response PSDs, and per bearing the RMS, peaks, the "
+    "fraction of time its clearance is open and its peak ball load (docs/base_motion.md).",
+    {
+        "motion_kind": "Motion",
+        "tones": "Tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],...",
+        "psd_csv": "PSD table (CSV: frequency_hz,psd_g2_hz)",
+        "seed": "Seed",
+        "shock": "Shock SHAPE:PEAK_G:MS",
+        "duration_s": "Record [s]",
+        "max_discard_s": "Lead-in from rest [s]",
+    },
+)
+
+
+def _cell(v, scale) -> str:
+    if v is None:
+        return ""
+    return f"{v * scale:.4g}" if scale is not None and not isinstance(v, bool) else str(v)
+
+
 VARIABLE_NAMES = {"f_base (Fig. 11/13)": "base_frequency_hz", "A (Fig. 14)": "base_amplitude_m"}
+#: the environment table's columns: (row key, heading, scale to the unit shown)
+ENVIRONMENT_TABLE = (
+    ("where", "where", None),
+    ("rms_x_m", "RMS x [um]", 1e6),
+    ("rms_y_m", "RMS y [um]", 1e6),
+    ("peak_x_m", "peak x [um]", 1e6),
+    ("peak_y_m", "peak y [um]", 1e6),
+    ("clearance_open_fraction", "clearance open [%]", 100.0),
+    ("peak_ball_load_n", "peak ball load [N]", 1.0),
+)
 
 
 class StudyView(pn.viewable.Viewer):
@@ -83,13 +120,23 @@ class StudyView(pn.viewable.Viewer):
                 )
             elif name in ("with_base_excitation", "harmonic_balance"):
                 inputs.append(pn.widgets.Checkbox.from_param(store.param[name], name=lab, css_classes=css))
+            elif name == "motion_kind":
+                inputs.append(pn.widgets.Select.from_param(store.param[name], name=lab, css_classes=css))
+            elif name in ("tones", "shock"):
+                inputs.append(pn.widgets.TextInput.from_param(store.param[name], name=lab, css_classes=css))
+            elif name == "psd_csv":
+                inputs.append(
+                    pn.widgets.TextAreaInput.from_param(store.param[name], name=lab, height=120, css_classes=css)
+                )
             else:
                 box = pn.widgets.IntInput if name == "n" else pn.widgets.FloatInput
                 self.boxes[name] = ParamBox(
                     store, name, box(label=lab, css_classes=css), refused=lambda r: setattr(store, "status", r)
                 )
                 inputs.append(self.boxes[name].widget)
-        self.inputs = pn.Row(*inputs)
+        if kind == "environment":
+            inputs.append(self._record_upload())
+        self.inputs = pn.Row(*inputs) if kind != "environment" else pn.FlexBox(*inputs)
         start = pn.widgets.Button(label="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
         stop = pn.widgets.Button(label="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))
@@ -124,6 +171,7 @@ class StudyView(pn.viewable.Viewer):
             pn.Row(start, stop),
             pn.Row(status, progress, sizing_mode="stretch_width"),
             *[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+            *([self._environment_table()] if kind == "environment" else []),
             summary,
             downloads,
             sizing_mode="stretch_width",
@@ -156,9 +204,28 @@ class StudyView(pn.viewable.Viewer):
             fig.add_tools("tap")
             s.src.selected.on_change("indices", self._tapped(s.src, column="f"))
             return [fig]
+        if kind == "environment":
+            return [*ef.environment_plots(s.input_src, s.table_src, s.response_src, sizing_mode="stretch_width")]
         env, cas = sf.runup_plots(s.env_src, s.src, s.lines_src, s.cross_src, 1000.0, sizing_mode="stretch_width")
         s.param.watch(lambda e: self._cascade_range(cas), ["points"])
         return [env, cas]
+
+    def _record_upload(self):
+        """The record's upload box: the file is checked when the study starts (refusals in its status)."""
+        drop = pn.widgets.FileDropper(
+            name="Record (CSV or NPZ)", multiple=False, max_file_size="100KB", css_classes=["w-environment-record"]
+        )
+        shown = pn.pane.Str(pn.bind(plain, self.store.param.record_name), css_classes=["w-environment-record-name"])
+
+        def uploaded(event) -> None:
+            for name, data in (event.new or {}).items():
+                data = data.encode("utf-8") if isinstance(data, str) else data
+                reason = self.session.store_record(data, name)
+                if reason:
+                    self.store.status = f"record refused: {reason}"
+
+        drop.param.watch(uploaded, ["value"])
+        return pn.Column(drop, shown)
 
     def _tapped(self, src, column: str = "si_value"):
         def cb(attr, old, new) -> None:
@@ -183,6 +250,30 @@ class StudyView(pn.viewable.Viewer):
         f_max = self.store.meta.get("f_max_hz")
         if f_max:
             fig.y_range.end = f_max
+
+    def _environment_table(self):
+        """Per bearing (and the node) the numbers of the finished run, as an HTML table whose every cell is
+        escaped (a station's name comes from a model file). (Bokeh's DataTable in a tab not yet shown fails to
+        lay out: "resizeCanvas" of undefined, and the page with it.)"""
+        import html
+
+        def table(rows) -> str:
+            if not rows:
+                return ""
+            head = "".join(f"<th>{html.escape(title)}</th>" for _, title, _ in ENVIRONMENT_TABLE)
+            body = "".join(
+                "<tr>"
+                + "".join(f"<td>{html.escape(_cell(r.get(key), scale))}</td>" for key, _, scale in ENVIRONMENT_TABLE)
+                + "</tr>"
+                for r in rows
+            )
+            return f"<table class='rotor-table'><tr>{head}</tr>{body}</table>"
+
+        return pn.pane.HTML(
+            pn.bind(lambda summary: table(self.store.table_rows), self.store.param.summary),  # set with the rows
+            sizing_mode="stretch_width",
+            css_classes=["w-environment-table"],
+        )
 
     def __panel__(self):
         return self.layout

@@ -251,58 +251,59 @@ def _columns_of(names: list[str], where: str, direction: str) -> tuple[int, dict
     return names.index("time_s"), axes
 
 
-def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, int]:
-    """(header, rows as floats, first data row's line number) of a CSV or NPZ file; NaN refused by row."""
+def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, list[str]]:
+    """(header, rows as floats, each row's name: "line N" of a CSV, "row k" of an NPZ) of a CSV or NPZ file."""
     if not path.is_file():
         raise MotionError(f"{where}: no such file")
     if path.stat().st_size > MAX_FILE_BYTES:
         raise MotionError(f"{where}: {path.stat().st_size:,} bytes is above the {MAX_FILE_BYTES:,} accepted")
-    if path.suffix.lower() == ".npz":
+    if path.suffix.lower() != ".npz":
         try:
-            with np.load(path, allow_pickle=False) as z:
-                names = list(z.files)
-                cols = [np.asarray(z[n], dtype=float).ravel() for n in names]
-        except Exception as e:
-            raise MotionError(f"{where}: not a readable NPZ file of numeric arrays ({e})") from None
-        if len({c.shape[0] for c in cols}) > 1:
-            raise MotionError(
-                f"{where}: arrays of different lengths ({', '.join(f'{n} {c.shape[0]}' for n, c in zip(names, cols))})"
-            )
-        data = np.column_stack(cols) if cols else np.zeros((0, 0))
-        first = 0
-    else:
-        try:
-            text = path.read_text(encoding="utf-8")
+            return csv_table(path.read_text(encoding="utf-8"), where)
         except UnicodeDecodeError:
             raise MotionError(f"{where}: not UTF-8 text") from None
-        lines = [
-            (i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")
-        ]
-        if not lines:
-            raise MotionError(f"{where}: empty")
-        names = next(csv.reader(io.StringIO(lines[0][1])))
-        rows = []
-        for line_no, ln in lines[1:]:
-            cells = next(csv.reader(io.StringIO(ln)))
-            if len(cells) != len(names):
-                raise MotionError(f"{where}: line {line_no} has {len(cells)} values, the header {len(names)}")
-            try:
-                rows.append([float(c) for c in cells])
-            except ValueError:
-                raise MotionError(f"{where}: line {line_no}: {ln.strip()[:60]!r} is not numbers") from None
-        data = np.array(rows, dtype=float).reshape(len(rows), len(names))
-        first = lines[1][0] if len(lines) > 1 else 0
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            names = list(z.files)
+            cols = [np.asarray(z[n], dtype=float).ravel() for n in names]
+    except Exception as e:
+        raise MotionError(f"{where}: not a readable NPZ file of numeric arrays ({e})") from None
+    if len({c.shape[0] for c in cols}) > 1:
+        sizes = ", ".join(f"{n} {c.shape[0]}" for n, c in zip(names, cols))
+        raise MotionError(f"{where}: arrays of different lengths ({sizes})")
+    data = np.column_stack(cols) if cols else np.zeros((0, 0))
+    return (
+        names,
+        _finite(data, [f"row {k}" for k in range(data.shape[0])], where),
+        [f"row {k}" for k in range(data.shape[0])],
+    )
+
+
+def csv_table(text: str, where: str) -> tuple[list[str], np.ndarray, list[str]]:
+    """(header, rows as floats, each row's "line N") of CSV text with a header; '#' lines are comments."""
+    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise MotionError(f"{where}: empty")
+    names = [n.strip() for n in next(csv.reader(io.StringIO(lines[0][1])))]
+    rows = []
+    for line_no, ln in lines[1:]:
+        cells = next(csv.reader(io.StringIO(ln)))
+        if len(cells) != len(names):
+            raise MotionError(f"{where}: line {line_no} has {len(cells)} values, the header {len(names)}")
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            raise MotionError(f"{where}: line {line_no}: {ln.strip()[:60]!r} is not numbers") from None
+    data = np.array(rows, dtype=float).reshape(len(rows), len(names))
+    row_names = [f"line {n}" for n, _ in lines[1:]]
+    return names, _finite(data, row_names, where), row_names
+
+
+def _finite(data: np.ndarray, row_names: list[str], where: str) -> np.ndarray:
     bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1)) if data.size else []
     if len(bad):
-        row = int(bad[0])
-        raise MotionError(
-            f"{where}: {'line ' + str(first + row) if first else 'row ' + str(row)} has a value that is not finite"
-        )
-    return names, data, first
-
-
-def _row_name(first: int, row: int) -> str:
-    return f"line {first + row}" if first else f"row {row}"
+        raise MotionError(f"{where}: {row_names[int(bad[0])]} has a value that is not finite")
+    return data
 
 
 def _trapezoid_weights(n: int) -> np.ndarray:
@@ -325,7 +326,7 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
     the median), a value not finite; and a wrong unit or column name, fewer than 20 samples."""
     path = Path(path)
     where = f"--base-motion {path.name}"
-    names, data, first = _read_table(path, where)
+    names, data, rows = _read_table(path, where)
     tcol, axes = _columns_of(names, where, direction)
     if data.shape[0] < 20:
         raise MotionError(f"{where}: {data.shape[0]} samples; at least 20 are needed")
@@ -334,16 +335,14 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
     back = np.flatnonzero(dts <= 0.0)
     if len(back):
         raise MotionError(
-            f"{where}: time does not increase at {_row_name(first, int(back[0]) + 1)} "
-            f"({t[back[0] + 1]:g} s after {t[back[0]]:g} s)"
+            f"{where}: time does not increase at {rows[int(back[0]) + 1]} ({t[back[0] + 1]:g} s after {t[back[0]]:g} s)"
         )
     median = float(np.median(dts))
     gaps = np.flatnonzero(dts > 1.5 * median)
     if len(gaps):
         g = int(gaps[0])
         raise MotionError(
-            f"{where}: a gap of {dts[g]:.4g} s before {_row_name(first, g + 1)} "
-            f"(the record's spacing is {median:.4g} s)"
+            f"{where}: a gap of {dts[g]:.4g} s before {rows[g + 1]} (the record's spacing is {median:.4g} s)"
         )
     from scipy import signal
     from scipy.integrate import cumulative_trapezoid
@@ -428,7 +427,19 @@ def read_psd(path: str | Path) -> PsdTable:
     values positive, at least two rows."""
     path = Path(path)
     where = f"--base-psd {path.name}"
-    names, data, first = _read_table(path, where)
+    names, data, rows = _read_table(path, where)
+    return _psd_table(names, data, rows, where, path.name)
+
+
+def psd_from_text(text: str, name: str = "table typed in the page") -> PsdTable:
+    """A PSD table from CSV text (the dashboard's editor): the same columns and checks as :func:`read_psd`."""
+    if len(text) > 100_000:
+        raise MotionError(f"PSD table: {len(text):,} characters is above the 100,000 accepted")
+    names, data, rows = csv_table(text, f"PSD table ({name})")
+    return _psd_table(names, data, rows, f"PSD table ({name})", name)
+
+
+def _psd_table(names, data, rows, where: str, source: str) -> PsdTable:
     names = [n.strip().lower() for n in names]
     if "frequency_hz" not in names or not ({"psd_g2_hz", "psd_m2_s4_hz"} & set(names)) or len(names) != 2:
         raise MotionError(
@@ -441,12 +452,12 @@ def read_psd(path: str | Path) -> PsdTable:
         raise MotionError(f"{where}: at least two rows are needed")
     for r in range(len(f)):
         if f[r] <= 0 or (r and f[r] <= f[r - 1]):
-            raise MotionError(f"{where}: {_row_name(first, r)}: frequencies must be positive and increasing")
+            raise MotionError(f"{where}: {rows[r]}: frequencies must be positive and increasing")
         if g[r] <= 0:
-            raise MotionError(f"{where}: {_row_name(first, r)}: a PSD value must be positive (log-log interpolation)")
+            raise MotionError(f"{where}: {rows[r]}: a PSD value must be positive (log-log interpolation)")
     if f[-1] > 1e4:
         raise MotionError(f"{where}: frequencies above 1e4 Hz are beyond what this model resolves")
-    return PsdTable(f, g * (G_M_S2**2 if unit == "g" else 1.0), path.name, unit)
+    return PsdTable(f, g * (G_M_S2**2 if unit == "g" else 1.0), source, unit)
 
 
 def random_motion(

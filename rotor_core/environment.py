@@ -11,7 +11,8 @@ and whether any bearing lost contact. Analysis starts after ``discard_s`` of lea
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,10 @@ from .base_motion import G_M_S2, BaseMotion, MotionError, PsdTable, shock_respon
 from .elements import BallBearing
 from .simulate import Simulation
 
+#: H1 is read only where the foundation's acceleration PSD is above this fraction of its largest line (30 dB,
+#: about the Hann window's first sidelobe): elsewhere (between tones, outside a table's band) both spectra are
+#: leakage and round-off, and their ratio means nothing
+INPUT_FLOOR = 1e-3
 MAX_RECORDED_VALUES = 60_000_000  # samples x recorded DOFs kept in memory (480 MB of float64)
 
 
@@ -41,6 +46,7 @@ class EnvironmentRun:
     wall_s: float
     n_steps: int
     node: int
+    static_midspan: np.ndarray  # the node's static (x, y) [m]: where excursions are measured from
 
     def after_lead_in(self) -> EnvironmentRun:
         """The record from ``discard_s`` on (what the spectra and statistics are taken over)."""
@@ -58,6 +64,7 @@ class EnvironmentRun:
             self.wall_s,
             self.n_steps,
             self.node,
+            self.static_midspan,
         )
 
 
@@ -68,6 +75,17 @@ def run_environment(
     progress: Callable[[float], None] | None = None,
 ) -> EnvironmentRun:
     """Advance ``sim`` (made with ``base_motion``) by ``discard_s`` then record ``duration_s``."""
+    chunks: list = []
+    for fraction in environment_steps(sim, duration_s, discard_s, chunks):
+        if progress:
+            progress(fraction)
+    return collect(sim, chunks, discard_s)
+
+
+def environment_steps(sim: Simulation, duration_s: float, discard_s: float, chunks: list) -> Iterator[float]:
+    """The run as a generator: appends each recorded chunk to ``chunks`` (the lead-in too: a run that diverges
+    in it is fitted from it) and yields the fraction done; the caller may stop it and :func:`collect` what
+    it has."""
     if sim.base_motion is None:
         raise ValueError("run_environment needs a Simulation made with base_motion")
     if duration_s <= 0 or discard_s < 0:
@@ -85,11 +103,13 @@ def run_environment(
             "keeps in memory; shorten it"
         )
     total = int(round(discard_s / sim.dt)) + n_rec
-    chunks = []
     for chunk in sim.stream(discard_s + duration_s, chunk_s=max(0.05, (discard_s + duration_s) / 50)):
-        chunks.append(chunk)  # the lead-in too: a run that diverges in it is fitted from it
-        if progress:
-            progress(sim.step / total)
+        chunks.append(chunk)
+        yield sim.step / total
+
+
+def collect(sim: Simulation, chunks: list, discard_s: float) -> EnvironmentRun:
+    """The :class:`EnvironmentRun` of the chunks a run recorded."""
     t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
     values = np.concatenate([c.values for c in chunks]) if chunks else np.zeros((0, len(sim.rec_idx)))
     s = sim.system
@@ -108,7 +128,69 @@ def run_environment(
         wall_s=sim.wall_s,
         n_steps=sim.step,
         node=sim.node,
+        static_midspan=sim.static.displacement[s.dofs.indices([s.dofs.shaft_name(sim.node, c) for c in "xy"])],
     )
+
+
+#: what an environment's description (a study's ``motion``, the CLI's flags) may hold
+MOTION_KEYS = ("tones", "psd_csv", "psd_path", "record_path", "shock", "seed")
+
+
+def motion_from_spec(motion: dict, p, duration_s: float, discard_s: float) -> tuple[BaseMotion, PsdTable | None]:
+    """The foundation motion a description asks for, on the step it needs, and its PSD table (random motion).
+
+    ``motion``: ``tones`` ("f:A[:phase[:dir]],..."), and at most one of ``psd_csv`` (CSV text) or ``psd_path``
+    (random motion; tones on top), ``record_path`` (a recorded acceleration), ``shock``
+    ("half-sine|haversine:PEAK_G:MS"); ``seed`` for random motion. Directions default to ``p.base_direction``.
+    Raises :class:`MotionError` (one line) for anything it cannot use."""
+    from .base_motion import (
+        parse_tones,
+        psd_from_text,
+        random_motion,
+        read_psd,
+        read_record,
+        shock_motion,
+        time_step_for,
+        tones_motion,
+    )
+
+    unknown = set(motion) - set(MOTION_KEYS)
+    if unknown:
+        raise MotionError(f"base motion: unknown entries {', '.join(sorted(unknown))}")
+    direction = p.base_direction
+    tones = parse_tones(motion["tones"], direction) if motion.get("tones") else ()
+    kinds = [k for k in ("psd_csv", "psd_path", "record_path", "shock") if motion.get(k)]
+    if len(kinds) > 1:
+        raise MotionError("give one of a PSD table, a record or a shock (got several)")
+    if tones and kinds and kinds[0] not in ("psd_csv", "psd_path"):
+        raise MotionError("tones combine with random motion only (sine on random)")
+    if not tones and not kinds:
+        raise MotionError("base motion: nothing given (tones, a PSD table, a record or a shock)")
+    if kinds and kinds[0] in ("psd_csv", "psd_path"):
+        table = psd_from_text(motion["psd_csv"]) if kinds[0] == "psd_csv" else read_psd(motion["psd_path"])
+        # the step resolves the table's top (the paper's rule, with it among the excitations)
+        dt = p.dt_s or min(time_step_for(p, tones_motion(tones)), 1.0 / (p.steps_per_period * table.frequency_hz[-1]))
+        seed = motion.get("seed", 1)
+        if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**32:
+            raise MotionError(f"seed: must be an integer in [0, 2^32), got {seed!r}")
+        return random_motion(table, duration_s, dt, seed, direction, tones), table
+    if kinds and kinds[0] == "record_path":
+        return read_record(motion["record_path"], p.dt_s or p.time_step(), direction), None
+    if kinds:
+        parts = str(motion["shock"]).split(":")
+        if len(parts) != 3:
+            raise MotionError("--base-shock: write SHAPE:PEAK_G:MS, e.g. half-sine:20:11")
+        try:
+            peak_g, ms = float(parts[1]), float(parts[2])
+        except ValueError:
+            raise MotionError("--base-shock: the peak [g] and the duration [ms] must be numbers") from None
+        if not (math.isfinite(ms) and ms > 0):
+            raise MotionError("--base-shock: the duration must be a positive number of milliseconds")
+        pulse = ms * 1e-3
+        probe = BaseMotion("shock", (), None, {"top_frequency_hz": 10.0 / pulse})
+        dt = time_step_for(p, probe)
+        return shock_motion(parts[0], peak_g * G_M_S2, pulse, discard_s + duration_s + 2 * dt, dt, direction), None
+    return tones_motion(tones), None
 
 
 def record_names(system, node: int) -> list[str]:
@@ -148,6 +230,7 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
         sim.params.f_vc_hz if s.bearings else 0.0,
     )
     f_show = min(plan.fs_hz / 2, 1.5 * max(f_top, 50.0))
+    stationary = motion.kind != "shock"
     out: dict = {
         "base_motion": motion.to_dict(),
         "time_step_s": run.dt_s,
@@ -157,20 +240,22 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
         "status": run.status,
         "diverged": False,
         "solver_wall_s": run.wall_s,
-        "spectra": plan.to_dict(),
+        # a shock is a transient: peaks, contact and its SRS; spectra, RMS and H1 are for stationary motion
+        "spectra": plan.to_dict() if stationary else None,
         "node": run.node,
     }
     inputs = {}
     for axis in shaken:
         a = run.base_acceleration[:, axis]
         f, p = env.psd(a, plan)
-        item = {
-            "rms_accel_m_s2": env.rms(a),
-            "rms_accel_g": env.rms(a) / G_M_S2,
-            "peak_accel_m_s2": float(np.max(np.abs(a))),
-            "rms_displacement_m": env.rms(run.base_displacement[:, axis]),
-            "psd_g2_hz": _series(f, p / G_M_S2**2, f_show),
-        }
+        item = {"peak_accel_m_s2": float(np.max(np.abs(a)))}
+        if stationary:
+            item.update(
+                rms_accel_m_s2=env.rms(a),
+                rms_accel_g=env.rms(a) / G_M_S2,
+                rms_displacement_m=env.rms(run.base_displacement[:, axis]),
+                psd_g2_hz=_series(f, p / G_M_S2**2, f_show),
+            )
         if table is not None:  # the synthesised random part alone (tones on top excluded), over its period
             own = motion.sampled.acceleration[:, axis]
             fr, pr = env.psd(own, env.welch_plan(len(own), motion.sampled.dt_s))
@@ -186,12 +271,13 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
         y = run.midspan[:, axis]
         rel = y - run.base_displacement[:, axis]
         f, p = env.psd(y, plan)
-        mid["xy"[axis]] = {
-            "rms_m": env.rms(y),
-            "rms_relative_to_base_m": env.rms(rel),
-            "peak_relative_to_base_m": float(np.max(np.abs(rel - rel[0]))) if len(rel) else None,
-            "psd_m2_hz": _series(f, p, f_show),
-        }
+        # from the static position (the run starts there, foundation at rest): the excursion the motion causes
+        peak = float(np.max(np.abs(rel - run.static_midspan[axis]))) if len(rel) else None
+        mid["xy"[axis]] = {"peak_relative_to_base_m": peak}
+        if stationary:
+            mid["xy"[axis]].update(
+                rms_m=env.rms(y), rms_relative_to_base_m=env.rms(rel), psd_m2_hz=_series(f, p, f_show)
+            )
     out["midspan"] = mid
     bearings = []
     angle = sim.system.speed.angle(run.t)
@@ -200,21 +286,21 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
         item = {"station": _station_of(s, link), "law": type(link).__name__}
         for k, comp in enumerate("xy"[: r.shape[1]]):
             f, p = env.psd(r[:, k], plan)
-            item[comp] = {
-                "rms_m": env.rms(r[:, k]),
-                "peak_m": float(np.max(np.abs(r[:, k]))) if len(r) else None,
-                "psd_m2_hz": _series(f, p, f_show),
-            }
+            item[comp] = {"peak_m": float(np.max(np.abs(r[:, k]))) if len(r) else None}
+            if stationary:
+                item[comp].update(rms_m=env.rms(r[:, k]), psd_m2_hz=_series(f, p, f_show))
         if isinstance(link, BallBearing):
             loads = link.ball_loads(r[:, 0], r[:, 1], link.cage_angle(angle))
             item.update(env.contact(loads))
         bearings.append(item)
     out["bearings"] = bearings
     transfer = {}
-    for axis in shaken:
+    for axis in shaken if stationary else ():
         h = env.h1(run.base_displacement[:, axis], run.midspan[:, axis], plan)
         lo, hi = (float(table.frequency_hz[0]), float(table.frequency_hz[-1])) if table is not None else (0.0, f_show)
+        _, suu = env.psd(run.base_acceleration[:, axis], plan)
         band = (h["frequency_hz"] > max(lo, 0.0)) & (h["frequency_hz"] <= min(hi, f_show))
+        band &= suu > INPUT_FLOOR * suu.max()  # lines the foundation drives (a tone's, a table's band)
         coh = h["coherence"][band]
         mag = np.where(coh >= 0.5, h["magnitude"][band], np.nan)  # lines where the input explains the output
         i = int(np.nanargmax(mag)) if np.any(np.isfinite(mag)) else None
@@ -275,3 +361,163 @@ def _diverged(run: EnvironmentRun, sim: Simulation) -> dict:
         "solver_wall_s": run.wall_s,
         "node": run.node,
     }
+
+
+#: an environment's table: one row per bearing (then the node), what the dashboard and the study's CSV show
+ROW_COLUMNS = (
+    "where",
+    "rms_x_m",
+    "rms_y_m",
+    "peak_x_m",
+    "peak_y_m",
+    "clearance_open_fraction",
+    "peak_ball_load_n",
+    "lost_contact",
+)
+
+
+def environment_rows(summary: dict) -> list[dict]:
+    """The summary's per-place numbers as rows (each bearing's relative displacement; the node's relative
+    to the foundation); a diverged run has none."""
+    if summary.get("diverged"):
+        return []
+    rows = []
+    for b in summary["bearings"]:
+        rows.append(
+            {
+                "where": f"bearing {b['station']}",
+                "rms_x_m": b["x"].get("rms_m"),
+                "rms_y_m": b["y"].get("rms_m"),
+                "peak_x_m": b["x"]["peak_m"],
+                "peak_y_m": b["y"]["peak_m"],
+                "clearance_open_fraction": b.get("clearance_open_fraction"),
+                "peak_ball_load_n": b.get("peak_ball_load_n"),
+                "lost_contact": b.get("lost_contact"),
+            }
+        )
+    mid = summary["midspan"]
+    rows.append(
+        {
+            "where": f"node {summary['node']} (relative to the foundation)",
+            "rms_x_m": mid["x"].get("rms_relative_to_base_m"),
+            "rms_y_m": mid["y"].get("rms_relative_to_base_m"),
+            "peak_x_m": mid["x"]["peak_relative_to_base_m"],
+            "peak_y_m": mid["y"]["peak_relative_to_base_m"],
+        }
+    )
+    return rows
+
+
+def summary_text(out: dict) -> str:
+    """What an environment run measured, in lines of computed numbers (the CLI prints it; the dashboard shows
+    it under its figures)."""
+    lines: list[str] = []
+    if out["diverged"]:
+        g = out["growth_rate_1_s"]
+        mode = out["predicted_growth_mode"]
+        lines.append(
+            f"diverged at t = {out['diverged_at_s']:.4f} s (a bearing passed {out['divergence_bound_m'] * 1e6:.4g} um)"
+            + (f"; growth {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz" if g is not None else "")
+            + (
+                f"; the linearised closed-clearance {mode['whirl']} mode at {mode['freq_hz']:.1f} Hz grows at "
+                f"{mode['growth_rate_1_s']:.1f} 1/s"
+                if mode
+                else ""
+            )
+        )
+        lines.append(out["explanation"])
+        return "\n".join(lines)
+    sp = out["spectra"]
+    lines.append(
+        f"analysed {out['duration_s']:.3g} s after {out['discard_s']:.3g} s of lead-in from rest"
+        + (
+            f"; spectra: {sp['method']}, {sp['resolution_hz']:.3g} Hz resolution, {sp['averages']} averages"
+            if sp
+            else ""
+        )
+    )
+    if sp is None:
+        return "\n".join(lines + _shock_lines(out))
+    for axis, item in out["input"].items():
+        text = (
+            f"input {axis}: RMS {item['rms_accel_g']:.3g} g ({item['rms_accel_m_s2']:.3g} m/s^2), peak "
+            f"{item['peak_accel_m_s2']:.3g} m/s^2, RMS displacement {item['rms_displacement_m'] * 1e6:.3g} um"
+        )
+        r = item.get("realised_vs_table")
+        if r and r["integral_ratio"] is not None:
+            text += (
+                f"; realised PSD / table over {r['band_hz'][0]:.0f}-{r['band_hz'][1]:.0f} Hz: integral "
+                f"{r['integral_ratio']:.3f}, mean line {r['mean_ratio']:.3f} +/- {r['ratio_std']:.2f}"
+            )
+        lines.append(text)
+    for axis, item in out["midspan"].items():
+        lines.append(
+            f"node {out['node']} {axis}: RMS {item['rms_m'] * 1e6:.3g} um; relative to the foundation RMS "
+            f"{item['rms_relative_to_base_m'] * 1e6:.3g} um, peak {item['peak_relative_to_base_m'] * 1e6:.3g} um"
+        )
+    for b in out["bearings"]:
+        text = (
+            f"bearing {b['station']}: relative RMS x {b['x']['rms_m'] * 1e6:.3g} um, y {b['y']['rms_m'] * 1e6:.3g} um"
+        )
+        if b.get("clearance_open_fraction") is not None:
+            text += (
+                f"; clearance open {100 * b['clearance_open_fraction']:.3g} % of the time, peak ball load "
+                f"{b['peak_ball_load_n']:.4g} N"
+            )
+        lines.append(text)
+    for axis, h in out["transfer"].items():
+        if h["peak_magnitude"] is not None:
+            lines.append(
+                f"H1 foundation {axis} -> node {out['node']} {axis}: peak |H| {h['peak_magnitude']:.3g} at "
+                f"{h['peak_frequency_hz']:.1f} Hz (lines with coherence >= 0.5 in the input's band), mean coherence "
+                f"{h['mean_coherence']:.2f}"
+            )
+    lines.append(
+        f"{out['samples']} samples at {out['time_step_s'] * 1e6:.3g} us steps; solver {out['solver_wall_s']:.2f} s"
+    )
+    return "\n".join(lines)
+
+
+def _shock_lines(out: dict) -> list[str]:
+    sh = out["shock"]
+    m = out["base_motion"]
+    srs = sh["srs_m_s2"]
+    k = max(range(len(srs)), key=srs.__getitem__)
+    lines = [
+        f"input: peak {m['peak_m_s2']:.4g} m/s^2, velocity change {m['velocity_change_m_s']:.4g} m/s; SRS "
+        f"({sh['srs_method']}) peaks at {srs[k]:.4g} m/s^2 at {sh['srs_frequency_hz'][k]:.1f} Hz"
+    ]
+    for axis, item in out["midspan"].items():
+        lines.append(
+            f"node {out['node']} {axis}: peak displacement relative to the foundation "
+            f"{item['peak_relative_to_base_m'] * 1e6:.4g} um"
+        )
+    for b in out["bearings"]:
+        x, y = b["x"]["peak_m"] * 1e6, b["y"]["peak_m"] * 1e6
+        text = f"bearing {b['station']}: peak relative x {x:.4g} um, y {y:.4g} um"
+        if b.get("clearance_open_fraction") is not None:
+            text += (
+                f"; clearance open {100 * b['clearance_open_fraction']:.3g} % of the time, peak ball load "
+                f"{b['peak_ball_load_n']:.4g} N, " + ("lost contact" if b["lost_contact"] else "kept contact")
+            )
+        lines.append(text)
+    lines.append(
+        f"{out['samples']} samples at {out['time_step_s'] * 1e6:.3g} us steps; solver {out['solver_wall_s']:.2f} s"
+    )
+    return lines
+
+
+def motion_text(m: dict) -> str:
+    """The foundation motion of a summary's ``base_motion``, in words."""
+    tones = ", ".join(f"{t['frequency_hz']:g} Hz {t['amplitude_m']:.3g} m along {t['direction']}" for t in m["tones"])
+    if m["kind"] == "tones":
+        return "tones " + tones
+    if m["kind"] == "random":
+        return (
+            f"random from {m['psd_source']} ({m['psd_table_rms_m_s2'] / 9.80665:.3g} g RMS by the table), seed "
+            f"{m['seed']}, record {m['record_length_s']:g} s along {m['axes']}"
+            + (f", plus tones {tones}" if tones else "")
+        )
+    if m["kind"] == "record":
+        return f"record {m['source']} (sha256 {m['source_sha256']}), {m['resampling']}; drift: {m['drift_removal']}"
+    return f"{m['shape']} shock, {m['peak_m_s2'] / 9.80665:.3g} g for {m['pulse_s'] * 1e3:.3g} ms along {m['axes']}"

@@ -37,7 +37,7 @@ from .atomic import atomic_path
 from .live import StopRun
 from .params import RotorParams, assumption_text, assumptions
 
-KINDS = ("response", "runup", "campbell", "bifurcation")
+KINDS = ("response", "runup", "campbell", "bifurcation", "environment")
 #: what each response sweep varies, in words with its unit
 RESPONSE_VARIABLES = {"base_frequency_hz": "base excitation frequency f_base [Hz]", "base_amplitude_m": "A [m]"}
 #: the most cases or speeds one study takes (the CLI's sweep runs more)
@@ -66,6 +66,9 @@ class StudySpec:
     hb_points: int = 60  # response: points of that curve
     hb_order: int | None = None  # response: one lattice order for all (None: frequency.default_orders)
     hb_budget_s: float = 60.0  # response: wall time the curve may take; past it the time simulations go on alone
+    # environment: the foundation's motion (rotor_core.environment.motion_from_spec); duration_s is the analysed
+    # record, max_discard_s the lead-in from rest before it
+    motion: dict = field(default_factory=dict)
 
     def check(self, p: RotorParams) -> None:
         """Raise ValueError (one line, naming the field) when this study cannot run with ``p``."""
@@ -102,11 +105,27 @@ class StudySpec:
                 raise ValueError(f"unbalance: {self.unbalance_kgm:g} kg m is outside the allowed range [0, 1]")
         if self.kind in ("runup", "campbell") and self.start < 0:
             raise ValueError(f"from: speed must be >= 0 rpm, got {self.start:g}")
+        if self.kind == "environment":
+            if not 0 < self.duration_s <= 60:
+                raise ValueError(f"record: {self.duration_s:g} s is outside the allowed range (0, 60] s")
+            self.environment_motion(p)
         for v in self.values():
             trial = self._params_at(p, v)
             trial.check()
 
+    def environment_motion(self, p: RotorParams):
+        """(BaseMotion, PsdTable or None) of an environment study; ValueError (one line) if it cannot be made."""
+        from .base_motion import MotionError
+        from .environment import motion_from_spec
+
+        try:
+            return motion_from_spec(dict(self.motion), without_sine(p), self.duration_s, self.max_discard_s)
+        except MotionError as e:
+            raise ValueError(str(e)) from None
+
     def values(self) -> list[float]:
+        if self.kind == "environment":
+            return []
         if self.kind == "runup":
             return [self.start, self.stop]
         return [float(v) for v in np.linspace(self.start, self.stop, int(self.n))]
@@ -140,10 +159,21 @@ class StudySpec:
         """Time steps the study takes at most (every case waiting the longest to settle); 0 for Campbell."""
         if self.kind == "campbell":
             return 0
+        if self.kind == "environment":
+            from .base_motion import time_step_for
+
+            motion, _ = self.environment_motion(p)
+            dt = motion.sampled.dt_s if motion.sampled is not None else time_step_for(without_sine(p), motion)
+            return int(math.ceil((self.duration_s + self.max_discard_s) / dt))
         if self.kind == "runup":
             return self.runup_params(p).estimated_steps(self.runup_duration_s())
         per = p.estimated_steps(self.duration_s + self.max_discard_s)
         return per * (int(self.n) + (self.kind == "response"))
+
+
+def without_sine(p: RotorParams) -> RotorParams:
+    """``p`` with its base sine off (an environment's motion replaces it)."""
+    return p if p.base_amplitude_m == 0 else RotorParams(**dict(p.values(), base_amplitude_m=0.0))
 
 
 @dataclass
@@ -204,7 +234,13 @@ def live_study(
     long between two events (a harmonic-balance point: every continuation step), which then ends early so the
     caller's Stop lands within about a second; between events the caller throws :class:`StopRun` in."""
     spec.check(p)
-    run = {"response": _response, "runup": _runup, "campbell": _campbell, "bifurcation": _bifurcation}[spec.kind]
+    run = {
+        "response": _response,
+        "runup": _runup,
+        "campbell": _campbell,
+        "bifurcation": _bifurcation,
+        "environment": _environment,
+    }[spec.kind]
     return run(p, spec, workers=workers, scheduler=scheduler, tick_s=tick_s, interrupt=interrupt)
 
 
@@ -570,6 +606,48 @@ def _bifurcation(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, in
     yield _finish("bifurcation", spec, p, rows, dict(test=test), stopped, t0)
 
 
+# ---------------------------------------------------------------------------------------------- environment
+def _environment(p: RotorParams, spec: StudySpec, workers, scheduler, tick_s, interrupt=None) -> Iterator:
+    """One run in a foundation environment (rotor_core.environment), its progress as points of a hundred,
+    its measured quantities as the result's meta and one row per bearing."""
+    from .assembly import build_system
+    from .environment import collect, environment_rows, environment_steps, record_names, summarise
+    from .simulate import Simulation
+
+    t0 = time.perf_counter()
+    motion, table = spec.environment_motion(p)
+    p = without_sine(p)  # the environment's motion replaces the base sine
+    system = build_system(p)
+    node = p.middle_node if spec.node is None else spec.node
+    sim = Simulation(p, record=record_names(system, node), node=node, system=system, base_motion=motion)
+    yield StudyStarted(
+        "environment",
+        100,
+        f"{motion.kind} foundation motion, {spec.max_discard_s:g} s of lead-in and a {spec.duration_s:g} s record "
+        f"at {p.speed_rpm:g} rpm, {sim.dt * 1e6:.3g} us steps",
+        assumptions(p),
+        dict(motion=motion.to_dict()),
+    )
+    chunks: list = []
+    stopped = False
+    done = 0
+    try:
+        for fraction in environment_steps(sim, spec.duration_s, spec.max_discard_s, chunks):
+            now = int(100 * min(fraction, 1.0))
+            if now > done:
+                done = now
+                yield StudyPoint("environment", done, 100, [])
+    except StopRun:
+        stopped = True
+    if stopped:
+        meta = dict(motion=motion.to_dict(), stopped_at_s=sim.t)
+        rows: list = []
+    else:
+        meta = summarise(collect(sim, chunks, spec.max_discard_s), sim, table)
+        rows = environment_rows(meta)
+    yield _finish("environment", spec, p, rows, meta, stopped, t0)
+
+
 # ---------------------------------------------------------------------------------------------- export
 def scalar_rows(result: dict) -> tuple[list[str], list[list]]:
     """The study's rows flattened to a table (header, rows): one row per case, speed or Poincare sample."""
@@ -608,6 +686,10 @@ def scalar_rows(result: dict) -> tuple[list[str], list[list]]:
                 line += [f, z, w]
             out.append(line)
         return cols, out
+    if kind == "environment":
+        from .environment import ROW_COLUMNS
+
+        return list(ROW_COLUMNS), [[r.get(c) for c in ROW_COLUMNS] for r in rows]
     env = result["meta"].get("envelope", {})
     cols = ["speed_rpm", "amp_x_m", "amp_y_m"]
     return cols, [list(v) for v in zip(env.get("speed_rpm", []), env.get("amp_x_m", []), env.get("amp_y_m", []))]

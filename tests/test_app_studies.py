@@ -141,3 +141,47 @@ def test_the_studies_run_on_a_model_and_name_it(session):
         assert 4100 < peak_rpm < 4700, runup.summary
     finally:
         session.machine = "paper"
+
+
+def test_the_environment_view_runs_random_motion_and_a_record(session, tmp_path):
+    """The environment view's random motion (its default table and tones) runs with the base sine off, fills the
+    input and response PSDs and the bearings' table, exports, and a link carries its motion; an uploaded record
+    runs too, and a record the reader refuses is refused before any work, naming the line."""
+    store = session.studies["environment"]
+    store.param.update(motion_kind="random", seed=5, duration_s=0.5, max_discard_s=0.2)
+    assert session.start_study("environment") is None
+    wait_for(session, lambda: not store.running, timeout=240)
+    assert "done" in store.status, store.status
+    meta = store.result["meta"]
+    assert meta["base_motion"]["kind"] == "random" and meta["base_motion"]["seed"] == 5
+    assert len(store.input_src.data["xs"]) == 1 and len(store.response_src.data["xs"]) >= 3
+    assert len(store.table_src.data["f"]) == 4
+    assert [r["where"] for r in store.table_rows][:2] == ["bearing left", "bearing right"]
+    assert "clearance open" in store.summary and "g" in store.summary
+    for kind in ("csv", "report"):
+        session.export(kind, str(tmp_path / f"env.{kind}"), study="environment")
+    assert (tmp_path / "env.csv").read_text().startswith("# rotor_core environment study")
+    assert b"foundation acceleration PSD" in (tmp_path / "env.report").read_bytes()
+    session.view = "environment"
+    query = parse_qs(session.share_query[1:])
+    assert query["environment.motion_kind"] == ["random"] and query["environment.seed"] == ["5"]
+    session.view = "single run"
+    # a record: 0.4 s of a 100 Hz sine in g at 10 kHz
+    t = np.arange(4001) / 1e4
+    a = -2e-5 * (2 * np.pi * 100) ** 2 * np.sin(2 * np.pi * 100 * t) / 9.80665
+    text = "time_s,accel_y_g\n" + "".join(f"{ti:.6f},{ai:.9g}\n" for ti, ai in zip(t, a))
+    assert session.store_record(text.encode(), "flight.csv") is None
+    assert store.motion_kind == "record" and "flight.csv" in store.record_name
+    store.param.update(duration_s=0.3, max_discard_s=0.0)
+    assert session.start_study("environment") is None
+    wait_for(session, lambda: not store.running, timeout=240)
+    assert store.result["meta"]["base_motion"]["kind"] == "record", store.status
+    bad = (
+        "time_s,accel_y_g\n"
+        + "".join(f"{k * 1e-3},0\n" for k in range(10))
+        + "0.005,1\n"
+        + "".join(f"{0.02 + k * 1e-3},0\n" for k in range(20))
+    )
+    session.store_record(bad.encode(), "bad.csv")
+    reason = session.start_study("environment")
+    assert reason and "line 12" in reason and not store.running

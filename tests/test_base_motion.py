@@ -249,3 +249,50 @@ def test_bearing_contact_in_a_quiet_and_a_violent_environment():
     out = summarise(run_environment(violent, 0.05, 0.0), violent, None)
     assert out["shock"]["any_bearing_lost_contact"]
     assert all(b["clearance_open_fraction"] > 0 for b in out["bearings"])
+
+
+def test_simulate_sine_on_random_from_the_command_line(tmp_path, capsys):
+    """`simulate --base-psd --base-tones` on the paper's machine with the passive ring: the JSON states the
+    motion (seed, method, table), the spectra's resolution and averages, and each bearing's contact; the
+    realised PSD matches its table; --spectra keeps the arrays."""
+    import json
+
+    from rotor_core.cli import main
+
+    psd = tmp_path / "psd.csv"
+    psd.write_text("frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n")
+    spectra = tmp_path / "spectra.json"
+    args = ["simulate", "--preset", "passive", "--base-psd", str(psd), "--base-tones", "21.6:2.6e-4", "--seed", "4"]
+    assert main([*args, "--duration", "1", "--discard", "0.3", "--json", "--spectra", str(spectra)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    m = d["base_motion"]
+    assert m["kind"] == "random" and m["seed"] == 4 and m["method"].startswith("spectral representation")
+    assert m["tones"][0]["frequency_hz"] == 21.6 and m["psd_unit"] == "g^2/Hz"
+    assert d["spectra"]["averages"] >= 10 and d["spectra"]["resolution_hz"] > 0
+    assert d["input"]["y"]["realised_vs_table"]["integral_ratio"] == pytest.approx(1.0, abs=0.05)
+    assert {b["station"] for b in d["bearings"]} == {"left", "right"}
+    assert all(0.0 <= b["clearance_open_fraction"] <= 1.0 and b["peak_ball_load_n"] > 0 for b in d["bearings"])
+    assert "psd_m2_hz" not in d["midspan"]["y"]  # arrays only in --spectra's file
+    kept = json.loads(spectra.read_text())
+    assert len(kept["midspan"]["y"]["psd_m2_hz"]["value"]) > 10
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--base-tones", "100:2e-4", "--amplitude", "1e-4", "--f-base", "50"], "one or the other"),
+        (["--base-tones", "100"], "f_hz:amplitude_m"),
+        (["--base-tones", "100:1"], "amplitude must be in"),
+        (["--base-motion", "/nonexistent.csv"], "no such file"),
+        (["--base-shock", "half-sine:20"], "SHAPE:PEAK_G:MS"),
+        (["--base-shock", "square:20:11"], "shape must be"),
+        (["--base-shock", "half-sine:20:11", "--base-tones", "100:1e-5"], "random motion only"),
+    ],
+    ids=["sine-and-tones", "tone-text", "tone-amplitude", "record-missing", "shock-text", "shock-shape", "shock-tones"],
+)
+def test_bad_environment_flags_are_refused_before_work(extra, message, capsys):
+    from rotor_core.cli import main
+
+    assert main(["simulate", *extra]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1

@@ -280,6 +280,17 @@ def study_report(result: dict, path: str) -> dict:
             meta["f_max_hz"],
         )
         blocks += list(figs)
+    elif kind == "environment" and not result["stopped"]:
+        from ..environment import motion_text, summary_text
+        from . import environment_figures as ef
+
+        blocks += list(
+            ef.environment_plots(
+                source(**ef.input_columns(meta)), source(**ef.table_columns(meta)), source(**ef.response_columns(meta))
+            )
+        )
+        said = html.escape(motion_text(meta["base_motion"])) + "<br>" + html.escape(summary_text(meta))
+        blocks.append(div("<p>" + said.replace("\n", "<br>") + "</p>"))
     cols, table = scalar_rows(result)
     if kind == "bifurcation":  # one line per run, not per sample
         cols, table = ["f_base_hz", "kind"], [[r["f_base_hz"], sf.kind_text(r)] for r in rows]
@@ -299,6 +310,7 @@ STUDY_TITLES = {
     "runup": "run-up",
     "campbell": "Campbell diagram and stability",
     "bifurcation": "bifurcation diagram",
+    "environment": "foundation environment",
 }
 
 

@@ -4,6 +4,7 @@ non-periodic case; a tapped frequency-response point opens as a run; a shared li
 
 import csv
 import io
+import math
 import time
 
 import pytest
@@ -16,6 +17,7 @@ from browser_helpers import (
     set_inputs,
     start,
     status_text,
+    study_status,
     wait_source,
     wait_status,
 )
@@ -159,5 +161,73 @@ def test_each_study_view_runs_on_the_drive_line_from_a_link(server, browser, que
         text = wait_status(page, kind, (": done,",), 150)
         assert "2 points" in text or "20 points" in text, text
         page.locator(f".w-{kind}-summary p", has_text=words).first.wait_for(timeout=20000)
+    finally:
+        page.close()
+
+
+def wait_new_status(page, before: str, timeout_s: float = 180.0) -> str:
+    """The environment view's next final status (done, failed or refused) after ``before``."""
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        text = study_status(page, "environment")
+        if text != before and any(w in text for w in (": done,", "failed", "refused")):
+            return text
+        page.wait_for_timeout(200)
+    raise AssertionError(f"environment: status stayed {study_status(page, 'environment')!r}")
+
+
+def environment_summary(page) -> str:
+    return " ".join(page.locator(".w-environment-summary p").all_inner_texts())
+
+
+def test_the_environment_view_runs_random_motion_a_shock_and_a_record(server, browser, tmp_path):
+    """The environment view from the page: the default sine-on-random runs and draws the input PSD beside its
+    table and the response PSDs; a shock runs after choosing it; an uploaded record runs; a PSD table with a
+    bad line is refused before any work, naming the line."""
+    errors = []
+    page = open_dashboard(browser, server["url"], errors)
+    try:
+        open_view(page, "environment")
+        set_inputs(page, "environment", dict(duration_s=0.5, max_discard_s=0.2))
+        start(page, "environment")
+        text = wait_status(page, "environment", (": done,", "failed", "refused"), 180)
+        assert ": done," in text, text
+        assert page.evaluate(SOURCE_LEN_JS, "environment_input_psd") == 1
+        assert page.evaluate(SOURCE_LEN_JS, "environment_psd_table") == 4
+        assert page.evaluate(SOURCE_LEN_JS, "environment_response_psd") >= 3
+        summary = environment_summary(page)
+        assert "clearance open" in summary and "realised PSD / table" in summary, summary
+        # a shock
+        page.locator(".w-environment-motion_kind select").first.select_option("shock")
+        set_inputs(page, "environment", dict(duration_s=0.1, max_discard_s=0))
+        before = study_status(page, "environment")
+        start(page, "environment")
+        text = wait_new_status(page, before)
+        assert "done" in text, text
+        assert "SRS" in environment_summary(page)
+        # a record, uploaded
+        path = tmp_path / "flight.csv"
+        lines = ["time_s,accel_y_g"] + [
+            f"{k * 1e-4:.4f},{0.1 * math.sin(2 * math.pi * 80 * k * 1e-4):.6f}" for k in range(2001)
+        ]
+        path.write_text("\n".join(lines) + "\n")
+        page.locator(".w-environment-record input[type=file]").first.set_input_files(str(path))
+        page.locator(".w-environment-record-name", has_text="flight.csv").first.wait_for(timeout=30000)
+        set_inputs(page, "environment", dict(duration_s=0.15, max_discard_s=0))
+        before = study_status(page, "environment")
+        start(page, "environment")
+        text = wait_new_status(page, before)
+        assert "done" in text, text
+        assert "record flight.csv" in environment_summary(page)
+        # a bad table line: refused in the status before a study starts
+        page.locator(".w-environment-motion_kind select").first.select_option("random")
+        box = page.locator(".w-environment-psd_csv textarea").first
+        box.fill("frequency_hz,psd_g2_hz\n10,0.01\n5,0.02\n")
+        box.press("Tab")
+        page.wait_for_timeout(500)
+        page.locator(".w-environment-run button").first.click()
+        text = wait_status(page, "environment", ("refused",), 30)
+        assert "line 3" in text and "increasing" in text, text
+        assert errors == [], errors[:3]
     finally:
         page.close()
