@@ -568,7 +568,7 @@ def _simulate_command(args) -> int:
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
     if cli_environment.wanted(args):
-        return cli_environment.run(args, p)
+        return _environment_command(args, p)
     discard = args.discard if args.discard == "auto" else _float_or_bad(args.discard, "--discard")
     _check_output(args.out, ".npz", "--out")
     _check_output(args.report, ".html", "--report")
@@ -655,6 +655,36 @@ def _simulate_command(args) -> int:
                 print(f"  peaks {axis}: {tones}")
         print(f"{out['n_steps']} steps of {out['dt_s'] * 1e6:.2f} us in {out['solver_wall_s']:.2f} s")
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def _environment_command(args, p: RotorParams) -> int:
+    """simulate with --base-tones/--base-motion/--base-psd/--base-shock (rotor_core.cli_environment)."""
+    from .base_motion import MotionError
+    from .environment import run_environment, summarise
+
+    _check_output(args.spectra, ".json", "--spectra")
+    discard = cli_environment.lead_in_s(args)
+    discard = discard if isinstance(discard, float) else _float_or_bad(discard, "--discard")
+    try:
+        sim, table, duration = cli_environment.prepare(args, p, discard)
+    except (MotionError, ValueError) as e:
+        raise BadInput(str(e)) from None
+    _confirm_cost(args, (duration + discard) / sim.dt, "this run")
+    bar = _progress_bar(args, "simulate")
+    try:
+        result = run_environment(sim, duration, discard, progress=bar.update_to if bar else None)
+    except MotionError as e:
+        raise BadInput(str(e)) from None
+    finally:
+        if bar:
+            bar.close()
+    out = summarise(result, sim, table)
+    out.update(assumptions=assumption_text(p), machine=machine_text(p))
+    if args.spectra:
+        cli_environment.write_spectra(args.spectra, out)
+        out["spectra_file"] = args.spectra
+    print(cli_environment.printed(out, p, args.json))
+    return EXIT_DIVERGED if out["diverged"] else EXIT_OK
 
 
 def _sweep_command(args) -> int:
@@ -1071,7 +1101,7 @@ def _bifurcation_command(args) -> int:
     node = _parse_node(args.node, p)
     _check_duration(args.duration)
     if cli_environment.wanted(args):
-        return cli_environment.run(args, p)
+        return _environment_command(args, p)
     _check_output(args.out, ".json", "--out")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")

@@ -1,6 +1,6 @@
 """``simulate`` with a foundation environment (``--base-tones``, ``--base-motion``, ``--base-psd``,
-``--base-shock``): parse and check the flags, build the motion, run, print. The physics is in
-:mod:`rotor_core.base_motion` and :mod:`rotor_core.environment`."""
+``--base-shock``): the flags, the run they describe and what is printed; ``cli._environment_command`` calls
+these. The physics is in :mod:`rotor_core.base_motion` and :mod:`rotor_core.environment`."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def wanted(args) -> bool:
     return any(getattr(args, f, None) for f in FLAGS)
 
 
-def _motion_spec(args) -> dict:
+def motion_spec(args) -> dict:
     """The flags as a motion description (:func:`rotor_core.environment.motion_from_spec`)."""
     spec = {"tones": args.base_tones, "psd_path": args.base_psd, "record_path": args.base_motion}
     spec = {k: v for k, v in spec.items() if v}
@@ -50,72 +50,58 @@ def _motion_spec(args) -> dict:
     return spec
 
 
-def run(args, p) -> int:
-    from . import cli
+def lead_in_s(args) -> float | str:
+    """The lead-in from rest [s]: ``--discard``, or by default 0.5 s (a record or a shock is analysed whole);
+    the text of a --discard that is not a number is returned for the caller to refuse."""
+    if args.discard != "auto":
+        return args.discard
+    return 0.0 if args.base_shock or args.base_motion else 0.5
+
+
+def prepare(args, p, discard: float):
+    """(Simulation, PSD table or None, record length [s]) of the flags; MotionError or ValueError (one line)."""
     from .assembly import build_system
     from .base_motion import MotionError
-    from .environment import motion_from_spec, record_names, run_environment, summarise
+    from .environment import motion_from_spec, record_names
     from .simulate import Simulation
 
     if p.base_amplitude_m > 0:
-        raise cli.BadInput(
+        raise ValueError(
             "--amplitude/--f-base give the single sine; the --base-* flags replace it: give one or the other"
         )
-    cli._check_output(args.spectra, ".json", "--spectra")
-    discard = 0.0 if args.discard == "auto" else cli._float_or_bad(args.discard, "--discard")
-    if args.discard == "auto" and not args.base_shock and not args.base_motion:
-        discard = 0.5  # a stated lead-in from rest (a record or a shock is analysed whole)
-    try:
-        motion, table = motion_from_spec(_motion_spec(args), p, args.duration, discard)
-        if args.base_motion:
-            lasts = motion.lasts_s()
-            if args.duration + discard > lasts:
-                args.duration = lasts - discard - 2 * motion.sampled.dt_s
-                if args.duration <= 0:
-                    raise MotionError(f"the record lasts {lasts:.6g} s, under the --discard of {discard:g} s")
-    except (MotionError, ValueError) as e:
-        raise cli.BadInput(str(e)) from None
+    motion, table = motion_from_spec(motion_spec(args), p, args.duration, discard)
+    duration = args.duration
+    lasts = motion.lasts_s()
+    if args.base_motion and duration + discard > lasts:  # a record is analysed to its end
+        duration = lasts - discard - 2 * motion.sampled.dt_s
+        if duration <= 0:
+            raise MotionError(f"the record lasts {lasts:.6g} s, under the --discard of {discard:g} s")
     system = build_system(p)
-    sim = Simulation(
-        p,
-        record=record_names(system, cli._parse_node(args.node, p)),
-        node=cli._parse_node(args.node, p),
-        system=system,
-        base_motion=motion,
-    )
-    cli._confirm_cost(args, (args.duration + discard) / sim.dt, "this run")
-    bar = cli._progress_bar(args, "simulate")
-    try:
-        result = run_environment(sim, args.duration, discard, progress=bar.update_to if bar else None)
-    except MotionError as e:
-        raise cli.BadInput(str(e)) from None
-    finally:
-        if bar:
-            bar.close()
-    out = summarise(result, sim, table)
-    out["assumptions"] = cli.assumption_text(p)
-    out["machine"] = cli.machine_text(p)
-    if args.spectra:
-        from .atomic import atomic_open
-
-        with atomic_open(args.spectra, "w", encoding="utf-8") as fh:
-            json.dump(out, fh)
-        out["spectra_file"] = args.spectra
-    if args.json:
-        print(json.dumps(_compact(out)))
-    else:
-        print(_text(out, p))
-    return cli.EXIT_DIVERGED if out["diverged"] else cli.EXIT_OK
+    node = p.middle_node if args.node == "mid" else int(args.node)
+    sim = Simulation(p, record=record_names(system, node), node=node, system=system, base_motion=motion)
+    return sim, table, duration
 
 
-def _compact(out: dict) -> dict:
+def write_spectra(path: str, out: dict) -> None:
+    from .atomic import atomic_open
+
+    with atomic_open(path, "w", encoding="utf-8") as fh:
+        json.dump(out, fh)
+
+
+def printed(out: dict, p, as_json: bool) -> str:
+    """What the command prints: the JSON without the spectra's arrays, or the text."""
+    return json.dumps(compact(out)) if as_json else _text(out, p)
+
+
+def compact(out: dict) -> dict:
     """The summary without its spectra's arrays (those go to --spectra FILE.json)."""
     if isinstance(out, dict):
         return {
-            k: _compact(v) for k, v in out.items() if not (isinstance(v, dict) and "frequency_hz" in v and "value" in v)
+            k: compact(v) for k, v in out.items() if not (isinstance(v, dict) and "frequency_hz" in v and "value" in v)
         }
     if isinstance(out, list):
-        return [_compact(v) for v in out]
+        return [compact(v) for v in out]
     return out
 
 
