@@ -365,6 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.add_argument("--json", action="store_true", help="print the rows as JSON")
     w.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(w, spectra=False)  # each case in that foundation motion instead of the base sine
     return ap
 
 
@@ -726,11 +727,25 @@ def _sweep_command(args) -> int:
         bound = _bind_to(RotorParams.preset(args.preset), args.model, sorted(set(grid) & MODEL_KNOBS))
         carried = ("model", *MIRRORED, "unbalance_kgm", "unbalance_node")  # what a case's parameters need of it
         fixed = {k: getattr(bound, k) for k in carried if k not in swept} | fixed
+    motion = None
+    if cli_environment.wanted(args):
+        if {"base_amplitude_m", "base_frequency_hz"} & (set(grid) | set(fixed)):
+            raise BadInput("--base-* flags give the foundation's motion: sweep no --amplitude or --f-base with them")
+        from .base_motion import MotionError
+
+        try:
+            first = RotorParams.preset(args.preset, **{k: v[0] for k, v in grid.items()})
+            motion, motion_dt = cli_environment.check_sweep_motion(args, first)
+        except (MotionError, ValueError) as e:
+            raise BadInput(str(e)) from None
+        discard = float(args.discard)
     try:
-        cases = build_cases(swept, fixed)
+        cases = build_cases(swept, fixed, False if motion else None)
         base = RotorParams.preset(args.preset).values()
         window = args.duration + (8.0 if discard == "auto" else discard)
         steps = sum(math.ceil(window / time_step_of(dict(base, **c["overrides"]))) for c in cases)
+        if motion:  # the motion's own step (a PSD table's top), at the first case's parameters
+            steps = len(cases) * math.ceil(window / motion_dt)
     except (ValueError, TypeError, KeyError) as e:
         raise BadInput(str(e)) from None
     _confirm_cost(args, steps, f"this sweep ({len(cases)} cases)")
@@ -749,6 +764,7 @@ def _sweep_command(args) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             progress=not args.no_progress,
+            motion=motion,
         )
         status = EXIT_OK
     except ValueError as e:

@@ -9,7 +9,7 @@ import json
 FLAGS = ("base_tones", "base_motion", "base_psd", "base_shock")
 
 
-def add_flags(s) -> None:
+def add_flags(s, spectra: bool = True) -> None:
     s.add_argument(
         "--base-tones",
         metavar="TONES",
@@ -32,7 +32,8 @@ def add_flags(s) -> None:
         metavar="SHAPE:PEAK_G:MS",
         help="a shock pulse: half-sine or haversine, peak acceleration [g], duration [ms], e.g. half-sine:20:11",
     )
-    s.add_argument("--spectra", metavar="FILE", help="environment runs: save the spectra and H1 to FILE.json")
+    if spectra:
+        s.add_argument("--spectra", metavar="FILE", help="environment runs: save the spectra and H1 to FILE.json")
 
 
 def wanted(args) -> bool:
@@ -48,6 +49,21 @@ def motion_spec(args) -> dict:
     if args.base_psd:
         spec["seed"] = args.seed
     return spec
+
+
+def check_sweep_motion(args, p) -> tuple[dict, float]:
+    """A sweep's motion description and its time step [s], made once for its first case's parameters (so a
+    bad file or table is refused before any case runs); MotionError or ValueError (one line)."""
+    from .environment import motion_from_spec
+
+    if args.discard == "auto":
+        args.discard = str(lead_in_s(args))
+    from .base_motion import time_step_for
+
+    spec = motion_spec(args)
+    motion, _ = motion_from_spec(spec, p, args.duration, float(args.discard))
+    dt = motion.sampled.dt_s if motion.sampled is not None else time_step_for(p, motion)
+    return spec, dt
 
 
 def lead_in_s(args) -> float | str:

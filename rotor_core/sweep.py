@@ -147,8 +147,74 @@ def run_case(payload: dict) -> dict:
     return row
 
 
+#: a sweep in a foundation environment (``run_sweep(motion=...)``): per case, from rotor_core.environment's
+#: summary; "rel" is the node relative to the foundation, the bearing columns the worst bearing's
+ENVIRONMENT_METRICS = (
+    "rms_rel_x_m",
+    "rms_rel_y_m",
+    "peak_rel_y_m",
+    "bearing_rms_y_max_m",
+    "clearance_open_max",
+    "peak_ball_load_max_n",
+    "diverged",
+    "diverged_at_s",
+    "growth_rate_1_s",
+    "growth_frequency_hz",
+    "wall_s",
+    "n_steps",
+)
+
+
 def _nan(v) -> float:
     return math.nan if v is None else float(v)
+
+
+def run_environment_case(payload: dict) -> dict:
+    """One case in the foundation motion ``payload["motion"]`` (rotor_core.environment.motion_from_spec, made
+    for this case's parameters: every case gets the same realisation of random motion, its seed's); never
+    raises (a failure becomes status 'failed' with its message)."""
+    from .assembly import build_system
+    from .environment import motion_from_spec, record_names, run_environment, summarise
+    from .simulate import Simulation
+    from .threads import single_blas_thread
+
+    single_blas_thread()
+    t0 = time.perf_counter()
+    row = dict(index=payload["index"], status="failed", error=None)
+    try:
+        p = RotorParams.preset(payload["preset"], **payload["overrides"])
+        duration, discard = payload["duration_s"], payload["discard_s"]
+        motion, table = motion_from_spec(payload["motion"], p, duration, discard)
+        system = build_system(p)
+        node = p.middle_node if payload.get("node") is None else payload["node"]
+        sim = Simulation(p, record=record_names(system, node), node=node, system=system, base_motion=motion)
+        out = summarise(run_environment(sim, duration, discard), sim, table)
+        row.update(n_steps=sim.step, diverged=out["diverged"])
+        if out["diverged"]:
+            row.update(
+                status="diverged",
+                diverged_at_s=_nan(out["diverged_at_s"]),
+                growth_rate_1_s=_nan(out["growth_rate_1_s"]),
+                growth_frequency_hz=_nan(out["growth_frequency_hz"]),
+                error=out["explanation"],
+            )
+        else:
+            mid, bearings = out["midspan"], out["bearings"]
+            worst = lambda key: max((b[key] for b in bearings if b.get(key) is not None), default=None)  # noqa: E731
+            row.update(
+                status="ok",
+                rms_rel_x_m=_nan(mid["x"].get("rms_relative_to_base_m")),
+                rms_rel_y_m=_nan(mid["y"].get("rms_relative_to_base_m")),
+                peak_rel_y_m=_nan(mid["y"]["peak_relative_to_base_m"]),
+                bearing_rms_y_max_m=_nan(max((b["y"].get("rms_m") or 0.0 for b in bearings), default=None)),
+                clearance_open_max=_nan(worst("clearance_open_fraction")),
+                peak_ball_load_max_n=_nan(worst("peak_ball_load_n")),
+            )
+    except Exception as e:  # recorded, the sweep goes on
+        reraise_interrupt(e)
+        row["error"] = f"{type(e).__name__}: {e}"
+    row["wall_s"] = time.perf_counter() - t0
+    return row
 
 
 @dataclass
@@ -400,22 +466,31 @@ def run_sweep(
     scheduler: str | None = None,
     progress: bool | Callable | None = None,
     reference: bool | None = None,
+    motion: dict | None = None,
 ) -> SweepResult:
     """Run every case of ``grid`` (``{param: [values]}``) and return the table.
 
-    ``progress``: None (quiet), True (tqdm bar on stderr), or a callable ``(done, total)``.
+    ``progress``: None (quiet), True (tqdm bar on stderr), or a callable ``(done, total)``. ``motion``: a
+    foundation environment (rotor_core.environment.motion_from_spec) every case runs in instead of the base
+    sine, ``discard_s`` seconds of lead-in then ``duration_s`` analysed; its table has
+    :data:`ENVIRONMENT_METRICS` and no fixed-foundation references.
     """
-    cases = build_cases(grid, fixed, reference)
+    cases = build_cases(grid, fixed, False if motion else reference)
     for c in cases:
         validate_case(preset, c["overrides"])
     payloads = [
         dict(index=i, preset=preset, overrides=c["overrides"], duration_s=duration_s, discard_s=discard_s, node=node)
         for i, c in enumerate(cases)
     ]
+    for pl in payloads if motion else ():
+        pl["motion"] = motion
     t0 = time.perf_counter()
     meta = dict(preset=preset, fixed=fixed or {}, duration_s=duration_s, discard_s=discard_s)
+    if motion:
+        meta["motion"] = motion
+    runner = run_environment_case if motion else run_case
     try:
-        rows, backend = map_cases(run_case, payloads, workers=workers, scheduler=scheduler, progress=progress)
+        rows, backend = map_cases(runner, payloads, workers=workers, scheduler=scheduler, progress=progress)
     except CasesInterrupted as e:  # keep what finished, marked partial; no row for a case that did not
         done = [i for i, r in enumerate(e.results) if r is not None]
         meta.update(backend=backend_name(workers, scheduler, len(payloads)), wall_s=time.perf_counter() - t0)
@@ -439,6 +514,10 @@ def _table(grid, cases, rows, meta) -> SweepResult:
     cols["is_reference"] = np.array([c["is_reference"] for c in cases])
     cols["status"] = np.array([r["status"] for r in rows])
     cols["error"] = np.array([r.get("error") or "" for r in rows])
+    if meta.get("motion"):
+        for m in ENVIRONMENT_METRICS:
+            cols[m] = np.array([float(r.get(m, math.nan)) if r.get(m) is not None else math.nan for r in rows])
+        return SweepResult(names, cols, meta)
     for m in METRICS:
         cols[m] = np.array([float(r.get(m, math.nan)) if r.get(m) is not None else math.nan for r in rows])
     # amplitude ratio against the fixed-foundation reference with the same other parameters
@@ -475,15 +554,11 @@ def summary_text(res: SweepResult, limit: int = 12) -> str:
         f"{int((st == 'ok').sum())} ok, {int((st == 'diverged').sum())} diverged, "
         f"{int((st == 'failed').sum())} failed"
     ]
-    head = res.param_names + [
-        "status",
-        "shaken_axis",
-        "pp_x_m",
-        "pp_y_m",
-        "transmissibility",
-        "amplitude_ratio",
-        "settled",
-    ]
+    head = res.param_names + (
+        ["status", "rms_rel_y_m", "peak_rel_y_m", "clearance_open_max", "peak_ball_load_max_n"]
+        if res.meta.get("motion")
+        else ["status", "shaken_axis", "pp_x_m", "pp_y_m", "transmissibility", "amplitude_ratio", "settled"]
+    )
     lines.append("  ".join(f"{h:>16}" for h in head))
     shown = 0
     for row in res.rows():

@@ -296,3 +296,31 @@ def test_bad_environment_flags_are_refused_before_work(extra, message, capsys):
     assert main(["simulate", *extra]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_sweep_in_an_environment_gives_each_case_the_simulate_run(tmp_path, capsys):
+    """`sweep --base-psd`: each case runs in the same realisation (the seed's) with the stated lead-in, so its
+    row holds the numbers `simulate` prints for that case; a bad table or a sine beside the motion is refused
+    before any case runs."""
+    import json
+
+    from rotor_core.cli import main
+
+    psd = tmp_path / "psd.csv"
+    psd.write_text("frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n")
+    motion = ["--base-psd", str(psd), "--seed", "3", "--duration", "0.5", "--discard", "0.2"]
+    assert main(["sweep", "--preset", "passive", "--speed-rpm", "3000,4200", *motion, "--json", "--workers", "1"]) == 0
+    rows = {r["speed_rpm"]: r for r in json.loads(capsys.readouterr().out)}
+    assert set(rows) == {3000.0, 4200.0} and not any(r["is_reference"] for r in rows.values())
+    assert main(["simulate", "--preset", "passive", "--speed-rpm", "4200", *motion, "--json"]) == 0
+    one = json.loads(capsys.readouterr().out)
+    row = rows[4200.0]
+    assert row["rms_rel_y_m"] == pytest.approx(one["midspan"]["y"]["rms_relative_to_base_m"], rel=1e-12)
+    opened = max(b["clearance_open_fraction"] for b in one["bearings"])
+    assert row["clearance_open_max"] == pytest.approx(opened, rel=1e-12)
+    assert row["peak_ball_load_max_n"] == pytest.approx(max(b["peak_ball_load_n"] for b in one["bearings"]), rel=1e-12)
+    psd.write_text("frequency_hz,psd_g2_hz\n10,0.002\n5,0.02\n")
+    assert main(["sweep", "--speed-rpm", "3000,4200", *motion]) == 2
+    assert "line 3" in capsys.readouterr().err
+    assert main(["sweep", "--f-base", "50,60", "--base-tones", "100:1e-5"]) == 2
+    assert "no --amplitude or --f-base" in capsys.readouterr().err
