@@ -31,8 +31,9 @@ MAX_RECORDED_VALUES = 60_000_000  # samples x recorded DOFs kept in memory (480 
 
 @dataclass
 class EnvironmentRun:
-    """What :func:`run_environment` recorded after the lead-in: times [s], the foundation's displacement and
-    acceleration (n, 2), the midspan node's (x, y) and the link coordinates (n, links) [m]."""
+    """What :func:`run_environment` recorded, lead-in included (:meth:`after_lead_in` drops it): times [s],
+    the foundation's displacement and acceleration (n, 2), the node's (x, y) and the link coordinates
+    (n, links) [m]."""
 
     t: np.ndarray
     base_displacement: np.ndarray
