@@ -115,7 +115,7 @@ def legacy_runner(sim, old):
             L.harm_w,
             L.rot_dof,
             L.rot_u,
-            *sim._speed,
+            *sim._speed[:3],  # v0.1 took omega0, alpha, omega_max
             s.selection,
             b.cage_angle0_rad,
             b.cage_ratio,

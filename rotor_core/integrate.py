@@ -36,6 +36,7 @@ calling thread on every machine, whatever BLAS threading is set.
 
 from __future__ import annotations
 
+import math
 from enum import IntEnum
 from typing import NamedTuple
 
@@ -85,6 +86,7 @@ class Speed(NamedTuple):
     omega0: float  # [rad/s]
     alpha: float  # [rad/s^2]
     omega_max: float  # [rad/s]
+    factor_at: float = math.nan  # [rad/s] a ramp's segment: the speed the previous one last factored at
 
 
 class Links(NamedTuple):

@@ -218,10 +218,13 @@ def run_chunk_for(link_prepare, link_force, salt: int):
         ``ctl.link_limit`` (:attr:`Status.DIVERGED`), when any |x| (m or rad) exceeds ``ctl.limit`` or is not finite
         (:attr:`Status.NUMERIC_GUARD`), or when Newton does not reach ``ctl.newton_tol`` in ``ctl.newton_max``
         iterations (:attr:`Status.NEWTON_FAILED`).
-        Returns (status, steps_done, n_recorded, total_newton_iterations).
+        Returns (status, steps_done, n_recorded, total_newton_iterations, the speed the linear part was last
+        factored at [rad/s]). On a speed ramp the linear part is factored at the call's first step, or at
+        ``speed.factor_at`` when that is not NaN (a segment going on from the previous one: the run then
+        factors exactly where one call would have).
         """
         if salt < 0:  # never: the salt is in the closure so that it keys the cache
-            return Status.OK, 0, 0, 0
+            return Status.OK, 0, 0, 0, 0.0
         x, v, a = state.x, state.v, state.a
         n = x.shape[0]
         m = links.ptr.shape[0] - 1
@@ -244,6 +247,8 @@ def run_chunk_for(link_prepare, link_force, salt: int):
         Z = np.empty((n, m))
         A = np.empty((m, m))
         om, _, _ = speed_state((step0 + 1) * h, omega0, alpha, omega_max)
+        if speed.factor_at == speed.factor_at:  # not NaN: a segment going on from one that factored there
+            om = speed.factor_at
         _factor(lin, om, a0, a1, Ceff, Kinv, links, Z, A, band)
         om_factored = om
 
@@ -362,7 +367,7 @@ def run_chunk_for(link_prepare, link_force, salt: int):
             total_it += it
             if not converged:
                 _store(hist, r, r_old, r_old2)
-                return Status.NEWTON_FAILED, k, n_rec, total_it
+                return Status.NEWTON_FAILED, k, n_rec, total_it, om_factored
             # New state: x = x_lin + Z g; Newmark updates of a and v.
             bad = False
             escaped = False
@@ -389,12 +394,12 @@ def run_chunk_for(link_prepare, link_force, salt: int):
                 n_rec += 1
             if bad:
                 _store(hist, r, r_old, r_old2)
-                return Status.NUMERIC_GUARD, k + 1, n_rec, total_it
+                return Status.NUMERIC_GUARD, k + 1, n_rec, total_it, om_factored
             if escaped:
                 _store(hist, r, r_old, r_old2)
-                return Status.DIVERGED, k + 1, n_rec, total_it
+                return Status.DIVERGED, k + 1, n_rec, total_it, om_factored
         _store(hist, r, r_old, r_old2)
-        return Status.OK, n_steps, n_rec, total_it
+        return Status.OK, n_steps, n_rec, total_it, om_factored
 
     return run_chunk
 

@@ -227,24 +227,27 @@ class Simulation:
         t0 = time.perf_counter()
         done = n_rec = 0
         status = Status.OK
-        # at constant speed in segments: Python sees a Ctrl-C only between calls of the compiled kernel, and
-        # recording follows the global step index, so segments give the same numbers as one call, bit for bit.
-        # A speed ramp refactors its linear part as the speed moves, counted from each call's start: it runs in
-        # one call, as it always did (its callers, run_up and the dashboard's stream, advance window by window).
-        segment = SEGMENT_STEPS if self._speed.alpha == 0 else n_steps
+        # in segments: Python sees a Ctrl-C only between calls of the compiled kernel, and recording follows the
+        # global step index, so segments give the same numbers as one call, bit for bit. A speed ramp refactors
+        # its linear part as the speed moves, counted from this call's start (as it always was: its callers,
+        # run_up and the dashboard's stream, advance window by window); a later segment of the call goes on
+        # from the speed the previous one factored at, so it factors where one call would have.
+        speed = self._speed
         while done < n_steps and status == Status.OK:
-            status, seg_done, seg_rec, _ = self._kernel(
-                min(n_steps - done, segment),
+            status, seg_done, seg_rec, _, factored = self._kernel(
+                min(n_steps - done, SEGMENT_STEPS),
                 self.step,
                 self.dt,
                 State(self.x, self.v, self.a, self.link_history),
                 self._lin,
                 self._loads,
-                self._speed,
+                speed,
                 self._links,
                 self._controls,
                 Recorder(self.rec_idx, self.record_every, rec[n_rec:], rec_t[n_rec:]),
             )
+            if self._speed.alpha > 0:
+                speed = self._speed._replace(factor_at=factored)
             self.step += seg_done
             done += seg_done
             n_rec += seg_rec

@@ -80,7 +80,7 @@ def test_second_law_runs_in_its_own_kernel_with_the_exact_duffing_period():
     acc = np.array([link.force(x, 0, 0)[0] / mass])
     out, t = np.empty((n + 1, 1)), np.empty(n + 1)
     params, work = stacked_data(groups)
-    st, done, nrec, _ = kernel(
+    st, done, nrec, _, _ = kernel(
         n,
         0,
         h,
@@ -167,7 +167,7 @@ def _free_vibration(links: list, dofs: DofMap, masses: np.ndarray, x0: np.ndarra
     out, t = np.empty((n + 1, len(masses))), np.empty(n + 1)
     params, work = stacked_data(groups)
     r0 = S @ x
-    st, done, nrec, _ = kernel_for(groups)(
+    st, done, nrec, _, _ = kernel_for(groups)(
         n,
         0,
         h,

@@ -33,7 +33,7 @@ def _run(M, C, K, x0, n_steps, h, f0=None, harm=None, rec_idx=None, beta=0.25, g
     t = np.empty(n_steps + 1)
     no_links = Links(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros((1, 1)), np.zeros((1, 1)))
     lin = banded(M, C, np.zeros_like(M), K)
-    st, done, nrec, _ = run_chunk(
+    st, done, nrec, _, _ = run_chunk(
         n_steps,
         0,
         h,
@@ -130,3 +130,28 @@ def test_the_banded_solver_steps_a_model_with_bearings_as_the_dense_inverse_does
         runs[solver] = sim.x.copy()
     scale = np.max(np.abs(runs["dense"]))
     assert np.max(np.abs(runs["banded"] - runs["dense"])) <= 1e-9 * scale
+
+
+def test_a_speed_ramp_in_segments_is_one_call_bit_for_bit(monkeypatch):
+    """A run-up's kernel calls are cut into segments (so Ctrl-C is seen between them); each goes on from the
+    speed its predecessor factored the linear part at, so the steps are those of one call, bit for bit. The
+    ramp (1e4 rad/s^2 over 4000 steps: about 90 refactorings) makes a segment that refactored at its own start
+    differ (measured 1e-9 of the amplitude)."""
+    import importlib
+
+    from rotor_core.params import RotorParams
+    from rotor_core.simulate import Simulation
+
+    simulate = importlib.import_module("rotor_core.simulate")  # the module (the package exports a function too)
+
+    p = RotorParams.preset(
+        "passive", speed_rpm=3000.0, angular_accel_rad_s2=1e4, final_speed_rpm=20000.0, unbalance_kgm=1e-5
+    )
+
+    def run(segment):
+        monkeypatch.setattr(simulate, "SEGMENT_STEPS", segment)
+        sim = Simulation(p, record="all")
+        return sim.advance(4000).values
+
+    one = run(10**9)
+    assert np.array_equal(run(333), one)
