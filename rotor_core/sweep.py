@@ -33,19 +33,9 @@ from .atomic import atomic_open, atomic_path
 from .interrupts import reraise_interrupt
 from .params import RotorParams
 
-METRICS = (
-    "pp_x_m",
-    "pp_y_m",
-    "amp_base_line_y_m",
-    "settled",
-    "settle_change",
-    "diverged",
-    "diverged_at_s",
-    "growth_rate_1_s",
-    "growth_frequency_hz",
-    "wall_s",
-    "n_steps",
-)
+#: every case's outcome, whatever it ran in
+OUTCOME = ("diverged", "diverged_at_s", "growth_rate_1_s", "growth_frequency_hz", "wall_s", "n_steps")
+METRICS = ("pp_x_m", "pp_y_m", "amp_base_line_y_m", "settled", "settle_change") + OUTCOME
 
 
 def parse_values(text: str, name: str = "value") -> list:
@@ -156,13 +146,7 @@ ENVIRONMENT_METRICS = (
     "bearing_rms_y_max_m",
     "clearance_open_max",
     "peak_ball_load_max_n",
-    "diverged",
-    "diverged_at_s",
-    "growth_rate_1_s",
-    "growth_frequency_hz",
-    "wall_s",
-    "n_steps",
-)
+) + OUTCOME
 
 
 def _nan(v) -> float:
