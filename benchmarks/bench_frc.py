@@ -8,7 +8,8 @@ core (BLAS on one thread):
 - convergence: the 200-point curve's peak at the default orders and at each order + 2;
 - speed: the 200-point curve (solutions; then p-p; then Hill's-method stability at every point) against the time
   simulations of the same 200 values, in this process: the curve three times, each run followed by a third of
-  the simulations (the curve's figure is the median of its runs).
+  the simulations (the curve's figure is the median of its runs); Hill's method on the real form of its matrix
+  (the default) and on the complex matrix, in alternate halves of the curve.
 
 Run by hand: ``python benchmarks/bench_frc.py`` (about 7 minutes, run alone; ``--sim-points 20`` skips the long side).
 """
@@ -84,9 +85,20 @@ def main() -> None:
     hb_runs = [a + b for a, b in zip(curve_runs, pp_runs)]
     k = int(np.argsort(hb_runs)[len(hb_runs) // 2])
     curve_s, pp_s, hb_s = curve_runs[k], pp_runs[k], hb_runs[k]
-    t0 = time.perf_counter()
-    stab = [hill_stability(pt.solution) for pt in curve.points]
-    stab_s = time.perf_counter() - t0
+    # Hill at every point, the real form (the default) and the complex matrix as it is, alternated in halves of
+    # the curve so that a slowdown of the machine does not land on one of them alone
+    stab_s = complex_s = 0.0
+    stab, stab_c = [], []
+    for half in np.array_split(np.arange(len(curve.points)), 2):
+        t0 = time.perf_counter()
+        stab += [hill_stability(curve.points[i].solution) for i in half]
+        stab_s += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        stab_c += [hill_stability(curve.points[i].solution, real_form=False) for i in half]
+        complex_s += time.perf_counter() - t0
+    same = sum(a["stable"] == b["stable"] for a, b in zip(stab, stab_c))
+    worst = max(abs(a["growth_rate_1_s"] - b["growth_rate_1_s"]) for a, b in zip(stab, stab_c))
+    forms = sorted({s["eigenproblem"] for s in stab})
     up = sweep(HarmonicBalance(p, orders=higher), "f_base", dense)
     peak, peak2 = max(pps), max(pt.solution.pp()[1] for pt in up.points)
     print(
@@ -96,8 +108,12 @@ def main() -> None:
     unstable = [pt.value for pt, s in zip(curve.points, stab) if not s["stable"]]
     print(
         f"{len(dense)}-point curve: solutions {curve_s:.1f} s, p-p {pp_s:.1f} s, Hill stability {stab_s:.1f} s "
-        f"({stab_s / len(dense) * 1e3:.0f} ms a point; unstable points: {len(unstable)}); "
+        f"({stab_s / len(dense) * 1e3:.0f} ms a point, {'/'.join(forms)}; unstable points: {len(unstable)}); "
         f"jumps {[round(f['value'], 1) for f in curve.folds]}"
+    )
+    print(
+        f"Hill on the complex matrix as it is: {complex_s:.1f} s ({complex_s / stab_s:.2f}x the real form's); "
+        f"verdicts the same at {same} of {len(stab)} points, growth rates within {worst:.1e} 1/s"
     )
     print(
         f"time simulation of the same {len(dense)} values: {sim_s:.1f} s"

@@ -45,7 +45,7 @@ def mathieu_hill(omega: float, order: int) -> float:
         out[np.abs(dk[..., 0]) == 1] = -W * W * EPS / 2
         return out
 
-    mu, _, _, _ = hill_exponents(lam, left, right, coupling, ks, omega * ks[:, 0])
+    mu, _, _, _, _ = hill_exponents(lam, left, right, coupling, ks, omega * ks[:, 0])
     return float(np.max(mu.real))
 
 
@@ -86,6 +86,44 @@ def test_hill_of_order_zero_is_the_averaged_linearisation(skew_solution):
     assert [round(u["freq_hz"], 3) for u in h0["unstable"]] == [round(u["freq_hz"], 3) for u in avg["unstable"]]
     for a, b in zip(h0["unstable"], avg["unstable"]):
         assert a["growth_rate_1_s"] == pytest.approx(b["growth_rate_1_s"], rel=1e-9)
+
+
+def test_the_real_form_of_a_conjugate_symmetric_matrix_has_its_eigenvalues_and_vectors():
+    """A complex matrix with H = J conj(H) J (J a permutation that is its own inverse, as (p, r) -> (-p, conj r)
+    is for a real system's Hill matrix) solved as the real matrix Q^-1 H Q: every eigenvalue the complex solver
+    finds, and vectors that are H's own (H y = mu y). A wrong Q (its sign, or J on the wrong side) moves the
+    eigenvalues; a matrix without the symmetry is solved as it is."""
+    from rotor_core.frequency.stability import _hill_eig
+
+    rng = np.random.default_rng(3)
+    n = 40
+    perm = np.arange(n)
+    swap = rng.permutation(n)[:30].reshape(15, 2)  # 15 swapped pairs, 10 fixed points (real modes on p = 0)
+    perm[swap[:, 0]], perm[swap[:, 1]] = swap[:, 1], swap[:, 0]
+    A = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+    H = 0.5 * (A + A[perm][:, perm].conj())
+    mu, Y, real = _hill_eig(H, perm)
+    assert real
+    ref = np.linalg.eigvals(H)
+    assert np.max(np.min(np.abs(mu[:, None] - ref[None, :]), axis=1)) < 1e-10 * np.max(np.abs(ref))
+    assert np.max(np.abs(H @ Y - Y * mu)) < 1e-10 * np.max(np.abs(H))
+    mu2, _, real2 = _hill_eig(A, perm)
+    assert not real2 and np.allclose(np.sort_complex(mu2), np.sort_complex(np.linalg.eigvals(A)))
+
+
+def test_hill_on_the_coupled_model_is_solved_in_real_form_with_the_complex_verdicts(skew_solution):
+    """The paper's skew ring at 80 Hz (its modes include real ones, the lattice both signs): the Hill matrix is
+    found conjugate-symmetric and solved in real form, and every reported exponent (growth, frequency, whirl)
+    is the complex solve's to 1e-8 1/s. A pairing of modes that missed a real system's symmetry (an isotropic
+    pair matched to the wrong conjugate) would fall back to complex and fail the first assert."""
+    fast = hill_stability(skew_solution)
+    slow = hill_stability(skew_solution, real_form=False)
+    assert fast["eigenproblem"] == "real form" and slow["eigenproblem"] == "complex"
+    assert len(fast["unstable"]) == len(slow["unstable"]) == 2
+    for a, b in zip(fast["unstable"] + [fast], slow["unstable"] + [slow]):
+        assert a["growth_rate_1_s"] == pytest.approx(b["growth_rate_1_s"], abs=1e-8)
+        assert a.get("freq_hz", a.get("mode_hz")) == pytest.approx(b.get("freq_hz", b.get("mode_hz")), rel=1e-9)
+        assert a["whirl"] == b["whirl"]
 
 
 def test_skew_ring_instability_by_hill_is_the_backward_whirl_newmark_sees(skew_solution):

@@ -66,6 +66,7 @@ def hill_exponents(
     omegas: np.ndarray,
     residual: np.ndarray | None = None,
     observe: np.ndarray | None = None,
+    real_form: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floquet exponents of ``eta' = diag(lam) eta + left dG(t) right eta`` by Hill's method.
 
@@ -78,9 +79,15 @@ def hill_exponents(
     most concentrated on the mean harmonic block (each exponent appears once per lattice shift i w_p; the copy
     centred on p = 0 is the best resolved, and the truncation's spurious eigenvalues sit at its edge, away from
     it), the angular frequency of each one's dominant harmonic block, that block (the perturbation's shape there,
-    in modal coordinates, one row per exponent) and each one's weight off the mean block (0: all on it). The
+    in modal coordinates, one row per exponent), each one's weight off the mean block (0: all on it), and whether
+    the real form below was solved. The
     dominant block is the one of largest modal weight, or with ``observe`` (n_obs, r: displacements read from the
     modal coordinates) the one of largest displacement there: the frequency a time run watching them would see.
+
+    ``real_form``: where the perturbation system is real (the modes come in conjugate pairs and the lattice in
+    +-p), the Hill matrix is similar to a real one and is solved as such (:func:`_hill_eig`); False, or a system
+    without that symmetry, solves the complex matrix as it is (the same exponents to round-off, about three times
+    slower).
 
     The selection is by the weight on p = 0 itself, not by the eigenvector's centroid in the lattice: a vector
     spread evenly over p = +1 and -1 has its centroid at 0 with nothing on the mean block, and on the coupled
@@ -102,7 +109,7 @@ def hill_exponents(
     diag = (lam[None, :] - 1j * omegas[:, None]).reshape(-1)
     H = (np.kron(np.eye(n_f), left) @ Dm @ np.kron(np.eye(n_f), right)).astype(complex)
     H[np.diag_indices_from(H)] += diag
-    mu, Y = scipy.linalg.eig(H, check_finite=False)
+    mu, Y, real = _hill_eig(H, _conjugation(lam, left, right, ks) if real_form else None)
     weight = np.sum(np.abs(Y.reshape(n_f, r, -1)) ** 2, axis=1)
     weight /= weight.sum(axis=0)  # (n_f, candidates): each eigenvector's share per harmonic block
     # greedily by weight on p = 0, one copy per exponent: a candidate whose real part matches a kept one's and
@@ -128,7 +135,50 @@ def hill_exponents(
         seen = np.einsum("or,prj->poj", observe, Y.reshape(n_f, r, -1)[:, :, idx], optimize=True)
         dominant = np.zeros(Y.shape[1], int)
         dominant[idx] = np.argmax(np.sum(np.abs(seen) ** 2, axis=1), axis=0)
-    return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx]
+    return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx], real
+
+
+def _conjugation(lam: np.ndarray, left: np.ndarray, right: np.ndarray, ks: np.ndarray) -> np.ndarray | None:
+    """The Hill index (p, r) -> (-p, conjugate of mode r) as a permutation of ``p * len(lam) + r``, or None where
+    the modes do not pair up as a real system's do (each eigenvalue's conjugate among them, with the conjugate
+    link gains) or the lattice is not symmetric. Partners are matched by eigenvalue and gains together, so that
+    equal eigenvalues (an isotropic rotor's two whirls) pair with their own conjugate vectors."""
+    r = len(lam)
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    gains = np.hstack([left, right.T])  # (r, 2 n_u): mode r's gains, conjugated in its partner
+    size = np.maximum(np.linalg.norm(gains, axis=1), 1e-300)
+    pair = -np.ones(r, int)
+    for i in range(r):
+        if pair[i] >= 0:
+            continue
+        miss = np.abs(lam - np.conj(lam[i])) / scale + np.linalg.norm(gains - np.conj(gains[i]), axis=1) / size[i]
+        miss[pair >= 0] = np.inf
+        j = int(np.argmin(miss))
+        if miss[j] > 1e-8:
+            return None
+        pair[i], pair[j] = j, i
+    where = {tuple(k): p for p, k in enumerate(ks)}
+    neg = [where.get(tuple(-k)) for k in ks]
+    if any(q is None for q in neg):
+        return None
+    return (np.asarray(neg)[:, None] * r + pair[None, :]).reshape(-1)
+
+
+def _hill_eig(H: np.ndarray, perm: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Eigenvalues and eigenvectors of the Hill matrix. With ``perm`` (J, the involution of
+    :func:`_conjugation`) and H = J conj(H) J, H is similar to the real matrix Q^-1 H Q, Q = (I + i J)/sqrt 2
+    (Q^-1 = (I - i J)/sqrt 2): real LAPACK on it is about three times faster than complex on H, and H's
+    eigenvectors are Q times its. A matrix that is not so symmetric to 1e-9 of its size is solved as it is.
+    The third value says which was done (True: the real form)."""
+    if perm is not None:
+        JHJ = H[perm][:, perm]
+        if np.max(np.abs(H - JHJ.conj())) <= 1e-9 * np.max(np.abs(H)):
+            HJ, JH = H[:, perm], H[perm]
+            M = 0.5 * (H + JHJ + 1j * (HJ - JH))
+            mu, Z = scipy.linalg.eig(M.real, check_finite=False)
+            return mu, (Z + 1j * Z[perm]) / math.sqrt(2.0), True
+    mu, Y = scipy.linalg.eig(H, check_finite=False)
+    return mu, Y, False
 
 
 def _default_orders(hb) -> dict:
@@ -143,13 +193,15 @@ def hill_stability(
     hill_orders: dict | int | None = None,
     mode_cutoff_hz: float | None = None,
     residual_flexibility: bool = True,
+    real_form: bool = True,
 ) -> dict:
     """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
-    unstable, method, hill_orders, modes_kept, mode_cutoff_hz}`` (``unstable``: every growing central exponent,
-    fastest first). ``hill_orders``: the perturbation's lattice (default: each of the solution's orders // 4,
-    between 1 and 2: order 1 holds the principal parametric and combination tongues, 2 the next ones);
-    ``mode_cutoff_hz``: the averaged modes kept (default: 1.5 times the Hill lattice's highest frequency, at
-    least twice the highest base frequency and 500 Hz)."""
+    unstable, method, hill_orders, modes_kept, mode_cutoff_hz, eigenproblem}`` (``unstable``: every growing
+    central exponent, fastest first; ``eigenproblem``: "real form" or "complex"). ``hill_orders``: the
+    perturbation's lattice (default: each of the solution's orders // 4, between 1 and 2: order 1 holds the
+    principal parametric and combination tongues, 2 the next ones); ``mode_cutoff_hz``: the averaged modes kept
+    (default: 1.5 times the Hill lattice's highest frequency, at least twice the highest base frequency and
+    :data:`MIN_CUTOFF_HZ`); ``real_form``: see :func:`hill_exponents`."""
     from ..modal import _whirl, state_space
 
     hb = sol.hb
@@ -198,8 +250,8 @@ def hill_stability(
     # the frequency reported is the one the bearings' relative displacements and the midspan show most
     mid = [s.dofs.shaft(s.dofs.n_elements // 2, c) for c in "xy"]
     watch = np.vstack([right, (out @ Vk)[mid]])
-    mu, shift, Y0, centre = hill_exponents(
-        lam[keep], left, right, lambda dk: D[grid.index(dk)], ks, omegas, residual, observe=watch
+    mu, shift, Y0, centre, real = hill_exponents(
+        lam[keep], left, right, lambda dk: D[grid.index(dk)], ks, omegas, residual, observe=watch, real_form=real_form
     )
     dominant = mu.imag + shift  # the perturbation's dominant angular frequency (its strongest harmonic block)
     freq_hz = np.abs(dominant) / (2 * math.pi)
@@ -250,6 +302,7 @@ def hill_stability(
         modes_kept=int(keep.sum()),
         mode_cutoff_hz=float(mode_cutoff_hz),
         residual_flexibility=residual is not None,
+        eigenproblem="real form" if real else "complex",
     )
 
 
