@@ -376,6 +376,12 @@ class WorkerHandle:
         except OSError:
             pass
 
+    def end(self) -> None:
+        """:meth:`close` in a thread of its own, so that the caller (the server's loop, in a session's cleanup)
+        never waits on a process: a worker still importing or compiling does not read Stop, and close's terminate
+        and kill then take up to 1.5 s, in which every session on the server froze, once per closed tab."""
+        threading.Thread(target=self.close, name="rotor-worker-close", daemon=True).start()
+
 
 def _env_number(name: str, default: float, cast=float) -> float:
     text = os.environ.get(name)
@@ -452,7 +458,7 @@ class WorkerPool:
             self.queue.remove(owner)
         w = self.holders.pop(owner, None)
         if w is not None:
-            w.close()
+            w.end()
 
     def __len__(self) -> int:
         return len(self.holders)

@@ -1,5 +1,6 @@
 """The dashboard's session state without a browser: params in, runs started and cancelled, data streamed."""
 
+import os
 import time
 
 import pytest
@@ -109,11 +110,13 @@ def test_exports_and_comparison_set(session, tmp_path):
 
 
 def test_closing_ends_the_worker():
+    """A ready worker reads Stop and exits by itself (exit code 0, not a signal), within the first 0.5 s wait."""
     s = DashboardSession()
     wait_for(s, lambda: s.worker.ready)
     proc = s.worker.process
     s.close()
-    assert not proc.is_alive()
+    proc.join(5)
+    assert not proc.is_alive() and proc.exitcode == 0
 
 
 def test_app_never_imports_the_command_line():
@@ -148,6 +151,8 @@ class FakeWorker:
 
     def close(self):
         self.closed, self.alive = True, False
+
+    end = close  # the real one's close in a thread; here at once, so the bookkeeping is seen in order
 
 
 def test_the_pool_caps_workers_queues_sessions_and_says_so():
@@ -188,6 +193,29 @@ def test_a_closed_page_gives_its_worker_back_within_a_second_and_a_half():
         s.poll()
         time.sleep(0.05)
     assert s.worker is None and w.closed and time.perf_counter() - t0 < 1.5 and len(pool) == 0
+
+
+def test_releasing_a_worker_that_does_not_answer_never_holds_the_caller():
+    """A worker that cannot read Stop (stopped here by SIGSTOP, as one busy importing or compiling does not
+    answer either): the pool's release returns at once and the process is still gone within seconds (Stop, then
+    terminate, then kill, in a thread). A release that closed it in the caller's thread held the server's loop
+    for the two 0.5 s waits before the kill."""
+    import signal
+
+    from rotor_dashboard.worker import WorkerPool
+
+    pool = WorkerPool(cap=1)
+    s = DashboardSession(pool=pool, start_worker=False)
+    assert s.start_worker()
+    w = s.worker
+    wait_for(s, lambda: w.ready)
+    os.kill(w.process.pid, signal.SIGSTOP)
+    t0 = time.perf_counter()
+    s.close()
+    held = time.perf_counter() - t0
+    w.process.join(10)
+    assert held < 0.5 and not w.process.is_alive() and w.process.exitcode == -signal.SIGKILL, (held, w.process)
+    assert len(pool) == 0
 
 
 def test_a_worker_over_its_memory_limit_is_stopped_and_reported():
