@@ -53,8 +53,8 @@ RING_CHOICES = {"Recommended: hysteretic ring (causal, passive)": "passive", "Pa
 
 def build(session: DashboardSession) -> pn.viewable.Viewable:
     panel = ParameterPanel(session)
-    run = pn.widgets.Button(label="Run", button_type="primary", css_classes=["w-run"])
-    stop = pn.widgets.Button(label="Stop", button_type="warning", css_classes=["w-stop"])
+    run = pn.widgets.Button(label="Run", color="primary", css_classes=["w-run"])
+    stop = pn.widgets.Button(label="Stop", color="warning", css_classes=["w-stop"])
     run.on_click(lambda e: session.run_now())
     stop.on_click(lambda e: session.stop())
     keep = pn.widgets.Button(label="Keep orbit", css_classes=["w-keep"])
@@ -68,7 +68,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         options=list(RING_CHOICES),
         value=next((k for k, v in RING_CHOICES.items() if v == session.preset), list(RING_CHOICES)[0]),
         orientation="vertical",
-        button_type="default",
+        color="default",
         css_classes=["w-ring-choice"],
         sizing_mode="stretch_width",
     )

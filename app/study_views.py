@@ -137,8 +137,8 @@ class StudyView(pn.viewable.Viewer):
         if kind == "environment":
             inputs.append(self._record_upload())
         self.inputs = pn.Row(*inputs) if kind != "environment" else pn.FlexBox(*inputs)
-        start = pn.widgets.Button(label="Start", button_type="primary", css_classes=[f"w-{kind}-run"])
-        stop = pn.widgets.Button(label="Stop", button_type="warning", css_classes=[f"w-{kind}-stop-button"])
+        start = pn.widgets.Button(label="Start", color="primary", css_classes=[f"w-{kind}-run"])
+        stop = pn.widgets.Button(label="Stop", color="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))
         stop.on_click(lambda e: session.stop())
         progress = pn.indicators.Progress(

@@ -290,7 +290,7 @@ class SpectrumView(pn.viewable.Viewer):
             for span, text in pairs.values():
                 span.visible = text.visible = False
         self.scale = pn.widgets.RadioButtonGroup(
-            options=["log", "linear"], value="log", css_classes=["w-spectrum-scale"], button_type="light"
+            options=["log", "linear"], value="log", css_classes=["w-spectrum-scale"], color="light"
         )
         self.panes = {
             k: pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()

@@ -129,6 +129,9 @@ def new_page(browser, **kw):
     ctx = browser.new_context(**kw)
     ctx.route("**/*", _block_external)
     page = ctx.new_page()
+    # a page's load waits for the server's document; on CI's two shared cores, right after a test that ran eight
+    # sessions, one took longer than Playwright's 30 s default (stop 27): a wait, not a figure under test
+    page.set_default_navigation_timeout(90000)
     page.on("close", lambda _: ctx.close())
     return page
 

@@ -58,15 +58,17 @@ def test_server_memory_is_flat_over_fifty_sessions(server, browser):
         page.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)
         page.close()
 
+    # how soon one closed tab's worker ends is the test above's; here the wait only has to outlast five workers
+    # started and closed in a row on two shared cores (over 20 s on CI at stop 27)
     for _ in range(5):
         cycle()
-    wait_until(lambda: not worker_pids(proc), 20)
+    wait_until(lambda: not worker_pids(proc), 60)
     time.sleep(2.5)  # sessions discarded (--unused-session-lifetime 1 s)
     rss0 = proc.memory_info().rss / 2**20
     t0 = time.perf_counter()
     for _ in range(50):
         cycle()
-    wait_until(lambda: not worker_pids(proc), 20)
+    wait_until(lambda: not worker_pids(proc), 60)
     time.sleep(2.5)
     rss1 = proc.memory_info().rss / 2**20
     print(

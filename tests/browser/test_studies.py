@@ -158,7 +158,7 @@ def test_each_study_view_runs_on_the_drive_line_from_a_link(server, browser, que
     page = new_page(browser, viewport={"width": 1450, "height": 1200})
     try:
         page.goto(server["url"] + "?machine=tail-rotor-driveline&" + query)
-        text = wait_status(page, kind, (": done,",), 150)
+        text = wait_status(page, kind, (": done,",), 300)  # CI's shared cores took over 150 s (stop 27)
         assert "2 points" in text or "20 points" in text, text
         page.locator(f".w-{kind}-summary p", has_text=words).first.wait_for(timeout=20000)
     finally:
