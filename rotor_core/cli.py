@@ -319,8 +319,10 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument(
         "--stability",
         default="hill",
-        choices=("hill", "averaged", "none"),
-        help="each point's stability: Hill's method (default), the averaged linearisation, or none",
+        choices=("hill", "averaged", "monodromy", "none"),
+        help="each point's stability: Hill's method (default), the averaged linearisation, the monodromy matrix "
+        "along the integrated orbit (points whose f_base and f_vc have a common period up to 0.25 s; the others "
+        "get none), or none",
     )
     fr.add_argument(
         "--check",
@@ -1019,6 +1021,8 @@ def _frc_command(args) -> int:
         stability=dict(
             hill="Hill's method on the torus (rotor_core.frequency.stability.hill_stability)",
             averaged="eigenvalues of the linearisation with the links' tangent averaged over the torus",
+            monodromy="Floquet multipliers of the monodromy matrix along the integrated orbit "
+            "(rotor_core.frequency.shooting.monodromy_stability)",
             none="not computed",
         )[args.stability],
         checks=checks,
@@ -1060,7 +1064,8 @@ def _frc_command(args) -> int:
             if pt["stable"] is None
             else "stable"
             if pt["stable"]
-            else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s at {pt['least_stable_mode_hz']:.4g} Hz)"
+            else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s"
+            + (f" at {pt['least_stable_mode_hz']:.4g} Hz)" if np.isfinite(pt["least_stable_mode_hz"]) else ")")
         )
         lead = (
             f"T {pt['transmissibility']:7.3g}  R {pt['amplitude_ratio']:7.3g}  "

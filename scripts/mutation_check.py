@@ -21,6 +21,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "monodromy's tangent about zero instead of its torus mean": (
+        "rotor_core/frequency/shooting.py",
+        "    return dg - red.D[0].real",
+        "    return dg",
+    ),
+    "monodromy's steps taken in reverse order": (
+        "rotor_core/frequency/shooting.py",
+        "    for k in range(len(dG)):",
+        "    for k in reversed(range(len(dG))):",
+    ),
+    "Hill's real form mapped back with the conjugate Q": (
+        "rotor_core/frequency/stability.py",
+        "return mu, (Z + 1j * Z[perm]) / math.sqrt(2.0), True",
+        "return mu, (Z - 1j * Z[perm]) / math.sqrt(2.0), True",
+    ),
     "sampled foundation motion without the support damper's term": (
         "rotor_core/kernel.py",
         "loads.table_k[q] * loads.table_x[j, ax] + loads.table_c[q] * loads.table_v[j, ax]",

@@ -315,9 +315,16 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
 
 def verdict_by(st: dict) -> str | None:
     """How a point's stability verdict was reached, in words (None: not computed)."""
+    method = st.get("method")
+    if method == "monodromy":
+        if st.get("stable") is None:
+            return f"monodromy: {st['reason']}"
+        return (
+            f"monodromy over T = {1e3 * st['period_s']:.4g} ms ({st['steps']} steps; at half of them "
+            f"{st['growth_rate_half_steps_1_s']:.3g} 1/s), orbit closed to {st['orbit_closure']:.2g}"
+        )
     if st.get("stable") is None:
         return None
-    method = st.get("method")
     if method in ("hill", "hill-converged"):
         orders = ", ".join(f"{k} {v}" for k, v in st["hill_orders"].items())
         text = f"Hill, orders {orders}, {st['modes_kept']} modes to {st['mode_cutoff_hz']:.0f} Hz" + (

@@ -36,6 +36,7 @@ With the tangent's variation switched off (hill_orders 0) this is exactly :func:
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -181,39 +182,39 @@ def _hill_eig(H: np.ndarray, perm: np.ndarray | None) -> tuple[np.ndarray, np.nd
     return mu, Y, False
 
 
-def _default_orders(hb) -> dict:
-    """Hill's default orders: each of the solution's orders // 4, between 1 and 2."""
-    names = hb.names
-    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}
-    return default
+@dataclass
+class AveragedModes:
+    """The perturbation system of a harmonic-balance solution reduced as Hill's method uses it: the averaged
+    system's modes (``lam``, all of them; ``keep`` the ones below ``mode_cutoff_hz``, ``Vk`` their shapes), how a
+    link force enters the kept modal coordinates (``left``, (r, n_u)) and how the link coordinates read them
+    (``right``, (n_u, r)), the left-out modes' quasi-static flexibility (``residual``, None: not kept), the
+    state-space output map (``out``: state to displacements), the tangent's torus spectrum (``D`` on ``grid``) and
+    the full Hill lattice of ``orders`` (``ks``) with its angular frequencies (``omegas``)."""
+
+    grid: Lattice
+    D: np.ndarray
+    lam: np.ndarray
+    keep: np.ndarray
+    Vk: np.ndarray
+    out: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    residual: np.ndarray | None
+    mode_cutoff_hz: float
+    ks: np.ndarray
+    omegas: np.ndarray
 
 
-def hill_stability(
-    sol: HBSolution,
-    hill_orders: dict | int | None = None,
-    mode_cutoff_hz: float | None = None,
-    residual_flexibility: bool = True,
-    real_form: bool = True,
-) -> dict:
-    """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
-    unstable, method, hill_orders, modes_kept, mode_cutoff_hz, eigenproblem}`` (``unstable``: every growing
-    central exponent, fastest first; ``eigenproblem``: "real form" or "complex"). ``hill_orders``: the
-    perturbation's lattice (default: each of the solution's orders // 4, between 1 and 2: order 1 holds the
-    principal parametric and combination tongues, 2 the next ones); ``mode_cutoff_hz``: the averaged modes kept
-    (default: 1.5 times the Hill lattice's highest frequency, at least twice the highest base frequency and
-    :data:`MIN_CUTOFF_HZ`); ``real_form``: see :func:`hill_exponents`."""
-    from ..modal import _whirl, state_space
+def averaged_modes(
+    sol: HBSolution, orders: tuple, mode_cutoff_hz: float | None = None, residual_flexibility: bool = True
+) -> AveragedModes:
+    """Hill's reduction of ``sol``'s perturbation system for the lattice ``orders`` (one per base frequency; the
+    default cutoff: 1.5 times that lattice's highest frequency, at least twice the highest base frequency and
+    :data:`MIN_CUTOFF_HZ`); shared with the monodromy matrix of :mod:`rotor_core.frequency.shooting`."""
+    from ..modal import state_space
 
     hb = sol.hb
     s = hb.system
-    names = hb.names
-    default = _default_orders(hb)
-    if isinstance(hill_orders, dict):
-        orders = tuple(int(hill_orders.get(n, default[n])) for n in names)
-    elif hill_orders is not None:
-        orders = (int(hill_orders),) * len(names)
-    else:
-        orders = tuple(default.values())
     n_u, n_c = hb.n_u, hb.lattice.n_coefficients
     # Hill couples harmonics p and q through the tangent's coefficient at k_p - k_q, up to twice the orders: a
     # grid of N_j > 4 o_j holds them without wrapping round (on a 16-point grid, D(10) reads D(-6)), so the
@@ -247,11 +248,57 @@ def hill_stability(
         # the left-out modes' quasi-static response of the link coordinates to a link force (their share of the
         # averaged system's static flexibility S K^-1 S^T)
         residual = np.real_if_close(-(hb.S @ out @ V[:, drop]) @ (full_left[drop] / lam[drop, None]))
+    return AveragedModes(grid, D, lam, keep, Vk, out, left, right, residual, float(mode_cutoff_hz), ks, omegas)
+
+
+def _default_orders(hb) -> dict:
+    """Hill's default orders: each of the solution's orders // 4, between 1 and 2."""
+    names = hb.names
+    default = {n: max(1, min(2, h // 4)) for n, h in zip(names, hb.lattice.orders)}
+    return default
+
+
+def hill_stability(
+    sol: HBSolution,
+    hill_orders: dict | int | None = None,
+    mode_cutoff_hz: float | None = None,
+    residual_flexibility: bool = True,
+    real_form: bool = True,
+) -> dict:
+    """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
+    unstable, method, hill_orders, modes_kept, mode_cutoff_hz, eigenproblem}`` (``unstable``: every growing
+    central exponent, fastest first; ``eigenproblem``: "real form" or "complex"). ``hill_orders``: the
+    perturbation's lattice (default: each of the solution's orders // 4, between 1 and 2: order 1 holds the
+    principal parametric and combination tongues, 2 the next ones); ``mode_cutoff_hz``: the averaged modes kept
+    (default: 1.5 times the Hill lattice's highest frequency, at least twice the highest base frequency and
+    :data:`MIN_CUTOFF_HZ`); ``real_form``: see :func:`hill_exponents`."""
+    from ..modal import _whirl
+
+    hb = sol.hb
+    s = hb.system
+    names = hb.names
+    default = _default_orders(hb)
+    if isinstance(hill_orders, dict):
+        orders = tuple(int(hill_orders.get(n, default[n])) for n in names)
+    elif hill_orders is not None:
+        orders = (int(hill_orders),) * len(names)
+    else:
+        orders = tuple(default.values())
+    red = averaged_modes(sol, orders, mode_cutoff_hz, residual_flexibility)
+    lam, keep, out, left, right, Vk = red.lam, red.keep, red.out, red.left, red.right, red.Vk
     # the frequency reported is the one the bearings' relative displacements and the midspan show most
     mid = [s.dofs.shaft(s.dofs.n_elements // 2, c) for c in "xy"]
     watch = np.vstack([right, (out @ Vk)[mid]])
     mu, shift, Y0, centre, real = hill_exponents(
-        lam[keep], left, right, lambda dk: D[grid.index(dk)], ks, omegas, residual, observe=watch, real_form=real_form
+        lam[keep],
+        left,
+        right,
+        lambda dk: red.D[red.grid.index(dk)],
+        red.ks,
+        red.omegas,
+        red.residual,
+        observe=watch,
+        real_form=real_form,
     )
     dominant = mu.imag + shift  # the perturbation's dominant angular frequency (its strongest harmonic block)
     freq_hz = np.abs(dominant) / (2 * math.pi)
@@ -300,8 +347,8 @@ def hill_stability(
         method="hill",
         hill_orders=dict(zip(names, orders)),
         modes_kept=int(keep.sum()),
-        mode_cutoff_hz=float(mode_cutoff_hz),
-        residual_flexibility=residual is not None,
+        mode_cutoff_hz=red.mode_cutoff_hz,
+        residual_flexibility=red.residual is not None,
         eigenproblem="real form" if real else "complex",
     )
 
@@ -433,11 +480,16 @@ def convergence_text(conv: dict) -> str:
 
 
 def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
-    """:func:`hill_stability`, :func:`hill_converged` or :func:`averaged_stability` by name."""
+    """:func:`hill_stability`, :func:`hill_converged`, :func:`averaged_stability` or the monodromy matrix
+    (:func:`rotor_core.frequency.shooting.monodromy_stability`) by name."""
+    if method == "monodromy":
+        from .shooting import monodromy_stability
+
+        return monodromy_stability(sol, **kw)
     if method == "hill":
         return hill_stability(sol, **kw)
     if method == "hill-converged":
         return hill_converged(sol, **kw)
     if method == "averaged":
         return averaged_stability(sol)
-    raise ValueError(f"stability method: hill, hill-converged or averaged, got {method!r}")
+    raise ValueError(f"stability method: hill, hill-converged, averaged or monodromy, got {method!r}")

@@ -64,7 +64,8 @@ def test_eight_concurrent_sessions(wide_server, browser):
         for i, page in enumerate(pages):
             # away from the handle (at 0.21 first, then where round 0 put it)
             moved[i] = time.perf_counter()
-            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i)
+            # a click's run shows within 15 s on a quiet machine; beside a CPU hog, eight pages took longer
+            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i, timeout_s=45.0)
             look()  # between moves too: an early session's latency is not the time to move all the others
         deadline = time.perf_counter() + 120
         while len(first) < SESSIONS and time.perf_counter() < deadline:

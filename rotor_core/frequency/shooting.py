@@ -1,0 +1,189 @@
+"""Floquet multipliers by shooting: the monodromy matrix of a periodic steady state, a second opinion on Hill's
+method where the response has a short common period.
+
+When the base frequencies are commensurate (every f_j an integer multiple of 1/T for a T no longer than
+``max_period_s``), the steady state is T-periodic and so is the system linearised along it. Its Floquet
+multipliers are the eigenvalues of the monodromy matrix Phi(T), the state transition over one period, and the
+exponents are ``ln(rho) / T``: stable when every |rho| <= 1. Nothing is truncated in harmonics, which is where
+Hill's method can go wrong (its orders, its selection of one copy of each exponent).
+
+The orbit is the time integrator's: Newmark started on the harmonic-balance state (as the time checks are) and
+run ``settle_periods`` periods, the last of them kept; how closed it is (the displacement after it against the one
+before, relative to the orbit's size) is stated. The harmonic-balance orbit itself is not used: where balls hit,
+its truncated harmonics ring (passive ring, 112 Hz: 12 um of a 34 um bearing orbit), and the tangent along it gave
++4.3 1/s where the tangent along the integrated orbit gives -6.2 and a 5 s Newmark run does not grow.
+
+Nothing is truncated in modes either: the averaged system (Hill's, :func:`rotor_core.frequency.stability.
+averaged_modes`, every mode kept) is diagonal in its modal coordinates, and the tangent's variation enters through
+the link coordinates only, a rank-n_u term:
+
+    eta' = diag(lam) eta + left dG(t) right eta,   dG(t) = dg/du(u(t)) - its torus mean,
+
+with u(t) the orbit's link coordinates at each step's midpoint. Each step is split symmetrically (Strang): half a
+step of the diagonal part exactly, the rank-n_u part exactly with the midpoint tangent (``I + U phi_1(dt W U) W
+dt``, U = left dG, W = right, phi_1(X) = (e^X - I)/X on an n_u x n_u matrix), the other half of the diagonal. The
+stiff modes are exact exponentials, so any step is stable; a step costs O(n_u n^2). The tangent is not smooth
+(balls leave contact), and the same product at half the steps (each pair of midpoints' mean held over the pair) is
+computed too: both leading rates are reported, their difference is the step's error. (Hill's reduction, the modes
+below a cutoff plus the others' residual flexibility (I - R dG)^-1, is not used either: along a commensurate
+orbit the tangent's mean is not the torus mean, and the quasi-static correction then gave a growing real exponent
+no time run shows.)
+
+Along a closed orbit the time-periodic system is the one the run actually sees; Hill's method treats the
+frequencies as independent (the whole torus). Where the two disagree at a commensurate point, the phase of the
+orbit on the torus matters there, and a time run follows this one.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+import scipy.linalg
+
+from .harmonic_balance import HBSolution
+
+#: the longest common period tried [s]: beyond it the product of step matrices is long and the point is called
+#: quasi-periodic for this purpose (a 0.25 s period at 2e-5 s steps is 12,500 steps, a few seconds)
+MAX_PERIOD_S = 0.25
+#: periods run from the harmonic-balance state before the one kept (its truncation error dies out on a stable
+#: orbit; on an unstable one it grows, so not many)
+SETTLE_PERIODS = 3
+#: monodromy steps per integrator step (the orbit straight between the integrator's records): at the
+#: integrator's own step the half-step product differed by up to 6 1/s (paper's ring, 112 Hz)
+SUBSTEPS = 4
+#: a frequency is taken as rational p/q when |f - p/q| <= this times f, with q at most MAX_DENOMINATOR
+RATIONAL_TOL = 1e-9
+MAX_DENOMINATOR = 1000
+CHUNK_STEPS = 512  # even, so that the half-step pairs never straddle two chunks; the tangents a chunk at a time
+
+
+def common_period(freqs_hz, max_period_s: float = MAX_PERIOD_S) -> float | None:
+    """The shortest T [s] with every f_j T an integer (f_j > 0 [Hz]), or None when there is none up to
+    ``max_period_s`` (frequencies not rational to :data:`RATIONAL_TOL` with denominators up to
+    :data:`MAX_DENOMINATOR`, or a common period longer than that)."""
+    fracs = []
+    for f in freqs_hz:
+        f = float(f)
+        if not math.isfinite(f) or f <= 0:
+            return None
+        q = Fraction(f).limit_denominator(MAX_DENOMINATOR)
+        if abs(float(q) - f) > RATIONAL_TOL * f:
+            return None
+        fracs.append(q)
+    lcm_den = math.lcm(*(q.denominator for q in fracs))
+    g = math.gcd(*(q.numerator * (lcm_den // q.denominator) for q in fracs))
+    period = lcm_den / g  # 1 / gcd(f_j)
+    return period if period <= max_period_s * (1 + 1e-12) else None
+
+
+def monodromy_stability(
+    sol: HBSolution,
+    max_period_s: float = MAX_PERIOD_S,
+    settle_periods: int = SETTLE_PERIODS,
+    substeps: int = SUBSTEPS,
+) -> dict:
+    """Stability of ``sol``'s steady state by the monodromy matrix over its common period, along the orbit the
+    time integrator runs from it (``settle_periods`` periods, the last kept; each integrator step split in
+    ``substeps``): ``{method: "monodromy", stable, growth_rate_1_s, growth_rate_half_steps_1_s, mode_hz,
+    multiplier_angle_hz, multipliers_abs, period_s, steps, states, orbit_closure}``.
+
+    ``stable`` is None (with ``reason``) where the base frequencies have no common period up to ``max_period_s``
+    or the time step does not divide it. ``growth_rate_1_s`` is max ln|rho| / T. ``mode_hz`` is NaN: the leading
+    multiplier's angle over 2 pi T (``multiplier_angle_hz``) is the growing motion's frequency only modulo 1/T (a
+    multiplier cannot tell the lattice's copies apart), so no frequency is claimed. ``multipliers_abs``: the five
+    largest moduli; ``orbit_closure``: how far the kept period is from closing (displacements, relative to their
+    range over it); ``states``: the averaged system's, every one kept."""
+    from ..simulate import Simulation
+    from .check import _start
+    from .stability import _default_orders, averaged_modes
+
+    hb = sol.hb
+    base_hz = np.asarray(sol.lin.base_hz, float)
+    period = common_period(base_hz, max_period_s)
+    # a verdict's keys are there without one (a curve's row reads them); a multiplier gives no whirl
+    out = dict(method="monodromy", period_s=period, growth_rate_1_s=math.nan, mode_hz=math.nan, whirl=None)
+    if period is None:
+        freqs = ", ".join(f"{n} {f:.6g} Hz" for n, f in zip(hb.names, base_hz))
+        return dict(out, stable=None, reason=f"no common period up to {max_period_s:g} s ({freqs})")
+    sim = Simulation(sol.params(), record="all")
+    steps = int(round(period / sim.dt))
+    if steps < 32 or abs(steps * sim.dt - period) > 1e-9 * period:
+        return dict(out, stable=None, reason=f"the time step {sim.dt:.6g} s does not divide the period {period:.6g} s")
+    _start(sim, sol)
+    sim.advance(steps * max(0, int(settle_periods) - 1))
+    before = np.array(sim.x, float)
+    kept = sim.advance(steps)  # the kept period: its records are the states after each step
+    X = np.vstack([before[None], kept.values])
+    # each integrator step split in ``substeps``, the orbit taken as straight between its records
+    m = max(1, int(substeps))
+    d = X[1:] - X[:-1]
+    X = np.vstack(
+        [(X[:-1, None, :] + (np.arange(m) / m)[None, :, None] * d[:, None, :]).reshape(-1, X.shape[1]), X[-1:]]
+    )
+    red = averaged_modes(sol, tuple(_default_orders(hb).values()), math.inf, residual_flexibility=False)
+    lam = red.lam
+    t0 = float(kept.t[0]) - float(sim.dt)
+    dt = float(sim.dt) / m
+    steps *= m
+    n = len(lam)
+    phi, phi_half = np.eye(n, dtype=complex), np.eye(n, dtype=complex)
+    for k0 in range(0, steps, CHUNK_STEPS):
+        k1 = min(k0 + CHUNK_STEPS, steps)
+        mid = 0.5 * (X[k0:k1] + X[k0 + 1 : k1 + 1])  # the state at each step's midpoint
+        t_mid = t0 + (np.arange(k0, k1) + 0.5) * dt
+        dG = _tangent_variation(sol, red, mid @ hb.S.T, t_mid)
+        phi = _strang_steps(lam, red.left, red.right, dG, dt, phi)
+        pairs = len(dG) // 2  # chunks are even but the last: an odd last step is held alone over dt
+        phi_half = _strang_steps(
+            lam, red.left, red.right, 0.5 * (dG[0 : 2 * pairs : 2] + dG[1 : 2 * pairs : 2]), 2 * dt, phi_half
+        )
+        if len(dG) % 2:
+            phi_half = _strang_steps(lam, red.left, red.right, dG[-1:], dt, phi_half)
+    rho = np.linalg.eigvals(phi)
+    rho_half = np.linalg.eigvals(phi_half)
+    order = np.argsort(-np.abs(rho))
+    lead = rho[order[0]]
+    rate = math.log(abs(lead)) / period
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    size = float(np.max(np.ptp(X, axis=0)))
+    return dict(
+        out,
+        stable=bool(rate <= 1e-9 * scale),
+        growth_rate_1_s=float(rate),
+        growth_rate_half_steps_1_s=float(math.log(float(np.max(np.abs(rho_half)))) / period),
+        multiplier_angle_hz=float(abs(np.angle(lead)) / (2 * math.pi * period)),
+        multipliers_abs=[float(abs(x)) for x in rho[order[:5]]],
+        steps=int(steps),
+        states=int(n),
+        orbit_closure=float(np.max(np.abs(X[-1] - X[0])) / size) if size > 0 else 0.0,
+    )
+
+
+def _tangent_variation(sol: HBSolution, red, u: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(len(t), n_u, n_u): the links' tangent dg/du at link coordinates ``u`` (len(t), n_u) [m] and times ``t``
+    [s] (the cage angle the bearing law reads), about the torus mean the averaged modes hold."""
+    hb = sol.hb
+    theta_vc = 2 * math.pi * float(np.asarray(sol.lin.base_hz)[hb.names.index("f_vc")]) * t
+    shaft = np.mod(theta_vc, 2 * math.pi) / hb.p.b_n_used  # as on the harmonic-balance grid
+    _, dg = hb.grid_forces(np.ascontiguousarray(u), np.ascontiguousarray(shaft))
+    return dg - red.D[0].real
+
+
+def _strang_steps(lam, left, right, dG, dt: float, phi: np.ndarray) -> np.ndarray:
+    """``phi`` carried over the steps of length ``dt`` whose midpoint tangents are ``dG`` (k, n_u, n_u)."""
+    n_u = dG.shape[1]
+    half = np.exp(lam * (0.5 * dt))[:, None]
+    U = np.einsum("ru,kuv->krv", left, dG)  # (k, n, n_u): the link force's way into every mode
+    X = np.einsum("ur,krv->kuv", right, U) * dt  # (k, n_u, n_u)
+    # phi_1(X) = (e^X - I) / X, read off the exponential of [[X, I], [0, 0]] (its top right block)
+    aug = np.zeros((len(X), 2 * n_u, 2 * n_u), complex)
+    aug[:, :n_u, :n_u] = X
+    aug[:, :n_u, n_u:] = np.eye(n_u)
+    phi1 = scipy.linalg.expm(aug)[:, :n_u, n_u:]
+    for k in range(len(dG)):
+        phi = half * phi
+        phi = phi + U[k] @ (phi1[k] @ (right @ phi)) * dt
+        phi = half * phi
+    return phi

@@ -1,0 +1,77 @@
+"""The monodromy matrix along the integrated orbit (rotor_core.frequency.shooting): the common period in closed
+form, and its verdicts against a long Newmark run and against Hill's method where both are settled.
+
+Model cases: 4200 rpm, A = 0.2 mm along y, Rayleigh 1%, B_N from the bearing geometry (the presets' defaults),
+the harmonic balance at its default orders."""
+
+from __future__ import annotations
+
+import pytest
+
+from rotor_core import RotorParams
+from rotor_core.frequency import HarmonicBalance, hill_stability
+from rotor_core.frequency.check import newmark_from
+from rotor_core.frequency.shooting import common_period, monodromy_stability
+
+
+@pytest.mark.parametrize(
+    "freqs, period",
+    [
+        ((80.0, 224.0), 1 / 16),  # gcd 16 Hz
+        ((112.0, 224.0), 1 / 112),
+        ((100.0, 224.0), 1 / 4),
+        ((70.0, 224.0, 35.0), 1 / 7),
+        ((150.0, 224.0), None),  # gcd 2 Hz: 0.5 s, beyond the default 0.25 s
+        ((100.0 + 1e-4 * 2**0.5, 224.0), None),  # not rational with a small denominator
+        ((0.0, 224.0), None),
+    ],
+)
+def test_the_common_period_is_one_over_the_frequencies_greatest_common_divisor(freqs, period):
+    got = common_period(freqs)
+    assert got == (None if period is None else pytest.approx(period, rel=1e-12))
+
+
+def test_a_longer_allowed_period_is_found():
+    assert common_period((150.0, 224.0), max_period_s=1.0) == pytest.approx(0.5, rel=1e-12)
+
+
+def _solution(preset: str, f_base: float):
+    p = RotorParams.preset(preset, speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=f_base)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    return sol
+
+
+def test_monodromy_finds_the_passive_ring_stable_where_a_long_newmark_run_stays_on_the_orbit():
+    """The passive ring at f_base = f_vc / 2 = 112 Hz (period 8.9 ms): every multiplier inside the unit circle,
+    settled in the step (the half-step product within 1 1/s), and a 2 s Newmark run from the steady state stays on
+    it (its deviation ends below 5 % of the p-p and never grows). The tangent taken along the harmonic-balance
+    orbit instead, whose truncated harmonics ring where balls hit, gave +4.3 1/s here (docs/model.md)."""
+    sol = _solution("passive", 112.0)
+    m = monodromy_stability(sol)
+    assert m["method"] == "monodromy" and m["period_s"] == pytest.approx(1 / 112, rel=1e-12)
+    assert m["stable"] and m["growth_rate_1_s"] < -2.0, m
+    assert abs(m["growth_rate_1_s"] - m["growth_rate_half_steps_1_s"]) < 1.0
+    assert m["orbit_closure"] < 0.01
+    run = newmark_from(sol, duration_s=2.0)
+    assert run["bounded"] and run["growth_rate_1_s"] is None and run["final_deviation_ratio"] < 0.05, run
+
+
+def test_monodromy_and_hill_agree_on_the_skew_rings_growth_at_80_hz():
+    """The paper's skew ring at 80 Hz (period 62.5 ms): Hill's method in frequency (truncated in harmonics, its
+    modes below a cutoff) and the monodromy matrix in time (no truncation in either) give the leading growth
+    within 5 % (31.4 and 31.0 1/s when written). A coupling of the wrong sign, the tangent about zero instead of
+    its torus mean, or the cage angle off would part them."""
+    sol = _solution("paper", 80.0)
+    h = hill_stability(sol)
+    m = monodromy_stability(sol)
+    assert not h["stable"] and m["stable"] is False
+    assert m["growth_rate_1_s"] == pytest.approx(h["growth_rate_1_s"], rel=0.05), (m, h["growth_rate_1_s"])
+    assert abs(m["growth_rate_1_s"] - m["growth_rate_half_steps_1_s"]) < 0.05 * m["growth_rate_1_s"]
+
+
+def test_a_point_without_a_short_common_period_gets_no_verdict_and_says_why():
+    sol = _solution("paper", 150.0)
+    m = monodromy_stability(sol)
+    assert m["stable"] is None and "no common period up to 0.25 s" in m["reason"] and "f_base 150 Hz" in m["reason"]
