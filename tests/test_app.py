@@ -109,14 +109,24 @@ def test_exports_and_comparison_set(session, tmp_path):
     assert all(len(x) > 10 for x in session.overlays.data["xs"])
 
 
+def _gone(proc, timeout_s: float) -> bool:
+    """Whether the process has ended within the timeout, looked at by polling: the pool's close thread joins it
+    too, and a join here racing that one's reap can see it alive once (Python 3.12, CI)."""
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout_s:
+        if not proc.is_alive():
+            return True
+        time.sleep(0.02)
+    return not proc.is_alive()
+
+
 def test_closing_ends_the_worker():
     """A ready worker reads Stop and exits by itself (exit code 0, not a signal), within the first 0.5 s wait."""
     s = DashboardSession()
     wait_for(s, lambda: s.worker.ready)
     proc = s.worker.process
     s.close()
-    proc.join(5)
-    assert not proc.is_alive() and proc.exitcode == 0
+    assert _gone(proc, 5.0) and proc.exitcode == 0
 
 
 def test_app_never_imports_the_command_line():
@@ -213,8 +223,7 @@ def test_releasing_a_worker_that_does_not_answer_never_holds_the_caller():
     t0 = time.perf_counter()
     s.close()
     held = time.perf_counter() - t0
-    w.process.join(10)
-    assert held < 0.5 and not w.process.is_alive() and w.process.exitcode == -signal.SIGKILL, (held, w.process)
+    assert held < 0.5 and _gone(w.process, 10.0) and w.process.exitcode == -signal.SIGKILL, (held, w.process)
     assert len(pool) == 0
 
 
