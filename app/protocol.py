@@ -3,7 +3,7 @@
 Session -> worker: :class:`Run`, :class:`Study`, :class:`Batch`, :class:`Cancel`, :class:`ExportRequest`, :class:`Stop`.
 Worker -> session: :class:`Ready` once, then per job :class:`Event` (a :mod:`rotor_core.live` event:
 RunStarted, RunChunk, RunSpectrum, RunModes, RunDone, or a
-:mod:`rotor_core.live_studies` event), :class:`BatchItem`, :class:`BatchDone`,
+:mod:`rotor_core.studies` event), :class:`BatchItem`, :class:`BatchDone`,
 :class:`Cancelled`, :class:`Failed`, and :class:`Exported` answering an :class:`ExportRequest`.
 Everything crosses the pipe pickled; a new message is a new dataclass here and a handler in the session.
 """
@@ -34,11 +34,11 @@ class Batch:
 
 @dataclass
 class Study:
-    """A study (:mod:`rotor_core.live_studies`): its events come back as :class:`Event`, like a run's."""
+    """A study (:mod:`rotor_core.studies`): its events come back as :class:`Event`, like a run's."""
 
     job: int
     params: dict  # RotorParams.values()
-    spec: dict  # rotor_core.live_studies.StudySpec fields
+    spec: dict  # the kind's spec fields with its kind (rotor_core.studies.Spec.to_dict)
     workers: int = 1  # processes for its cases (1: in the worker itself)
     scheduler: str | None = None  # a Dask scheduler address: the cases run there
 

@@ -20,11 +20,11 @@ from bokeh.models import ColumnDataSource
 from rotor_core import RotorParams
 from rotor_core.atomic import atomic_open
 from rotor_core.live import RunChunk, RunDone, RunModes, RunSpectrum, RunStarted
-from rotor_core.live_studies import KINDS, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 from rotor_core.model.builtin import NAMES as MACHINES
 from rotor_core.model.resolve import PAPER, mirrored_values, resolve_model
 from rotor_core.params import assumption_text, live_params
 from rotor_core.report.figures import table_columns
+from rotor_core.studies import StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 
 from . import protocol as msg
 from .loop import on_loop
@@ -167,7 +167,7 @@ class DashboardSession(MachineChoice, param.Parameterized):
         self.steady_from_s = 0.0
         self.spectrum_resolution_hz: float | None = None
         self.clearance = ColumnDataSource(dict(x=[], y=[], r=[]), name="clearance_source")
-        self.studies = {kind: StudyStore(kind) for kind in KINDS}
+        self.studies = {kind: StudyStore(kind) for kind in VIEWS.values() if kind}  # the views the page has
         self.active_study: str | None = None  # the kind of the job in force, None: a run (or nothing)
         self._run_values: dict | None = None  # what the last single run was asked with
         self._switching = False
@@ -488,9 +488,7 @@ class DashboardSession(MachineChoice, param.Parameterized):
             else (f"{workers} local processes" if workers > 1 else "in this session's worker")
         )
         store.begin(self.job, spec, steps, backend)
-        from dataclasses import asdict
-
-        self._send(msg.Study(self.job, self.rotor.values(), asdict(spec), workers=workers, scheduler=scheduler))
+        self._send(msg.Study(self.job, self.rotor.values(), spec.to_dict(), workers=workers, scheduler=scheduler))
         return None
 
     def pool_settings(self) -> tuple[int, str | None]:

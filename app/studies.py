@@ -1,6 +1,6 @@
 """One session's study views' stores: what each study runs over (in display units), its state, and the sources
 its figures stream from. The session owns one :class:`StudyStore` per kind and routes the worker's
-:mod:`rotor_core.live_studies` events to it; the store turns rows into columns with the report's own functions
+:mod:`rotor_core.studies` events to it; the store turns rows into columns with the report's own functions
 (:mod:`rotor_core.report.study_figures`), so the dashboard and the study report draw the same thing.
 """
 
@@ -9,16 +9,10 @@ from __future__ import annotations
 import param
 from bokeh.models import ColumnDataSource
 
-from rotor_core.live_studies import (
-    StudyCurve,
-    StudyDone,
-    StudyPoint,
-    StudySpec,
-    StudyStarted,
-    StudyTick,
-)
 from rotor_core.report import environment_figures as ef
 from rotor_core.report import study_figures as sf
+from rotor_core.studies import Spec, StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick, kind_of, spec_fields
+from rotor_core.studies import study_spec as make_spec
 
 #: the views, as the page's selector names them (the first is the single run)
 VIEWS = {
@@ -50,7 +44,7 @@ MAX_STUDY_STEPS = 1e8
 
 class StudyStore(param.Parameterized):
     """One study view's state: the range it runs over (display units: Hz, mm, rpm), what it has received, its
-    sources; :meth:`spec` makes the SI :class:`~rotor_core.live_studies.StudySpec`."""
+    sources; :meth:`spec` makes the SI :class:`~rotor_core.studies.Spec` of its kind."""
 
     start = param.Number(0.0, doc="From (Hz, mm or rpm as the view says)")
     stop = param.Number(1.0, doc="To (Hz, mm or rpm as the view says)")
@@ -121,11 +115,11 @@ class StudyStore(param.Parameterized):
         }[self.kind]()
 
     # ------------------------------------------------------------------ the request
-    def spec(self) -> StudySpec:
-        """The SI spec of what the view shows (A is typed in mm, unbalance in g mm)."""
+    def spec(self) -> Spec:
+        """The SI spec of what the view shows (A is typed in mm, unbalance in g mm), with the fields its kind
+        takes."""
         scale = 1e-3 if self.kind == "response" and self.variable == "base_amplitude_m" else 1.0
-        return StudySpec(
-            kind=self.kind,
+        form = dict(
             start=float(self.start) * scale,
             stop=float(self.stop) * scale,
             n=int(self.n),
@@ -138,6 +132,8 @@ class StudyStore(param.Parameterized):
             harmonic_balance=bool(self.harmonic_balance),
             motion=self.motion() if self.kind == "environment" else {},
         )
+        taken = spec_fields(self.kind)
+        return make_spec(self.kind, **{k: v for k, v in form.items() if k in taken})
 
     def motion(self) -> dict:
         """The environment view's motion description (rotor_core.environment.motion_from_spec)."""
@@ -152,18 +148,19 @@ class StudyStore(param.Parameterized):
             raise ValueError("record: upload a recorded acceleration (CSV or NPZ) first")
         return {"record_path": self.record_path}
 
-    def begin(self, job: int, spec: StudySpec, steps: int, backend: str) -> None:
+    def begin(self, job: int, spec: Spec, steps: int, backend: str) -> None:
         self.job, self.running, self.progress, self.points = job, True, 0, 0
         self.result, self.rows, self.meta, self.started, self.summary = None, [], {}, None, ""
         self.src.data = self._empty()
+        variable = getattr(spec, "variable", "base_frequency_hz")  # what a response sweeps
         if self.kind == "response":
-            self.bad_src.data = sf.response_diverged_columns([], spec.variable)
+            self.bad_src.data = sf.response_diverged_columns([], variable)
         self.extra_src.data = sf.campbell_unstable_columns([])
         self.env_src.data = sf.envelope_columns([], [])
         self.cross_src.data = sf.crossing_columns([])
         self.curve_rows = []
-        self.hb_src.data = sf.hb_columns([], spec.variable)
-        self.jump_src.data = sf.jump_columns([], [], spec.variable)
+        self.hb_src.data = sf.hb_columns([], variable)
+        self.jump_src.data = sf.jump_columns([], [], variable)
         self.input_src.data = ef.input_columns(None)
         self.table_src.data = ef.table_columns(None)
         self.response_src.data = ef.response_columns(None)
@@ -239,7 +236,7 @@ class StudyStore(param.Parameterized):
             self.table_src.data = ef.table_columns(self.meta)
             self.response_src.data = ef.response_columns(self.meta)
             self.table_rows = rows
-        self.summary = summary_text(e.result)
+        self.summary = kind_of(self.kind).summary(e.result)
         how = "stopped" if e.stopped else "done"
         what = "one run" if self.kind == "environment" else f"{len(e.result['rows'])} points"
         self.status = f"study {self.job}: {how}, {what} in {e.wall_s:.1f} s; it can be exported"
@@ -247,61 +244,3 @@ class StudyStore(param.Parameterized):
     def failed(self, text: str) -> None:
         self.running = False
         self.status = f"study {self.job}: failed: {text}"
-
-
-def summary_text(result: dict) -> str:
-    """What a finished study found, from its rows (no fixed sentences)."""
-    rows, kind, meta = result["rows"], result["kind"], result["meta"]
-    if kind == "environment":
-        from rotor_core.environment import motion_text
-        from rotor_core.environment import summary_text as environment_text
-
-        said = environment_text(meta) if not result["stopped"] else f"stopped at t = {meta['stopped_at_s']:.3f} s"
-        motion = motion_text(meta["motion"] if result["stopped"] else meta["base_motion"])
-        return "\n\n".join([f"foundation motion: {motion}", *said.splitlines()])  # one paragraph a line
-    if not rows:
-        return "no points"
-    if kind == "response":
-        ok = [r for r in rows if r["status"] == "ok"]
-        bad = [r for r in rows if r["status"] != "ok"]
-        unit, scale = ("Hz", 1.0) if meta["variable"] == "base_frequency_hz" else ("mm", 1e3)
-        parts = []
-        if ok:
-            top = max(ok, key=lambda r: r["transmissibility"])
-            pp = top["pp_" + top["axis"] + "_m"]
-            parts.append(
-                f"largest transmissibility {top['transmissibility']:.3g} (amplitude ratio "
-                f"{top['amplitude_ratio']:.3g}, p-p {pp * 1e6:.3g} um) at {top['value'] * scale:.4g} {unit}"
-            )
-        if bad:
-            parts.append(
-                f"{len(bad)} of {len(rows)} without a steady state: "
-                + "; ".join(f"{r['value'] * scale:.4g} {unit} {sf._why(r)}" for r in bad[:6])
-            )
-        return "; ".join(parts)
-    if kind == "campbell":
-        cross = meta["crossings"]
-        unstable = [(r["speed_rpm"], u) for r in rows for u in r["closed_clearance_unstable"]]
-        text = "critical speeds: " + (
-            ", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
-            or "none in range"
-        )
-        if unstable:
-            s0, s1 = min(s for s, _ in unstable), max(s for s, _ in unstable)
-            worst = min((u for _, u in unstable), key=lambda u: u["damping_ratio"])
-            text += (
-                f"; with the clearance closed unstable from {s0:.0f} to {s1:.0f} rpm (least damping "
-                f"{worst['damping_ratio']:.3g} at {worst['freq_hz']:.1f} Hz, {worst['whirl']} whirl)"
-            )
-        else:
-            text += "; with the clearance closed every mode is damped over the range"
-        return text
-    if kind == "bifurcation":
-        return "; ".join(f"{r['f_base_hz']:.4g} Hz: {sf.kind_text(r)}" for r in rows)
-    peaks = meta.get("peaks", [])
-    text = "envelope peaks: " + (
-        ", ".join(f"{pk['amplitude_m'] * 1e6:.3g} um at {pk['speed_rpm']:.0f} rpm" for pk in peaks[:4]) or "none"
-    )
-    if meta.get("diverged"):
-        text += f"; diverged at {meta['divergence_speed_rpm']:.0f} rpm"
-    return text

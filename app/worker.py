@@ -93,15 +93,14 @@ class _Runner:
 
     def study(self, request: msg.Study) -> None:
         from rotor_core import RotorParams
-        from rotor_core.live_studies import StudySpec, live_study
+        from rotor_core.studies import Context, run_study, study_spec
 
-        events = live_study(
-            RotorParams(**request.params),
-            StudySpec(**request.spec),
+        ctx = Context(
             workers=request.workers,
             scheduler=request.scheduler,
             interrupt=lambda: self.interrupt_requested(request.job),
         )
+        events = run_study(RotorParams(**request.params), study_spec(**request.spec), ctx)
         self._forward(request.job, events)
 
     def _forward(self, job: int, events) -> None:
@@ -127,7 +126,7 @@ class _Runner:
     def _keep(self, event) -> None:
         """Remember a finished run or study (with its job) for its exports."""
         from rotor_core.live import RunDone
-        from rotor_core.live_studies import StudyDone
+        from rotor_core.studies import StudyDone
 
         if isinstance(event, RunDone):
             self.last_result = (self.job, event.result)
@@ -187,18 +186,19 @@ def write_export(kind: str, source, path: str, study: bool = False) -> None:
     from rotor_core.atomic import atomic_open
 
     if kind == "report":
-        from rotor_core.report import run_report, study_report
+        from rotor_core.report import run_report
+        from rotor_core.studies import study_report
 
         (study_report if study else run_report)(source, path)
     elif kind == "csv" and study:
-        from rotor_core.live_studies import study_csv
+        from rotor_core.studies import study_csv
 
         with atomic_open(path, "w", newline="") as fh:
             fh.write(study_csv(source))
     elif kind == "csv":
         source.save_csv(path)
     elif kind == "npz" and study:
-        from rotor_core.live_studies import study_npz
+        from rotor_core.studies import study_npz
 
         study_npz(source, path)
     elif kind == "npz":

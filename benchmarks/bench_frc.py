@@ -26,7 +26,7 @@ def main() -> None:
     from rotor_core import RotorParams
     from rotor_core.frequency import HarmonicBalance, default_orders, hill_stability
     from rotor_core.frequency.continuation import sweep
-    from rotor_core.studies import run_trace_case
+    from rotor_core.studies.paper import run_trace_case
     from rotor_core.threads import single_blas_thread
 
     ap = argparse.ArgumentParser()

@@ -6,8 +6,6 @@ DOF map), :func:`static_equilibrium`, :func:`coupled_modes` / :func:`shaft_modes
 :mod:`rotor_core.analysis` (:func:`~rotor_core.analysis.steady_state` summarises any run).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
 from .assembly import CoupledSystem, DofMap, build_system
 from .modal import campbell, coupled_modes, linearise, shaft_modes
 from .params import RotorParams
@@ -15,11 +13,7 @@ from .results import SimulationResult
 from .simulate import Simulation, simulate
 from .statics import static_equilibrium
 from .threads import single_blas_thread
-
-try:  # one version source: pyproject.toml, read back from the installed metadata
-    __version__ = version("rotor-core")
-except PackageNotFoundError:  # a checkout used without installing
-    __version__ = "0+unknown"
+from .version import __version__  # noqa: F401  (rotor_core.__version__)
 
 __all__ = [
     "CoupledSystem",

@@ -2,21 +2,21 @@
 f_base, each run classified by :func:`rotor_core.analysis.classify` (periodic with its period, quasi-periodic,
 chaotic) or reported as diverged with its growth rate. What the paper calls "chaotic" by eye, tested.
 
+The cases of the bifurcation study (:mod:`rotor_core.studies.bifurcation`), which runs them:
+
 >>> from rotor_core import RotorParams
->>> from rotor_core.bifurcation import bifurcation
->>> d = bifurcation(RotorParams.preset("passive", base_amplitude_m=2e-4), [112.0], duration_s=1.0, workers=1)
->>> d["points"][0]["kind"], d["points"][0]["period"]   # f_vc = 224 Hz = 2 f_base: period 1
+>>> from rotor_core.studies import run_to_end, study_spec
+>>> p = RotorParams.preset("passive", base_amplitude_m=2e-4)
+>>> d = run_to_end(p, study_spec("bifurcation", 112.0, 112.0, 1, duration_s=1.0))
+>>> d["rows"][0]["kind"], d["rows"][0]["period"]   # f_vc = 224 Hz = 2 f_base: period 1
 ('periodic', 1)
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
-
 import numpy as np
 
-from .params import RotorParams, assumptions
+from .params import RotorParams
 
 
 def run_poincare_case(payload: dict) -> dict:
@@ -89,36 +89,3 @@ def poincare_payloads(
         )
         for f in f_base_hz
     ]
-
-
-def bifurcation(
-    p: RotorParams,
-    f_base_hz: list[float],
-    duration_s: float = 3.0,
-    node: int | None = None,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    progress: bool | Callable | None = None,
-) -> dict:
-    """Run every f_base (the rest of ``p`` as it is; A must be > 0) and return {points, assumptions, test,
-    duration_s, wall_s}: one point per f_base with its kind, period, 0-1 test K and Poincare samples."""
-    from .sweep import map_cases
-
-    if p.base_amplitude_m <= 0:
-        raise ValueError("bifurcation: the base excitation amplitude must be > 0 (the section samples its period)")
-    t0 = time.perf_counter()
-    payloads = poincare_payloads(p, f_base_hz, duration_s, node)
-    points, backend = map_cases(
-        run_poincare_case, payloads, workers=workers, scheduler=scheduler, progress=progress, desc="bifurcation"
-    )
-    from .analysis import classify
-
-    return dict(
-        points=points,
-        assumptions=assumptions(p),
-        test=classify(np.zeros(0), np.zeros(0))["test"],
-        duration_s=duration_s,
-        node=p.middle_node if node is None else node,
-        backend=backend,
-        wall_s=time.perf_counter() - t0,
-    )

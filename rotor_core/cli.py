@@ -27,7 +27,6 @@ from .params import (
     ModelError,
     RotorParams,
     assumption_text,
-    assumptions,
     flag_params,
     time_step_of,
 )
@@ -790,7 +789,7 @@ def _sweep_command(args) -> int:
 
 def _reproduce_command(args) -> int:
     from .report import studies_report
-    from .studies import run_studies, study_cases
+    from .studies.paper import run_studies, study_cases
 
     only = None
     if args.only:
@@ -865,26 +864,10 @@ def _frc_orders(text: str | None) -> tuple[int | None, dict]:
     return order, orders
 
 
-def _frc_check_points(rows: list, n: int) -> list[int]:
-    """Where to start Newmark runs: the largest response, the least stable point, then the ends and evenly
-    spread points, n in all."""
-    if n <= 0 or not rows:
-        return []
-    ok = [i for i, r in enumerate(rows) if r["converged"]]
-    if not ok:
-        return []
-    picks = [max(ok, key=lambda i: max(rows[i]["pp_x_m"], rows[i]["pp_y_m"]))]
-    rate = [r["growth_rate_1_s"] if np.isfinite(r["growth_rate_1_s"]) else -math.inf for r in rows]
-    picks.append(max(ok, key=lambda i: rate[i]))
-    picks += [ok[0], ok[-1]] + [ok[int(k)] for k in np.linspace(0, len(ok) - 1, n + 2)[1:-1]]
-    return list(dict.fromkeys(picks))[:n]
-
-
 def _frc_command(args) -> int:
-    from .frequency import HarmonicBalance
-    from .frequency.check import perturbed_growth
-    from .frequency.continuation import JUMP_REFINE_STEPS, continuation, curve_rows, reference_pp, sweep, verdict_by
-    from .frequency.stability import hill_converged
+    from .frequency.continuation import JUMP_REFINE_STEPS
+    from .studies import Context, study_spec
+    from .studies.frc import row_key
 
     p = _params_from(args)
     node = _parse_node(args.node, p)
@@ -907,131 +890,58 @@ def _frc_command(args) -> int:
             + (f" (got {', '.join(chosen)})" if chosen else "")
         )
     if args.f_base_range:
-        parameter, name = "f_base", "base_frequency_hz"
-        a, b, n = _frc_range(args.f_base_range, "--f-base", 0.0, RotorParams.param["base_frequency_hz"].bounds[1])
+        name = "base_frequency_hz"
+        a, b, n = _frc_range(args.f_base_range, "--f-base", 0.0, RotorParams.param[name].bounds[1])
         if p.base_amplitude_m <= 0:
             raise BadInput("--amplitude: must be > 0 for a curve over f_base")
     elif args.amplitude_range:
-        parameter, name = "amplitude", "base_amplitude_m"
-        a, b, n = _frc_range(
-            args.amplitude_range, "--amplitude-range", 0.0, RotorParams.param["base_amplitude_m"].bounds[1]
-        )
+        name = "base_amplitude_m"
+        a, b, n = _frc_range(args.amplitude_range, "--amplitude-range", 0.0, RotorParams.param[name].bounds[1])
         if p.base_frequency_hz <= 0:
             raise BadInput(
                 "--f-base: a curve over A needs a base frequency > 0 (set it with --set base_frequency_hz=F)"
             )
-        p.base_amplitude_m = a
     else:
-        parameter, name = "speed", "speed_rpm"
-        a, b, n = _frc_range(speed_text, "--speed-rpm", 0.0, RotorParams.param["speed_rpm"].bounds[1])
+        name = "speed_rpm"
+        a, b, n = _frc_range(speed_text, "--speed-rpm", 0.0, RotorParams.param[name].bounds[1])
         if p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
             raise BadInput("--unbalance: a curve over speed needs unbalance (or base excitation) > 0")
+    if args.hill_converge != "none" and args.stability != "hill":
+        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill")
+    spec = study_spec(
+        "frc",
+        a,
+        b,
+        n,
+        variable=name,
+        order=order,
+        orders=orders,
+        node=node,
+        stability=args.stability,
+        hill_converge=args.hill_converge,
+        arclength=bool(args.arclength),
+        checks=args.check,
+        check_duration_s=CHECK_DURATION_S,
+    )
     try:
-        for v in (a, b):
-            RotorParams(**dict(p.values(), **{name: v})).check()
-        if parameter == "f_base":
-            p.base_frequency_hz = a
-        if parameter == "speed":
-            p.speed_rpm = a
-        hb = HarmonicBalance(p, order=order, orders=orders)
+        spec.check(p)
+        n_harmonics = len(spec.harmonic_balance(p).lattice.ks)
     except ValueError as e:
         raise BadInput(str(e)) from None
-    per_point = SECONDS_PER_HB_POINT * (1.0 if args.stability == "hill" else 0.4)
-    estimate_s = n * per_point * len(hb.lattice.ks) / 69  # 69 harmonics: the default lattice's size
+    estimate_s = spec.estimated_s(n_harmonics)
     if estimate_s > LARGE_STEPS * SECONDS_PER_STEP and not args.yes:
         raise BadInput(
-            f"this curve ({n} points, {len(hb.lattice.ks)} harmonics) is estimated at about {estimate_s / 60:.3g} min "
+            f"this curve ({n} points, {n_harmonics} harmonics) is estimated at about {estimate_s / 60:.3g} min "
             "on one core; pass --yes to run it"
         )
     if estimate_s > 30 and not args.json:
         print(f"frc: {n} points, estimated at about {estimate_s:.0f} s on one core", file=sys.stderr)
-    values = np.linspace(a, b, n)
-    bar = _progress_bar(args, "frc: solutions")
-    t0 = time.perf_counter()
-    if args.arclength:
-        curve = continuation(hb, parameter, a, b, max_step=1.0 / max(n - 1, 1), progress=bar.update_to if bar else None)
-    else:
-        curve = sweep(hb, parameter, values, progress=bar.update_to if bar else None)
-    if bar:
-        bar.close()
-    curve_s = time.perf_counter() - t0
-    ref = reference_pp(hb, node) if parameter != "speed" or p.base_amplitude_m > 0 else None
-    axis = 1 if p.base_direction != "x" else 0
-    method = None if args.stability == "none" else args.stability
-    if method == "hill" and args.hill_converge == "all":
-        method = "hill-converged"
-    elif args.hill_converge != "none" and args.stability != "hill":
-        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill")
-    bar = _progress_bar(args, "frc: stability") if method else None
-    rows = curve_rows(curve, p, ref, axis, node, method, progress=bar.update_to if bar else None)
-    if bar:
-        bar.close()
-    # over f_base a point's value is f_base_hz, the name `bifurcation` prints; over A or speed, its parameter's
-    key = "f_base_hz" if parameter == "f_base" else name
-    points = [dict({key: r.pop("value")}, **r) for r in rows]
-    wall_s = time.perf_counter() - t0
-    checks = []
-    for i in _frc_check_points(rows, args.check):
-        run = perturbed_growth(curve.points[i].solution, duration_s=CHECK_DURATION_S)
-        rate = run["growth_rate_1_s"]
-        grows = None if rate is None else rate > 0
-        if args.hill_converge == "checks":  # the ladder's last rung is the point's verdict from now on
-            st = hill_converged(curve.points[i].solution)
-            points[i].update(
-                stable=st["stable"],
-                growth_rate_1_s=st["growth_rate_1_s"],
-                least_stable_mode_hz=st["mode_hz"],
-                least_stable_whirl=st["whirl"],
-                verdict_by=verdict_by(st),
-                hill_convergence=st["convergence"],
-            )
-        predicted = points[i]["growth_rate_1_s"]
-        checks.append(
-            dict(
-                value=points[i][key],
-                stable=points[i]["stable"],
-                predicted_growth_rate_1_s=predicted,
-                newmark_growth_rate_1_s=rate,
-                newmark_freq_hz=run["freq_hz"],
-                fit_from_s=run["fit_from_s"],
-                fit_to_s=run["fit_to_s"],
-                saturated=run["saturated"],
-                perturbation_m=run["perturbation_m"],
-                agrees=None if points[i]["stable"] is None or grows is None else grows != points[i]["stable"],
-                verdict_by=points[i]["verdict_by"],
-            )
-        )
-    last = curve.points[-1].solution if curve.points else None
-    out = dict(
-        parameter=name,
-        points=points,
-        folds=[f for f in curve.folds if not f.get("jump")],
-        jumps=[f for f in curve.folds if f.get("jump")],
-        coarse=list(curve.coarse),
-        stopped=curve.stopped,
-        harmonics=dict(
-            orders=hb.orders,
-            frequencies=hb.names,
-            n_harmonics=hb.lattice.n_harmonics,
-            grid_points=list(hb.lattice.shape),
-        ),
-        tones_at_last=last.tones(node)[:12] if last is not None else [],
-        node=node,
-        method="pseudo-arclength" if args.arclength else "natural continuation",
-        stability=dict(
-            hill="Hill's method on the torus (rotor_core.frequency.stability.hill_stability)",
-            averaged="eigenvalues of the linearisation with the links' tangent averaged over the torus",
-            monodromy="Floquet multipliers of the monodromy matrix along the integrated orbit "
-            "(rotor_core.frequency.shooting.monodromy_stability)",
-            none="not computed",
-        )[args.stability],
-        checks=checks,
-        assumptions=assumptions(p),
-        n_points=len(points),
-        curve_s=curve_s,
-        wall_s=wall_s,
-        check_s=time.perf_counter() - t0 - wall_s,
-    )
+    # an arclength curve comes whole: its bar moves with the continuation's own progress
+    bar = _progress_bar(args, "frc") if args.arclength else None
+    out = _run_study(args, p, spec, "frc", Context(progress=bar.update_to if bar else None), bar=bar)
+    points, meta = out["rows"], out["meta"]
+    out["n_points"] = len(points)
+    key = row_key(name)
     if args.out:
         with atomic_path(args.out) as tmp:
             np.savez_compressed(
@@ -1042,15 +952,16 @@ def _frc_command(args) -> int:
                     if all(isinstance(pt.get(k, ""), (int, float, type(None))) for pt in points) and k != "stable"
                 },
                 stable=np.array([bool(pt["stable"]) for pt in points]),
-                meta=np.array(json.dumps({k: v for k, v in out.items() if k != "points"}, default=float)),
+                meta=np.array(json.dumps({k: v for k, v in out.items() if k != "rows"}, default=float)),
             )
         out["out"] = args.out
     if args.json:
         print(json.dumps(out, default=float))
         return EXIT_OK
-    orders_text = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
-    print(f"frc over {name} ({out['method']}, orders {orders_text}; {assumption_text(p)})")
-    shaken = "xy"[axis]
+    orders_text = ", ".join(f"{k} {v}" for k, v in meta["harmonics"]["orders"].items())
+    print(f"frc over {name} ({meta['method']}, orders {orders_text}; {out['assumption_text']})")
+    shaken, ref = meta["axis"], meta["reference_pp_m"]
+    axis = "xy".index(shaken)
     has_base = any(np.isfinite(pt["transmissibility"]) for pt in points)
     if has_base:
         print(
@@ -1073,22 +984,22 @@ def _frc_command(args) -> int:
             else ""
         )
         print(f"  {pt[key]:10.4g}  {lead}p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
-    if out["folds"]:
-        print("folds at " + ", ".join(f"{f['value']:.5g}" for f in out["folds"]))
-    if out["jumps"]:
+    if meta["folds"]:
+        print("folds at " + ", ".join(f"{f['value']:.5g}" for f in meta["folds"]))
+    if meta["jumps"]:
         print(
             "jumps (the solution moved by more than half its size from the secant prediction, and still did with "
             f"{JUMP_REFINE_STEPS} steps between: a fold or another branch; --arclength follows it) near "
-            + ", ".join(f"{f['value']:.5g}" for f in out["jumps"])
+            + ", ".join(f"{f['value']:.5g}" for f in meta["jumps"])
         )
-    if out["coarse"]:
+    if meta["coarse"]:
         print(
             "grid too coarse near "
-            + ", ".join(f"{f['value']:.5g}" for f in out["coarse"])
+            + ", ".join(f"{f['value']:.5g}" for f in meta["coarse"])
             + f" (the secant prediction missed by more than half the solution's size; {JUMP_REFINE_STEPS} "
             "steps between follow the branch without a jump)"
         )
-    for c in checks:
+    for c in meta["checks"]:
         rate = c["newmark_growth_rate_1_s"]
         seen = (
             "no fit (too short a linear range)"
@@ -1105,17 +1016,18 @@ def _frc_command(args) -> int:
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
             + (f"\n    verdict by {c['verdict_by']}" if c["verdict_by"] else "")
         )
-    if curve.stopped:
-        print(f"stopped: {curve.stopped}")
+    if meta["stopped"]:
+        print(f"stopped: {meta['stopped']}")
+    curve_s, rows_s = meta["curve_s"], meta["stability_s"]
     print(
-        f"{len(points)} points in {out['wall_s']:.1f} s (curve {curve_s:.1f} s, stability and p-p "
-        f"{wall_s - curve_s:.1f} s)" + (f"; checks {out['check_s']:.1f} s" if checks else "")
+        f"{len(points)} points in {curve_s + rows_s:.1f} s (curve {curve_s:.1f} s, stability and p-p "
+        f"{rows_s:.1f} s)" + (f"; checks {meta['check_s']:.1f} s" if meta["checks"] else "")
     )
     return EXIT_OK
 
 
 def _bifurcation_command(args) -> int:
-    from .bifurcation import bifurcation
+    from .studies import Context, study_spec
     from .sweep import parse_values
 
     p = _params_from(args)
@@ -1143,13 +1055,19 @@ def _bifurcation_command(args) -> int:
     base = p.values()
     steps = sum(math.ceil((args.duration + 8.0) / time_step_of(dict(base, base_frequency_hz=f))) for f in freqs)
     _confirm_cost(args, steps, f"this diagram ({len(freqs)} runs)")
-    try:
-        for f in freqs:
-            RotorParams(**dict(base, base_frequency_hz=f)).check()
-    except ValueError as e:
-        raise BadInput(str(e)) from None
-    out = bifurcation(p, freqs, args.duration, node, args.workers, args.scheduler, progress=not args.no_progress)
-    out["n_points"] = len(out["points"])
+    # the values as given (a list or a range), each its run; 8 s at most to settle, as the paper's studies
+    spec = study_spec(
+        "bifurcation",
+        min(freqs),
+        max(freqs),
+        len(freqs),
+        values_hz=[float(f) for f in freqs],
+        duration_s=args.duration,
+        max_discard_s=8.0,
+        node=node,
+    )
+    out = _run_study(args, p, spec, "bifurcation", Context(workers=args.workers, scheduler=args.scheduler))
+    out["n_points"] = len(out["rows"])
     if args.out:
         with atomic_open(args.out) as fh:
             json.dump(out, fh)
@@ -1157,8 +1075,8 @@ def _bifurcation_command(args) -> int:
     if args.json:
         print(json.dumps(out))
         return EXIT_OK
-    print(f"bifurcation over f_base at node {out['node']} ({assumption_text(p)}); {out['test']}")
-    for pt in out["points"]:
+    print(f"bifurcation over f_base at node {out['meta']['node']} ({out['assumption_text']}); {out['meta']['test']}")
+    for pt in out["rows"]:
         what = pt["kind"] + (f", period {pt['period']}" if pt.get("period") else "")
         if pt.get("k_01") is not None:
             what += f", K = {pt['k_01']:.2f}"
@@ -1169,7 +1087,7 @@ def _bifurcation_command(args) -> int:
 
 
 def _runup_command(args) -> int:
-    from .simulate import run_up
+    from .studies import study_spec
 
     p = _params_from(args)
     set_param(p, "speed_rpm", args.from_rpm, "--from-rpm")
@@ -1186,48 +1104,67 @@ def _runup_command(args) -> int:
     if not (math.isfinite(args.window) and 0 < args.window <= 10):
         raise BadInput(f"--window: {args.window:g} is outside the allowed range (0, 10] s")
     _check_output(args.out, ".npz", "--out")
-    duration = (args.to_rpm - args.from_rpm) * 2 * math.pi / 60 / args.alpha
-    dt = p.time_step()
+    spec = study_spec(
+        "runup",
+        args.from_rpm,
+        args.to_rpm,
+        1,
+        frame_s=RUNUP_FRAME_S,
+        accel_rad_s2=args.alpha,
+        unbalance_kgm=p.unbalance_kgm,
+        with_base_excitation=True,  # the CLI's run-up keeps what the flags give (--amplitude 0 by default)
+        window_s=args.window,
+    )
+    try:
+        q = spec.ramped(p)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    duration = spec.duration_s()
+    dt = q.time_step()
     if args.window < MIN_WINDOW_STEPS * dt or duration / args.window > MAX_RUNUP_WINDOWS:
         raise BadInput(
             f"--window: {args.window:g} s gives {duration / args.window:.3g} windows of "
             f"{args.window / dt:.3g} time steps over the {duration:.3g} s run-up; a window needs at least "
             f"{MIN_WINDOW_STEPS} steps (dt {dt:.3g} s) and a run-up at most {MAX_RUNUP_WINDOWS:g} windows"
         )
-    _confirm_cost(args, p.estimated_steps(duration), f"this run-up ({duration:.3g} s simulated)")
-    bar = _progress_bar(args, "run-up")
-    res = run_up(p, duration, window_s=args.window, progress=bar.update_to if bar else None)
-    if bar:
-        bar.close()
+    _confirm_cost(args, spec.estimated_steps(p), f"this run-up ({duration:.3g} s simulated)")
+    result = _run_study(args, p, spec, "run-up")
+    meta = result["meta"]
+    env = meta["envelope"]
     if args.out:
         with atomic_path(args.out) as tmp:
             np.savez_compressed(
                 tmp,
-                speed_rpm=res.speed_rpm,
-                amp_x_m=res.amp_x_m,
-                amp_y_m=res.amp_y_m,
-                params_json=json.dumps(p.values()),
+                speed_rpm=np.array(env["speed_rpm"]),
+                amp_x_m=np.array(env["amp_x_m"]),
+                amp_y_m=np.array(env["amp_y_m"]),
+                params_json=json.dumps(result["params"]),
             )
-    out = dict(duration_s=duration, **res.to_dict())
     if args.json:
-        print(json.dumps(out))
+        print(json.dumps(result))
     else:
         print(
             f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
-            f"{res.n_steps} steps in {res.wall_s:.1f} s), {machine_text(p)}, U {p.unbalance_kgm:g} kg m"
+            f"{meta['n_steps']} steps in {meta['simulation_wall_s']:.1f} s), {machine_text(q)}, "
+            f"U {q.unbalance_kgm:g} kg m"
         )
-        if res.diverged:
+        if meta["diverged"]:
             print(
-                f"DIVERGED at t = {res.diverged_at_s:.3f} s ({res.divergence_speed_rpm:.0f} rpm). "
-                + divergence_explanation(p)
+                f"DIVERGED at t = {meta['diverged_at_s']:.3f} s ({meta['divergence_speed_rpm']:.0f} rpm). "
+                + divergence_explanation(q)
             )
-        for pk in res.peaks[:5]:
+        for pk in meta["peaks"][:5]:
             print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
-    return EXIT_DIVERGED if res.diverged else EXIT_OK
+        one_x = [c for c in meta["crossings"] if c["line"] == "1X"]
+        print(
+            "  1X critical speeds (Campbell, about static equilibrium): "
+            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['whirl']})" for c in one_x) or "none in range")
+        )
+    return EXIT_DIVERGED if meta["diverged"] else EXIT_OK
 
 
 def _campbell_command(args) -> int:
-    from .modal import campbell_analysis
+    from .studies import study_spec
 
     p = _params_from(args)
     if not 2 <= args.points <= 1000:
@@ -1236,18 +1173,21 @@ def _campbell_command(args) -> int:
         raise BadInput(f"--modes: {args.modes} is outside the allowed range [1, 100]")
     if not (math.isfinite(args.to_rpm) and 0 < args.to_rpm <= 60000):
         raise BadInput(f"--to-rpm: {args.to_rpm:g} is outside the allowed range (0, 60000] rpm")
-    camp = campbell_analysis(p, np.linspace(0.0, args.to_rpm, args.points), args.modes)
+    spec = study_spec("campbell", 0.0, args.to_rpm, args.points, n_modes=args.modes)
+    result = _run_study(args, p, spec, "Campbell")
     if args.json:
-        print(json.dumps(camp.to_dict()))
+        print(json.dumps(result))
         return EXIT_OK
-    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {camp.b_n:g}")
-    for name, cr in (("1X", camp.crossings_1x), (f"VC ({camp.b_n:g}X)", camp.crossings_vc)):
+    rows, meta = result["rows"], result["meta"]
+    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {meta['b_n']:g}")
+    for line, name in (("1X", "1X"), ("VC", f"VC ({meta['b_n']:g}X)")):
+        cr = [c for c in meta["crossings"] if c["line"] == line]
         print(
             f"  critical speeds, {name}: "
             + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cr) or "none")
         )
-    bad = [s for s, ok in zip(camp.speeds_rpm, camp.stable) if not ok]
-    bad_cc = [s for s, ok in zip(camp.speeds_rpm, camp.closed_clearance_stable) if not ok]
+    bad = [r["speed_rpm"] for r in rows if not r["stable"]]
+    bad_cc = [r["speed_rpm"] for r in rows if not r["closed_clearance_stable"]]
     print(
         "  about static equilibrium: " + ("stable at every speed" if not bad else f"UNSTABLE from {min(bad):.0f} rpm")
     )
@@ -1256,10 +1196,32 @@ def _campbell_command(args) -> int:
         + (
             "stable at every speed"
             if not bad_cc
-            else f"UNSTABLE at {len(bad_cc)} of {len(camp.speeds_rpm)} speeds ({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"
+            else f"UNSTABLE at {len(bad_cc)} of {len(rows)} speeds ({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"
         )
     )
     return EXIT_OK
+
+
+def _run_study(args, p: RotorParams, spec, desc: str, ctx=None, bar=None) -> dict:
+    """Run one study of the engine (rotor_core.studies) to its end, its progress on a bar on a terminal (``bar``,
+    or a new one); its result. A ValueError from its checks is refused as bad input (one line)."""
+    from .studies import StudyPoint, run_to_end
+
+    try:
+        spec.check(p)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    bar = bar or _progress_bar(args, desc)
+
+    def seen(e) -> None:
+        if bar and isinstance(e, StudyPoint):
+            bar.update_to(e.done / max(e.total, 1))
+
+    try:
+        return run_to_end(p, spec, ctx, on_event=seen)
+    finally:
+        if bar:
+            bar.close()
 
 
 def _progress_bar(args, desc):
@@ -1295,9 +1257,9 @@ MIN_WINDOW_STEPS = 20
 CHECK_DURATION_S = 1.0  # frc --check: the twin runs' length (a rate of 2 1/s changes the distance e^2 in it)
 #: a run-up's envelope has at most this many windows
 MAX_RUNUP_WINDOWS = 1e5
-#: a harmonic-balance point takes about this long with Hill's-method stability (20-75 ms measured: README);
-#: a curve estimated above the run cost cap's time asks for --yes like a long run
-SECONDS_PER_HB_POINT = 0.075
+#: the run-up study's frames on the command line [s]: its progress steps, each simulated second (the envelope
+#: is the whole run's)
+RUNUP_FRAME_S = 1.0
 
 
 def _check_output(path: str | None, ext: str, flag: str) -> None:

@@ -37,19 +37,11 @@ calling thread on every machine, whatever BLAS threading is set.
 from __future__ import annotations
 
 import math
-from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
 
-
-class Status(IntEnum):
-    """How a chunk ended."""
-
-    OK = 0
-    DIVERGED = 1  # a link coordinate (a bearing's relative displacement) left its bound: the physical verdict
-    NEWTON_FAILED = 2  # the link forces could not be balanced within newton_max iterations
-    NUMERIC_GUARD = 3  # some DOF left the numerical guard or became non-finite
+from .status import Status  # noqa: F401  (rotor_core.integrate.Status: what a chunk returns)
 
 
 class Banded(NamedTuple):

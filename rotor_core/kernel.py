@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit
 
 from rotor_core.excitation import speed_state, unbalance_force
-from rotor_core.integrate import Status
+from rotor_core.status import Status
 
 _FAST = {"reassoc", "contract"}
 

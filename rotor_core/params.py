@@ -310,7 +310,7 @@ class RotorParams(param.Parameterized):
         """Every parameter as JSON (SI units), with the code version that wrote it: load with from_json."""
         import json
 
-        from . import __version__
+        from .version import __version__
 
         return json.dumps(dict(rotor_core=__version__, parameters=self.values()), indent=1)
 

@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a harmonic-balance curve continued without its secant point by point": (
+        "rotor_core/studies/frc.py",
+        "behind.points = [pt for pt in behind.points + part.points if pt.solution.converged][-2:]",
+        "behind.points = [pt for pt in part.points if pt.solution.converged][-1:]",
+    ),
     "monodromy's tangent about zero instead of its torus mean": (
         "rotor_core/frequency/shooting.py",
         "    return dg - red.D[0].real",

@@ -117,7 +117,7 @@ def test_quick_studies_report_states_only_what_was_computed(tmp_path):
     """`reproduce --quick` on two studies: the report is written, and its text carries the run's own numbers
     (the modes section quotes the first natural frequency the modal study computed)."""
     from rotor_core.report import studies_report
-    from rotor_core.studies import run_studies
+    from rotor_core.studies.paper import run_studies
 
     studies = run_studies(quick=True, workers=2, only=["fig9", "fig11"])
     paths = studies_report(studies, str(tmp_path))

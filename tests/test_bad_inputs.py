@@ -26,10 +26,10 @@ def no_work(monkeypatch):
         raise WorkStarted()
 
     monkeypatch.setattr(Simulation, "advance", refuse)
-    # both imported before either is patched: rotor_core.studies binds sweep's map_cases at its import, and
+    # both imported before either is patched: rotor_core.studies.paper binds sweep's map_cases at its import, and
     # imported after sweep's was patched it would keep the patch as its "original" (restored to it after the
     # test: a later study in the same process then "started work" at once)
-    modules = [importlib.import_module(m) for m in ("rotor_core.sweep", "rotor_core.studies")]
+    modules = [importlib.import_module(m) for m in ("rotor_core.sweep", "rotor_core.studies.paper")]
     for module in modules:
         monkeypatch.setattr(module, "map_cases", refuse)
 

@@ -153,11 +153,13 @@ def test_simulate_divergence_exits_3_with_json():
 def test_campbell_json_has_crossings_and_verdicts(capsys):
     assert main(["campbell", "--points", "11", "--modes", "4", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert len(d["speeds_rpm"]) == 11 and np.array(d["frequencies_hz"]).shape == (11, 4)
-    one_x = [c["speed_rpm"] for c in d["crossings_1x"]]
+    rows = d["rows"]  # the study engine's Campbell result, as the dashboard gets it
+    assert d["kind"] == "campbell" and np.array([r["frequencies_hz"] for r in rows]).shape == (11, 4)
+    one_x = [c for c in d["meta"]["crossings"] if c["line"] == "1X"]
     # each 1X critical speed is where a mode frequency equals the rotation frequency
-    assert one_x and all(abs(c["freq_hz"] - c["speed_rpm"] / 60) < 1e-6 for c in d["crossings_1x"])
-    assert all(d["stable"]) and not any(d["closed_clearance_stable"])  # the skew ring, clearance closed
+    assert one_x and all(abs(c["freq_hz"] - c["speed_rpm"] / 60) < 1e-6 for c in one_x)
+    # the skew ring: stable about static equilibrium, unstable with the clearance closed
+    assert all(r["stable"] for r in rows) and not any(r["closed_clearance_stable"] for r in rows)
 
 
 def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
@@ -165,13 +167,13 @@ def test_runup_command_peaks_and_exit_codes(tmp_path, capsys):
     assert (
         main(["runup", "--from-rpm", "2400", "--to-rpm", "6000", "--ring", "viscous", "--json", "--out", str(out)]) == 0
     )
-    d = json.loads(capsys.readouterr().out)
+    d = json.loads(capsys.readouterr().out)["meta"]  # the study engine's run-up result
     assert not d["diverged"] and 3500 < d["peaks"][0]["speed_rpm"] < 5500
     with np.load(out) as z:
         assert len(z["speed_rpm"]) == len(z["amp_y_m"]) > 50
     # the skew ring at a high loss factor diverges near standstill: exit 3 with the reason
     assert main(["runup", "--to-rpm", "3000", "--eta", "0.4", "--json"]) == 3
-    d = json.loads(capsys.readouterr().out)
+    d = json.loads(capsys.readouterr().out)["meta"]
     assert d["diverged"] and d["divergence_speed_rpm"] < 3000
 
 

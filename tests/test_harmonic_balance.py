@@ -186,11 +186,12 @@ def test_frc_command_prints_the_curve(capsys):
     rc = main(["frc", "--preset", "passive", "--amplitude", "2e-4", "--f-base", "95:105:3", "--json", "--no-progress"])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["n_points"] == 3 and out["harmonics"]["frequencies"] == ["f_base", "f_vc"]
-    pt = out["points"][1]
+    meta = out["meta"]  # the study engine's frc result
+    assert out["n_points"] == 3 and meta["harmonics"]["frequencies"] == ["f_base", "f_vc"]
+    pt = out["rows"][1]
     assert set(pt) >= {"f_base_hz", "pp_x_m", "pp_y_m", "amplitude_ratio", "transmissibility", "stable"}
     assert pt["transmissibility"] == pytest.approx(pt["pp_y_m"] / 4e-4)
-    assert out["assumptions"]["ring_model"] == "hysteretic" and out["folds"] == []
+    assert out["assumptions"]["ring_model"] == "hysteretic" and meta["folds"] == []
 
 
 @pytest.mark.parametrize(
@@ -231,13 +232,14 @@ def test_frc_over_speed_with_unbalance_and_its_newmark_checks(capsys):
     rc = main(argv + ["--check", "2", "--json", "--no-progress"])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["harmonics"]["frequencies"] == ["f_vc", "f_rot"] and out["parameter"] == "speed_rpm"
-    assert [pt["speed_rpm"] for pt in out["points"]] == [3000.0, 3600.0, 4200.0]
-    assert all(pt["converged"] and pt["stable"] for pt in out["points"])
-    pp_y = [pt["pp_y_m"] for pt in out["points"]]
+    meta, rows = out["meta"], out["rows"]
+    assert meta["harmonics"]["frequencies"] == ["f_vc", "f_rot"] and meta["variable"] == "speed_rpm"
+    assert [pt["speed_rpm"] for pt in rows] == [3000.0, 3600.0, 4200.0]
+    assert all(pt["converged"] and pt["stable"] for pt in rows)
+    pp_y = [pt["pp_y_m"] for pt in rows]
     assert pp_y[0] < pp_y[1] < pp_y[2]
-    assert len(out["checks"]) == 2 and all(c["agrees"] for c in out["checks"])
-    assert all(pt["amplitude_ratio"] is None or not np.isfinite(pt["amplitude_ratio"]) for pt in out["points"])
+    assert len(meta["checks"]) == 2 and all(c["agrees"] for c in meta["checks"])
+    assert all(pt["amplitude_ratio"] is None or not np.isfinite(pt["amplitude_ratio"]) for pt in rows)
 
 
 def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):
@@ -245,7 +247,7 @@ def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):
     computed, how far they lie from the bounded time simulations."""
     from rotor_core.report import studies_report
     from rotor_core.report.sections import frc_agreement
-    from rotor_core.studies import run_studies
+    from rotor_core.studies.paper import run_studies
 
     out = run_studies(quick=True, workers=2, only=["fig14", "frc"])
     curves = [c for c in out["frc"] if c["figure"] == "fig14"]
@@ -266,7 +268,7 @@ def test_fig13_orbits_carry_the_harmonic_balance_orbit_at_the_same_instants():
 
     from rotor_core.report.figures import case_orbit
     from rotor_core.report.sections import orbit_grid_section
-    from rotor_core.studies import run_trace_case
+    from rotor_core.studies.paper import run_trace_case
 
     overrides = dict(base_amplitude_m=4e-4, base_frequency_hz=10.0)
     case = run_trace_case(

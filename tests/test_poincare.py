@@ -65,9 +65,9 @@ def test_bifurcation_command_tells_the_period_from_commensurability(capsys):
         + ["--workers", "1", "--no-progress", "--json"]
     )
     d = json.loads(capsys.readouterr().out)
-    assert rc == 0 and d["n_points"] == 3 and "0-1 test" in d["test"]
+    assert rc == 0 and d["n_points"] == 3 and "0-1 test" in d["meta"]["test"]
     assert d["assumptions"]["ring_model"] == "hysteretic" and d["assumptions"]["imperfection_m"] == 1e-8
-    by_f = {round(p["f_base_hz"]): p for p in d["points"]}
+    by_f = {round(p["f_base_hz"]): p for p in d["rows"]}
     assert (by_f[112]["kind"], by_f[112]["period"]) == ("periodic", 1)
     assert (by_f[60]["kind"], by_f[60]["period"]) == ("periodic", 15)
     assert (by_f[100]["kind"], by_f[100]["period"]) == ("periodic", 25)

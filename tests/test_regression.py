@@ -101,6 +101,29 @@ CASES = {
 }
 
 
+def _as_kept(name: str, new: dict) -> dict:
+    """Since 0.6 campbell and runup print the study engine's result (rotor_core.studies); the kept files have
+    the shape they printed before, so the new result is laid out that way (no number is computed here)."""
+    if name == "campbell.json":
+        rows, meta = new["rows"], new["meta"]
+        cross = {
+            line: [{k: v for k, v in c.items() if k != "line"} for c in meta["crossings"] if c["line"] == line]
+            for line in ("1X", "VC")
+        }
+        out = {k: [r[k] for r in rows] for k in ("frequencies_hz", "damping_ratios", "whirl", "stable")}
+        out.update({k: [r[k] for r in rows] for k in ("closed_clearance_stable", "closed_clearance_min_zeta")})
+        return dict(
+            out,
+            speeds_rpm=[r["speed_rpm"] for r in rows],
+            b_n=meta["b_n"],
+            crossings_1x=cross["1X"],
+            crossings_vc=cross["VC"],
+        )
+    if name == "runup.json":
+        return new["meta"]
+    return new
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_cli_output_matches_v01(name):
     proc = subprocess.run(
@@ -108,7 +131,7 @@ def test_cli_output_matches_v01(name):
     )
     assert proc.returncode in (0, 3), proc.stderr
     old = json.loads((GOLDEN / name).read_text())
-    new = json.loads(proc.stdout)
+    new = _as_kept(name, json.loads(proc.stdout))
     if isinstance(old, dict) and old.get("diverged"):  # a diverged run reports no steady amplitudes or tones
         assert new["pp_x_m"] is None and new["peaks_x"] == [] and new["combination_table"] == []
     compare(old, new)

@@ -2,9 +2,10 @@
 torus lattice of :mod:`.lattice`, its continuation (:mod:`.continuation`), the stability of its solutions by
 Hill's method (:mod:`.stability`) and their check in the time domain (:mod:`.check`)."""
 
+from .continuation import stability
 from .harmonic_balance import HarmonicBalance, HBSolution, LinearParts, default_orders
 from .lattice import Lattice
-from .stability import averaged_stability, hill_stability, stability
+from .stability import averaged_stability, hill_stability
 
 __all__ = [
     "HBSolution",

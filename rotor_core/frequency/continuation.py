@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .harmonic_balance import HarmonicBalance, HBSolution, past
-from .stability import averaged_stability  # noqa: F401  (its old home)
+from .stability import averaged_stability, hill_converged, hill_stability
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
 
@@ -352,8 +352,6 @@ def curve_rows(
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
     hill-converged, averaged or None) with the least stable exponent and how it was reached (``verdict_by``;
     with hill-converged also ``hill_convergence``, the ladder of truncations), and the solver's own figures."""
-    from .stability import stability
-
     rows = []
     for pt in curve.points:
         sol = pt.solution
@@ -387,3 +385,20 @@ def curve_rows(
         if progress:
             progress(len(rows) / len(curve.points))
     return rows
+
+
+def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
+    """A point's stability verdict by name: Hill's method (``hill``), its ladder of truncations
+    (``hill-converged``), the averaged linearisation (``averaged``), all in :mod:`.stability`, or the monodromy
+    matrix (``monodromy``, :func:`rotor_core.frequency.shooting.monodromy_stability`)."""
+    if method == "monodromy":
+        from .shooting import monodromy_stability
+
+        return monodromy_stability(sol, **kw)
+    if method == "hill":
+        return hill_stability(sol, **kw)
+    if method == "hill-converged":
+        return hill_converged(sol, **kw)
+    if method == "averaged":
+        return averaged_stability(sol)
+    raise ValueError(f"stability method: hill, hill-converged, averaged or monodromy, got {method!r}")

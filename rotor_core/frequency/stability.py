@@ -477,19 +477,3 @@ def convergence_text(conv: dict) -> str:
         size=f"not converged: the next rung would exceed {LADDER_MAX_UNKNOWNS} unknowns",
     )[conv["stopped_by"]]
     return f"{steps}: {tail}"
-
-
-def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
-    """:func:`hill_stability`, :func:`hill_converged`, :func:`averaged_stability` or the monodromy matrix
-    (:func:`rotor_core.frequency.shooting.monodromy_stability`) by name."""
-    if method == "monodromy":
-        from .shooting import monodromy_stability
-
-        return monodromy_stability(sol, **kw)
-    if method == "hill":
-        return hill_stability(sol, **kw)
-    if method == "hill-converged":
-        return hill_converged(sol, **kw)
-    if method == "averaged":
-        return averaged_stability(sol)
-    raise ValueError(f"stability method: hill, hill-converged, averaged or monodromy, got {method!r}")

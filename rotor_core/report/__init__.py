@@ -4,6 +4,6 @@
 paper-versus-model sections whose sentences are computed from the data, ``html`` the writer.
 """
 
-from .html import code_version, jsonable, run_report, studies_report, study_report
+from .html import code_version, jsonable, run_report, studies_report
 
-__all__ = ["code_version", "jsonable", "run_report", "studies_report", "study_report"]
+__all__ = ["code_version", "jsonable", "run_report", "studies_report"]

@@ -11,10 +11,10 @@ import subprocess
 
 import numpy as np
 
-from .. import __version__
 from ..atomic import atomic_open
 from ..elements.ring_laws import ring_law
 from ..params import RotorParams, assumption_text
+from ..version import __version__
 from . import sections as sec
 from .figures import (
     _bk,
@@ -66,7 +66,8 @@ def write_html(layout, path: str, title: str) -> None:
         fh.write(file_html(layout, resources=INLINE, title=title))
 
 
-def _docs() -> dict:
+def param_docs() -> dict:
+    """Every parameter's doc string, by name (the reports' parameter tables)."""
     return {k: RotorParams.param[k].doc or "" for k in RotorParams().values()}
 
 
@@ -93,7 +94,7 @@ def studies_report(studies: dict, out_dir: str) -> dict:
         "sinusoid (sqrt(2 P)).</p>"
     )
     blocks = [header] + [
-        sec.params_block(v, _docs(), f"Parameters of the '{name}' preset") for name, v in presets.items()
+        sec.params_block(v, param_docs(), f"Parameters of the '{name}' preset") for name, v in presets.items()
     ]
     modes = studies.get("modes", {})
     if modes:
@@ -225,7 +226,7 @@ def run_report(result, path: str, steady=None) -> dict:
         if not isinstance(v, (list, dict))
     )
     blocks.append(div(f"<h3>Summary</h3><table border=1 cellpadding=3>{facts}</table>"))
-    blocks.append(sec.params_block(p, _docs(), "Parameters"))
+    blocks.append(sec.params_block(p, param_docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, "rotor_core simulation")
     data_path = os.path.splitext(path)[0] + ".json"
     with atomic_open(data_path) as fh:
@@ -233,88 +234,8 @@ def run_report(result, path: str, steady=None) -> dict:
     return dict(html=path, data=data_path)
 
 
-def study_report(result: dict, path: str) -> dict:
-    """One dashboard study's report (:mod:`rotor_core.live_studies` result): its figures, its table, what it
-    ran and on what assumptions (offline HTML, and the study as JSON beside it)."""
-    from ..live_studies import scalar_rows
-    from . import study_figures as sf
-
-    _, _, layouts = _bk()
-    kind, rows, meta, spec = result["kind"], result["rows"], result["meta"], result["spec"]
-    head = (
-        f"<h1>rotor_core {html.escape(STUDY_TITLES.get(kind, kind))}</h1><p>{html.escape(code_version())}, "
-        f"{_dt.datetime.now().isoformat(timespec='seconds')}; assumptions: {html.escape(result['assumption_text'])}; "
-        f"{len(rows)} points in {result['wall_s']:.1f} s" + (" (stopped early)" if result["stopped"] else "") + "</p>"
-    )
-    blocks = [div(head)]
-    if kind == "response":
-        curve = meta.get("harmonic_balance") or []
-        figs = sf.response_plots(
-            source(**sf.response_columns(rows, meta["variable"])),
-            source(**sf.response_diverged_columns(rows, meta["variable"])),
-            meta["variable"],
-            hb_src=source(**sf.hb_columns(curve, meta["variable"])) if curve else None,
-            jump_src=source(**sf.jump_columns(meta.get("hb_jumps", []), curve, meta["variable"])) if curve else None,
-        )
-        blocks.append(layouts.row(*figs))
-    elif kind == "campbell":
-        lines = sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])
-        blocks.append(
-            sf.campbell_live_plot(
-                source(**sf.campbell_columns(rows)),
-                source(**sf.campbell_unstable_columns(rows)),
-                source(**lines),
-                source(**sf.crossing_columns(meta["crossings"])),
-            )
-        )
-    elif kind == "bifurcation":
-        blocks.append(sf.bifurcation_plot(source(**sf.bifurcation_columns(rows))))
-        blocks.append(div(f"<p>Test: {html.escape(meta['test'])}</p>"))
-    elif kind == "runup":
-        env = meta.get("envelope", {})
-        figs = sf.runup_plots(
-            source(**sf.envelope_columns(env.get("speed_rpm", []), env.get("amp_y_m", []))),
-            source(**sf.cascade_columns(rows)),
-            source(**sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])),
-            source(**sf.crossing_columns(meta["crossings"])),
-            meta["f_max_hz"],
-        )
-        blocks += list(figs)
-    elif kind == "environment" and not result["stopped"]:
-        from ..environment import motion_text, summary_text
-        from . import environment_figures as ef
-
-        blocks += list(
-            ef.environment_plots(
-                source(**ef.input_columns(meta)), source(**ef.table_columns(meta)), source(**ef.response_columns(meta))
-            )
-        )
-        said = html.escape(motion_text(meta["base_motion"])) + "<br>" + html.escape(summary_text(meta))
-        blocks.append(div("<p>" + said.replace("\n", "<br>") + "</p>"))
-    cols, table = scalar_rows(result)
-    if kind == "bifurcation":  # one line per run, not per sample
-        cols, table = ["f_base_hz", "kind"], [[r["f_base_hz"], sf.kind_text(r)] for r in rows]
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>" for row in table[:500])
-    heads = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
-    blocks.append(div(f"<h3>Points</h3><table border=1 cellpadding=3><tr>{heads}</tr>{body}</table>"))
-    blocks.append(sec.params_block(result["params"], _docs(), "Parameters"))
-    write_html(layouts.column(*blocks), path, f"rotor_core {kind} study")
-    data_path = os.path.splitext(path)[0] + ".json"
-    with atomic_open(data_path) as fh:
-        json.dump(jsonable(dict(result, version=code_version())), fh)
-    return dict(html=path, data=data_path)
-
-
-STUDY_TITLES = {
-    "response": "frequency response",
-    "runup": "run-up",
-    "campbell": "Campbell diagram and stability",
-    "bifurcation": "bifurcation diagram",
-    "environment": "foundation environment",
-}
-
-
-def _cell(v) -> str:
+def cell_text(v) -> str:
+    """A table cell: floats to 5 digits, None and non-finite as -."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
     return f"{v:.5g}" if isinstance(v, float) else str(v)

@@ -1,4 +1,4 @@
-"""The studies' figures (:mod:`rotor_core.live_studies`), shared by the dashboard's study views and the study
+"""The studies' figures (:mod:`rotor_core.studies`), shared by the dashboard's study views and the study
 report: ``*_columns(rows)`` turns a study's rows (SI) into a source's columns in display units (um, mm, Hz, rpm),
 and ``*_plot(src, ...)`` draws from such a source, so the dashboard streams the same columns into the same
 figures that the offline report fills at once.
@@ -53,11 +53,12 @@ def response_diverged_columns(rows: list, variable: str) -> dict:
         value=[r["value"] * scale for r in bad],
         si_value=[r["value"] for r in bad],
         zero=[0.0] * len(bad),
-        why=[_why(r) for r in bad],
+        why=[why_no_steady_state(r) for r in bad],
     )
 
 
-def _why(r: dict) -> str:
+def why_no_steady_state(r: dict) -> str:
+    """Why a case has no steady state, in words: its divergence (growth rate and frequency) or its failure."""
     if r.get("diverged"):
         rate, f = _f(r.get("growth_rate_1_s")), _f(r.get("growth_frequency_hz"))
         grows = f"grows at {rate:.3g} 1/s" if math.isfinite(rate) else "grows"

@@ -1,4 +1,5 @@
-"""The dashboard's studies (rotor_core.live_studies): physics of what they report, streaming, stop and export.
+"""The study kinds (rotor_core.studies), as the CLI and the dashboard run them: physics of what they report,
+streaming, stop and export.
 
 Every case sets its ring law, Rayleigh ratio and imperfection through the preset it names (passive: hysteretic
 ring; paper: skew ring), with the operating point given explicitly."""
@@ -14,15 +15,16 @@ import pytest
 
 from rotor_core import RotorParams
 from rotor_core.live import StopRun
-from rotor_core.live_studies import (
+from rotor_core.studies import (
+    Context,
     StudyCurve,
     StudyDone,
     StudyPoint,
-    StudySpec,
     StudyStarted,
-    live_study,
+    run_study,
     study_csv,
     study_npz,
+    study_spec,
 )
 
 
@@ -33,7 +35,7 @@ def passive(**kw) -> RotorParams:
 
 
 def run(p, spec, **kw):
-    events = list(live_study(p, spec, **kw))
+    events = list(run_study(p, spec, Context(**kw)))
     assert isinstance(events[0], StudyStarted) and isinstance(events[-1], StudyDone)
     return events
 
@@ -43,7 +45,7 @@ def test_response_transmissibility_is_one_far_below_resonance_and_linear_in_ampl
     and it stays 1 when A doubles (a base excitation applied as a force, or p-p scaled wrongly, fails this)."""
     p = passive(base_frequency_hz=8.0)
     events = run(
-        p, StudySpec("response", 1e-4, 2e-4, 2, variable="base_amplitude_m", duration_s=0.5, harmonic_balance=False)
+        p, study_spec("response", 1e-4, 2e-4, 2, variable="base_amplitude_m", duration_s=0.5, harmonic_balance=False)
     )
     rows = events[-1].result["rows"]
     assert [r["value"] for r in rows] == [1e-4, 2e-4]
@@ -57,10 +59,10 @@ def test_response_transmissibility_is_one_far_below_resonance_and_linear_in_ampl
 
 
 def test_response_points_stream_one_by_one_and_match_the_report_cases():
-    from rotor_core.studies import run_trace_case
+    from rotor_core.studies.paper import run_trace_case
 
     p = passive()
-    spec = StudySpec("response", 60.0, 140.0, 3, duration_s=0.3, max_discard_s=1.0)
+    spec = study_spec("response", 60.0, 140.0, 3, duration_s=0.3, max_discard_s=1.0)
     events = run(p, spec)
     points = [e for e in events if isinstance(e, StudyPoint)]
     assert [e.done for e in points] == [1, 2, 3] and all(len(e.rows) == 1 for e in points)
@@ -90,7 +92,7 @@ def test_response_points_stream_one_by_one_and_match_the_report_cases():
 
 def test_response_local_processes_give_the_same_numbers():
     p = passive()
-    spec = StudySpec("response", 80.0, 120.0, 2, duration_s=0.2, max_discard_s=0.5, harmonic_balance=False)
+    spec = study_spec("response", 80.0, 120.0, 2, duration_s=0.2, max_discard_s=0.5, harmonic_balance=False)
     one = run(p, spec, workers=1)[-1].result["rows"]
     two = run(p, spec, workers=2, tick_s=0.05)[-1].result["rows"]
     assert [r["pp_y_m"] for r in one] == [r["pp_y_m"] for r in two]
@@ -103,7 +105,7 @@ def test_response_of_the_paper_ring_reports_growth_as_physics():
         "paper", speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4, rayleigh_xi1=0.02, rayleigh_xi2=0.02
     )
     p.imperfection_m = 1e-8
-    spec = StudySpec("response", 100.0, 100.0, 1, duration_s=0.5, max_discard_s=2.0, harmonic_balance=False)
+    spec = study_spec("response", 100.0, 100.0, 1, duration_s=0.5, max_discard_s=2.0, harmonic_balance=False)
     rows = run(p, spec)[-1].result["rows"]
     r = rows[0]
     assert r["diverged"] and r["status"] != "ok"
@@ -117,7 +119,7 @@ def test_bifurcation_period_is_the_denominator_of_f_vc_over_f_base():
     f_vc / f_base = 56/25, so it repeats every 25 base periods, not fewer."""
     p = passive()
     assert p.f_vc_hz == pytest.approx(224.0, rel=1e-3)
-    rows = run(p, StudySpec("bifurcation", 100.0, 112.0, 2, duration_s=1.0, max_discard_s=2.0))[-1].result["rows"]
+    rows = run(p, study_spec("bifurcation", 100.0, 112.0, 2, duration_s=1.0, max_discard_s=2.0))[-1].result["rows"]
     kinds = {r["f_base_hz"]: (r["kind"], r["period"]) for r in rows}
     assert kinds == {100.0: ("periodic", 25), 112.0: ("periodic", 1)}
     assert len(rows[1]["poincare_y_m"]) >= 100
@@ -126,7 +128,7 @@ def test_bifurcation_period_is_the_denominator_of_f_vc_over_f_base():
 def test_campbell_paper_ring_feeds_backward_whirl_and_the_passive_ring_none():
     """With the clearance closed the paper's skew ring has negative-damping backward modes at speed; the causal
     hysteretic ring is passive and has none. At standstill there is no gyroscopic splitting."""
-    spec = StudySpec("campbell", 0.0, 6000.0, 4)
+    spec = study_spec("campbell", 0.0, 6000.0, 4)
     paper = run(RotorParams.preset("paper"), spec)[-1].result
     hyst = run(passive(), spec)[-1].result
     unstable = [u for r in paper["rows"] for u in r["closed_clearance_unstable"]]
@@ -143,7 +145,7 @@ def test_campbell_paper_ring_feeds_backward_whirl_and_the_passive_ring_none():
 def test_runup_envelope_peaks_sit_just_above_campbell_crossings():
     """An accelerating unbalanced rotor peaks a little after it crosses a critical speed (1X or the VC line):
     each of the two largest envelope peaks lies within 10% above a crossing the Campbell diagram predicts."""
-    events = run(passive(), StudySpec("runup", 0.0, 6000.0, 12, accel_rad_s2=300.0))
+    events = run(passive(), study_spec("runup", 0.0, 6000.0, 12, accel_rad_s2=300.0))
     meta = events[-1].result["meta"]
     crossings = [c["speed_rpm"] for c in meta["crossings"]]
     for pk in meta["peaks"][:2]:
@@ -158,15 +160,15 @@ def test_runup_envelope_peaks_sit_just_above_campbell_crossings():
 def test_runup_study_envelope_is_run_up_s():
     from rotor_core.simulate import run_up
 
-    spec = StudySpec("runup", 0.0, 3000.0, 4, accel_rad_s2=400.0)
+    spec = study_spec("runup", 0.0, 3000.0, 4, accel_rad_s2=400.0)
     p = passive()
     meta = run(p, spec)[-1].result["meta"]
-    ref = run_up(spec.runup_params(p), spec.runup_duration_s())
+    ref = run_up(spec.ramped(p), spec.duration_s())
     assert meta["envelope"]["amp_y_m"] == pytest.approx(ref.amp_y_m.tolist(), rel=1e-9)
 
 
 def test_stop_keeps_the_points_so_far():
-    events = live_study(passive(), StudySpec("campbell", 0.0, 6000.0, 30))
+    events = run_study(passive(), study_spec("campbell", 0.0, 6000.0, 30))
     seen = []
     for e in events:
         if isinstance(e, StudyPoint):
@@ -179,7 +181,7 @@ def test_stop_keeps_the_points_so_far():
 
 
 def test_export_csv_and_npz_carry_the_assumptions_and_rows(tmp_path):
-    done = run(passive(), StudySpec("campbell", 0.0, 3000.0, 3))[-1]
+    done = run(passive(), study_spec("campbell", 0.0, 3000.0, 3))[-1]
     text = study_csv(done.result)
     assert text.startswith("# rotor_core campbell study: hysteretic ring")
     assert len(text.strip().splitlines()) == 2 + 3
@@ -190,9 +192,9 @@ def test_export_csv_and_npz_carry_the_assumptions_and_rows(tmp_path):
 
 
 def test_study_report_is_offline_and_states_the_assumptions(tmp_path):
-    from rotor_core.report import study_report
+    from rotor_core.studies import study_report
 
-    done = run(passive(), StudySpec("bifurcation", 112.0, 112.0, 1, duration_s=0.5, max_discard_s=1.0))[-1]
+    done = run(passive(), study_spec("bifurcation", 112.0, 112.0, 1, duration_s=0.5, max_discard_s=1.0))[-1]
     out = study_report(done.result, str(tmp_path / "b.html"))
     html = open(out["html"]).read()
     assert "hysteretic ring" in html and "periodic, period 1" in html
@@ -200,39 +202,40 @@ def test_study_report_is_offline_and_states_the_assumptions(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "spec, words",
+    "args, kw, words",
     [
-        (StudySpec("response", 10.0, 5.0, 3), "to: must not be below"),
-        (StudySpec("response", 0.0, 50.0, 3), "from: the swept"),
-        (StudySpec("response", 10.0, 50.0, 0), "points:"),
-        (StudySpec("response", 10.0, 50.0, 10_000), "points:"),
-        (StudySpec("response", 10.0, math.nan, 3), "stop: must be a finite"),
-        (StudySpec("response", 10.0, 50.0, 3, duration_s=0.0), "steady window"),
-        (StudySpec("response", 10.0, 50.0, 3, variable="speed"), "variable:"),
-        (StudySpec("bifurcation", 0.0, 50.0, 3), "from: f_base"),
-        (StudySpec("runup", 3000.0, 3000.0, 3), "to: the run-up must end above"),
-        (StudySpec("runup", 0.0, 3000.0, 3, accel_rad_s2=0.0), "acceleration:"),
-        (StudySpec("runup", 0.0, 3000.0, 3, unbalance_kgm=-1.0), "unbalance:"),
-        (StudySpec("campbell", -5.0, 3000.0, 3), "from: speed"),
-        (StudySpec("campbell", 0.0, 1e9, 3), "speed_rpm"),
-        (StudySpec("fourier", 0.0, 1.0, 3), "unknown kind"),
+        (("response", 10.0, 5.0, 3), {}, "to: must not be below"),
+        (("response", 0.0, 50.0, 3), {}, "from: the swept"),
+        (("response", 10.0, 50.0, 0), {}, "points:"),
+        (("response", 10.0, 50.0, 1_000_000), {}, "points:"),
+        (("response", 10.0, math.nan, 3), {}, "stop: must be a finite"),
+        (("response", 10.0, 50.0, 3), {"duration_s": 0.0}, "steady window"),
+        (("response", 10.0, 50.0, 3), {"variable": "speed"}, "variable:"),
+        (("bifurcation", 0.0, 50.0, 3), {}, "from: f_base"),
+        (("runup", 3000.0, 3000.0, 3), {}, "to: the run-up must end above"),
+        (("runup", 0.0, 3000.0, 3), {"accel_rad_s2": 0.0}, "acceleration:"),
+        (("runup", 0.0, 3000.0, 3), {"unbalance_kgm": -1.0}, "unbalance:"),
+        (("campbell", -5.0, 3000.0, 3), {}, "from: speed"),
+        (("campbell", 0.0, 1e9, 3), {}, "speed_rpm"),
+        (("fourier", 0.0, 1.0, 3), {}, "unknown kind"),
+        (("campbell", 0.0, 3000.0, 3), {"duration_s": 1.0}, "no field duration_s"),
     ],
 )
-def test_bad_specs_are_refused_before_anything_runs(spec, words):
+def test_bad_specs_are_refused_before_anything_runs(args, kw, words):
     with pytest.raises(ValueError, match=words.replace("(", r"\(")) as e:
-        live_study(passive(), spec)
+        run_study(passive(), study_spec(*args, **kw))
     assert "\n" not in str(e.value)
 
 
 def test_a_sweep_over_f_base_needs_a_base_amplitude():
     with pytest.raises(ValueError, match="amplitude: must be > 0"):
-        live_study(passive(base_amplitude_m=0.0), StudySpec("response", 10.0, 50.0, 3))
+        run_study(passive(base_amplitude_m=0.0), study_spec("response", 10.0, 50.0, 3))
 
 
 def test_csv_of_a_response_reads_back(tmp_path):
     import csv
 
-    spec = StudySpec("response", 8.0, 8.0, 1, duration_s=0.3, harmonic_balance=False)
+    spec = study_spec("response", 8.0, 8.0, 1, duration_s=0.3, harmonic_balance=False)
     done = run(passive(base_frequency_hz=8.0), spec)[-1]
     rows = list(csv.reader(io.StringIO(study_csv(done.result))))
     header, values = rows[1], rows[2]
@@ -242,7 +245,7 @@ def test_csv_of_a_response_reads_back(tmp_path):
 def test_golden_ratio_forcing_is_quasi_periodic_not_chaotic():
     """f_vc / f_base = the golden ratio (224 / 138.44 Hz): no period ever; the 0-1 test, on the 1000 samples the
     run records for it, says regular motion (K near 0). A 1 s record (138 samples) had K = 0.42 here."""
-    rows = run(passive(), StudySpec("bifurcation", 138.44, 138.44, 1, duration_s=1.0))[-1].result["rows"]
+    rows = run(passive(), study_spec("bifurcation", 138.44, 138.44, 1, duration_s=1.0))[-1].result["rows"]
     r = rows[0]
     assert r["kind"] == "quasi-periodic" and r["n_samples"] >= 1000 and abs(r["k_01"]) < 0.1
 
@@ -253,7 +256,7 @@ def test_report_says_which_of_the_papers_orbits_are_chaotic(tmp_path):
     section's sentence counts what was found."""
     from rotor_core.report import studies_report
     from rotor_core.report.sections import chaos_section
-    from rotor_core.studies import run_studies
+    from rotor_core.studies.paper import run_studies
 
     out = run_studies(quick=True, workers=2, only=["chaos"])
     passive_cases = {c["f_base_hz"]: c for c in out["chaos"] if c["preset"] == "passive"}
@@ -269,13 +272,14 @@ def test_the_harmonic_balance_curve_streams_point_by_point_and_keeps_to_its_budg
     """Each curve point is its own event (so Stop is seen between points); past its stated budget the curve
     ends, says so, and the time simulations still run."""
     p = passive()
-    events = run(p, StudySpec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4))
+    events = run(p, study_spec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4))
     curves = [e for e in events if isinstance(e, StudyCurve)]
     assert [len(e.rows) for e in curves] == [1, 1, 1, 1] and curves[-1].done and "budget 60 s" in curves[0].text
-    spec = StudySpec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4, hb_budget_s=0.0)
+    spec = study_spec("response", 90.0, 110.0, 1, duration_s=0.2, max_discard_s=0.5, hb_points=4, hb_budget_s=0.0)
     events = run(p, spec)
     curves = [e for e in events if isinstance(e, StudyCurve)]
-    assert len(curves) == 1 and curves[0].done and "stopped after 1 of 4 points" in curves[0].text
+    assert sum(len(e.rows) for e in curves) == 1 and [e.done for e in curves] == [False, True]
+    assert "stopped after 1 of 4 points" in curves[-1].text
     assert [e for e in events if isinstance(e, StudyPoint)]  # the time simulation followed
 
 
@@ -303,10 +307,26 @@ def test_a_stop_ends_a_harmonic_balance_point_in_hand():
         looks.append(1)
         return len(looks) >= 5
 
-    events = live_study(p, StudySpec("response", 60.0, 100.0, 2, duration_s=0.2), interrupt=interrupt)
+    events = run_study(p, study_spec("response", 60.0, 100.0, 2, duration_s=0.2), Context(interrupt=interrupt))
     assert isinstance(next(events), StudyStarted)
     curve = next(events)
     assert isinstance(curve, StudyCurve) and curve.done and curve.rows == []
     assert "stopped after 0 points" in curve.text
     assert len(looks) < 20  # it ended at the Stop: a few more looks on the way out, not the rest of the point
     events.close()
+
+
+def test_the_frc_study_point_by_point_is_one_sweep():
+    """The frc kind solves its curve a point at a time (so Stop and a budget land between points) and must give
+    one sweep's solutions: each point continues from the last two converged ones (the secant) and the last
+    factors. Restarting each point from the last solution alone converges to the same branch only to Newton's
+    tolerance (1e-6 of the size), and moves where a jump is flagged."""
+    from rotor_core.frequency import HarmonicBalance
+    from rotor_core.frequency.continuation import sweep
+
+    p = RotorParams.preset("paper", base_amplitude_m=2e-4, base_frequency_hz=30.0, speed_rpm=4200.0)
+    done = run(p, study_spec("frc", 30.0, 40.0, 6, stability="none"))[-1]
+    one = sweep(HarmonicBalance(p), "f_base", np.linspace(30.0, 40.0, 6))
+    pp = [pt.solution.pp() for pt in one.points]
+    assert [r["pp_y_m"] for r in done.result["rows"]] == pytest.approx([v[1] for v in pp], rel=1e-12)
+    assert [f["value"] for f in done.result["meta"]["coarse"]] == [f["value"] for f in one.coarse]

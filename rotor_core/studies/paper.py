@@ -14,10 +14,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
-from .interrupts import reraise_interrupt
-from .params import RotorParams, assumption_text
-from .sweep import map_cases
+from ..analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
+from ..interrupts import reraise_interrupt
+from ..params import RotorParams, assumption_text
+from ..sweep import map_cases
 
 RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "hysteretic ring (causal, passive)"}  # preset -> what
 STABILITY_XI = (0.005, 0.01, 0.02, 0.03, 0.05)  # Rayleigh ratios of the stability map (xi1 = xi2)
@@ -27,8 +27,8 @@ SPECTRUM_POINTS = 1500
 
 def run_trace_case(payload: dict) -> dict:
     """One steady-state case with what the report draws: orbit, waveform, spectrum, combination table."""
-    from .simulate import Simulation
-    from .threads import single_blas_thread
+    from ..simulate import Simulation
+    from ..threads import single_blas_thread
 
     single_blas_thread()
     t0 = time.perf_counter()
@@ -102,8 +102,8 @@ def _hb_orbit(p: RotorParams, t) -> dict:
     """The harmonic-balance steady state at the case's operating point (default orders), its midspan orbit at
     the time simulation's own orbit instants ``t`` (both start with every torus angle at 0, so a settled run
     lies on it), else over a quarter second, and its p-p and Hill's-method stability."""
-    from .frequency import HarmonicBalance, hill_stability
-    from .frequency.continuation import solve_from_rest
+    from ..frequency import HarmonicBalance, hill_stability
+    from ..frequency.continuation import solve_from_rest
 
     hb = HarmonicBalance(p)
     sol = solve_from_rest(hb, hb.linear_parts())
@@ -132,8 +132,8 @@ def _nan(v) -> float:
 
 def run_runup_case(payload: dict) -> dict:
     """:func:`~rotor_core.simulate.run_up` for one study payload (picklable, for the worker pool)."""
-    from .simulate import run_up
-    from .threads import single_blas_thread
+    from ..simulate import run_up
+    from ..threads import single_blas_thread
 
     single_blas_thread()
     out = dict(key=payload["key"], preset=payload["preset"], overrides=payload["overrides"])
@@ -319,7 +319,7 @@ def study_cases(quick: bool = False) -> dict:
 def run_chaos_case(payload: dict) -> dict:
     """:func:`~rotor_core.bifurcation.run_poincare_case` for one study payload: the run's kind by the Poincare
     test, with the case's key, panel and preset."""
-    from .bifurcation import run_poincare_case
+    from ..bifurcation import run_poincare_case
 
     p = RotorParams.preset(payload["preset"], **payload["overrides"])
     out = run_poincare_case(
@@ -339,28 +339,32 @@ def run_chaos_case(payload: dict) -> dict:
 
 
 def run_frc_case(payload: dict) -> dict:
-    """One harmonic-balance curve (natural continuation, the default lattice orders) with each point's stability
-    (Hill's method), for the report's overlay."""
-    from .frequency import HarmonicBalance
-    from .frequency.continuation import curve_rows, reference_pp, sweep
-    from .threads import single_blas_thread
+    """One harmonic-balance curve (the :mod:`.frc` study: natural continuation, the default lattice orders) with
+    each point's stability (Hill's method), for the report's overlay."""
+    from ..threads import single_blas_thread
+    from .engine import run_to_end, study_spec
+    from .frc import PARAMETERS, row_key
 
     single_blas_thread()
     t0 = time.perf_counter()
     p = RotorParams.preset(payload["preset"], **payload["overrides"])
     out = {k: payload[k] for k in ("key", "preset", "overrides", "figure", "group", "parameter")}
-    hb = HarmonicBalance(p)
-    orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
+    variable = {v: k for k, v in PARAMETERS.items()}[payload["parameter"]]
+    key = row_key(variable)
+    result = run_to_end(p, study_spec("frc", payload["start"], payload["stop"], payload["n"], variable=variable))
+    orders = ", ".join(f"{k} {v}" for k, v in result["meta"]["harmonics"]["orders"].items())
     out.update(
         ring_model=p.ring_model,
         assumptions=assumption_text(p),
         method=f"harmonic balance (orders {orders}), Hill's-method stability",
     )
-    curve = sweep(hb, payload["parameter"], np.linspace(payload["start"], payload["stop"], payload["n"]))
-    rows = curve_rows(curve, p, reference_pp(hb), 1)
-    for r in rows:  # the report's names for the y-axis quantities
+    rows = []
+    for r in result["rows"]:  # the report's names: the swept value, and the y-axis quantities
+        r = dict(r, value=r.pop(key))
         r["transmissibility_y"], r["amplitude_ratio_y"] = r.pop("transmissibility"), r.pop("amplitude_ratio")
-    out.update(rows=rows, jumps=[f["value"] for f in curve.folds], wall_s=time.perf_counter() - t0)
+        rows.append(r)
+    jumps = [f["value"] for f in result["meta"]["jumps"]]
+    out.update(rows=rows, jumps=jumps, wall_s=time.perf_counter() - t0)
     return out
 
 
@@ -377,8 +381,8 @@ def _runner(payload):
 
 def modal_study(quick: bool = False) -> dict:
     """Modes, closed-clearance stability and the Campbell diagram of each preset the studies run."""
-    from .assembly import build_system
-    from .modal import campbell_analysis, linearise, modal_summary
+    from ..assembly import build_system
+    from ..modal import campbell_analysis, linearise, modal_summary
 
     out = {}
     for preset, overrides in ((name, {}) for name in RINGS):
@@ -393,7 +397,7 @@ def modal_study(quick: bool = False) -> dict:
 def stability_prediction(xis: list[float]) -> dict:
     """The paper's model linearised with the clearance closed, per Rayleigh ratio: its growing modes
     (frequency, whirl, growth rate) and the critical ratio above which none grows."""
-    from .modal import critical_rayleigh_xi, modal_summary
+    from ..modal import critical_rayleigh_xi, modal_summary
 
     rows = []
     for xi in xis:

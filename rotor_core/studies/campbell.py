@@ -1,0 +1,149 @@
+"""Campbell diagram: natural frequencies against speed with whirl and damping, the stability about static
+equilibrium and with the clearance closed at each speed, and the crossings with 1X and the VC line."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis import campbell_crossings
+from ..live import StopRun
+from ..params import RotorParams, assumptions
+from .engine import Context, StudyKind, finish, register
+from .events import StudyPoint, StudyStarted
+from .spec import Spec
+
+
+@dataclass
+class CampbellSpec(Spec):
+    """``start``..``stop``: speed [rpm], ``n`` speeds."""
+
+    swept = "speed_rpm"
+    n_modes: int = 8  # modes kept per speed
+
+    def check_kind(self, p: RotorParams) -> None:
+        if self.start < 0:
+            raise ValueError(f"from: speed must be >= 0 rpm, got {self.start:g}")
+        if not 1 <= int(self.n_modes) <= 100:
+            raise ValueError(f"modes: {self.n_modes} is outside the allowed range [1, 100]")
+
+
+def crossings_of(rows: list, b_n: float) -> list:
+    """Crossings of the rows' mode curves with 1X and the VC line (B_N x speed), each tagged with its line."""
+    if len(rows) < 2:
+        return []
+    s = np.array([r["speed_rpm"] for r in rows])
+    F = np.array([r["frequencies_hz"] for r in rows])
+    whirl = [r["whirl"] for r in rows]
+    return [dict(c, line="1X") for c in campbell_crossings(s, F, 1.0, whirl)] + [
+        dict(c, line="VC") for c in campbell_crossings(s, F, b_n, whirl)
+    ]
+
+
+class Campbell(StudyKind):
+    name = "campbell"
+    title = "Campbell diagram and stability"
+    spec = CampbellSpec
+
+    def run(self, p: RotorParams, spec: CampbellSpec, ctx: Context) -> Iterator:
+        from ..assembly import build_system
+        from ..modal import campbell, closed_clearance_modes, linearise
+
+        t0 = time.perf_counter()
+        speeds = spec.values()
+        system = build_system(p)
+        lin = linearise(system)
+        yield StudyStarted(
+            self.name,
+            len(speeds),
+            f"Campbell diagram {spec.start:g} to {spec.stop:g} rpm ({len(speeds)} speeds, {spec.n_modes} modes, "
+            f"{p.ring_model} ring), about static equilibrium and with the clearance closed",
+            assumptions(p),
+            dict(b_n=p.b_n_used),
+        )
+        rows = []
+        stopped = False
+        try:
+            for s in speeds:
+                camp = campbell(p, [s], spec.n_modes, system, lin)
+                cc, k_b = closed_clearance_modes(p, s, system, lin)
+                unstable = [
+                    dict(
+                        freq_hz=float(cc.frequencies_hz[j]),
+                        damping_ratio=float(cc.damping_ratios[j]),
+                        whirl=cc.whirl[j],
+                        growth_rate_1_s=float(cc.eigenvalues[j].real),
+                    )
+                    for j in cc.unstable_modes()
+                ]
+                row = dict(
+                    speed_rpm=float(s),
+                    frequencies_hz=camp.frequencies_hz[0].tolist(),
+                    damping_ratios=camp.damping_ratios[0].tolist(),
+                    whirl=list(camp.whirl[0]),
+                    stable=bool(camp.stable[0]),
+                    closed_clearance_stable=not unstable,
+                    closed_clearance_min_zeta=float(np.min(cc.damping_ratios)),
+                    closed_clearance_unstable=unstable,
+                    closed_clearance_k_n_m=k_b,
+                )
+                rows.append(row)
+                yield StudyPoint(self.name, len(rows), len(speeds), [row])
+        except StopRun:
+            stopped = True
+        meta = dict(b_n=p.b_n_used, crossings=crossings_of(rows, p.b_n_used))
+        yield finish(spec, p, rows, meta, stopped, t0)
+
+    def table(self, result: dict) -> tuple[list[str], list[list]]:
+        rows = result["rows"]
+        n = max((len(r["frequencies_hz"]) for r in rows), default=0)
+        cols = ["speed_rpm", "stable", "closed_clearance_stable"]
+        cols += [f"mode{j}_{k}" for j in range(n) for k in ("hz", "zeta", "whirl")]
+        out = []
+        for r in rows:
+            line = [r["speed_rpm"], r["stable"], r["closed_clearance_stable"]]
+            for f, z, w in zip(r["frequencies_hz"], r["damping_ratios"], r["whirl"]):
+                line += [f, z, w]
+            out.append(line)
+        return cols, out
+
+    def summary(self, result: dict) -> str:
+        rows, meta = result["rows"], result["meta"]
+        if not rows:
+            return "no points"
+        cross = meta["crossings"]
+        unstable = [(r["speed_rpm"], u) for r in rows for u in r["closed_clearance_unstable"]]
+        text = "critical speeds: " + (
+            ", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
+            or "none in range"
+        )
+        if unstable:
+            s0, s1 = min(s for s, _ in unstable), max(s for s, _ in unstable)
+            worst = min((u for _, u in unstable), key=lambda u: u["damping_ratio"])
+            text += (
+                f"; with the clearance closed unstable from {s0:.0f} to {s1:.0f} rpm (least damping "
+                f"{worst['damping_ratio']:.3g} at {worst['freq_hz']:.1f} Hz, {worst['whirl']} whirl)"
+            )
+        else:
+            text += "; with the clearance closed every mode is damped over the range"
+        return text
+
+    def figures(self, result: dict) -> list:
+        from ..report import study_figures as sf
+        from ..report.figures import source
+
+        rows, meta, spec = result["rows"], result["meta"], result["spec"]
+        return [
+            sf.campbell_live_plot(
+                source(**sf.campbell_columns(rows)),
+                source(**sf.campbell_unstable_columns(rows)),
+                source(**sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])),
+                source(**sf.crossing_columns(meta["crossings"])),
+            )
+        ]
+
+
+register(Campbell())

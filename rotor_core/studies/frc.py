@@ -1,0 +1,319 @@
+"""Harmonic-balance frequency response (``rotor-core frc``): the periodic or quasi-periodic steady state over
+f_base, A or speed by natural continuation (or pseudo-arclength), each point with its stability (Hill's method,
+the averaged tangent, or the monodromy matrix) and optionally checked against twin Newmark runs from its state.
+
+Points stream as they are solved (natural continuation; an arclength curve comes whole), each with its verdict;
+``budget_s`` ends the curve at a wall time and says so. :func:`curve_parts` is the continuation one point at a
+time that the frequency response's curve (:mod:`.response`) draws too.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..live import StopRun
+from ..params import RotorParams, assumption_text, assumptions
+from .engine import Context, StudyKind, finish, register
+from .events import StudyPoint, StudyStarted
+from .spec import Spec
+
+#: the swept parameter -> the harmonic balance's name for it
+PARAMETERS = {"base_frequency_hz": "f_base", "base_amplitude_m": "amplitude", "speed_rpm": "speed"}
+#: how each stability verdict is reached, in words
+STABILITY = dict(
+    hill="Hill's method on the torus (rotor_core.frequency.stability.hill_stability)",
+    averaged="eigenvalues of the linearisation with the links' tangent averaged over the torus",
+    monodromy="Floquet multipliers of the monodromy matrix along the integrated orbit "
+    "(rotor_core.frequency.shooting.monodromy_stability)",
+    none="not computed",
+)
+HILL_CONVERGE = ("none", "checks", "all")
+#: a harmonic-balance point takes about this long with Hill's-method stability (20-75 ms measured: README) on
+#: the default lattice (69 harmonics); the averaged and monodromy verdicts cost about 0.4 of it
+SECONDS_PER_POINT = 0.075
+DEFAULT_HARMONICS = 69
+
+
+@dataclass
+class FrcSpec(Spec):
+    """``start``..``stop``: the swept ``variable`` (f_base [Hz], A [m] or speed [rpm]), ``n`` points."""
+
+    variable: str = "base_frequency_hz"
+    order: int | None = None  # one lattice order for every frequency (None: frequency.default_orders)
+    orders: dict = field(default_factory=dict)  # an order per frequency name (f_base, f_vc, f_rot)
+    node: int | None = None  # the shaft node whose p-p is reported (None: midspan)
+    stability: str = "hill"  # hill, averaged, monodromy or none
+    hill_converge: str = "none"  # with hill: raise the truncation until it converges at "checks" or "all" points
+    arclength: bool = False  # pseudo-arclength continuation (follows folds) instead of natural continuation
+    checks: int = 0  # points checked by twin Newmark runs from their state
+    check_duration_s: float = 1.0  # the twin runs' length [s] (a rate of 2 1/s changes their distance e^2)
+    budget_s: float | None = None  # wall time the curve may take (None: no budget)
+
+    def swept_name(self) -> str:
+        return self.variable
+
+    def check_kind(self, p: RotorParams) -> None:
+        if self.variable not in PARAMETERS:
+            raise ValueError(f"variable: must be one of {', '.join(PARAMETERS)}, got {self.variable!r}")
+        if not 2 <= int(self.n) <= 5000:
+            raise ValueError(f"points: {self.n} is outside the allowed range [2, 5000]")
+        if not 0 < self.start < self.stop:
+            raise ValueError(f"range: need 0 < from < to, got {self.start:g} to {self.stop:g}")
+        if self.variable == "base_frequency_hz" and p.base_amplitude_m <= 0:
+            raise ValueError("base excitation amplitude: must be > 0 for a curve over f_base")
+        if self.variable == "base_amplitude_m" and p.base_frequency_hz <= 0:
+            raise ValueError("base frequency: a curve over A needs a base frequency > 0")
+        if self.variable == "speed_rpm" and p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
+            raise ValueError("unbalance: a curve over speed needs unbalance (or base excitation) > 0")
+        if self.stability not in STABILITY:
+            raise ValueError(f"stability: one of {', '.join(STABILITY)}, got {self.stability!r}")
+        if self.hill_converge not in HILL_CONVERGE:
+            raise ValueError(f"hill_converge: one of {', '.join(HILL_CONVERGE)}, got {self.hill_converge!r}")
+        if self.hill_converge != "none" and self.stability != "hill":
+            raise ValueError(f"hill_converge {self.hill_converge}: needs the stability by Hill's method")
+        if not 0 <= int(self.checks) <= 50:
+            raise ValueError(f"checks: {self.checks} is outside the allowed range [0, 50]")
+        unknown = set(self.orders) - {"f_base", "f_vc", "f_rot"}
+        if unknown:
+            raise ValueError(f"harmonics: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+        for h in ([self.order] if self.order is not None else []) + list(self.orders.values()):
+            if not 1 <= h <= 32:
+                raise ValueError(f"harmonics: {h} is outside the allowed range [1, 32]")
+        if self.node is not None and not 0 <= int(self.node) <= p.n_elements:
+            raise ValueError(f"node: {self.node} is outside the allowed range [0, {p.n_elements}]")
+
+    def values_checked(self) -> list[float]:
+        return [self.start, self.stop]  # the parameter's bounds are checked at the ends only (5000 points)
+
+    def start_params(self, p: RotorParams) -> RotorParams:
+        """``p`` at the curve's start (the harmonic balance is built there; each point sets its own value)."""
+        return self.params_at(p, self.start)
+
+    def harmonic_balance(self, p: RotorParams):
+        from ..frequency import HarmonicBalance
+
+        return HarmonicBalance(self.start_params(p), order=self.order, orders=dict(self.orders))
+
+    def stability_method(self) -> str | None:
+        if self.stability == "none":
+            return None
+        return "hill-converged" if self.stability == "hill" and self.hill_converge == "all" else self.stability
+
+    def estimated_s(self, n_harmonics: int) -> float:
+        """Wall time on one core, from the measured cost per point scaled by the lattice's size."""
+        per_point = SECONDS_PER_POINT * (1.0 if self.stability == "hill" else 0.4)
+        return int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
+
+
+def curve_parts(hb, parameter: str, values, deadline=None, arclength: bool = False, progress=None) -> Iterator:
+    """The curve over ``values`` as it is solved: natural continuation yields a one-point curve per value (each
+    continuing the last), pseudo-arclength the whole curve once (``progress(fraction)`` on the way)."""
+    from ..frequency.continuation import Curve, continuation, sweep
+
+    if arclength:
+        n = len(values)
+        yield continuation(
+            hb, parameter, values[0], values[-1], max_step=1.0 / max(n - 1, 1), progress=progress, deadline=deadline
+        )
+        return
+    # what the next point continues from: the last two converged points (the secant) and the last factors, as
+    # one sweep over every value keeps them (the same solutions, point for point)
+    behind = Curve(parameter)
+    for v in values:
+        part = sweep(hb, parameter, [v], after=behind, deadline=deadline)
+        behind.points = [pt for pt in behind.points + part.points if pt.solution.converged][-2:]
+        behind.factor = part.factor
+        yield part
+
+
+def check_points(rows: list, n: int) -> list[int]:
+    """Where to start Newmark runs: the largest response, the least stable point, then the ends and evenly
+    spread points, n in all."""
+    if n <= 0 or not rows:
+        return []
+    ok = [i for i, r in enumerate(rows) if r["converged"]]
+    if not ok:
+        return []
+    picks = [max(ok, key=lambda i: max(rows[i]["pp_x_m"], rows[i]["pp_y_m"]))]
+    rate = [r["growth_rate_1_s"] if np.isfinite(r["growth_rate_1_s"]) else -math.inf for r in rows]
+    picks.append(max(ok, key=lambda i: rate[i]))
+    picks += [ok[0], ok[-1]] + [ok[int(k)] for k in np.linspace(0, len(ok) - 1, n + 2)[1:-1]]
+    return list(dict.fromkeys(picks))[:n]
+
+
+def row_key(variable: str) -> str:
+    """A point's value's name: over f_base f_base_hz (the name a bifurcation study's rows use), else the
+    parameter's."""
+    return "f_base_hz" if variable == "base_frequency_hz" else variable
+
+
+class Frc(StudyKind):
+    name = "frc"
+    title = "harmonic-balance frequency response"
+    spec = FrcSpec
+
+    def run(self, p: RotorParams, spec: FrcSpec, ctx: Context) -> Iterator:
+        from ..frequency.continuation import Curve, curve_rows, reference_pp
+
+        t0 = time.perf_counter()
+        q = spec.start_params(p)
+        hb = spec.harmonic_balance(p)
+        parameter = PARAMETERS[spec.variable]
+        node = spec.node
+        axis = 1 if q.base_direction != "x" else 0
+        ref = reference_pp(hb, node) if parameter != "speed" or q.base_amplitude_m > 0 else None
+        method = spec.stability_method()
+        key = row_key(spec.variable)
+        orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
+        how = "pseudo-arclength" if spec.arclength else "natural continuation"
+        yield StudyStarted(
+            self.name,
+            int(spec.n),
+            f"harmonic balance over {spec.variable} {spec.start:g} to {spec.stop:g} ({how}, {int(spec.n)} points, "
+            f"orders {orders}); stability: {STABILITY[spec.stability]}",
+            assumptions(q),
+            dict(variable=spec.variable, orders=hb.orders, reference_pp_m=ref),
+        )
+
+        def must_stop() -> bool:  # the budget, or the caller's Stop (looked at every continuation step)
+            late = spec.budget_s is not None and time.perf_counter() > t0 + spec.budget_s
+            return late or ctx.interrupted()
+
+        curve = Curve(parameter)
+        rows: list = []
+        curve_s = rows_s = 0.0
+        stopped = False
+        values = np.linspace(spec.start, spec.stop, int(spec.n))
+        parts = curve_parts(hb, parameter, values, must_stop, spec.arclength, ctx.progress)
+        try:
+            while True:
+                t1 = time.perf_counter()
+                part = next(parts, None)
+                curve_s += time.perf_counter() - t1
+                if part is None:
+                    break
+                offset = len(curve.points)
+                curve.points += part.points
+                curve.folds += [dict(f, index=f["index"] + offset) for f in part.folds]
+                curve.coarse += [dict(f, index=f["index"] + offset) for f in part.coarse]
+                curve.stopped = curve.stopped or part.stopped
+                t1 = time.perf_counter()
+                new = [dict({key: r.pop("value")}, **r) for r in curve_rows(part, q, ref, axis, node, method)]
+                rows_s += time.perf_counter() - t1
+                rows += new
+                jumps = [f["value"] for f in curve.folds if f.get("jump")]
+                yield StudyPoint(self.name, len(rows), max(int(spec.n), len(rows)), new, dict(jumps=jumps))
+                if must_stop() and not spec.arclength and len(rows) < int(spec.n):
+                    curve.stopped = curve.stopped or (
+                        f"after {len(rows)} of {int(spec.n)} points: "
+                        + ("stopped" if ctx.interrupted() else f"{time.perf_counter() - t0:.0f} s, its budget")
+                    )
+                    stopped = True
+                    break
+            t1 = time.perf_counter()
+            checks = [] if stopped else self._checks(spec, curve, rows, key)
+            check_s = time.perf_counter() - t1
+        except StopRun:
+            stopped, checks, check_s = True, [], 0.0
+        finally:
+            parts.close()
+        last = curve.points[-1].solution if curve.points else None
+        meta = dict(
+            variable=spec.variable,
+            axis="xy"[axis],
+            folds=[f for f in curve.folds if not f.get("jump")],
+            jumps=[f for f in curve.folds if f.get("jump")],
+            coarse=list(curve.coarse),
+            stopped=curve.stopped,
+            harmonics=dict(
+                orders=hb.orders,
+                frequencies=hb.names,
+                n_harmonics=hb.lattice.n_harmonics,
+                grid_points=list(hb.lattice.shape),
+            ),
+            reference_pp_m=ref,
+            tones_at_last=last.tones(node)[:12] if last is not None else [],
+            node=node,
+            method=how,
+            stability=STABILITY[spec.stability],
+            checks=checks,
+            curve_s=curve_s,
+            stability_s=rows_s,
+            check_s=check_s,
+        )
+        yield finish(spec, q, rows, meta, stopped, t0)
+
+    @staticmethod
+    def _checks(spec: FrcSpec, curve, rows: list, key: str) -> list:
+        """Twin Newmark runs from the chosen points' states: the measured growth beside the verdict (with
+        ``hill_converge="checks"`` the converged ladder's verdict replaces the point's first)."""
+        from ..frequency.check import perturbed_growth
+        from ..frequency.continuation import verdict_by
+        from ..frequency.stability import hill_converged
+
+        checks = []
+        for i in check_points(rows, int(spec.checks)):
+            run = perturbed_growth(curve.points[i].solution, duration_s=spec.check_duration_s)
+            rate = run["growth_rate_1_s"]
+            grows = None if rate is None else rate > 0
+            if spec.hill_converge == "checks":  # the ladder's last rung is the point's verdict from now on
+                st = hill_converged(curve.points[i].solution)
+                rows[i].update(
+                    stable=st["stable"],
+                    growth_rate_1_s=st["growth_rate_1_s"],
+                    least_stable_mode_hz=st["mode_hz"],
+                    least_stable_whirl=st["whirl"],
+                    verdict_by=verdict_by(st),
+                    hill_convergence=st["convergence"],
+                )
+            checks.append(
+                dict(
+                    value=rows[i][key],
+                    stable=rows[i]["stable"],
+                    predicted_growth_rate_1_s=rows[i]["growth_rate_1_s"],
+                    newmark_growth_rate_1_s=rate,
+                    newmark_freq_hz=run["freq_hz"],
+                    fit_from_s=run["fit_from_s"],
+                    fit_to_s=run["fit_to_s"],
+                    saturated=run["saturated"],
+                    perturbation_m=run["perturbation_m"],
+                    agrees=None if rows[i]["stable"] is None or grows is None else grows != rows[i]["stable"],
+                    verdict_by=rows[i]["verdict_by"],
+                )
+            )
+        return checks
+
+    def table(self, result: dict) -> tuple[list[str], list[list]]:
+        key = row_key(result["meta"]["variable"])
+        cols = [key, "pp_x_m", "pp_y_m", "amplitude_ratio", "transmissibility", "stable", "growth_rate_1_s"]
+        cols += ["least_stable_mode_hz", "least_stable_whirl", "converged", "residual", "iterations"]
+        return cols, [[r.get(c) for c in cols] for r in result["rows"]]
+
+    def summary(self, result: dict) -> str:
+        rows, meta = result["rows"], result["meta"]
+        if not rows:
+            return "no points"
+        key = row_key(meta["variable"])
+        axis = meta["axis"]
+        ok = [r for r in rows if r["converged"]]
+        parts = [f"{len(ok)} of {len(rows)} points converged"]
+        if ok:
+            top = max(ok, key=lambda r: r[f"pp_{axis}_m"])
+            parts.append(f"largest p-p {axis} {top[f'pp_{axis}_m'] * 1e6:.4g} um at {top[key]:.5g}")
+        bad = [r for r in ok if r["stable"] is False]
+        if bad:
+            worst = max(bad, key=lambda r: r["growth_rate_1_s"])
+            parts.append(
+                f"{len(bad)} unstable, growing at up to {worst['growth_rate_1_s']:.3g} 1/s (at {worst[key]:.5g})"
+            )
+        if meta["jumps"]:
+            parts.append("jumps near " + ", ".join(f"{f['value']:.5g}" for f in meta["jumps"]))
+        return "; ".join(parts) + f" ({assumption_text(RotorParams(**result['params']))})"
+
+
+register(Frc())
