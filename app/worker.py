@@ -217,6 +217,12 @@ def worker_main(conn, nice: int = 0) -> None:
         _Runner(conn).serve()
     except (EOFError, BrokenPipeError, KeyboardInterrupt):
         pass
+    # done (Stop, or the session's end of the pipe gone): leave without the interpreter's finalisation, which
+    # takes 0.5-0.8 s with numba and scipy loaded (measured) and would outlast close()'s first wait, so a closed
+    # tab's worker got SIGTERM; nothing is left to write (exports are written whole before they are answered)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 _LIVE: set = set()

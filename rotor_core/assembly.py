@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .elements import LinkSet, Shaft
+from .elements.node_dofs import SHAFT_COMPONENTS
 from .elements.protocol import Body
-from .elements.shaft import SHAFT_COMPONENTS, ShaftMatrices, node_name, params_rayleigh
+from .elements.shaft import ShaftMatrices, node_name, params_rayleigh
 from .excitation import BaseExcitation, SpeedProfile
 
 

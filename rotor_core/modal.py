@@ -42,6 +42,18 @@ class Modes:
         scale = max(float(np.max(np.abs(self.eigenvalues))), 1.0)
         return [i for i, lam in enumerate(self.eigenvalues) if lam.real > 1e-9 * scale]
 
+    def unstable(self) -> list[dict]:
+        """The growing modes: frequency, damping ratio, whirl and growth rate Re(lambda) [1/s]."""
+        return [
+            dict(
+                freq_hz=float(self.frequencies_hz[i]),
+                damping_ratio=float(self.damping_ratios[i]),
+                whirl=self.whirl[i],
+                growth_rate_1_s=float(self.eigenvalues[i].real),
+            )
+            for i in self.unstable_modes()
+        ]
+
     def to_dict(self, n: int | None = None) -> dict:
         k = slice(None) if n is None else slice(0, n)
         return dict(
@@ -388,16 +400,7 @@ class ModalSummary:
     @property
     def closed_clearance_unstable(self) -> list[dict]:
         """Growing modes with the clearance closed: frequency, damping ratio, whirl and growth rate Re(lambda)."""
-        cc = self.closed_clearance
-        return [
-            dict(
-                freq_hz=float(cc.frequencies_hz[i]),
-                damping_ratio=float(cc.damping_ratios[i]),
-                whirl=cc.whirl[i],
-                growth_rate_1_s=float(cc.eigenvalues[i].real),
-            )
-            for i in cc.unstable_modes()
-        ]
+        return self.closed_clearance.unstable()
 
     def predicted_growth(self, freq_hz: float | None) -> dict | None:
         """The unstable closed-clearance mode nearest ``freq_hz`` (the frequency a run grows at), or None."""

@@ -9,18 +9,15 @@ default was chosen and why.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import param
+
+from .errors import ModelError
+from .param_fields import FIELDS, GROUPS, Field, flag_params, live_params  # noqa: F401  (their old home)
 
 GRAVITY_M_S2 = 9.81
 MIN_STEPS_PER_PERIOD = 10  # a set dt_s must resolve the fastest excitation at least this well
 MAX_PARAMS_TEXT = 1_000_000  # characters: a parameters file is ~3 kB; a larger one is refused before parsing
-
-
-class ModelError(ValueError):
-    """Parameters that are each in range but together make a model that cannot run (the CLI exits 2 with this
-    message, the dashboard refuses the value)."""
 
 
 class RotorParams(param.Parameterized):
@@ -355,6 +352,20 @@ class RotorParams(param.Parameterized):
         return p
 
 
+def _allow_ring_model(name: str) -> None:
+    """A registered ring law's name is a valid ``ring_model`` at once (rotor_core.elements.ring_laws)."""
+    objects = RotorParams.param.ring_model.objects
+    if name not in objects:
+        objects.append(name)
+
+
+# the parameters listen to the ring-law registry (imported here, after the class: the registry imports nothing of
+# the parameters, so neither waits on the other)
+from .elements.ring_laws import on_ring_law  # noqa: E402
+
+on_ring_law(_allow_ring_model)
+
+
 def highest_excitation_hz(v: dict) -> float:
     """The fastest excitation frequency [Hz] of parameter values v: f_vc at the top speed, f_rot with
     unbalance, f_base with base excitation."""
@@ -416,104 +427,3 @@ def assumption_text(values: dict | RotorParams) -> str:
     xi = "/".join(f"{100 * x:g}%" for x in a["rayleigh_xi"])
     b_n = "geometric" if a["b_n"] is None else f"{a['b_n']:g}"
     return f"{ring}, Rayleigh {xi}, imperfection {a['imperfection_m'] * 1e9:g} nm, B_N {b_n}"
-
-
-# ---------------------------------------------------------------------------------------------- presentation
-@dataclass(frozen=True)
-class Field:
-    """How a parameter is shown and typed: one declaration for the dashboard's widgets and the CLI's flags.
-
-    ``scale``: display units per SI unit (1e6 shows metres as um); ``step`` is in display units.
-    """
-
-    label: str
-    unit: str  # display unit
-    group: str
-    scale: float = 1.0
-    step: float | None = None
-    flag: str | None = None  # CLI flag, for the parameters the commands take directly
-    live: bool = False  # a dashboard slider/selector that starts a run when changed
-
-    def help(self, p: RotorParams, name: str) -> str:
-        """One line: the parameter's doc up to its first full stop (it names the SI unit)."""
-        return (p.param[name].doc or self.label).split(". ")[0].rstrip(".")
-
-
-GROUPS = ("shaft", "bearings", "rings", "supports", "excitation", "solver")
-
-FIELDS: dict[str, Field] = {
-    "length_m": Field("Shaft length", "m", "shaft", step=0.01),
-    "youngs_modulus_pa": Field("Young's modulus", "GPa", "shaft", scale=1e-9, step=1.0),
-    "poisson": Field("Poisson's ratio", "-", "shaft", step=0.01),
-    "density_kg_m3": Field("Shaft density", "kg/m^3", "shaft", step=10.0),
-    "inner_radius_m": Field("Tube inner radius", "mm", "shaft", scale=1e3, step=0.1),
-    "outer_radius_m": Field("Tube outer radius", "mm", "shaft", scale=1e3, step=0.1),
-    "n_elements": Field("Shaft elements", "-", "shaft", step=1, flag="--elements"),
-    "shear_coefficient": Field("Shear coefficient (empty: Cowper)", "-", "shaft", step=0.01),
-    "rayleigh_xi1": Field("Rotor damping ratio, mode 1", "%", "shaft", scale=100.0, step=0.1),
-    "rayleigh_xi2": Field("Rotor damping ratio, mode 2", "%", "shaft", scale=100.0, step=0.1),
-    "n_balls": Field("Number of balls", "-", "bearings", step=1),
-    "clearance_m": Field("Radial clearance", "um", "bearings", scale=1e6, step=1.0),
-    "contact_stiffness": Field("Hertz contact stiffness", "N/m^1.5", "bearings", step=1e8),
-    "inner_race_radius_m": Field("Inner race radius", "mm", "bearings", scale=1e3, step=0.1),
-    "outer_race_radius_m": Field("Outer race radius", "mm", "bearings", scale=1e3, step=0.1),
-    "bearing_damping": Field("Bearing damping", "N s/m", "bearings", step=10.0),
-    "b_n": Field("VC ratio B_N (empty: from geometry)", "-", "bearings", step=0.01),
-    "cage_angle0_deg": Field("Cage angle at t = 0", "deg", "bearings", step=1.0),
-    "inner_ring_mass_kg": Field("Inner ring mass", "kg", "bearings", step=0.01),
-    "outer_ring_mass_kg": Field("Outer ring mass", "kg", "bearings", step=0.01),
-    "ring_model": Field("Damping ring model", "-", "rings", flag="--ring", live=True),
-    "rigid_mount_stiffness": Field("Rigid fit stiffness (no ring)", "N/m", "rings", step=1e8),
-    "ring_stiffness": Field("Ring stiffness k1", "N/m", "rings", step=1e5),
-    "loss_factor": Field("Ring loss factor eta", "-", "rings", step=0.01, flag="--eta", live=True),
-    "ring_reference_hz": Field("Ring reference frequency f_ref", "Hz", "rings", step=1.0),
-    "support_mass_kg": Field("Support mass", "kg", "supports", step=0.1),
-    "support_stiffness_x": Field("Support stiffness X", "N/m", "supports", step=1e7),
-    "support_stiffness_y": Field("Support stiffness Y", "N/m", "supports", step=1e7),
-    "support_damping_x": Field("Support damping X", "N s/m", "supports", step=10.0),
-    "support_damping_y": Field("Support damping Y", "N s/m", "supports", step=10.0),
-    "speed_rpm": Field("Shaft speed", "rpm", "excitation", step=50.0, flag="--speed-rpm", live=True),
-    "angular_accel_rad_s2": Field("Run-up acceleration", "rad/s^2", "excitation", step=1.0),
-    "final_speed_rpm": Field("Run-up final speed", "rpm", "excitation", step=100.0),
-    "base_amplitude_m": Field(
-        "Base excitation amplitude A", "m", "excitation", step=1e-5, flag="--amplitude", live=True
-    ),
-    "base_frequency_hz": Field(
-        "Base excitation frequency f_base", "Hz", "excitation", step=1.0, flag="--f-base", live=True
-    ),
-    "base_direction": Field("Base excitation direction", "-", "excitation", flag="--direction", live=True),
-    "unbalance_kgm": Field("Unbalance U", "kg m", "excitation", step=1e-6, flag="--unbalance", live=True),
-    "unbalance_node": Field("Unbalance node (empty: middle)", "-", "excitation", step=1),
-    "gravity_m_s2": Field("Gravity", "m/s^2", "excitation", step=0.01),
-    "steps_per_period": Field("Steps per shortest period", "-", "solver", step=10),
-    "dt_s": Field("Time step (empty: paper's rule)", "us", "solver", scale=1e6, step=0.1, flag="--dt"),
-    "max_dt_s": Field("Largest time step", "us", "solver", scale=1e6, step=1.0),
-    "newmark_beta": Field("Newmark beta", "-", "solver", step=0.01),
-    "newmark_gamma": Field("Newmark gamma", "-", "solver", step=0.01),
-    "divergence_clearances": Field("Divergence bound (bearing, in clearances)", "-", "solver", step=1.0),
-    "divergence_limit_m": Field("Numerical guard on any DOF", "m", "solver", step=0.1),
-    "imperfection_m": Field("Initial antisymmetric imperfection", "nm", "solver", scale=1e9, step=1.0),
-}
-
-
-def flag_params() -> dict[str, str]:
-    """CLI flag -> parameter name, for the parameters with a flag."""
-    return {f.flag: name for name, f in FIELDS.items() if f.flag}
-
-
-#: the dashboard's sliders and selectors, in the order they stand on the page
-LIVE_ORDER = (
-    "speed_rpm",
-    "loss_factor",
-    "base_frequency_hz",
-    "base_amplitude_m",
-    "base_direction",
-    "unbalance_kgm",
-    "ring_model",
-)
-
-
-def live_params() -> list[str]:
-    """Parameters whose change starts a new dashboard run (its sliders and selectors), in page order."""
-    assert set(LIVE_ORDER) == {name for name, f in FIELDS.items() if f.live}
-    return list(LIVE_ORDER)

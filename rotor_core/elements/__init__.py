@@ -3,6 +3,8 @@
 See :mod:`rotor_core.elements.protocol` for what an element provides and ``docs/elements.md`` for adding one.
 """
 
+# the built-in bearing laws register themselves in bearing_laws.BEARING_LAWS as they are imported
+from . import ball_bearing, linear_bearing, rigid_bearing  # noqa: F401
 from .ball_bearing import BallBearing
 from .hysteretic_ring import HystereticRing
 from .protocol import Block, Body, CompiledLaw, LinearElement, LinkSet, NonlinearLink, two_point

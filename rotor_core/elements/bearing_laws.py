@@ -5,7 +5,8 @@ An entry says how to read the law's table into its description (``read(where, ta
 object with ``kind``, ``needs_outer_ring`` and ``check(where)``, errors naming ``where``) and how to build the
 station's bearing element from it (``make(spec, station, key, coefficient_speed_rad_s, below)``: ``key`` is the
 station's name in DOF names, ``below`` the body under the bearing when the station has no outer ring, a
-support's or None for the foundation). The laws here register themselves when their modules are imported;
+support's or None for the foundation). The built-in laws register themselves when their modules are imported,
+which the package does (``rotor_core.elements``: this registry imports none of them);
 :func:`register_bearing_law` adds one from outside the package (a test does it from its own file), and model
 files take its key at once. Nothing else switches on a bearing law's name.
 """
@@ -35,12 +36,7 @@ def register_bearing_law(law: BearingLaw) -> BearingLaw:
 
 
 def bearing_law(name: str) -> BearingLaw:
-    _load_builtin()
     try:
         return BEARING_LAWS[name]
     except KeyError:
         raise ValueError(f"bearing law {name!r} is not registered (known: {', '.join(BEARING_LAWS)})") from None
-
-
-def _load_builtin() -> None:
-    from . import ball_bearing, linear_bearing, rigid_bearing  # noqa: F401 (they register themselves)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .shaft import DOFS_PER_NODE
+from .node_dofs import DOFS_PER_NODE
 
 
 @dataclass(frozen=True)

@@ -39,16 +39,25 @@ class RingLaw:
 RING_LAWS: dict[str, RingLaw] = {}
 
 
+#: called with each law's name as it is registered (RotorParams adds it to ``ring_model``'s choices): the
+#: parameters listen to this registry, so the registry does not import the parameters
+_LISTENERS: list[Callable[[str], None]] = []
+
+
+def on_ring_law(listener: Callable[[str], None]) -> None:
+    """Call ``listener(name)`` for every law registered so far and every one registered later."""
+    _LISTENERS.append(listener)
+    for name in RING_LAWS:
+        listener(name)
+
+
 def register_ring_law(law: RingLaw) -> RingLaw:
     """Make ``law.name`` a ``ring_model`` (a name already taken is refused: laws are not replaced silently)."""
-    from ..params import RotorParams
-
     if law.name in RING_LAWS:
         raise ValueError(f"ring law {law.name!r} is already registered")
     RING_LAWS[law.name] = law
-    objects = RotorParams.param.ring_model.objects
-    if law.name not in objects:
-        objects.append(law.name)
+    for listener in _LISTENERS:
+        listener(law.name)
     return law
 
 

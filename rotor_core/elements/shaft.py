@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-DOFS_PER_NODE = 4
-SHAFT_COMPONENTS = ("x", "y", "phi", "psi")
+from .node_dofs import DOFS_PER_NODE, SHAFT_COMPONENTS
+
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(6)
 
 

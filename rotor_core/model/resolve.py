@@ -15,7 +15,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..params import FIELDS, ModelError
+from ..errors import ModelError
+from ..param_fields import FIELDS
 from .builtin import FILES, NAMES
 from .schema import RotorModel
 

@@ -21,7 +21,7 @@ import json
 import math
 from dataclasses import asdict, dataclass, field
 
-from ..params import ModelError
+from ..errors import ModelError
 
 
 class ModelFileError(ModelError):

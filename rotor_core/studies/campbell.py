@@ -70,15 +70,7 @@ class Campbell(StudyKind):
             for s in speeds:
                 camp = campbell(p, [s], spec.n_modes, system, lin)
                 cc, k_b = closed_clearance_modes(p, s, system, lin)
-                unstable = [
-                    dict(
-                        freq_hz=float(cc.frequencies_hz[j]),
-                        damping_ratio=float(cc.damping_ratios[j]),
-                        whirl=cc.whirl[j],
-                        growth_rate_1_s=float(cc.eigenvalues[j].real),
-                    )
-                    for j in cc.unstable_modes()
-                ]
+                unstable = cc.unstable()
                 row = dict(
                     speed_rpm=float(s),
                     frequencies_hz=camp.frequencies_hz[0].tolist(),

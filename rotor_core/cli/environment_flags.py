@@ -54,11 +54,11 @@ def motion_spec(args) -> dict:
 def check_sweep_motion(args, p) -> tuple[dict, float]:
     """A sweep's motion description and its time step [s], made once for its first case's parameters (so a
     bad file or table is refused before any case runs); MotionError or ValueError (one line)."""
-    from .environment import motion_from_spec
+    from ..environment import motion_from_spec
 
     if args.discard == "auto":
         args.discard = str(lead_in_s(args))
-    from .base_motion import time_step_for
+    from ..base_motion import time_step_for
 
     spec = motion_spec(args)
     motion, _ = motion_from_spec(spec, p, args.duration, float(args.discard))
@@ -76,10 +76,10 @@ def lead_in_s(args) -> float | str:
 
 def prepare(args, p, discard: float):
     """(Simulation, PSD table or None, record length [s]) of the flags; MotionError or ValueError (one line)."""
-    from .assembly import build_system
-    from .base_motion import MotionError
-    from .environment import motion_from_spec, record_names
-    from .simulate import Simulation
+    from ..assembly import build_system
+    from ..base_motion import MotionError
+    from ..environment import motion_from_spec, record_names
+    from ..simulate import Simulation
 
     if p.base_amplitude_m > 0:
         raise ValueError(
@@ -99,7 +99,7 @@ def prepare(args, p, discard: float):
 
 
 def write_spectra(path: str, out: dict) -> None:
-    from .atomic import atomic_open
+    from ..atomic import atomic_open
 
     with atomic_open(path, "w", encoding="utf-8") as fh:
         json.dump(out, fh)
@@ -122,7 +122,7 @@ def compact(out: dict) -> dict:
 
 
 def _text(out: dict, p) -> str:
-    from .environment import motion_text, summary_text
+    from ..environment import motion_text, summary_text
 
     head = [
         f"{p.speed_rpm:g} rpm, {out['machine']}; foundation motion: {motion_text(out['base_motion'])}",

@@ -1,0 +1,174 @@
+"""The argument parser: every subcommand and its flags (the parameter flags from rotor_core.param_fields)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..params import RotorParams
+from . import environment_flags as cli_environment
+from .common import SWEEP_ALIASES, Parser, add_common, add_flag, add_model
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = Parser(prog="rotor-core", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
+
+    m = sub.add_parser("modes", help="natural frequencies, damping, whirl and stability")
+    add_common(m)
+    m.add_argument(
+        "--shaft-only",
+        action="store_true",
+        help="the bare shaft (no rings, supports, gravity, damping) on springs at its end nodes",
+    )
+    m.add_argument(
+        "--end-stiffness",
+        type=float,
+        default=0.0,
+        help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)",
+    )
+
+    st = sub.add_parser(
+        "statics", help="the static equilibrium under gravity: sag, ring and support offsets, ball loads"
+    )
+    add_common(st, speed=False)
+
+    s = sub.add_parser("simulate", help="one time simulation to steady state, with its spectrum")
+    add_common(s)
+    for name in ("base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm"):
+        add_flag(s, name)
+    s.add_argument("--duration", type=float, default=1.0, help="steady-state window to record [s] (default 1)")
+    s.add_argument(
+        "--discard", default="auto", help="transient to drop [s], or 'auto' (default): until two windows agree"
+    )
+    s.add_argument("--node", default="mid", help="shaft node to report: 'mid' or an index 0..NE")
+    add_flag(s, "dt_s")
+    s.add_argument("--out", help="save every DOF's time history, the DOF map and parameters to FILE.npz")
+    s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
+    s.add_argument("--pdf", help="also print the report to FILE.pdf (headless Chromium; the HTML beside it)")
+    s.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(s)
+
+    ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
+    add_common(ru, speed=False)
+    ru.add_argument("--from-rpm", type=float, default=0.0, help="start speed [rpm] (default 0)")
+    ru.add_argument("--to-rpm", type=float, default=20000.0, help="final speed [rpm] (default 20000)")
+    ru.add_argument("--alpha", type=float, default=105.0, help="angular acceleration [rad/s^2] (default 105)")
+    ru.add_argument(
+        "--unbalance",
+        type=float,
+        help="unbalance U [kg m] (default: the model file's; for the paper's machine 1e-5 = 10 g mm)",
+    )
+    ru.add_argument("--window", type=float, default=0.05, help="envelope window [s] (default 0.05)")
+    ru.add_argument("--out", help="save the envelope (speed, amplitudes) to FILE.npz")
+    ru.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
+    ca = sub.add_parser("campbell", help="Campbell diagram: modes vs speed, critical speeds, stability vs speed")
+    add_common(ca, speed=False)
+    ca.add_argument("--to-rpm", type=float, default=20000.0, help="highest speed [rpm] (default 20000)")
+    ca.add_argument("--points", type=int, default=41, help="number of speeds from 0 (default 41)")
+    ca.add_argument("--modes", type=int, default=8, help="modes per speed (default 8)")
+
+    rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
+    rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")
+    rp.add_argument("--quick", action="store_true", help="shortened studies (fewer cases, shorter runs)")
+    rp.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    rp.add_argument("--scheduler", help="Dask scheduler address to run the cases on a cluster")
+    rp.add_argument("--only", help="comma-separated subset: fig6,fig7,fig8,fig9,fig10,fig11,fig12_13,fig14")
+    rp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rp.add_argument("--pdf", action="store_true", help="also print the report to OUT/report.pdf (headless Chromium)")
+
+    bf = sub.add_parser(
+        "bifurcation", help="Poincare sections over f_base, each run classified (periodic, quasi-periodic, chaotic)"
+    )
+    add_common(bf)
+    add_flag(bf, "base_amplitude_m")
+    add_flag(bf, "base_direction")
+    bf.add_argument("--f-base", dest="f_base_range", required=True, metavar="VALUES", help="a:b:n or a,b,c [Hz]")
+    bf.add_argument("--duration", type=float, default=3.0, help="steady record per run [s] (default 3)")
+    bf.add_argument("--node", default="mid", help="shaft node: 'mid' or an index 0..NE")
+    bf.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    bf.add_argument("--scheduler", help="Dask scheduler address")
+    bf.add_argument("--out", help="save the points to FILE.json")
+    bf.add_argument("--no-progress", action="store_true", help="no progress bar")
+    bf.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
+    fr = sub.add_parser(
+        "frc", help="frequency-response curve by multi-frequency harmonic balance (f_base, A or speed), with stability"
+    )
+    add_common(fr, speed=False)
+    add_flag(fr, "base_amplitude_m")
+    add_flag(fr, "base_direction")
+    add_flag(fr, "unbalance_kgm")
+    fr.add_argument(
+        "--speed-rpm",
+        dest="speed_text",
+        metavar="RPM|A:B[:N]",
+        help="shaft speed [rpm]; a range A:B[:N] gives the curve over speed (with --unbalance, or base excitation)",
+    )
+    fr.add_argument(
+        "--f-base", dest="f_base_range", metavar="A:B[:N]", help="f_base range [Hz] (N values, default 200)"
+    )
+    fr.add_argument("--amplitude-range", metavar="A:B[:N]", help="base amplitude range [m]")
+    fr.add_argument("--speed-range", metavar="A:B[:N]", help=argparse.SUPPRESS)  # 0.4's spelling of --speed-rpm A:B
+    fr.add_argument(
+        "--harmonics",
+        default=None,
+        metavar="H|NAME=H,...",
+        help="lattice orders: one H for every frequency (|k|_1 <= H) or per frequency, e.g. f_base=16,f_vc=4 "
+        "(default: rotor_core.frequency.default_orders, f_base=16,f_vc=4 for the base-excitation curves)",
+    )
+    fr.add_argument("--node", default="mid", help="shaft node for p-p and tones: 'mid' or an index 0..NE")
+    fr.add_argument("--arclength", action="store_true", help="pseudo-arclength continuation (follows folds)")
+    fr.add_argument(
+        "--stability",
+        default="hill",
+        choices=("hill", "averaged", "monodromy", "none"),
+        help="each point's stability: Hill's method (default), the averaged linearisation, the monodromy matrix "
+        "along the integrated orbit (points whose f_base and f_vc have a common period up to 0.25 s; the others "
+        "get none), or none",
+    )
+    fr.add_argument(
+        "--check",
+        type=int,
+        default=3,
+        metavar="N",
+        help="at N points (the peak, the least stable, the ends) start twin Newmark runs from the harmonic-balance "
+        "state, one with a 1 nm random perturbation, and report the growth rate of their distance beside Hill's "
+        "(default 3; 0: none)",
+    )
+    fr.add_argument(
+        "--hill-converge",
+        default="none",
+        choices=("none", "checks", "all"),
+        help="raise Hill's truncation (every order + 1 a rung) until the leading exponent stops moving, at the "
+        "--check points or at every point, and state the rungs (default none: each point at the default orders; "
+        "a rung can take tens of seconds)",
+    )
+    fr.add_argument("--out", help="save the curve to FILE.npz")
+    fr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    fr.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
+    w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
+    w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))
+    add_model(w)
+    for flag, name in SWEEP_ALIASES.items():
+        w.add_argument(
+            flag, dest=name, metavar="VALUES", help=f"{name}: a:b:n (n values from a to b), a,b,c, or one value"
+        )
+    w.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUES",
+        help="any other RotorParams parameter, e.g. --set support_stiffness_y=1e8,5e8 (repeatable)",
+    )
+    w.add_argument("--duration", type=float, default=0.5, help="steady window per case [s] (default 0.5)")
+    w.add_argument("--discard", default="auto", help="transient per case [s] or 'auto' (default)")
+    w.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    w.add_argument("--scheduler", help="Dask scheduler address (tcp://host:port) to run the cases on a cluster")
+    w.add_argument("--out", help="save the table to FILE.npz (and FILE.csv beside it)")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--json", action="store_true", help="print the rows as JSON")
+    w.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(w, spectra=False)  # each case in that foundation motion instead of the base sine
+    return ap

@@ -1,0 +1,297 @@
+"""Time simulations: ``simulate`` (one run, or one in a foundation environment), ``sweep`` (cases over a
+grid) and ``reproduce`` (the paper's figures as studies).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+
+from ..model.resolve import machine_text
+from ..params import RotorParams, assumption_text, time_step_of
+from . import environment_flags as cli_environment
+from .common import (
+    EXIT_DIVERGED,
+    EXIT_OK,
+    MIN_WINDOW_STEPS,
+    SWEEP_ALIASES,
+    BadInput,
+    bind_to,
+    check_duration,
+    check_output,
+    check_pdf_printer,
+    check_scheduler,
+    check_writable,
+    confirm_cost,
+    float_or_bad,
+    params_from,
+    parse_node,
+    progress_bar,
+)
+from .machine import model_facts
+
+
+def simulate_command(args) -> int:
+    from ..analysis import steady_state
+    from ..simulate import Simulation
+
+    p = params_from(args)
+    node = parse_node(args.node, p)
+    check_duration(args.duration)
+    if cli_environment.wanted(args):
+        return environment_command(args, p)
+    discard = args.discard if args.discard == "auto" else float_or_bad(args.discard, "--discard")
+    check_output(args.out, ".npz", "--out")
+    check_output(args.report, ".html", "--report")
+    if args.pdf:
+        check_output(args.pdf, ".pdf", "--pdf")
+        check_pdf_printer()
+        args.report = args.report or args.pdf[:-4] + ".html"
+    dt = p.time_step()
+    if args.duration < MIN_WINDOW_STEPS * dt:
+        raise BadInput(
+            f"--duration: {args.duration:g} s is under {MIN_WINDOW_STEPS} time steps (dt {dt:.3g} s): nothing to "
+            "measure a steady state on"
+        )
+    confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
+    nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
+    record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
+    sim = Simulation(p, record=record, node=node)
+    bar = progress_bar(args, "simulate")
+    result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
+    steady = steady_state(result)
+    out = steady.to_dict()
+    out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
+    out["divergence_bound_m"] = p.divergence_bound_m
+    out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
+    if result.diverged:  # the linearised mode that should be growing, beside the measured growth
+        from ..modal import modal_summary
+
+        mode = modal_summary(p, sim.system, sim.static).predicted_growth(steady.growth_frequency_hz)
+        if mode:
+            out.update(predicted_growth_rate_1_s=mode["growth_rate_1_s"], predicted_growth_mode=mode)
+    if args.out:
+        result.save(args.out)
+        out["out"] = args.out
+    if args.report:
+        from ..report import run_report
+
+        run_report(result, args.report, steady)
+        out["report"] = args.report
+        if args.pdf:
+            from ..report.pdf import html_to_pdf
+
+            out["pdf"] = html_to_pdf(args.report, args.pdf)
+    if p.model != "paper":
+        facts = model_facts(p, result)
+        responses = {b["node"]: b for b in out.get("bearings", [])}  # each bearing's response, where recorded
+        for b in facts["bearings"]:
+            b.update({k: v for k, v in responses.get(b["node"], {}).items() if k != "node"})
+        out.update(facts)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        geometric = f", geometric {out['b_n_geometric']:.3f}" if p.model == "paper" else ""
+        print(
+            f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
+            f"B_N {out['b_n']:g}{geometric}), {machine_text(p)}, "
+            f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
+        )
+        print(f"assumptions: {assumption_text(p)}")
+        if result.diverged:
+            print(result.divergence_reason)
+            g, pred = out["growth_rate_1_s"], out["predicted_growth_mode"]
+            if g is not None:
+                print(
+                    f"growth rate {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz"
+                    + (
+                        f"; the linearised closed-clearance {pred['whirl']} mode at {pred['freq_hz']:.1f} Hz grows at "
+                        f"{pred['growth_rate_1_s']:.1f} 1/s (Rayleigh xi {100 * p.rayleigh_xi1:.3g}%)"
+                        if pred
+                        else ""
+                    )
+                )
+        else:
+            print(
+                f"node {node}: p-p x {out['pp_x_m'] * 1e6:.3f} um, y {out['pp_y_m'] * 1e6:.3f} um; "
+                f"{'settled' if out['settled'] else 'NOT settled'} after {out['discard_s']:.2f} s "
+                f"(last windows differ by {100 * result.settle_change:.2g}%)"
+            )
+            for axis in "xy":
+                tones = ", ".join(
+                    f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in out[f"peaks_{axis}"][:8]
+                )
+                print(f"  peaks {axis}: {tones}")
+        print(f"{out['n_steps']} steps of {out['dt_s'] * 1e6:.2f} us in {out['solver_wall_s']:.2f} s")
+    return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def environment_command(args, p: RotorParams) -> int:
+    """simulate with --base-tones/--base-motion/--base-psd/--base-shock (rotor_core.cli_environment)."""
+    from ..base_motion import MotionError
+    from ..environment import run_environment, summarise
+
+    check_output(args.spectra, ".json", "--spectra")
+    discard = cli_environment.lead_in_s(args)
+    discard = discard if isinstance(discard, float) else float_or_bad(discard, "--discard")
+    try:
+        sim, table, duration = cli_environment.prepare(args, p, discard)
+    except (MotionError, ValueError) as e:
+        raise BadInput(str(e)) from None
+    confirm_cost(args, (duration + discard) / sim.dt, "this run")
+    bar = progress_bar(args, "simulate")
+    try:
+        result = run_environment(sim, duration, discard, progress=bar.update_to if bar else None)
+    except MotionError as e:
+        raise BadInput(str(e)) from None
+    finally:
+        if bar:
+            bar.close()
+    out = summarise(result, sim, table)
+    out.update(assumptions=assumption_text(p), machine=machine_text(p))
+    if args.spectra:
+        cli_environment.write_spectra(args.spectra, out)
+        out["spectra_file"] = args.spectra
+    print(cli_environment.printed(out, p, args.json))
+    return EXIT_DIVERGED if out["diverged"] else EXIT_OK
+
+
+def sweep_command(args) -> int:
+    from ..sweep import CasesInterrupted, build_cases, parse_values, run_sweep, summary_text, validate_case
+
+    grid = {}
+    try:
+        for flag, name in SWEEP_ALIASES.items():
+            text = getattr(args, name)
+            if text is not None:
+                grid[name] = parse_values(text, flag)
+        for item in args.set:
+            if "=" not in item:
+                raise ValueError(f"--set: expected NAME=VALUES, got {item!r}")
+            name, text = item.split("=", 1)
+            if name not in RotorParams.param or name == "name":
+                raise ValueError(f"--set: unknown parameter {name!r}")
+            grid[name] = parse_values(text, name)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    if not grid:
+        raise BadInput("sweep: give at least one parameter to sweep, e.g. --f-base 10:300:30")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    check_duration(args.duration)
+    discard = args.discard if args.discard == "auto" else float_or_bad(args.discard, "--discard")
+    check_output(args.out, ".npz", "--out")
+    if args.out:
+        check_output(args.out[:-4] + ".csv", ".csv", "--out (its .csv)")
+    if args.scheduler:
+        check_scheduler(args.scheduler)
+    fixed = {k: v[0] for k, v in grid.items() if len(v) == 1}
+    swept = {k: v for k, v in grid.items() if len(v) > 1} or {k: v for k, v in list(grid.items())[:1]}
+    for k in swept:
+        fixed.pop(k, None)
+    if args.model is not None and args.model != "paper":
+        from ..model.resolve import MIRRORED, MODEL_KNOBS
+
+        bound = bind_to(RotorParams.preset(args.preset), args.model, sorted(set(grid) & MODEL_KNOBS))
+        carried = ("model", *MIRRORED, "unbalance_kgm", "unbalance_node")  # what a case's parameters need of it
+        fixed = {k: getattr(bound, k) for k in carried if k not in swept} | fixed
+    motion = None
+    if cli_environment.wanted(args):
+        if {"base_amplitude_m", "base_frequency_hz"} & (set(grid) | set(fixed)):
+            raise BadInput("--base-* flags give the foundation's motion: sweep no --amplitude or --f-base with them")
+        from ..base_motion import MotionError
+
+        try:
+            first = RotorParams.preset(args.preset, **{k: v[0] for k, v in grid.items()})
+            motion, motion_dt = cli_environment.check_sweep_motion(args, first)
+        except (MotionError, ValueError) as e:
+            raise BadInput(str(e)) from None
+        discard = float(args.discard)
+    try:
+        cases = build_cases(swept, fixed, False if motion else None)
+        base = RotorParams.preset(args.preset).values()
+        window = args.duration + (8.0 if discard == "auto" else discard)
+        steps = sum(math.ceil(window / time_step_of(dict(base, **c["overrides"]))) for c in cases)
+        if motion:  # the motion's own step (a PSD table's top), at the first case's parameters
+            steps = len(cases) * math.ceil(window / motion_dt)
+    except (ValueError, TypeError, KeyError) as e:
+        raise BadInput(str(e)) from None
+    confirm_cost(args, steps, f"this sweep ({len(cases)} cases)")
+    try:
+        for c in cases:
+            validate_case(args.preset, c["overrides"])
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    try:
+        res = run_sweep(
+            swept,
+            preset=args.preset,
+            fixed=fixed,
+            duration_s=args.duration,
+            discard_s=discard,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+            motion=motion,
+        )
+        status = EXIT_OK
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    except CasesInterrupted as e:  # Ctrl-C: the finished cases are kept (saved, printed), marked partial
+        res, status = e.table, 130
+        print(
+            f"interrupted: {res.meta['finished']} of {res.meta['total']} cases finished (kept, partial)",
+            file=sys.stderr,
+        )
+    if args.out:
+        res.save(args.out)
+    if args.json:
+        print(json.dumps(res.rows() if status == EXIT_OK else dict(partial=True, rows=res.rows()), default=str))
+    else:
+        print(summary_text(res))
+        if args.out:
+            print(f"saved {args.out} (and {args.out[:-4]}.csv)" + (" (partial)" if status else ""))
+    return status
+
+
+def reproduce_command(args) -> int:
+    from ..report import studies_report
+    from ..studies.paper import run_studies, study_cases
+
+    only = None
+    if args.only:
+        only = [s.strip() for s in args.only.split(",") if s.strip()]
+        known = set(study_cases(True))
+        bad = [s for s in only if s not in known]
+        if bad:
+            raise BadInput(f"--only: unknown studies {bad}; choose from {sorted(known)}")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    if args.scheduler:
+        check_scheduler(args.scheduler)
+    if args.pdf:
+        check_pdf_printer()
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"--out: cannot create {args.out!r}: {e.strerror}") from None
+    check_writable(args.out, "--out")
+    studies = run_studies(
+        quick=args.quick, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress, only=only
+    )
+    paths = studies_report(studies, args.out)
+    if args.pdf:
+        from ..report.pdf import html_to_pdf
+
+        paths["pdf"] = html_to_pdf(paths["html"], os.path.join(args.out, "report.pdf"))
+    n = studies["meta"]["n_cases"]
+    div = sum(1 for k, v in studies.items() if isinstance(v, list) for c in v if c.get("diverged"))
+    print(
+        f"{n} cases in {studies['meta']['wall_s']:.0f} s ({div} diverged, shown as such); "
+        f"report: {paths['html']}, data: {paths['data']}" + (f", pdf: {paths['pdf']}" if "pdf" in paths else "")
+    )
+    return EXIT_OK

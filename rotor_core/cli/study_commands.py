@@ -1,0 +1,414 @@
+"""The study commands, each one kind of the study engine (rotor_core.studies): ``frc``, ``bifurcation``,
+``runup`` and ``campbell``; each parses and checks its flags, runs the study and prints its result.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from ..atomic import atomic_open, atomic_path
+from ..model.resolve import machine_text
+from ..params import RotorParams, time_step_of
+from ..results import divergence_explanation
+from . import environment_flags as cli_environment
+from .common import (
+    CHECK_DURATION_S,
+    EXIT_DIVERGED,
+    EXIT_OK,
+    LARGE_STEPS,
+    MAX_RUNUP_WINDOWS,
+    MIN_WINDOW_STEPS,
+    RUNUP_FRAME_S,
+    SECONDS_PER_STEP,
+    BadInput,
+    check_duration,
+    check_output,
+    check_scheduler,
+    confirm_cost,
+    params_from,
+    parse_node,
+    progress_bar,
+    set_param,
+    study_result,
+)
+from .runs import environment_command
+
+
+def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float, int]:
+    parts = str(text).split(":")
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError
+        a, b = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else 200
+    except ValueError:
+        raise BadInput(f"{flag}: expected A:B or A:B:N (numbers; N whole), got {text!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b)) or not (lo < a < b <= hi):
+        raise BadInput(f"{flag}: need {lo:g} < A < B <= {hi:g}, got {text!r}")
+    if not 2 <= n <= 5000:
+        raise BadInput(f"{flag}: N={n} is outside the allowed range [2, 5000]")
+    return a, b, n
+
+
+def _frc_orders(text: str | None) -> tuple[int | None, dict]:
+    """--harmonics: 'H' (one order for all) or 'f_base=16,f_vc=4'; None: the defaults."""
+    if text is None:
+        return None, {}
+    text = str(text).strip()
+    try:
+        if "=" not in text:
+            order, orders = int(text), {}
+        else:
+            order = None
+            orders = {k.strip(): int(v) for k, v in (item.split("=") for item in text.split(","))}
+    except ValueError:
+        raise BadInput(f"--harmonics: expected H or NAME=H,... (whole numbers), got {text!r}") from None
+    unknown = set(orders) - {"f_base", "f_vc", "f_rot"}
+    if unknown:
+        raise BadInput(f"--harmonics: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+    for h in ([order] if order is not None else []) + list(orders.values()):
+        if not 1 <= h <= 32:
+            raise BadInput(f"--harmonics: {h} is outside the allowed range [1, 32]")
+    return order, orders
+
+
+def frc_command(args) -> int:
+    from ..frequency.continuation import JUMP_REFINE_STEPS
+    from ..studies import Context, study_spec
+    from ..studies.frc import row_key
+
+    p = params_from(args)
+    node = parse_node(args.node, p)
+    check_output(args.out, ".npz", "--out")
+    order, orders = _frc_orders(args.harmonics)
+    if args.check < 0 or args.check > 50:
+        raise BadInput(f"--check: {args.check} is outside the allowed range [0, 50]")
+    speed_text = args.speed_text if args.speed_text is not None else args.speed_range
+    speed_range = speed_text is not None and ":" in str(speed_text)
+    if speed_text is not None and not speed_range:
+        try:
+            set_param(p, "speed_rpm", float(speed_text), "--speed-rpm")
+        except ValueError:
+            raise BadInput(f"--speed-rpm: expected a number or A:B[:N], got {speed_text!r}") from None
+    chosen = [f for f, v in (("--f-base", args.f_base_range), ("--amplitude-range", args.amplitude_range)) if v]
+    chosen += ["--speed-rpm A:B"] if speed_range else []
+    if len(chosen) != 1:
+        raise BadInput(
+            "frc: give exactly one range, --f-base A:B[:N], --amplitude-range A:B[:N] or --speed-rpm A:B[:N]"
+            + (f" (got {', '.join(chosen)})" if chosen else "")
+        )
+    if args.f_base_range:
+        name = "base_frequency_hz"
+        a, b, n = _frc_range(args.f_base_range, "--f-base", 0.0, RotorParams.param[name].bounds[1])
+        if p.base_amplitude_m <= 0:
+            raise BadInput("--amplitude: must be > 0 for a curve over f_base")
+    elif args.amplitude_range:
+        name = "base_amplitude_m"
+        a, b, n = _frc_range(args.amplitude_range, "--amplitude-range", 0.0, RotorParams.param[name].bounds[1])
+        if p.base_frequency_hz <= 0:
+            raise BadInput(
+                "--f-base: a curve over A needs a base frequency > 0 (set it with --set base_frequency_hz=F)"
+            )
+    else:
+        name = "speed_rpm"
+        a, b, n = _frc_range(speed_text, "--speed-rpm", 0.0, RotorParams.param[name].bounds[1])
+        if p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
+            raise BadInput("--unbalance: a curve over speed needs unbalance (or base excitation) > 0")
+    if args.hill_converge != "none" and args.stability != "hill":
+        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill")
+    spec = study_spec(
+        "frc",
+        a,
+        b,
+        n,
+        variable=name,
+        order=order,
+        orders=orders,
+        node=node,
+        stability=args.stability,
+        hill_converge=args.hill_converge,
+        arclength=bool(args.arclength),
+        checks=args.check,
+        check_duration_s=CHECK_DURATION_S,
+    )
+    try:
+        spec.check(p)
+        n_harmonics = len(spec.harmonic_balance(p).lattice.ks)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    estimate_s = spec.estimated_s(n_harmonics)
+    if estimate_s > LARGE_STEPS * SECONDS_PER_STEP and not args.yes:
+        raise BadInput(
+            f"this curve ({n} points, {n_harmonics} harmonics) is estimated at about {estimate_s / 60:.3g} min "
+            "on one core; pass --yes to run it"
+        )
+    if estimate_s > 30 and not args.json:
+        print(f"frc: {n} points, estimated at about {estimate_s:.0f} s on one core", file=sys.stderr)
+    # an arclength curve comes whole: its bar moves with the continuation's own progress
+    bar = progress_bar(args, "frc") if args.arclength else None
+    out = study_result(args, p, spec, "frc", Context(progress=bar.update_to if bar else None), bar=bar)
+    points, meta = out["rows"], out["meta"]
+    out["n_points"] = len(points)
+    key = row_key(name)
+    if args.out:
+        with atomic_path(args.out) as tmp:
+            np.savez_compressed(
+                tmp,
+                **{
+                    k: np.array([pt[k] if pt[k] is not None else np.nan for pt in points], float)
+                    for k in points[0]
+                    if all(isinstance(pt.get(k, ""), (int, float, type(None))) for pt in points) and k != "stable"
+                },
+                stable=np.array([bool(pt["stable"]) for pt in points]),
+                meta=np.array(json.dumps({k: v for k, v in out.items() if k != "rows"}, default=float)),
+            )
+        out["out"] = args.out
+    if args.json:
+        print(json.dumps(out, default=float))
+        return EXIT_OK
+    orders_text = ", ".join(f"{k} {v}" for k, v in meta["harmonics"]["orders"].items())
+    print(f"frc over {name} ({meta['method']}, orders {orders_text}; {out['assumption_text']})")
+    shaken, ref = meta["axis"], meta["reference_pp_m"]
+    axis = "xy".index(shaken)
+    has_base = any(np.isfinite(pt["transmissibility"]) for pt in points)
+    if has_base:
+        print(
+            f"  transmissibility T = p-p {shaken} / 2A (base motion along {shaken}); the paper's amplitude ratio R = "
+            f"p-p {shaken} / the fixed-foundation p-p {shaken}, "
+            + (f"{ref[axis] * 1e6:.4g} um (the VC vibration alone)" if ref else "not available (did not converge)")
+        )
+    for pt in points[:: max(1, len(points) // 25)]:
+        verdict = (
+            "stability not computed"
+            if pt["stable"] is None
+            else "stable"
+            if pt["stable"]
+            else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s"
+            + (f" at {pt['least_stable_mode_hz']:.4g} Hz)" if np.isfinite(pt["least_stable_mode_hz"]) else ")")
+        )
+        lead = (
+            f"T {pt['transmissibility']:7.3g}  R {pt['amplitude_ratio']:7.3g}  "
+            if np.isfinite(pt["transmissibility"])
+            else ""
+        )
+        print(f"  {pt[key]:10.4g}  {lead}p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
+    if meta["folds"]:
+        print("folds at " + ", ".join(f"{f['value']:.5g}" for f in meta["folds"]))
+    if meta["jumps"]:
+        print(
+            "jumps (the solution moved by more than half its size from the secant prediction, and still did with "
+            f"{JUMP_REFINE_STEPS} steps between: a fold or another branch; --arclength follows it) near "
+            + ", ".join(f"{f['value']:.5g}" for f in meta["jumps"])
+        )
+    if meta["coarse"]:
+        print(
+            "grid too coarse near "
+            + ", ".join(f"{f['value']:.5g}" for f in meta["coarse"])
+            + f" (the secant prediction missed by more than half the solution's size; {JUMP_REFINE_STEPS} "
+            "steps between follow the branch without a jump)"
+        )
+    for c in meta["checks"]:
+        rate = c["newmark_growth_rate_1_s"]
+        seen = (
+            "no fit (too short a linear range)"
+            if rate is None
+            else f"{'grows' if rate > 0 else 'decays'} at {rate:.3g} 1/s"
+            + (f" ({c['newmark_freq_hz']:.4g} Hz)" if c["newmark_freq_hz"] else "")
+            + f", fitted {c['fit_from_s']:.2f}-{c['fit_to_s']:.2f} s"
+        )
+        predicted = c["predicted_growth_rate_1_s"]
+        print(
+            f"check at {c['value']:.5g}: harmonic balance "
+            + ("stable" if c["stable"] else "unstable")
+            + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
+            + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
+            + (f"\n    verdict by {c['verdict_by']}" if c["verdict_by"] else "")
+        )
+    if meta["stopped"]:
+        print(f"stopped: {meta['stopped']}")
+    curve_s, rows_s = meta["curve_s"], meta["stability_s"]
+    print(
+        f"{len(points)} points in {curve_s + rows_s:.1f} s (curve {curve_s:.1f} s, stability and p-p "
+        f"{rows_s:.1f} s)" + (f"; checks {meta['check_s']:.1f} s" if meta["checks"] else "")
+    )
+    return EXIT_OK
+
+
+def bifurcation_command(args) -> int:
+    from ..studies import Context, study_spec
+    from ..sweep import parse_values
+
+    p = params_from(args)
+    node = parse_node(args.node, p)
+    check_duration(args.duration)
+    if cli_environment.wanted(args):
+        return environment_command(args, p)
+    check_output(args.out, ".json", "--out")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
+    if args.scheduler:
+        check_scheduler(args.scheduler)
+    if p.base_amplitude_m <= 0:
+        raise BadInput("--amplitude: must be > 0 for a bifurcation diagram (the section samples the base period)")
+    try:
+        freqs = parse_values(args.f_base_range, "--f-base")
+        if any(isinstance(f, str) for f in freqs):
+            raise ValueError(f"--f-base: numbers only, got {args.f_base_range!r}")
+        hi = RotorParams.param["base_frequency_hz"].bounds[1]
+        for f in freqs:
+            if not 0 < f <= hi:
+                raise ValueError(f"--f-base: {f:g} is outside the allowed range (0, {hi:g}] Hz")
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    base = p.values()
+    steps = sum(math.ceil((args.duration + 8.0) / time_step_of(dict(base, base_frequency_hz=f))) for f in freqs)
+    confirm_cost(args, steps, f"this diagram ({len(freqs)} runs)")
+    # the values as given (a list or a range), each its run; 8 s at most to settle, as the paper's studies
+    spec = study_spec(
+        "bifurcation",
+        min(freqs),
+        max(freqs),
+        len(freqs),
+        values_hz=[float(f) for f in freqs],
+        duration_s=args.duration,
+        max_discard_s=8.0,
+        node=node,
+    )
+    out = study_result(args, p, spec, "bifurcation", Context(workers=args.workers, scheduler=args.scheduler))
+    out["n_points"] = len(out["rows"])
+    if args.out:
+        with atomic_open(args.out) as fh:
+            json.dump(out, fh)
+        out["out"] = args.out
+    if args.json:
+        print(json.dumps(out))
+        return EXIT_OK
+    print(f"bifurcation over f_base at node {out['meta']['node']} ({out['assumption_text']}); {out['meta']['test']}")
+    for pt in out["rows"]:
+        what = pt["kind"] + (f", period {pt['period']}" if pt.get("period") else "")
+        if pt.get("k_01") is not None:
+            what += f", K = {pt['k_01']:.2f}"
+        if pt["kind"] == "diverged" and pt.get("growth_rate_1_s") is not None:
+            what += f", growth {pt['growth_rate_1_s']:.1f} 1/s"
+        print(f"  {pt['f_base_hz']:8.2f} Hz: {what}")
+    return EXIT_OK
+
+
+def runup_command(args) -> int:
+    from ..studies import study_spec
+
+    p = params_from(args)
+    set_param(p, "speed_rpm", args.from_rpm, "--from-rpm")
+    set_param(p, "final_speed_rpm", args.to_rpm, "--to-rpm")
+    set_param(p, "angular_accel_rad_s2", args.alpha, "--alpha")
+    if args.unbalance is not None or p.model == "paper":
+        set_param(p, "unbalance_kgm", 1e-5 if args.unbalance is None else args.unbalance, "--unbalance")
+    if p.unbalance_kgm <= 0 and args.unbalance is None:
+        raise BadInput("--unbalance: the model file has no unbalance; give one for the run-up [kg m]")
+    if args.alpha <= 0:
+        raise BadInput(f"--alpha: must be > 0 rad/s^2, got {args.alpha:g}")
+    if args.to_rpm <= args.from_rpm:
+        raise BadInput(f"--to-rpm: must be above --from-rpm ({args.from_rpm:g}), got {args.to_rpm:g}")
+    if not (math.isfinite(args.window) and 0 < args.window <= 10):
+        raise BadInput(f"--window: {args.window:g} is outside the allowed range (0, 10] s")
+    check_output(args.out, ".npz", "--out")
+    spec = study_spec(
+        "runup",
+        args.from_rpm,
+        args.to_rpm,
+        1,
+        frame_s=RUNUP_FRAME_S,
+        accel_rad_s2=args.alpha,
+        unbalance_kgm=p.unbalance_kgm,
+        with_base_excitation=True,  # the CLI's run-up keeps what the flags give (--amplitude 0 by default)
+        window_s=args.window,
+    )
+    try:
+        q = spec.ramped(p)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    duration = spec.duration_s()
+    dt = q.time_step()
+    if args.window < MIN_WINDOW_STEPS * dt or duration / args.window > MAX_RUNUP_WINDOWS:
+        raise BadInput(
+            f"--window: {args.window:g} s gives {duration / args.window:.3g} windows of "
+            f"{args.window / dt:.3g} time steps over the {duration:.3g} s run-up; a window needs at least "
+            f"{MIN_WINDOW_STEPS} steps (dt {dt:.3g} s) and a run-up at most {MAX_RUNUP_WINDOWS:g} windows"
+        )
+    confirm_cost(args, spec.estimated_steps(p), f"this run-up ({duration:.3g} s simulated)")
+    result = study_result(args, p, spec, "run-up")
+    meta = result["meta"]
+    env = meta["envelope"]
+    if args.out:
+        with atomic_path(args.out) as tmp:
+            np.savez_compressed(
+                tmp,
+                speed_rpm=np.array(env["speed_rpm"]),
+                amp_x_m=np.array(env["amp_x_m"]),
+                amp_y_m=np.array(env["amp_y_m"]),
+                params_json=json.dumps(result["params"]),
+            )
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
+            f"{meta['n_steps']} steps in {meta['simulation_wall_s']:.1f} s), {machine_text(q)}, "
+            f"U {q.unbalance_kgm:g} kg m"
+        )
+        if meta["diverged"]:
+            print(
+                f"DIVERGED at t = {meta['diverged_at_s']:.3f} s ({meta['divergence_speed_rpm']:.0f} rpm). "
+                + divergence_explanation(q)
+            )
+        for pk in meta["peaks"][:5]:
+            print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
+        one_x = [c for c in meta["crossings"] if c["line"] == "1X"]
+        print(
+            "  1X critical speeds (Campbell, about static equilibrium): "
+            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['whirl']})" for c in one_x) or "none in range")
+        )
+    return EXIT_DIVERGED if meta["diverged"] else EXIT_OK
+
+
+def campbell_command(args) -> int:
+    from ..studies import study_spec
+
+    p = params_from(args)
+    if not 2 <= args.points <= 1000:
+        raise BadInput(f"--points: {args.points} is outside the allowed range [2, 1000]")
+    if not 1 <= args.modes <= 100:
+        raise BadInput(f"--modes: {args.modes} is outside the allowed range [1, 100]")
+    if not (math.isfinite(args.to_rpm) and 0 < args.to_rpm <= 60000):
+        raise BadInput(f"--to-rpm: {args.to_rpm:g} is outside the allowed range (0, 60000] rpm")
+    spec = study_spec("campbell", 0.0, args.to_rpm, args.points, n_modes=args.modes)
+    result = study_result(args, p, spec, "Campbell")
+    if args.json:
+        print(json.dumps(result))
+        return EXIT_OK
+    rows, meta = result["rows"], result["meta"]
+    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {meta['b_n']:g}")
+    for line, name in (("1X", "1X"), ("VC", f"VC ({meta['b_n']:g}X)")):
+        cr = [c for c in meta["crossings"] if c["line"] == line]
+        print(
+            f"  critical speeds, {name}: "
+            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cr) or "none")
+        )
+    bad = [r["speed_rpm"] for r in rows if not r["stable"]]
+    bad_cc = [r["speed_rpm"] for r in rows if not r["closed_clearance_stable"]]
+    print(
+        "  about static equilibrium: " + ("stable at every speed" if not bad else f"UNSTABLE from {min(bad):.0f} rpm")
+    )
+    print(
+        "  clearance closed: "
+        + (
+            "stable at every speed"
+            if not bad_cc
+            else f"UNSTABLE at {len(bad_cc)} of {len(rows)} speeds ({min(bad_cc):.0f}-{max(bad_cc):.0f} rpm)"
+        )
+    )
+    return EXIT_OK
