@@ -197,8 +197,10 @@ class Frc(StudyKind):
                 curve_s += time.perf_counter() - t1
                 if part is None:
                     break
-                offset = len(curve.points)
-                curve.points += part.points
+                offset = len(rows)
+                # each solution holds its linear parts (0.74 MB at the defaults): the checks start from the points
+                # they pick, so the curve keeps every one only when there are checks, else the last
+                curve.points = curve.points + part.points if spec.checks else part.points[-1:]
                 curve.folds += [dict(f, index=f["index"] + offset) for f in part.folds]
                 curve.coarse += [dict(f, index=f["index"] + offset) for f in part.coarse]
                 curve.stopped = curve.stopped or part.stopped

@@ -57,11 +57,17 @@ def test_a_study_starts_streams_stops_and_exports(server, browser, tmp_path, tab
         print(f"{kind}: Start to first points {first_points:.2f} s")
         page.locator(f".w-{kind}-stop-button button").first.click()
         text = wait_status(page, kind, ("stopped",), 60)
-        shown = page.evaluate(SOURCE_LEN_JS, source)
         assert "it can be exported" in text or "stopped after" in text, text
         data = download(page, kind, "csv", tmp_path)
         assert data.startswith(f"# rotor_core {kind} study: hysteretic ring") and "(stopped early)" in data
         rows = list(csv.reader(io.StringIO(data)))[2:]
+        # the figure shows every exported point: the whole study is sent again when it ends, and under load the
+        # page can draw that after the status line (seen once with a CPU hog: 60 of 1062 samples shown at first)
+        t1 = time.time()
+        shown = page.evaluate(SOURCE_LEN_JS, source)
+        while per_row is not None and len(rows) * per_row != shown and time.time() - t1 < 15:
+            page.wait_for_timeout(200)
+            shown = page.evaluate(SOURCE_LEN_JS, source)
         assert rows and (per_row is None or len(rows) * per_row == shown), (len(rows), shown)
         report = download(page, kind, "report", tmp_path)
         assert "rotor_core" in report and "hysteretic ring" in report
