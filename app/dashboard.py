@@ -110,13 +110,14 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     share = pn.pane.Markdown(_share_text(session), css_classes=["w-share"])
     session.param.watch(lambda e: setattr(share, "object", _share_text(session)), ["share_query", "machine"])
     fail = session.export_failed
-    downloads = pn.Row(
+    downloads = pn.FlexBox(
         download_button("Data (CSV)", "w-csv", lambda path: session.export("csv", path), "rotor_run.csv", fail),
         download_button("Data (NPZ)", "w-npz", lambda path: session.export("npz", path), "rotor_run.npz", fail),
         download_button("Parameters (JSON)", "w-params-json", session.export_params, "rotor_parameters.json", fail),
         download_button(
             "Report (HTML, offline)", "w-report", lambda path: session.export("report", path), "rotor_report.html", fail
         ),
+        sizing_mode="stretch_width",
     )
     # FileDropper checks the size in the browser (a file above it is never sent: a 20 MB file through FileInput
     # dropped the page's websocket without a word) and uploads in chunks
@@ -177,12 +178,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
             sizing_mode="stretch_width",
         ),
         SpectrumView(session),
-        pn.Row(
-            pn.Column(
-                pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"), ToneTable(session)
-            ),
-            pn.Column(pn.Row(keep, fig10, clear), OverlayView(session)),
-        ),
+        # stacked, not side by side: the table (600 px) beside the kept orbits (430 px) is wider than the view at
+        # a 1280 px window, and a Tabulator inside a wrapping FlexBox never finished rendering (no onload, no run)
+        pn.pane.Markdown("**Combination-resonance table** (|m f_base + n f_vc + k f_rot|)"),
+        ToneTable(session),
+        pn.Row(keep, fig10, clear),
+        OverlayView(session),
         downloads,
         sizing_mode="stretch_width",
         css_classes=["w-view-run"],

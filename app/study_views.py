@@ -136,7 +136,8 @@ class StudyView(pn.viewable.Viewer):
                 inputs.append(self.boxes[name].widget)
         if kind == "environment":
             inputs.append(self._record_upload())
-        self.inputs = pn.Row(*inputs) if kind != "environment" else pn.FlexBox(*inputs)
+        # rows that wrap: a row of fixed-width inputs wider than the window widened the whole page (2439 px at 1280)
+        self.inputs = pn.FlexBox(*inputs, sizing_mode="stretch_width")
         start = pn.widgets.Button(label="Start", color="primary", css_classes=[f"w-{kind}-run"])
         stop = pn.widgets.Button(label="Stop", color="warning", css_classes=[f"w-{kind}-stop-button"])
         start.on_click(lambda e: session.start_study(kind))
@@ -152,7 +153,7 @@ class StudyView(pn.viewable.Viewer):
             sizing_mode="stretch_width",
         )
         fail = session.export_failed
-        downloads = pn.Row(
+        downloads = pn.FlexBox(
             *(
                 download_button(
                     label, f"w-{kind}-{what}", lambda path, what=what: session.export(what, path, kind), name, fail
@@ -162,7 +163,8 @@ class StudyView(pn.viewable.Viewer):
                     ("Data (NPZ)", "npz", f"rotor_{kind}.npz"),
                     ("Report (HTML, offline)", "report", f"rotor_{kind}_report.html"),
                 )
-            )
+            ),
+            sizing_mode="stretch_width",
         )
         self.figures = self._figures()
         self.layout = pn.Column(
