@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a growth rate fitted from the steepest stretch (a start-up or a beat) instead of the exponential phase": (
+        "rotor_core/analysis/growth.py",
+        "    start = end - SPAN\n",
+        "    start = int(np.argmax(slopes))\n",
+    ),
     "a harmonic-balance curve continued without its secant point by point": (
         "rotor_core/studies/frc.py",
         "behind.points = [pt for pt in behind.points + part.points if pt.solution.converged][-2:]",

@@ -175,6 +175,37 @@ def test_growth_rate_of_a_growing_tone_is_recovered(sigma):
     assert growth_rate(t, 1e-6 * np.sin(2 * np.pi * 71 * t)) is None  # bounded: no growth to report
 
 
+def test_growth_is_fitted_on_the_exponential_phase_not_on_the_floor_before_it():
+    """A forced tone (20 um at 37 Hz) with a mode growing out of it at sigma from t = 1.4 s: the rate is the
+    mode's, fitted from where the growth passed the floor. A fit of the record's second half (1-2 s) mixed the
+    floor in and reported about half the rate."""
+    from rotor_core.analysis.growth import growth_fit
+
+    t = np.arange(0, 2.0, 2e-5)
+    for sigma in (15.0, 30.0):
+        x = 2e-5 * np.sin(2 * np.pi * 37 * t) + 1e-5 * np.exp(sigma * (t - 1.4)) * np.sin(2 * np.pi * 123 * t)
+        fit = growth_fit(t, x)
+        assert fit.rate_1_s == pytest.approx(sigma, rel=0.05)
+        assert 1.3 < fit.from_s < 1.6 and fit.to_s > 1.9 and fit.saturation is None
+
+
+@pytest.mark.parametrize("sigma", [10.0, 25.0])
+def test_a_growth_that_levels_off_reports_its_rate_and_its_saturation_level_apart(sigma):
+    """Logistic growth a' = sigma a (1 - a / a_sat) from 10 nm to a_sat = 0.1 mm: the exponential phase's rate
+    (the logistic's log slope is sigma (1 - a / a_sat), so a fit reaching towards the knee reads a few % low) and
+    the level it settled at. A fit over the flat saturated tail found no growth at all."""
+    from rotor_core.analysis.growth import growth_fit
+
+    t = np.arange(0, 2.0, 2e-5)
+    a0, a_sat = 1e-8, 1e-4
+    e = np.exp(sigma * t)
+    x = a0 * e / (1 + a0 * (e - 1) / a_sat) * np.sin(2 * np.pi * 123 * t)
+    fit = growth_fit(t, x)
+    assert fit.rate_1_s == pytest.approx(sigma, rel=0.1)
+    assert fit.saturation == pytest.approx(a_sat, rel=0.05)
+    assert fit.to_s < np.log(a_sat / a0) / sigma  # the phase ends before the envelope reaches a_sat / 2
+
+
 def test_unstable_run_reports_its_growth_and_the_mode_that_predicts_it(capsys):
     """The paper's skew ring at f_base = 80 Hz, A = 0.2 mm, Rayleigh xi = 1% (stated): the run grows at the
     rate of the closed-clearance backward mode near 71 Hz (linear prediction Re(lambda) ~ 11.8 1/s), within 25%,
@@ -206,6 +237,28 @@ def test_unstable_run_reports_its_growth_and_the_mode_that_predicts_it(capsys):
     assert mode["whirl"] == "backward" and abs(mode["freq_hz"] - 71.1) < 1.0
     assert d["growth_rate_1_s"] == pytest.approx(d["predicted_growth_rate_1_s"], rel=0.25)
     assert abs(d["growth_frequency_hz"] - mode["freq_hz"]) < 10.0
+
+
+def test_a_growth_out_of_the_forced_response_is_fitted_where_it_grows(capsys):
+    """The paper's skew ring at f_base = 100 Hz, A = 0.2 mm, Rayleigh xi = 2% (stated; issue 19): the run sits
+    on its forced response for about 1.3 s before the closed-clearance backward mode near 122 Hz (linear
+    prediction about 21 1/s) grows out of it. The growth is fitted on that phase, within 25 % of the
+    prediction; a fit of the record's second half reported 5.3 1/s."""
+    import json
+
+    from rotor_core.cli import main
+
+    rc = main(
+        ["simulate", "--f-base", "100", "--amplitude", "2e-4", "--set", "rayleigh_xi1=0.02"]
+        + ["--set", "rayleigh_xi2=0.02", "--json"]
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 3 and d["diverged"]
+    mode = d["predicted_growth_mode"]
+    assert mode["whirl"] == "backward" and abs(mode["freq_hz"] - 122.1) < 2.0
+    assert d["growth_rate_1_s"] == pytest.approx(d["predicted_growth_rate_1_s"], rel=0.25)
+    phase = d["growth_phase"]
+    assert phase["from_s"] > 1.0 and phase["factor"] > 10 and phase["saturation"] is None
 
 
 def test_critical_rayleigh_ratio_is_the_stability_boundary():

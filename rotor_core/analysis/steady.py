@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 from ..model.resolve import bearing_nodes, ring_label
 from ..params import assumptions
 from .combination import combination_table
-from .growth import dominant_frequency, growth_rate
+from .growth import dominant_frequency, growth_fit
 from .spectrum import amplitude_spectrum, spectral_peaks
 
 #: keys of a combination-table row in JSON output
@@ -75,6 +75,7 @@ class SteadyState:
     bearings: list = field(default_factory=list)  # [{node, pp_x_m, pp_y_m, peaks_x, peaks_y}] where recorded
     growth_rate_1_s: float | None = None  # a diverged run: exponential growth of its envelope (median of signals)
     growth_frequency_hz: float | None = None  # ... and the frequency that grows
+    growth_phase: dict | None = None  # ... the exponential phase that rate was fitted on (analysis.growth.GrowthFit)
     assumptions: dict = field(default_factory=dict)  # params.assumptions: ring, Rayleigh, imperfection, B_N, bound
     imperfection_m: float | None = None  # the deliberate initial offset the run started from [m]
     spectrum: Spectrum | None = field(default=None, repr=False)
@@ -181,14 +182,18 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
 
 
 def _growth(result: SimulationResult) -> dict:
-    """Growth rate and frequency of a diverged run's recorded signals (median over the signals that grew)."""
+    """Growth rate and frequency of a diverged run's recorded signals: the exponential phase of the signal whose
+    rate is the median of those that grew (its span and saturation level as ``growth_phase``), and the median
+    frequency."""
     if not result.diverged or len(result.t) < 128:
         return {}
-    rates = [g for k in range(result.values.shape[1]) if (g := growth_rate(result.t, result.values[:, k])) is not None]
+    fits = [f for k in range(result.values.shape[1]) if (f := growth_fit(result.t, result.values[:, k])) is not None]
     freqs = [f for k in range(result.values.shape[1]) if (f := dominant_frequency(result.t, result.values[:, k]))]
+    median = sorted(fits, key=lambda f: f.rate_1_s)[(len(fits) - 1) // 2] if fits else None
     return dict(
-        growth_rate_1_s=float(np.median(rates)) if rates else None,
+        growth_rate_1_s=median.rate_1_s if median else None,
         growth_frequency_hz=float(np.median(freqs)) if freqs else None,
+        growth_phase=median.to_dict() if median else None,
     )
 
 

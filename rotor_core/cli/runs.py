@@ -106,8 +106,15 @@ def simulate_command(args) -> int:
             print(result.divergence_reason)
             g, pred = out["growth_rate_1_s"], out["predicted_growth_mode"]
             if g is not None:
+                phase = out["growth_phase"]
                 print(
-                    f"growth rate {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz"
+                    f"growth rate {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz (fitted on the exponential phase "
+                    f"{phase['from_s']:.3g}-{phase['to_s']:.3g} s, where the envelope grew {phase['factor']:.3g} times"
+                    + (
+                        f", before it levelled off at {phase['saturation'] * 1e6:.3g} um)"
+                        if phase["saturation"] is not None
+                        else ")"
+                    )
                     + (
                         f"; the linearised closed-clearance {pred['whirl']} mode at {pred['freq_hz']:.1f} Hz grows at "
                         f"{pred['growth_rate_1_s']:.1f} 1/s (Rayleigh xi {100 * p.rayleigh_xi1:.3g}%)"

@@ -102,7 +102,9 @@ def jump_columns(values: list, rows: list, variable: str) -> dict:
 
 
 def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=None, jump_src=None, **fig_kw) -> tuple:
-    """(amplitude ratio figure [log], transmissibility figure with the unbounded cases marked at 0); points
+    """(transmissibility figure with the unbounded cases marked at 0, the paper's amplitude ratio figure [log]):
+    the engineering quantity leads (issue 19); the ratio divides by the fixed-foundation p-p, a fraction of a
+    micrometre from the varying compliance alone, so it is large wherever the foundation moves at all; points
     are tappable (TapTool) so a view can open one. With ``hb_src`` (:func:`hb_columns`) the harmonic-balance
     curve under the points: solid where stable, dashed where not, jumps (``jump_src``) as diamonds."""
     plotting, models, _ = _bk()
@@ -110,9 +112,9 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=No
     hover = [("value", "@value{0.[000]}"), ("p-p y", "@pp_y_um{0.[00]} um"), ("p-p x", "@pp_x_um{0.[00]} um")]
     hover += [("ratio", "@ratio{0.[000]}"), ("T", "@trans{0.[000]}"), ("", "@settled")]
     ratio = plotting.figure(
-        title="amplitude ratio: p-p with base excitation / p-p on a fixed foundation",
+        title="the paper's amplitude ratio: p-p with base excitation / p-p on a fixed foundation",
         x_axis_label=x_label,
-        y_axis_label="amplitude ratio",
+        y_axis_label="amplitude ratio (paper)",
         y_axis_type="log",
         width=width,
         height=height,
@@ -167,7 +169,7 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=No
             fig.legend.location = "top_right"
             fig.legend.label_text_font_size = "8pt"
     trans.add_tools(models.HoverTool(tooltips=[("value", "@value"), ("", "@why")], renderers=[bad]))
-    return ratio, trans
+    return trans, ratio
 
 
 # ---------------------------------------------------------------------------------------------- Campbell

@@ -179,9 +179,17 @@ class Response(StudyKind):
             top = max(ok, key=lambda r: r["transmissibility"])
             pp = top["pp_" + top["axis"] + "_m"]
             parts.append(
-                f"largest transmissibility {top['transmissibility']:.3g} (amplitude ratio "
+                f"largest transmissibility {top['transmissibility']:.3g} (the paper's amplitude ratio "
                 f"{top['amplitude_ratio']:.3g}, p-p {pp * 1e6:.3g} um) at {top['value'] * scale:.4g} {unit}"
             )
+        ref = meta.get("reference") or {}
+        ref_pp = ref.get(f"pp_{meta['axis']}_m") if ref.get("status") == "ok" else None
+        parts.append(
+            f"the paper's amplitude ratio divides by the fixed-foundation p-p {meta['axis']} of "
+            f"{ref_pp * 1e6:.3g} um (the varying compliance alone)"
+            if ref_pp
+            else "no fixed-foundation reference, so no amplitude ratio"
+        )
         if bad:
             parts.append(
                 f"{len(bad)} of {len(rows)} without a steady state: "
