@@ -288,7 +288,8 @@ def serve_session():
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
     pn.state.onload(session.start_first)
     layout = build(session)
-    pn.state.add_periodic_callback(session.poll, period=100)
+    # the worker's messages are pushed (WorkerHandle.watch); this is for the watches: closed page, memory, stall
+    pn.state.add_periodic_callback(session.poll, period=500)
     pn.state.on_session_destroyed(lambda ctx: session.close())
     return layout
 

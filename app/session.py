@@ -193,6 +193,8 @@ class DashboardSession(MachineChoice, param.Parameterized):
         status) and gets one on a later poll."""
         if self.worker is None:
             self.worker = self.pool.request(self)
+            if self.worker is not None and self._doc is not None and hasattr(self.worker, "watch"):
+                self.worker.watch(self.poll)  # its messages are pushed: poll, from its thread, queues on the loop
             if self.worker is None:
                 pos = self.pool.position(self)
                 self.status = (
@@ -582,7 +584,9 @@ class DashboardSession(MachineChoice, param.Parameterized):
     # ------------------------------------------------------------------ results
     @on_loop
     def poll(self) -> None:
-        """Take what the worker has sent (called every ~100 ms by a periodic callback)."""
+        """Take what the worker has sent: called when it has sent something (its handle's watcher, queued on the
+        session's loop) and every 500 ms by a periodic callback, for the watches below (a closed page, a worker
+        over its memory or stalled, a queued request that can start)."""
         chunks: list[RunChunk] = []
         if not self._watch_connection():
             return

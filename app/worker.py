@@ -278,7 +278,38 @@ class WorkerHandle:
         # the pipe has one reader at a time: the session's poll (on the server's loop) and an export request
         # (on a thread) both read it; each holds this for the reads of messages already there, never for a wait
         self._read_lock = threading.Lock()
+        self._drained = threading.Event()  # set by messages() once it has read what the watcher saw arrive
+        self._closed = False
         _LIVE.add(self)
+
+    #: at most this many pushes a second: each makes a Bokeh update for the browser (chunks are merged per read)
+    PUSHES_PER_S = 20
+
+    def watch(self, notify) -> None:
+        """Call ``notify()`` (from a thread of this handle's) whenever a message is waiting, so that its owner
+        reads at once instead of polling (issue 17: results pushed to the session). The watcher only waits for
+        the pipe to be readable; the reading stays with :meth:`messages`, on the owner's side, and the next push
+        waits until it has read (or a second, should a push have been lost)."""
+
+        def loop() -> None:
+            while not self._closed:
+                try:
+                    ready = self.conn.poll(0.5)
+                except (EOFError, OSError):
+                    ready = True  # the pipe is gone: one last push lets the owner see the worker's end
+                if not ready:
+                    continue
+                self._drained.clear()
+                try:
+                    notify()
+                except Exception:  # the owner's document is gone: nobody to tell any more
+                    return
+                if self.conn.closed or not self.process.is_alive():
+                    return
+                self._drained.wait(1.0)
+                time.sleep(1.0 / self.PUSHES_PER_S)
+
+        threading.Thread(target=loop, name="rotor-worker-watch", daemon=True).start()
 
     def send(self, message) -> bool:
         try:
@@ -331,6 +362,7 @@ class WorkerHandle:
                     self._route(self.conn.recv(), out)
             except (EOFError, OSError):
                 pass
+        self._drained.set()
         return out
 
     @property
@@ -369,6 +401,7 @@ class WorkerHandle:
     def close(self, timeout: float = 0.5) -> None:
         """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x)."""
         _LIVE.discard(self)
+        self._closed = True
         self.send(msg.Stop())
         self.process.join(timeout)
         if self.process.is_alive():

@@ -129,6 +129,32 @@ def test_closing_ends_the_worker():
     assert _gone(proc, 5.0) and proc.exitcode == 0
 
 
+def test_a_worker_handle_pushes_each_arrival_and_waits_until_it_is_read():
+    """The watcher (issue 17: results pushed, not polled) calls its owner when a message waits, and not again
+    until the owner has read it: the first push comes with the worker's Ready, a read ends it, and a request's
+    answer brings the next push."""
+    import threading
+
+    from rotor_dashboard import protocol as msg
+    from rotor_dashboard.worker import WorkerHandle
+
+    w = WorkerHandle()
+    pushed = threading.Semaphore(0)
+    calls = []
+    w.watch(lambda: (calls.append(time.perf_counter()), pushed.release()))
+    try:
+        assert pushed.acquire(timeout=60)  # Ready arrived
+        time.sleep(0.3)
+        assert len(calls) == 1  # unread: pushed once, not once per watcher turn
+        assert any(isinstance(m, msg.Ready) for m in w.messages())
+        assert not pushed.acquire(timeout=0.5)  # read, and nothing new: no push
+        w.send(msg.Cancel(1))
+        w.send(msg.Stop())
+        assert pushed.acquire(timeout=10)  # its end (the pipe closing) is pushed too
+    finally:
+        w.close()
+
+
 def test_app_never_imports_the_command_line():
     import ast
     from pathlib import Path
