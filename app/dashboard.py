@@ -1,8 +1,8 @@
 """What ``panel serve app/dashboard.py`` runs: one session's dashboard.
 
 Each browser session gets its own parameters (rotor_core's RotorParams, so the sliders carry the solver's bounds
-and units), its own worker process (simulations never run in the server's event loop), and a 100 ms poll that
-streams the worker's results into the plots. Closing the tab ends the worker.
+and units), its own worker process (simulations never run in the server's event loop), whose results are pushed into the
+plots as they come (the worker handle's watcher thread). Closing the tab ends the worker.
 """
 
 from __future__ import annotations

@@ -1,0 +1,106 @@
+"""Files in and out of a session: exports written by the worker (atomically), the parameters as
+JSON, and uploads (parameters, a foundation record) checked before anything is applied.
+
+A part of :class:`rotor_dashboard.session.DashboardSession` (one job a file; the session class puts them
+together), written against the session's attributes."""
+
+from __future__ import annotations
+
+import param
+
+from rotor_core import RotorParams
+from rotor_core.atomic import atomic_open
+
+from . import protocol as msg
+from .loop import on_loop
+from .session_settings import EXPORT_TIMEOUT_S, MAX_RECORD_BYTES, MAX_UPLOAD_BYTES
+from .worker import write_export
+
+
+class SessionFiles:
+    def export(self, kind: str, path: str, study: str | None = None) -> None:
+        """Write the last finished run's (or study's) ``kind`` file ("csv", "npz", "report") at ``path``; called
+        from an export's thread. The worker, which holds the same result, writes it: this process only waits on
+        the pipe, so its loop and GIL stay free (a 35 MB CSV formatted on a thread here held /liveness 2.6 s
+        under Panel 1.11). A worker started since that run (the old one was lost) is sent the result first."""
+        store = self.studies[study] if study else None
+        source, job = (store.result, store.job) if store else (self.last_result, self.last_result_job)
+        if source is None:
+            raise LookupError(f"no finished {'study' if study else 'run'} yet")
+        if self.worker is None:
+            write_export(kind, source, path, study=store is not None)  # no worker (tests): here, on this thread
+            return
+        self._export_token += 1
+        request = msg.ExportRequest(f"export-{self._export_token}", kind, path, job, study)
+        answer = self.worker.request_export(request, EXPORT_TIMEOUT_S)
+        if answer is not None and answer.missing:
+            request.source = source
+            answer = self.worker.request_export(request, EXPORT_TIMEOUT_S)
+        if answer is None:
+            raise RuntimeError(f"the worker gave no answer within {EXPORT_TIMEOUT_S:g} s")
+        if answer.error:
+            raise RuntimeError(answer.error)
+
+    def export_params(self, path: str) -> None:
+        """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
+        with atomic_open(path, "w") as fh:
+            fh.write(self.rotor.to_json())
+
+    @on_loop
+    def load_params(self, data: bytes) -> str | None:
+        """Take every parameter from an uploaded JSON file (checked as a whole first); the reason if refused."""
+        try:
+            if len(data) > MAX_UPLOAD_BYTES:
+                raise ValueError(
+                    f"parameters file: {len(data):,} bytes, above the {MAX_UPLOAD_BYTES // 1000:,} kB a parameters "
+                    "file may have here"
+                )
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError as e:
+                raise ValueError(f"parameters file: not UTF-8 text (byte {e.start})") from None
+            loaded = RotorParams.from_json(text, models=False)  # the page runs the paper's machine
+            cost = self._cost_problem(loaded)
+            if cost:
+                raise ValueError(f"parameters file: {cost}")
+        except ValueError as e:
+            self.input_error = str(e)
+            self.link_notice = f"The uploaded file was refused: {e}. The page keeps the values shown."
+            return self.input_error
+        self.input_error = ""
+        self.link_notice = ""
+        with param.parameterized.batch_call_watchers(self.rotor):
+            self.rotor.param.update(**loaded.values())
+        self.status = "parameters loaded from the file"
+        return None
+
+    @on_loop
+    @on_loop
+    def store_record(self, data: bytes, filename: str) -> str | None:
+        """An uploaded foundation record kept on this server for the environment view (checked when the study
+        starts: refusals name the line there). Returns the reason if refused now (its size)."""
+        import hashlib
+        import re
+        import tempfile
+        from pathlib import Path
+
+        from rotor_core.atomic import atomic_open
+
+        store = self.studies["environment"]
+        if len(data) > MAX_RECORD_BYTES:
+            return f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here"
+        suffix = ".npz" if str(filename).lower().endswith(".npz") else ".csv"
+        folder = Path(tempfile.gettempdir()) / "rotor-records" / hashlib.sha256(data).hexdigest()[:16]
+        folder.mkdir(parents=True, exist_ok=True)
+        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(filename or "record").stem)[:60].strip("._") or "record"
+        path = folder / (stem + suffix)
+        with atomic_open(path, "wb") as fh:
+            fh.write(data)
+        store.param.update(
+            record_path=str(path), record_name=f"{stem}{suffix} ({len(data):,} bytes)", motion_kind="record"
+        )
+        return None
+
+    def export_failed(self, what: str, why: str) -> None:
+        """An export that could not be made (called from the export's thread or the loop): said in the page."""
+        self.alert_text = f"The {what} download could not be made: {why}"
