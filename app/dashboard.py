@@ -288,6 +288,9 @@ def serve_session():
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
     pn.state.onload(session.start_first)
     layout = build(session)
+    if pn.state.location is not None:  # the address bar follows the view (a reload keeps it)
+        session.show_in_address_bar(pn.state.location)
+        pn.state.onload(session.show_location)  # the browser reports its own URL on load: put the checked one back
     # the worker's messages are pushed (WorkerHandle.watch); this is for the watches: closed page, memory, stall
     pn.state.add_periodic_callback(session.poll, period=500)
     pn.state.on_session_destroyed(lambda ctx: session.close())

@@ -9,11 +9,26 @@ from __future__ import annotations
 import numpy as np
 import param
 
+from .loop import on_loop
 from .session_settings import LIVE_PARAMS, OPERATING_POINT, SHARED_SESSION, shared_fields, shown_value
 from .studies import VIEWS, StudyStore
 
 
 class SharedLink:
+    def show_in_address_bar(self, location) -> None:
+        """Keep the browser's address bar on this view's share link (Panel's ``Location``, no reload): a reload
+        or a bookmark opens the same view. Only written, never read back from here: a link's values come in
+        once, through :meth:`apply_query`, where each is checked and a refusal said."""
+        location.reload = False
+        self._location = location
+        self.param.watch(lambda e: self.show_location(), ["share_query"])
+        self.show_location()
+
+    @on_loop
+    def show_location(self) -> None:
+        if self._location.search != self.share_query:
+            self._location.search = self.share_query
+
     def _update_share(self) -> None:
         from urllib.parse import urlencode
 

@@ -282,8 +282,10 @@ class WorkerHandle:
         self._closed = False
         _LIVE.add(self)
 
-    #: at most this many pushes a second: each makes a Bokeh update for the browser (chunks are merged per read)
-    PUSHES_PER_S = 20
+    #: at most this many pushes a second: each makes a Bokeh update for the browser (chunks are merged per read),
+    #: so the update rate stays the old 100 ms poll's, with eight or fifty sessions on two cores, while a
+    #: message that comes after a quiet spell (a run's first chunk, its end) is read at once
+    PUSHES_PER_S = 10
 
     def watch(self, notify) -> None:
         """Call ``notify()`` (from a thread of this handle's) whenever a message is waiting, so that its owner

@@ -43,6 +43,39 @@ def test_a_link_with_markup_in_every_value_and_key_runs_nothing(server, browser)
     page.close()
 
 
+def test_the_address_bar_carries_the_checked_link_and_follows_the_view(server, browser):
+    """The address bar is the view's share link (Panel's Location): after a link with markup and a good value
+    it holds the values the page runs with, none of the markup; a slider moved puts its value there; a reload
+    opens the same operating point."""
+    from urllib.parse import parse_qs, urlparse
+
+    from browser_helpers import move_slider
+
+    page = open_dashboard(browser, server["url"] + f"?speed_rpm=3000&base_frequency_hz={quote(MARK)}")
+
+    def query() -> dict:
+        return {k: v[0] for k, v in parse_qs(urlparse(page.url).query).items()}
+
+    t0 = time.time()
+    while "onerror" in page.url and time.time() - t0 < 20:
+        page.wait_for_timeout(200)
+    assert "onerror" not in page.url and "script" not in page.url
+    assert float(query()["speed_rpm"]) == 3000 and float(query()["base_frequency_hz"]) == 100
+    move_slider(page, 0, 0.8)  # the speed slider
+    t0 = time.time()
+    while float(query()["speed_rpm"]) == 3000 and time.time() - t0 < 20:
+        page.wait_for_timeout(200)
+    speed = float(query()["speed_rpm"])
+    assert speed != 3000
+    page.reload()
+    page.locator("pre", has_text="run 1: done").first.wait_for(timeout=90000)
+    # the reloaded session runs at that speed: its own share link (made from its state) says so
+    href = page.locator(".w-share a").first.get_attribute("href")
+    assert float(parse_qs(urlparse(href).query)["speed_rpm"][0]) == speed
+    assert ran(page) == 0
+    page.close()
+
+
 def test_bad_bytes_in_a_query_are_refused_not_fatal(server, browser):
     page = open_dashboard(browser, server["url"] + "?base_frequency_hz=%ff%fe&speed_rpm=3000")
     text = notice(page)

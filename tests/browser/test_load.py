@@ -50,45 +50,49 @@ def test_eight_concurrent_sessions(wide_server, browser):
     server = wide_server
     proc = psutil.Process(server["proc"].pid)
     pages = [open_dashboard(browser, server["url"]) for _ in range(SESSIONS)]
-    # one worker each (an earlier test's closed tab may still be winding down its own)
-    assert workers(proc) >= SESSIONS
-    latencies, live = [], []
-    for rnd in range(ROUNDS):
-        moved, first = {}, {}
+    try:
+        # one worker each (an earlier test's closed tab may still be winding down its own)
+        assert workers(proc) >= SESSIONS
+        latencies, live = [], []
+        for rnd in range(ROUNDS):
+            moved, first = {}, {}
 
-        def look(moved=moved, first=first) -> None:  # every moved session's first points, as soon as seen
-            for j in moved:
-                if j not in first and pages[j].evaluate(ORBIT_POINTS_JS) > 0:
-                    first[j] = time.perf_counter() - moved[j]
+            def look(moved=moved, first=first) -> None:  # every moved session's first points, as soon as seen
+                for j in moved:
+                    if j not in first and pages[j].evaluate(ORBIT_POINTS_JS) > 0:
+                        first[j] = time.perf_counter() - moved[j]
 
-        for i, page in enumerate(pages):
-            # away from the handle (at 0.21 first, then where round 0 put it)
-            moved[i] = time.perf_counter()
-            # a click's run shows within 15 s on a quiet machine; beside a CPU hog, eight pages took longer
-            move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i, timeout_s=45.0)
-            look()  # between moves too: an early session's latency is not the time to move all the others
-        deadline = time.perf_counter() + 120
-        while len(first) < SESSIONS and time.perf_counter() < deadline:
-            look()
-            live.append(liveness_ms(server["base"]))
-        assert len(first) == SESSIONS, f"round {rnd}: only {len(first)} sessions got points"
-        latencies += list(first.values())
-        # let this round's runs finish before the next (each session's status says done)
-        deadline = time.perf_counter() + 120
+            for i, page in enumerate(pages):
+                # away from the handle (at 0.21 first, then where round 0 put it)
+                moved[i] = time.perf_counter()
+                # a click's run shows within 15 s on a quiet machine; beside a CPU hog, eight pages took longer
+                move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i, timeout_s=45.0)
+                look()  # between moves too: an early session's latency is not the time to move all the others
+            deadline = time.perf_counter() + 120
+            while len(first) < SESSIONS and time.perf_counter() < deadline:
+                look()
+                live.append(liveness_ms(server["base"]))
+            assert len(first) == SESSIONS, f"round {rnd}: only {len(first)} sessions got points"
+            latencies += list(first.values())
+            # let this round's runs finish before the next (each session's status says done)
+            deadline = time.perf_counter() + 120
+            for page in pages:
+                while "done" not in page.locator("pre").first.inner_text() and time.perf_counter() < deadline:
+                    page.wait_for_timeout(100)
+        print(
+            f"\n{SESSIONS} sessions x {ROUNDS} runs: slider-to-first-points median "
+            f"{statistics.median(latencies):.2f} s, max {max(latencies):.2f} s; /liveness median "
+            f"{statistics.median(live):.0f} ms, max {max(live):.0f} ms"
+        )
+        # 2 cores shared by 8 workers, the server and 8 pages: a bound that catches a session left behind (its run
+        # queued after the others', a loop frozen), not a speed figure (those are printed): CI's shared machine gave
+        # a 42 s maximum (median about 20 s) at stop 27, where the bound was 30 s
+        assert max(latencies) < 60.0
+        assert max(live) < 2000
+    finally:  # a failed round must not leave eight pages running into the next test (seen at stop 28)
         for page in pages:
-            while "done" not in page.locator("pre").first.inner_text() and time.perf_counter() < deadline:
-                page.wait_for_timeout(100)
-    print(
-        f"\n{SESSIONS} sessions x {ROUNDS} runs: slider-to-first-points median {statistics.median(latencies):.2f} s, "
-        f"max {max(latencies):.2f} s; /liveness median {statistics.median(live):.0f} ms, max {max(live):.0f} ms"
-    )
-    # 2 cores shared by 8 workers, the server and 8 pages: a bound that catches a session left behind (its run
-    # queued after the others', a loop frozen), not a speed figure (those are printed): CI's shared machine gave
-    # a 42 s maximum (median about 20 s) at stop 27, where the bound was 30 s
-    assert max(latencies) < 60.0
-    assert max(live) < 2000
-    for page in pages:
-        page.close()
+            if not page.is_closed():
+                page.close()
     t0 = time.time()  # closed tabs end their workers, even right after a busy test: none left within 5 s
     while workers(proc) > 0 and time.time() - t0 < 5:
         time.sleep(0.1)
