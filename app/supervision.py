@@ -140,9 +140,13 @@ class WorkerSupervision:
         limit = getattr(self.pool, "stall_s", 0.0)
         if limit and now - self._last_heard > limit:
             state = getattr(self.worker, "state", lambda: "?")()
+            wchan = getattr(self.worker, "waiting_in", lambda: "")()
+            where = f", in {wchan}" if wchan else ""
+            if "read" in wchan or "recv" in wchan:  # idle: the request this session counts as running never came
+                where += ": it was waiting for a request"
             self._lose_worker(
                 f"the simulation worker stopped answering: no message and no CPU time for {now - self._last_heard:.0f} "
-                f"s (process state {state}); it was ended and replaced"
+                f"s (process state {state}{where}); it was ended and replaced"
             )
             return False
         return True

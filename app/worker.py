@@ -400,6 +400,16 @@ class WorkerHandle:
         f = self._stat()
         return f[0] if f else "?"
 
+    def waiting_in(self) -> str:
+        """The kernel function the worker sleeps in (Linux /proc wchan; "" unknown or running): a worker waiting
+        in a socket read is idle, waiting for a request, not stuck in a computation or a send."""
+        try:
+            with open(f"/proc/{self.process.pid}/wchan") as fh:
+                name = fh.read().strip()
+        except (OSError, TypeError):
+            return ""
+        return "" if name in ("", "0") else name
+
     def close(self, timeout: float = 0.5) -> None:
         """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x)."""
         _LIVE.discard(self)

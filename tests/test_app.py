@@ -276,6 +276,24 @@ def test_a_dead_worker_is_reported_and_the_next_run_restarts_one():
     s.close()
 
 
+def test_a_run_whose_request_never_reached_the_worker_is_said_to_be_that():
+    """The session counts a run as going but its request was never sent (how the Run button's request was lost
+    half made, stop 29): the idle worker is replaced after the stall limit and the message says it was waiting
+    for a request (its kernel wait channel), not computing."""
+    from rotor_dashboard.worker import WorkerPool
+
+    pool = WorkerPool(cap=1)
+    pool.stall_s = 2.0
+    s = DashboardSession(pool=pool)
+    s.auto_run = False
+    wait_for(s, lambda: s.worker.ready)
+    s.job += 1
+    s.running = True  # as start_run leaves it just before it sends
+    wait_for(s, lambda: s.worker is None, 30)
+    assert "no message and no CPU time" in s.alert_text
+    assert "process state S" in s.alert_text and "it was waiting for a request" in s.alert_text, s.alert_text
+
+
 def test_a_worker_that_stops_answering_is_replaced_and_the_open_study_says_why():
     """SIGSTOP the worker during a study: no message and no CPU time for the pool's stall limit, so it is ended;
     the study's own status says why, and the next run works."""

@@ -1,6 +1,7 @@
 """A real `panel serve` of the dashboard on loopback and Debian's headless Chromium driven by Playwright."""
 
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -33,6 +34,27 @@ def free_port() -> int:
 
 #: the ways the dashboard is served: the README's console script, ``python -m panel`` and the container's script
 SERVE_WAYS = ("console", "module", "script")
+
+
+#: every server log of this run: a traceback written to one during a test fails that test (conftest)
+SERVER_LOGS: list = []
+
+
+def server_log_tracebacks(offsets: dict) -> list[str]:
+    """The tracebacks written to each server log after ``offsets`` (path -> size at the test's start; a log not
+    in it, from a server started during the test, is read from its beginning)."""
+    found = []
+    for path in SERVER_LOGS:
+        try:
+            with open(path, errors="replace") as fh:
+                fh.seek(offsets.get(path, 0))
+                text = fh.read()
+        except OSError:
+            continue
+        for part in text.split("Traceback (most recent call last):")[1:]:
+            part = re.split(r"\n\d{4}-\d\d-\d\d \d\d:\d\d:\d\d", part)[0]  # up to the log's next line
+            found.append(part[-1500:])
+    return found
 
 
 def start_server(extra_args=(), env=None, script=False, how: str = "console", cwd: str = ROOT) -> dict:
@@ -81,6 +103,7 @@ def start_server(extra_args=(), env=None, script=False, how: str = "console", cw
         cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, text=True, env=dict(os.environ, **(env or {}))
     )
     proc.log_path = log.name
+    SERVER_LOGS.append(log.name)
     base = f"http://127.0.0.1:{port}"
     t0 = time.time()
     while time.time() - t0 < 60:

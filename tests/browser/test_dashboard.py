@@ -128,6 +128,35 @@ def test_second_slider_move_cancels_the_first(server, browser):
         page.close()
 
 
+WAVE_END_JS = """() => { const s = Bokeh.documents[0].get_model_by_name('wave_source');
+  const t = s.data.t; return t.length ? t[t.length - 1] : -1 }"""
+
+
+def test_run_pressed_as_a_typed_length_is_sent_runs_that_length(server, browser):
+    """A run length typed and Run clicked in one instant (the change and the click reach the server together):
+    Panel then handles the click on the loop without the document lock; the run's request ended half made
+    (_pending_writes RuntimeError in the server's log, the page waiting until the idle worker was replaced: CI,
+    stop 29, under load). Each click must run, with the length just typed."""
+    page = open_dashboard(browser, server["url"])
+    try:
+        box = page.locator(".w-run-seconds input").first.element_handle()
+        run = page.get_by_role("button", name="Run", exact=True).element_handle()
+        first = _run_number(page)
+        for i, seconds in enumerate((0.4, 0.6)):
+            page.evaluate(
+                "([box, run, v]) => { box.value = v; box.dispatchEvent(new Event('change', {bubbles: true}));"
+                " run.click() }",
+                [box, run, str(seconds)],
+            )
+            t0 = time.time()
+            while f"run {first + 1 + i}: done" not in status_text(page) and time.time() - t0 < 60:
+                page.wait_for_timeout(200)
+            assert f"run {first + 1 + i}: done" in status_text(page), status_text(page)
+            assert abs(page.evaluate(WAVE_END_JS) - seconds) < 0.05, (seconds, page.evaluate(WAVE_END_JS))
+    finally:
+        page.close()
+
+
 def test_report_download_opens_offline(server, browser, tmp_path):
     page = open_dashboard(browser, server["url"])  # its first run has finished: report that one
     with page.expect_download(timeout=60000) as dl:
