@@ -50,8 +50,9 @@ def test_every_package_of_the_checkout_is_installed():
     import tomllib
 
     conf = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    app = ROOT / "app"
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "rotor_core").rglob("__init__.py")} | {
-        "rotor_dashboard"
+        ".".join(("rotor_dashboard", *p.parent.relative_to(app).parts)) for p in app.rglob("__init__.py")
     }
     assert set(conf["packages"]) == found
     assert conf["package-dir"]["rotor_dashboard"] == "app" and (ROOT / "app" / "__init__.py").exists()

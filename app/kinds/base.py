@@ -1,0 +1,90 @@
+"""What a study view knows about its kind: its title, help and inputs, its range's defaults, the Bokeh sources
+its figures draw from, how the kind's events fill them, and the figures. One module per kind registers a
+:class:`KindView`; the store (:mod:`rotor_dashboard.studies`) and the view (:mod:`rotor_dashboard.study_views`)
+are the same for every kind and ask it. The kind's computation, export columns and summary sentence are the
+engine's (:mod:`rotor_core.studies`); the figures are the report's (:mod:`rotor_core.report.study_figures`), so
+the page and the offline report draw the same thing.
+"""
+
+from __future__ import annotations
+
+from rotor_core.studies import StudyStarted
+
+#: the study views in the order the page lists them: view name -> KindView (filled by register)
+KIND_VIEWS: dict = {}
+
+
+class KindView:
+    """The defaults: a kind with no figure of its own still runs, streams its status and exports."""
+
+    kind = ""
+    view_name = ""  # as the page's view selector names it
+    title = ""
+    help = ""
+    #: store field -> label, in the order the inputs are shown
+    fields: dict = {"start": "From", "stop": "To", "n": "Points"}
+    #: store field -> value when the view opens (start, stop, n and any other)
+    defaults: dict = {"start": 0.0, "stop": 1.0, "n": 10}
+
+    def setup(self, store) -> None:
+        """Once, when a session makes the store (watches between its own fields)."""
+
+    def sources(self) -> dict:
+        """store attribute -> (source name suffix, its empty columns): made once per store, emptied at each start."""
+        return {}
+
+    def empty(self, attr: str, store) -> dict:
+        """The empty columns of ``attr`` for the study about to start (some depend on its spec)."""
+        return self.sources()[attr][1]
+
+    def form(self, store) -> dict:
+        """SI spec fields beyond the store's own (e.g. the environment's motion)."""
+        return {}
+
+    def scale(self, store) -> float:
+        """Display unit to SI for start and stop (A is typed in mm)."""
+        return 1.0
+
+    def started(self, store, e: StudyStarted) -> None:
+        pass
+
+    def points(self, store, e) -> str | None:
+        """Rows arrived (``store.rows`` holds them all); returns the status to show, or None for the usual."""
+        return None
+
+    def curve(self, store, e) -> None:
+        pass
+
+    def done(self, store, e) -> None:
+        pass
+
+    def what(self, result: dict) -> str:
+        """What the finished study holds, for its status line."""
+        return f"{len(result['rows'])} points"
+
+    def figures(self, view) -> list:
+        """The Bokeh figures of ``view`` (a StudyView), wired to its store's sources."""
+        return []
+
+    def extra_inputs(self, view) -> list:
+        return []
+
+    def extra_panes(self, view) -> list:
+        """Panes shown after the figures (a table)."""
+        return []
+
+
+def register(cls: type) -> type:
+    """Add a study view (a class decorator); its kind must be one of the engine's (rotor_core.studies.KINDS)."""
+    from rotor_core.studies import kind_of
+
+    kind_of(cls.kind)  # an unknown kind is refused here, not when the page opens
+    KIND_VIEWS[cls.view_name] = cls()
+    return cls
+
+
+def kind_view(kind: str) -> KindView:
+    for v in KIND_VIEWS.values():
+        if v.kind == kind:
+            return v
+    raise KeyError(f"no study view for kind {kind!r}")
