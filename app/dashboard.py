@@ -77,8 +77,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     machine = pn.widgets.Select.from_param(
         session.param.machine, name="Machine", css_classes=["w-machine"], sizing_mode="stretch_width"
     )
-    ring.disabled = session.machine != "paper"
-    session.param.watch(lambda e: setattr(ring, "disabled", e.new != "paper"), ["machine"])
+    ring.disabled = pn.bind(lambda m: m != "paper", session.param.machine)  # a reference: follows the machine
     session.param.watch(
         lambda e: setattr(ring, "value", next((k for k, v in RING_CHOICES.items() if v == e.new), ring.value)),
         ["preset"],
@@ -95,8 +94,9 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         run_seconds.widget,
         pn.widgets.Checkbox.from_param(session.param.auto_run),
     )
-    progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", css_classes=["w-progress"])
-    session.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
+    progress = pn.indicators.Progress(
+        value=session.param.progress, max=100, sizing_mode="stretch_width", css_classes=["w-progress"]
+    )
     status = pn.pane.Str(pn.bind(plain, session.param.status), css_classes=["rotor-status", "w-status"])
     warning = pn.pane.Alert(
         pn.bind(plain_markdown, session.param.alert_text),
@@ -107,8 +107,10 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     modes = pn.pane.Markdown(
         pn.bind(markdown_values, session.param.modes_text), sizing_mode="stretch_width", css_classes=["w-modes"]
     )
-    share = pn.pane.Markdown(_share_text(session), css_classes=["w-share"])
-    session.param.watch(lambda e: setattr(share, "object", _share_text(session)), ["share_query", "machine"])
+    share = pn.pane.Markdown(
+        pn.bind(lambda query, machine: _share_text(session), session.param.share_query, session.param.machine),
+        css_classes=["w-share"],
+    )
     fail = session.export_failed
     downloads = pn.FlexBox(
         download_button("Data (CSV)", "w-csv", lambda path: session.export("csv", path), "rotor_run.csv", fail),
@@ -137,8 +139,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     model_download = download_button(
         "Model file (TOML)", "w-model-file", lambda path: _copy_model_file(session, path), "rotor_model.toml", fail
     )
-    model_download.visible = session.machine != "paper"
-    session.param.watch(lambda e: setattr(model_download, "visible", e.new != "paper"), ["machine"])
+    model_download.visible = pn.bind(lambda m: m != "paper", session.param.machine)
     sidebar = pn.Column(
         pn.pane.Markdown("### Model"),
         machine,

@@ -53,9 +53,8 @@ class StudyView(pn.viewable.Viewer):
         start.on_click(lambda e: session.start_study(kind))
         stop.on_click(lambda e: session.stop())
         progress = pn.indicators.Progress(
-            value=0, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"]
+            value=store.param.progress, max=100, sizing_mode="stretch_width", css_classes=[f"w-{kind}-progress"]
         )
-        store.param.watch(lambda e: setattr(progress, "value", e.new), ["progress"])
         status = pn.pane.Str(pn.bind(plain, store.param.status), css_classes=["rotor-status", f"w-{kind}-status"])
         summary = pn.pane.Markdown(
             pn.bind(markdown_values, store.param.summary),
