@@ -40,6 +40,11 @@ SERVE_WAYS = ("console", "module", "script")
 SERVER_LOGS: list = []
 
 
+#: a page that went away while Bokeh wrote to it: Tornado's write task fails and asyncio logs it, unretrieved,
+#: beside Bokeh's "Failed sending message as connection was closed" (tests close and reload pages mid-run)
+CLOSED_PAGE = "tornado.websocket.WebSocketClosedError"
+
+
 def server_log_tracebacks(offsets: dict) -> list[str]:
     """The tracebacks written to each server log after ``offsets`` (path -> size at the test's start; a log not
     in it, from a server started during the test, is read from its beginning)."""
@@ -51,9 +56,9 @@ def server_log_tracebacks(offsets: dict) -> list[str]:
                 text = fh.read()
         except OSError:
             continue
-        for part in text.split("Traceback (most recent call last):")[1:]:
-            part = re.split(r"\n\d{4}-\d\d-\d\d \d\d:\d\d:\d\d", part)[0]  # up to the log's next line
-            found.append(part[-1500:])
+        for record in re.split(r"\n(?=\d{4}-\d\d-\d\d \d\d:\d\d:\d\d)", text):  # one per log line
+            if "Traceback (most recent call last):" in record and not record.rstrip().endswith(CLOSED_PAGE):
+                found.append(record[-1500:])
     return found
 
 
