@@ -10,14 +10,12 @@ from __future__ import annotations
 import panel as pn
 
 from .kinds import kind_view
-from .kinds.response import VARIABLE_NAMES
 from .session import DashboardSession
 from .text import markdown_values, plain
 from .views import ParamBox, download_button
 
-#: the inputs that are not number boxes: store field -> the widget it is shown in
+#: the inputs that are not number boxes: store field -> the widget it is shown in (a kind may add its own)
 WIDGETS = {
-    "variable": lambda p, **kw: pn.widgets.Select.from_param(p, options=VARIABLE_NAMES, **kw),
     "with_base_excitation": pn.widgets.Checkbox.from_param,
     "harmonic_balance": pn.widgets.Checkbox.from_param,
     "motion_kind": pn.widgets.Select.from_param,
@@ -37,8 +35,9 @@ class StudyView(pn.viewable.Viewer):
         self.boxes = {}  # numeric inputs: they never show a value not in force (a refusal goes to the status)
         for name, lab in view.fields.items():
             css = [f"w-{kind}-{name}"]
-            if name in WIDGETS:
-                inputs.append(WIDGETS[name](store.param[name], name=lab, css_classes=css))
+            widget = view.widgets.get(name) or WIDGETS.get(name)
+            if widget is not None:
+                inputs.append(widget(store.param[name], name=lab, css_classes=css))
             else:
                 box = pn.widgets.IntInput if name == "n" else pn.widgets.FloatInput
                 self.boxes[name] = ParamBox(

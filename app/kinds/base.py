@@ -23,6 +23,9 @@ class KindView:
     help = ""
     #: store field -> label, in the order the inputs are shown
     fields: dict = {"start": "From", "stop": "To", "n": "Points"}
+    #: store field -> the widget it is shown in (``factory(parameter, name=, css_classes=)``), before the common
+    #: choices of study_views.WIDGETS; a field in neither is a number box
+    widgets: dict = {}
     #: store field -> value when the view opens (start, stop, n and any other)
     defaults: dict = {"start": 0.0, "stop": 1.0, "n": 10}
 

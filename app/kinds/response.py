@@ -3,6 +3,8 @@ jumps), then one steady time simulation per value; a point tapped opens that cas
 
 from __future__ import annotations
 
+import panel as pn
+
 from rotor_core.report import study_figures as sf
 
 from .base import KindView, register
@@ -33,6 +35,7 @@ class ResponseView(KindView):
         "harmonic_balance": "Harmonic-balance curve first",
     }
     defaults = dict(zip(("start", "stop", "n"), RANGES["base_frequency_hz"]))
+    widgets = {"variable": lambda p, **kw: pn.widgets.Select.from_param(p, options=VARIABLE_NAMES, **kw)}
 
     def sources(self) -> dict:
         f = "base_frequency_hz"
