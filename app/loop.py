@@ -1,13 +1,17 @@
-"""Where a dashboard session's code runs: on the server's event loop, holding its document's lock, with its state
-and Bokeh sources.
+"""Where a dashboard session's code runs: in a callback the session's Bokeh server runs holding the document's
+lock, so that its state and Bokeh sources change in one place at a time.
 
-Bokeh server callbacks run on the loop holding the document's lock; with ``panel serve --num-threads N`` Panel
-runs onload callbacks, periodic callbacks and widget watchers on a thread pool instead, where a Bokeh source
-changed directly raises ``RuntimeError: _pending_writes should be non-None when we have a document lock`` (and
-races the loop's own updates). The loop's thread is not enough either: a button clicked while a change from the
-browser is still pending (a number typed, Enter, then Run at once; more often on a busy machine) is handled by
-Panel in a task on the loop *without* the lock, and the same error ended the Run button's request half made
-(CI, stop 29). Long exports go the other way, off the loop (views.download_button).
+Panel calls the session from many places that do not hold that lock: its thread pool under ``panel serve
+--num-threads N`` (onload, periodic callbacks, widget watchers), the worker handle's watcher thread, and, on the
+loop itself, the task in which it handles a click that came with a pending browser change (a number typed, then
+Run at once). A Bokeh source changed there raises ``_pending_writes should be non-None when we have a document
+lock`` or races the server's own updates; in the click's case it ended the Run button's request half made (CI,
+stop 29). Nor is the loop's thread a sign of the lock: Bokeh 3.10 runs locked callbacks on an executor thread,
+and under 3.9 an unlocked task runs on the loop. So every entry point is queued with
+``Document.add_next_tick_callback`` (whose callbacks Bokeh runs holding the lock, on whichever thread) and runs
+at once only inside such a queued call: a nested entry point (the Run button's ``run_now`` calling
+``start_run``) then runs in place, with its result. Long exports go the other way, off the loop
+(views.download_button).
 """
 
 from __future__ import annotations
@@ -15,30 +19,30 @@ from __future__ import annotations
 import functools
 import threading
 
+_inside = threading.local()  # .doc: the document whose queued entry point this thread is running
 
-def holds_document_lock(doc) -> bool:
-    """Whether the caller may change ``doc``'s models now: it is not served yet (no session: nothing to send), or
-    its Bokeh session holds the document lock. Bokeh keeps ``ServerSession._pending_writes`` a list exactly while
-    the lock is held (its stated invariant, checked in ``_document_patched``); there is no public query, and
-    tests/test_loop.py pins this against a real ServerSession."""
-    context = doc.session_context
-    session = getattr(context, "session", None) if context is not None else None
-    return session is None or getattr(session, "_pending_writes", None) is not None
+
+def _run_locked(doc, method, obj, args, kw):
+    """A queued entry point, run by Bokeh holding ``doc``'s lock: entry points it calls run in place."""
+    outer = getattr(_inside, "doc", None)
+    _inside.doc = doc
+    try:
+        return method(obj, *args, **kw)
+    finally:
+        _inside.doc = outer
 
 
 def on_loop(method):
-    """Run a session entry point on the session's event loop holding the document lock (where Bokeh server
-    callbacks run). Called from another thread (Panel's thread pool under ``--num-threads``: onload, periodic
-    callbacks, widget watchers) or on the loop without the lock (Panel's handling of a click that came with a
-    pending change), the call is queued with ``Document.add_next_tick_callback`` and returns None. A session
-    without a document (tests, scripts) runs the call at once."""
+    """Run a session entry point holding its document's lock: queued with ``add_next_tick_callback`` (the call
+    returns None), unless it is called from inside a queued entry point of the same document, where it runs at
+    once and returns its result. A session without a document (tests, scripts) runs the call at once."""
 
     @functools.wraps(method)
     def wrapper(self, *args, **kw):
         doc = self._doc
-        if doc is None or (threading.get_ident() == self._loop_thread and holds_document_lock(doc)):
+        if doc is None or getattr(_inside, "doc", None) is doc:
             return method(self, *args, **kw)
-        doc.add_next_tick_callback(functools.partial(method, self, *args, **kw))
+        doc.add_next_tick_callback(functools.partial(_run_locked, doc, method, self, args, kw))
         return None
 
     return wrapper

@@ -16,7 +16,6 @@ sources and the requests (run, study, stop, overlays). The limits all parts read
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
@@ -113,7 +112,6 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self._doc = None  # the Bokeh document served (attach_document); None: calls run where they are made
         self._last_heard = time.perf_counter()  # the worker's last message or CPU progress (_watch_stall)
         self._last_cpu = None
-        self._loop_thread = threading.get_ident()
         self._gone_since = None
         self._mem_checked = 0.0
         if start_worker:
@@ -152,10 +150,9 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self._update_share()
 
     def attach_document(self, doc) -> None:
-        """Serve this session in ``doc``: entry points called off the loop (see :func:`on_loop`) are queued on
-        it. Call from the thread that builds the page (the server's loop)."""
+        """Serve this session in ``doc``: its entry points are then queued on it, to run holding its lock (see
+        :func:`on_loop`)."""
         self._doc = doc
-        self._loop_thread = threading.get_ident()
 
     # ------------------------------------------------------------------ requests
     @on_loop
