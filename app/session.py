@@ -16,6 +16,7 @@ sources and the requests (run, study, stop, overlays). The limits all parts read
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -151,8 +152,10 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
 
     def attach_document(self, doc) -> None:
         """Serve this session in ``doc``: its entry points are then queued on it, to run holding its lock (see
-        :func:`on_loop`)."""
+        :func:`on_loop`); until a Bokeh session serves it, calls made on this thread (the page's build) run in
+        place."""
         self._doc = doc
+        self._build_thread = threading.get_ident()
 
     # ------------------------------------------------------------------ requests
     @on_loop

@@ -8,6 +8,7 @@ loop's thread is no sign of the lock either way), the old thread test queued it 
 queued, run exactly once holding the lock, and run in place, with its result, when a queued one calls it."""
 
 import asyncio
+import threading
 import weakref
 
 from bokeh.document import Document
@@ -20,6 +21,7 @@ from tornado.ioloop import IOLoop
 class _Entry:
     def __init__(self, doc):
         self._doc = doc
+        self._build_thread = threading.get_ident()  # as attach_document records it
         self.source = ColumnDataSource(dict(x=[1.0]))
         doc.add_root(self.source)
         self.calls = []
@@ -85,3 +87,17 @@ def test_a_session_without_a_document_runs_at_once():
     entry._doc = None  # a script's or a unit test's session
     entry.session = type("Unlocked", (), {"_pending_writes": None})()
     assert entry.clear("script") == "script" and entry.calls == [("script", False)]
+
+
+def test_while_the_page_is_built_its_thread_runs_calls_in_place_and_no_other_does():
+    """Before a session serves the document (the page's build, where a link's machine is set up), a call on the
+    building thread runs at once; queued, it came after the first run had started and replaced it. Another
+    thread's call is queued even then."""
+    entry = _Entry(Document())
+    entry.session = type("Unserved", (), {"_pending_writes": None})()
+    assert entry.clear("building") == "building"
+    other = []
+    t = threading.Thread(target=lambda: other.append(entry.clear("elsewhere")))
+    t.start()
+    t.join()
+    assert other == [None] and [c[0] for c in entry.calls] == ["building"]
