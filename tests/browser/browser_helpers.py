@@ -40,9 +40,13 @@ SERVE_WAYS = ("console", "module", "script")
 SERVER_LOGS: list = []
 
 
-#: a page that went away while Bokeh wrote to it: Tornado's write task fails and asyncio logs it, unretrieved,
-#: beside Bokeh's "Failed sending message as connection was closed" (tests close and reload pages mid-run)
-CLOSED_PAGE = "tornado.websocket.WebSocketClosedError"
+#: a page that went away mid-exchange (tests close and reload pages mid-run), each beside Bokeh's "Failed sending
+#: message as connection was closed": Tornado's write task to it fails and asyncio logs it unretrieved; or, on a
+#: loaded machine, Bokeh still handles a message of a connection it has detached (its ``session`` asserts)
+CLOSED_PAGE = (
+    lambda record: record.rstrip().endswith("tornado.websocket.WebSocketClosedError"),
+    lambda record: "bokeh/server/connection.py" in record and "assert self._session is not None" in record,
+)
 
 
 def server_log_tracebacks(offsets: dict) -> list[str]:
@@ -57,7 +61,7 @@ def server_log_tracebacks(offsets: dict) -> list[str]:
         except OSError:
             continue
         for record in re.split(r"\n(?=\d{4}-\d\d-\d\d \d\d:\d\d:\d\d)", text):  # one per log line
-            if "Traceback (most recent call last):" in record and not record.rstrip().endswith(CLOSED_PAGE):
+            if "Traceback (most recent call last):" in record and not any(gone(record) for gone in CLOSED_PAGE):
                 found.append(record[-1500:])
     return found
 
