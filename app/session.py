@@ -44,9 +44,7 @@ from .session_settings import (  # noqa: F401 (re-exported: tests and the dashbo
     OPERATING_POINT,
     ORBIT_ROLLOVER,
     OVERLAY_COLORS,
-    SHARED_ENVIRONMENT,
     SHARED_SESSION,
-    SHARED_STUDY,
     STUDY_EVENTS,
     WAVE_ROLLOVER,
     WEBSOCKET_MAX_MESSAGE_BYTES,
@@ -135,7 +133,7 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self.steady_from_s = 0.0
         self.spectrum_resolution_hz: float | None = None
         self.clearance = ColumnDataSource(dict(x=[], y=[], r=[]), name="clearance_source")
-        self.studies = {kind: StudyStore(kind) for kind in VIEWS.values() if kind}  # the views the page has
+        self.studies = {kind: StudyStore.of(kind) for kind in VIEWS.values() if kind}  # the views the page has
         self.active_study: str | None = None  # the kind of the job in force, None: a run (or nothing)
         self._run_values: dict | None = None  # what the last single run was asked with
         self._switching = False
@@ -338,7 +336,10 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
     def open_point(self, kind: str, si_value: float) -> None:
         """Open a study's point in the single-run view: its value set (f_base or A), the view switched (which
         runs it)."""
-        name = {"response": self.studies["response"].variable, "bifurcation": "base_frequency_hz"}[kind]
+        store = self.studies[kind]
+        name = store.kind_view.opens(store)
+        if name is None:
+            raise ValueError(f"a point of the {kind} study opens no single run")
         reason = self.set_value(name, float(si_value))
         if reason is None:
             self.view = "single run"

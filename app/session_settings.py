@@ -17,21 +17,8 @@ FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e
 #: session settings a shared link carries besides the live parameters
 SHARED_SESSION = ("machine", "preset", "run_seconds", "orbit_node", "view")
 STUDY_EVENTS = (StudyStarted, StudyPoint, StudyCurve, StudyTick, StudyDone)
-#: a study view's settings a shared link carries (as ``<kind>.<name>``)
-SHARED_STUDY = (
-    "start",
-    "stop",
-    "n",
-    "variable",
-    "duration_s",
-    "max_discard_s",
-    "accel_rad_s2",
-    "unbalance_g_mm",
-    "with_base_excitation",
-    "harmonic_balance",
-)
-#: the environment view's motion, carried by a link beside SHARED_STUDY (its PSD table and an upload are not)
-SHARED_ENVIRONMENT = ("motion_kind", "tones", "seed", "shock")
+#: a study view's settings a shared link carries (as ``<kind>.<name>``), beside its kind's own (KindView.shared)
+SHARED_STUDY = ("start", "stop", "n", "duration_s", "max_discard_s")
 #: an uploaded foundation record above this is refused (the page's upload limit)
 MAX_RECORD_BYTES = 100_000
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
@@ -52,7 +39,9 @@ OVERLAY_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564
 
 def shared_fields(kind: str) -> tuple:
     """What a link carries of a study view's settings."""
-    return SHARED_STUDY + (SHARED_ENVIRONMENT if kind == "environment" else ())
+    from .kinds import kind_view
+
+    return SHARED_STUDY + kind_view(kind).shared_fields()
 
 
 def shown_value(v) -> str:

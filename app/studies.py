@@ -16,13 +16,9 @@ from .kinds import KIND_VIEWS, kind_view
 
 #: the views, as the page's selector names them (the first is the single run)
 VIEWS = {"single run": None, **{name: v.kind for name, v in KIND_VIEWS.items()}}
-#: the environment view's first PSD table: assets/environments/helicopter_like_psd.csv's (a stated, helicopter-like
-#: profile, not a standard's), with the 4/rev and 8/rev tones of a 5.4 Hz main rotor on top
-DEFAULT_PSD = "frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n"
-DEFAULT_TONES = "21.6:2.66e-4,43.2:4.0e-5"
-MOTION_KINDS = ("random", "tones", "shock", "record")
 #: a study above this many time steps at most is refused (about 5 minutes of one core at 3 us a step)
 MAX_STUDY_STEPS = 1e8
+_STORE_CLASSES: dict = {}  # kind -> its store's class (StudyStore.of)
 
 
 class StudyStore(param.Parameterized):
@@ -32,35 +28,33 @@ class StudyStore(param.Parameterized):
     start = param.Number(0.0, doc="From (Hz, mm or rpm as the view says)")
     stop = param.Number(1.0, doc="To (Hz, mm or rpm as the view says)")
     n = param.Integer(10, bounds=(1, 400), doc="Number of cases, speeds or frames")
-    variable = param.Selector(
-        default="base_frequency_hz", objects=["base_frequency_hz", "base_amplitude_m"], doc="Swept quantity"
-    )
     duration_s = param.Number(0.5, bounds=(0.05, 10.0), doc="Steady window recorded per case [s]")
     max_discard_s = param.Number(4.0, bounds=(0.0, 20.0), doc="Longest start-up discarded while settling [s]")
-    accel_rad_s2 = param.Number(200.0, bounds=(1e-3, 1e5), doc="Run-up acceleration [rad/s^2]")
-    unbalance_g_mm = param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)")
-    with_base_excitation = param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)")
-    harmonic_balance = param.Boolean(True, doc="Frequency response: the harmonic-balance curve first")
-    motion_kind = param.Selector(default="random", objects=list(MOTION_KINDS), doc="Environment: the kind of motion")
-    tones = param.String(
-        DEFAULT_TONES, doc="Environment: tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... (on random too)"
-    )
-    psd_csv = param.String(DEFAULT_PSD, doc="Environment: the acceleration PSD table (CSV: frequency_hz,psd_g2_hz)")
-    seed = param.Integer(1, bounds=(0, 2**31 - 1), doc="Environment: the random motion's seed")
-    shock = param.String("half-sine:20:11", doc="Environment: shock SHAPE:PEAK_G:MS (half-sine or haversine)")
-    record_path = param.String("", doc="Environment: the uploaded record's file on this server (set by the upload)")
-    record_name = param.String("", doc="Environment: the uploaded record's name, as shown")
     status = param.String("not run yet: press Start (it uses the parameters on the left)")
     progress = param.Integer(0, bounds=(0, 100))
     running = param.Boolean(False)
     job = param.Integer(0)
     points = param.Integer(0, doc="Points received")
     summary = param.String("", doc="What the finished study found, in computed words")
+    kind_view = None  # the kind's KindView: set on the kind's subclass (StudyStore.of)
+
+    @classmethod
+    def of(cls, kind: str, **kw) -> StudyStore:
+        """The store of ``kind``: an instance of the subclass that declares the kind's own fields
+        (:meth:`KindView.parameters <rotor_dashboard.kinds.KindView.parameters>`), made once per registered view."""
+        view = kind_view(kind)
+        made = _STORE_CLASSES.get(kind)
+        if made is None or made.kind_view is not view:  # a view registered again (a test's) gets a class of its own
+            made = type(f"{type(view).__name__}Store", (cls,), dict(view.parameters(), kind_view=view))
+            _STORE_CLASSES[kind] = made
+        return made(kind, **kw)
 
     def __init__(self, kind: str, **kw) -> None:
         super().__init__(**kw)
         self.kind = kind
-        self.kind_view = view = kind_view(kind)
+        view = self.kind_view
+        if view is None or view.kind != kind:
+            raise TypeError(f"make a study store with StudyStore.of({kind!r}), which declares its kind's fields")
         self.param.update(**view.defaults)
         self.result: dict | None = None
         self.rows: list = []
@@ -81,13 +75,8 @@ class StudyStore(param.Parameterized):
             start=float(self.start) * scale,
             stop=float(self.stop) * scale,
             n=int(self.n),
-            variable=self.variable,
             duration_s=float(self.duration_s),
             max_discard_s=float(self.max_discard_s),
-            accel_rad_s2=float(self.accel_rad_s2),
-            unbalance_kgm=float(self.unbalance_g_mm) * 1e-6,
-            with_base_excitation=bool(self.with_base_excitation),
-            harmonic_balance=bool(self.harmonic_balance),
             **self.kind_view.form(self),
         )
         taken = spec_fields(self.kind)

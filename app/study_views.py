@@ -8,21 +8,23 @@ the single-run view.
 from __future__ import annotations
 
 import panel as pn
+import param
 
 from .kinds import kind_view
 from .session import DashboardSession
 from .text import markdown_values, plain
 from .views import ParamBox, download_button
 
-#: the inputs that are not number boxes: store field -> the widget it is shown in (a kind may add its own)
+#: a field's input by its parameter's type (a kind's ``widgets`` comes first); any other is a number box
 WIDGETS = {
-    "with_base_excitation": pn.widgets.Checkbox.from_param,
-    "harmonic_balance": pn.widgets.Checkbox.from_param,
-    "motion_kind": pn.widgets.Select.from_param,
-    "tones": pn.widgets.TextInput.from_param,
-    "shock": pn.widgets.TextInput.from_param,
-    "psd_csv": lambda p, **kw: pn.widgets.TextAreaInput.from_param(p, height=120, **kw),
+    param.Boolean: pn.widgets.Checkbox.from_param,
+    param.Selector: pn.widgets.Select.from_param,
+    param.String: pn.widgets.TextInput.from_param,
 }
+
+
+def widget_for(par: param.Parameter):
+    return next((w for kind, w in WIDGETS.items() if isinstance(par, kind)), None)
 
 
 class StudyView(pn.viewable.Viewer):
@@ -35,11 +37,12 @@ class StudyView(pn.viewable.Viewer):
         self.boxes = {}  # numeric inputs: they never show a value not in force (a refusal goes to the status)
         for name, lab in view.fields.items():
             css = [f"w-{kind}-{name}"]
-            widget = view.widgets.get(name) or WIDGETS.get(name)
+            par = store.param[name]
+            widget = view.widgets.get(name) or widget_for(par)
             if widget is not None:
-                inputs.append(widget(store.param[name], name=lab, css_classes=css))
+                inputs.append(widget(par, name=lab, css_classes=css))
             else:
-                box = pn.widgets.IntInput if name == "n" else pn.widgets.FloatInput
+                box = pn.widgets.IntInput if isinstance(par, param.Integer) else pn.widgets.FloatInput
                 self.boxes[name] = ParamBox(
                     store, name, box(label=lab, css_classes=css), refused=lambda r: setattr(store, "status", r)
                 )

@@ -8,9 +8,11 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+import param
 import pytest
 from rotor_dashboard.kinds import KIND_VIEWS, KindView
 from rotor_dashboard.kinds import register as register_view
+from rotor_dashboard.session_settings import shared_fields
 from rotor_dashboard.studies import StudyStore
 from test_study_engine import FreeFreeBending, shaft
 
@@ -22,8 +24,17 @@ class BendingView(KindView):
     view_name = "free-free bending"
     title = "Free-free bending against Young's modulus"
     help = "The bare shaft's first bending frequency at each modulus."
-    fields = {"start": "From E [Pa]", "stop": "To E [Pa]", "n": "Values"}
+    fields = {"start": "From E", "stop": "To E", "n": "Values", "in_gpa": "From and To in GPa"}
     defaults = {"start": 3.4e10, "stop": 13.6e10, "n": 3}
+
+    def parameters(self) -> dict:  # a field of this kind's own, which no other store has
+        return {"in_gpa": param.Boolean(False, doc="From and To typed in GPa (else Pa)")}
+
+    def scale(self, store) -> float:
+        return 1e9 if store.in_gpa else 1.0
+
+    def form(self, store) -> dict:
+        return {}  # in_gpa is the view's unit, not a spec field
 
     def sources(self) -> dict:
         return {"src": ("source", dict(e_pa=[], f_hz=[]))}
@@ -44,7 +55,7 @@ def bending():
 
 
 def test_a_kind_from_a_test_file_fills_its_store(bending):
-    store = StudyStore(bending)
+    store = StudyStore.of(bending)
     assert (store.start, store.stop, store.n) == (3.4e10, 13.6e10, 3)
     assert store.src.name == "free_free_bending_source"
     spec = store.spec()
@@ -60,15 +71,28 @@ def test_a_kind_from_a_test_file_fills_its_store(bending):
     assert store.src.data["e_pa"] == []
 
 
+def test_a_kind_from_a_test_file_declares_its_own_fields(bending):
+    store = StudyStore.of(bending)
+    store.param.update(in_gpa=True, start=34.0, stop=136.0)
+    spec = store.spec()
+    assert (spec.start, spec.stop) == (3.4e10, 13.6e10)
+    assert "in_gpa" in shared_fields(bending)  # a link carries it
+    assert "in_gpa" not in StudyStore.of("response").param and "variable" not in store.param
+    with pytest.raises(TypeError, match="StudyStore.of"):
+        StudyStore(bending)
+
+
 def test_a_kind_from_a_test_file_gets_a_view(bending):
-    pytest.importorskip("panel")
+    pn = pytest.importorskip("panel")
     from rotor_dashboard.study_views import StudyView
 
-    store = StudyStore(bending)
+    store = StudyStore.of(bending)
     session = SimpleNamespace(
         studies={bending: store}, start_study=lambda kind: None, stop=lambda: None, export=None, export_failed=None
     )
     view = StudyView(session, bending)
     css = {c for w in view.inputs.objects for c in getattr(w, "css_classes", [])}
     assert {"w-free_free_bending-start", "w-free_free_bending-stop", "w-free_free_bending-n"} <= css
+    (box,) = [w for w in view.inputs.objects if "w-free_free_bending-in_gpa" in w.css_classes]
+    assert isinstance(box, pn.widgets.Checkbox)  # a Boolean field gets a checkbox without the view naming one
     assert view.figures == [] and "Free-free bending" in view.layout.objects[0].object

@@ -28,6 +28,20 @@ class KindView:
     widgets: dict = {}
     #: store field -> value when the view opens (start, stop, n and any other)
     defaults: dict = {"start": 0.0, "stop": 1.0, "n": 10}
+    #: which of the kind's own fields (:meth:`parameters`) a shared link carries; None: every one
+    shared: tuple | None = None
+
+    def parameters(self) -> dict:
+        """The kind's own store fields beyond the common ones of StudyStore: name -> a new ``param.Parameter``
+        (display units, as the view shows them). The store of this kind is a subclass declaring them."""
+        return {}
+
+    def shared_fields(self) -> tuple:
+        return tuple(self.parameters()) if self.shared is None else tuple(self.shared)
+
+    def opens(self, store) -> str | None:
+        """The single-run parameter a tapped point of this kind sets (its SI value is the row's), or None."""
+        return None
 
     def setup(self, store) -> None:
         """Once, when a session makes the store (watches between its own fields)."""
@@ -41,8 +55,9 @@ class KindView:
         return self.sources()[attr][1]
 
     def form(self, store) -> dict:
-        """SI spec fields beyond the store's own (e.g. the environment's motion)."""
-        return {}
+        """SI spec fields from the kind's own store fields: by default each as it is (the spec takes the ones its
+        kind declares); a kind whose fields are in display units or describe a compound value converts them."""
+        return {name: getattr(store, name) for name in self.parameters()}
 
     def scale(self, store) -> float:
         """Display unit to SI for start and stop (A is typed in mm)."""

@@ -26,6 +26,9 @@ class BifurcationView(KindView):
     }
     defaults = {"start": 60.0, "stop": 140.0, "n": 17, "duration_s": 1.0, "max_discard_s": 4.0}
 
+    def opens(self, store) -> str:
+        return "base_frequency_hz"
+
     def sources(self) -> dict:
         return {"src": ("source", sf.bifurcation_columns([]))}
 

@@ -7,12 +7,18 @@ from __future__ import annotations
 import html
 
 import panel as pn
+import param
 
 from rotor_core.report import environment_figures as ef
 
 from ..text import plain
 from .base import KindView, register
 
+#: the environment view's first PSD table: assets/environments/helicopter_like_psd.csv's (a stated, helicopter-like
+#: profile, not a standard's), with the 4/rev and 8/rev tones of a 5.4 Hz main rotor on top
+DEFAULT_PSD = "frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n"
+DEFAULT_TONES = "21.6:2.66e-4,43.2:4.0e-5"
+MOTION_KINDS = ("random", "tones", "shock", "record")
 #: the table's columns: (row key, heading, scale to the unit shown)
 TABLE = (
     ("where", "where", None),
@@ -67,6 +73,19 @@ class EnvironmentView(KindView):
     }
     # no range: one run in the motion the view describes; the record and the lead-in from rest
     defaults = {"start": 0.0, "stop": 0.0, "n": 1, "duration_s": 2.0, "max_discard_s": 0.5}
+    widgets = {"psd_csv": lambda p, **kw: pn.widgets.TextAreaInput.from_param(p, height=120, **kw)}
+    shared = ("motion_kind", "tones", "seed", "shock")  # a link carries neither the PSD table nor an upload
+
+    def parameters(self) -> dict:
+        return dict(
+            motion_kind=param.Selector(default="random", objects=list(MOTION_KINDS), doc="The kind of motion"),
+            tones=param.String(DEFAULT_TONES, doc="Tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... (on random too)"),
+            psd_csv=param.String(DEFAULT_PSD, doc="The acceleration PSD table (CSV: frequency_hz,psd_g2_hz)"),
+            seed=param.Integer(1, bounds=(0, 2**31 - 1), doc="The random motion's seed"),
+            shock=param.String("half-sine:20:11", doc="A shock SHAPE:PEAK_G:MS (half-sine or haversine)"),
+            record_path=param.String("", doc="The uploaded record's file on this server (set by the upload)"),
+            record_name=param.String("", doc="The uploaded record's name, as shown"),
+        )
 
     def sources(self) -> dict:
         return {

@@ -4,6 +4,7 @@ jumps), then one steady time simulation per value; a point tapped opens that cas
 from __future__ import annotations
 
 import panel as pn
+import param
 
 from rotor_core.report import study_figures as sf
 
@@ -36,6 +37,15 @@ class ResponseView(KindView):
     }
     defaults = dict(zip(("start", "stop", "n"), RANGES["base_frequency_hz"]))
     widgets = {"variable": lambda p, **kw: pn.widgets.Select.from_param(p, options=VARIABLE_NAMES, **kw)}
+
+    def parameters(self) -> dict:
+        return dict(
+            variable=param.Selector(default="base_frequency_hz", objects=list(RANGES), doc="Swept quantity"),
+            harmonic_balance=param.Boolean(True, doc="The harmonic-balance curve first"),
+        )
+
+    def opens(self, store) -> str:
+        return store.variable
 
     def sources(self) -> dict:
         f = "base_frequency_hz"

@@ -3,6 +3,8 @@ with the 1X and VC (B_N x speed) lines and the Campbell crossings."""
 
 from __future__ import annotations
 
+import param
+
 from rotor_core.report import study_figures as sf
 
 from .base import KindView, register
@@ -26,6 +28,20 @@ class RunupView(KindView):
         "with_base_excitation": "With the base excitation",
     }
     defaults = {"start": 0.0, "stop": 10000.0, "n": 50}
+
+    def parameters(self) -> dict:
+        return dict(
+            accel_rad_s2=param.Number(200.0, bounds=(1e-3, 1e5), doc="Run-up acceleration [rad/s^2]"),
+            unbalance_g_mm=param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)"),
+            with_base_excitation=param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)"),
+        )
+
+    def form(self, store) -> dict:
+        return dict(
+            accel_rad_s2=float(store.accel_rad_s2),
+            unbalance_kgm=float(store.unbalance_g_mm) * 1e-6,  # typed in g mm
+            with_base_excitation=bool(store.with_base_excitation),
+        )
 
     def sources(self) -> dict:
         return {
