@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 
 import panel as pn
-import panel.io.resources as _pn_resources
+import panel.io.resources as pn_resources
 
 # The dashboard's modules are the installed package `rotor_dashboard` (app/ installed under a real name, see
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
@@ -44,8 +44,10 @@ pn.extension(
 # component's stylesheets come from through a process-global resource mode that its own rendering switches for a
 # moment (panel.io.resources.set_resource_mode); a component re-rendered in that moment got cdn.holoviz.org URLs
 # (seen in CI on a machine without internet: Tabulator, font-awesome, theme and alert stylesheets, 16 failed
-# requests). The dashboard never uses a CDN, so the choice is pinned to the server here.
-_pn_resources.use_cdn = lambda: False
+# requests). The dashboard never uses a CDN, so the choice is pinned to the server here. Panel has no setting for
+# this; it is the app's one patch of a library function (README, "Decisions"), and the browser suite fails on any
+# request that leaves the server (browser_helpers.LOCAL_PREFIXES).
+pn_resources.use_cdn = lambda: False
 
 
 RING_CHOICES = {"Recommended: hysteretic ring (causal, passive)": "passive", "Paper's ring (skew, eq. 10)": "paper"}
@@ -262,19 +264,20 @@ def browser_attached(doc) -> callable:
     context = doc.session_context
 
     def attached() -> bool:
-        server_session = getattr(context, "_session", None)
+        server_session = getattr(context, "session", None)  # BokehSessionContext.session
         return server_session is None or server_session.connection_count > 0
 
     return attached
 
 
 def pin_local_assets(doc) -> None:
-    """Panel resolves a component's stylesheet against ``doc._template_variables['dist_url']`` and falls back to
-    its CDN when that is not set yet. The page request sets it, but under load a model update can come first
-    (seen: one session in 55 in the browser suite asked cdn.holoviz.org for every stylesheet). Set here, at
-    session creation, to the value the page request gives for `panel serve`: the server's own /static."""
-    local = f"{pn.state.rel_path}/{_pn_resources.LOCAL_DIST}" if pn.state.rel_path else _pn_resources.LOCAL_DIST
-    doc._template_variables.setdefault("dist_url", local)
+    """Panel resolves a component's stylesheet against the document's template variable ``dist_url`` (Bokeh's
+    ``Document.template_variables``) and falls back to its CDN when that is not set yet. The page request sets it,
+    but under load a model update can come first (seen: one session in 55 in the browser suite asked
+    cdn.holoviz.org for every stylesheet). Set here, at session creation, to the value the page request gives
+    for `panel serve`: the server's own /static."""
+    local = f"{pn.state.rel_path}/{pn_resources.LOCAL_DIST}" if pn.state.rel_path else pn_resources.LOCAL_DIST
+    doc.template_variables.setdefault("dist_url", local)
 
 
 def serve_session():

@@ -194,10 +194,29 @@ def test_frc_command_prints_the_curve(capsys):
     assert out["assumptions"]["ring_model"] == "hysteretic" and meta["folds"] == []
 
 
+def test_frc_at_one_value_is_the_curve_s_point_there(capsys):
+    """--f-base F alone: the one operating point's state and verdict, the same as the curve's point at F (the
+    branch is unique there, so continuing from neighbours or starting at F finds one solution)."""
+    from rotor_core.cli import main
+
+    argv = ["frc", "--preset", "passive", "--amplitude", "2e-4", "--json", "--no-progress", "--f-base"]
+    assert main(argv + ["100"]) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert main(argv + ["95:105:3"]) == 0
+    curve = json.loads(capsys.readouterr().out)
+    assert one["n_points"] == 1 and one["rows"][0]["f_base_hz"] == 100.0
+    point, same = one["rows"][0], curve["rows"][1]
+    for k in ("pp_x_m", "pp_y_m"):
+        assert point[k] == pytest.approx(same[k], rel=1e-5)  # Newton's tolerance: measured 2e-6 apart
+    assert point["stable"] == same["stable"]
+
+
 @pytest.mark.parametrize(
     "argv, words",
     [
-        (["--f-base", "10"], "--f-base: expected A:B"),
+        (["--f-base", "ten"], "--f-base: expected A, A:B"),
+        (["--f-base", "0"], "need 0 < A <= "),
+        (["--f-base", "100", "--arclength"], "arclength: needs a range"),
         (["--f-base", "300:10"], "need 0 < A < B"),
         (["--f-base", "10:300:1"], "N=1"),
         (["--f-base", "10:nan"], "need 0 < A < B"),

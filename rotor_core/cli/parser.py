@@ -106,9 +106,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="shaft speed [rpm]; a range A:B[:N] gives the curve over speed (with --unbalance, or base excitation)",
     )
     fr.add_argument(
-        "--f-base", dest="f_base_range", metavar="A:B[:N]", help="f_base range [Hz] (N values, default 200)"
+        "--f-base",
+        dest="f_base_range",
+        metavar="A:B[:N]|F",
+        help="f_base range [Hz] (N values, default 200), or one value",
     )
-    fr.add_argument("--amplitude-range", metavar="A:B[:N]", help="base amplitude range [m]")
+    fr.add_argument("--amplitude-range", metavar="A:B[:N]|A", help="base amplitude range [m], or one value")
     fr.add_argument("--speed-range", metavar="A:B[:N]", help=argparse.SUPPRESS)  # 0.4's spelling of --speed-rpm A:B
     fr.add_argument(
         "--harmonics",

@@ -39,14 +39,20 @@ from .runs import environment_command
 
 
 def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float, int]:
+    """A:B[:N] (N values, default 200), or one value A (the curve's one point: its state and verdict)."""
     parts = str(text).split(":")
     try:
-        if len(parts) not in (2, 3):
+        if len(parts) not in (1, 2, 3):
             raise ValueError
-        a, b = float(parts[0]), float(parts[1])
-        n = int(parts[2]) if len(parts) == 3 else 200
+        a = float(parts[0])
+        b = float(parts[1]) if len(parts) > 1 else a
+        n = int(parts[2]) if len(parts) == 3 else (200 if len(parts) == 2 else 1)
     except ValueError:
-        raise BadInput(f"{flag}: expected A:B or A:B:N (numbers; N whole), got {text!r}") from None
+        raise BadInput(f"{flag}: expected A, A:B or A:B:N (numbers; N whole), got {text!r}") from None
+    if len(parts) == 1:
+        if not (math.isfinite(a) and lo < a <= hi):
+            raise BadInput(f"{flag}: need {lo:g} < A <= {hi:g}, got {text!r}")
+        return a, a, 1
     if not (math.isfinite(a) and math.isfinite(b)) or not (lo < a < b <= hi):
         raise BadInput(f"{flag}: need {lo:g} < A < B <= {hi:g}, got {text!r}")
     if not 2 <= n <= 5000:
@@ -231,8 +237,9 @@ def frc_command(args) -> int:
     if meta["stopped"]:
         print(f"stopped: {meta['stopped']}")
     curve_s, rows_s = meta["curve_s"], meta["stability_s"]
+    plural = "s" if len(points) != 1 else ""
     print(
-        f"{len(points)} points in {curve_s + rows_s:.1f} s (curve {curve_s:.1f} s, stability and p-p "
+        f"{len(points)} point{plural} in {curve_s + rows_s:.1f} s (curve {curve_s:.1f} s, stability and p-p "
         f"{rows_s:.1f} s)" + (f"; checks {meta['check_s']:.1f} s" if meta["checks"] else "")
     )
     return EXIT_OK

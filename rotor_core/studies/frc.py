@@ -60,9 +60,14 @@ class FrcSpec(Spec):
     def check_kind(self, p: RotorParams) -> None:
         if self.variable not in PARAMETERS:
             raise ValueError(f"variable: must be one of {', '.join(PARAMETERS)}, got {self.variable!r}")
-        if not 2 <= int(self.n) <= 5000:
-            raise ValueError(f"points: {self.n} is outside the allowed range [2, 5000]")
-        if not 0 < self.start < self.stop:
+        if not 1 <= int(self.n) <= 5000:
+            raise ValueError(f"points: {self.n} is outside the allowed range [1, 5000]")
+        if int(self.n) == 1:  # one operating point: its state and verdict
+            if not 0 < self.start == self.stop:
+                raise ValueError(f"one point: need 0 < from = to, got {self.start:g} to {self.stop:g}")
+            if self.arclength:
+                raise ValueError("arclength: needs a range of at least 2 points")
+        elif not 0 < self.start < self.stop:
             raise ValueError(f"range: need 0 < from < to, got {self.start:g} to {self.stop:g}")
         if self.variable == "base_frequency_hz" and p.base_amplitude_m <= 0:
             raise ValueError("base excitation amplitude: must be > 0 for a curve over f_base")
