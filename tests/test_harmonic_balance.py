@@ -261,6 +261,24 @@ def test_frc_over_speed_with_unbalance_and_its_newmark_checks(capsys):
     assert all(pt["amplitude_ratio"] is None or not np.isfinite(pt["amplitude_ratio"]) for pt in rows)
 
 
+def test_a_check_that_disagrees_with_the_verdict_is_said_so(capsys):
+    """Passive ring, unbalance 1e-5 kg m, 1900 rpm: Hill at its default orders (f_vc 1, f_rot 2) calls the point
+    stable, while the twin Newmark runs from its state grow (about 12 1/s at 100 Hz; the converged ladder gives
+    +13.2 1/s, README). The check's line and the lines after the checks say that the two disagree and that the
+    verdict's truncation was not raised; the JSON carries both."""
+    from rotor_core.cli import main
+
+    argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2100:3"]
+    assert main(argv + ["--check", "1", "--json", "--no-progress"]) == 0
+    (check,) = json.loads(capsys.readouterr().out)["meta"]["checks"]
+    assert check["value"] == 1900.0 and check["stable"] and check["newmark_growth_rate_1_s"] > 5.0
+    assert check["agrees"] is False and check["truncation_converged"] is None
+    assert main(argv + ["--check", "1", "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "THE CHECK DISAGREES with the verdict" in text
+    assert "1 of 1 checks disagree with the verdict: at 1900 the verdict's truncation was not raised" in text
+
+
 def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):
     """reproduce's Figs. 11 and 14 carry the harmonic-balance curves (per ring and amplitude or f_base) and say,
     computed, how far they lie from the bounded time simulations."""

@@ -38,6 +38,15 @@ from .common import (
 from .runs import environment_command
 
 
+def _truncation_said(check: dict) -> str:
+    """What a check's verdict rests on, said beside a disagreement (its truncation converged, not, or not raised)."""
+    if check["truncation_converged"] is None:
+        return "the verdict's truncation was not raised (--hill-converge checks raises it at the checked points)"
+    if check["truncation_converged"]:
+        return "the verdict's truncation had converged"
+    return "the verdict's truncation did not converge in its ladder"
+
+
 def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float, int]:
     """A:B[:N] (N values, default 200), or one value A (the curve's one point: its state and verdict)."""
     parts = str(text).split(":")
@@ -232,7 +241,14 @@ def frc_command(args) -> int:
             + ("stable" if c["stable"] else "unstable")
             + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
+            + ("; THE CHECK DISAGREES with the verdict" if c["agrees"] is False else "")
             + (f"\n    verdict by {c['verdict_by']}" if c["verdict_by"] else "")
+        )
+    against = [c for c in meta["checks"] if c["agrees"] is False]
+    if against:
+        print(
+            f"{len(against)} of {len(meta['checks'])} checks disagree with the verdict: "
+            + "; ".join(f"at {c['value']:.5g} {_truncation_said(c)}" for c in against)
         )
     if meta["stopped"]:
         print(f"stopped: {meta['stopped']}")

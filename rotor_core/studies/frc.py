@@ -291,6 +291,8 @@ class Frc(StudyKind):
                     perturbation_m=run["perturbation_m"],
                     agrees=None if rows[i]["stable"] is None or grows is None else grows != rows[i]["stable"],
                     verdict_by=rows[i]["verdict_by"],
+                    # the verdict's truncation: converged (its ladder's last rungs agree), False, or None (not raised)
+                    truncation_converged=(rows[i].get("hill_convergence") or {}).get("converged"),
                 )
             )
         return checks
@@ -320,6 +322,13 @@ class Frc(StudyKind):
             )
         if meta["jumps"]:
             parts.append("jumps near " + ", ".join(f"{f['value']:.5g}" for f in meta["jumps"]))
+        against = [c for c in meta.get("checks", []) if c["agrees"] is False]
+        if against:
+            parts.append(
+                f"{len(against)} of {len(meta['checks'])} Newmark checks disagree with the verdict (at "
+                + ", ".join(f"{c['value']:.5g}" for c in against)
+                + ")"
+            )
         return "; ".join(parts) + f" ({assumption_text(RotorParams(**result['params']))})"
 
 
