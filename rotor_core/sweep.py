@@ -1,9 +1,9 @@
 """Parameter sweeps: every combination of the given values, run in parallel, gathered in one table.
 
 Cases run in local worker processes by default (``workers``), or on a Dask distributed cluster when given its
-scheduler address (``scheduler="tcp://host:8786"``): the way past one machine. Each case is independent and
-deterministic, so both paths give identical numbers. A case that diverges or raises is recorded with its status
-and message; the others go on.
+scheduler address (``scheduler="tcp://host:8786"``): the way past one machine (:mod:`rotor_core.cases`). Each
+case is independent and deterministic, so both paths give identical numbers. A case that diverges or raises is
+recorded with its status and message; the others go on.
 
 When the base excitation is swept, each combination of the other parameters also gets its fixed-foundation
 reference case (``base_amplitude_m = 0``), so the table carries the paper's amplitude ratio beside the
@@ -16,13 +16,9 @@ import csv
 import itertools
 import json
 import math
-import multiprocessing
 import os
-import threading
 import time
-from collections.abc import Callable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
-from concurrent.futures import wait as futures_wait
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +26,7 @@ import param
 
 from .analysis.response import amplitude_ratio, transmissibility
 from .atomic import atomic_open, atomic_path
+from .cases import CasesInterrupted, backend_name, map_cases
 from .interrupts import reraise_interrupt
 from .params import RotorParams
 
@@ -288,155 +285,6 @@ def build_cases(grid: dict, fixed: dict | None = None, reference: bool | None = 
                 seen.add(key)
                 refs.append(dict({k: v for k, v in c.items() if k not in base_keys}, base_amplitude_m=0.0))
     return [dict(overrides=c, is_reference=False) for c in cases] + [dict(overrides=c, is_reference=True) for c in refs]
-
-
-def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
-    """Fail within timeout_s, naming the address, when no Dask scheduler answers there (a plain TCP connect:
-    Dask's own client waits its whole timeout and then raises an OSError that names neither)."""
-    import socket
-    from urllib.parse import urlsplit
-
-    parts = urlsplit(address if "://" in address else f"tcp://{address}")
-    try:
-        host, port = parts.hostname, parts.port
-    except ValueError:
-        host = port = None
-    if not host or not port:
-        raise ValueError(f"scheduler: cannot read {address!r}; use tcp://HOST:PORT")
-    try:
-        socket.create_connection((host, port), timeout=timeout_s).close()
-    except OSError as e:
-        raise ValueError(f"scheduler: nothing answers at {address} within {timeout_s:g} s ({e})") from None
-    # something accepts connections there (a proxy may accept any): ask it to speak Dask
-    from distributed import Client
-
-    try:
-        Client(address, timeout=f"{timeout_s:g}s").close()
-    except Exception as e:  # OSError, TimeoutError, or garbage read as a frame length (MemoryError)
-        raise ValueError(
-            f"scheduler: {address} accepts connections but no Dask scheduler answered within {timeout_s:g} s "
-            f"({type(e).__name__})"
-        ) from None
-
-
-def iter_cases(
-    func: Callable[[dict], dict],
-    payloads: list,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    tick_s: float | None = None,
-) -> Iterator[tuple[int, dict] | None]:
-    """Apply a picklable ``func`` to every payload in parallel, yielding ``(index, result)`` as each finishes
-    (completion order). With ``tick_s`` it also yields None at least that often while waiting, so a caller that
-    streams (the dashboard's worker) can look for a cancel; closing the generator cancels the cases not started
-    (local processes are shut down, Dask futures released). The backend's name is in :func:`backend_name`.
-    """
-    if scheduler:
-        from distributed import Client, wait
-
-        check_scheduler(scheduler)
-        with Client(scheduler, timeout="10s") as client:
-            futures = client.map(func, payloads, pure=False)
-            index = {f.key: i for i, f in enumerate(futures)}
-            pending = set(futures)
-            try:
-                while pending:
-                    done, pending = wait(list(pending), timeout=tick_s, return_when="FIRST_COMPLETED")
-                    for fut in done:
-                        yield index[fut.key], fut.result()
-                    if not done:
-                        yield None
-            finally:
-                client.cancel(list(pending))
-        return
-    n = _local_workers(workers, len(payloads))
-    if n <= 1:
-        for i, pl in enumerate(payloads):
-            yield i, func(pl)
-        return
-    # fork is cheap and works from any script; beside other working threads (a server) forking is unsafe, so
-    # spawn then (which needs the caller's script to be import-safe). Daemon helpers such as tqdm's monitor do
-    # not count.
-    busy = any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate())
-    ctx = multiprocessing.get_context("spawn" if busy else "fork")
-    ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
-    finished = False
-    before = set(multiprocessing.active_children())
-    pool: set = set()
-    try:
-        futures = {ex.submit(func, pl): i for i, pl in enumerate(payloads)}
-        pool = set(multiprocessing.active_children()) - before  # this pool's processes
-        pending = set(futures)
-        while pending:
-            done, pending = futures_wait(pending, timeout=tick_s, return_when=FIRST_COMPLETED)
-            for fut in done:
-                yield futures[fut], fut.result()
-            if not done:
-                yield None
-        finished = True
-    finally:
-        # all done: wait for the pool's threads to end (a later call must not see them and pick spawn);
-        # closed early: cancel what has not started and do not wait for the cases running
-        ex.shutdown(wait=finished, cancel_futures=not finished)
-        if not finished:  # closed early (a Ctrl-C, a Stop): the cases running are ended, not waited for
-            for proc in pool:
-                if proc.is_alive():
-                    proc.terminate()
-
-
-def _local_workers(workers: int | None, n_payloads: int) -> int:
-    return min(workers or os.cpu_count() or 1, max(n_payloads, 1))
-
-
-def backend_name(workers: int | None, scheduler: str | None, n_payloads: int) -> str:
-    return f"dask {scheduler}" if scheduler else f"local processes x{_local_workers(workers, n_payloads)}"
-
-
-def map_cases(
-    func: Callable[[dict], dict],
-    payloads: list,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    progress: bool | Callable | None = None,
-    desc: str = "sweep",
-) -> tuple[list, str]:
-    """Apply a picklable ``func`` to every payload in parallel (:func:`iter_cases`); results in payload order,
-    and the backend name.
-
-    ``progress``: None, True (tqdm on stderr), or a callable ``(done, total)``.
-    """
-    out = [None] * len(payloads)
-    bar = None
-    if progress is True:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(payloads), unit="case", desc=desc)
-    count = 0
-    cases = iter_cases(func, payloads, workers, scheduler)
-    try:
-        for i, value in cases:
-            out[i] = value
-            count += 1
-            if bar is not None:
-                bar.update(1)
-            elif callable(progress):
-                progress(count, len(payloads))
-    except KeyboardInterrupt as e:
-        cases.close()  # the cases not finished are cancelled (processes shut down, futures released)
-        raise CasesInterrupted(out) from e
-    finally:
-        if bar is not None:
-            bar.close()
-    return out, backend_name(workers, scheduler, len(payloads))
-
-
-class CasesInterrupted(KeyboardInterrupt):
-    """Ctrl-C during :func:`map_cases`: ``results`` holds the finished cases' results (None where not finished);
-    :func:`run_sweep` raises it with ``table``, the finished cases' table marked partial."""
-
-    def __init__(self, results: list, table: SweepResult | None = None) -> None:
-        super().__init__()
-        self.results, self.table = results, table
 
 
 def run_sweep(

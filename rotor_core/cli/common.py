@@ -319,7 +319,7 @@ def check_pdf_printer() -> None:
 
 
 def check_scheduler(address: str) -> None:
-    from ..sweep import check_scheduler
+    from ..cases import check_scheduler
 
     try:
         check_scheduler(address)

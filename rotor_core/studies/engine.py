@@ -35,8 +35,8 @@ class Context:
     progress: Callable[[float], None] | None = None
 
     def cases(self, func, payloads: list):
-        """Each case's ``(index, result)`` as it finishes, ``None`` while waiting (see ``sweep.iter_cases``)."""
-        from ..sweep import iter_cases
+        """Each case's ``(index, result)`` as it finishes, ``None`` while waiting (see ``cases.iter_cases``)."""
+        from ..cases import iter_cases
 
         return iter_cases(func, payloads, workers=self.workers, scheduler=self.scheduler, tick_s=self.tick_s)
 

@@ -15,9 +15,9 @@ from collections.abc import Callable
 import numpy as np
 
 from ..analysis import amplitude_ratio, every_kth, peak_preserving, steady_state, transmissibility
+from ..cases import map_cases
 from ..interrupts import reraise_interrupt
 from ..params import RotorParams, assumption_text
-from ..sweep import map_cases
 
 RINGS = {"paper": "skew ring (paper, eq. 10)", "passive": "hysteretic ring (causal, passive)"}  # preset -> what
 STABILITY_XI = (0.005, 0.01, 0.02, 0.03, 0.05)  # Rayleigh ratios of the stability map (xi1 = xi2)
