@@ -73,13 +73,23 @@ MUTATIONS = {
     ),
     "Hill keeps every copy's exponent": (
         "rotor_core/frequency/stability.py",
-        "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
+        "if (len(idx) >= r or not whole) and weight[0, i] < CENTRAL_WEIGHT:",
         "if len(idx) == len(mu):",
     ),
     "Hill keeps one exponent a mode": (
         "rotor_core/frequency/stability.py",
-        "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
+        "if (len(idx) >= r or not whole) and weight[0, i] < CENTRAL_WEIGHT:",
         "if len(idx) >= r:",
+    ),
+    "Hill by shifts without the coupling's Woodbury term (the diagonal's inverse alone)": (
+        "rotor_core/frequency/stability.py",
+        "return u - inv * ((Dm @ s).reshape(n_f, n_u) @ left.T).reshape(-1)",
+        "return u",
+    ),
+    "Hill by shifts fills the partial spectrum to one exponent a mode with poorly centred ones": (
+        "rotor_core/frequency/stability.py",
+        "if (len(idx) >= r or not whole) and weight[0, i] < CENTRAL_WEIGHT:",
+        "if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:",
     ),
     "Hill ladder does not raise the orders": (
         "rotor_core/frequency/stability.py",

@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 from rotor_core import RotorParams
 from rotor_core.frequency import HarmonicBalance, Lattice, averaged_stability, hill_stability
 from rotor_core.frequency.check import newmark_from
+from rotor_core.frequency.continuation import solve_from_rest
 from rotor_core.frequency.stability import hill_exponents
 
 W, ZETA, EPS = 2 * np.pi * 10.0, 0.01, 0.2  # x'' + 2 zeta w x' + w^2 (1 + eps cos(Omega t)) x = 0
@@ -124,6 +125,41 @@ def test_hill_on_the_coupled_model_is_solved_in_real_form_with_the_complex_verdi
         assert a["growth_rate_1_s"] == pytest.approx(b["growth_rate_1_s"], abs=1e-8)
         assert a.get("freq_hz", a.get("mode_hz")) == pytest.approx(b.get("freq_hz", b.get("mode_hz")), rel=1e-9)
         assert a["whirl"] == b["whirl"]
+
+
+@pytest.mark.parametrize("case", ["skew ring 80 Hz", "passive ring 2100 rpm"])
+def test_hill_near_the_axis_by_shifts_gives_the_whole_solve_s_exponents(case, skew_solution, monkeypatch):
+    """A Hill matrix too large to solve whole is solved near the imaginary axis by shift-invert (Woodbury on its
+    diagonal-plus-low-rank form): the same exponents as the whole solve. The skew ring at 80 Hz (two growing
+    backward modes, orders 4 and 3) and the passive ring with unbalance at 2100 rpm (orders 3 and 4: the
+    parametric whirl at 56 Hz, +4.0 1/s, that the default orders miss), each solved both ways by moving the size
+    limit. A wrong solve gives other eigenvalues; a selection that keeps copies or edge eigenvalues of the
+    partial spectrum gives another leading exponent, or more or fewer growing ones."""
+    import importlib
+
+    from rotor_core.threads import single_blas_thread
+
+    stability = importlib.import_module("rotor_core.frequency.stability")
+    monkeypatch.setattr(stability, "DENSE_MAX_UNKNOWNS", 10**9)
+    if case.startswith("skew"):
+        sol, orders = skew_solution, {"f_base": 4, "f_vc": 3}
+    else:
+        p = RotorParams.preset("passive", base_amplitude_m=0.0, unbalance_kgm=1e-5, speed_rpm=2100.0)
+        hb = HarmonicBalance(p)
+        sol, orders = solve_from_rest(hb, hb.linear_parts()), {"f_vc": 3, "f_rot": 4}
+    with single_blas_thread():  # as the command line runs it: ~10^4 small solves, slow beside BLAS threads
+        whole = hill_stability(sol, hill_orders=orders)
+        monkeypatch.setattr(stability, "DENSE_MAX_UNKNOWNS", 0)
+        shifted = hill_stability(sol, hill_orders=orders)
+    assert whole["eigenproblem"] == "real form" and shifted["eigenproblem"] == "near the axis, by shifts"
+    assert whole["stable"] is shifted["stable"] is False
+    assert len(whole["unstable"]) == len(shifted["unstable"])
+    for a, b in zip(whole["unstable"] + [whole], shifted["unstable"] + [shifted]):
+        assert b["growth_rate_1_s"] == pytest.approx(a["growth_rate_1_s"], rel=1e-6, abs=1e-6)
+        assert b.get("freq_hz", b.get("mode_hz")) == pytest.approx(a.get("freq_hz", a.get("mode_hz")), rel=1e-6)
+        assert a["whirl"] == b["whirl"]
+    if not case.startswith("skew"):
+        assert shifted["growth_rate_1_s"] == pytest.approx(3.99, abs=0.01)  # the converged ladder: +7.9 1/s
 
 
 def test_skew_ring_instability_by_hill_is_the_backward_whirl_newmark_sees(skew_solution):

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from ..threads import single_blas_thread
 from .harmonic_balance import HBSolution
 from .lattice import Lattice
 
@@ -56,6 +57,22 @@ RELAXATION_HZ = 0.5  # an exponent whose dominant frequency is below this is a r
 #: (higher truncations), the r best-centred can all be well-damped modes' and leave out a growing one (passive
 #: ring, 2100 rpm, orders f_vc 5, f_rot 5: +8.1 1/s with 12 % on the mean block, the time runs +8.2)
 CENTRAL_WEIGHT = 0.1
+
+#: a Hill matrix with more unknowns than this is not solved whole: its eigenvalues near the imaginary axis are
+#: found by shift-invert at shifts along it (:func:`_near_axis`), with the same exponents (21 of 21 points and
+#: rungs compared: growth, frequency, whirl and verdict to 4 digits; tests/test_hill.py holds some). Measured,
+#: one core: 1404 unknowns about 1.6-1.9 s either way; 4524 unknowns 6.8 s by shifts
+DENSE_MAX_UNKNOWNS = 1500
+#: the shifts: every kept mode's frequency and this grid up to the highest [Hz], each this far right of the
+#: imaginary axis [1/s] (the eigenvalues nearest a shift are then the rightmost at its height), this many
+#: eigenvalues nearest each
+SHIFT_STEP_HZ = 20.0
+SHIFT_RIGHT_1_S = 50.0
+NEAREST_PER_SHIFT = 6
+#: ARPACK's Krylov space per shift and its tolerance: with its default (2k + 1 = 13 vectors) a shift among the
+#: thousands of eigenvalues of a high rung took ~1350 solves (52 s for 4524 unknowns); 60 vectors, 6.8 s
+KRYLOV_VECTORS = 60
+ARPACK_TOL = 1e-8
 
 
 def hill_exponents(
@@ -81,7 +98,8 @@ def hill_exponents(
     centred on p = 0 is the best resolved, and the truncation's spurious eigenvalues sit at its edge, away from
     it), the angular frequency of each one's dominant harmonic block, that block (the perturbation's shape there,
     in modal coordinates, one row per exponent), each one's weight off the mean block (0: all on it), and whether
-    the real form below was solved. The
+    the real form below was solved (None: the matrix, above :data:`DENSE_MAX_UNKNOWNS` unknowns, was not solved
+    whole; its eigenvalues near the imaginary axis were found by shifts, :func:`_near_axis`). The
     dominant block is the one of largest modal weight, or with ``observe`` (n_obs, r: displacements read from the
     modal coordinates) the one of largest displacement there: the frequency a time run watching them would see.
 
@@ -108,22 +126,30 @@ def hill_exponents(
         Dm = Dm @ np.linalg.inv(np.eye(n_f * n_u) - R @ Dm)
     # H = diag(lam - i w_p) + kron(I, left) Dm kron(I, right): the coupling has rank n_f n_u, far below n_f r
     diag = (lam[None, :] - 1j * omegas[:, None]).reshape(-1)
-    H = (np.kron(np.eye(n_f), left) @ Dm @ np.kron(np.eye(n_f), right)).astype(complex)
-    H[np.diag_indices_from(H)] += diag
-    mu, Y, real = _hill_eig(H, _conjugation(lam, left, right, ks) if real_form else None)
+    whole = n_f * r <= DENSE_MAX_UNKNOWNS
+    if whole:
+        H = (np.kron(np.eye(n_f), left) @ Dm @ np.kron(np.eye(n_f), right)).astype(complex)
+        H[np.diag_indices_from(H)] += diag
+        mu, Y, real = _hill_eig(H, _conjugation(lam, left, right, ks) if real_form else None)
+    else:
+        mu, Y = _near_axis(lam, left, right, Dm, diag, n_f)
+        real = None
     weight = np.sum(np.abs(Y.reshape(n_f, r, -1)) ** 2, axis=1)
     weight /= weight.sum(axis=0)  # (n_f, candidates): each eigenvector's share per harmonic block
     # greedily by weight on p = 0, one copy per exponent: a candidate whose real part matches a kept one's and
     # whose imaginary part differs from it by a lattice frequency is that exponent again (shifted); without this
-    # an exponent shared evenly between two blocks could be kept twice and another missed
+    # an exponent shared evenly between two blocks could be kept twice and another missed. Of a partial
+    # spectrum (near the axis) the r best-centred are not known: only the ones with CENTRAL_WEIGHT are kept, and
+    # an eigenvalue two shifts found is one candidate
     scale = max(float(np.max(np.abs(lam))), 1.0)
     steps = np.unique(np.abs(omegas))
     idx: list[int] = []
     for i in np.argsort(-weight[0], kind="stable"):
-        if len(idx) >= r and weight[0, i] < CENTRAL_WEIGHT:
+        if (len(idx) >= r or not whole) and weight[0, i] < CENTRAL_WEIGHT:
             break
         copy = any(
-            abs(mu[i].real - mu[j].real) <= 1e-6 * scale + 1e-3 * abs(mu[j].real)
+            abs(mu[i] - mu[j]) <= 1e-6 * scale
+            or abs(mu[i].real - mu[j].real) <= 1e-6 * scale + 1e-3 * abs(mu[j].real)
             and np.min(np.abs(np.abs(mu[i].imag - mu[j].imag) - steps)) <= 1e-6 * scale + 1e-3 * abs(mu[j].imag)
             for j in idx
         )
@@ -137,6 +163,57 @@ def hill_exponents(
         dominant = np.zeros(Y.shape[1], int)
         dominant[idx] = np.argmax(np.sum(np.abs(seen) ** 2, axis=1), axis=0)
     return mu[idx], omegas[dominant[idx]], Y.reshape(n_f, r, -1)[dominant[idx], :, idx], 1.0 - weight[0, idx], real
+
+
+def _near_axis(lam, left, right, Dm, diag, n_f: int) -> tuple[np.ndarray, np.ndarray]:
+    """The Hill matrix's eigenvalues near the imaginary axis and their eigenvectors, without forming it:
+    H = diag(d) + L Dm R with L = kron(I, left), R = kron(I, right) is diagonal plus rank m = n_f n_u, so
+    (H - s)^-1 b = E b - E L Dm C^-1 R E b with E = diag(1 / (d - s)) and C = I + R E L Dm (Woodbury): an m x m
+    factorisation per shift, and O(m^2) a solve. ARPACK's shift-invert mode then finds the eigenvalues nearest
+    each shift s = SHIFT_RIGHT_1_S + i w, for w at every kept mode's frequency and on a SHIFT_STEP_HZ grid up to
+    the highest (the conjugates, a real system's, are not needed: they share the growth rates)."""
+    import scipy.sparse.linalg as sla
+
+    r, n_u = left.shape
+    N = n_f * r
+
+    def apply(x):  # H x
+        t = (x.reshape(n_f, r) @ right.T).reshape(-1)
+        return diag * x + ((Dm @ t).reshape(n_f, n_u) @ left.T).reshape(-1)
+
+    top = float(np.max(np.abs(lam.imag)))
+    heights = np.union1d(np.abs(lam.imag), np.arange(0.0, top + 1e-9, 2 * math.pi * SHIFT_STEP_HZ))
+    heights = heights[np.r_[True, np.diff(heights) > 1e-6 * max(top, 1.0)]]
+    H = sla.LinearOperator((N, N), matvec=apply, dtype=complex)
+    with single_blas_thread():  # ~10^4 small solves: 20x slower beside BLAS's own threads (measured in pytest)
+        pairs = [_nearest(H, SHIFT_RIGHT_1_S + 1j * w, diag, left, right, Dm, n_f) for w in heights]
+    return np.concatenate([v for v, _ in pairs]), np.hstack([V for _, V in pairs])
+
+
+def _nearest(H, shift: complex, diag, left, right, Dm, n_f: int) -> tuple[np.ndarray, np.ndarray]:
+    """The NEAREST_PER_SHIFT eigenpairs of ``H`` nearest ``shift``, by ARPACK's shift-invert mode with the
+    Woodbury solve of :func:`_near_axis`."""
+    import scipy.sparse.linalg as sla
+
+    r, n_u = left.shape
+    N = n_f * r
+    inv = 1.0 / (diag - shift)
+    G = np.einsum("ur,pr,rv->puv", right, inv.reshape(n_f, r), left)  # R E L: block-diagonal, n_u x n_u blocks
+    C = np.eye(n_f * n_u, dtype=complex)
+    C += (G[:, :, None, :] * np.eye(n_f)[:, None, :, None]).reshape(n_f * n_u, n_f * n_u) @ Dm
+    lu = scipy.linalg.lu_factor(C, check_finite=False)
+
+    def solve(b):  # (H - shift)^-1 b
+        u = inv * b.reshape(-1)
+        s = scipy.linalg.lu_solve(lu, (u.reshape(n_f, r) @ right.T).reshape(-1), check_finite=False)
+        return u - inv * ((Dm @ s).reshape(n_f, n_u) @ left.T).reshape(-1)
+
+    OPinv = sla.LinearOperator((N, N), matvec=solve, dtype=complex)
+    ncv = min(KRYLOV_VECTORS, N - 1)
+    try:
+        return sla.eigs(H, k=NEAREST_PER_SHIFT, sigma=shift, OPinv=OPinv, tol=ARPACK_TOL, ncv=ncv)
+    except sla.ArpackNoConvergence as e:  # the ones that converged
+        return e.eigenvalues, e.eigenvectors
 
 
 def _conjugation(lam: np.ndarray, left: np.ndarray, right: np.ndarray, ks: np.ndarray) -> np.ndarray | None:
@@ -267,11 +344,11 @@ def hill_stability(
 ) -> dict:
     """Hill's-method stability of a harmonic-balance solution: ``{stable, growth_rate_1_s, mode_hz, whirl,
     unstable, method, hill_orders, modes_kept, mode_cutoff_hz, eigenproblem}`` (``unstable``: every growing
-    central exponent, fastest first; ``eigenproblem``: "real form" or "complex"). ``hill_orders``: the
-    perturbation's lattice (default: each of the solution's orders // 4, between 1 and 2: order 1 holds the
-    principal parametric and combination tongues, 2 the next ones); ``mode_cutoff_hz``: the averaged modes kept
-    (default: 1.5 times the Hill lattice's highest frequency, at least twice the highest base frequency and
-    :data:`MIN_CUTOFF_HZ`); ``real_form``: see :func:`hill_exponents`."""
+    central exponent, fastest first; ``eigenproblem``: "real form", "complex" or "near the axis, by shifts").
+    ``hill_orders``: the perturbation's lattice (default: each of the solution's orders // 4, between 1 and 2:
+    order 1 holds the principal parametric and combination tongues, 2 the next ones); ``mode_cutoff_hz``: the
+    averaged modes kept (default: 1.5 times the Hill lattice's highest frequency, at least twice the highest base
+    frequency and :data:`MIN_CUTOFF_HZ`); ``real_form``: see :func:`hill_exponents`."""
     from ..modal import _whirl
 
     hb = sol.hb
@@ -349,7 +426,7 @@ def hill_stability(
         modes_kept=int(keep.sum()),
         mode_cutoff_hz=red.mode_cutoff_hz,
         residual_flexibility=red.residual is not None,
-        eigenproblem="real form" if real else "complex",
+        eigenproblem={True: "real form", False: "complex", None: "near the axis, by shifts"}[real],
     )
 
 
@@ -412,8 +489,9 @@ def averaged_stability(sol: HBSolution) -> dict:
 CONVERGED_1_S = 0.5
 CONVERGED_REL = 0.05
 #: the ladder stops before a rung whose Hill matrix would have more unknowns (lattice points x modes kept) than
-#: this: 6000 is about 1.2 GB for the matrix and its eigenvectors and ~20 s here; a size, not a time, so the
-#: ladder (and the verdict) is the same on every machine
+#: this: a size, not a time, so the ladder (and the verdict) is the same on every machine. Set when such a matrix
+#: was solved whole (about 1.2 GB with its eigenvectors, ~20 s); above DENSE_MAX_UNKNOWNS it is now solved near
+#: the axis in a few seconds (4524 unknowns: 5.4 s, was 44.6 s), and the limit is kept so verdicts stay as stated
 LADDER_MAX_UNKNOWNS = 6000
 
 
