@@ -68,6 +68,9 @@ def test_eight_concurrent_sessions(wide_server, browser):
                 # a click's run shows within 15 s on a quiet machine; beside a CPU hog, eight pages took longer
                 move_slider(page, 0, (0.4 if rnd == 0 else 0.1) + 0.06 * i, timeout_s=45.0)
                 look()  # between moves too: an early session's latency is not the time to move all the others
+            # /liveness while the runs go on: at least once a round (on a fast machine every session's first points
+            # were already seen during the moves, the loop below never ran, and there was no figure: CI, stop 31)
+            live.append(liveness_ms(server["base"]))
             deadline = time.perf_counter() + 120
             while len(first) < SESSIONS and time.perf_counter() < deadline:
                 look()
