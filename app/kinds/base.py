@@ -8,6 +8,8 @@ the page and the offline report draw the same thing.
 
 from __future__ import annotations
 
+import functools
+
 from rotor_core.studies import StudyStarted
 
 #: the study views in the order the page lists them: view name -> KindView (filled by register)
@@ -36,8 +38,13 @@ class KindView:
         (display units, as the view shows them). The store of this kind is a subclass declaring them."""
         return {}
 
+    @functools.cached_property
+    def own_fields(self) -> tuple:
+        """The names of :meth:`parameters` (asked once: each call makes new parameters)."""
+        return tuple(self.parameters())
+
     def shared_fields(self) -> tuple:
-        return tuple(self.parameters()) if self.shared is None else tuple(self.shared)
+        return self.own_fields if self.shared is None else tuple(self.shared)
 
     def opens(self, store) -> str | None:
         """The single-run parameter a tapped point of this kind sets (its SI value is the row's), or None."""
@@ -57,7 +64,7 @@ class KindView:
     def form(self, store) -> dict:
         """SI spec fields from the kind's own store fields: by default each as it is (the spec takes the ones its
         kind declares); a kind whose fields are in display units or describe a compound value converts them."""
-        return {name: getattr(store, name) for name in self.parameters()}
+        return {name: getattr(store, name) for name in self.own_fields}
 
     def scale(self, store) -> float:
         """Display unit to SI for start and stop (A is typed in mm)."""

@@ -199,8 +199,9 @@ def _nearest(H, shift: complex, diag, left, right, Dm, n_f: int) -> tuple[np.nda
     N = n_f * r
     inv = 1.0 / (diag - shift)
     G = np.einsum("ur,pr,rv->puv", right, inv.reshape(n_f, r), left)  # R E L: block-diagonal, n_u x n_u blocks
-    C = np.eye(n_f * n_u, dtype=complex)
-    C += (G[:, :, None, :] * np.eye(n_f)[:, None, :, None]).reshape(n_f * n_u, n_f * n_u) @ Dm
+    # C = I + blockdiag(G) Dm, block row by block row: O(m^2 n_u), where the dense product was O(m^3)
+    C = (G @ Dm.reshape(n_f, n_u, n_f * n_u)).reshape(n_f * n_u, n_f * n_u)
+    C[np.diag_indices_from(C)] += 1.0
     lu = scipy.linalg.lu_factor(C, check_finite=False)
 
     def solve(b):  # (H - shift)^-1 b
