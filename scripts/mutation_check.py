@@ -31,6 +31,18 @@ MUTATIONS = {
         "behind.points = [pt for pt in behind.points + part.points if pt.solution.converged][-2:]",
         "behind.points = [pt for pt in part.points if pt.solution.converged][-1:]",
     ),
+    "the torus's Hill verdict kept where the orbit is periodic (the monodromy ignored)": (
+        "rotor_core/frequency/continuation.py",
+        '    if m["stable"] is None:\n        h = hill_converged',
+        '    if True:\n        h = hill_converged',
+    ),
+    "a common period read off the frequencies, not their ratios": (
+        "rotor_core/frequency/shooting.py",
+        "        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)\n"
+        "        if abs(float(q) * freqs[0] - f) > RATIONAL_TOL * f:",
+        "        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)\n"
+        "        if abs(float(Fraction(f).limit_denominator(MAX_DENOMINATOR)) - f) > RATIONAL_TOL * f:",
+    ),
     "monodromy's tangent about zero instead of its torus mean": (
         "rotor_core/frequency/shooting.py",
         "    return dg - red.D[0].real",

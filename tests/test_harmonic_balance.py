@@ -264,11 +264,12 @@ def test_frc_over_speed_with_unbalance_and_its_newmark_checks(capsys):
 def test_a_check_that_disagrees_with_the_verdict_is_said_so(capsys):
     """Passive ring, unbalance 1e-5 kg m, 1900 rpm: Hill at its default orders (f_vc 1, f_rot 2) calls the point
     stable, while the twin Newmark runs from its state grow (about 12 1/s at 100 Hz; the converged ladder gives
-    +13.2 1/s, README). The check's line and the lines after the checks say that the two disagree and that the
-    verdict's truncation was not raised; the JSON carries both."""
+    +13.2 1/s, README). With Hill's verdict alone (``--stability hill``), the check's line and the lines after the
+    checks say that the two disagree and that the verdict's truncation was not raised; the JSON carries both."""
     from rotor_core.cli import main
 
     argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2100:3"]
+    argv += ["--stability", "hill"]
     assert main(argv + ["--check", "1", "--json", "--no-progress"]) == 0
     (check,) = json.loads(capsys.readouterr().out)["meta"]["checks"]
     assert check["value"] == 1900.0 and check["stable"] and check["newmark_growth_rate_1_s"] > 5.0
@@ -277,6 +278,24 @@ def test_a_check_that_disagrees_with_the_verdict_is_said_so(capsys):
     text = capsys.readouterr().out
     assert "THE CHECK DISAGREES with the verdict" in text
     assert "1 of 1 checks disagree with the verdict: at 1900 the verdict's truncation was not raised" in text
+
+
+def test_the_default_verdict_at_a_periodic_point_is_the_monodromy_s_and_agrees_with_the_check(capsys):
+    """The same point with the default stability (hill+monodromy): B_N = 3.2 makes f_vc = 16/5 f_rot, so the
+    response is periodic (T = 5 / f_rot = 158 ms at 1900 rpm) and the verdict is the monodromy matrix's,
+    unstable, within 15 % of the twin runs' rate; Hill's torus verdict is stated beside it with its other sign.
+    Catches a default back to Hill alone and a monodromy that misses the growth."""
+    from rotor_core.cli import main
+
+    argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2000:2"]
+    assert main(argv + ["--check", "1", "--json", "--no-progress"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    row, (check,) = out["rows"][0], out["meta"]["checks"]
+    assert row["speed_rpm"] == check["value"] == 1900.0
+    assert row["verdict_by"].startswith("monodromy over T = 157.9 ms") and not row["stable"], row["verdict_by"]
+    assert "Hill on the torus beside it: stable" in row["verdict_by"] and "(THE OTHER SIGN)" in row["verdict_by"]
+    assert check["agrees"] and check["newmark_growth_rate_1_s"] > 5.0
+    assert row["growth_rate_1_s"] == pytest.approx(check["newmark_growth_rate_1_s"], rel=0.15)
 
 
 def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):

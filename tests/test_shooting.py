@@ -24,6 +24,8 @@ from rotor_core.frequency.shooting import common_period, monodromy_stability
         ((150.0, 224.0), None),  # gcd 2 Hz: 0.5 s, beyond the default 0.25 s
         ((100.0 + 1e-4 * 2**0.5, 224.0), None),  # not rational with a small denominator
         ((0.0, 224.0), None),
+        # a rational ratio of irrational frequencies (B_N 3.2 at 1234.5678 rpm): periodic, T = 5 / f_rot
+        ((3.2 * 1234.5678 / 60, 1234.5678 / 60), 5 * 60 / 1234.5678),
     ],
 )
 def test_the_common_period_is_one_over_the_frequencies_greatest_common_divisor(freqs, period):
@@ -75,3 +77,22 @@ def test_a_point_without_a_short_common_period_gets_no_verdict_and_says_why():
     sol = _solution("paper", 150.0)
     m = monodromy_stability(sol)
     assert m["stable"] is None and "no common period up to 0.25 s" in m["reason"] and "f_base 150 Hz" in m["reason"]
+
+
+def test_at_f_base_half_f_vc_the_default_verdict_is_the_orbit_s_own_not_the_torus_s():
+    """The skew ring at f_base = f_vc / 2 = 112 Hz: k = (2, -1) has k . f = 0, so the torus is a family of
+    periodic orbits that differ in the phase between base motion and ball pass, and Hill's method on the torus
+    (which treats the frequencies as independent) gives 18.9 1/s at 118.7 Hz, where the perturbed time runs grow
+    at 35.0 1/s at 112.5 Hz. The default stability (hill+monodromy) takes the monodromy along the orbit the
+    runs follow: within 15 % of them, the torus's figure kept beside it. Catches the torus's Hill used as the
+    verdict at such a point."""
+    from rotor_core.frequency.check import perturbed_growth
+    from rotor_core.frequency.continuation import stability
+
+    sol = _solution("paper", 112.0)
+    st = stability(sol, "hill+monodromy")
+    run = perturbed_growth(sol, duration_s=1.0, amplitude_m=1e-9, seed=0)
+    assert st["method"] == "monodromy" and not st["stable"] and st["agrees"]
+    assert run["growth_rate_1_s"] > 10.0 and run["freq_hz"] == pytest.approx(112.0, rel=0.02)
+    assert st["growth_rate_1_s"] == pytest.approx(run["growth_rate_1_s"], rel=0.15)
+    assert st["hill"]["growth_rate_1_s"] < 0.7 * run["growth_rate_1_s"]  # the torus's exponent is another one

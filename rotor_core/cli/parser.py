@@ -124,11 +124,12 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--arclength", action="store_true", help="pseudo-arclength continuation (follows folds)")
     fr.add_argument(
         "--stability",
-        default="hill",
-        choices=("hill", "averaged", "monodromy", "none"),
-        help="each point's stability: Hill's method (default), the averaged linearisation, the monodromy matrix "
-        "along the integrated orbit (points whose f_base and f_vc have a common period up to 0.25 s; the others "
-        "get none), or none",
+        default="hill+monodromy",
+        choices=("hill+monodromy", "hill", "averaged", "monodromy", "none"),
+        help="each point's stability: hill+monodromy (default): Hill's method, and at points whose frequencies "
+        "have a common period up to 0.25 s (at most 16000 monodromy steps) the monodromy matrix's verdict instead, "
+        "Hill's beside it (seconds a point there); hill: Hill's method alone; the averaged linearisation; the monodromy matrix along the "
+        "integrated orbit (points with such a period; the others get none); or none",
     )
     fr.add_argument(
         "--check",

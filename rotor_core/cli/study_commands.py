@@ -40,6 +40,8 @@ from .runs import environment_command
 
 def _truncation_said(check: dict) -> str:
     """What a check's verdict rests on, said beside a disagreement (its truncation converged, not, or not raised)."""
+    if (check["verdict_by"] or "").startswith("monodromy"):
+        return "the verdict was the monodromy matrix's (truncated neither in harmonics nor in modes)"
     if check["truncation_converged"] is None:
         return "the verdict's truncation was not raised (--hill-converge checks raises it at the checked points)"
     if check["truncation_converged"]:
@@ -133,8 +135,8 @@ def frc_command(args) -> int:
         a, b, n = _frc_range(speed_text, "--speed-rpm", 0.0, RotorParams.param[name].bounds[1])
         if p.unbalance_kgm <= 0 and p.base_amplitude_m <= 0:
             raise BadInput("--unbalance: a curve over speed needs unbalance (or base excitation) > 0")
-    if args.hill_converge != "none" and args.stability != "hill":
-        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill")
+    if args.hill_converge != "none" and args.stability not in ("hill", "hill+monodromy"):
+        raise BadInput(f"--hill-converge {args.hill_converge}: needs --stability hill or hill+monodromy")
     spec = study_spec(
         "frc",
         a,

@@ -319,9 +319,18 @@ def verdict_by(st: dict) -> str | None:
     if method == "monodromy":
         if st.get("stable") is None:
             return f"monodromy: {st['reason']}"
-        return (
+        text = (
             f"monodromy over T = {1e3 * st['period_s']:.4g} ms ({st['steps']} steps; at half of them "
             f"{st['growth_rate_half_steps_1_s']:.3g} 1/s), orbit closed to {st['orbit_closure']:.2g}"
+        )
+        hill = st.get("hill")
+        if hill is None:
+            return text
+        return text + (
+            f"; Hill on the torus beside it: {'stable' if hill['stable'] else 'unstable'}, "
+            f"{hill['growth_rate_1_s']:.3g} 1/s at {hill['mode_hz']:.4g} Hz"
+            + ("" if st.get("agrees") else " (THE OTHER SIGN)")
+            + f" ({hill['verdict_by']})"
         )
     if st.get("stable") is None:
         return None
@@ -330,6 +339,8 @@ def verdict_by(st: dict) -> str | None:
         text = f"Hill, orders {orders}, {st['modes_kept']} modes to {st['mode_cutoff_hz']:.0f} Hz" + (
             " + residual flexibility" if st.get("residual_flexibility") else ""
         )
+        if "monodromy" in st:  # hill+monodromy where there was no common period
+            text += f" (no monodromy: {st['monodromy']['reason']})"
         conv = st.get("convergence")
         if conv is None:
             return text + "; truncation not raised"
@@ -397,8 +408,47 @@ def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
         return monodromy_stability(sol, **kw)
     if method == "hill":
         return hill_stability(sol, **kw)
+    if method in ("hill+monodromy", "hill-converged+monodromy"):
+        return hill_then_monodromy(sol, converge=method.startswith("hill-converged"))
     if method == "hill-converged":
         return hill_converged(sol, **kw)
     if method == "averaged":
         return averaged_stability(sol)
-    raise ValueError(f"stability method: hill, hill-converged, averaged or monodromy, got {method!r}")
+    raise ValueError(
+        "stability method: hill, hill+monodromy, hill-converged, hill-converged+monodromy, averaged or monodromy, "
+        f"got {method!r}"
+    )
+
+
+#: the default verdict's monodromy is taken where its period takes at most this many steps (each integrator step
+#: split in four): every speed of a B_N = 3.2 machine takes 12,800 (T = 5 / f_rot, dt = 1 / (200 f_vc)), about
+#: 5 s; f_base = 300 Hz with f_vc = 224 Hz (T = 0.25 s) would take 60,000, about 25 s, and gets Hill's verdict
+MONODROMY_MAX_STEPS = 16000
+
+
+def hill_then_monodromy(sol: HBSolution, converge: bool = False) -> dict:
+    """Hill's method at every point, and where the base frequencies have a short common period (up to
+    :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, and at most :data:`MONODROMY_MAX_STEPS` steps) the
+    monodromy matrix's verdict instead, Hill's kept
+    beside it (``hill``: its stable, growth_rate_1_s, mode_hz, whirl and verdict_by; ``agrees``: the same sign).
+
+    Why the monodromy wins where it exists: it is truncated neither in harmonics nor in modes, and it follows the
+    one orbit a time run follows. At a commensurate point the torus is a family of periodic orbits that differ
+    in the phase between the frequencies, and Hill's method on the torus treats the frequencies as independent:
+    where a lattice difference k . f is 0 for a small k (the paper's ring at f_base = f_vc / 2 = 112 Hz: k = (2,
+    -1)) the phase matters and the torus exponent is not this orbit's (measured: torus Hill 18.9 1/s at 118.7 Hz
+    whatever its orders, 10.5-18.9 over five rungs; monodromy 32.4; perturbed time runs 35.0 at 112.5 Hz). Where
+    no small k is resonant the two answer the same question, and the monodromy is the one not truncated (the
+    passive ring with unbalance at 2100 rpm: Hill at its default orders -27.3 1/s, the monodromy 7.65, the time
+    runs 8.2). Elsewhere the point's verdict is Hill's (``converge``: its ladder, :func:`hill_converged`), and
+    ``monodromy`` says why there is no second one."""
+    from .shooting import monodromy_stability
+
+    m = monodromy_stability(sol, max_steps=MONODROMY_MAX_STEPS)
+    if m["stable"] is None:
+        h = hill_converged(sol) if converge else hill_stability(sol)
+        return dict(h, monodromy=dict(reason=m["reason"]))
+    h = hill_stability(sol)  # beside the monodromy, at the default orders: the ladder would not change the verdict
+    beside = {k: h[k] for k in ("stable", "growth_rate_1_s", "mode_hz", "whirl")}
+    beside["verdict_by"] = verdict_by(h)
+    return dict(m, hill=beside, agrees=bool(m["stable"]) == bool(h["stable"]))

@@ -53,7 +53,8 @@ SETTLE_PERIODS = 3
 #: monodromy steps per integrator step (the orbit straight between the integrator's records): at the
 #: integrator's own step the half-step product differed by up to 6 1/s (paper's ring, 112 Hz)
 SUBSTEPS = 4
-#: a frequency is taken as rational p/q when |f - p/q| <= this times f, with q at most MAX_DENOMINATOR
+#: a frequency ratio f_j / f_1 is taken as rational p/q when |f_1 p/q - f_j| <= this times f_j, q at most
+#: MAX_DENOMINATOR
 RATIONAL_TOL = 1e-9
 MAX_DENOMINATOR = 1000
 CHUNK_STEPS = 512  # even, so that the half-step pairs never straddle two chunks; the tangents a chunk at a time
@@ -61,20 +62,24 @@ CHUNK_STEPS = 512  # even, so that the half-step pairs never straddle two chunks
 
 def common_period(freqs_hz, max_period_s: float = MAX_PERIOD_S) -> float | None:
     """The shortest T [s] with every f_j T an integer (f_j > 0 [Hz]), or None when there is none up to
-    ``max_period_s`` (frequencies not rational to :data:`RATIONAL_TOL` with denominators up to
-    :data:`MAX_DENOMINATOR`, or a common period longer than that)."""
-    fracs = []
-    for f in freqs_hz:
-        f = float(f)
-        if not math.isfinite(f) or f <= 0:
+    ``max_period_s`` (ratios f_j / f_1 not rational to :data:`RATIONAL_TOL` with denominators up to
+    :data:`MAX_DENOMINATOR`, or a common period longer than that).
+
+    The ratios decide it, not the frequencies themselves: with B_N = 3.2, f_vc = 16/5 f_rot at every speed, so
+    the response is periodic with T = 5 / f_rot however irrational f_rot is (1234.5678 rpm: T = 0.243 s)."""
+    freqs = [float(f) for f in freqs_hz]
+    if not freqs or any(not math.isfinite(f) or f <= 0 for f in freqs):
+        return None
+    ratios = []
+    for f in freqs:
+        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)
+        if abs(float(q) * freqs[0] - f) > RATIONAL_TOL * f:
             return None
-        q = Fraction(f).limit_denominator(MAX_DENOMINATOR)
-        if abs(float(q) - f) > RATIONAL_TOL * f:
-            return None
-        fracs.append(q)
-    lcm_den = math.lcm(*(q.denominator for q in fracs))
-    g = math.gcd(*(q.numerator * (lcm_den // q.denominator) for q in fracs))
-    period = lcm_den / g  # 1 / gcd(f_j)
+        ratios.append(q)
+    # f_j = f_1 p_j / q_j = (f_1 / Q) n_j with Q = lcm(q_j), n_j = p_j Q / q_j: the common f_0 = f_1 gcd(n_j) / Q
+    lcm_den = math.lcm(*(q.denominator for q in ratios))
+    g = math.gcd(*(q.numerator * (lcm_den // q.denominator) for q in ratios))
+    period = lcm_den / (g * freqs[0])
     return period if period <= max_period_s * (1 + 1e-12) else None
 
 
@@ -83,6 +88,7 @@ def monodromy_stability(
     max_period_s: float = MAX_PERIOD_S,
     settle_periods: int = SETTLE_PERIODS,
     substeps: int = SUBSTEPS,
+    max_steps: int | None = None,
 ) -> dict:
     """Stability of ``sol``'s steady state by the monodromy matrix over its common period, along the orbit the
     time integrator runs from it (``settle_periods`` periods, the last kept; each integrator step split in
@@ -94,7 +100,8 @@ def monodromy_stability(
     multiplier's angle over 2 pi T (``multiplier_angle_hz``) is the growing motion's frequency only modulo 1/T (a
     multiplier cannot tell the lattice's copies apart), so no frequency is claimed. ``multipliers_abs``: the five
     largest moduli; ``orbit_closure``: how far the kept period is from closing (displacements, relative to their
-    range over it); ``states``: the averaged system's, every one kept."""
+    range over it); ``states``: the averaged system's, every one kept. ``max_steps``: a period that takes more
+    monodromy steps than this gets no verdict either (its cost: about 0.4 ms a step for 208 states)."""
     from ..simulate import Simulation
     from .check import _start
     from .stability import _default_orders, averaged_modes
@@ -111,6 +118,13 @@ def monodromy_stability(
     steps = int(round(period / sim.dt))
     if steps < 32 or abs(steps * sim.dt - period) > 1e-9 * period:
         return dict(out, stable=None, reason=f"the time step {sim.dt:.6g} s does not divide the period {period:.6g} s")
+    if max_steps is not None and steps * max(1, int(substeps)) > max_steps:
+        return dict(
+            out,
+            stable=None,
+            reason=f"the common period {1e3 * period:.4g} ms takes {steps * max(1, int(substeps))} steps, above the "
+            f"{max_steps} allowed here (--stability monodromy runs it)",
+        )
     _start(sim, sol)
     sim.advance(steps * max(0, int(settle_periods) - 1))
     before = np.array(sim.x, float)

@@ -30,6 +30,11 @@ STABILITY = dict(
     averaged="eigenvalues of the linearisation with the links' tangent averaged over the torus",
     monodromy="Floquet multipliers of the monodromy matrix along the integrated orbit "
     "(rotor_core.frequency.shooting.monodromy_stability)",
+    **{
+        "hill+monodromy": "Hill's method on the torus, and where the frequencies have a common period up to 0.25 s "
+        "(16000 steps) the monodromy matrix's verdict instead, Hill's beside it (rotor_core.frequency.continuation."
+        "hill_then_monodromy)"
+    },
     none="not computed",
 )
 HILL_CONVERGE = ("none", "checks", "all")
@@ -47,7 +52,10 @@ class FrcSpec(Spec):
     order: int | None = None  # one lattice order for every frequency (None: frequency.default_orders)
     orders: dict = field(default_factory=dict)  # an order per frequency name (f_base, f_vc, f_rot)
     node: int | None = None  # the shaft node whose p-p is reported (None: midspan)
-    stability: str = "hill"  # hill, averaged, monodromy or none
+    # hill+monodromy, hill, averaged, monodromy or none. The default: the monodromy's verdict where the frequencies
+    # have a short common period (there the torus's Hill can miss the orbit's own exponent: CHANGELOG 0.6.0),
+    # Hill's elsewhere; it costs seconds at such points only
+    stability: str = "hill+monodromy"
     hill_converge: str = "none"  # with hill: raise the truncation until it converges at "checks" or "all" points
     arclength: bool = False  # pseudo-arclength continuation (follows folds) instead of natural continuation
     checks: int = 0  # points checked by twin Newmark runs from their state
@@ -79,7 +87,7 @@ class FrcSpec(Spec):
             raise ValueError(f"stability: one of {', '.join(STABILITY)}, got {self.stability!r}")
         if self.hill_converge not in HILL_CONVERGE:
             raise ValueError(f"hill_converge: one of {', '.join(HILL_CONVERGE)}, got {self.hill_converge!r}")
-        if self.hill_converge != "none" and self.stability != "hill":
+        if self.hill_converge != "none" and self.stability not in ("hill", "hill+monodromy"):
             raise ValueError(f"hill_converge {self.hill_converge}: needs the stability by Hill's method")
         if not 0 <= int(self.checks) <= 50:
             raise ValueError(f"checks: {self.checks} is outside the allowed range [0, 50]")
@@ -107,11 +115,13 @@ class FrcSpec(Spec):
     def stability_method(self) -> str | None:
         if self.stability == "none":
             return None
-        return "hill-converged" if self.stability == "hill" and self.hill_converge == "all" else self.stability
+        if self.hill_converge == "all":
+            return {"hill": "hill-converged", "hill+monodromy": "hill-converged+monodromy"}[self.stability]
+        return self.stability
 
     def estimated_s(self, n_harmonics: int) -> float:
         """Wall time on one core, from the measured cost per point scaled by the lattice's size."""
-        per_point = SECONDS_PER_POINT * (1.0 if self.stability == "hill" else 0.4)
+        per_point = SECONDS_PER_POINT * (1.0 if self.stability.startswith("hill") else 0.4)
         return int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
 
 
@@ -268,7 +278,8 @@ class Frc(StudyKind):
             run = perturbed_growth(curve.points[i].solution, duration_s=spec.check_duration_s)
             rate = run["growth_rate_1_s"]
             grows = None if rate is None else rate > 0
-            if spec.hill_converge == "checks":  # the ladder's last rung is the point's verdict from now on
+            # the ladder's last rung is the point's verdict from now on (a monodromy's verdict is not Hill's: kept)
+            if spec.hill_converge == "checks" and not (rows[i]["verdict_by"] or "").startswith("monodromy"):
                 st = hill_converged(curve.points[i].solution)
                 rows[i].update(
                     stable=st["stable"],

@@ -222,7 +222,16 @@ def hb_curve(p: RotorParams, spec: ResponseSpec, axis: str, interrupt=None) -> I
     from .frc import FrcSpec, row_key
 
     n = max(int(spec.hb_points), 2)
-    frc = FrcSpec(spec.start, spec.stop, n, variable=spec.variable, order=spec.hb_order, budget_s=spec.hb_budget_s)
+    # Hill's method alone: the live curve is drawn within its budget, and a monodromy takes seconds a point
+    frc = FrcSpec(
+        spec.start,
+        spec.stop,
+        n,
+        variable=spec.variable,
+        order=spec.hb_order,
+        budget_s=spec.hb_budget_s,
+        stability="hill",
+    )
     key = row_key(spec.variable)
     text, jumps = "", []
     events = run_study(p, frc, Context(interrupt=interrupt))
