@@ -34,7 +34,7 @@ MUTATIONS = {
     "the torus's Hill verdict kept where the orbit is periodic (the monodromy ignored)": (
         "rotor_core/frequency/continuation.py",
         '    if m["stable"] is None:\n        h = hill_converged',
-        '    if True:\n        h = hill_converged',
+        "    if True:\n        h = hill_converged",
     ),
     "a common period read off the frequencies, not their ratios": (
         "rotor_core/frequency/shooting.py",

@@ -128,8 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("hill+monodromy", "hill", "averaged", "monodromy", "none"),
         help="each point's stability: hill+monodromy (default): Hill's method, and at points whose frequencies "
         "have a common period up to 0.25 s (at most 16000 monodromy steps) the monodromy matrix's verdict instead, "
-        "Hill's beside it (seconds a point there); hill: Hill's method alone; the averaged linearisation; the monodromy matrix along the "
-        "integrated orbit (points with such a period; the others get none); or none",
+        "Hill's beside it (seconds a point there); hill: Hill's method alone; the averaged linearisation; the "
+        "monodromy matrix along the integrated orbit (points with such a period; the others get none); or none",
     )
     fr.add_argument(
         "--check",
