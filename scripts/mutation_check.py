@@ -36,7 +36,7 @@ MUTATIONS = {
         '    if m["stable"] is None:\n        h = hill_converged',
         "    if True:\n        h = hill_converged",
     ),
-    "a common period read off the frequencies, not their ratios": (
+    "a common period read off the frequencies instead of their ratios": (
         "rotor_core/frequency/shooting.py",
         "        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)\n"
         "        if abs(float(q) * freqs[0] - f) > RATIONAL_TOL * f:",
