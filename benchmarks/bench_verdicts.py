@@ -51,6 +51,7 @@ def main() -> None:
     from rotor_core.frequency import HarmonicBalance, hill_stability
     from rotor_core.frequency.check import perturbed_growth
     from rotor_core.frequency.continuation import stability, sweep
+    from rotor_core.model.resolve import bind_model
     from rotor_core.threads import single_blas_thread
 
     ap = argparse.ArgumentParser()
@@ -63,8 +64,12 @@ def main() -> None:
         if args.only and args.only not in name:
             continue
         kw = dict(kw)
-        preset = kw.pop("preset", None)
-        p = RotorParams.preset(preset, **kw) if preset else RotorParams(**kw)
+        preset, model = kw.pop("preset", None), kw.pop("model", None)
+        if model:
+            p = bind_model(RotorParams(), model)
+            p.param.update(**kw)
+        else:
+            p = RotorParams.preset(preset, **kw)
         if variable == "f_base":
             p = RotorParams(**dict(p.values(), base_frequency_hz=value))
         t0 = time.perf_counter()

@@ -196,8 +196,11 @@ def _strang_steps(lam, left, right, dG, dt: float, phi: np.ndarray) -> np.ndarra
     aug[:, :n_u, :n_u] = X
     aug[:, :n_u, n_u:] = np.eye(n_u)
     phi1 = scipy.linalg.expm(aug)[:, :n_u, n_u:]
+    # each step is half e^(lam dt/2), the rank-n_u part, half again: one step's closing half and the next's
+    # opening half are taken together, one diagonal scaling a step
+    full = half * half
+    phi = half * phi
     for k in range(len(dG)):
-        phi = half * phi
-        phi = phi + U[k] @ (phi1[k] @ (right @ phi)) * dt
-        phi = half * phi
+        phi = phi + (U[k] * dt) @ (phi1[k] @ (right @ phi))
+        phi = (full if k < len(dG) - 1 else half) * phi
     return phi
