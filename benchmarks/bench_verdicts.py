@@ -5,8 +5,9 @@ verdict by the frc default (``hill+monodromy``: the monodromy matrix where the b
 common period, Hill's method on the torus elsewhere) and by Hill's method alone at its default orders, beside
 the growth rate of a 1 nm random perturbation between twin Newmark runs from that state
 (``frequency.check.perturbed_growth``, 2 s, seed 0). Printed per case: both verdicts' rates, the runs' rate and
-frequency, whether the default's sign agrees with the runs, and, where the runs grow faster than 2 1/s, the
-default's rate error against them. The cases are the issue's (the paper's skew ring at Rayleigh 1 % and 2 %;
+frequency, whether the default's sign agrees with the runs, and, where either grows faster than 2 1/s, the
+default's rate error against them; where the point is periodic but its monodromy was above the default's step
+cap, that monodromy too. The cases are the issue's (the paper's skew ring at Rayleigh 1 % and 2 %;
 the passive ring with unbalance over speed; f_base = f_vc / 2) and the drive-line model's 60 Hz point, where
 the ladder does not settle.
 
@@ -51,6 +52,7 @@ def main() -> None:
     from rotor_core.frequency import HarmonicBalance, hill_stability
     from rotor_core.frequency.check import perturbed_growth
     from rotor_core.frequency.continuation import stability, sweep
+    from rotor_core.frequency.shooting import monodromy_stability
     from rotor_core.model.resolve import bind_model
     from rotor_core.threads import single_blas_thread
 
@@ -96,14 +98,23 @@ def main() -> None:
         agree = (rate > 0) == (not st["stable"])
         signs += agree
         line += f"{rate:+.3g} 1/s at {run['freq_hz']:.4g} Hz; sign {'agrees' if agree else 'DIFFERS'}"
-        if rate > 2.0:
+        if max(rate, st["growth_rate_1_s"]) > 2.0:  # either grows faster than 2 1/s: the rates are compared
             err = st["growth_rate_1_s"] / rate - 1.0
             rates.append(abs(err))
             line += f", rate {err:+.1%}"
         print(line + f" ({time.perf_counter() - t0:.1f} s in all)", flush=True)
+        reason = (st.get("monodromy") or {}).get("reason", "")
+        if "allowed here" in reason:  # periodic, but above the default's step cap: the monodromy beside, uncapped
+            t3 = time.perf_counter()
+            m = monodromy_stability(sol)
+            print(
+                f"    its monodromy (not the default: {reason.split(', above')[0]}): {m['growth_rate_1_s']:+.3g} 1/s "
+                f"(half steps {m['growth_rate_half_steps_1_s']:+.3g}), {time.perf_counter() - t3:.1f} s",
+                flush=True,
+            )
     if n:
         print(
-            f"{signs} of {n} signs agree; of the {len(rates)} growing faster than 2 1/s, "
+            f"{signs} of {n} signs agree; of the {len(rates)} where either grows faster than 2 1/s, "
             f"{sum(r <= 0.15 for r in rates)} within 15 % in rate"
             + (f" (worst {max(rates):.1%})" if rates else "")
         )

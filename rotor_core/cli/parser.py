@@ -127,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="hill+monodromy",
         choices=("hill+monodromy", "hill", "averaged", "monodromy", "none"),
         help="each point's stability: hill+monodromy (default): Hill's method, and at points whose frequencies "
-        "have a common period up to 0.25 s (at most 16000 monodromy steps) the monodromy matrix's verdict instead, "
+        "have a common period up to 0.25 s (at most 48000 monodromy steps) the monodromy matrix's verdict instead, "
         "Hill's beside it (seconds a point there); hill: Hill's method alone; the averaged linearisation; the "
         "monodromy matrix along the integrated orbit (points with such a period; the others get none); or none",
     )

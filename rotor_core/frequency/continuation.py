@@ -421,9 +421,12 @@ def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
 
 
 #: the default verdict's monodromy is taken where its period takes at most this many steps (each integrator step
-#: split in four): every speed of a B_N = 3.2 machine takes 12,800 (T = 5 / f_rot, dt = 1 / (200 f_vc)), about
-#: 5 s; f_base = 300 Hz with f_vc = 224 Hz (T = 0.25 s) would take 60,000, about 25 s, and gets Hill's verdict
-MONODROMY_MAX_STEPS = 16000
+#: split in four; about 0.3 ms a step for 208 states): every speed of a B_N = 3.2 machine takes 12,800 (T = 5 /
+#: f_rot, dt = 1 / (200 f_vc)), about 4 s; T = 0.25 s with f_vc = 224 Hz the fastest 44,800, about 14 s (the skew
+#: ring at 100 Hz, Rayleigh 2 %: Hill 10.3 1/s, not converged in its ladder, the monodromy 1.6, the runs 1.9);
+#: f_base = 300 Hz with f_vc = 224 Hz (T = 0.25 s) would take 60,000 and gets Hill's verdict (a 200-point curve
+#: over 10-300 Hz ends there)
+MONODROMY_MAX_STEPS = 48000
 
 
 def hill_then_monodromy(sol: HBSolution, converge: bool = False) -> dict:

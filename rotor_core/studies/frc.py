@@ -32,7 +32,7 @@ STABILITY = dict(
     "(rotor_core.frequency.shooting.monodromy_stability)",
     **{
         "hill+monodromy": "Hill's method on the torus, and where the frequencies have a common period up to 0.25 s "
-        "(16000 steps) the monodromy matrix's verdict instead, Hill's beside it (rotor_core.frequency.continuation."
+        "(48000 steps) the monodromy matrix's verdict instead, Hill's beside it (rotor_core.frequency.continuation."
         "hill_then_monodromy)"
     },
     none="not computed",
