@@ -340,7 +340,8 @@ def run_chaos_case(payload: dict) -> dict:
 
 def run_frc_case(payload: dict) -> dict:
     """One harmonic-balance curve (the :mod:`.frc` study: natural continuation, the default lattice orders) with
-    each point's stability (Hill's method), for the report's overlay."""
+    each point's stability (the study's default: the monodromy's verdict where the orbit is periodic, Hill's
+    method elsewhere), for the report's overlay."""
     from ..threads import single_blas_thread
     from .engine import run_to_end, study_spec
     from .frc import PARAMETERS, row_key
@@ -356,7 +357,7 @@ def run_frc_case(payload: dict) -> dict:
     out.update(
         ring_model=p.ring_model,
         assumptions=assumption_text(p),
-        method=f"harmonic balance (orders {orders}), Hill's-method stability",
+        method=f"harmonic balance (orders {orders}); stability: {result['meta']['stability']}",
     )
     rows = []
     for r in result["rows"]:  # the report's names: the swept value, and the y-axis quantities
