@@ -115,8 +115,7 @@ def main() -> None:
     if n:
         print(
             f"{signs} of {n} signs agree; of the {len(rates)} where either grows faster than 2 1/s, "
-            f"{sum(r <= 0.15 for r in rates)} within 15 % in rate"
-            + (f" (worst {max(rates):.1%})" if rates else "")
+            f"{sum(r <= 0.15 for r in rates)} within 15 % in rate" + (f" (worst {max(rates):.1%})" if rates else "")
         )
 
 
