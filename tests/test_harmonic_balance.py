@@ -296,6 +296,8 @@ def test_the_default_verdict_at_a_periodic_point_is_the_monodromy_s_and_agrees_w
     assert "Hill on the torus beside it: stable" in row["verdict_by"] and "(THE OTHER SIGN)" in row["verdict_by"]
     assert check["agrees"] and check["newmark_growth_rate_1_s"] > 5.0
     assert row["growth_rate_1_s"] == pytest.approx(check["newmark_growth_rate_1_s"], rel=0.15)
+    assert main(argv + ["--check", "0", "--no-progress"]) == 0
+    assert f"UNSTABLE ({row['growth_rate_1_s']:.3g} 1/s) by monodromy" in capsys.readouterr().out
 
 
 def test_the_report_overlays_harmonic_balance_on_the_time_simulations(tmp_path):

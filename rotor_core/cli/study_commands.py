@@ -207,6 +207,8 @@ def frc_command(args) -> int:
             else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s"
             + (f" at {pt['least_stable_mode_hz']:.4g} Hz)" if np.isfinite(pt["least_stable_mode_hz"]) else ")")
         )
+        if pt["stable"] is not None and (pt.get("verdict_by") or "").startswith("monodromy"):
+            verdict += " by monodromy"  # not Hill's: the point is periodic (its verdict_by says more)
         lead = (
             f"T {pt['transmissibility']:7.3g}  R {pt['amplitude_ratio']:7.3g}  "
             if np.isfinite(pt["transmissibility"])
