@@ -43,6 +43,11 @@ MUTATIONS = {
         "        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)\n"
         "        if abs(float(Fraction(f).limit_denominator(MAX_DENOMINATOR)) - f) > RATIONAL_TOL * f:",
     ),
+    "monodromy's margin read off every multiplier (the ring's relaxation poles included)": (
+        "rotor_core/frequency/shooting.py",
+        "    osc = [i for i in order if not relaxing[i]] or list(order)",
+        "    osc = list(order)",
+    ),
     "monodromy's tangent about zero instead of its torus mean": (
         "rotor_core/frequency/shooting.py",
         "    return dg - red.D[0].real",

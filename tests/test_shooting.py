@@ -96,3 +96,21 @@ def test_at_f_base_half_f_vc_the_default_verdict_is_the_orbit_s_own_not_the_toru
     assert run["growth_rate_1_s"] > 10.0 and run["freq_hz"] == pytest.approx(112.0, rel=0.02)
     assert st["growth_rate_1_s"] == pytest.approx(run["growth_rate_1_s"], rel=0.15)
     assert st["hill"]["growth_rate_1_s"] < 0.7 * run["growth_rate_1_s"]  # the torus's exponent is another one
+
+
+def test_the_monodromy_reports_the_ring_s_relaxation_apart_from_the_oscillatory_margin():
+    """The passive (hysteretic) ring at A = 0.5 mm, f_base = f_vc / 2 = 112 Hz: the largest multipliers are the
+    ring's internal relaxation (a real exponent, -9.93 1/s, several rings alike), which hid the oscillatory
+    modes' margin. It is reported apart, at the rate Hill's method gives its relaxation pole, and the margin is
+    the leading oscillatory multiplier's, within 10 % of Hill's oscillatory one (-34 1/s). Catches the margin
+    read off every multiplier (-9.93) and a relaxation test that takes oscillatory multipliers too."""
+    p = RotorParams.preset("passive", speed_rpm=4200.0, base_amplitude_m=5e-4, base_frequency_hz=112.0)
+    hb = HarmonicBalance(p)
+    sol = hb.solve(hb.linear_parts())
+    assert sol.converged
+    m = monodromy_stability(sol)
+    h = hill_stability(sol)
+    assert m["stable"] and h["stable"] and h["relaxation"] is not None
+    assert m["relaxation"]["growth_rate_1_s"] == pytest.approx(h["relaxation"]["growth_rate_1_s"], abs=0.1)
+    assert m["growth_rate_1_s"] < m["relaxation"]["growth_rate_1_s"] - 10.0
+    assert m["growth_rate_1_s"] == pytest.approx(h["growth_rate_1_s"], rel=0.1)

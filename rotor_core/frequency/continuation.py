@@ -323,6 +323,8 @@ def verdict_by(st: dict) -> str | None:
             f"monodromy over T = {1e3 * st['period_s']:.4g} ms ({st['steps']} steps; at half of them "
             f"{st['growth_rate_half_steps_1_s']:.3g} 1/s), orbit closed to {st['orbit_closure']:.2g}"
         )
+        if st.get("relaxation"):
+            text += f"; a relaxation pole at {st['relaxation']['growth_rate_1_s']:.3g} 1/s apart"
         hill = st.get("hill")
         if hill is None:
             return text

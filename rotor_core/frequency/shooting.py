@@ -96,7 +96,10 @@ def monodromy_stability(
     multiplier_angle_hz, multipliers_abs, period_s, steps, states, orbit_closure}``.
 
     ``stable`` is None (with ``reason``) where the base frequencies have no common period up to ``max_period_s``
-    or the time step does not divide it. ``growth_rate_1_s`` is max ln|rho| / T. ``mode_hz`` is NaN: the leading
+    or the time step does not divide it. ``stable`` is max ln|rho| / T <= 0 over every multiplier;
+    ``growth_rate_1_s`` is the leading oscillatory one's ln|rho| / T, and ``relaxation`` the leading relaxation
+    pole's (a multiplier on the positive real axis at the rate of a real exponent of the averaged system: the
+    hysteretic ring's internal state), None if there is none. ``mode_hz`` is NaN: the leading
     multiplier's angle over 2 pi T (``multiplier_angle_hz``) is the growing motion's frequency only modulo 1/T (a
     multiplier cannot tell the lattice's copies apart), so no frequency is claimed. ``multipliers_abs``: the five
     largest moduli; ``orbit_closure``: how far the kept period is from closing (displacements, relative to their
@@ -158,21 +161,47 @@ def monodromy_stability(
     rho = np.linalg.eigvals(phi)
     rho_half = np.linalg.eigvals(phi_half)
     order = np.argsort(-np.abs(rho))
-    lead = rho[order[0]]
-    rate = math.log(abs(lead)) / period
+    top = math.log(abs(rho[order[0]])) / period  # every multiplier's: the verdict
     scale = max(float(np.max(np.abs(lam))), 1.0)
     size = float(np.max(np.ptp(X, axis=0)))
+    # the margin reported is the leading oscillatory multiplier's; a relaxation pole (the hysteretic ring's
+    # internal state: a real exponent of the averaged system, a multiplier on the positive real axis) apart, as
+    # Hill's method reports it, so that the oscillatory modes' margin shows
+    relaxing = _relaxing(rho, lam, period)
+    osc = [i for i in order if not relaxing[i]] or list(order)
+    lead = rho[osc[0]]
+    rate = math.log(abs(lead)) / period
+    relax_half = _relaxing(rho_half, lam, period)
+    half = np.abs(rho_half[~relax_half]) if (~relax_half).any() else np.abs(rho_half)
+    rel = [i for i in order if relaxing[i]]
     return dict(
         out,
-        stable=bool(rate <= 1e-9 * scale),
+        stable=bool(top <= 1e-9 * scale),
         growth_rate_1_s=float(rate),
-        growth_rate_half_steps_1_s=float(math.log(float(np.max(np.abs(rho_half)))) / period),
+        growth_rate_half_steps_1_s=float(math.log(float(np.max(half))) / period),
+        relaxation=dict(growth_rate_1_s=float(math.log(abs(rho[rel[0]])) / period), freq_hz=0.0, whirl=None)
+        if rel
+        else None,
         multiplier_angle_hz=float(abs(np.angle(lead)) / (2 * math.pi * period)),
         multipliers_abs=[float(abs(x)) for x in rho[order[:5]]],
         steps=int(steps),
         states=int(n),
         orbit_closure=float(np.max(np.abs(X[-1] - X[0])) / size) if size > 0 else 0.0,
     )
+
+
+def _relaxing(rho: np.ndarray, lam: np.ndarray, period: float) -> np.ndarray:
+    """Which multipliers are relaxation poles: on the positive real axis (no oscillation modulo 1/T) at the rate
+    of one of the averaged system's real exponents (within 0.5 1/s or 5 %)."""
+    from .stability import RELAXATION_HZ
+
+    real = lam.real[np.abs(lam.imag) <= 2 * math.pi * RELAXATION_HZ]
+    mu = np.log(np.maximum(np.abs(rho), 1e-300)) / period
+    flat = np.abs(np.angle(rho)) <= 2 * math.pi * RELAXATION_HZ * period
+    if not len(real):
+        return np.zeros(len(rho), bool)
+    near = np.abs(mu[:, None] - real[None, :]) <= np.maximum(0.5, 0.05 * np.abs(real))[None, :]
+    return flat & near.any(axis=1)
 
 
 def _tangent_variation(sol: HBSolution, red, u: np.ndarray, t: np.ndarray) -> np.ndarray:
