@@ -104,7 +104,7 @@ def monodromy_stability(
     multiplier cannot tell the lattice's copies apart), so no frequency is claimed. ``multipliers_abs``: the five
     largest moduli; ``orbit_closure``: how far the kept period is from closing (displacements, relative to their
     range over it); ``states``: the averaged system's, every one kept. ``max_steps``: a period that takes more
-    monodromy steps than this gets no verdict either (its cost: about 0.4 ms a step for 208 states)."""
+    monodromy steps than this gets no verdict either (its cost: about 0.3 ms a step for 208 states)."""
     from ..simulate import Simulation
     from .check import _start
     from .stability import _default_orders, averaged_modes
