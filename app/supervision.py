@@ -97,15 +97,13 @@ class WorkerSupervision:
             self._idle_since = time.perf_counter()
 
     def _watch_connection(self) -> bool:
-        """A session whose browser has gone (tab closed: no websocket) for a second gives its worker back at
-        once, not when the server discards the session many seconds later. False while gone."""
+        """A session whose browser has gone (tab closed: no websocket) gives its worker back at the first poll
+        that sees it, not when the server discards the session many seconds later. Panel's ``reconnect`` is off,
+        so a closed websocket is never reopened on this session: no grace is needed (a second's grace, with the
+        500 ms poll and a worker still importing, put a closed tab's worker at 2.07 s on CI). False while gone."""
         if self._connected is None or self._connected():
-            self._gone_since = None
             return True
-        now = time.perf_counter()
-        if self._gone_since is None:
-            self._gone_since = now
-        elif now - self._gone_since >= 1.0 and (self.worker is not None or self._pending is not None):
+        if self.worker is not None or self._pending is not None:
             self._pending = None
             self.give_up_worker("the page was closed")
         return False

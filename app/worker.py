@@ -411,11 +411,13 @@ class WorkerHandle:
         return "" if name in ("", "0") else name
 
     def close(self, timeout: float = 0.5) -> None:
-        """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x)."""
+        """Ask the worker to stop; terminate, then kill, if it does not within ``timeout`` each (at most 3x). A
+        worker not yet ready (importing, loading its kernel) reads no Stop until it is: terminated at once."""
         _LIVE.discard(self)
         self._closed = True
         self.send(msg.Stop())
-        self.process.join(timeout)
+        if self.ready or any(isinstance(m, msg.Ready) for m in self.messages()):
+            self.process.join(timeout)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(timeout)

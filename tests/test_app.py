@@ -216,19 +216,33 @@ def test_the_pool_caps_workers_queues_sessions_and_says_so():
     assert len(pool) == 0 and not pool.queue
 
 
-def test_a_closed_page_gives_its_worker_back_within_a_second_and_a_half():
+def test_a_closed_page_gives_its_worker_back_at_the_first_poll_that_sees_it():
     from rotor_dashboard.worker import WorkerPool
 
     pool = WorkerPool(cap=1, factory=FakeWorker)
     attached = [True]
     s = DashboardSession(pool=pool, connected=lambda: attached[0])
     w = s.worker
+    s.poll()
+    assert s.worker is w and not w.closed  # attached: kept
     attached[0] = False  # the tab closed: no websocket
+    s.poll()
+    assert s.worker is None and w.closed and len(pool) == 0
+
+
+def test_a_worker_closed_before_it_is_ready_is_terminated_without_waiting_for_stop():
+    """A worker still importing reads no Stop: close() terminates it at once instead of waiting its timeout
+    first (the tab closed during start-up, the browser suite's two-second case)."""
+    import signal
+
+    from rotor_dashboard.worker import WorkerHandle
+
+    w = WorkerHandle()
+    assert not w.ready
     t0 = time.perf_counter()
-    while s.worker is not None and time.perf_counter() - t0 < 5:
-        s.poll()
-        time.sleep(0.05)
-    assert s.worker is None and w.closed and time.perf_counter() - t0 < 1.5 and len(pool) == 0
+    w.close(timeout=3.0)
+    took = time.perf_counter() - t0
+    assert not w.process.is_alive() and w.process.exitcode == -signal.SIGTERM and took < 2.0, (took, w.process)
 
 
 def test_releasing_a_worker_that_does_not_answer_never_holds_the_caller():
