@@ -289,9 +289,14 @@ def test_the_default_verdict_at_a_periodic_point_is_the_monodromy_s_and_agrees_w
 
     argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2000:2"]
     assert main(argv + ["--check", "1", "--json", "--no-progress"]) == 0
-    out = json.loads(capsys.readouterr().out)
+
+    def not_json(word):  # NaN, Infinity: Python's extensions, which JavaScript's JSON.parse refuses
+        raise AssertionError(f"{word} in the JSON")
+
+    out = json.loads(capsys.readouterr().out, parse_constant=not_json)
     row, (check,) = out["rows"][0], out["meta"]["checks"]
     assert row["speed_rpm"] == check["value"] == 1900.0
+    assert row["least_stable_mode_hz"] is None  # a multiplier claims no frequency: null, not NaN
     assert row["verdict_by"].startswith("monodromy over T = 157.9 ms") and not row["stable"], row["verdict_by"]
     assert "Hill on the torus beside it: stable" in row["verdict_by"] and "(THE OTHER SIGN)" in row["verdict_by"]
     assert check["agrees"] and check["newmark_growth_rate_1_s"] > 5.0

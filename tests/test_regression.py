@@ -36,6 +36,8 @@ def compare(old, new, path="", key=""):
         assert len(old) == len(new), f"{path}: {len(old)} vs {len(new)} entries"
         for i, (a, b) in enumerate(zip(old, new)):
             compare(a, b, f"{path}[{i}]", key)
+    elif isinstance(old, float) and old != old:  # NaN, kept before 0.6 printed it as JSON's null
+        assert new is None, path
     elif isinstance(old, float) or (key in ABS and isinstance(old, int)):
         assert new == pytest.approx(old, rel=1e-8, abs=ABS.get(key, 1e-300), nan_ok=True), path
     else:

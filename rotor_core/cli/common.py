@@ -5,6 +5,7 @@ paths, costs and durations, the progress bar on a terminal, and running a study 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -19,6 +20,35 @@ SWEEP_ALIASES = {flag: name for flag, name in flag_params().items() if flag != "
 
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
+
+
+def plain_json(obj, default=float):
+    """``obj`` as standard JSON's types, every float at full precision: NaN and infinities (a verdict's unknown
+    frequency, a rate not computed) become null, since JSON has no such numbers and JavaScript's ``JSON.parse``
+    refuses Python's ``NaN``; numpy scalars and arrays become numbers and lists; anything else goes through
+    ``default`` first (``float``, or ``str`` for a sweep's labels)."""
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): plain_json(v, default) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain_json(v, default) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain_json(obj.tolist(), default)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    if obj is None or isinstance(obj, str):
+        return obj
+    return plain_json(default(obj), default)
+
+
+def json_text(obj, default=float) -> str:
+    """The command line's JSON (printed or written): standard JSON, :func:`plain_json`'s conversion."""
+    return json.dumps(plain_json(obj, default), allow_nan=False)
 
 
 class BadInput(Exception):

@@ -4,7 +4,7 @@ these. The physics is in :mod:`rotor_core.base_motion` and :mod:`rotor_core.envi
 
 from __future__ import annotations
 
-import json
+from .common import json_text
 
 FLAGS = ("base_tones", "base_motion", "base_psd", "base_shock")
 
@@ -102,12 +102,12 @@ def write_spectra(path: str, out: dict) -> None:
     from ..atomic import atomic_open
 
     with atomic_open(path, "w", encoding="utf-8") as fh:
-        json.dump(out, fh)
+        fh.write(json_text(out))
 
 
 def printed(out: dict, p, as_json: bool) -> str:
     """What the command prints: the JSON without the spectra's arrays, or the text."""
-    return json.dumps(compact(out)) if as_json else _text(out, p)
+    return json_text(compact(out)) if as_json else _text(out, p)
 
 
 def compact(out: dict) -> dict:

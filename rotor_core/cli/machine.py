@@ -4,12 +4,11 @@ parameters or of a model file).
 
 from __future__ import annotations
 
-import json
 import math
 
 from .. import paper
 from ..params import ModelError, RotorParams
-from .common import EXIT_OK, MAX_END_STIFFNESS, BadInput, params_from
+from .common import EXIT_OK, MAX_END_STIFFNESS, BadInput, json_text, params_from
 
 
 def modes_command(args) -> int:
@@ -43,7 +42,7 @@ def modes_command(args) -> int:
         out["paper_first_natural_hz"] = paper.FIRST_NATURAL_HZ
         out["critical_rayleigh_xi"] = critical_rayleigh_xi(p, system, lin)
     if args.json:
-        print(json.dumps(out))
+        print(json_text(out))
         return EXIT_OK
     print(f"modes of the {out['model']} at {p.speed_rpm:g} rpm")
     _print_modes(m)
@@ -116,7 +115,7 @@ def _model_modes(p: RotorParams, args) -> int:
     except ModelError as e:
         out["critical_rayleigh"] = dict(xi=None, at_hz=None, why=str(e))
     if args.json:
-        print(json.dumps(out))
+        print(json_text(out))
         return EXIT_OK
     facts = out["rotor_model"]
     print(
@@ -166,7 +165,7 @@ def statics_command(args) -> int:
         out.update(model_facts(p, system))
         del out["ring_model"]
     if args.json:
-        print(json.dumps(out))
+        print(json_text(out))
         return EXIT_OK
     mid = p.middle_node
     what = f"{p.ring_model} ring" if p.model == "paper" else f"model {system.model.name!r}"

@@ -4,7 +4,6 @@ grid) and ``reproduce`` (the paper's figures as studies).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -26,6 +25,7 @@ from .common import (
     check_writable,
     confirm_cost,
     float_or_bad,
+    json_text,
     params_from,
     parse_node,
     progress_bar,
@@ -93,7 +93,7 @@ def simulate_command(args) -> int:
             b.update({k: v for k, v in responses.get(b["node"], {}).items() if k != "node"})
         out.update(facts)
     if args.json:
-        print(json.dumps(out))
+        print(json_text(out))
     else:
         geometric = f", geometric {out['b_n_geometric']:.3f}" if p.model == "paper" else ""
         print(
@@ -257,7 +257,7 @@ def sweep_command(args) -> int:
     if args.out:
         res.save(args.out)
     if args.json:
-        print(json.dumps(res.rows() if status == EXIT_OK else dict(partial=True, rows=res.rows()), default=str))
+        print(json_text(res.rows() if status == EXIT_OK else dict(partial=True, rows=res.rows()), default=str))
     else:
         print(summary_text(res))
         if args.out:

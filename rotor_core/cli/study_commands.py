@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 
@@ -29,6 +28,7 @@ from .common import (
     check_output,
     check_scheduler,
     confirm_cost,
+    json_text,
     params_from,
     parse_node,
     progress_bar,
@@ -181,11 +181,11 @@ def frc_command(args) -> int:
                     if all(isinstance(pt.get(k, ""), (int, float, type(None))) for pt in points) and k != "stable"
                 },
                 stable=np.array([bool(pt["stable"]) for pt in points]),
-                meta=np.array(json.dumps({k: v for k, v in out.items() if k != "rows"}, default=float)),
+                meta=np.array(json_text({k: v for k, v in out.items() if k != "rows"})),
             )
         out["out"] = args.out
     if args.json:
-        print(json.dumps(out, default=float))
+        print(json_text(out))
         return EXIT_OK
     orders_text = ", ".join(f"{k} {v}" for k, v in meta["harmonics"]["orders"].items())
     print(f"frc over {name} ({meta['method']}, orders {orders_text}; {out['assumption_text']})")
@@ -309,10 +309,10 @@ def bifurcation_command(args) -> int:
     out["n_points"] = len(out["rows"])
     if args.out:
         with atomic_open(args.out) as fh:
-            json.dump(out, fh)
+            fh.write(json_text(out))
         out["out"] = args.out
     if args.json:
-        print(json.dumps(out))
+        print(json_text(out))
         return EXIT_OK
     print(f"bifurcation over f_base at node {out['meta']['node']} ({out['assumption_text']}); {out['meta']['test']}")
     for pt in out["rows"]:
@@ -377,10 +377,10 @@ def runup_command(args) -> int:
                 speed_rpm=np.array(env["speed_rpm"]),
                 amp_x_m=np.array(env["amp_x_m"]),
                 amp_y_m=np.array(env["amp_y_m"]),
-                params_json=json.dumps(result["params"]),
+                params_json=json_text(result["params"]),
             )
     if args.json:
-        print(json.dumps(result))
+        print(json_text(result))
     else:
         print(
             f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
@@ -415,7 +415,7 @@ def campbell_command(args) -> int:
     spec = study_spec("campbell", 0.0, args.to_rpm, args.points, n_modes=args.modes)
     result = study_result(args, p, spec, "Campbell")
     if args.json:
-        print(json.dumps(result))
+        print(json_text(result))
         return EXIT_OK
     rows, meta = result["rows"], result["meta"]
     print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {meta['b_n']:g}")
