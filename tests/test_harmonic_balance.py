@@ -297,6 +297,8 @@ def test_the_default_verdict_at_a_periodic_point_is_the_monodromy_s_and_agrees_w
     row, (check,) = out["rows"][0], out["meta"]["checks"]
     assert row["speed_rpm"] == check["value"] == 1900.0
     assert row["least_stable_mode_hz"] is None  # a multiplier claims no frequency: null, not NaN
+    assert row["verdict_method"] == check["verdict_method"] == "monodromy"
+    assert out["rows"][1]["verdict_method"] in ("monodromy", "hill")
     assert row["verdict_by"].startswith("monodromy over T = 157.9 ms") and not row["stable"], row["verdict_by"]
     assert "Hill on the torus beside it: stable" in row["verdict_by"] and "(THE OTHER SIGN)" in row["verdict_by"]
     assert check["agrees"] and check["newmark_growth_rate_1_s"] > 5.0

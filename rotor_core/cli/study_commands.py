@@ -40,7 +40,7 @@ from .runs import environment_command
 
 def _truncation_said(check: dict) -> str:
     """What a check's verdict rests on, said beside a disagreement (its truncation converged, not, or not raised)."""
-    if (check["verdict_by"] or "").startswith("monodromy"):
+    if check["verdict_method"] == "monodromy":
         return "the verdict was the monodromy matrix's (truncated neither in harmonics nor in modes)"
     if check["truncation_converged"] is None:
         return "the verdict's truncation was not raised (--hill-converge checks raises it at the checked points)"
@@ -207,7 +207,7 @@ def frc_command(args) -> int:
             else f"UNSTABLE ({pt['growth_rate_1_s']:.3g} 1/s"
             + (f" at {pt['least_stable_mode_hz']:.4g} Hz)" if np.isfinite(pt["least_stable_mode_hz"]) else ")")
         )
-        if pt["stable"] is not None and (pt.get("verdict_by") or "").startswith("monodromy"):
+        if pt.get("verdict_method") == "monodromy":
             verdict += " by monodromy"  # not Hill's: the point is periodic (its verdict_by says more)
         lead = (
             f"T {pt['transmissibility']:7.3g}  R {pt['amplitude_ratio']:7.3g}  "

@@ -313,6 +313,12 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
     return ref.pp(node) if ref.converged else None
 
 
+def verdict_method(st: dict) -> str | None:
+    """Which method's verdict a point carries: ``hill``, ``hill-converged``, ``monodromy`` or ``averaged`` (None:
+    no verdict). ``verdict_by`` says how in words; code reads this."""
+    return st.get("method") if st.get("stable") is not None else None
+
+
 def verdict_by(st: dict) -> str | None:
     """How a point's stability verdict was reached, in words (None: not computed)."""
     method = st.get("method")
@@ -364,7 +370,8 @@ def curve_rows(
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
     hill-converged, averaged or None) with the least stable exponent and how it was reached (``verdict_by``;
-    with hill-converged also ``hill_convergence``, the ladder of truncations), and the solver's own figures."""
+    with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``: the method whose
+    verdict it is), and the solver's own figures."""
     rows = []
     for pt in curve.points:
         sol = pt.solution
@@ -389,6 +396,7 @@ def curve_rows(
                 least_stable_mode_hz=float(st["mode_hz"]),
                 least_stable_whirl=st["whirl"],
                 verdict_by=verdict_by(st),
+                verdict_method=verdict_method(st),
                 converged=bool(sol.converged),
                 residual=float(sol.residual),
                 iterations=int(pt.iterations),

@@ -270,7 +270,7 @@ class Frc(StudyKind):
         """Twin Newmark runs from the chosen points' states: the measured growth beside the verdict (with
         ``hill_converge="checks"`` the converged ladder's verdict replaces the point's first)."""
         from ..frequency.check import perturbed_growth
-        from ..frequency.continuation import verdict_by
+        from ..frequency.continuation import verdict_by, verdict_method
         from ..frequency.stability import hill_converged
 
         checks = []
@@ -279,7 +279,7 @@ class Frc(StudyKind):
             rate = run["growth_rate_1_s"]
             grows = None if rate is None else rate > 0
             # the ladder's last rung is the point's verdict from now on (a monodromy's verdict is not Hill's: kept)
-            if spec.hill_converge == "checks" and not (rows[i]["verdict_by"] or "").startswith("monodromy"):
+            if spec.hill_converge == "checks" and rows[i]["verdict_method"] != "monodromy":
                 st = hill_converged(curve.points[i].solution)
                 rows[i].update(
                     stable=st["stable"],
@@ -287,6 +287,7 @@ class Frc(StudyKind):
                     least_stable_mode_hz=st["mode_hz"],
                     least_stable_whirl=st["whirl"],
                     verdict_by=verdict_by(st),
+                    verdict_method=verdict_method(st),
                     hill_convergence=st["convergence"],
                 )
             checks.append(
@@ -302,6 +303,7 @@ class Frc(StudyKind):
                     perturbation_m=run["perturbation_m"],
                     agrees=None if rows[i]["stable"] is None or grows is None else grows != rows[i]["stable"],
                     verdict_by=rows[i]["verdict_by"],
+                    verdict_method=rows[i]["verdict_method"],
                     # the verdict's truncation: converged (its ladder's last rungs agree), False, or None (not raised)
                     truncation_converged=(rows[i].get("hill_convergence") or {}).get("converged"),
                 )
