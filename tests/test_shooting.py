@@ -45,6 +45,24 @@ def _solution(preset: str, f_base: float):
     return sol
 
 
+def test_the_cost_estimate_counts_the_monodromy_of_each_periodic_point():
+    """The paper's machine at 4200 rpm (f_vc = 224 Hz, time step 1 / 44800 s) over integer f_base 50-150 Hz: the
+    response is periodic with T = 1 / gcd(f_base, 224) s, so a monodromy is run where that gcd is at least 4
+    (T <= 0.25 s), 4 * 44800 / gcd steps (each integrator step split in four), and the default's step cap
+    (48,000) keeps them all; Hill's stability alone runs none and its estimate is the curve's alone. Catches an
+    estimate that prices those points like any other (7.6 s where they take minutes)."""
+    from math import gcd
+
+    from rotor_core.studies.frc import FrcSpec
+
+    p = RotorParams.preset("paper", speed_rpm=4200.0, base_amplitude_m=2e-4)
+    spec = FrcSpec(start=50.0, stop=150.0, n=101)
+    expected = [4 * 44800 // gcd(f, 224) if gcd(f, 224) >= 4 else 0 for f in range(50, 151)]
+    assert spec.monodromy_steps(p) == expected and sum(1 for s in expected if s) == 35
+    hill = FrcSpec(start=50.0, stop=150.0, n=101, stability="hill")
+    assert spec.estimated_s(69, p) > 20 * hill.estimated_s(69, p) and hill.estimated_s(69, p) == hill.estimated_s(69)
+
+
 def test_monodromy_finds_the_passive_ring_stable_where_a_long_newmark_run_stays_on_the_orbit():
     """The passive ring at f_base = f_vc / 2 = 112 Hz (period 8.9 ms): every multiplier inside the unit circle,
     settled in the step (the half-step product within 1 1/s), and a 2 s Newmark run from the steady state stays on

@@ -157,7 +157,7 @@ def frc_command(args) -> int:
         n_harmonics = len(spec.harmonic_balance(p).lattice.ks)
     except ValueError as e:
         raise BadInput(str(e)) from None
-    estimate_s = spec.estimated_s(n_harmonics)
+    estimate_s = spec.estimated_s(n_harmonics, p)
     if estimate_s > LARGE_STEPS * SECONDS_PER_STEP and not args.yes:
         raise BadInput(
             f"this curve ({n} points, {n_harmonics} harmonics) is estimated at about {estimate_s / 60:.3g} min "

@@ -39,9 +39,13 @@ STABILITY = dict(
 )
 HILL_CONVERGE = ("none", "checks", "all")
 #: a harmonic-balance point takes about this long with Hill's-method stability (20-75 ms measured: README) on
-#: the default lattice (69 harmonics); the averaged and monodromy verdicts cost about 0.4 of it
+#: the default lattice (69 harmonics); the averaged verdict costs about 0.4 of it
 SECONDS_PER_POINT = 0.075
 DEFAULT_HARMONICS = 69
+#: a monodromy step's cost [s] scales as states^2 (n_u + 2) (the rank-n_u update of every column, then the
+#: diagonal): 0.31 ms measured for the passive ring's 208 states and 4 link coordinates (12,800 steps about 4 s,
+#: 44,800 about 14 s); the drive line's 268 and 10 took 0.9 ms (294,000 steps in 266 s), this model says 1.0
+SECONDS_PER_MONODROMY_STEP = 0.31e-3 / (208**2 * 6)
 
 
 @dataclass
@@ -119,10 +123,43 @@ class FrcSpec(Spec):
             return {"hill": "hill-converged", "hill+monodromy": "hill-converged+monodromy"}[self.stability]
         return self.stability
 
-    def estimated_s(self, n_harmonics: int) -> float:
-        """Wall time on one core, from the measured cost per point scaled by the lattice's size."""
+    def estimated_s(self, n_harmonics: int, p: RotorParams | None = None) -> float:
+        """Wall time on one core, from the measured cost per point scaled by the lattice's size; with ``p``, plus
+        the monodromy matrices the stability takes (at each value whose frequencies have a common period:
+        seconds each, where a point otherwise takes milliseconds)."""
         per_point = SECONDS_PER_POINT * (1.0 if self.stability.startswith("hill") else 0.4)
-        return int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
+        total = int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
+        if p is not None and self.stability in ("hill+monodromy", "monodromy"):
+            total += sum(self.monodromy_steps(p)) * SECONDS_PER_MONODROMY_STEP * _monodromy_size(self.start_params(p))
+        return total
+
+    def monodromy_steps(self, p: RotorParams) -> list[int]:
+        """The monodromy steps each value's verdict takes (0: none there: no common period up to
+        :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, or, by default, more steps than
+        :data:`rotor_core.frequency.continuation.MONODROMY_MAX_STEPS`)."""
+        from ..frequency.continuation import MONODROMY_MAX_STEPS
+        from ..frequency.harmonic_balance import HarmonicBalance
+        from ..frequency.shooting import SUBSTEPS, common_period
+
+        hb = HarmonicBalance(self.start_params(p), order=1)  # its base frequencies only
+        out = []
+        for v in np.linspace(self.start, self.stop, int(self.n)):
+            at = self.params_at(p, float(v))
+            period = common_period(hb.base_hz(at.base_frequency_hz, at.speed_rpm))
+            steps = 0 if period is None else int(round(period / at.time_step())) * SUBSTEPS
+            out.append(0 if self.stability == "hill+monodromy" and steps > MONODROMY_MAX_STEPS else steps)
+        return out
+
+
+def _monodromy_size(p: RotorParams) -> float:
+    """states^2 (n_u + 2) of ``p``'s averaged system: what a monodromy step's cost scales with."""
+    from ..frequency.harmonic_balance import HarmonicBalance
+    from ..modal import state_space
+
+    hb = HarmonicBalance(p, order=1)
+    s = hb.system
+    n = state_space(s.mass, s.damping, s.stiffness)[0].shape[0]
+    return float(n**2 * (hb.n_u + 2))
 
 
 def curve_parts(hb, parameter: str, values, deadline=None, arclength: bool = False, progress=None) -> Iterator:
