@@ -61,6 +61,10 @@ def test_the_cost_estimate_counts_the_monodromy_of_each_periodic_point():
     assert spec.monodromy_steps(p) == expected and sum(1 for s in expected if s) == 35
     hill = FrcSpec(start=50.0, stop=150.0, n=101, stability="hill")
     assert spec.estimated_s(69, p) > 20 * hill.estimated_s(69, p) and hill.estimated_s(69, p) == hill.estimated_s(69)
+    # a longer period allowed: 150 Hz (T = 0.5 s, 89,600 steps) with the monodromy alone, not under the default's cap
+    longer = dict(start=150.0, stop=150.0, n=1, monodromy_period_s=0.5)
+    assert FrcSpec(**longer, stability="monodromy").monodromy_steps(p) == [89600]
+    assert FrcSpec(**longer).monodromy_steps(p) == [0]
 
 
 def test_monodromy_finds_the_passive_ring_stable_where_a_long_newmark_run_stays_on_the_orbit():
@@ -95,6 +99,23 @@ def test_a_point_without_a_short_common_period_gets_no_verdict_and_says_why():
     sol = _solution("paper", 150.0)
     m = monodromy_stability(sol)
     assert m["stable"] is None and "no common period up to 0.25 s" in m["reason"] and "f_base 150 Hz" in m["reason"]
+    assert "theirs is 0.5 s" in m["reason"]  # 150 and 224 Hz: gcd 2 Hz
+
+
+def test_the_longest_monodromy_period_reaches_each_verdict_that_takes_one():
+    """f_base = 147 Hz with f_vc = 224 Hz: T = 1/7 s. Allowed 0.1 s, neither the monodromy alone nor the default
+    (Hill's then) takes a monodromy, and both say the point's own period; no monodromy is run, so this is cheap."""
+    from rotor_core.frequency.continuation import Curve, CurvePoint, curve_rows, stability
+
+    sol = _solution("paper", 147.0)
+    alone = stability(sol, "monodromy", monodromy_period_s=0.1)
+    assert alone["stable"] is None and "no common period up to 0.1 s" in alone["reason"]
+    assert "theirs is 0.1429 s" in alone["reason"]
+    default = stability(sol, "hill+monodromy", monodromy_period_s=0.1)
+    assert default["method"] == "hill" and "theirs is 0.1429 s" in default["monodromy"]["reason"]
+    curve = Curve("f_base", points=[CurvePoint(147.0, sol, 0.0, 0)])
+    (row,) = curve_rows(curve, sol.params(), None, 1, stability_method="monodromy", monodromy_period_s=0.1)
+    assert row["stable"] is None and "no common period up to 0.1 s" in row["verdict_by"]
 
 
 def test_at_f_base_half_f_vc_the_default_verdict_is_the_orbit_s_own_not_the_torus_s():

@@ -132,6 +132,15 @@ def build_parser() -> argparse.ArgumentParser:
         "monodromy matrix along the integrated orbit (points with such a period; the others get none); or none",
     )
     fr.add_argument(
+        "--monodromy-period",
+        type=float,
+        default=0.25,
+        metavar="S",
+        help="the longest common period of the frequencies a monodromy verdict is taken over [s] (default 0.25; "
+        "up to 10). A longer one takes minutes a point: with --stability monodromy for a point such as the drive "
+        "line's 60 Hz (1.93 s); the default stability's 48000-step cap still applies",
+    )
+    fr.add_argument(
         "--check",
         type=int,
         default=3,

@@ -96,7 +96,7 @@ def _frc_orders(text: str | None) -> tuple[int | None, dict]:
 def frc_command(args) -> int:
     from ..frequency.continuation import JUMP_REFINE_STEPS
     from ..studies import Context, study_spec
-    from ..studies.frc import row_key
+    from ..studies.frc import MONODROMY_PERIOD_MAX_S, row_key
 
     p = params_from(args)
     node = parse_node(args.node, p)
@@ -104,6 +104,11 @@ def frc_command(args) -> int:
     order, orders = _frc_orders(args.harmonics)
     if args.check < 0 or args.check > 50:
         raise BadInput(f"--check: {args.check} is outside the allowed range [0, 50]")
+    if not 0 < args.monodromy_period <= MONODROMY_PERIOD_MAX_S:  # NaN fails it too
+        raise BadInput(
+            f"--monodromy-period: {args.monodromy_period:g} s is outside the allowed range "
+            f"(0, {MONODROMY_PERIOD_MAX_S:g}]"
+        )
     speed_text = args.speed_text if args.speed_text is not None else args.speed_range
     speed_range = speed_text is not None and ":" in str(speed_text)
     if speed_text is not None and not speed_range:
@@ -148,6 +153,7 @@ def frc_command(args) -> int:
         node=node,
         stability=args.stability,
         hill_converge=args.hill_converge,
+        monodromy_period_s=args.monodromy_period,
         arclength=bool(args.arclength),
         checks=args.check,
         check_duration_s=CHECK_DURATION_S,
@@ -200,7 +206,9 @@ def frc_command(args) -> int:
         )
     for pt in points[:: max(1, len(points) // 25)]:
         verdict = (
-            "stability not computed"
+            f"NOT CONVERGED (residual {pt['residual']:.2g}): no verdict"
+            if not pt["converged"]
+            else "stability not computed"
             if pt["stable"] is None
             else "stable"
             if pt["stable"]
@@ -215,6 +223,12 @@ def frc_command(args) -> int:
             else ""
         )
         print(f"  {pt[key]:10.4g}  {lead}p-p x {pt['pp_x_m'] * 1e6:9.3f} um  y {pt['pp_y_m'] * 1e6:9.3f} um  {verdict}")
+    why_not = [pt for pt in points if pt["converged"] and pt["stable"] is None and pt.get("verdict_by")]
+    if why_not:  # a method that was asked for and could not give a verdict there says why (the first of them)
+        print(
+            f"no verdict at {len(why_not)} of {len(points)} points; at {why_not[0][key]:.5g}: "
+            + why_not[0]["verdict_by"]
+        )
     if meta["folds"]:
         print("folds at " + ", ".join(f"{f['value']:.5g}" for f in meta["folds"]))
     if meta["jumps"]:

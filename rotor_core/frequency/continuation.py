@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .harmonic_balance import HarmonicBalance, HBSolution, past
+from .shooting import MAX_PERIOD_S, monodromy_stability
 from .stability import averaged_stability, hill_converged, hill_stability
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
@@ -366,19 +367,21 @@ def curve_rows(
     node: int | None = None,
     stability_method: str | None = "hill",
     progress=None,
+    monodromy_period_s: float | None = None,
 ) -> list[dict]:
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
     hill-converged, averaged or None) with the least stable exponent and how it was reached (``verdict_by``;
     with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``: the method whose
-    verdict it is), and the solver's own figures."""
+    verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common period a monodromy
+    verdict is taken over (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
     rows = []
     for pt in curve.points:
         sol = pt.solution
         pp = sol.pp(node)
         A = pt.value if curve.parameter == "amplitude" else p.base_amplitude_m
         if stability_method and sol.converged:
-            st = stability(sol, stability_method)
+            st = stability(sol, stability_method, monodromy_period_s=monodromy_period_s)
         else:
             st = dict(stable=None, growth_rate_1_s=float("nan"), mode_hz=float("nan"), whirl=None)
         row_extra = {}
@@ -408,18 +411,18 @@ def curve_rows(
     return rows
 
 
-def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
+def stability(sol: HBSolution, method: str = "hill", monodromy_period_s: float | None = None, **kw) -> dict:
     """A point's stability verdict by name: Hill's method (``hill``), its ladder of truncations
     (``hill-converged``), the averaged linearisation (``averaged``), all in :mod:`.stability`, or the monodromy
-    matrix (``monodromy``, :func:`rotor_core.frequency.shooting.monodromy_stability`)."""
+    matrix (``monodromy``, :func:`rotor_core.frequency.shooting.monodromy_stability`), over common periods up to
+    ``monodromy_period_s`` [s] (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
+    period = MAX_PERIOD_S if monodromy_period_s is None else float(monodromy_period_s)
     if method == "monodromy":
-        from .shooting import monodromy_stability
-
-        return monodromy_stability(sol, **kw)
+        return monodromy_stability(sol, max_period_s=period, **kw)
     if method == "hill":
         return hill_stability(sol, **kw)
     if method in ("hill+monodromy", "hill-converged+monodromy"):
-        return hill_then_monodromy(sol, converge=method.startswith("hill-converged"))
+        return hill_then_monodromy(sol, converge=method.startswith("hill-converged"), max_period_s=period)
     if method == "hill-converged":
         return hill_converged(sol, **kw)
     if method == "averaged":
@@ -439,7 +442,7 @@ def stability(sol: HBSolution, method: str = "hill", **kw) -> dict:
 MONODROMY_MAX_STEPS = 48000
 
 
-def hill_then_monodromy(sol: HBSolution, converge: bool = False) -> dict:
+def hill_then_monodromy(sol: HBSolution, converge: bool = False, max_period_s: float | None = None) -> dict:
     """Hill's method at every point, and where the base frequencies have a short common period (up to
     :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, and at most :data:`MONODROMY_MAX_STEPS` steps) the
     monodromy matrix's verdict instead, Hill's kept beside it (``hill``: its stable, growth_rate_1_s, mode_hz,
@@ -455,9 +458,8 @@ def hill_then_monodromy(sol: HBSolution, converge: bool = False) -> dict:
     passive ring with unbalance at 2100 rpm: Hill at its default orders -27.3 1/s, the monodromy 7.65, the time
     runs 8.2). Elsewhere the point's verdict is Hill's (``converge``: its ladder, :func:`hill_converged`), and
     ``monodromy`` says why there is no second one."""
-    from .shooting import monodromy_stability
-
-    m = monodromy_stability(sol, max_steps=MONODROMY_MAX_STEPS)
+    period = MAX_PERIOD_S if max_period_s is None else max_period_s
+    m = monodromy_stability(sol, max_period_s=period, max_steps=MONODROMY_MAX_STEPS)
     if m["stable"] is None:
         h = hill_converged(sol) if converge else hill_stability(sol)
         return dict(h, monodromy=dict(reason=m["reason"]))

@@ -47,6 +47,8 @@ from .harmonic_balance import HBSolution
 #: the longest common period tried [s]: beyond it the product of step matrices is long and the point is called
 #: quasi-periodic for this purpose (a 0.25 s period at 2e-5 s steps is 12,500 steps, a few seconds)
 MAX_PERIOD_S = 0.25
+#: a longer common period than the one allowed is stated up to this [s] (what ``frc --monodromy-period`` allows)
+LONGEST_STATED_S = 10.0
 #: periods run from the harmonic-balance state before the one kept (its truncation error dies out on a stable
 #: orbit; on an unstable one it grows, so not many)
 SETTLE_PERIODS = 3
@@ -116,7 +118,9 @@ def monodromy_stability(
     out = dict(method="monodromy", period_s=period, growth_rate_1_s=math.nan, mode_hz=math.nan, whirl=None)
     if period is None:
         freqs = ", ".join(f"{n} {f:.6g} Hz" for n, f in zip(hb.names, base_hz))
-        return dict(out, stable=None, reason=f"no common period up to {max_period_s:g} s ({freqs})")
+        longer = common_period(base_hz, LONGEST_STATED_S)
+        said = f"; theirs is {longer:.4g} s (--monodromy-period)" if longer is not None else ""
+        return dict(out, stable=None, reason=f"no common period up to {max_period_s:g} s ({freqs}){said}")
     sim = Simulation(sol.params(), record="all")
     steps = int(round(period / sim.dt))
     if steps < 32 or abs(steps * sim.dt - period) > 1e-9 * period:

@@ -31,9 +31,9 @@ STABILITY = dict(
     monodromy="Floquet multipliers of the monodromy matrix along the integrated orbit "
     "(rotor_core.frequency.shooting.monodromy_stability)",
     **{
-        "hill+monodromy": "Hill's method on the torus, and where the frequencies have a common period up to 0.25 s "
-        "(48000 steps) the monodromy matrix's verdict instead, Hill's beside it (rotor_core.frequency.continuation."
-        "hill_then_monodromy)"
+        "hill+monodromy": "Hill's method on the torus, and where the frequencies have a short common period "
+        "(48000 steps at most) the monodromy matrix's verdict instead, Hill's beside it (rotor_core.frequency."
+        "continuation.hill_then_monodromy)"
     },
     none="not computed",
 )
@@ -46,6 +46,8 @@ DEFAULT_HARMONICS = 69
 #: diagonal): 0.31 ms measured for the passive ring's 208 states and 4 link coordinates (12,800 steps about 4 s,
 #: 44,800 about 14 s); the drive line's 268 and 10 took 0.9 ms (294,000 steps in 266 s), this model says 1.0
 SECONDS_PER_MONODROMY_STEP = 0.31e-3 / (208**2 * 6)
+#: the longest common period a monodromy may be asked over [s]: 10 s is ten minutes of steps for the drive line
+MONODROMY_PERIOD_MAX_S = 10.0
 
 
 @dataclass
@@ -61,6 +63,9 @@ class FrcSpec(Spec):
     # Hill's elsewhere; it costs seconds at such points only
     stability: str = "hill+monodromy"
     hill_converge: str = "none"  # with hill: raise the truncation until it converges at "checks" or "all" points
+    # the longest common period [s] a monodromy verdict is taken over (shooting.MAX_PERIOD_S): longer ones with
+    # stability="monodromy" (the drive line's 60 Hz point, 1.93 s: minutes)
+    monodromy_period_s: float = 0.25
     arclength: bool = False  # pseudo-arclength continuation (follows folds) instead of natural continuation
     checks: int = 0  # points checked by twin Newmark runs from their state
     check_duration_s: float = 1.0  # the twin runs' length [s] (a rate of 2 1/s changes their distance e^2)
@@ -93,6 +98,11 @@ class FrcSpec(Spec):
             raise ValueError(f"hill_converge: one of {', '.join(HILL_CONVERGE)}, got {self.hill_converge!r}")
         if self.hill_converge != "none" and self.stability not in ("hill", "hill+monodromy"):
             raise ValueError(f"hill_converge {self.hill_converge}: needs the stability by Hill's method")
+        if not (math.isfinite(self.monodromy_period_s) and 0 < self.monodromy_period_s <= MONODROMY_PERIOD_MAX_S):
+            raise ValueError(
+                f"monodromy period: {self.monodromy_period_s:g} s is outside the allowed range (0, "
+                f"{MONODROMY_PERIOD_MAX_S:g}]"
+            )
         if not 0 <= int(self.checks) <= 50:
             raise ValueError(f"checks: {self.checks} is outside the allowed range [0, 50]")
         unknown = set(self.orders) - {"f_base", "f_vc", "f_rot"}
@@ -123,6 +133,13 @@ class FrcSpec(Spec):
             return {"hill": "hill-converged", "hill+monodromy": "hill-converged+monodromy"}[self.stability]
         return self.stability
 
+    def stability_text(self) -> str:
+        """What the verdicts rest on, in words, with the monodromy's longest common period where it is used."""
+        text = STABILITY[self.stability]
+        if "monodromy" in self.stability:
+            text += f"; common periods up to {self.monodromy_period_s:g} s"
+        return text
+
     def estimated_s(self, n_harmonics: int, p: RotorParams | None = None) -> float:
         """Wall time on one core, from the measured cost per point scaled by the lattice's size; with ``p``, plus
         the monodromy matrices the stability takes (at each value whose frequencies have a common period:
@@ -135,7 +152,7 @@ class FrcSpec(Spec):
 
     def monodromy_steps(self, p: RotorParams) -> list[int]:
         """The monodromy steps each value's verdict takes (0: none there: no common period up to
-        :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, or, by default, more steps than
+        ``monodromy_period_s``, or, by default, more steps than
         :data:`rotor_core.frequency.continuation.MONODROMY_MAX_STEPS`)."""
         from ..frequency.continuation import MONODROMY_MAX_STEPS
         from ..frequency.harmonic_balance import HarmonicBalance
@@ -145,7 +162,7 @@ class FrcSpec(Spec):
         out = []
         for v in np.linspace(self.start, self.stop, int(self.n)):
             at = self.params_at(p, float(v))
-            period = common_period(hb.base_hz(at.base_frequency_hz, at.speed_rpm))
+            period = common_period(hb.base_hz(at.base_frequency_hz, at.speed_rpm), self.monodromy_period_s)
             steps = 0 if period is None else int(round(period / at.time_step())) * SUBSTEPS
             out.append(0 if self.stability == "hill+monodromy" and steps > MONODROMY_MAX_STEPS else steps)
         return out
@@ -227,7 +244,7 @@ class Frc(StudyKind):
             self.name,
             int(spec.n),
             f"harmonic balance over {spec.variable} {spec.start:g} to {spec.stop:g} ({how}, {int(spec.n)} points, "
-            f"orders {orders}); stability: {STABILITY[spec.stability]}",
+            f"orders {orders}); stability: {spec.stability_text()}",
             assumptions(q),
             dict(variable=spec.variable, orders=hb.orders, reference_pp_m=ref),
         )
@@ -257,7 +274,10 @@ class Frc(StudyKind):
                 curve.coarse += [dict(f, index=f["index"] + offset) for f in part.coarse]
                 curve.stopped = curve.stopped or part.stopped
                 t1 = time.perf_counter()
-                new = [dict({key: r.pop("value")}, **r) for r in curve_rows(part, q, ref, axis, node, method)]
+                new = [
+                    dict({key: r.pop("value")}, **r)
+                    for r in curve_rows(part, q, ref, axis, node, method, monodromy_period_s=spec.monodromy_period_s)
+                ]
                 rows_s += time.perf_counter() - t1
                 rows += new
                 jumps = [f["value"] for f in curve.folds if f.get("jump")]
@@ -294,7 +314,7 @@ class Frc(StudyKind):
             tones_at_last=last.tones(node)[:12] if last is not None else [],
             node=node,
             method=how,
-            stability=STABILITY[spec.stability],
+            stability=spec.stability_text(),
             checks=checks,
             curve_s=curve_s,
             stability_s=rows_s,
