@@ -44,7 +44,7 @@ SECONDS_PER_POINT = 0.075
 DEFAULT_HARMONICS = 69
 #: a monodromy step's cost [s] scales as states^2 (n_u + 2) (the rank-n_u update of every column, then the
 #: diagonal): 0.31 ms measured for the passive ring's 208 states and 4 link coordinates (12,800 steps about 4 s,
-#: 44,800 about 14 s); the drive line's 268 and 10 took 0.9 ms (294,000 steps in 266 s), this model says 1.0
+#: 44,800 about 14 s); the drive line's 268 and 10 took 1.03 ms (588,000 steps in 606 s), this model says 1.03
 SECONDS_PER_MONODROMY_STEP = 0.31e-3 / (208**2 * 6)
 #: the longest common period a monodromy may be asked over [s]: 10 s is ten minutes of steps for the drive line
 MONODROMY_PERIOD_MAX_S = 10.0
