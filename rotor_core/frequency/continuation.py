@@ -444,7 +444,8 @@ MONODROMY_MAX_STEPS = 48000
 
 def hill_then_monodromy(sol: HBSolution, converge: bool = False, max_period_s: float | None = None) -> dict:
     """Hill's method at every point, and where the base frequencies have a short common period (up to
-    :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, and at most :data:`MONODROMY_MAX_STEPS` steps) the
+    ``max_period_s``, default :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`, and at most
+    :data:`MONODROMY_MAX_STEPS` steps) the
     monodromy matrix's verdict instead, Hill's kept beside it (``hill``: its stable, growth_rate_1_s, mode_hz,
     whirl and verdict_by; ``agrees``: the same sign).
 
