@@ -111,6 +111,7 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self._doc = None  # the Bokeh document served (attach_document); None: calls run where they are made
         self._last_heard = time.perf_counter()  # the worker's last message or CPU progress (_watch_stall)
         self._last_cpu = None
+        self._gone_since = None
         self._mem_checked = 0.0
         if start_worker:
             self.start_worker()

@@ -15,6 +15,9 @@ from . import protocol as msg
 from .loop import on_loop
 from .session_settings import merge_chunks
 
+#: how long a session's browser must have been gone before its worker is given back [s]: the next 500 ms poll
+GONE_S = 0.4
+
 
 class WorkerSupervision:
     def start_worker(self) -> bool:
@@ -97,13 +100,18 @@ class WorkerSupervision:
             self._idle_since = time.perf_counter()
 
     def _watch_connection(self) -> bool:
-        """A session whose browser has gone (tab closed: no websocket) gives its worker back at the first poll
-        that sees it, not when the server discards the session many seconds later. Panel's ``reconnect`` is off,
-        so a closed websocket is never reopened on this session: no grace is needed (a second's grace, with the
-        500 ms poll and a worker still importing, put a closed tab's worker at 2.07 s on CI). False while gone."""
+        """A session whose browser has gone (tab closed: no websocket) on two polls in a row, GONE_S apart, gives
+        its worker back then, not when the server discards the session many seconds later. Panel's ``reconnect``
+        is off, so a closed websocket is not reopened; the second look is a margin all the same (a second's
+        grace, with the 500 ms poll and a worker still importing, put a closed tab's worker at 2.07 s on CI).
+        False while gone."""
         if self._connected is None or self._connected():
+            self._gone_since = None
             return True
-        if self.worker is not None or self._pending is not None:
+        now = time.perf_counter()
+        if self._gone_since is None:
+            self._gone_since = now
+        elif now - self._gone_since >= GONE_S and (self.worker is not None or self._pending is not None):
             self._pending = None
             self.give_up_worker("the page was closed")
         return False

@@ -216,7 +216,8 @@ def test_the_pool_caps_workers_queues_sessions_and_says_so():
     assert len(pool) == 0 and not pool.queue
 
 
-def test_a_closed_page_gives_its_worker_back_at_the_first_poll_that_sees_it():
+def test_a_closed_page_gives_its_worker_back_at_the_second_poll_that_sees_it():
+    from rotor_dashboard.supervision import GONE_S
     from rotor_dashboard.worker import WorkerPool
 
     pool = WorkerPool(cap=1, factory=FakeWorker)
@@ -227,7 +228,10 @@ def test_a_closed_page_gives_its_worker_back_at_the_first_poll_that_sees_it():
     assert s.worker is w and not w.closed  # attached: kept
     attached[0] = False  # the tab closed: no websocket
     s.poll()
-    assert s.worker is None and w.closed and len(pool) == 0
+    assert s.worker is w  # one look: kept
+    time.sleep(GONE_S)
+    s.poll()
+    assert s.worker is None and w.closed and len(pool) == 0 and GONE_S <= 0.5  # the next 500 ms poll
 
 
 def test_a_worker_closed_before_it_is_ready_is_terminated_without_waiting_for_stop():
