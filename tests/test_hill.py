@@ -228,6 +228,7 @@ def test_hill_finds_the_parametric_half_vc_whirl_the_averaged_linearisation_miss
         (80.0, 0.01, True),  # grows: 31.4 and 28.8
         (150.0, 0.02, False),  # decays: -0.9 and -1.6 (the old selection said +6.7, its cutoff +2.1)
         (250.0, 0.02, False),  # decays: -8.8 and -5.9
+        (30.0, 0.02, False),  # decays: -18.4 and about -15 to the runs' round-off floor (fitted on it: +0.7)
     ],
 )
 def test_hill_verdict_agrees_with_perturbed_time_runs(f_base_hz, xi, agree_rate):
@@ -235,7 +236,8 @@ def test_hill_verdict_agrees_with_perturbed_time_runs(f_base_hz, xi, agree_rate)
     orders and modes) and the growth of a 1 nm random perturbation between twin Newmark runs started on the steady
     state (frequency.check.perturbed_growth) agree in sign, and within 15 % in rate where it grows. Catches
     keeping more than one exponent a mode (the spread copies), dropping the left-out modes' residual
-    flexibility, and too few modes kept."""
+    flexibility, too few modes kept, and a check that fits its runs' round-off floor (30 Hz: the distance decays
+    at about -15 1/s to 2e-16 m within 1 s, then wanders)."""
     from rotor_core.frequency.check import perturbed_growth
     from rotor_core.frequency.continuation import sweep
 

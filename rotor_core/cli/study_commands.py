@@ -252,6 +252,7 @@ def frc_command(args) -> int:
             else f"{'grows' if rate > 0 else 'decays'} at {rate:.3g} 1/s"
             + (f" ({c['newmark_freq_hz']:.4g} Hz)" if c["newmark_freq_hz"] else "")
             + f", fitted {c['fit_from_s']:.2f}-{c['fit_to_s']:.2f} s"
+            + (" (to where it reached the runs' round-off floor)" if c.get("floor_reached") else "")
         )
         predicted = c["predicted_growth_rate_1_s"]
         print(

@@ -17,6 +17,11 @@ import numpy as np
 
 from .harmonic_balance import HBSolution
 
+#: a decaying distance reaches the runs' numerical floor (measured: about 4e-13 of the orbit's p-p, the paper's
+#: skew ring at 30 Hz, Rayleigh 2 %, where it decays at about -15 1/s and flattens at 2e-16 m after 1 s); the fit
+#: ends before the distance falls below this share of the p-p, else it fits the floor's wander (+0.7 1/s there)
+FLOOR_REL = 1e-10
+
 
 def newmark_from(sol: HBSolution, duration_s: float = 0.5, node: int | None = None) -> dict:
     """{t, deviation_m, deviation_xy_m, pp_m, bounded, growth_rate_1_s, max_deviation_ratio,
@@ -69,6 +74,7 @@ def perturbed_growth(
     amplitude_m: float = 1e-9,
     seed: int = 0,
     linear_limit: float = 1e-2,
+    floor_rel: float = FLOOR_REL,
 ) -> dict:
     """The growth rate of a small perturbation of the steady state, measured by time integration.
 
@@ -80,8 +86,10 @@ def perturbed_growth(
     The rate is fitted to the log of its envelope (10 ms maxima) over the linear range's second half (or from the
     envelope's minimum, if later): the range runs from 0.1 s (past the initial offset's fast decay) to where the
     distance first exceeds ``linear_limit`` times the orbit's p-p (past that the growth saturates) or the run
-    ends. Returns {growth_rate_1_s, freq_hz (the distance's dominant frequency over the fit), fit_from_s,
-    fit_to_s, saturated (the limit was reached), t, distance_m, pp_m, bounded, perturbation_m, seed}."""
+    ends, or, for a decaying one, to where it falls below ``floor_rel`` times the p-p (past that it is round-off,
+    :data:`FLOOR_REL`). Returns {growth_rate_1_s, freq_hz (the distance's dominant frequency over the fit),
+    fit_from_s, fit_to_s, saturated (the limit was reached), floor_reached (the fit stopped at the floor), t,
+    distance_m, pp_m, bounded, perturbation_m, seed}."""
     from ..analysis.spectrum import amplitude_spectrum
     from ..integrate import Status
     from ..simulate import Simulation, imperfection_shape
@@ -122,6 +130,9 @@ def perturbed_growth(
     over = np.flatnonzero((env > linear_limit * pp) | (own_env > own_limit))
     stop = int(over[0]) if len(over) else m
     start = int(np.searchsorted(env_t, min(0.1, 0.5 * duration_s)))
+    floor = np.flatnonzero(env[start:stop] < floor_rel * pp)
+    if len(floor):
+        stop = start + int(floor[0])
     # the second half of the linear range (where the least stable exponent has outgrown the others), or from the
     # envelope's minimum when that comes later (a growing mode seeded below the decaying ones)
     if stop - start >= 10:
@@ -142,6 +153,7 @@ def perturbed_growth(
         fit_from_s=float(env_t[start]) if start < m else None,
         fit_to_s=float(env_t[stop - 1]) if 0 < stop <= m else None,
         saturated=bool(len(over)),
+        floor_reached=bool(len(floor)),
         t=t,
         distance_m=distance,
         pp_m=pp,

@@ -357,6 +357,7 @@ class Frc(StudyKind):
                     fit_from_s=run["fit_from_s"],
                     fit_to_s=run["fit_to_s"],
                     saturated=run["saturated"],
+                    floor_reached=run["floor_reached"],
                     perturbation_m=run["perturbation_m"],
                     agrees=None if rows[i]["stable"] is None or grows is None else grows != rows[i]["stable"],
                     verdict_by=rows[i]["verdict_by"],
