@@ -2,7 +2,8 @@
 
 For each case: the harmonic-balance steady state (natural continuation onto the value, the frc study's way), its
 verdict by the frc default (``hill+monodromy``: the monodromy matrix where the base frequencies have a short
-common period, Hill's method on the torus elsewhere) and by Hill's method alone at its default orders, beside
+common period, Hill's method on the torus elsewhere; where the twin runs below contradict Hill's verdict, the
+orbit's Lyapunov exponent, as ``frc --check`` does) and by Hill's method alone at its default orders, beside
 the growth rate of a 1 nm random perturbation between twin Newmark runs from that state
 (``frequency.check.perturbed_growth``, 2 s, seed 0). Printed per case: both verdicts' rates, the runs' rate and
 frequency, whether the default's sign agrees with the runs, and, where either grows faster than 2 1/s, the
@@ -52,7 +53,7 @@ def main() -> None:
     from rotor_core.frequency import HarmonicBalance, hill_stability
     from rotor_core.frequency.check import perturbed_growth
     from rotor_core.frequency.continuation import stability, sweep
-    from rotor_core.frequency.shooting import monodromy_stability
+    from rotor_core.frequency.shooting import lyapunov_stability, monodromy_stability
     from rotor_core.model.resolve import bind_model
     from rotor_core.threads import single_blas_thread
 
@@ -86,6 +87,13 @@ def main() -> None:
         run = perturbed_growth(sol, duration_s=args.duration, amplitude_m=1e-9, seed=0)
         rate = run["growth_rate_1_s"]
         by = "monodromy" if st["method"] == "monodromy" else "Hill"
+        if rate is not None and st["method"] != "monodromy" and (rate > 0) == bool(st["stable"]):
+            # frc's default with its check: runs that contradict Hill call for the orbit's Lyapunov exponent
+            t3 = time.perf_counter()
+            ly = lyapunov_stability(sol)
+            if ly["stable"] is not None:
+                st, by = ly, f"Lyapunov, called by the runs, {time.perf_counter() - t3:.1f} s; Hill beside"
+                t2 += time.perf_counter() - t3
         line = (
             f"{name}: default ({by}, {t2 - t1:.1f} s) {'stable' if st['stable'] else 'UNSTABLE'} "
             f"{st['growth_rate_1_s']:+.3g} 1/s; Hill alone {hill['growth_rate_1_s']:+.3g} 1/s at "

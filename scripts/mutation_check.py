@@ -55,8 +55,18 @@ MUTATIONS = {
     ),
     "monodromy's steps taken in reverse order": (
         "rotor_core/frequency/shooting.py",
-        "    for k in range(len(dG)):",
-        "    for k in reversed(range(len(dG))):",
+        "        phi = phi + left @ (dGdt[k] @ (phi1[k] @ at))",
+        "        phi = phi + left @ (dGdt[steps - 1 - k] @ (phi1[steps - 1 - k] @ at))",
+    ),
+    "Lyapunov exponent counting the random directions' alignment": (
+        "rotor_core/frequency/shooting.py",
+        "    first = int(np.searchsorted(np.cumsum(span), align_s * (1 - 1e-9)))",
+        "    first = 0",
+    ),
+    "a perturbed run's decay fitted past the runs' round-off floor": (
+        "rotor_core/frequency/check.py",
+        "    if len(floor):\n        stop = start + int(floor[0])",
+        "    if False:\n        stop = start + int(floor[0])",
     ),
     "Hill's real form mapped back with the conjugate Q": (
         "rotor_core/frequency/stability.py",

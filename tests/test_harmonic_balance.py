@@ -264,20 +264,42 @@ def test_frc_over_speed_with_unbalance_and_its_newmark_checks(capsys):
 def test_a_check_that_disagrees_with_the_verdict_is_said_so(capsys):
     """Passive ring, unbalance 1e-5 kg m, 1900 rpm: Hill at its default orders (f_vc 1, f_rot 2) calls the point
     stable, while the twin Newmark runs from its state grow (about 12 1/s at 100 Hz; the converged ladder gives
-    +13.2 1/s, README). With Hill's verdict alone (``--stability hill``), the check's line and the lines after the
-    checks say that the two disagree and that the verdict's truncation was not raised; the JSON carries both."""
+    +13.2 1/s, README). With Hill's verdict alone (``--stability hill``) and ``--no-lyapunov``, the check's line and
+    the lines after the checks say that the two disagree and that the verdict's truncation was not raised; the JSON
+    carries both."""
     from rotor_core.cli import main
 
     argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2100:3"]
-    argv += ["--stability", "hill"]
+    argv += ["--stability", "hill", "--no-lyapunov"]
     assert main(argv + ["--check", "1", "--json", "--no-progress"]) == 0
     (check,) = json.loads(capsys.readouterr().out)["meta"]["checks"]
     assert check["value"] == 1900.0 and check["stable"] and check["newmark_growth_rate_1_s"] > 5.0
-    assert check["agrees"] is False and check["truncation_converged"] is None
+    assert check["agrees"] is False and check["truncation_converged"] is None and check["lyapunov"] is None
     assert main(argv + ["--check", "1", "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "THE CHECK DISAGREES with the verdict" in text
     assert "1 of 1 checks disagree with the verdict: at 1900 the verdict's truncation was not raised" in text
+
+
+def test_a_check_that_contradicts_hill_makes_the_orbit_s_lyapunov_exponent_the_verdict(capsys):
+    """The same point with Lyapunov exponents allowed (the default): the runs' growth contradicts Hill's
+    "stable", so the orbit's leading Lyapunov exponent (the linearisation carried along the integrated orbit,
+    ``shooting.lyapunov_stability``) becomes the point's verdict: unstable, within 15 % of the runs' rate, with
+    Hill's stated beside it (the other sign). The runs only call for it: its rate is its own. Catches a
+    contradiction left standing and a Lyapunov exponent that misses the growth."""
+    from rotor_core.cli import main
+
+    argv = ["frc", "--preset", "passive", "--amplitude", "0", "--unbalance", "1e-5", "--speed-rpm", "1900:2100:3"]
+    argv += ["--stability", "hill", "--check", "1", "--json", "--no-progress"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    (check,) = out["meta"]["checks"]
+    row = next(r for r in out["rows"] if r["speed_rpm"] == check["value"])
+    assert check["value"] == 1900.0 and check["lyapunov"] is not None and check["agrees"] is True
+    assert row["verdict_method"] == check["verdict_method"] == "lyapunov" and row["stable"] is False
+    assert row["growth_rate_1_s"] == pytest.approx(check["newmark_growth_rate_1_s"], rel=0.15)
+    assert "Hill beside it: stable" in row["verdict_by"] and "THE OTHER SIGN" in row["verdict_by"]
+    assert check["lyapunov"]["settled"] and check["lyapunov"]["duration_s"] > 1.0
 
 
 def test_the_default_verdict_at_a_periodic_point_is_the_monodromy_s_and_agrees_with_the_check(capsys):

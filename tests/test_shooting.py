@@ -153,3 +153,25 @@ def test_the_monodromy_reports_the_ring_s_relaxation_apart_from_the_oscillatory_
     assert m["relaxation"]["growth_rate_1_s"] == pytest.approx(h["relaxation"]["growth_rate_1_s"], abs=0.1)
     assert m["growth_rate_1_s"] < m["relaxation"]["growth_rate_1_s"] - 10.0
     assert m["growth_rate_1_s"] == pytest.approx(h["growth_rate_1_s"], rel=0.1)
+
+
+@pytest.mark.parametrize("preset, f_base", [("paper", 80.0), ("passive", 112.0)])
+def test_the_lyapunov_exponent_of_a_periodic_orbit_is_its_monodromy_s_leading_exponent(preset, f_base):
+    """At a periodic point (the skew ring at 80 Hz, growing at about 31 1/s; the passive ring at 112 Hz,
+    decaying) the orbit's leading Lyapunov exponent, carried on four random directions with QR every chunk
+    (``lyapunov_stability``, up to 1 s), is the monodromy's leading ln|rho| / T: the same sign and within 15 % (or
+    2 1/s). Two ways to the same tangent, one a product over a period, the other an average over the run: a
+    renormalisation left out of the sum, a QR in modal instead of physical coordinates (complex directions), or
+    the directions' alignment counted in the mean would part them."""
+    from rotor_core.frequency.shooting import lyapunov_stability
+
+    sol = _solution(preset, f_base)
+    m = monodromy_stability(sol)
+    ly = lyapunov_stability(sol, duration_s=1.0)
+    assert ly["method"] == "lyapunov" and ly["stable"] == m["stable"], (ly, m)
+    # a growing orbit's own run leaves it (its truncation error grows too: the 80 Hz one within 0.4 s), and the
+    # tangent is carried only while it stays
+    assert ly["departed_at_s"] is None if m["stable"] else ly["departed_at_s"] < 1.0
+    assert ly["duration_s"] == pytest.approx(1.0) if m["stable"] else ly["duration_s"] > 0.1
+    assert abs(ly["growth_rate_1_s"] - m["growth_rate_1_s"]) <= max(2.0, 0.15 * abs(m["growth_rate_1_s"])), (ly, m)
+    assert ly["settled"] and len(ly["exponents_1_s"]) == 4

@@ -147,7 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="at N points (the peak, the least stable, the ends) start twin Newmark runs from the harmonic-balance "
         "state, one with a 1 nm random perturbation, and report the growth rate of their distance beside Hill's "
-        "(default 3; 0: none)",
+        "(default 3; 0: none); where their sign contradicts Hill's verdict, the orbit's leading Lyapunov exponent "
+        "(the linearisation carried along the integrated orbit for 2 s) becomes that point's verdict",
+    )
+    fr.add_argument(
+        "--no-lyapunov",
+        action="store_true",
+        help="keep Hill's verdict where a check contradicts it (no Lyapunov exponent: it takes seconds to a "
+        "minute a point)",
     )
     fr.add_argument(
         "--hill-converge",

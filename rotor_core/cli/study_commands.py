@@ -157,6 +157,7 @@ def frc_command(args) -> int:
         arclength=bool(args.arclength),
         checks=args.check,
         check_duration_s=CHECK_DURATION_S,
+        lyapunov_on_disagreement=not args.no_lyapunov,
     )
     try:
         spec.check(p)
@@ -261,6 +262,13 @@ def frc_command(args) -> int:
             + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
             + ("; THE CHECK DISAGREES with the verdict" if c["agrees"] is False else "")
+            + (
+                f"; they contradicted Hill's verdict, so the orbit's Lyapunov exponent "
+                f"({c['lyapunov']['growth_rate_1_s']:.3g} +- {c['lyapunov']['growth_rate_se_1_s']:.2g} 1/s over "
+                f"{c['lyapunov']['duration_s']:.3g} s) is the point's verdict now"
+                if c.get("lyapunov")
+                else ""
+            )
             + (f"\n    verdict by {c['verdict_by']}" if c["verdict_by"] else "")
         )
     against = [c for c in meta["checks"] if c["agrees"] is False]

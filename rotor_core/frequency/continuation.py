@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .harmonic_balance import HarmonicBalance, HBSolution, past
-from .shooting import MAX_PERIOD_S, monodromy_stability
+from .shooting import MAX_PERIOD_S, lyapunov_stability, monodromy_stability
 from .stability import averaged_stability, hill_converged, hill_stability
 
 PARAMETERS = {"f_base": "base_frequency_hz", "amplitude": "base_amplitude_m", "speed": "speed_rpm"}
@@ -315,7 +315,8 @@ def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
 
 
 def verdict_method(st: dict) -> str | None:
-    """Which method's verdict a point carries: ``hill``, ``hill-converged``, ``monodromy`` or ``averaged`` (None:
+    """Which method's verdict a point carries: ``hill``, ``hill-converged``, ``monodromy``, ``lyapunov`` or
+    ``averaged`` (None:
     no verdict). ``verdict_by`` says how in words; code reads this."""
     return st.get("method") if st.get("stable") is not None else None
 
@@ -339,6 +340,24 @@ def verdict_by(st: dict) -> str | None:
             f"; Hill on the torus beside it: {'stable' if hill['stable'] else 'unstable'}, "
             f"{hill['growth_rate_1_s']:.3g} 1/s at {hill['mode_hz']:.4g} Hz"
             + ("" if st.get("agrees") else " (THE OTHER SIGN)")
+            + f" ({hill['verdict_by']})"
+        )
+    if method == "lyapunov":
+        if st.get("stable") is None:
+            return f"Lyapunov: {st['reason']}"
+        text = (
+            f"leading Lyapunov exponent along the integrated orbit, {st['duration_s']:.3g} s carried on "
+            f"{len(st['exponents_1_s'])} directions ({st['steps']} steps), standard error "
+            f"{st['growth_rate_se_1_s']:.2g} 1/s from its blocks"
+            + ("" if st["settled"] else " (NOT SETTLED: within two standard errors of 0)")
+            + (f"; the run left the orbit at {st['departed_at_s']:.3g} s" if st.get("departed_at_s") else "")
+        )
+        hill = st.get("hill")
+        if hill is None:
+            return text
+        return text + (
+            f"; Hill beside it: {'stable' if hill['stable'] else 'unstable'}, {hill['growth_rate_1_s']:.3g} 1/s"
+            + ("" if bool(hill["stable"]) == bool(st["stable"]) else " (THE OTHER SIGN)")
             + f" ({hill['verdict_by']})"
         )
     if st.get("stable") is None:
@@ -413,12 +432,16 @@ def curve_rows(
 
 def stability(sol: HBSolution, method: str = "hill", monodromy_period_s: float | None = None, **kw) -> dict:
     """A point's stability verdict by name: Hill's method (``hill``), its ladder of truncations
-    (``hill-converged``), the averaged linearisation (``averaged``), all in :mod:`.stability`, or the monodromy
+    (``hill-converged``), the averaged linearisation (``averaged``), all in :mod:`.stability`, the monodromy
     matrix (``monodromy``, :func:`rotor_core.frequency.shooting.monodromy_stability`), over common periods up to
-    ``monodromy_period_s`` [s] (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
+    ``monodromy_period_s`` [s] (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`), or the leading
+    Lyapunov exponent along the integrated orbit (``lyapunov``, :func:`rotor_core.frequency.shooting.
+    lyapunov_stability`: any orbit, seconds to minutes a point)."""
     period = MAX_PERIOD_S if monodromy_period_s is None else float(monodromy_period_s)
     if method == "monodromy":
         return monodromy_stability(sol, max_period_s=period, **kw)
+    if method == "lyapunov":
+        return lyapunov_stability(sol, **kw)
     if method == "hill":
         return hill_stability(sol, **kw)
     if method in ("hill+monodromy", "hill-converged+monodromy"):
@@ -428,7 +451,8 @@ def stability(sol: HBSolution, method: str = "hill", monodromy_period_s: float |
     if method == "averaged":
         return averaged_stability(sol)
     raise ValueError(
-        "stability method: hill, hill+monodromy, hill-converged, hill-converged+monodromy, averaged or monodromy, "
+        "stability method: hill, hill+monodromy, hill-converged, hill-converged+monodromy, averaged, monodromy or "
+        "lyapunov, "
         f"got {method!r}"
     )
 

@@ -41,6 +41,7 @@ from fractions import Fraction
 
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 from .harmonic_balance import HBSolution
 
@@ -218,22 +219,242 @@ def _tangent_variation(sol: HBSolution, red, u: np.ndarray, t: np.ndarray) -> np
     return dg - red.D[0].real
 
 
-def _strang_steps(lam, left, right, dG, dt: float, phi: np.ndarray) -> np.ndarray:
-    """``phi`` carried over the steps of length ``dt`` whose midpoint tangents are ``dG`` (k, n_u, n_u)."""
-    n_u = dG.shape[1]
+#: phi_1 by its Taylor series where every step's ||X||_1 is below this (then 14 terms leave < 1e-16), else expm
+PHI1_TAYLOR_NORM = 0.5
+PHI1_TERMS = 14
+
+
+def _phi1(X: np.ndarray) -> np.ndarray:
+    """phi_1(X) = (e^X - I) / X for a stack of small square matrices (k, n, n): Horner's rule on sum X^j / (j+1)!
+    where they are all small (the usual case: a step's rank-n_u part), else read off the exponential of
+    [[X, I], [0, 0]] (its top right block)."""
+    n = X.shape[-1]
+    eye = np.eye(n)
+    size = float(np.max(np.sum(np.abs(X), axis=-2))) if len(X) else 0.0
+    if size <= PHI1_TAYLOR_NORM:
+        # terms until the next one is below 1e-17 of the first (at most PHI1_TERMS)
+        terms = next(
+            (j for j in range(1, PHI1_TERMS) if size ** (j + 1) / math.factorial(j + 2) < 1e-17), PHI1_TERMS
+        )
+        P = np.broadcast_to(eye, X.shape).astype(X.dtype)
+        for j in range(terms, 0, -1):
+            P = eye + np.matmul(X, P) / (j + 1)
+        return P
+    aug = np.zeros((len(X), 2 * n, 2 * n), X.dtype)
+    aug[:, :n, :n] = X
+    aug[:, :n, n:] = eye
+    return scipy.linalg.expm(aug)[:, :n, n:]
+
+
+def _strang_steps(lam, left, right, dG, dt: float, phi: np.ndarray, seen: list | None = None) -> np.ndarray:
+    """``phi`` carried over the steps of length ``dt`` whose midpoint tangents are ``dG`` (k, n_u, n_u); with
+    ``seen``, the link coordinates of its first column at each step's middle are appended to it."""
     half = np.exp(lam * (0.5 * dt))[:, None]
-    U = np.einsum("ru,kuv->krv", left, dG)  # (k, n, n_u): the link force's way into every mode
-    X = np.einsum("ur,krv->kuv", right, U) * dt  # (k, n_u, n_u)
-    # phi_1(X) = (e^X - I) / X, read off the exponential of [[X, I], [0, 0]] (its top right block)
-    aug = np.zeros((len(X), 2 * n_u, 2 * n_u), complex)
-    aug[:, :n_u, :n_u] = X
-    aug[:, :n_u, n_u:] = np.eye(n_u)
-    phi1 = scipy.linalg.expm(aug)[:, :n_u, n_u:]
+    # the rank-n_u part of step k is left dG_k right dt: its n_u x n_u core (right left) dG_k dt
+    X = np.matmul(right @ left, dG) * dt  # (k, n_u, n_u)
+    phi1 = _phi1(X)
     # each step is half e^(lam dt/2), the rank-n_u part, half again: one step's closing half and the next's
-    # opening half are taken together, one diagonal scaling a step
-    full = half * half
-    phi = half * phi
-    for k in range(len(dG)):
-        phi = phi + (U[k] * dt) @ (phi1[k] @ (right @ phi))
-        phi = (full if k < len(dG) - 1 else half) * phi
+    # opening half are taken together, one diagonal scaling a step (compiled: a Python loop over the steps cost
+    # ~100 us a step on a few directions, more than the arithmetic)
+    record = seen is not None
+    at = np.zeros((len(dG) if record else 0, len(right)), complex)
+    phi = _carry(
+        np.array(phi, complex),  # a copy: carried in place
+        np.ascontiguousarray(left, complex),
+        np.ascontiguousarray(dG * dt, complex),
+        np.ascontiguousarray(phi1, complex),
+        np.ascontiguousarray(right, complex),
+        np.ascontiguousarray(half[:, 0], complex),
+        at,
+    )
+    if record:
+        seen.extend(at)
     return phi
+
+
+@njit(cache=True)
+def _carry(phi, left, dGdt, phi1, right, half, seen):  # pragma: no cover - compiled
+    """The steps of :func:`_strang_steps`: phi <- half (phi + left dGdt_k phi1_k right phi) half, k by k; ``seen``
+    (k, n_u) or (0, n_u): the link coordinates of phi's first column at each step's middle."""
+    n, q = phi.shape
+    steps = dGdt.shape[0]
+    for i in range(n):
+        for j in range(q):
+            phi[i, j] *= half[i]
+    for k in range(steps):
+        at = right @ phi
+        if seen.shape[0]:
+            seen[k, :] = at[:, 0]
+        phi = phi + left @ (dGdt[k] @ (phi1[k] @ at))
+        last = k == steps - 1
+        for i in range(n):
+            s = half[i] if last else half[i] * half[i]
+            for j in range(q):
+                phi[i, j] *= s
+    return phi
+
+
+#: the Lyapunov verdict's defaults: how long the tangent is carried [s] after the orbit has run SETTLE_S from the
+#: harmonic-balance state (0: the orbit is the run's own, from its start; a settle only shortens what an unstable
+#: orbit's run allows before it leaves), how many random directions (the leading exponents, by QR every chunk),
+#: the substeps
+LYAPUNOV_S = 2.0
+LYAPUNOV_SETTLE_S = 0.0
+#: the first this long [s] of the tangent is not counted: the random directions align with the leading one
+#: (the skew ring at 80 Hz: its first 0.1 s reads -48 to +390 1/s in turn, later blocks 23-35 about 32)
+LYAPUNOV_ALIGN_S = 0.1
+LYAPUNOV_VECTORS = 4
+LYAPUNOV_SUBSTEPS = 2
+#: the exponent's standard error is read off this many blocks of the run (each block's mean growth)
+LYAPUNOV_BLOCKS = 8
+#: the tangent is carried only while the run stays on the orbit: an unstable orbit's run leaves it (seeded by the
+#: harmonic balance's truncation error), and past this share of the midspan p-p it is no longer that orbit's
+LYAPUNOV_DEPARTURE = 0.1
+
+
+def lyapunov_stability(
+    sol: HBSolution,
+    duration_s: float = LYAPUNOV_S,
+    vectors: int = LYAPUNOV_VECTORS,
+    substeps: int = LYAPUNOV_SUBSTEPS,
+    settle_s: float = LYAPUNOV_SETTLE_S,
+    align_s: float = LYAPUNOV_ALIGN_S,
+    seed: int = 0,
+    deadline=None,
+) -> dict:
+    """Stability of ``sol``'s steady state by its leading Lyapunov exponents: the linearised system along the orbit
+    the time integrator runs from it (``settle_s`` first), carried ``duration_s`` on ``vectors`` random real
+    directions with the monodromy's steps (:func:`_strang_steps`, every mode kept), re-orthonormalised by QR every
+    chunk (Benettin's method): ``{method: "lyapunov", stable, growth_rate_1_s, growth_rate_se_1_s, exponents_1_s,
+    mode_hz, whirl, duration_s, departed_at_s, steps, states, blocks_1_s, settled}``. The tangent is carried while
+    the run stays within :data:`LYAPUNOV_DEPARTURE` of the midspan p-p of the harmonic-balance orbit
+    (``departed_at_s``: where it left, None if it did not): an unstable orbit's run leaves it, and then
+    ``duration_s`` is shorter.
+
+    Where the base frequencies have no short common period (a quasi-periodic orbit), no monodromy exists and this
+    is the exponent the orbit has: the mean growth over the run, which a single period or a short fit only
+    samples (the drive line at 60 Hz: a period's growth varies 3.9-9.9 1/s along the run). The first
+    ``align_s`` of the tangent (the random directions aligning with the leading ones) is not counted.
+    ``blocks_1_s``: each of
+    :data:`LYAPUNOV_BLOCKS` equal blocks' mean growth of the leading direction after it; ``growth_rate_se_1_s``
+    their spread over sqrt(blocks), and ``settled`` whether the exponent is more than twice that from 0 (the verdict's
+    sign is then not in doubt from the run's length). ``mode_hz``: the leading direction's dominant frequency at
+    the link coordinates over the run's second half."""
+    from ..analysis.spectrum import amplitude_spectrum
+    from ..simulate import Simulation
+    from .check import _start
+    from .harmonic_balance import past
+    from .stability import _default_orders, averaged_modes
+
+    hb = sol.hb
+    p = sol.params()
+    sim = Simulation(p, record="all")
+    _start(sim, sol)
+    sim.advance(int(round(settle_s / sim.dt)))
+    mid = [sim.dof_names.index(f"shaft[{p.middle_node}].{c}") for c in "xy"]
+    probe = sol.signals([f"shaft[{p.middle_node}].{c}" for c in "xy"], np.linspace(0.0, 1.0, 4001))
+    pp = float(np.max(np.ptp(probe, axis=0)))
+    departed = None
+    red = averaged_modes(sol, tuple(_default_orders(hb).values()), math.inf, residual_flexibility=False)
+    lam, V = red.lam, red.Vk
+    n = len(lam)
+    rng = np.random.default_rng(seed)
+    q = max(1, min(int(vectors), n))
+    phi = np.linalg.solve(V, rng.standard_normal((n, q)))  # real physical directions, in modal coordinates
+    m = max(1, int(substeps))
+    dt = float(sim.dt) / m
+    total = int(round(duration_s / sim.dt))
+    per = CHUNK_STEPS // m
+    grows: list[np.ndarray] = []  # per chunk: each direction's log growth
+    spans: list[float] = []  # per chunk: its length [s]
+    seen: list[np.ndarray] = []  # the leading direction at the link coordinates, each step of the second half
+    seen_log: list[tuple[int, float]] = []  # where each chunk's records start in it, and its log scale
+    x_prev = np.array(sim.x, float)
+    done = 0
+    while done < total:
+        if past(deadline):
+            break
+        chunk = sim.advance(min(per, total - done))
+        if len(chunk.t) == 0:
+            break
+        X = np.vstack([x_prev[None], chunk.values])
+        d = X[1:] - X[:-1]
+        Xs = np.vstack(
+            [(X[:-1, None, :] + (np.arange(m) / m)[None, :, None] * d[:, None, :]).reshape(-1, X.shape[1]), X[-1:]]
+        )
+        k = len(Xs) - 1
+        t_mid = float(chunk.t[0]) - float(sim.dt) + (np.arange(k) + 0.5) * dt
+        dG = _tangent_variation(sol, red, 0.5 * (Xs[:-1] + Xs[1:]) @ hb.S.T, t_mid)
+        if done >= total // 2:
+            seen_log.append((len(seen), float(sum(g[0] for g in grows))))
+        phi = _strang_steps(lam, red.left, red.right, dG, dt, phi, seen if done >= total // 2 else None)
+        # Gram-Schmidt in the physical state (real), so that the directions stay real ones
+        Q, R = np.linalg.qr((V @ phi).real)
+        grows.append(np.log(np.abs(np.diag(R))))
+        spans.append(len(chunk.t) * float(sim.dt))
+        sign = np.where(np.diag(R) < 0, -1.0, 1.0)
+        phi = np.linalg.solve(V, Q * sign)
+        x_prev = np.array(chunk.values[-1], float)
+        done += len(chunk.t)
+        here = sol.signals([sim.dof_names[i] for i in mid], chunk.t[-1:])[0]
+        if np.max(np.abs(x_prev[mid] - here)) > LYAPUNOV_DEPARTURE * pp:
+            departed = float(chunk.t[-1])
+            break
+    carried = done * float(sim.dt)
+    out = dict(
+        method="lyapunov",
+        duration_s=carried,
+        departed_at_s=departed,
+        steps=int(done * m),
+        states=int(n),
+        mode_hz=math.nan,
+    )
+    if len(grows) < 2 * LYAPUNOV_BLOCKS:
+        return dict(
+            out,
+            stable=None,
+            reason=f"the tangent was carried {carried:.3g} s only",
+            growth_rate_1_s=math.nan,
+            whirl=None,
+        )
+    # the random directions' alignment with the leading ones (align_s) is left out of the mean and the blocks
+    G, span = np.asarray(grows), np.asarray(spans)
+    first = int(np.searchsorted(np.cumsum(span), align_s * (1 - 1e-9)))
+    G, span = G[first:], span[first:]
+    if len(G) < 2 * LYAPUNOV_BLOCKS:
+        return dict(
+            out,
+            stable=None,
+            reason=f"the tangent was carried {carried:.3g} s, too short past its {align_s:g} s alignment",
+            growth_rate_1_s=math.nan,
+            whirl=None,
+        )
+    parts = np.array_split(np.arange(len(G)), LYAPUNOV_BLOCKS)
+    blocks = np.array([G[b, 0].sum() / span[b].sum() for b in parts])
+    exps = G.sum(axis=0) / span.sum()
+    se = float(np.std(blocks, ddof=1) / math.sqrt(len(blocks)))
+    freq = math.nan
+    if len(seen) > 8:
+        # the leading direction without its renormalisations and its exponential trend: its oscillation
+        u = np.real(np.asarray(seen))  # (steps, n_u)
+        t = np.arange(len(u)) * dt
+        scale_log = np.zeros(len(u))
+        for j, (at, c) in enumerate(seen_log):
+            end = seen_log[j + 1][0] if j + 1 < len(seen_log) else len(u)
+            scale_log[at:end] = c
+        u = u * np.exp(scale_log - scale_log[0] - exps[0] * t)[:, None]
+        row = int(np.argmax(np.ptp(u, axis=0)))
+        f, amp = amplitude_spectrum(t, u[:, row])
+        freq = float(f[1 + int(np.argmax(amp[1:]))]) if len(f) > 1 else math.nan
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    return dict(
+        out,
+        stable=bool(exps[0] <= 1e-9 * scale),
+        growth_rate_1_s=float(exps[0]),
+        growth_rate_se_1_s=se,
+        exponents_1_s=[float(e) for e in exps],
+        blocks_1_s=[float(b) for b in blocks],
+        settled=bool(abs(exps[0]) > 2 * se),
+        mode_hz=freq,
+        whirl=None,
+    )

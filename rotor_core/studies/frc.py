@@ -69,6 +69,8 @@ class FrcSpec(Spec):
     arclength: bool = False  # pseudo-arclength continuation (follows folds) instead of natural continuation
     checks: int = 0  # points checked by twin Newmark runs from their state
     check_duration_s: float = 1.0  # the twin runs' length [s] (a rate of 2 1/s changes their distance e^2)
+    # where a check's runs contradict Hill's verdict, the orbit's Lyapunov exponent replaces it (seconds to a minute)
+    lyapunov_on_disagreement: bool = True
     budget_s: float | None = None  # wall time the curve may take (None: no budget)
 
     def swept_name(self) -> str:
@@ -325,9 +327,13 @@ class Frc(StudyKind):
     @staticmethod
     def _checks(spec: FrcSpec, curve, rows: list, key: str) -> list:
         """Twin Newmark runs from the chosen points' states: the measured growth beside the verdict (with
-        ``hill_converge="checks"`` the converged ladder's verdict replaces the point's first)."""
+        ``hill_converge="checks"`` the converged ladder's verdict replaces the point's first). Where the runs'
+        sign contradicts a Hill verdict (``lyapunov_on_disagreement``), the orbit's leading Lyapunov exponent
+        (:func:`rotor_core.frequency.shooting.lyapunov_stability`) becomes the point's verdict, Hill's beside it:
+        the runs only call for it; its value is its own."""
         from ..frequency.check import perturbed_growth
         from ..frequency.continuation import verdict_by, verdict_method
+        from ..frequency.shooting import lyapunov_stability
         from ..frequency.stability import hill_converged
 
         checks = []
@@ -347,6 +353,28 @@ class Frc(StudyKind):
                     verdict_method=verdict_method(st),
                     hill_convergence=st["convergence"],
                 )
+            # a time run that contradicts Hill's verdict calls for one not truncated in harmonics: the orbit's own
+            # Lyapunov exponent (the monodromy's where the point is periodic; it is not, or it would have one)
+            lyapunov = None
+            if (
+                spec.lyapunov_on_disagreement
+                and grows is not None
+                and rows[i]["stable"] is grows
+                and rows[i]["verdict_method"] in ("hill", "hill-converged")
+            ):
+                hill = {k: rows[i][k] for k in ("stable", "growth_rate_1_s", "verdict_by")}
+                st = lyapunov_stability(curve.points[i].solution)
+                if st["stable"] is not None:
+                    lyapunov = st
+                    st = dict(st, hill=dict(hill, mode_hz=rows[i]["least_stable_mode_hz"]))
+                    rows[i].update(
+                        stable=st["stable"],
+                        growth_rate_1_s=st["growth_rate_1_s"],
+                        least_stable_mode_hz=st["mode_hz"],
+                        least_stable_whirl=None,
+                        verdict_by=verdict_by(st),
+                        verdict_method=verdict_method(st),
+                    )
             checks.append(
                 dict(
                     value=rows[i][key],
@@ -364,6 +392,20 @@ class Frc(StudyKind):
                     verdict_method=rows[i]["verdict_method"],
                     # the verdict's truncation: converged (its ladder's last rungs agree), False, or None (not raised)
                     truncation_converged=(rows[i].get("hill_convergence") or {}).get("converged"),
+                    # the Lyapunov verdict that replaced Hill's here, or None
+                    lyapunov=None
+                    if lyapunov is None
+                    else {
+                        k: lyapunov[k]
+                        for k in (
+                            "growth_rate_1_s",
+                            "growth_rate_se_1_s",
+                            "exponents_1_s",
+                            "duration_s",
+                            "settled",
+                            "mode_hz",
+                        )
+                    },
                 )
             )
         return checks
