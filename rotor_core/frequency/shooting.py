@@ -233,9 +233,7 @@ def _phi1(X: np.ndarray) -> np.ndarray:
     size = float(np.max(np.sum(np.abs(X), axis=-2))) if len(X) else 0.0
     if size <= PHI1_TAYLOR_NORM:
         # terms until the next one is below 1e-17 of the first (at most PHI1_TERMS)
-        terms = next(
-            (j for j in range(1, PHI1_TERMS) if size ** (j + 1) / math.factorial(j + 2) < 1e-17), PHI1_TERMS
-        )
+        terms = next((j for j in range(1, PHI1_TERMS) if size ** (j + 1) / math.factorial(j + 2) < 1e-17), PHI1_TERMS)
         P = np.broadcast_to(eye, X.shape).astype(X.dtype)
         for j in range(terms, 0, -1):
             P = eye + np.matmul(X, P) / (j + 1)
