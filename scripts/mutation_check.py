@@ -55,8 +55,8 @@ MUTATIONS = {
     ),
     "monodromy's steps taken in reverse order": (
         "rotor_core/frequency/shooting.py",
-        "        phi = phi + left @ (dGdt[k] @ (phi1[k] @ at))",
-        "        phi = phi + left @ (dGdt[steps - 1 - k] @ (phi1[steps - 1 - k] @ at))",
+        "            phi += left @ (dGdt[k] @ (phi1[k] @ at))",
+        "            phi += left @ (dGdt[len(dG) - 1 - k] @ (phi1[len(dG) - 1 - k] @ at))",
     ),
     "Lyapunov exponent counting the random directions' alignment": (
         "rotor_core/frequency/shooting.py",

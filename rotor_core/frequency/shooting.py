@@ -219,6 +219,9 @@ def _tangent_variation(sol: HBSolution, red, u: np.ndarray, t: np.ndarray) -> np
     return dg - red.D[0].real
 
 
+#: at most this many columns are carried by the compiled loop (:func:`_carry`: the Lyapunov directions), more by
+#: BLAS in Python (the monodromy's whole matrix)
+CARRY_COMPILED_MAX = 16
 #: phi_1 by its Taylor series where every step's ||X||_1 is below this (then 14 terms leave < 1e-16), else expm
 PHI1_TAYLOR_NORM = 0.5
 PHI1_TERMS = 14
@@ -255,6 +258,19 @@ def _strang_steps(lam, left, right, dG, dt: float, phi: np.ndarray, seen: list |
     # opening half are taken together, one diagonal scaling a step (compiled: a Python loop over the steps cost
     # ~100 us a step on a few directions, more than the arithmetic)
     record = seen is not None
+    if phi.shape[1] > CARRY_COMPILED_MAX:
+        # the monodromy's whole matrix: BLAS on n x n, where the compiled loop's temporaries made it slower
+        # (the skew ring at 80 Hz: 11.2-12.4 s against 7.3-7.5 s)
+        dGdt = dG * dt
+        full = half * half
+        phi = half * phi
+        for k in range(len(dG)):
+            at = right @ phi
+            if record:
+                seen.append(at[:, 0])
+            phi += left @ (dGdt[k] @ (phi1[k] @ at))
+            phi *= full if k < len(dG) - 1 else half
+        return phi
     at = np.zeros((len(dG) if record else 0, len(right)), complex)
     phi = _carry(
         np.array(phi, complex),  # a copy: carried in place
