@@ -32,6 +32,10 @@ no time run shows.)
 Along a closed orbit the time-periodic system is the one the run actually sees; Hill's method treats the
 frequencies as independent (the whole torus). Where the two disagree at a commensurate point, the phase of the
 orbit on the torus matters there, and a time run follows this one.
+Where there is no short common period (a quasi-periodic orbit), :func:`lyapunov_stability` carries the same
+steps on a few random directions instead of the whole matrix, for as long as asked, and averages their growth:
+the orbit's leading Lyapunov exponents (Benettin's method, QR every chunk). ``frc --check`` makes it a point's
+verdict where its time runs contradict Hill's.
 """
 
 from __future__ import annotations
