@@ -321,6 +321,19 @@ def verdict_method(st: dict) -> str | None:
     return st.get("method") if st.get("stable") is not None else None
 
 
+def _hill_beside(hill: dict | None, label: str, agrees: bool) -> str:
+    """The Hill verdict stated beside a time-domain one (monodromy, Lyapunov): "" where there is none."""
+    if hill is None:
+        return ""
+    hz = hill.get("mode_hz")
+    return (
+        f"; {label}: {'stable' if hill['stable'] else 'unstable'}, {hill['growth_rate_1_s']:.3g} 1/s"
+        + (f" at {hz:.4g} Hz" if hz is not None and np.isfinite(hz) else "")
+        + ("" if agrees else " (THE OTHER SIGN)")
+        + f" ({hill['verdict_by']})"
+    )
+
+
 def verdict_by(st: dict) -> str | None:
     """How a point's stability verdict was reached, in words (None: not computed)."""
     method = st.get("method")
@@ -333,15 +346,7 @@ def verdict_by(st: dict) -> str | None:
         )
         if st.get("relaxation"):
             text += f"; a relaxation pole at {st['relaxation']['growth_rate_1_s']:.3g} 1/s apart"
-        hill = st.get("hill")
-        if hill is None:
-            return text
-        return text + (
-            f"; Hill on the torus beside it: {'stable' if hill['stable'] else 'unstable'}, "
-            f"{hill['growth_rate_1_s']:.3g} 1/s at {hill['mode_hz']:.4g} Hz"
-            + ("" if st.get("agrees") else " (THE OTHER SIGN)")
-            + f" ({hill['verdict_by']})"
-        )
+        return text + _hill_beside(st.get("hill"), "Hill on the torus beside it", bool(st.get("agrees")))
     if method == "lyapunov":
         if st.get("stable") is None:
             return f"Lyapunov: {st['reason']}"
@@ -353,13 +358,8 @@ def verdict_by(st: dict) -> str | None:
             + (f"; the run left the orbit at {st['departed_at_s']:.3g} s" if st.get("departed_at_s") else "")
         )
         hill = st.get("hill")
-        if hill is None:
-            return text
-        return text + (
-            f"; Hill beside it: {'stable' if hill['stable'] else 'unstable'}, {hill['growth_rate_1_s']:.3g} 1/s"
-            + ("" if bool(hill["stable"]) == bool(st["stable"]) else " (THE OTHER SIGN)")
-            + f" ({hill['verdict_by']})"
-        )
+        agrees = hill is not None and bool(hill["stable"]) == bool(st["stable"])
+        return text + _hill_beside(hill, "Hill beside it", agrees)
     if st.get("stable") is None:
         return None
     if method in ("hill", "hill-converged"):

@@ -370,8 +370,7 @@ def lyapunov_stability(
     _start(sim, sol)
     sim.advance(int(round(settle_s / sim.dt)))
     mid = [sim.dof_names.index(f"shaft[{p.middle_node}].{c}") for c in "xy"]
-    probe = sol.signals([f"shaft[{p.middle_node}].{c}" for c in "xy"], np.linspace(0.0, 1.0, 4001))
-    pp = float(np.max(np.ptp(probe, axis=0)))
+    pp = float(max(sol.pp(p.middle_node)))
     departed = None
     red = averaged_modes(sol, tuple(_default_orders(hb).values()), math.inf, residual_flexibility=False)
     lam, V = red.lam, red.Vk
@@ -427,14 +426,6 @@ def lyapunov_stability(
         states=int(n),
         mode_hz=math.nan,
     )
-    if len(grows) < 2 * LYAPUNOV_BLOCKS:
-        return dict(
-            out,
-            stable=None,
-            reason=f"the tangent was carried {carried:.3g} s only",
-            growth_rate_1_s=math.nan,
-            whirl=None,
-        )
     # the random directions' alignment with the leading ones (align_s) is left out of the mean and the blocks
     G, span = np.asarray(grows), np.asarray(spans)
     first = int(np.searchsorted(np.cumsum(span), align_s * (1 - 1e-9)))
