@@ -41,17 +41,30 @@ for py in "${pythons[@]}"; do
   "$venv/bin/python" -m pip install -q -U -e '.[test]' "${constraints[@]}"
   "$venv/bin/python" -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|numba|param|panel|bokeh|playwright) ' | tr -s ' ' | paste -sd ';' -
   "$venv/bin/ruff" check . && "$venv/bin/ruff" format --check .
+  # the unit suite on every core (pytest-xdist; at most 4 processes): its tests share no state, and on two cores
+  # it took 2 min 39 s against 5 min 0 s in one process (stop 35, one run each)
+  unit_workers=(-n auto --maxprocesses 4)
   if [ ${#constraints[@]} -gt 0 ]; then
     # on the lock's Python the unit suite runs with numba's bounds checks on (an index outside an array raises
     # instead of writing past it), compiled afresh into a cache of its own; the other Pythons run it as users do
-    NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR="$(mktemp -d)" "$venv/bin/python" -m pytest -q
-    browser_skip=()
+    NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR="$(mktemp -d)" "$venv/bin/python" -m pytest -q "${unit_workers[@]}"
   else
-    "$venv/bin/python" -m pytest -q
-    # the README's python3 command is tested once, on the lock's Python; the two server-capacity tests (fifty
-    # sessions' memory, eight concurrent sessions: 6-20 min of the suite's 25-40 on two cores) run there too, so
-    # both Pythons fit CI's 90 minutes (79 min with them)
-    browser_skip=(-k "not as_written_on_a_fresh_copy and not fifty_sessions and not eight_concurrent")
+    "$venv/bin/python" -m pytest -q "${unit_workers[@]}"
   fi
-  "$venv/bin/python" -m pytest -q --durations=10 -m browser tests/browser "${browser_skip[@]}"
+  if [ "$py" = "${pythons[0]}" ]; then
+    # the whole browser suite, on the first Python (python3): the tests that bound no time two at a time (a
+    # Chromium and servers each, whole files per process so a file's server starts once), then the ones that
+    # bound a time or measure load (marked `alone`) with nothing beside them. Stop 35, one run each on two
+    # cores: 7 min 14 s two at a time against 9 min 38 s in one process
+    "$venv/bin/python" -m pytest -q --durations=10 -m "browser and not alone" -n 2 --dist loadfile tests/browser
+    "$venv/bin/python" -m pytest -q --durations=10 -m "browser and alone" tests/browser
+  else
+    # a further Python (CI's 3.12, with the newest Panel and Bokeh) runs a browser smoke: the page loads without
+    # console errors, a slider's run streams, and each way of serving shows the first view and runs a study (the
+    # whole suite on two Pythons did not fit CI's 90 minutes: stop 34 timed out)
+    "$venv/bin/python" -m pytest -q --durations=5 -m browser \
+      tests/browser/test_dashboard.py::test_page_loads_without_console_errors \
+      tests/browser/test_dashboard.py::test_slider_starts_a_run_whose_points_arrive_and_table_fills \
+      tests/browser/test_serving_ways.py::test_first_view_and_a_study_run_however_it_is_served
+  fi
 done

@@ -30,6 +30,7 @@ def test_page_loads_without_console_errors(server, browser):
     page.close()
 
 
+@pytest.mark.alone  # its time bound
 def test_the_page_opens_on_a_finished_meaningful_run(server, browser):
     """Nothing to press: the first run (4200 rpm, f_base = 100 Hz, A = 0.2 mm, hysteretic ring) starts when
     the page connects and finishes within seconds, with its orbit, spectrum labels and tone table drawn."""
@@ -86,6 +87,7 @@ def test_a_refused_run_length_or_study_input_shows_the_value_in_force(server, br
     page.close()
 
 
+@pytest.mark.alone  # its time bound
 def test_slider_starts_a_run_whose_points_arrive_and_table_fills(server, browser):
     errors, failed = [], []
     page = open_dashboard(browser, server["url"], errors, failed)

@@ -9,7 +9,8 @@ import time
 import pytest
 from browser_helpers import open_dashboard, open_view, set_inputs, start, status_text, wait_status
 
-pytestmark = pytest.mark.browser
+# bounds on times and load: scripts/test.sh runs these alone, not beside the parallel browser tests
+pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 
 _PROBE = """

@@ -13,7 +13,8 @@ import psutil
 import pytest  # noqa: E402
 from browser_helpers import ORBIT_POINTS_JS, move_slider, open_dashboard
 
-pytestmark = pytest.mark.browser
+# bounds on times and load: scripts/test.sh runs these alone, not beside the parallel browser tests
+pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 SESSIONS = 8
 ROUNDS = 2

@@ -1,4 +1,4 @@
-"""Serving for real: a closed tab's worker ends within 2 s, the server's memory stays flat over 50 sessions,
+"""Serving for real: a closed tab's worker ends within 2 s, the server's memory stays flat over 10 sessions,
 the worker cap queues sessions and says so, an unauthenticated browser never reaches the dashboard, and the
 health check answers while runs go."""
 
@@ -9,7 +9,8 @@ import psutil
 import pytest
 from browser_helpers import new_page, open_dashboard, start_server, status_text, stop_server, wait_points
 
-pytestmark = pytest.mark.browser
+# bounds on times and load: scripts/test.sh runs these alone, not beside the parallel browser tests
+pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 
 def worker_pids(proc) -> set:
@@ -47,9 +48,14 @@ def test_a_closed_tabs_worker_ends_within_two_seconds(server, browser):
     assert took < 2.0
 
 
-def test_server_memory_is_flat_over_fifty_sessions(server, browser):
-    """50 times: open the page (its document built, its worker started on connect), close it. The server's
-    resident memory after them against after the first 5 (warm-up: imports, caches, the first documents)."""
+CYCLES = 10
+
+
+def test_server_memory_is_flat_over_ten_sessions(server, browser):
+    """10 times: open the page (its document built, its worker started on connect), close it. The server's
+    resident memory after them against after the first 5 (warm-up: imports, caches, the first documents).
+    Ten, not fifty as before stop 35: fifty took 16 min of CI's 90 (each cycle starts a worker); a kept
+    document (~20 MB) still shows as 200 MB over ten, against the bound's 10 MB."""
     proc = psutil.Process(server["proc"].pid)
 
     def cycle():
@@ -66,16 +72,17 @@ def test_server_memory_is_flat_over_fifty_sessions(server, browser):
     time.sleep(2.5)  # sessions discarded (--unused-session-lifetime 1 s)
     rss0 = proc.memory_info().rss / 2**20
     t0 = time.perf_counter()
-    for _ in range(50):
+    for _ in range(CYCLES):
         cycle()
     wait_until(lambda: not worker_pids(proc), 60)
     time.sleep(2.5)
     rss1 = proc.memory_info().rss / 2**20
     print(
-        f"\nserver RSS after 5 sessions {rss0:.0f} MB, after 50 more {rss1:.0f} MB ({rss1 - rss0:+.1f} MB, "
-        f"{(rss1 - rss0) / 50 * 1024:.0f} kB a session; {time.perf_counter() - t0:.0f} s)"
+        f"\nserver RSS after 5 sessions {rss0:.0f} MB, after {CYCLES} more {rss1:.0f} MB ({rss1 - rss0:+.1f} MB, "
+        f"{(rss1 - rss0) / CYCLES * 1024:.0f} kB a session; {time.perf_counter() - t0:.0f} s)"
     )
-    assert rss1 - rss0 < 40.0  # flat: under 0.8 MB a session, against ~20 MB if documents were kept
+    # flat: under 1 MB a session (measured 90-194 kB over fifty), against ~20 MB if documents were kept
+    assert rss1 - rss0 < 1.0 * CYCLES
     assert not worker_pids(proc)
 
 
