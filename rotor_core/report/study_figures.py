@@ -164,7 +164,7 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=No
                     marker="diamond",
                     size=11,
                     color=COLORS[3],
-                    legend_label="jump (a fold, or a coarse grid)",
+                    legend_label="jump (a fold or another branch)",
                 )
             fig.legend.location = "top_right"
             fig.legend.label_text_font_size = "8pt"
