@@ -42,7 +42,7 @@ for py in "${pythons[@]}"; do
   "$venv/bin/python" -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|numba|param|panel|bokeh|playwright) ' | tr -s ' ' | paste -sd ';' -
   "$venv/bin/ruff" check . && "$venv/bin/ruff" format --check .
   # the unit suite on every core (pytest-xdist; at most 4 processes): its tests share no state, and on two cores
-  # it took 2 min 39 s against 5 min 0 s in one process (stop 35, one run each)
+  # it took 2 min 39 s against 5 min 0 s in one process (stop 33, one run each)
   unit_workers=(-n auto --maxprocesses 4)
   if [ ${#constraints[@]} -gt 0 ]; then
     # on the lock's Python the unit suite runs with numba's bounds checks on (an index outside an array raises
@@ -54,14 +54,14 @@ for py in "${pythons[@]}"; do
   if [ "$py" = "${pythons[0]}" ]; then
     # the whole browser suite, on the first Python (python3): the tests that bound no time two at a time (a
     # Chromium and servers each, whole files per process so a file's server starts once), then the ones that
-    # bound a time or measure load (marked `alone`) with nothing beside them. Stop 35, one run each on two
+    # bound a time or measure load (marked `alone`) with nothing beside them. Stop 33, one run each on two
     # cores: 7 min 14 s two at a time against 9 min 38 s in one process
     "$venv/bin/python" -m pytest -q --durations=10 -m "browser and not alone" -n 2 --dist loadfile tests/browser
     "$venv/bin/python" -m pytest -q --durations=10 -m "browser and alone" tests/browser
   else
     # a further Python (CI's 3.12, with the newest Panel and Bokeh) runs a browser smoke: the page loads without
     # console errors, a slider's run streams, and each way of serving shows the first view and runs a study (the
-    # whole suite on two Pythons did not fit CI's 90 minutes: stop 34 timed out)
+    # whole suite on two Pythons did not fit CI's 90 minutes: stop 32 timed out)
     "$venv/bin/python" -m pytest -q --durations=5 -m browser \
       tests/browser/test_dashboard.py::test_page_loads_without_console_errors \
       tests/browser/test_dashboard.py::test_slider_starts_a_run_whose_points_arrive_and_table_fills \

@@ -54,7 +54,7 @@ CYCLES = 10
 def test_server_memory_is_flat_over_ten_sessions(server, browser):
     """10 times: open the page (its document built, its worker started on connect), close it. The server's
     resident memory after them against after the first 5 (warm-up: imports, caches, the first documents).
-    Ten, not fifty as before stop 35: fifty took 16 min of CI's 90 (each cycle starts a worker); a kept
+    Ten, not fifty as before stop 33: fifty took 16 min of CI's 90 (each cycle starts a worker); a kept
     document (~20 MB) still shows as 200 MB over ten, against the bound's 40 MB."""
     proc = psutil.Process(server["proc"].pid)
 
@@ -81,7 +81,7 @@ def test_server_memory_is_flat_over_ten_sessions(server, browser):
         f"\nserver RSS after 5 sessions {rss0:.0f} MB, after {CYCLES} more {rss1:.0f} MB ({rss1 - rss0:+.1f} MB, "
         f"{(rss1 - rss0) / CYCLES * 1024:.0f} kB a session; {time.perf_counter() - t0:.0f} s)"
     )
-    # flat: under 40 MB over the ten (+0.2 to +5.0 MB measured at stop 35, the latter beside a CPU hog; a
+    # flat: under 40 MB over the ten (+0.2 to +5.0 MB measured at stop 33, the latter beside a CPU hog; a
     # one-off growth weighs more over ten cycles than it did over fifty), against ~200 MB if documents were kept
     assert rss1 - rss0 < 40.0
     assert not worker_pids(proc)
