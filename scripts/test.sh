@@ -54,8 +54,8 @@ for py in "${pythons[@]}"; do
   if [ "$py" = "${pythons[0]}" ]; then
     # the whole browser suite, on the first Python (python3): the tests that bound no time two at a time (a
     # Chromium and servers each, whole files per process so a file's server starts once), then the ones that
-    # bound a time or measure load (marked `alone`) with nothing beside them. Stop 33, one run each on two
-    # cores: 7 min 14 s two at a time against 9 min 38 s in one process
+    # bound a time or measure load (marked `alone`) with nothing beside them. Stop 33, on two cores: 4 min 0 s
+    # two at a time and 3 min 23 s alone, against 9 min 38 s for the whole suite in one process
     "$venv/bin/python" -m pytest -q --durations=10 -m "browser and not alone" -n 2 --dist loadfile tests/browser
     "$venv/bin/python" -m pytest -q --durations=10 -m "browser and alone" tests/browser
   else
