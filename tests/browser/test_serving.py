@@ -81,8 +81,8 @@ def test_server_memory_is_flat_over_ten_sessions(server, browser):
         f"\nserver RSS after 5 sessions {rss0:.0f} MB, after {CYCLES} more {rss1:.0f} MB ({rss1 - rss0:+.1f} MB, "
         f"{(rss1 - rss0) / CYCLES * 1024:.0f} kB a session; {time.perf_counter() - t0:.0f} s)"
     )
-    # flat: under 40 MB over the ten (+0.2 to +5.0 MB measured at stop 33, the latter beside a CPU hog; a
-    # one-off growth weighs more over ten cycles than it did over fifty), against ~200 MB if documents were kept
+    # flat: under 40 MB over the ten (stop 33: +0.2 MB over twenty cycles idle, +5.0 MB over ten beside a CPU
+    # hog; a one-off growth weighs more over ten cycles than over fifty), against ~200 MB if documents were kept
     assert rss1 - rss0 < 40.0
     assert not worker_pids(proc)
 
