@@ -34,6 +34,15 @@ def wait_until(cond, timeout_s: float, step_s: float = 0.05) -> float:
     raise AssertionError(f"not within {timeout_s} s")
 
 
+def ended(pid: int) -> bool:
+    """The process is gone or a zombie. One query: a check that it exists and then a second look could see it
+    reaped in between (psutil.NoSuchProcess: the local CI run at stop 33)."""
+    try:
+        return psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return True
+
+
 def test_a_closed_tabs_worker_ends_within_two_seconds(server, browser):
     proc = psutil.Process(server["proc"].pid)
     wait_until(lambda: not worker_pids(proc), 20)  # earlier tests' workers gone
@@ -42,7 +51,7 @@ def test_a_closed_tabs_worker_ends_within_two_seconds(server, browser):
     (pid,) = worker_pids(proc)
     page.close()
     t0 = time.perf_counter()
-    wait_until(lambda: not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE, 10)
+    wait_until(lambda: ended(pid), 10)
     took = time.perf_counter() - t0
     print(f"closed tab -> worker gone in {took:.2f} s")
     assert took < 2.0
