@@ -23,6 +23,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from rotor_core.atomic import atomic_open
+from rotor_core.limits import MAX_SHAFT_ELEMENTS
 from rotor_core.model.builtin import FILES
 from rotor_core.model.files import load_model
 from rotor_core.model.schema import BearingStation, ModelFileError, RotorModel
@@ -32,8 +33,8 @@ from .loop import on_loop
 
 #: an uploaded model file above this is refused (the drive line's file is 7 kB; ROSS's example 20 kB)
 MAX_MODEL_BYTES = 300_000
-#: a model with more shaft elements is refused here (the command line runs it): about 1300 DOFs, 60 us a step
-MAX_MODEL_ELEMENTS = 300
+#: a model with more shaft elements is refused (rotor_core.limits: the solvers' own limit, about 1300 DOFs)
+MAX_MODEL_ELEMENTS = MAX_SHAFT_ELEMENTS
 
 _lock = threading.Lock()
 _root: Path | None = None
@@ -56,8 +57,7 @@ def _safe_name(name: str) -> str:
 def _check_runnable(model: RotorModel, what: str) -> None:
     if model.n_elements > MAX_MODEL_ELEMENTS:
         raise ModelFileError(
-            f"{what}: {model.n_elements} shaft elements, above the {MAX_MODEL_ELEMENTS} a page runs (the command "
-            "line runs it: rotor-core simulate --model FILE)"
+            f"{what}: {model.n_elements} shaft elements, above the {MAX_MODEL_ELEMENTS} the solvers take"
         )
 
 

@@ -46,6 +46,13 @@ DRIFT_REMOVAL = (
 )
 SYNTHESIS = "spectral representation (Shinozuka): one cosine per line k/T, amplitude sqrt(2 G df), uniform random phase"
 MAX_FILE_BYTES = 50_000_000  # a record above this is refused before it is read
+#: a record's rows (samples) above this are refused from the file's own headers, before anything is inflated:
+#: 100 s at 20 kHz. A compressed NPZ of 49 million zeros is 96 kB; read whole, it took 32 s and 5.4 GB.
+MAX_RECORD_ROWS = 2_000_000
+#: the largest acceleration PSD value taken: 1e4 g^2/Hz, orders above any test standard's (helicopter profiles
+#: reach about 0.1 g^2/Hz); 1e300 ran into an IndexError deep in the synthesis
+MAX_PSD_M2_S4_HZ = 1e4 * G_M_S2**2
+_NPZ_MEMBERS = 3  # time_s and at most two acceleration columns
 MAX_SAMPLES = 20_000_000  # sampled foundation motion on the time grid (X and Y, displacement and velocity)
 AXES = {"x": (1.0, 0.0), "y": (0.0, 1.0), "xy": (1.0, 1.0)}
 
@@ -251,7 +258,7 @@ def _columns_of(names: list[str], where: str, direction: str) -> tuple[int, dict
     return names.index("time_s"), axes
 
 
-def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, list[str]]:
+def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, _RowNames]:
     """(header, rows as floats, each row's name: "line N" of a CSV, "row k" of an NPZ) of a CSV or NPZ file."""
     if not path.is_file():
         raise MotionError(f"{where}: no such file")
@@ -262,29 +269,98 @@ def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, list[str
             return csv_table(path.read_text(encoding="utf-8"), where)
         except UnicodeDecodeError:
             raise MotionError(f"{where}: not UTF-8 text") from None
+    return npz_table(path.read_bytes(), where)
+
+
+def npz_table(data: bytes, where: str) -> tuple[list[str], np.ndarray, _RowNames]:
+    """(names, rows as floats, row names) of an NPZ archive of 1-D numeric arrays, each member's declared shape
+    and dtype checked from its ``.npy`` header (and its declared inflated size from the zip directory) before
+    anything is inflated: at most :data:`MAX_RECORD_ROWS` rows and three arrays."""
+    import zipfile
+    import zlib
+
     try:
-        with np.load(path, allow_pickle=False) as z:
-            names = list(z.files)
-            cols = [np.asarray(z[n], dtype=float).ravel() for n in names]
-    except Exception as e:
-        raise MotionError(f"{where}: not a readable NPZ file of numeric arrays ({e})") from None
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            members = archive.infolist()
+            if len(members) > _NPZ_MEMBERS:
+                raise MotionError(
+                    f"{where}: {len(members)} arrays; a record has time_s and at most two acceleration columns"
+                )
+            names, cols = [], []
+            for info in members:
+                name = info.filename.removesuffix(".npy")
+                limit = MAX_RECORD_ROWS * 16 + 4096  # the largest dtype taken, with its header
+                if info.file_size > limit:
+                    raise MotionError(
+                        f"{where}: array {name[:40]!r} inflates to {info.file_size:,} bytes, above the "
+                        f"{limit:,} of {MAX_RECORD_ROWS:,} samples"
+                    )
+                with archive.open(info) as fh:
+                    shape, dtype = _npy_header(fh, where, name)
+                    rows = math.prod(shape)
+                    if rows > MAX_RECORD_ROWS:
+                        raise MotionError(
+                            f"{where}: array {name[:40]!r} holds {rows:,} samples, above the {MAX_RECORD_ROWS:,} "
+                            "a record may have (100 s at 20 kHz)"
+                        )
+                    raw = fh.read(rows * dtype.itemsize)
+                if len(raw) != rows * dtype.itemsize:
+                    raise MotionError(f"{where}: array {name[:40]!r} is shorter than its header says")
+                names.append(name)
+                cols.append(np.frombuffer(raw, dtype=dtype).astype(float))
+    except MotionError:
+        raise
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, zlib.error) as e:
+        raise MotionError(f"{where}: not a readable NPZ file of numeric arrays ({str(e)[:80]})") from None
     if len({c.shape[0] for c in cols}) > 1:
-        sizes = ", ".join(f"{n} {c.shape[0]}" for n, c in zip(names, cols))
+        sizes = ", ".join(f"{n[:40]} {c.shape[0]}" for n, c in zip(names, cols))
         raise MotionError(f"{where}: arrays of different lengths ({sizes})")
-    data = np.column_stack(cols) if cols else np.zeros((0, 0))
-    return (
-        names,
-        _finite(data, [f"row {k}" for k in range(data.shape[0])], where),
-        [f"row {k}" for k in range(data.shape[0])],
-    )
+    table = np.column_stack(cols) if cols else np.zeros((0, 0))
+    row_names = _RowNames("row", 0)
+    return names, _finite(table, row_names, where), row_names
 
 
-def csv_table(text: str, where: str) -> tuple[list[str], np.ndarray, list[str]]:
-    """(header, rows as floats, each row's "line N") of CSV text with a header; '#' lines are comments."""
-    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")]
+def _npy_header(fh, where: str, name: str) -> tuple[tuple[int, ...], np.dtype]:
+    """A ``.npy`` member's (shape, dtype) from its header alone; refused unless numeric (bool, int, float)."""
+    fmt = np.lib.format
+    try:
+        version = fmt.read_magic(fh)
+        read = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+        shape, fortran, dtype = read(fh, max_header_size=2048)
+    except ValueError as e:
+        raise MotionError(f"{where}: array {name[:40]!r} has no readable .npy header ({str(e)[:60]})") from None
+    if dtype.hasobject or dtype.kind not in "biuf" or dtype.itemsize > 16:
+        raise MotionError(f"{where}: array {name[:40]!r} is of type {str(dtype)[:20]}; numbers are needed")
+    if len([d for d in shape if d != 1]) > 1:
+        raise MotionError(f"{where}: array {name[:40]!r} has shape {shape}; one column of samples is needed")
+    return shape, dtype
+
+
+class _RowNames:
+    """Each row's name for messages ("line 12", "row 3"), made when one is asked for: a record of two million
+    rows builds no two million strings."""
+
+    def __init__(self, word: str, first: int, numbers: list[int] | None = None) -> None:
+        self.word, self.first, self.numbers = word, first, numbers
+
+    def __getitem__(self, k: int) -> str:
+        return f"{self.word} {self.numbers[k] if self.numbers is not None else self.first + k}"
+
+
+def csv_table(text: str, where: str) -> tuple[list[str], np.ndarray, _RowNames]:
+    """(header, rows as floats, each row's "line N") of CSV text with a header; '#' lines are comments; at most
+    :data:`MAX_RECORD_ROWS` rows, counted as they are read."""
+    lines = []
+    for i, ln in enumerate(text.splitlines()):
+        if ln.strip() and not ln.lstrip().startswith("#"):
+            if len(lines) > MAX_RECORD_ROWS:
+                raise MotionError(f"{where}: more than {MAX_RECORD_ROWS:,} rows (the most a table may have)")
+            lines.append((i + 1, ln))
     if not lines:
         raise MotionError(f"{where}: empty")
     names = [n.strip() for n in next(csv.reader(io.StringIO(lines[0][1])))]
+    if len(names) > 3 or max(len(n) for n in names) > 40:
+        raise MotionError(f"{where}: the header {lines[0][1].strip()[:60]!r} is not a record's or a PSD table's")
     rows = []
     for line_no, ln in lines[1:]:
         cells = next(csv.reader(io.StringIO(ln)))
@@ -295,11 +371,11 @@ def csv_table(text: str, where: str) -> tuple[list[str], np.ndarray, list[str]]:
         except ValueError:
             raise MotionError(f"{where}: line {line_no}: {ln.strip()[:60]!r} is not numbers") from None
     data = np.array(rows, dtype=float).reshape(len(rows), len(names))
-    row_names = [f"line {n}" for n, _ in lines[1:]]
+    row_names = _RowNames("line", 0, [n for n, _ in lines[1:]])
     return names, _finite(data, row_names, where), row_names
 
 
-def _finite(data: np.ndarray, row_names: list[str], where: str) -> np.ndarray:
+def _finite(data: np.ndarray, row_names: _RowNames, where: str) -> np.ndarray:
     bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1)) if data.size else []
     if len(bad):
         raise MotionError(f"{where}: {row_names[int(bad[0])]} has a value that is not finite")
@@ -350,6 +426,11 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
 
     duration = float(t[-1] - t[0])
     n = int(math.floor(duration / dt_s)) + 1
+    if n < 20:
+        raise MotionError(
+            f"{where}: the record lasts {duration:.4g} s, under 20 time steps of {dt_s:.4g} s (its spacing is "
+            f"{median:.4g} s: is the time column in seconds?)"
+        )
     _check_grid(n, where)
     grid = np.arange(n) * dt_s
     acc = np.zeros((n, 2))
@@ -457,6 +538,13 @@ def _psd_table(names, data, rows, where: str, source: str) -> PsdTable:
             raise MotionError(f"{where}: {rows[r]}: a PSD value must be positive (log-log interpolation)")
     if f[-1] > 1e4:
         raise MotionError(f"{where}: frequencies above 1e4 Hz are beyond what this model resolves")
+    scale = G_M_S2**2 if unit == "g" else 1.0
+    top = int(np.argmax(g))
+    if g[top] * scale > MAX_PSD_M2_S4_HZ:
+        raise MotionError(
+            f"{where}: {rows[top]}: a PSD of {g[top]:.4g} {'g^2' if unit == 'g' else '(m/s^2)^2'}/Hz is beyond "
+            f"{MAX_PSD_M2_S4_HZ / G_M_S2**2:.0e} g^2/Hz, the largest this tool takes (a unit or typing error?)"
+        )
     return PsdTable(f, g * (G_M_S2**2 if unit == "g" else 1.0), source, unit)
 
 

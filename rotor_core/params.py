@@ -13,6 +13,7 @@ import math
 import param
 
 from .errors import ModelError
+from .limits import MAX_NODES
 from .param_fields import FIELDS, GROUPS, Field, flag_params, live_params  # noqa: F401  (their old home)
 
 GRAVITY_M_S2 = 9.81
@@ -37,7 +38,11 @@ class RotorParams(param.Parameterized):
     density_kg_m3 = param.Number(2800.0, bounds=(100.0, 30000.0), doc="Shaft density rho [kg/m^3].")
     inner_radius_m = param.Number(0.084, bounds=(0.0, 1.0), doc="Tube inner radius r1 [m].")
     outer_radius_m = param.Number(0.09, bounds=(1e-4, 1.0), doc="Tube outer radius r2 [m].")
-    n_elements = param.Integer(20, bounds=(2, 200), doc="Number of shaft elements NE [-] (not in the paper).")
+    n_elements = param.Integer(
+        20,
+        bounds=(2, MAX_NODES - 1),
+        doc="Shaft elements NE [-] (not in the paper; a model's nodes less one).",
+    )
     shear_coefficient = param.Number(
         None,
         allow_None=True,

@@ -9,7 +9,7 @@ import sys
 import threading
 import time
 
-from ..params import ModelError
+from ..errors import ModelError, excerpt
 from .common import EXIT_BAD_INPUT, EXIT_INTERNAL, BadInput
 from .machine import modes_command, statics_command
 from .parser import build_parser
@@ -42,7 +42,7 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         return COMMANDS[args.command](args)
     except (BadInput, ModelError) as e:  # ModelError: in range one by one, not runnable together
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {excerpt(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -94,13 +94,22 @@ def read_toml(path: Path) -> dict:
         raise ModelFileError(f"{path}: no such model file")
     if path.stat().st_size > MAX_FILE_BYTES:
         raise ModelFileError(f"{path}: larger than {MAX_FILE_BYTES // 1_000_000} MB; not a model file")
+    with open(path, "rb") as f:
+        return toml_text(f.read(), path.name)
+
+
+def toml_text(data: bytes, name: str) -> dict:
+    """Parsed TOML of a file's bytes; every way a hostile file fails is one :class:`ModelFileError` line."""
     try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise ModelFileError(f"{name}: not UTF-8 text (byte {e.start})") from None
     except tomllib.TOMLDecodeError as e:
-        raise ModelFileError(f"{path.name}: not valid TOML ({e})") from None
-    except UnicodeDecodeError:
-        raise ModelFileError(f"{path.name}: not a text file") from None
+        raise ModelFileError(f"{name}: not valid TOML ({str(e)[:120]})") from None
+    except RecursionError:
+        raise ModelFileError(f"{name}: tables or arrays nested too deep to be a model file") from None
+    except ValueError as e:  # e.g. an integer of more than 4300 digits
+        raise ModelFileError(f"{name}: a value cannot be read ({str(e)[:80]})") from None
 
 
 def _materials(data: dict) -> dict[str, Material]:

@@ -16,6 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ModelError
+from ..limits import MAX_NODES
 from ..param_fields import FIELDS
 from .builtin import FILES, NAMES
 from .schema import RotorModel
@@ -64,9 +65,9 @@ def mirrored_values(model: RotorModel) -> dict:
     """The knob values that mirror a model, so that what the solvers derive from the parameters is the
     model's (``RotorParams.check`` holds them equal)."""
     balls = [b.law for b in model.bearings if hasattr(b.law, "b_n")]  # laws with a clearance and a VC tone
-    n_elements = model.n_nodes - 1
-    if not 2 <= n_elements <= 200:
-        raise ModelError(f"model {model.name!r}: {model.n_nodes} nodes; the solvers take 3 to 201")
+    n_elements = model.n_nodes - 1  # shaft elements and the couplings' links: RotorParams.n_elements' bounds
+    if not 2 <= n_elements <= MAX_NODES - 1:
+        raise ModelError(f"model {model.name!r}: {model.n_nodes} nodes; the solvers take 3 to {MAX_NODES}")
     return dict(
         n_elements=n_elements,  # the midspan node is n_elements // 2
         # the divergence bound and the Newton and settling scales count in the largest clearance

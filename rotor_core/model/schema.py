@@ -22,6 +22,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from ..errors import ModelError
+from ..limits import MAX_SHAFT_ELEMENTS, MAX_SHAFTS
 
 
 class ModelFileError(ModelError):
@@ -295,6 +296,12 @@ class RotorModel:
         names = [s.name for s in self.shafts]
         if len(set(names)) != len(names):
             raise ModelFileError(f"shafts: two shafts share a name ({names})")
+        if len(self.shafts) > MAX_SHAFTS:
+            raise ModelFileError(f"shafts: {len(self.shafts)} shafts, above the {MAX_SHAFTS} the solvers take")
+        if self.n_elements > MAX_SHAFT_ELEMENTS:
+            raise ModelFileError(
+                f"shafts: {self.n_elements} shaft elements in all, above the {MAX_SHAFT_ELEMENTS} the solvers take"
+            )
         for i, s in enumerate(self.shafts):
             where = f"shafts[{i}] ({s.name!r})"
             if not s.sections:
@@ -357,9 +364,48 @@ class RotorModel:
         return self
 
 
+#: magnitudes no rotor has, refused by field name (the unit is the name's): a value past one is a typing error
+#: (a modulus of 1e308 gave 0 Hz modes; a support of 1e300 kg ran into NaN), not a machine. Generous on purpose:
+#: the densest material (osmium) is 22,590 kg/m^3; the stiffest (diamond) 1.2e12 Pa, but a shaft made 1000x
+#: steel stands in for a rigid one (tests/test_models.py), so moduli go to 1e16 Pa.
+MAGNITUDE_LIMITS = {
+    "youngs_modulus_pa": 1e16,
+    "shear_modulus_pa": 1e16,
+    "density_kg_m3": 3e4,
+    "mass_kg": 1e6,
+    "inner_ring_mass_kg": 1e6,
+    "outer_ring_mass_kg": 1e6,
+    "polar_inertia_kgm2": 1e6,
+    "diametral_inertia_kgm2": 1e6,
+    "length_m": 1e3,
+    "outer_diameter_m": 1e2,
+    "inner_diameter_m": 1e2,
+    "outer_diameter_right_m": 1e2,
+    "inner_diameter_right_m": 1e2,
+    "clearance_m": 0.1,
+    "stiffness_n_m": 1e15,
+    "rigid_stiffness_n_m": 1e15,
+    "lateral_stiffness_n_m": 1e15,
+    "angular_stiffness_nm_rad": 1e15,
+    "contact_stiffness_n_m15": 1e15,
+    "damping_ns_m": 1e12,
+    "lateral_damping_ns_m": 1e12,
+    "angular_damping_nms_rad": 1e12,
+    "amount_kgm": 1e3,
+    "reference_hz": 1e5,
+    "at_hz": 1e5,
+}
+
+
 def _number(where: str, name: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ModelFileError(f"{where}.{name}: expected a finite number, got {value!r}")
+        raise ModelFileError(f"{where}.{name}: expected a finite number, got {str(value)[:40]!r}")
+    limit = MAGNITUDE_LIMITS.get(name)
+    if limit is not None and abs(value) > limit:
+        raise ModelFileError(
+            f"{where}.{name}: {value:.4g} is beyond {limit:.0e}, the largest this tool takes (no rotor has it: a "
+            "unit or typing error?)"
+        )
     return float(value)
 
 
