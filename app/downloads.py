@@ -24,10 +24,17 @@ from urllib.parse import quote
 
 import tornado.web
 
+from .uploads import store as _upload_store
+from .uploads import sweep_stale
+
 ROUTE = "/rotor-downloads"
 LIFETIME_S = 600.0  # a download link works this long
 FOLDER = tempfile.mkdtemp(prefix="rotor-downloads-")  # one per server process, removed when it ends
 atexit.register(shutil.rmtree, FOLDER, True)
+# the upload store's removal at exit and on SIGTERM is set up here, at the server's start on its main thread (a
+# handler cannot be set from a session's thread), and stores of servers that were killed are swept now
+_upload_store()
+sweep_stale()
 _served = False
 
 

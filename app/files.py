@@ -10,6 +10,7 @@ import param
 
 from rotor_core import RotorParams
 from rotor_core.atomic import atomic_open
+from rotor_core.errors import excerpt
 
 from . import protocol as msg
 from .loop import on_loop
@@ -43,8 +44,13 @@ class SessionFiles:
 
     def export_params(self, path: str) -> None:
         """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
-        with atomic_open(path, "w") as fh:
-            fh.write(self.rotor.to_json())
+        import json
+
+        from .uploads import public
+
+        saved = json.loads(self.rotor.to_json())
+        with atomic_open(path, "w") as fh:  # an upload's model by its file name (run beside it), no server path
+            fh.write(json.dumps(public(saved), indent=1))
 
     @on_loop
     def load_params(self, data: bytes) -> str | None:
@@ -74,32 +80,40 @@ class SessionFiles:
         self.status = "parameters loaded from the file"
         return None
 
-    @on_loop
-    @on_loop
-    def store_record(self, data: bytes, filename: str) -> str | None:
-        """An uploaded foundation record kept on this server for the environment view (checked when the study
-        starts: refusals name the line there). Returns the reason if refused now (its size)."""
+    def store_record(self, data: bytes, filename: str) -> None:
+        """An uploaded foundation record for the environment view: checked from its bytes off the server's loop
+        (its headers before anything is inflated), then stored in the session's folder and named in the view;
+        a refusal is said in the view's status. Nothing is written for a refused file."""
+        import threading
+
+        threading.Thread(target=self._check_record, args=(data, filename), daemon=True, name="record-check").start()
+
+    def _check_record(self, data: bytes, filename: str) -> None:
         import hashlib
-        import re
-        import tempfile
-        from pathlib import Path
 
-        from rotor_core.atomic import atomic_open
+        from rotor_core.base_motion import check_record_bytes
 
-        store = self.studies["environment"]
-        if len(data) > MAX_RECORD_BYTES:
-            return f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here"
+        from .uploads import safe_stem, store
+
         suffix = ".npz" if str(filename).lower().endswith(".npz") else ".csv"
-        folder = Path(tempfile.gettempdir()) / "rotor-records" / hashlib.sha256(data).hexdigest()[:16]
-        folder.mkdir(parents=True, exist_ok=True)
-        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(filename or "record").stem)[:60].strip("._") or "record"
-        path = folder / (stem + suffix)
-        with atomic_open(path, "wb") as fh:
-            fh.write(data)
-        store.param.update(
-            record_path=str(path), record_name=f"{stem}{suffix} ({len(data):,} bytes)", motion_kind="record"
-        )
-        return None
+        stem = safe_stem(filename, "record")
+        try:
+            if len(data) > MAX_RECORD_BYTES:
+                raise ValueError(f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here")
+            samples = check_record_bytes(data, stem + suffix)
+            path = store().put(self.session_key, f"records/{hashlib.sha256(data).hexdigest()[:16]}{suffix}", data)
+        except (ValueError, OSError) as e:  # MotionError, QuotaError; OSError: this server could not store it
+            self._record_checked(None, f"record refused: {excerpt(str(e))}")
+            return
+        self._record_checked(str(path), f"{stem}{suffix} ({len(data):,} bytes, {samples:,} samples)")
+
+    @on_loop
+    def _record_checked(self, path: str | None, text: str) -> None:
+        store = self.studies["environment"]
+        if path is None:
+            store.status = text
+        else:
+            store.param.update(record_path=path, record_name=text, motion_kind="record")
 
     def export_failed(self, what: str, why: str) -> None:
         """An export that could not be made (called from the export's thread or the loop): said in the page."""

@@ -4,8 +4,9 @@ bearing-panel edits, each kept as a file on this server so its workers read it a
 * An upload is a model file or a ROSS ``Rotor.save()`` file (TOML), refused before any work when it is too large,
   not UTF-8 TOML, names another file on the server (``extends`` may name a built-in model only: an upload must
   not make the server read its own files), fails the model's checks, or has more shaft elements than a page may
-  run. It is stored under its content's hash (the same file twice is one machine) with the name it was uploaded
-  as, so an edit of it can ``extends`` it by that name.
+  run; it is checked whole in memory before it is written (:mod:`rotor_dashboard.uploads`: a refused file leaves
+  nothing, and the session's folder goes with the session). It is stored under its content's hash (the same file
+  twice is one machine) with the name it was uploaded as, so an edit of it can ``extends`` it by that name.
 * An edit is a model file that ``extends`` the edited machine's file and replaces the edited stations whole
   (:mod:`rotor_core.model.writer`): it has its own name and digest, which every result cites, and its download
   runs from the command line beside the file it extends (a built-in by its name, an upload by its file name).
@@ -15,43 +16,26 @@ bearing-panel edits, each kept as a file on this server so its workers read it a
 from __future__ import annotations
 
 import hashlib
-import re
-import tempfile
-import threading
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 
-from rotor_core.atomic import atomic_open
 from rotor_core.limits import MAX_SHAFT_ELEMENTS
 from rotor_core.model.builtin import FILES
-from rotor_core.model.files import load_model
+from rotor_core.model.files import model_from_bytes
 from rotor_core.model.schema import BearingStation, ModelFileError, RotorModel
 from rotor_core.model.writer import extension_text
 
 from .loop import on_loop
+from .uploads import safe_stem, store
 
 #: an uploaded model file above this is refused (the drive line's file is 7 kB; ROSS's example 20 kB)
 MAX_MODEL_BYTES = 300_000
 #: a model with more shaft elements is refused (rotor_core.limits: the solvers' own limit, about 1300 DOFs)
 MAX_MODEL_ELEMENTS = MAX_SHAFT_ELEMENTS
 
-_lock = threading.Lock()
-_root: Path | None = None
-
-
-def model_dir() -> Path:
-    """This server process's folder for uploaded and edited model files (made on first use)."""
-    global _root
-    with _lock:
-        if _root is None:
-            _root = Path(tempfile.mkdtemp(prefix="rotor-models-"))
-        return _root
-
 
 def _safe_name(name: str) -> str:
-    stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(name or "model").stem)[:60].strip("._") or "model"
-    return stem + ".toml"
+    return safe_stem(name, "model") + ".toml"
 
 
 def _check_runnable(model: RotorModel, what: str) -> None:
@@ -61,51 +45,34 @@ def _check_runnable(model: RotorModel, what: str) -> None:
         )
 
 
-def store_upload(data: bytes, filename: str) -> tuple[str, RotorModel]:
-    """An uploaded model file checked and stored: (its path on this server, its model)."""
+def store_upload(data: bytes, filename: str, session: str) -> tuple[str, RotorModel]:
+    """An uploaded model file checked in memory, then stored in the session's folder under its content's hash:
+    (its path on this server, its model). A refused file leaves nothing behind."""
     if len(data) > MAX_MODEL_BYTES:
         raise ModelFileError(
             f"model file: {len(data):,} bytes, above the {MAX_MODEL_BYTES // 1000:,} kB a model file may have here"
         )
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise ModelFileError(f"model file: not UTF-8 text (byte {e.start})") from None
-    try:
-        parsed = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ModelFileError(f"model file: not valid TOML ({e})") from None
-    extends = parsed.get("extends")
-    if extends is not None and extends not in FILES:
-        raise ModelFileError(
-            f"model file: extends = {str(extends)[:80]!r} names a file on this server; an uploaded model may extend "
-            f"a built-in model only ({', '.join(FILES)}): upload the whole model"
-        )
-    folder = model_dir() / hashlib.sha256(data).hexdigest()[:16]
-    folder.mkdir(exist_ok=True)
-    path = folder / _safe_name(filename)
-    with atomic_open(path, "wb") as fh:
-        fh.write(data)
-    model = load_model(path)
+    model = model_from_bytes(data, _safe_name(filename))
     _check_runnable(model, "model file")
+    path = store().put(session, f"{hashlib.sha256(data).hexdigest()[:16]}/{_safe_name(filename)}", data)
     return str(path), model
 
 
-def store_edit(base_spec: str, base: RotorModel, stations: list[BearingStation], changes: list[str]) -> str:
+def store_edit(
+    base_spec: str, base: RotorModel, stations: list[BearingStation], changes: list[str], session: str
+) -> str:
     """The file of ``base`` (the machine ``base_spec`` names: a built-in's name or a stored file) with
-    ``stations`` in place of its own of the same names; ``changes`` are stated in its notes. Its path."""
+    ``stations`` in place of its own of the same names; ``changes`` are stated in its notes. Its path (in the
+    session's folder: beside the upload it extends, or in ``edits/``)."""
     if base_spec in FILES:
-        extends, folder = base_spec, model_dir() / "edits"
+        extends, folder = base_spec, "edits"
     else:
-        extends, folder = Path(base_spec).name, Path(base_spec).parent
+        extends, folder = Path(base_spec).name, Path(base_spec).parent.name
     notes = "Edited in the dashboard: " + "; ".join(changes) + "."
     text = extension_text(extends, f"{base.name}, edited", stations, notes)
-    folder.mkdir(exist_ok=True)
     stem = Path(extends).stem if base_spec not in FILES else extends
-    path = folder / f"{stem}-edited-{hashlib.sha256(text.encode()).hexdigest()[:12]}.toml"
-    with atomic_open(path, "w") as fh:
-        fh.write(text)
-    return str(path)
+    name = f"{stem}-edited-{hashlib.sha256(text.encode()).hexdigest()[:12]}.toml"
+    return str(store().put(session, f"{folder}/{name}", text.encode()))
 
 
 #: the fields the bearing panel edits, per part of a station: (part, field, label, unit)
@@ -237,7 +204,7 @@ class MachineChoice:
     def load_model_file(self, data: bytes, filename: str) -> str | None:
         """An uploaded model file as the machine (checked as a whole first); the reason if refused."""
         try:
-            path, model = store_upload(data, filename)
+            path, model = store_upload(data, filename, self.session_key)
         except (ModelFileError, ValueError, OSError) as e:  # OSError: this server could not store it
             self.input_error = str(e)
             self.link_notice = f"The uploaded model file was refused: {e}. The page keeps {self.machine_name()}."
@@ -272,7 +239,7 @@ class MachineChoice:
             axis = "" if index is None else ".xy"[index + 1]
             changes = [c for c in (self._edit_changes or []) if not c.startswith(f"{name} {part}.{field}{axis} ")]
             changes.append(f"{name} {part}.{field}{axis} = {float(value):g}")
-            path = store_edit(base_spec, base, [edits[k] for k in edits], changes)
+            path = store_edit(base_spec, base, [edits[k] for k in edits], changes, self.session_key)
             model = resolve_model(path)  # the whole edited model checked (a ring without a support, a bad value)
         except (ModelFileError, ValueError, OSError) as e:
             self.input_error = str(e)

@@ -16,6 +16,7 @@ sources and the requests (run, study, stop, overlays). The limits all parts read
 
 from __future__ import annotations
 
+import secrets
 import threading
 import time
 
@@ -102,6 +103,7 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         **kw,
     ) -> None:
         super().__init__(**kw)
+        self.session_key = secrets.token_hex(8)  # this session's folder of uploads on the server (uploads.store)
         self.rotor = rotor or RotorParams.preset(self.preset, **FIRST_VIEW)
         self.pool = pool if pool is not None else default_pool()  # (an empty pool is falsy: it has a len)
         self.worker = None
@@ -420,3 +422,6 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self._pending = None
         self.pool.release(self)
         self.worker = None
+        from .uploads import store
+
+        store().drop(self.session_key)  # its uploads and edits go with it

@@ -183,14 +183,25 @@ def write_export(kind: str, source, path: str, study: bool = False) -> None:
     """A run's (``SimulationResult``) or study's (result dict) file of ``kind`` ("csv", "npz", "report") at ``path``,
     written whole or not at all. Reports are made in the worker, not the server: a Panel server process adds
     Panel's CDN stylesheets to every Bokeh document it renders, which breaks offline use."""
+    from dataclasses import replace
+
     from rotor_core.atomic import atomic_open
 
-    if kind == "report":
+    from .uploads import public, scrub_text
+
+    if kind == "report":  # drawn from the server's files (the model), then their paths cut to file names
         from rotor_core.report import run_report
         from rotor_core.studies import study_report
 
         (study_report if study else run_report)(source, path)
-    elif kind == "csv" and study:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+        if scrub_text(text) != text:
+            with atomic_open(path, "w") as fh:
+                fh.write(scrub_text(text))
+        return
+    source = public(source) if study else replace(source, params=public(source.params))  # no server path
+    if kind == "csv" and study:
         from rotor_core.studies import study_csv
 
         with atomic_open(path, "w", newline="") as fh:

@@ -395,14 +395,9 @@ def _mean(x: np.ndarray) -> float:
     return float(np.dot(w, x) / w.sum())
 
 
-def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMotion:
-    """A recorded foundation acceleration (CSV with a header, or NPZ of named arrays: ``time_s`` and
-    ``accel_x_g``/``accel_y_m_s2``/``accel_g`` ... ; a column without an axis goes along ``direction``), on
-    the time grid of step dt_s [s]. Refused, naming the row: time not increasing, a gap (a spacing above 1.5x
-    the median), a value not finite; and a wrong unit or column name, fewer than 20 samples."""
-    path = Path(path)
-    where = f"--base-motion {path.name}"
-    names, data, rows = _read_table(path, where)
+def _record_columns(names, data, rows, where: str, direction: str):
+    """(time [s], {axis: (column, unit factor)}, median spacing [s]) of a record's table, checked: at least 20
+    samples, time increasing, no gap."""
     tcol, axes = _columns_of(names, where, direction)
     if data.shape[0] < 20:
         raise MotionError(f"{where}: {data.shape[0]} samples; at least 20 are needed")
@@ -420,6 +415,35 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
         raise MotionError(
             f"{where}: a gap of {dts[g]:.4g} s before {rows[g + 1]} (the record's spacing is {median:.4g} s)"
         )
+    return t, axes, median
+
+
+def check_record_bytes(data: bytes, filename: str, direction: str = "y") -> int:
+    """A record's file checked from its bytes (an upload, before anything is written): the same table checks
+    as :func:`read_record` (the time grid is checked when a run takes it); its number of samples."""
+    where = f"record {Path(filename).name}"
+    if len(data) > MAX_FILE_BYTES:
+        raise MotionError(f"{where}: {len(data):,} bytes is above the {MAX_FILE_BYTES:,} accepted")
+    if str(filename).lower().endswith(".npz"):
+        names, table, rows = npz_table(data, where)
+    else:
+        try:
+            names, table, rows = csv_table(data.decode("utf-8"), where)
+        except UnicodeDecodeError:
+            raise MotionError(f"{where}: not UTF-8 text") from None
+    _record_columns(names, table, rows, where, direction)
+    return int(table.shape[0])
+
+
+def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMotion:
+    """A recorded foundation acceleration (CSV with a header, or NPZ of named arrays: ``time_s`` and
+    ``accel_x_g``/``accel_y_m_s2``/``accel_g`` ... ; a column without an axis goes along ``direction``), on
+    the time grid of step dt_s [s]. Refused, naming the row: time not increasing, a gap (a spacing above 1.5x
+    the median), a value not finite; and a wrong unit or column name, fewer than 20 samples."""
+    path = Path(path)
+    where = f"--base-motion {path.name}"
+    names, data, rows = _read_table(path, where)
+    t, axes, median = _record_columns(names, data, rows, where, direction)
     from scipy import signal
     from scipy.integrate import cumulative_trapezoid
     from scipy.interpolate import CubicSpline

@@ -170,8 +170,10 @@ def test_the_environment_view_runs_random_motion_and_a_record(session, tmp_path)
     t = np.arange(4001) / 1e4
     a = -2e-5 * (2 * np.pi * 100) ** 2 * np.sin(2 * np.pi * 100 * t) / 9.80665
     text = "time_s,accel_y_g\n" + "".join(f"{ti:.6f},{ai:.9g}\n" for ti, ai in zip(t, a))
-    assert session.store_record(text.encode(), "flight.csv") is None
-    assert store.motion_kind == "record" and "flight.csv" in store.record_name
+    session.store_record(text.encode(), "flight.csv")  # checked off the loop, then named in the view
+    wait_for(session, lambda: store.motion_kind == "record", timeout=30)
+    assert "flight.csv" in store.record_name and "4,001 samples" in store.record_name
+    kept = store.record_path
     store.param.update(duration_s=0.3, max_discard_s=0.0)
     assert session.start_study("environment") is None
     wait_for(session, lambda: not store.running, timeout=240)
@@ -182,6 +184,10 @@ def test_the_environment_view_runs_random_motion_and_a_record(session, tmp_path)
         + "0.005,1\n"
         + "".join(f"{0.02 + k * 1e-3},0\n" for k in range(20))
     )
-    session.store_record(bad.encode(), "bad.csv")
-    reason = session.start_study("environment")
-    assert reason and "line 12" in reason and not store.running
+    session.store_record(bad.encode(), "bad.csv")  # refused as it arrives, naming the line; nothing stored
+    wait_for(session, lambda: store.status.startswith("record refused"), timeout=30)
+    assert "line 12" in store.status and store.record_path == kept and not store.running
+    from rotor_dashboard.uploads import store as upload_store
+
+    stored = sorted(p.name for p in upload_store().folder(session.session_key).rglob("*") if p.is_file())
+    assert len(stored) == 1 and stored[0].endswith(".csv"), stored  # the good record only

@@ -126,7 +126,7 @@ class EnvironmentView(KindView):
         return [*ef.environment_plots(s.input_src, s.table_src, s.response_src, sizing_mode="stretch_width")]
 
     def extra_inputs(self, view) -> list:
-        """The record's upload box: the file is checked when the study starts (refusals in its status)."""
+        """The record's upload box: the file is checked as it arrives (refusals in the view's status)."""
         drop = pn.widgets.FileDropper(
             name="Record (CSV or NPZ)", multiple=False, max_file_size="100KB", css_classes=["w-environment-record"]
         )
@@ -135,9 +135,7 @@ class EnvironmentView(KindView):
         def uploaded(event) -> None:
             for name, data in (event.new or {}).items():
                 data = data.encode("utf-8") if isinstance(data, str) else data
-                reason = view.session.store_record(data, name)
-                if reason:
-                    view.store.status = f"record refused: {reason}"
+                view.session.store_record(data, name)  # checked off the loop; a refusal goes to the status
 
         drop.param.watch(uploaded, ["value"])
         return [pn.Column(drop, shown)]

@@ -425,16 +425,37 @@ def extended_path(path: Path, extends) -> Path:
 
 
 def load_model(path: str | Path, _depth: int = 0) -> RotorModel:
-    """A model from a file: a model file, or a ROSS ``Rotor.save()`` file (told apart by its keys)."""
+    """A model from a file: a model file, or a ROSS ``Rotor.save()`` file (told apart by its keys). Its
+    ``source`` is the file's name (a result shared with others names no folder of this machine)."""
     from .ross import is_ross_file, ross_model
 
     path = Path(path)
     data = read_toml(path)
     if is_ross_file(data):
-        return ross_model(data, name=path.stem, source=str(path))
+        return ross_model(data, name=path.stem, source=path.name)
     base = None
     if "extends" in data:
         if _depth >= MAX_EXTENDS_DEPTH:
             raise ModelFileError(f"{path.name}.extends: more than {MAX_EXTENDS_DEPTH} files deep")
         base = load_model(extended_path(path, data["extends"]), _depth + 1)
-    return model_from_dict(data, name=path.stem, source=str(path), base=base)
+    return model_from_dict(data, name=path.stem, source=path.name, base=base)
+
+
+def model_from_bytes(data: bytes, filename: str) -> RotorModel:
+    """A model from a file's bytes, checked whole before anything is written (a server's upload): a ROSS file,
+    or a model file that extends nothing or a built-in model only (never a file on this machine)."""
+    from .builtin import FILES
+    from .ross import is_ross_file, ross_model
+
+    name = Path(filename).name or "model.toml"
+    parsed = toml_text(data, name)
+    if is_ross_file(parsed):
+        return ross_model(parsed, name=Path(name).stem, source=name)
+    extends = parsed.get("extends")
+    if extends is not None and extends not in FILES:
+        raise ModelFileError(
+            f"{name}: extends = {str(extends)[:80]!r} names a file on this server; an uploaded model may extend "
+            f"a built-in model only ({', '.join(FILES)}): upload the whole model"
+        )
+    base = load_model(FILES[extends]) if extends is not None else None
+    return model_from_dict(parsed, name=Path(name).stem, source=name, base=base)
