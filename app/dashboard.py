@@ -16,6 +16,7 @@ import panel.io.resources as pn_resources
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
 from rotor_dashboard.bearing_panel import BearingPanel
 from rotor_dashboard.heap import freeze_startup_heap
+from rotor_dashboard.links import link_location
 from rotor_dashboard.machines import MAX_MODEL_BYTES
 from rotor_dashboard.session import MAX_UPLOAD_BYTES, DashboardSession
 from rotor_dashboard.studies import VIEWS
@@ -292,15 +293,17 @@ def serve_session():
     # never empty: the first run starts as soon as a browser connects (a bare GET starts nothing)
     pn.state.onload(session.start_first)
     layout = build(session)
-    if pn.state.location is not None:  # the address bar follows the view (a reload keeps it)
-        session.show_in_address_bar(pn.state.location)
+    location = link_location(getattr(pn.state.curdoc.session_context, "request", None))
+    if location is not None:  # the address bar follows the view (a reload keeps it)
+        session.show_in_address_bar(location)
         pn.state.onload(session.show_location)  # the browser reports its own URL on load: put the checked one back
     # the worker's messages are pushed (WorkerHandle.watch); this is for the watches: closed page, memory, stall
     pn.state.add_periodic_callback(session.poll, period=500)
     pn.state.on_session_destroyed(lambda ctx: session.close())
-    return layout
+    return layout, location
 
 
 if pn.state.served:
     freeze_startup_heap()  # before the first session's objects exist: full collections then skip the imports
-    serve_session().servable(title="rotor_core dashboard")
+    layout, location = serve_session()
+    layout.servable(title="rotor_core dashboard", location=location if location is not None else True)

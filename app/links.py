@@ -8,10 +8,68 @@ from __future__ import annotations
 
 import numpy as np
 import param
+from panel.io.location import Location
+from panel.util import edit_readonly, parse_query
 
 from .loop import on_loop
-from .session_settings import LIVE_PARAMS, OPERATING_POINT, SHARED_SESSION, shared_fields, shown_value
+from .session_settings import (
+    LIVE_PARAMS,
+    MAX_LINK_VALUE,
+    OPERATING_POINT,
+    SHARED_SESSION,
+    shared_fields,
+    shown_value,
+)
 from .studies import VIEWS, StudyStore
+
+
+def _bounded_search(query: str) -> str:
+    """``?`` and the query's pairs whose name and value are at most :data:`MAX_LINK_VALUE` long ('' if none)."""
+    from urllib.parse import parse_qsl, urlencode
+
+    kept = [
+        (k, v)
+        for k, v in parse_qsl(query.lstrip("?"), keep_blank_values=True)
+        if len(k) <= MAX_LINK_VALUE and len(v) <= MAX_LINK_VALUE
+    ]
+    return "?" + urlencode(kept) if kept else ""
+
+
+class BoundedLocation(Location):
+    """Panel's Location whose query is parsed only within the link bound: the browser reports its own address on
+    load (still holding a refused value), and Panel parses the query again on every change of it."""
+
+    @property
+    def query_params(self) -> dict:
+        return parse_query(_bounded_search(self.search))
+
+
+def link_location(request):
+    """The page's ``pn.widgets``-side Location for ``request`` (a Bokeh request proxy), made from its address with
+    every query value longer than :data:`MAX_LINK_VALUE` left out, or None where there is no request. Panel's own
+    (made when a page is served) parses each value of the query first, and a value of 5000 digits raised Python's
+    4300-digit integer limit there, before any of this page's code ran: the page never built. The values left out
+    are refused by :meth:`SharedLink.apply_query`, which says so."""
+    from urllib.parse import urlsplit
+
+    if request is None or not getattr(request, "uri", None):
+        return None
+    parts = urlsplit(request.uri)
+    search = _bounded_search(parts.query)
+    protocol, host = f"{request.protocol}:", str(request.host or "")
+    hostname, _, port = host.rpartition(":") if host.rsplit(":", 1)[-1].isdigit() else (host, "", "")
+    location = BoundedLocation()
+    with edit_readonly(location):
+        location.param.update(
+            href=f"{protocol}//{host}{parts.path}{search}",
+            protocol=protocol,
+            hostname=hostname,
+            port=port,
+            pathname=parts.path,
+            search=search,
+            hash="",
+        )
+    return location
 
 
 class SharedLink:
@@ -53,8 +111,11 @@ class SharedLink:
                 except UnicodeDecodeError:
                     refused.append(f"{key}: not UTF-8 text ({bytes(raw[0])[:40]!r})")
                     continue
-                if len(text) > 200:
-                    refused.append(f"{key}: a value of {len(text)} characters (at most 200)")
+                if len(text) > MAX_LINK_VALUE or len(key) > MAX_LINK_VALUE:
+                    refused.append(
+                        f"{key[:60]}: a {'name' if len(key) > MAX_LINK_VALUE else 'value'} of "
+                        f"{max(len(text), len(key)):,} characters (at most {MAX_LINK_VALUE})"
+                    )
                     continue
                 try:
                     reason = self._apply_link_value(key, text)

@@ -13,6 +13,8 @@ LIVE_PARAMS = live_params()
 #: the operating point a preset switch keeps (the preset changes the model, not where it runs)
 OPERATING_POINT = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_direction", "unbalance_kgm")
 #: the first view: the paper's machine at its operating point, shaken at 100 Hz, 0.2 mm
+#: the longest value (and name) a link's query may hold: longer ones are refused before they are parsed
+MAX_LINK_VALUE = 200
 FIRST_VIEW = dict(speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4)
 #: session settings a shared link carries besides the live parameters
 SHARED_SESSION = ("machine", "preset", "run_seconds", "orbit_node", "view")

@@ -141,3 +141,14 @@ def test_an_uploaded_file_with_markup_in_a_key_and_a_value_runs_nothing(server, 
     page.locator(".w-share a[href*='speed_rpm=3123']").first.wait_for(timeout=20000)
     assert ran(page) == 0
     page.close()
+
+
+def test_a_link_value_of_5000_digits_is_refused_and_the_page_builds(server, browser):
+    """Panel parses every query value when it serves a page; 5000 nines raised Python's 4300-digit integer limit
+    there, before this page's code, and the page never built. The page's own Location leaves such a value out
+    and the link guard says so."""
+    page = open_dashboard(browser, server["url"] + "?speed_rpm=" + "9" * 5000 + "&base_frequency_hz=80")
+    text = notice(page)
+    assert "speed_rpm: a value of 5,000 characters (at most 200)" in text
+    assert "9" * 300 not in page.url and "base_frequency_hz=80" in page.url
+    page.close()
