@@ -100,7 +100,7 @@ class SessionFiles:
         try:
             if len(data) > MAX_RECORD_BYTES:
                 raise ValueError(f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here")
-            samples = check_record_bytes(data, stem + suffix)
+            samples = check_record_bytes(data, stem + suffix, self.rotor.dt_s or self.rotor.time_step())
             path = store().put(self.session_key, f"records/{hashlib.sha256(data).hexdigest()[:16]}{suffix}", data)
         except (ValueError, OSError) as e:  # MotionError, QuotaError; OSError: this server could not store it
             self._record_checked(None, f"record refused: {excerpt(str(e))}")

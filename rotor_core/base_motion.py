@@ -418,9 +418,21 @@ def _record_columns(names, data, rows, where: str, direction: str):
     return t, axes, median
 
 
-def check_record_bytes(data: bytes, filename: str, direction: str = "y") -> int:
+def _check_record_steps(t: np.ndarray, median: float, dt_s: float, where: str) -> None:
+    """The record spans at least 20 time steps of dt_s [s], and no more than memory holds."""
+    duration = float(t[-1] - t[0])
+    n = int(math.floor(duration / dt_s)) + 1
+    if n < 20:
+        raise MotionError(
+            f"{where}: the record lasts {duration:.4g} s, under 20 time steps of {dt_s:.4g} s (its spacing is "
+            f"{median:.4g} s: is the time column in seconds?)"
+        )
+    _check_grid(n, where)
+
+
+def check_record_bytes(data: bytes, filename: str, dt_s: float | None = None, direction: str = "y") -> int:
     """A record's file checked from its bytes (an upload, before anything is written): the same table checks
-    as :func:`read_record` (the time grid is checked when a run takes it); its number of samples."""
+    as :func:`read_record`, and its span against the time step dt_s [s] if given; its number of samples."""
     where = f"record {Path(filename).name}"
     if len(data) > MAX_FILE_BYTES:
         raise MotionError(f"{where}: {len(data):,} bytes is above the {MAX_FILE_BYTES:,} accepted")
@@ -431,7 +443,9 @@ def check_record_bytes(data: bytes, filename: str, direction: str = "y") -> int:
             names, table, rows = csv_table(data.decode("utf-8"), where)
         except UnicodeDecodeError:
             raise MotionError(f"{where}: not UTF-8 text") from None
-    _record_columns(names, table, rows, where, direction)
+    t, _, median = _record_columns(names, table, rows, where, direction)
+    if dt_s is not None:
+        _check_record_steps(t, median, dt_s, where)
     return int(table.shape[0])
 
 
@@ -444,18 +458,13 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
     where = f"--base-motion {path.name}"
     names, data, rows = _read_table(path, where)
     t, axes, median = _record_columns(names, data, rows, where, direction)
+    _check_record_steps(t, median, dt_s, where)
     from scipy import signal
     from scipy.integrate import cumulative_trapezoid
     from scipy.interpolate import CubicSpline
 
     duration = float(t[-1] - t[0])
     n = int(math.floor(duration / dt_s)) + 1
-    if n < 20:
-        raise MotionError(
-            f"{where}: the record lasts {duration:.4g} s, under 20 time steps of {dt_s:.4g} s (its spacing is "
-            f"{median:.4g} s: is the time column in seconds?)"
-        )
-    _check_grid(n, where)
     grid = np.arange(n) * dt_s
     acc = np.zeros((n, 2))
     vel = np.zeros((n, 2))

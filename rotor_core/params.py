@@ -335,6 +335,8 @@ class RotorParams(param.Parameterized):
             raise ValueError(f"parameters file: not JSON ({e.msg}, line {e.lineno})") from None
         except RecursionError:
             raise ValueError("parameters file: nested too deeply to be a parameters file") from None
+        except ValueError as e:  # an integer of more than 4300 digits
+            raise ValueError(f"parameters file: a value cannot be read ({str(e)[:80]})") from None
         values = data.get("parameters", data) if isinstance(data, dict) else None
         if not isinstance(values, dict):
             raise ValueError("parameters file: expected an object of parameter names and values")

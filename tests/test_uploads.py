@@ -11,11 +11,9 @@ import time
 from pathlib import Path
 
 import pytest
-
 from rotor_dashboard import uploads
 from rotor_dashboard.machines import store_upload
 from rotor_dashboard.uploads import QuotaError, UploadStore, public, scrub_text, sweep_stale
-
 from test_hostile_files import model_text
 
 
