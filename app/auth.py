@@ -10,8 +10,21 @@ logs them, and a cookie it signed stays valid for its whole lifetime, logout or 
   ``ROTOR_COOKIE_SECRET`` (at least 32 bytes; serve.sh hands it to the server as ``PANEL_COOKIE_SECRET``, which
   signs the cookie);
 * each failed login is logged with its address (never the password or the name typed) and answered after
-  ``ROTOR_LOGIN_FAIL_DELAY_S`` (1 s; the server's loop is not blocked); ``ROTOR_LOGIN_MAX_FAILURES`` (5) failures
-  in a row from one address lock it out for ``ROTOR_LOGIN_LOCKOUT_S`` (300 s);
+  ``ROTOR_LOGIN_FAIL_DELAY_S`` (1 s; the server's loop is not blocked). Failures count per account *and* address:
+  from the ``ROTOR_LOGIN_MAX_FAILURES``-th (5) in a row on, that account may not be tried from that address for a
+  backoff that doubles with each further failure, from 2 x the delay up to ``ROTOR_LOGIN_LOCKOUT_S`` (300 s). An
+  attempt inside the backoff is answered 429 with the seconds left, unchecked; after it, the right password is
+  taken at once. So a guesser slows only its own tries: the same account from another address, and another
+  account from the same address (every user behind a reverse proxy shares its address unless the proxy's headers
+  are read), log in as usual;
+* behind a reverse proxy, ``ROTOR_BEHIND_PROXY=1`` makes serve.sh pass ``--use-xheaders``: the client's address
+  and scheme come from the proxy's ``X-Forwarded-For``/``X-Real-Ip`` and ``X-Forwarded-Proto`` (the proxy must
+  set them, overwriting what a client sent; without a proxy they would be the client's to forge, so it is off);
+* the cookie is ``Secure`` when the page is served over TLS (directly or, with the proxy's headers, by the proxy),
+  ``HttpOnly`` and ``SameSite=Strict`` always;
+* a password must have at least 12 characters, 5 of them distinct, and the cookie secret at least 32 bytes with
+  10 distinct characters (``secrets.token_hex(32)`` has 16): a one-character password or 32 x 'a' stops the server
+  before it starts;
 * a login lasts ``ROTOR_LOGIN_LIFETIME_S`` (8 h): the signed cookie carries a random ticket that the server keeps
   until then, and logout (or a server restart) forgets it, so an old cookie no longer opens the page.
 """
@@ -22,6 +35,7 @@ import asyncio
 import hmac
 import json
 import logging
+import math
 import os
 import secrets
 import sys
@@ -75,23 +89,36 @@ def load_users(spec: str | None = None) -> dict[str, str] | str:
     return spec
 
 
-def check_secret(secret: str | None) -> str:
-    if not secret or len(secret.encode()) < MIN_SECRET_BYTES:
+MIN_PASSWORD_CHARS, MIN_PASSWORD_DISTINCT = 12, 5
+MIN_SECRET_DISTINCT = 10
+
+
+def check_password(password: str, whose: str) -> str:
+    if len(password) < MIN_PASSWORD_CHARS or len(set(password)) < MIN_PASSWORD_DISTINCT:
         raise LoginConfigError(
-            f"ROTOR_COOKIE_SECRET must be at least {MIN_SECRET_BYTES} bytes (it signs the login cookie); e.g. "
-            "python3 -c 'import secrets; print(secrets.token_hex(32))'"
+            f"{whose} must have at least {MIN_PASSWORD_CHARS} characters, {MIN_PASSWORD_DISTINCT} of them distinct "
+            f"(it has {len(password)}, {len(set(password))} distinct)"
+        )
+    return password
+
+
+def check_secret(secret: str | None) -> str:
+    if not secret or len(secret.encode()) < MIN_SECRET_BYTES or len(set(secret)) < MIN_SECRET_DISTINCT:
+        raise LoginConfigError(
+            f"ROTOR_COOKIE_SECRET must be at least {MIN_SECRET_BYTES} bytes with {MIN_SECRET_DISTINCT} distinct "
+            "characters (it signs the login cookie); e.g. python3 -c 'import secrets; print(secrets.token_hex(32))'"
         )
     return secret
 
 
 class Gate:
-    """Passwords, tickets and failures (one per server process)."""
+    """Passwords, tickets and failures (one per server process). Failures are kept per (account, address)."""
 
     def __init__(self, users, lifetime_s: float, delay_s: float, max_failures: int, lockout_s: float) -> None:
         self.users, self.lifetime_s, self.delay_s = users, lifetime_s, delay_s
-        self.max_failures, self.lockout_s = max_failures, lockout_s
+        self.max_failures, self.lockout_s = max(1, max_failures), lockout_s
         self.tickets: dict[str, tuple[str, float]] = {}  # ticket -> (user, expiry on time.time())
-        self.failures: dict[str, tuple[int, float]] = {}  # address -> (failures in a row, locked until)
+        self.failures: dict[tuple[str, str], tuple[int, float]] = {}  # (user, address) -> (in a row, wait until)
 
     def valid(self, user: str, password: str) -> bool:
         if isinstance(self.users, dict):
@@ -100,19 +127,34 @@ class Gate:
             return hmac.compare_digest(password.encode(), expected.encode()) and known is not None
         return hmac.compare_digest(password.encode(), self.users.encode())
 
-    def locked_for(self, address: str) -> float:
-        count, until = self.failures.get(address, (0, 0.0))
+    @staticmethod
+    def _key(user: str, address: str) -> tuple[str, str]:
+        return (user[:200], address)
+
+    def backoff_s(self, count: int) -> float:
+        """The wait after ``count`` failures in a row: none before max_failures, then doubling from 2 x the
+        answer's delay, capped at the lockout."""
+        if count < self.max_failures:
+            return 0.0
+        return min(self.lockout_s, max(self.delay_s, 0.05) * 2.0 ** (count - self.max_failures + 1))
+
+    def locked_for(self, user: str, address: str) -> float:
+        count, until = self.failures.get(self._key(user, address), (0, 0.0))
         return max(0.0, until - time.time())
 
-    def failed(self, address: str) -> int:
-        count, until = self.failures.get(address, (0, 0.0))
+    def failed(self, user: str, address: str) -> int:
+        key = self._key(user, address)
+        count, _ = self.failures.get(key, (0, 0.0))
         count += 1
-        until = time.time() + self.lockout_s if count >= self.max_failures else until
-        self.failures[address] = (count, until)
+        backoff = self.backoff_s(count)  # counted from the failure's answer, which comes after delay_s
+        self.failures[key] = (count, time.time() + self.delay_s + backoff if backoff else 0.0)
+        if len(self.failures) > 100_000:  # a flood of names: forget the oldest half, not the memory
+            for k in list(self.failures)[: len(self.failures) // 2]:
+                del self.failures[k]
         return count
 
     def succeeded(self, address: str, user: str) -> str:
-        self.failures.pop(address, None)
+        self.failures.pop(self._key(user, address), None)
         now = time.time()
         self.tickets = {t: v for t, v in self.tickets.items() if v[1] > now}  # expired ones go
         ticket = secrets.token_urlsafe(32)
@@ -126,8 +168,17 @@ class Gate:
         return entry[0]
 
 
+def checked_users(users):
+    if isinstance(users, dict):
+        for name, password in users.items():
+            check_password(password, f"the password of {name[:40]!r} in the users file")
+    else:
+        check_password(users, "the password in ROTOR_BASIC_AUTH")
+    return users
+
+
 GATE = Gate(
-    load_users(),
+    checked_users(load_users()),
     lifetime_s=_number("ROTOR_LOGIN_LIFETIME_S", 8 * 3600.0),
     delay_s=_number("ROTOR_LOGIN_FAIL_DELAY_S", 1.0),
     max_failures=int(_number("ROTOR_LOGIN_MAX_FAILURES", 5)),
@@ -159,29 +210,34 @@ class LoginHandler(tornado.web.RequestHandler):
 
     async def post(self):
         address = self.request.remote_ip or "?"
-        wait = GATE.locked_for(address)
+        user, password = self.get_argument("username", ""), self.get_argument("password", "")
+        wait = GATE.locked_for(user, address)
         if wait > 0:
-            log.warning("login refused from %s: locked out for %.0f s more after repeated failures", address, wait)
+            log.warning("login refused from %s: that account backs off %.1f s more after failures", address, wait)
             self.set_status(429)
             self.write(
                 _page(
                     "login.html",
                     login_endpoint=login_url,
-                    errormessage=f"Too many failed logins: try again in {wait:.0f} s.",
+                    errormessage=f"Too many failed logins for this account from here: try again in {math.ceil(wait)} s",
                 )
             )
             return
-        user, password = self.get_argument("username", ""), self.get_argument("password", "")
         if GATE.valid(user, password):
             ticket = GATE.succeeded(address, user)
             self.set_secure_cookie(
-                COOKIE, ticket, expires_days=GATE.lifetime_s / 86400, httponly=True, samesite="Strict"
+                COOKIE,
+                ticket,
+                expires_days=GATE.lifetime_s / 86400,
+                httponly=True,
+                samesite="Strict",
+                secure=self.request.protocol == "https",  # with --use-xheaders, the proxy's scheme
             )
             log.info("login from %s", address)
             self.redirect("./")
             return
-        count = GATE.failed(address)
-        log.warning("login failed from %s (%d in a row)", address, count)
+        count = GATE.failed(user, address)
+        log.warning("login failed from %s (%d in a row for that account)", address, count)
         await asyncio.sleep(GATE.delay_s)  # slows guessing; the loop serves everyone else meanwhile
         self.redirect(f".{login_url}?error=" + tornado.escape.url_escape("Invalid username or password."))
 

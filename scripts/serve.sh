@@ -5,6 +5,9 @@
 #                       ending in .json or holding a / is a path); turns the login page on (app/auth.py)
 #   ROTOR_COOKIE_SECRET required with ROTOR_BASIC_AUTH: signs the login cookie (at least 32 bytes)
 #   ROTOR_LOGIN_LIFETIME_S, ROTOR_LOGIN_FAIL_DELAY_S, ROTOR_LOGIN_MAX_FAILURES, ROTOR_LOGIN_LOCKOUT_S: app/auth.py
+#   ROTOR_BEHIND_PROXY  1: served behind a reverse proxy that sets X-Forwarded-For and X-Forwarded-Proto (and
+#                       overwrites a client's): --use-xheaders, so logins back off per client, and the cookie is
+#                       Secure when the proxy speaks TLS. Never without such a proxy (a client could forge them)
 #   Secrets stay in the environment (the auth module reads them); none is put on the server's command line.
 #   ROTOR_MAX_WORKERS, ROTOR_WORKER_MAX_MB, ROTOR_IDLE_RECLAIM_S, ROTOR_WORKER_NICE: see app/worker.py
 #   PYTHON              the interpreter with rotor-core[app] (default: python)
@@ -15,6 +18,11 @@ set -- app/dashboard.py --address "${ADDRESS:-0.0.0.0}" --port "${PORT:-5006}" \
   --allow-websocket-origin "$ALLOWED_ORIGIN" --liveness --num-threads 2 \
   --check-unused-sessions 1000 --unused-session-lifetime 5000 --plugins rotor_dashboard.downloads \
   --websocket-max-message-size 1000000
+case "${ROTOR_BEHIND_PROXY:-0}" in
+  1) set -- "$@" --use-xheaders ;;
+  0|"") ;;
+  *) echo "ROTOR_BEHIND_PROXY must be 1 or 0, got ${ROTOR_BEHIND_PROXY}" >&2; exit 2 ;;
+esac
 if [ -n "${ROTOR_BASIC_AUTH:-}" ]; then
   if [ "$(printf %s "${ROTOR_COOKIE_SECRET:-}" | wc -c)" -lt 32 ]; then
     echo "ROTOR_BASIC_AUTH is set: set ROTOR_COOKIE_SECRET to at least 32 bytes (it signs the login cookie)" >&2

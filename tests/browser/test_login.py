@@ -6,6 +6,7 @@ import http.client
 import json
 import os
 import subprocess
+import sys
 import time
 import urllib.parse
 
@@ -24,6 +25,8 @@ LOGIN_ENV = {
     "ROTOR_LOGIN_MAX_FAILURES": "5",
     "ROTOR_LOGIN_LOCKOUT_S": "60",
 }
+#: clients as a reverse proxy names them (documentation addresses: header values only, no traffic goes there)
+GUESSER, ENGINEER = "192.0.2.7", "198.51.100.23"
 
 
 def _request(base: str, method: str, path: str, body: dict | None = None, cookie: str | None = None):
@@ -43,12 +46,15 @@ def _request(base: str, method: str, path: str, body: dict | None = None, cookie
     "env,says",
     [
         ({"ROTOR_BASIC_AUTH": PASSWORD, "ROTOR_COOKIE_SECRET": "x"}, "at least 32 bytes"),
+        ({"ROTOR_BASIC_AUTH": PASSWORD, "ROTOR_COOKIE_SECRET": "a" * 32}, "10 distinct characters"),
+        ({"ROTOR_BASIC_AUTH": "x", "ROTOR_COOKIE_SECRET": SECRET}, "at least 12 characters"),
         ({"ROTOR_BASIC_AUTH": "/no/such/users.json", "ROTOR_COOKIE_SECRET": SECRET}, "does not exist"),
+        ({"ROTOR_BEHIND_PROXY": "yes"}, "must be 1 or 0"),
     ],
-    ids=["one-character-secret", "missing-users-file"],
+    ids=["one-character-secret", "32-a-secret", "one-character-password", "missing-users-file", "proxy-typo"],
 )
 def test_login_settings_that_cannot_work_stop_the_server_before_it_starts(env, says):
-    env = dict(os.environ, **env, ALLOWED_ORIGIN="127.0.0.1:1", PORT="1", ADDRESS="127.0.0.1")
+    env = dict(os.environ, **env, ALLOWED_ORIGIN="127.0.0.1:1", PORT="1", ADDRESS="127.0.0.1", PYTHON=sys.executable)
     r = subprocess.run(["sh", "scripts/serve.sh"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and says in r.stderr, r.stderr
 
@@ -70,10 +76,15 @@ def test_failed_logins_are_slowed_logged_and_locked_out_and_logout_ends_the_cook
             times.append(time.perf_counter() - t0)
             assert status == 302 and "error=" in where and "rotor_login" not in cookie
         assert min(times) >= 0.4, times  # each failure answered after the stated delay
+        t_locked = time.perf_counter()
         status, _, cookie, body = _request(base, "POST", "/login", dict(username="engineer", password=PASSWORD))
-        assert status == 429 and "Too many failed logins" in body and "rotor_login" not in cookie  # locked out
+        assert status == 429 and "Too many failed logins" in body and "rotor_login" not in cookie  # backing off
         log = open(srv["proc"].log_path).read()
-        assert log.count("login failed from 127.0.0.1") == 5 and "locked out" in log and "guess" not in log
+        assert log.count("login failed from 127.0.0.1") == 5 and "backs off" in log and "guess" not in log
+        # the backoff after the 5th failure is 2 x 0.4 s: past it the right password is taken at once
+        time.sleep(max(0.0, 1.0 - (time.perf_counter() - t_locked)))
+        status, _, cookie, _ = _request(base, "POST", "/login", dict(username="engineer", password=PASSWORD))
+        assert status == 302 and "rotor_login=" in cookie, status
     finally:
         stop_server(srv)
     srv = start_server(env=LOGIN_ENV, script=True)
@@ -89,5 +100,47 @@ def test_failed_logins_are_slowed_logged_and_locked_out_and_logout_ends_the_cook
         status, where, _, _ = _request(base, "GET", "/dashboard", cookie=cookie)  # the old cookie, kept
         assert status == 302 and "/login" in where
         assert _request(base, "GET", "/liveness")[0] == 200  # the health check stays open
+    finally:
+        stop_server(srv)
+
+
+def _login(base, user, password, client=None, scheme=None):
+    """A POST /login as the proxy passes it on (X-Forwarded-For, X-Forwarded-Proto) when ``client`` is given."""
+    u = urllib.parse.urlparse(base)
+    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=20)
+    headers = {"Content-Type": "application/x-www-form-urlencoded"}
+    if client:
+        headers["X-Forwarded-For"] = client
+    if scheme:
+        headers["X-Forwarded-Proto"] = scheme
+    conn.request("POST", "/login", urllib.parse.urlencode(dict(username=user, password=password)), headers)
+    r = conn.getresponse()
+    out = (r.status, r.getheader("Set-Cookie") or "")
+    r.read()
+    conn.close()
+    return out
+
+
+def test_behind_a_proxy_a_guesser_cannot_lock_out_the_right_password(tmp_path):
+    """Every client behind a reverse proxy comes from the proxy's address. With ROTOR_BEHIND_PROXY=1 (serve.sh's
+    --use-xheaders) failures count per account and client: a guesser's ten tries slow only its own,
+    the engineer logs in at once from another address, and another account from the guesser's address too; the
+    cookie is Secure when the proxy says the page is served over TLS."""
+    users = tmp_path / "users.json"
+    users.write_text(json.dumps({"engineer": PASSWORD, "colleague": PASSWORD + "-2"}))
+    env = dict(LOGIN_ENV, ROTOR_BASIC_AUTH=str(users), ROTOR_BEHIND_PROXY="1")
+    srv = start_server(env=env, script=True)
+    base = srv["base"]
+    try:
+        for _ in range(10):
+            _login(base, "engineer", "guess", client=GUESSER)
+        assert _login(base, "engineer", PASSWORD, client=GUESSER)[0] == 429  # the guesser's own tries back off
+        status, cookie = _login(base, "engineer", PASSWORD, client=ENGINEER, scheme="https")
+        assert status == 302 and "rotor_login=" in cookie and "Secure" in cookie, cookie
+        status, cookie = _login(base, "colleague", PASSWORD + "-2", client=GUESSER)
+        assert status == 302 and "rotor_login=" in cookie and "Secure" not in cookie  # plain http: no Secure
+        log = open(srv["proc"].log_path).read()
+        # five failures counted; the five tries inside the backoff were refused unchecked
+        assert log.count(f"login failed from {GUESSER}") == 5 and log.count(f"login refused from {GUESSER}") == 6
     finally:
         stop_server(srv)
