@@ -485,6 +485,12 @@ class WorkerPool:
         # a busy worker with no message and no CPU time for this long is ended and replaced (0: never)
         self.stall_s = _env_number("ROTOR_WORKER_STALL_S", 15.0)
         self.scheduler = os.environ.get("ROTOR_SCHEDULER") or None
+        if self.scheduler:
+            from rotor_core.cases import plain_scheduler_warning
+
+            warning = plain_scheduler_warning(self.scheduler)
+            if warning:  # in the server's log, once
+                print(f"ROTOR_SCHEDULER: {warning}", file=sys.stderr)
         nice = int(_env_number("ROTOR_WORKER_NICE", 0, int))
         self.factory = factory or (lambda: WorkerHandle(nice))
         self.holders: dict = {}  # owner -> WorkerHandle

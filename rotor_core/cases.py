@@ -18,9 +18,53 @@ if TYPE_CHECKING:
     from .sweep import SweepResult
 
 
+TLS_ENV = ("ROTOR_DASK_TLS_CA", "ROTOR_DASK_TLS_CERT", "ROTOR_DASK_TLS_KEY")
+
+
+def dask_security():
+    """The client's ``distributed.Security``: the certificate files ``ROTOR_DASK_TLS_CA``, ``ROTOR_DASK_TLS_CERT``
+    and ``ROTOR_DASK_TLS_KEY`` (all three: Dask's TLS is mutual, the scheduler checks the client's certificate
+    against the same authority), else Dask's own configuration (``distributed.comm.tls.*``, e.g. the
+    ``DASK_DISTRIBUTED__COMM__TLS__CA_FILE`` variable). A file that is not there is refused naming it."""
+    from distributed import Security
+
+    ca, cert, key = (os.environ.get(name) or None for name in TLS_ENV)
+    if not (ca or cert or key):
+        return Security()
+    for name, value in zip(TLS_ENV, (ca, cert, key)):
+        if not value:
+            raise ValueError(f"scheduler: {name} is not set; TLS needs all of {', '.join(TLS_ENV)}")
+        if not os.path.isfile(value):
+            raise ValueError(f"scheduler: {name}={value[:120]!r} is not a file")
+    return Security(tls_ca_file=ca, tls_client_cert=cert, tls_client_key=key, require_encryption=True)
+
+
+def plain_scheduler_warning(address: str) -> str | None:
+    """A warning for a plain ``tcp://`` scheduler outside loopback (None otherwise): Dask's TCP has no
+    authentication, and anyone who reaches the port runs code on every worker."""
+    import ipaddress
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    if parts.scheme != "tcp" or not parts.hostname:
+        return None
+    try:
+        loopback = parts.hostname == "localhost" or ipaddress.ip_address(parts.hostname).is_loopback
+    except ValueError:
+        loopback = False
+    if loopback:
+        return None
+    return (
+        f"warning: the Dask scheduler {address[:120]} is reached over plain TCP, with no encryption and no "
+        "authentication: anyone who reaches its port can run code on every worker. Use tls:// with certificates "
+        "(ROTOR_DASK_TLS_CA, ROTOR_DASK_TLS_CERT, ROTOR_DASK_TLS_KEY; README, 'Dask over TLS')"
+    )
+
+
 def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
     """Fail within timeout_s, naming the address, when no Dask scheduler answers there (a plain TCP connect:
-    Dask's own client waits its whole timeout and then raises an OSError that names neither)."""
+    Dask's own client waits its whole timeout and then raises an OSError that names neither), or when a
+    ``tls://`` scheduler refuses this client's certificate (or it has none)."""
     import socket
     from urllib.parse import urlsplit
 
@@ -29,8 +73,14 @@ def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
         host, port = parts.hostname, parts.port
     except ValueError:
         host = port = None
-    if not host or not port:
-        raise ValueError(f"scheduler: cannot read {address!r}; use tcp://HOST:PORT")
+    if parts.scheme not in ("tcp", "tls") or not host or not port:
+        raise ValueError(f"scheduler: cannot read {address[:120]!r}; use tcp://HOST:PORT or tls://HOST:PORT")
+    security = dask_security()
+    if parts.scheme == "tls" and not security.get_connection_args("client").get("ssl_context"):
+        raise ValueError(
+            f"scheduler: {address} speaks TLS; give this client its certificates ({', '.join(TLS_ENV)}, or Dask's "
+            "distributed.comm.tls configuration)"
+        )
     try:
         socket.create_connection((host, port), timeout=timeout_s).close()
     except OSError as e:
@@ -39,11 +89,13 @@ def check_scheduler(address: str, timeout_s: float = 3.0) -> None:
     from distributed import Client
 
     try:
-        Client(address, timeout=f"{timeout_s:g}s").close()
-    except Exception as e:  # OSError, TimeoutError, or garbage read as a frame length (MemoryError)
+        Client(address, timeout=f"{timeout_s:g}s", security=security).close()
+    except Exception as e:  # OSError, TimeoutError, an SSL refusal, or garbage read as a frame length
+        why = type(e).__name__ + (": is it a TLS scheduler? use tls://" if parts.scheme == "tcp" else "")
+        if parts.scheme == "tls":
+            why += ": its certificate authority and this client's certificate must match"
         raise ValueError(
-            f"scheduler: {address} accepts connections but no Dask scheduler answered within {timeout_s:g} s "
-            f"({type(e).__name__})"
+            f"scheduler: {address} accepts connections but no Dask scheduler answered within {timeout_s:g} s ({why})"
         ) from None
 
 
@@ -63,7 +115,7 @@ def iter_cases(
         from distributed import Client, wait
 
         check_scheduler(scheduler)
-        with Client(scheduler, timeout="10s") as client:
+        with Client(scheduler, timeout="10s", security=dask_security()) as client:
             futures = client.map(func, payloads, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             pending = set(futures)

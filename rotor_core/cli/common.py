@@ -349,12 +349,15 @@ def check_pdf_printer() -> None:
 
 
 def check_scheduler(address: str) -> None:
-    from ..cases import check_scheduler
+    from ..cases import check_scheduler, plain_scheduler_warning
 
     try:
         check_scheduler(address)
     except ValueError as e:
         raise BadInput(f"--{e}") from None
+    warning = plain_scheduler_warning(address)
+    if warning:
+        print(warning, file=sys.stderr)
 
 
 def check_duration(duration: float) -> None:
