@@ -11,6 +11,7 @@ import os
 
 import panel as pn
 import panel.io.resources as pn_resources
+from panel.io.state import set_curdoc
 
 # The dashboard's modules are the installed package `rotor_dashboard` (app/ installed under a real name, see
 # pyproject.toml): never imported through sys.path, so the spawned worker finds them however this is served.
@@ -192,12 +193,36 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         sizing_mode="stretch_width",
         css_classes=["w-view-run"],
     )
-    views = [(name, single if kind is None else StudyView(session, kind)) for name, kind in VIEWS.items()]
-    tabs = pn.Tabs(*views, dynamic=False, sizing_mode="stretch_width", css_classes=["w-views"])
+    # a study view is built when its tab is first opened (the page opens on one view; the five study views were
+    # two thirds of a page's build, 1.0 s of the server's loop per page, and eight pages opening at once held
+    # /liveness for 8 s); its state lives in the session's StudyStore, so nothing is lost by building it late
     names = list(VIEWS)
+    slots = {name: pn.Column(sizing_mode="stretch_width") for name, kind in VIEWS.items() if kind}
+
+    def fill(name: str) -> None:
+        if name in slots and not slots[name].objects:
+            slots[name].objects = [StudyView(session, VIEWS[name])]
+
+    fill(session.view)
+    tabs = pn.Tabs(
+        *[(name, slots.get(name, single)) for name in names],
+        dynamic=False,  # (True re-made the single-run view on every return to it, with stylesheets from a CDN)
+        sizing_mode="stretch_width",
+        css_classes=["w-views"],
+    )
     tabs.active = names.index(session.view)
-    tabs.param.watch(lambda e: setattr(session, "view", names[e.new]), ["active"])
-    session.param.watch(lambda e: setattr(tabs, "active", names.index(e.new)), ["view"])
+
+    def shown(event) -> None:
+        fill(names[event.new])
+        session.view = names[event.new]
+
+    tabs.param.watch(shown, ["active"])
+
+    def show_view(event) -> None:  # from any caller (a tapped point's Bokeh callback has no Panel document set):
+        with set_curdoc(session._doc):  # a view shown late takes its stylesheets from this server, not a CDN
+            tabs.active = names.index(event.new)
+
+    session.param.watch(show_view, ["view"])
     notice = pn.pane.Alert(
         pn.bind(plain_markdown, session.param.link_notice),
         alert_type="warning",

@@ -24,8 +24,10 @@ from urllib.parse import quote
 
 import tornado.web
 
+from .pacing import install as pace_page_builds
 from .uploads import store as _upload_store
 from .uploads import sweep_stale
+from .worker import warm_start
 
 ROUTE = "/rotor-downloads"
 LIFETIME_S = 600.0  # a download link works this long
@@ -35,6 +37,8 @@ atexit.register(shutil.rmtree, FOLDER, True)
 # handler cannot be set from a session's thread), and stores of servers that were killed are swept now
 _upload_store()
 sweep_stale()
+warm_start()  # the pool's warm worker: the first page's first run does not wait for a process to start
+pace_page_builds()  # one page built at a time, the loop's other work let in before each (app/pacing.py)
 _served = False
 
 

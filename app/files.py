@@ -14,7 +14,7 @@ from rotor_core.errors import excerpt
 
 from . import protocol as msg
 from .loop import on_loop
-from .session_settings import EXPORT_TIMEOUT_S, MAX_RECORD_BYTES, MAX_UPLOAD_BYTES
+from .session_settings import EXPORT_TIMEOUT_S, MAX_RECORD_BYTES, MAX_RECORD_ROWS, MAX_UPLOAD_BYTES
 from .worker import write_export
 
 
@@ -100,8 +100,10 @@ class SessionFiles:
         try:
             if len(data) > MAX_RECORD_BYTES:
                 raise ValueError(f"{len(data):,} bytes, above the {MAX_RECORD_BYTES // 1000} kB a record may have here")
-            samples = check_record_bytes(data, stem + suffix, self.rotor.dt_s or self.rotor.time_step())
-            path = store().put(self.session_key, f"records/{hashlib.sha256(data).hexdigest()[:16]}{suffix}", data)
+            dt_s = self.rotor.dt_s or self.rotor.time_step()
+            samples = check_record_bytes(data, stem + suffix, dt_s, max_rows=MAX_RECORD_ROWS)
+            digest = hashlib.sha256(data).hexdigest()[:16]  # the folder; the file keeps its name (results cite it)
+            path = store().put(self.session_key, f"records/{digest}/{stem}{suffix}", data)
         except (ValueError, OSError) as e:  # MotionError, QuotaError; OSError: this server could not store it
             self._record_checked(None, f"record refused: {excerpt(str(e))}")
             return

@@ -25,11 +25,16 @@ _inside = threading.local()  # .doc: the document whose queued entry point this 
 
 
 def _run_locked(doc, method, obj, args, kw):
-    """A queued entry point, run by Bokeh holding ``doc``'s lock: entry points it calls run in place."""
+    """A queued entry point, run by Bokeh holding ``doc``'s lock: entry points it calls run in place. Panel's
+    current document is ``doc`` meanwhile: a component made here (a study view built when its tab first opens)
+    takes its stylesheets from the server, not Panel's CDN, which Panel falls back to with no current document."""
+    from panel.io.state import set_curdoc
+
     outer = getattr(_inside, "doc", None)
     _inside.doc = doc
     try:
-        return method(obj, *args, **kw)
+        with set_curdoc(doc):
+            return method(obj, *args, **kw)
     finally:
         _inside.doc = outer
 

@@ -23,6 +23,9 @@ STUDY_EVENTS = (StudyStarted, StudyPoint, StudyCurve, StudyTick, StudyDone)
 SHARED_STUDY = ("start", "stop", "n", "duration_s", "max_discard_s")
 #: an uploaded foundation record above this is refused (the page's upload limit)
 MAX_RECORD_BYTES = 100_000
+#: a record's samples in the page (the command line takes 2,000,000): read again on the server's loop when its
+#: study starts, so a 100 kB archive of zeros may not be two million rows there
+MAX_RECORD_ROWS = 200_000
 #: the dashboard refuses a run above this many time steps (about a minute of one core at 3 us a step); the CLI
 #: runs more with --yes
 MAX_RUN_STEPS = 2e7

@@ -176,22 +176,29 @@ class ParameterPanel(pn.viewable.Viewer):
         )
         self.advanced = pn.Card(
             self.input_alert,
-            *[
-                pn.Card(
-                    *[self.inputs[n].widget for n in ADVANCED if FIELDS[n].group == g],
-                    title=g.capitalize(),
-                    collapsed=True,
-                )
-                for g in GROUPS
-                if any(FIELDS[n].group == g for n in ADVANCED)
-            ],
             title="Advanced parameters (Run to apply)",
             collapsed=True,
             sizing_mode="stretch_width",
         )
+        # the groups' boxes go into the page when the card is first opened: 147 of a page's 541 models, made
+        # then, not for every page (each page's models are built on the server's loop and drawn by the browser)
+        self.advanced.param.watch(self._open_advanced, ["collapsed"])
 
         session.param.watch(lambda e: self._machine_knobs(), ["machine"])
         self._machine_knobs()
+
+    def _open_advanced(self, event) -> None:
+        if event.new or len(self.advanced.objects) > 1:
+            return
+        self.advanced.extend(
+            pn.Card(
+                *[self.inputs[n].widget for n in ADVANCED if FIELDS[n].group == g],
+                title=g.capitalize(),
+                collapsed=True,
+            )
+            for g in GROUPS
+            if any(FIELDS[n].group == g for n in ADVANCED)
+        )
 
     def _machine_knobs(self) -> None:
         """The paper's knobs (ring, loss factor, the shaft, bearing, ring and support boxes) describe the paper's

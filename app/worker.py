@@ -470,11 +470,21 @@ class WorkerPool:
     ``ROTOR_WORKER_STALL_S`` (a busy worker that sends nothing and uses no CPU this long is replaced; default 15 s) and
     ``ROTOR_WORKER_NICE`` (default 0: a niced worker starved on a busy machine). A study's cases run in the
     session's worker, or in ``ROTOR_STUDY_WORKERS`` local processes, or on the Dask scheduler at
-    ``ROTOR_SCHEDULER``.
+    ``ROTOR_SCHEDULER``. ``ROTOR_WARM_WORKERS`` (1, or 0): a worker started ahead and kept idle for the next
+    session (a new page's first run then waits for no process start, imports or kernel load).
     """
 
-    def __init__(self, cap: int | None = None, factory=None, max_mb: float | None = None) -> None:
+    def __init__(
+        self, cap: int | None = None, factory=None, max_mb: float | None = None, warm: int | None = None
+    ) -> None:
         self.cap = int(cap if cap is not None else _env_number("ROTOR_MAX_WORKERS", os.cpu_count() or 1, int))
+        # one worker started ahead, idle (imports done, compiled kernel loaded: about 5 s of a first run's 6.7 s
+        # on an idle server), handed to the next session that needs one; ROTOR_WARM_WORKERS=0: none. A pool made
+        # with its own factory (tests) keeps none unless asked.
+        self.warm = min(
+            1, int(warm if warm is not None else (_env_number("ROTOR_WARM_WORKERS", 1, int) if factory is None else 0))
+        )
+        self.spare = None
         if self.cap < 1:
             raise SystemExit("ROTOR_MAX_WORKERS must be at least 1")
         self.max_mb = max_mb if max_mb is not None else _env_number("ROTOR_WORKER_MAX_MB", 1500.0)
@@ -507,9 +517,24 @@ class WorkerPool:
             self._reclaim_idle()
         if len(self.holders) < self.cap and self.queue[0] is owner:
             self.queue.pop(0)
-            self.holders[owner] = self.factory()
+            self.holders[owner] = self._take()
             return self.holders[owner]
         return None
+
+    def _take(self):
+        """A worker for a session: the warm spare if it is alive, else a new one; a new spare is started."""
+        w, self.spare = self.spare, None
+        if w is not None and not w.alive:
+            w.end()
+            w = None
+        w = w if w is not None else self.factory()
+        self.prepare()
+        return w
+
+    def prepare(self) -> None:
+        """Start the warm spare if the pool keeps one and has none (at the server's start, and after each take)."""
+        if self.warm and self.spare is None:
+            self.spare = self.factory()
 
     def position(self, owner) -> int | None:
         """1 for the first in the queue; None when not waiting."""
@@ -543,6 +568,11 @@ def default_pool() -> WorkerPool:
     if _POOL is None:
         _POOL = WorkerPool()
     return _POOL
+
+
+def warm_start() -> None:
+    """At the server's start (the downloads plugin): the pool's warm worker starts now, before the first page."""
+    default_pool().prepare()
 
 
 @atexit.register

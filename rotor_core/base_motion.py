@@ -52,7 +52,8 @@ MAX_RECORD_ROWS = 2_000_000
 #: the largest acceleration PSD value taken: 1e4 g^2/Hz, orders above any test standard's (helicopter profiles
 #: reach about 0.1 g^2/Hz); 1e300 ran into an IndexError deep in the synthesis
 MAX_PSD_M2_S4_HZ = 1e4 * G_M_S2**2
-_NPZ_MEMBERS = 3  # time_s and at most two acceleration columns
+_NPZ_MEMBERS = 3
+MAX_TONES = 64  # tones in one motion (each is a term of every time step)  # time_s and at most two acceleration columns
 MAX_SAMPLES = 20_000_000  # sampled foundation motion on the time grid (X and Y, displacement and velocity)
 AXES = {"x": (1.0, 0.0), "y": (0.0, 1.0), "xy": (1.0, 1.0)}
 
@@ -82,9 +83,12 @@ class BaseTone:
 
 def parse_tones(text: str, direction: str = "y") -> tuple[BaseTone, ...]:
     """``"f_hz:amplitude_m[:phase_deg[:direction]],..."`` -> tones (``direction`` for those not naming one)."""
+    text = str(text)
+    if len(text) > 10_000 or text.count(",") >= MAX_TONES:
+        raise MotionError(f"--base-tones: {len(text):,} characters; at most {MAX_TONES} tones are taken")
     tones = []
-    for k, item in enumerate(t.strip() for t in str(text).split(",")):
-        where = f"--base-tones item {k + 1} ({item!r})"
+    for k, item in enumerate(t.strip() for t in text.split(",")):
+        where = f"--base-tones item {k + 1} ({item[:40]!r})"
         parts = item.split(":")
         if not 2 <= len(parts) <= 4:
             raise MotionError(f"{where}: write f_hz:amplitude_m[:phase_deg[:x|y|xy]]")
@@ -272,11 +276,13 @@ def _read_table(path: Path, where: str) -> tuple[list[str], np.ndarray, _RowName
     return npz_table(path.read_bytes(), where)
 
 
-def npz_table(data: bytes, where: str) -> tuple[list[str], np.ndarray, _RowNames]:
+def npz_table(data: bytes, where: str, max_rows: int | None = None) -> tuple[list[str], np.ndarray, _RowNames]:
     """(names, rows as floats, row names) of an NPZ archive of 1-D numeric arrays, each member's declared shape
     and dtype checked from its ``.npy`` header (and its declared inflated size from the zip directory) before
-    anything is inflated: at most :data:`MAX_RECORD_ROWS` rows and three arrays."""
+    anything is inflated: at most ``max_rows`` (:data:`MAX_RECORD_ROWS`) rows and three arrays."""
     import zipfile
+
+    max_rows = MAX_RECORD_ROWS if max_rows is None else max_rows
     import zlib
 
     try:
@@ -298,10 +304,10 @@ def npz_table(data: bytes, where: str) -> tuple[list[str], np.ndarray, _RowNames
                 with archive.open(info) as fh:
                     shape, dtype = _npy_header(fh, where, name)
                     rows = math.prod(shape)
-                    if rows > MAX_RECORD_ROWS:
+                    if rows > max_rows:
                         raise MotionError(
-                            f"{where}: array {name[:40]!r} holds {rows:,} samples, above the {MAX_RECORD_ROWS:,} "
-                            "a record may have (100 s at 20 kHz)"
+                            f"{where}: array {name[:40]!r} holds {rows:,} samples, above the {max_rows:,} a record "
+                            "may have here"
                         )
                     raw = fh.read(rows * dtype.itemsize)
                 if len(raw) != rows * dtype.itemsize:
@@ -347,14 +353,15 @@ class _RowNames:
         return f"{self.word} {self.numbers[k] if self.numbers is not None else self.first + k}"
 
 
-def csv_table(text: str, where: str) -> tuple[list[str], np.ndarray, _RowNames]:
+def csv_table(text: str, where: str, max_rows: int | None = None) -> tuple[list[str], np.ndarray, _RowNames]:
     """(header, rows as floats, each row's "line N") of CSV text with a header; '#' lines are comments; at most
-    :data:`MAX_RECORD_ROWS` rows, counted as they are read."""
+    ``max_rows`` (:data:`MAX_RECORD_ROWS`) rows, counted as they are read."""
+    max_rows = MAX_RECORD_ROWS if max_rows is None else max_rows
     lines = []
     for i, ln in enumerate(text.splitlines()):
         if ln.strip() and not ln.lstrip().startswith("#"):
-            if len(lines) > MAX_RECORD_ROWS:
-                raise MotionError(f"{where}: more than {MAX_RECORD_ROWS:,} rows (the most a table may have)")
+            if len(lines) > max_rows:
+                raise MotionError(f"{where}: more than {max_rows:,} rows (the most a table may have here)")
             lines.append((i + 1, ln))
     if not lines:
         raise MotionError(f"{where}: empty")
@@ -430,17 +437,20 @@ def _check_record_steps(t: np.ndarray, median: float, dt_s: float, where: str) -
     _check_grid(n, where)
 
 
-def check_record_bytes(data: bytes, filename: str, dt_s: float | None = None, direction: str = "y") -> int:
+def check_record_bytes(
+    data: bytes, filename: str, dt_s: float | None = None, direction: str = "y", max_rows: int | None = None
+) -> int:
     """A record's file checked from its bytes (an upload, before anything is written): the same table checks
-    as :func:`read_record`, and its span against the time step dt_s [s] if given; its number of samples."""
+    as :func:`read_record`, its span against the time step dt_s [s] if given, at most ``max_rows`` samples; its
+    number of samples."""
     where = f"record {Path(filename).name}"
     if len(data) > MAX_FILE_BYTES:
         raise MotionError(f"{where}: {len(data):,} bytes is above the {MAX_FILE_BYTES:,} accepted")
     if str(filename).lower().endswith(".npz"):
-        names, table, rows = npz_table(data, where)
+        names, table, rows = npz_table(data, where, max_rows)
     else:
         try:
-            names, table, rows = csv_table(data.decode("utf-8"), where)
+            names, table, rows = csv_table(data.decode("utf-8"), where, max_rows)
         except UnicodeDecodeError:
             raise MotionError(f"{where}: not UTF-8 text") from None
     t, _, median = _record_columns(names, table, rows, where, direction)

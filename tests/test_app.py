@@ -191,6 +191,29 @@ class FakeWorker:
     end = close  # the real one's close in a thread; here at once, so the bookkeeping is seen in order
 
 
+def test_the_pool_hands_out_its_warm_worker_and_starts_the_next():
+    """A pool that keeps one warm worker: it is started ahead, the first session gets it (no new process at
+    that moment), the next spare is started then; a spare that died is not handed out; a second session still
+    waits behind the cap (the spare does not count as a slot)."""
+    from rotor_dashboard.worker import WorkerPool
+
+    made = []
+
+    def factory():
+        made.append(FakeWorker())
+        return made[-1]
+
+    pool = WorkerPool(cap=1, factory=factory, warm=1)
+    pool.prepare()
+    assert len(made) == 1 and pool.spare is made[0]
+    a, b = DashboardSession(pool=pool, start_worker=False), DashboardSession(pool=pool, start_worker=False)
+    assert a.start_worker() and a.worker is made[0] and pool.spare is made[1] and len(made) == 2
+    assert not b.start_worker() and len(made) == 2  # the cap: b waits; the spare is not a slot
+    made[1].alive = False  # the spare died
+    pool.release(a)
+    assert b.start_worker() and b.worker is made[2] and made[1].closed and pool.spare is made[3]
+
+
 def test_the_pool_caps_workers_queues_sessions_and_says_so():
     """Cap 2: a third session's run waits (the status says so, nothing is lost), starts when a slot frees up;
     an idle session gives its worker up to a waiting one."""
@@ -374,14 +397,21 @@ def test_a_shared_link_opens_the_same_view():
 
 
 def test_a_run_streams_a_fine_spectrum_the_bearing_orbit_and_a_stop_keeps_its_data(session, tmp_path):
-    """1.6 s at f_base = 100 Hz (hysteretic ring, Rayleigh 1 %): after the 0.5 s start-up the spectrum is over
+    """1.6 s at f_base = 100 Hz (viscous ring, Rayleigh 1 %; the ring set here: this test took it from the tests
+    before it, and run alone, on the passive preset's hysteretic ring, the 24 Hz line is not among the labelled
+    tones): after the 0.5 s start-up the spectrum is over
     the whole steady record (resolution under 1 Hz), which tells 24, 76 and 124 Hz apart and labels them; the
     Poincare section has one point per base period; the orbit is the left bearing node's, relative to its
     housing. Then a long run stopped midway keeps what it computed, and it can be exported."""
     session.auto_run = False
     session.preset = "passive"
     session.rotor.param.update(
-        speed_rpm=4200.0, base_frequency_hz=100.0, base_amplitude_m=2e-4, rayleigh_xi1=0.01, rayleigh_xi2=0.01
+        speed_rpm=4200.0,
+        base_frequency_hz=100.0,
+        base_amplitude_m=2e-4,
+        rayleigh_xi1=0.01,
+        rayleigh_xi2=0.01,
+        ring_model="viscous",
     )
     session.param.update(run_seconds=1.6, orbit_node="left bearing")
     session.start_run()

@@ -96,13 +96,19 @@ def test_the_store_goes_when_the_server_stops(how, tmp_path):
         print(path, flush=True)
         if sys.argv[1] == "sigterm":
             time.sleep(60)
+        sys.stdin.readline()  # exit when told
         """
     )
-    proc = subprocess.Popen([sys.executable, "-c", script, how], stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script, how], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
     path = Path(proc.stdout.readline().strip())
     assert path.exists()
     if how == "sigterm":
         proc.send_signal(signal.SIGTERM)
+    else:
+        proc.stdin.write("\n")
+        proc.stdin.flush()
     rc = proc.wait(timeout=30)
     assert rc == (-signal.SIGTERM if how == "sigterm" else 0)
     deadline = time.time() + 5

@@ -70,7 +70,9 @@ def start_server(extra_args=(), env=None, script=False, how: str = "console", cw
     """`panel serve` of the dashboard on a free loopback port: ``how`` is "console" (the `panel` console script
     beside this Python, as the README serves it), "module" (``python -m panel serve``, which also puts the working
     directory on sys.path) or "script" (scripts/serve.sh, the container's command with its own flags, configured by
-    ``env``; ``script=True`` means the same); waits for /liveness. Returns {url, base, proc}."""
+    ``env``; ``script=True`` means the same); waits for /liveness. Returns {url, base, proc}. The suite's servers
+    keep no warm worker (ROTOR_WARM_WORKERS=0: its tests count worker processes) unless ``env`` asks for one."""
+    env = {"ROTOR_WARM_WORKERS": "0", **(env or {})}
     port = free_port()
     how = "script" if script else how
     if how == "script":
