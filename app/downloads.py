@@ -39,6 +39,19 @@ _upload_store()
 sweep_stale()
 warm_start()  # the pool's warm worker: the first page's first run does not wait for a process to start
 pace_page_builds()  # one page built at a time, the loop's other work let in before each (app/pacing.py)
+
+
+def _import_the_page() -> None:
+    """The page's modules imported now, at the server's start: the first page's build (on the loop) took
+    1.2 s of imports and first uses, three times a later page's."""
+    import importlib
+
+    for name in ("session", "views", "study_views", "bearing_panel", "kinds", "links"):
+        importlib.import_module(f"rotor_dashboard.{name}")
+    import rotor_core.report.figures  # noqa: F401
+
+
+_import_the_page()
 _served = False
 
 

@@ -103,3 +103,102 @@ def test_eight_concurrent_sessions(wide_server, browser):
     print(f"all workers gone {time.time() - t0:.1f} s after the last tab closed")
     assert workers(proc) == 0
     assert liveness_ms(server["base"]) < 2000
+
+
+@pytest.fixture(scope="module")
+def served_as_the_readme_serves():
+    """The server as a user starts it: the default worker cap (the CPU count) and its warm worker."""
+    from browser_helpers import start_server, stop_server
+
+    srv = start_server(env={"ROTOR_WARM_WORKERS": "1"})
+    yield srv
+    stop_server(srv)
+
+
+def test_eight_pages_opened_at_once_keep_the_server_answering(served_as_the_readme_serves, browser):
+    """Eight tabs opened in the same instant (issue 35: /liveness then took up to 4.74 s and the eighth page's Run
+    button came after 184 s). Pages are built one at a time with the loop's turn before each (app/pacing.py), so a
+    health check waits for one build at most: measured 0.26 s max with eight page requests at once (no browser),
+    and 0.79-1.39 s max with eight browsers drawing on the same two cores (a build then takes 0.42-0.86 s; the
+    issue's bound of 0.5 s is not met). Bounds (loose for CI's shared cores): /liveness under 2 s throughout,
+    every page's Run button within 60 s (15.9 s measured), every first run done within 120 s (with the default
+    cap, 2 workers on this machine, sessions queue: the eighth first run came at 46 s)."""
+    import threading
+
+    from browser_helpers import new_page
+
+    server = served_as_the_readme_serves
+    live, stop = [], threading.Event()
+
+    def probe() -> None:
+        while not stop.is_set():
+            live.append(liveness_ms(server["base"]))
+            time.sleep(0.1)
+
+    pages = [new_page(browser, viewport={"width": 1450, "height": 1200}) for _ in range(SESSIONS)]
+    watcher = threading.Thread(target=probe, daemon=True)
+    watcher.start()
+    try:
+        t0 = time.perf_counter()
+        for page in pages:  # each navigation starts at once; none waits for another's page
+            page.evaluate(f"() => {{ window.location.href = {server['url']!r}; }}")
+        shown, done = {}, {}
+        deadline = t0 + 120
+        while len(done) < SESSIONS and time.perf_counter() < deadline:
+            for i, page in enumerate(pages):
+                try:
+                    if i not in shown and page.get_by_role("button", name="Run", exact=True).count():
+                        shown[i] = time.perf_counter() - t0
+                    if i in shown and i not in done and "run 1: done" in page.locator("pre").first.inner_text():
+                        done[i] = time.perf_counter() - t0
+                except Exception:  # a page between navigations
+                    pass
+            time.sleep(0.2)
+    finally:
+        stop.set()
+        watcher.join(10)
+        for page in pages:
+            page.close()
+    print(
+        f"\neight pages at once: Run buttons by {max(shown.values(), default=float('nan')):.1f} s, first runs done "
+        f"by {max(done.values(), default=float('nan')):.1f} s; /liveness max {max(live):.0f} ms over {len(live)} "
+        f"probes, median {statistics.median(live):.0f} ms"
+    )
+    assert len(shown) == SESSIONS and max(shown.values()) < 60.0, shown
+    assert len(done) == SESSIONS, done
+    assert max(live) < 2000, sorted(live)[-5:]
+
+
+def test_an_idle_servers_first_view_is_done_within_seconds_and_stop_acts_within_one(
+    served_as_the_readme_serves, browser
+):
+    """One user in a hurry, on an idle server: the warm worker is there before the page (the first run waits for
+    no process start, import or kernel load: 6.7 s before, 2.6-2.9 s measured now, of which about 2 s is the
+    browser drawing the page), and a Stop on a running simulation acts within a second (0.34-0.57 s measured)."""
+    from browser_helpers import open_dashboard
+
+    server = served_as_the_readme_serves
+    proc = psutil.Process(server["proc"].pid)
+    t0 = time.time()
+    while workers(proc) < 1 and time.time() - t0 < 30:  # the warm worker, started with the server
+        time.sleep(0.2)
+    time.sleep(5.0)  # and ready (its kernel loaded), as on a server up for a while
+    t0 = time.perf_counter()
+    page = open_dashboard(browser, server["url"] + "?run_seconds=30")
+    took = time.perf_counter() - t0
+    try:
+        stops = []
+        for _ in range(3):
+            page.get_by_role("button", name="Run", exact=True).click()
+            page.locator("pre", has_text="%").first.wait_for(timeout=30000)
+            page.wait_for_timeout(1000)
+            t1 = time.perf_counter()
+            page.get_by_role("button", name="Stop", exact=True).first.click()
+            while "stopped" not in page.locator("pre").first.inner_text() and time.perf_counter() - t1 < 20:
+                page.wait_for_timeout(30)
+            stops.append(time.perf_counter() - t1)
+    finally:
+        page.close()
+    print(f"\npage open to first run done {took:.2f} s (30 s run); Stop took effect in {[f'{s:.2f}' for s in stops]} s")
+    assert max(stops) < 1.0, stops
+    assert took < 10.0  # a 30 s run: the first run of the page (its own length) plus the page; measured 4-5 s
