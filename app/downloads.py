@@ -24,34 +24,38 @@ from urllib.parse import quote
 
 import tornado.web
 
-from .pacing import install as pace_page_builds
-from .uploads import store as _upload_store
-from .uploads import sweep_stale
-from .worker import warm_start
-
 ROUTE = "/rotor-downloads"
 LIFETIME_S = 600.0  # a download link works this long
 FOLDER = tempfile.mkdtemp(prefix="rotor-downloads-")  # one per server process, removed when it ends
 atexit.register(shutil.rmtree, FOLDER, True)
-# the upload store's removal at exit and on SIGTERM is set up here, at the server's start on its main thread (a
-# handler cannot be set from a session's thread), and stores of servers that were killed are swept now
-_upload_store()
-sweep_stale()
-warm_start()  # the pool's warm worker: the first page's first run does not wait for a process to start
-pace_page_builds()  # one page built at a time, the loop's other work let in before each (app/pacing.py)
 
 
-def _import_the_page() -> None:
-    """The page's modules imported now, at the server's start: the first page's build (on the loop) took
-    1.2 s of imports and first uses, three times a later page's."""
+def _server_start() -> None:
+    """What a server does as it starts, run when ``panel serve --plugins`` reads ``ROUTES`` (its main thread,
+    before the loop; never when a module merely imports this one):
+
+    * the upload store's removal at exit and on SIGTERM (a handler cannot be set from a session's thread), and
+      the stores of servers that were killed swept;
+    * the pool's warm worker started: the first page's first run does not wait for a process to start;
+    * page builds paced, one at a time with the loop's turn before each (app/pacing.py);
+    * the page's modules imported: the first page's build (on the loop) took 1.2 s of imports and first uses,
+      three times a later page's.
+    """
     import importlib
 
+    from .pacing import install as pace_page_builds
+    from .uploads import store, sweep_stale
+    from .worker import warm_start
+
+    store()
+    sweep_stale()
+    warm_start()
+    pace_page_builds()
     for name in ("session", "views", "study_views", "bearing_panel", "kinds", "links"):
         importlib.import_module(f"rotor_dashboard.{name}")
-    import rotor_core.report.figures  # noqa: F401
+    importlib.import_module("rotor_core.report.figures")
 
 
-_import_the_page()
 _served = False
 
 
@@ -100,6 +104,8 @@ def __getattr__(name: str):
     """``ROUTES``, read by ``panel serve --plugins``: reading it marks the route as served."""
     global _served
     if name == "ROUTES":
-        _served = True
+        if not _served:
+            _served = True
+            _server_start()
         return [(rf"{ROUTE}/(.*)", DownloadHandler, {"path": FOLDER})]
     raise AttributeError(name)
