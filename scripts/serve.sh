@@ -9,7 +9,7 @@
 #                       overwrites a client's): --use-xheaders, so logins back off per client, and the cookie is
 #                       Secure when the proxy speaks TLS. Never without such a proxy (a client could forge them)
 #   Secrets stay in the environment (the auth module reads them); none is put on the server's command line.
-#   ROTOR_MAX_WORKERS, ROTOR_WORKER_MAX_MB, ROTOR_IDLE_RECLAIM_S, ROTOR_WORKER_NICE: see app/worker.py
+#   ROTOR_MAX_WORKERS, ROTOR_WARM_WORKERS, ROTOR_WORKER_MAX_MB, ROTOR_IDLE_RECLAIM_S, ROTOR_WORKER_NICE: app/worker.py
 #   PYTHON              the interpreter with rotor-core[app] (default: python)
 set -eu
 cd "$(dirname "$0")/.."

@@ -120,7 +120,7 @@ def test_an_unauthenticated_browser_does_not_reach_the_dashboard(browser):
     """Served by scripts/serve.sh (the container's command) with ROTOR_BASIC_AUTH set: a plain request and a
     browser without the password get the login page (which loads nothing from outside), never the dashboard;
     a wrong password stays there; the right one gets in; the health check stays open."""
-    srv = start_server(env={"ROTOR_BASIC_AUTH": "s3cret-pass", "ROTOR_COOKIE_SECRET": SECRET}, script=True)
+    srv = start_server(env={"ROTOR_BASIC_AUTH": "s3cret-pass-2026", "ROTOR_COOKIE_SECRET": SECRET}, script=True)
     try:
         with urllib.request.urlopen(srv["url"], timeout=10) as r:  # follows the redirect
             body = r.read().decode(errors="replace")
@@ -136,7 +136,7 @@ def test_an_unauthenticated_browser_does_not_reach_the_dashboard(browser):
         assert page.get_by_role("button", name="Run", exact=True).count() == 0
         page.goto(srv["url"])
         page.locator("input[name=username]").fill("engineer")
-        page.locator("input[type=password]").fill("s3cret-pass")
+        page.locator("input[type=password]").fill("s3cret-pass-2026")
         page.locator("input[type=password]").press("Enter")
         page.get_by_role("button", name="Run", exact=True).wait_for(timeout=60000)  # the right password gets in
         page.close()
