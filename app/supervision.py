@@ -101,7 +101,8 @@ class WorkerSupervision:
 
     def _watch_connection(self) -> bool:
         """A session whose browser has gone (tab closed: no websocket) on two polls in a row, GONE_S apart, gives
-        its worker back then, not when the server discards the session many seconds later. Panel's ``reconnect``
+        its worker back then, and its uploaded files go, not when the server discards the session many seconds
+        later. Panel's ``reconnect``
         is off, so a closed websocket is not reopened; the second look is a margin all the same (a second's
         grace, with the 500 ms poll and a worker still importing, put a closed tab's worker at 2.07 s on CI).
         False while gone."""
@@ -111,9 +112,13 @@ class WorkerSupervision:
         now = time.perf_counter()
         if self._gone_since is None:
             self._gone_since = now
-        elif now - self._gone_since >= GONE_S and (self.worker is not None or self._pending is not None):
-            self._pending = None
-            self.give_up_worker("the page was closed")
+        elif now - self._gone_since >= GONE_S:
+            if self.worker is not None or self._pending is not None:
+                self._pending = None
+                self.give_up_worker("the page was closed")
+            from .uploads import store
+
+            store().drop(self.session_key)  # its uploads too: a closed page does not come back (no reconnect)
         return False
 
     def _watch_memory(self) -> bool:

@@ -245,16 +245,20 @@ def test_a_closed_page_gives_its_worker_back_at_the_second_poll_that_sees_it():
 
     pool = WorkerPool(cap=1, factory=FakeWorker)
     attached = [True]
+    from rotor_dashboard.uploads import store
+
     s = DashboardSession(pool=pool, connected=lambda: attached[0])
     w = s.worker
+    uploaded = store().put(s.session_key, "m/fan.toml", b"name = 'fan'")  # as an upload leaves it
     s.poll()
     assert s.worker is w and not w.closed  # attached: kept
     attached[0] = False  # the tab closed: no websocket
     s.poll()
-    assert s.worker is w  # one look: kept
+    assert s.worker is w and uploaded.exists()  # one look: kept
     time.sleep(GONE_S)
     s.poll()
     assert s.worker is None and w.closed and len(pool) == 0 and GONE_S <= 0.5  # the next 500 ms poll
+    assert not uploaded.exists()  # and its uploads gone with it, not when the server discards the session
 
 
 def test_a_worker_closed_before_it_is_ready_is_terminated_without_waiting_for_stop():
