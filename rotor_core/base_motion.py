@@ -295,11 +295,11 @@ def npz_table(data: bytes, where: str, max_rows: int | None = None) -> tuple[lis
             names, cols = [], []
             for info in members:
                 name = info.filename.removesuffix(".npy")
-                limit = MAX_RECORD_ROWS * 16 + 4096  # the largest dtype taken, with its header
+                limit = max_rows * 16 + 4096  # the largest dtype taken, with its header
                 if info.file_size > limit:
                     raise MotionError(
                         f"{where}: array {name[:40]!r} inflates to {info.file_size:,} bytes, above the "
-                        f"{limit:,} of {MAX_RECORD_ROWS:,} samples"
+                        f"{limit:,} bytes that {max_rows:,} samples take"
                     )
                 with archive.open(info) as fh:
                     shape, dtype = _npy_header(fh, where, name)

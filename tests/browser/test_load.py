@@ -207,3 +207,52 @@ def test_an_idle_servers_first_view_is_done_within_seconds_and_stop_acts_within_
     # it computed, analysed: 0.25-0.57 s measured on an idle server, 1.05 s once; the issue's 1 s is the median's
     assert statistics.median(stops) < 1.0 and max(stops) < 2.0, stops
     assert took < 6.0  # 2.6-2.9 s measured here (the issue asks 2 s: not reached; the browser's drawing is ~2 s)
+
+
+def test_a_record_bomb_uploaded_in_the_page_is_refused_fast_with_the_server_flat(server, browser, tmp_path):
+    """The issue's 96 kB NPZ (49 million int8 zeros a column) dropped on the environment view's record box froze
+    the server for 28.5 s and grew it from 388 MB to 5.35 GB. Its arrays are checked from their headers, on a
+    thread: refused in the view's status (1.9 s measured from the drop, most of it the browser's upload), the
+    server's memory flat, /liveness answering throughout."""
+    import threading
+
+    import numpy as np
+    from browser_helpers import open_dashboard, open_view
+
+    bomb = tmp_path / "b.npz"
+    zeros = np.zeros(49_000_000, np.int8)
+    np.savez_compressed(bomb, time_s=zeros, accel_y_g=zeros)
+    del zeros
+    proc = psutil.Process(server["proc"].pid)
+    page = open_dashboard(browser, server["url"])
+    live, stop = [], threading.Event()
+
+    def probe() -> None:
+        while not stop.is_set():
+            live.append(liveness_ms(server["base"]))
+            time.sleep(0.05)
+
+    try:
+        open_view(page, "environment")
+        box = page.locator(".w-environment-record input[type=file]").first
+        box.wait_for(state="attached", timeout=30000)
+        rss0 = proc.memory_info().rss
+        watcher = threading.Thread(target=probe, daemon=True)
+        watcher.start()
+        t0 = time.perf_counter()
+        box.set_input_files(str(bomb))
+        page.locator("pre", has_text="record refused").first.wait_for(timeout=30000)
+        took = time.perf_counter() - t0
+        time.sleep(0.5)
+        stop.set()
+        watcher.join(10)
+        grown = (proc.memory_info().rss - rss0) / 2**20
+        said = next(t for t in page.locator("pre").all_inner_texts() if "record refused" in t)
+    finally:
+        stop.set()
+        page.close()
+    print(
+        f"\nrecord bomb refused {took:.2f} s after the drop; server +{grown:.0f} MB; /liveness max {max(live):.0f} ms"
+    )
+    assert "200,000 samples" in said, said
+    assert took < 10.0 and grown < 100 and max(live) < 500, (took, grown, max(live))
