@@ -45,7 +45,7 @@ class BoundedLocation(Location):
 
 
 def link_location(request):
-    """The page's ``pn.widgets``-side Location for ``request`` (a Bokeh request proxy), made from its address with
+    """The page's Location (Panel's address bar) for ``request`` (a Bokeh request proxy), from its address with
     every query value longer than :data:`MAX_LINK_VALUE` left out, or None where there is no request. Panel's own
     (made when a page is served) parses each value of the query first, and a value of 5000 digits raised Python's
     4300-digit integer limit there, before any of this page's code ran: the page never built. The values left out
