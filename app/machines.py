@@ -19,7 +19,6 @@ import hashlib
 from dataclasses import replace
 from pathlib import Path
 
-from rotor_core.limits import MAX_SHAFT_ELEMENTS
 from rotor_core.model.builtin import FILES
 from rotor_core.model.files import model_from_bytes
 from rotor_core.model.schema import BearingStation, ModelFileError, RotorModel
@@ -30,30 +29,21 @@ from .uploads import safe_stem, store
 
 #: an uploaded model file above this is refused (the drive line's file is 7 kB; ROSS's example 20 kB)
 MAX_MODEL_BYTES = 300_000
-#: a model with more shaft elements is refused (rotor_core.limits: the solvers' own limit, about 1300 DOFs)
-MAX_MODEL_ELEMENTS = MAX_SHAFT_ELEMENTS
 
 
 def _safe_name(name: str) -> str:
     return safe_stem(name, "model") + ".toml"
 
 
-def _check_runnable(model: RotorModel, what: str) -> None:
-    if model.n_elements > MAX_MODEL_ELEMENTS:
-        raise ModelFileError(
-            f"{what}: {model.n_elements} shaft elements, above the {MAX_MODEL_ELEMENTS} the solvers take"
-        )
-
-
 def store_upload(data: bytes, filename: str, session: str) -> tuple[str, RotorModel]:
-    """An uploaded model file checked in memory, then stored in the session's folder under its content's hash:
+    """An uploaded model file checked in memory (its size here; the model's own checks, the solvers' element limit
+    among them), then stored in the session's folder under its content's hash:
     (its path on this server, its model). A refused file leaves nothing behind."""
     if len(data) > MAX_MODEL_BYTES:
         raise ModelFileError(
             f"model file: {len(data):,} bytes, above the {MAX_MODEL_BYTES // 1000:,} kB a model file may have here"
         )
     model = model_from_bytes(data, _safe_name(filename))
-    _check_runnable(model, "model file")
     path = store().put(session, f"{hashlib.sha256(data).hexdigest()[:16]}/{_safe_name(filename)}", data)
     return str(path), model
 

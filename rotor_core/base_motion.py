@@ -322,7 +322,7 @@ def npz_table(data: bytes, where: str, max_rows: int | None = None) -> tuple[lis
         sizes = ", ".join(f"{n[:40]} {c.shape[0]}" for n, c in zip(names, cols))
         raise MotionError(f"{where}: arrays of different lengths ({sizes})")
     table = np.column_stack(cols) if cols else np.zeros((0, 0))
-    row_names = _RowNames("row", 0)
+    row_names = _RowNames("row")
     return names, _finite(table, row_names, where), row_names
 
 
@@ -346,11 +346,11 @@ class _RowNames:
     """Each row's name for messages ("line 12", "row 3"), made when one is asked for: a record of two million
     rows builds no two million strings."""
 
-    def __init__(self, word: str, first: int, numbers: list[int] | None = None) -> None:
-        self.word, self.first, self.numbers = word, first, numbers
+    def __init__(self, word: str, numbers: list[int] | None = None) -> None:
+        self.word, self.numbers = word, numbers  # None: row k is "row k"
 
     def __getitem__(self, k: int) -> str:
-        return f"{self.word} {self.numbers[k] if self.numbers is not None else self.first + k}"
+        return f"{self.word} {self.numbers[k] if self.numbers is not None else k}"
 
 
 def csv_table(text: str, where: str, max_rows: int | None = None) -> tuple[list[str], np.ndarray, _RowNames]:
@@ -378,7 +378,7 @@ def csv_table(text: str, where: str, max_rows: int | None = None) -> tuple[list[
         except ValueError:
             raise MotionError(f"{where}: line {line_no}: {ln.strip()[:60]!r} is not numbers") from None
     data = np.array(rows, dtype=float).reshape(len(rows), len(names))
-    row_names = _RowNames("line", 0, [n for n, _ in lines[1:]])
+    row_names = _RowNames("line", [n for n, _ in lines[1:]])
     return names, _finite(data, row_names, where), row_names
 
 
@@ -425,8 +425,8 @@ def _record_columns(names, data, rows, where: str, direction: str):
     return t, axes, median
 
 
-def _check_record_steps(t: np.ndarray, median: float, dt_s: float, where: str) -> None:
-    """The record spans at least 20 time steps of dt_s [s], and no more than memory holds."""
+def _check_record_steps(t: np.ndarray, median: float, dt_s: float, where: str) -> int:
+    """The record's steps of dt_s [s] on its time grid: at least 20, and no more than memory holds."""
     duration = float(t[-1] - t[0])
     n = int(math.floor(duration / dt_s)) + 1
     if n < 20:
@@ -435,6 +435,7 @@ def _check_record_steps(t: np.ndarray, median: float, dt_s: float, where: str) -
             f"{median:.4g} s: is the time column in seconds?)"
         )
     _check_grid(n, where)
+    return n
 
 
 def check_record_bytes(
@@ -468,13 +469,11 @@ def read_record(path: str | Path, dt_s: float, direction: str = "y") -> BaseMoti
     where = f"--base-motion {path.name}"
     names, data, rows = _read_table(path, where)
     t, axes, median = _record_columns(names, data, rows, where, direction)
-    _check_record_steps(t, median, dt_s, where)
+    n = _check_record_steps(t, median, dt_s, where)
     from scipy import signal
     from scipy.integrate import cumulative_trapezoid
     from scipy.interpolate import CubicSpline
 
-    duration = float(t[-1] - t[0])
-    n = int(math.floor(duration / dt_s)) + 1
     grid = np.arange(n) * dt_s
     acc = np.zeros((n, 2))
     vel = np.zeros((n, 2))
@@ -588,7 +587,7 @@ def _psd_table(names, data, rows, where: str, source: str) -> PsdTable:
             f"{where}: {rows[top]}: a PSD of {g[top]:.4g} {'g^2' if unit == 'g' else '(m/s^2)^2'}/Hz is beyond "
             f"{MAX_PSD_M2_S4_HZ / G_M_S2**2:.0e} g^2/Hz, the largest this tool takes (a unit or typing error?)"
         )
-    return PsdTable(f, g * (G_M_S2**2 if unit == "g" else 1.0), source, unit)
+    return PsdTable(f, g * scale, source, unit)
 
 
 def random_motion(
