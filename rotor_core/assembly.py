@@ -175,9 +175,27 @@ class CoupledSystem:
         links."""
         return max((link.length_scale_m for link in self.links.links), default=0.0)
 
+    def foundation_gains(self) -> list[tuple[str, int, float, float]]:
+        """(DOF, axis 0/1, k [N/m], c [N s/m]) of every load the foundation's motion u_b (along X or Y) puts on
+        the system, ``k u_b + c u_b'``: the supports' springs and dampers, then the rotor's Rayleigh damping
+        where it acts in the foundation's frame (:meth:`~rotor_core.elements.shaft.Shaft.base_gains`)."""
+        rows = [g for s in self.supports for g in s.base_gains()]
+        return rows + [g for e in self.of_type(Shaft) for g in e.base_gains()]
+
+    def base_load(self, base: BaseExcitation) -> list[tuple[str, float, float]]:
+        """(DOF, sin coefficient, cos coefficient) [N] of :meth:`foundation_gains`' forcing for the sine
+        ``u_b = A sin(w t)`` along ``base``'s axes."""
+        w = 2 * np.pi * base.frequency_hz
+        out = []
+        for dof, axis, k, c in self.foundation_gains():
+            weight = base.axes[axis] * base.amplitude_m
+            if weight != 0.0:
+                out.append((dof, k * weight, c * weight * w))
+        return out
+
     def base_load_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(dof indices, sin coefficient, cos coefficient) [N] of the foundation forcing k y_s + c y_s'."""
-        rows = [row for s in self.supports for row in s.base_load(self.base)]
+        """(dof indices, sin coefficient, cos coefficient) [N] of the foundation forcing of the system's sine."""
+        rows = self.base_load(self.base)
         return (
             self.dofs.indices([r[0] for r in rows]),
             np.array([r[1] for r in rows], dtype=float),

@@ -304,9 +304,13 @@ def run_chunk_for(link_prepare, link_force, salt: int):
                 for i in range(n):
                     rhs[i] += Mb[kk, i] * tmp1[i + kk] + Ceff[kk, i] * tmp2[i + kk]
                 kk += 1
+            w_last = np.nan  # rows of one tone share its sine and cosine (the rotor's foundation-frame damping
+            sw = cw = 0.0  # adds a row per shaft DOF)
             for q in range(loads.harm_dof.shape[0]):
                 w = loads.harm_w[q]
-                rhs[loads.harm_dof[q]] += loads.harm_sin[q] * np.sin(w * t) + loads.harm_cos[q] * np.cos(w * t)
+                if w != w_last:
+                    sw, cw, w_last = np.sin(w * t), np.cos(w * t), w
+                rhs[loads.harm_dof[q]] += loads.harm_sin[q] * sw + loads.harm_cos[q] * cw
             if loads.table_dof.shape[0] > 0:
                 j = step % loads.table_x.shape[0]
                 for q in range(loads.table_dof.shape[0]):

@@ -58,6 +58,13 @@ class RotorParams(param.Parameterized):
     rayleigh_xi2 = param.Number(
         0.01, bounds=(0.0, 0.5), doc="Rotor Rayleigh damping ratio at the second natural frequency [-]."
     )
+    rotor_damping_frame = param.Selector(
+        default="foundation",
+        objects=["foundation", "inertial"],
+        doc="What the rotor's mass-proportional Rayleigh damping alpha M damps: 'foundation', velocity relative "
+        "to the shaken foundation (a moving base drags nothing); 'inertial', absolute velocity, the paper's eq. "
+        "(14) as written (docs/model.md, 'Rotor damping and the moving base'). A model's is its file's.",
+    )
 
     # ---- ball bearings (one at each shaft end) ----
     n_balls = param.Integer(8, bounds=(3, 40), doc="Number of balls N [-].")
@@ -416,6 +423,7 @@ def assumptions(values: dict | RotorParams) -> dict:
         b_n=v["b_n"],
         divergence_clearances=v.get("divergence_clearances"),
         ring_reference_hz=v["ring_reference_hz"],
+        rotor_damping_frame=v.get("rotor_damping_frame", "inertial"),  # results saved before 0.7: the paper's
     )
 
 
@@ -433,4 +441,5 @@ def assumption_text(values: dict | RotorParams) -> str:
         ring += f" (f_ref {a['ring_reference_hz']:g} Hz)"
     xi = "/".join(f"{100 * x:g}%" for x in a["rayleigh_xi"])
     b_n = "geometric" if a["b_n"] is None else f"{a['b_n']:g}"
-    return f"{ring}, Rayleigh {xi}, imperfection {a['imperfection_m'] * 1e9:g} nm, B_N {b_n}"
+    frame = a.get("rotor_damping_frame", "inertial")
+    return f"{ring}, Rayleigh {xi} ({frame} frame), imperfection {a['imperfection_m'] * 1e9:g} nm, B_N {b_n}"

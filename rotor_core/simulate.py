@@ -156,20 +156,19 @@ class Simulation:
         for tone in motion.tones:
             ph = np.deg2rad(tone.phase_deg)
             unit = BaseExcitation(tone.amplitude_m, tone.frequency_hz, tone.direction)
-            for support in s.supports:
-                for dof, ks, cs in support.base_load(unit):
-                    dofs.append(dof)
-                    if tone.phase_deg == 0.0:  # the paper's sine, bit for bit
-                        sins.append(ks)
-                        coss.append(cs)
-                    else:
-                        sins.append(ks * np.cos(ph) - cs * np.sin(ph))
-                        coss.append(ks * np.sin(ph) + cs * np.cos(ph))
-                    ws.append(2 * np.pi * tone.frequency_hz)
+            for dof, ks, cs in s.base_load(unit):
+                dofs.append(dof)
+                if tone.phase_deg == 0.0:  # the paper's sine, bit for bit
+                    sins.append(ks)
+                    coss.append(cs)
+                else:
+                    sins.append(ks * np.cos(ph) - cs * np.sin(ph))
+                    coss.append(ks * np.sin(ph) + cs * np.cos(ph))
+                ws.append(2 * np.pi * tone.frequency_hz)
         table = ()
         sampled = motion.sampled
         if sampled is not None:
-            gains = [g for support in s.supports for g in support.base_gains()]
+            gains = s.foundation_gains()
             table = (
                 s.dofs.indices([g[0] for g in gains]),
                 np.array([g[1] for g in gains], dtype=np.int64),

@@ -21,6 +21,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the rotor's damping on absolute velocity under a sampled base motion (its foundation gains left out)": (
+        "rotor_core/simulate.py",
+        "            gains = s.foundation_gains()",
+        "            gains = [g for sp in s.supports for g in sp.base_gains()]",
+    ),
+    "the rotor's foundation-frame damping load on the wrong axis": (
+        "rotor_core/elements/shaft.py",
+        "            gain = alpha * M[:, axis::4].sum(axis=1)",
+        "            gain = alpha * M[:, (1 - axis)::4].sum(axis=1)",
+    ),
+    "the linear base transfer without the rotor's foundation-frame damping": (
+        "rotor_core/frequency/base_transfer.py",
+        "    for dof, ax, ks, cs in system.foundation_gains():",
+        "    for dof, ax, ks, cs in [g for sp in system.supports for g in sp.base_gains()]:",
+    ),
     "a growth rate fitted from the steepest stretch (a start-up or a beat) instead of the exponential phase": (
         "rotor_core/analysis/growth.py",
         "    start = end - SPAN\n",

@@ -335,3 +335,68 @@ def test_imperfection_is_a_rigid_antisymmetric_tilt():
     assert np.allclose(dx[d.shaft_indices("psi")], -2e-8 / p.length_m, rtol=1e-12)
     others = np.setdiff1d(np.arange(len(d)), np.concatenate([d.shaft_indices("x"), d.shaft_indices("psi")]))
     assert not dx[others].any()
+
+
+def _shock_offset_um(frame: str) -> float:
+    """The midspan's mean y relative to the foundation over 0.35-0.4 s after a 5 g, 5 ms half-sine shock,
+    minus the shock-free run's, on the viscous preset (Rayleigh 1 %/1 %, a = 22.6 1/s) in damping frame
+    ``frame``. After the pulse the foundation moves on at 0.156 m/s."""
+    from rotor_core.base_motion import shock_motion
+
+    p = RotorParams.preset("viscous", rayleigh_xi1=0.01, rayleigh_xi2=0.01, rotor_damping_frame=frame)
+    system = build_system(p)
+    dt = Simulation(p, record="node", system=system).dt
+    rel = []
+    for peak in (5 * 9.80665, 1e-12):
+        motion = shock_motion("half-sine", peak, 0.005, 0.6, dt)
+        chunk = Simulation(p, record="node", system=system, base_motion=motion).advance(int(round(0.4 / dt)))
+        late = chunk.t > 0.35
+        rel.append(chunk.values[late, 1] - motion.displacement(chunk.t[late])[:, 1])
+    return 1e6 * float(np.mean(rel[0] - rel[1]))
+
+
+def test_a_base_shock_leaves_no_offset_with_rotor_damping_in_the_foundation_frame():
+    """A foundation that moves on at constant velocity after a shock is a moving inertial frame: every force in
+    the model (springs, dampers between bodies, the rotor's damping) must vanish when the rotor rides along at
+    rest relative to it, so the midspan returns to its static position relative to the supports. With the
+    rotor's mass-proportional damping on absolute velocity (the paper's form) it drags the shaft by
+    a M v_b and the midspan stays off by about a M v_b / k (18 µm here). Catches: the rotor's foundation gains
+    missing from a sampled motion's table (the inertial form silently used)."""
+    assert abs(_shock_offset_um("foundation")) < 1.0
+    assert _shock_offset_um("inertial") < -10.0
+
+
+def test_rotor_damping_foundation_load_totals_alpha_times_the_rotor_mass():
+    """In the foundation frame the load a base velocity puts on the rotor is a M_r e_axis u_b': summed over one
+    axis's translational DOFs it is a times the rotor's mass (shaft, inner rings, disks), and nothing on the
+    other axis; in the inertial frame there is none. Catches: the wrong axis, disks or rings left out, the
+    stiffness part added (K_r e = 0), the frame ignored."""
+    from rotor_core.elements import Shaft
+
+    for frame in ("foundation", "inertial"):
+        system = build_system(RotorParams.preset("viscous", rotor_damping_frame=frame))
+        rotor = system.of_type(Shaft)[0]
+        alpha = system.rayleigh["alpha"]
+        for axis, comp in enumerate("xy"):
+            rows = [g for g in rotor.base_gains() if g[1] == axis]
+            on_axis = sum(c for dof, _, k, c in rows if dof.endswith("." + comp))
+            expected = alpha * rotor.mass_kg if frame == "foundation" else 0.0
+            assert on_axis == pytest.approx(expected, rel=1e-12)
+            assert all(k == 0.0 for _, _, k, _ in rows)
+            assert not any(dof.endswith("." + "xy"[1 - axis]) for dof, *_ in rows)
+
+
+def test_quasi_static_base_transmission_lags_by_inertia_alone_in_the_foundation_frame():
+    """Far below the first mode the rotor rides on its foundation: the linearised transfer H(f) from base
+    displacement to the midspan tends to 1, and what is left, H - 1, is driven by inertia (a w^2 term) when
+    all damping acts on relative velocity, but by the rotor's damping dragging against inertial space (an
+    i w a M term, dominant at low w) in the paper's form. So |H - 1| grows 4x per doubling of f in the
+    foundation frame and 2x in the inertial one. Catches: the foundation gains missing from the linear
+    transfer (the harmonic balance and the random-response prediction read the same gains)."""
+    from rotor_core.frequency.base_transfer import base_transfer
+
+    for frame, ratio in (("foundation", 4.0), ("inertial", 2.0)):
+        system = build_system(RotorParams.preset("viscous", rotor_damping_frame=frame, speed_rpm=0.0))
+        mid = system.dofs.indices([system.dofs.shaft_name(10, "y")])
+        H = base_transfer(system, np.array([0.25, 0.5]), mid, axis=1)[:, 0]
+        assert abs(H[1] - 1) / abs(H[0] - 1) == pytest.approx(ratio, rel=0.02)

@@ -126,10 +126,18 @@ def _as_kept(name: str, new: dict) -> dict:
     return new
 
 
+# The files were made with the rotor's Rayleigh damping on absolute velocity (the paper's eq. 14 as written);
+# since 0.7 the default damps velocity relative to the foundation (CHANGELOG.md, issue 37), which moves every
+# base-excited number by a few per cent. The files keep holding the integrator to its bits in the form they
+# were made in; tests/test_physics_pins.py holds what the foundation frame changes.
+INERTIAL = ["--set", "rotor_damping_frame=inertial"]
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_cli_output_matches_v01(name):
+    extra = INERTIAL if CASES[name][0] in ("simulate", "runup", "sweep") else []
     proc = subprocess.run(
-        [sys.executable, "-m", "rotor_core", *CASES[name]], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "rotor_core", *CASES[name], *extra], capture_output=True, text=True, timeout=300
     )
     assert proc.returncode in (0, 3), proc.stderr
     old = json.loads((GOLDEN / name).read_text())

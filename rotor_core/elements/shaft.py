@@ -352,6 +352,7 @@ class Shaft:
     rayleigh: dict  # alpha [1/s], beta [s], and f1_hz, f2_hz where ratios were given
     disks: tuple = ()
     couplings: tuple = ()
+    damping_frame: str = "inertial"  # what alpha M damps: "foundation" (relative velocity) or "inertial"
 
     @classmethod
     def from_params(cls, p) -> Shaft:
@@ -395,7 +396,7 @@ class Shaft:
             )
             for c in model.couplings
         )
-        return cls(sh, masses, xi, ray, disks, couplings)
+        return cls(sh, masses, xi, ray, disks, couplings, d.frame)
 
     @property
     def n_nodes(self) -> int:
@@ -416,6 +417,30 @@ class Shaft:
         for node, m in self.point_masses_kg.items():
             for comp in (0, 1):
                 M[4 * node + comp, 4 * node + comp] += m
+        return M
+
+    def base_gains(self) -> list[tuple[str, int, float, float]]:
+        """(DOF, axis 0/1, k [N/m], c [N s/m]) of the load a foundation velocity u_b' puts on the rotor when its
+        Rayleigh damping acts in the foundation's frame: ``-alpha M_r (v - u_b' e_axis)`` leaves
+        ``alpha M_r e_axis u_b'`` on the right-hand side (e_axis: a unit rigid translation). None in the inertial
+        frame; the stiffness part needs none in either (``K_r e_axis = 0``: a rigid translation strains nothing)."""
+        alpha = self.rayleigh["alpha"]
+        if self.damping_frame != "foundation" or alpha == 0.0:
+            return []
+        M = self.mass_matrix()
+        names = [d for b in self.bodies() for d in b.dof_names]
+        out = []
+        for axis in (0, 1):
+            gain = alpha * M[:, axis::4].sum(axis=1)  # M e_axis: the columns of every node's x (or y)
+            out += [(names[i], axis, 0.0, float(gain[i])) for i in np.flatnonzero(gain)]
+        return out
+
+    def mass_matrix(self) -> np.ndarray:
+        """M_r: shafts, inner rings and disks."""
+        M = self.rotor_mass_matrix()
+        q = np.zeros(M.shape[0])
+        for disk in self.disks:
+            disk.add_to(M, np.zeros_like(M), q)
         return M
 
     def blocks(self) -> list:

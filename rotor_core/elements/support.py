@@ -43,17 +43,6 @@ class Support:
             )
         ]
 
-    def base_load(self, base: BaseExcitation) -> list[tuple[str, float, float]]:
-        """(DOF, sin coefficient, cos coefficient) [N] of the foundation forcing ``k y_s + c y_s'`` for
-        ``y_s = A sin(w t)`` along the base's axes."""
-        w = 2 * np.pi * base.frequency_hz
-        out = []
-        for axis, comp in enumerate("xy"):
-            weight = base.axes[axis] * base.amplitude_m
-            if weight != 0.0:
-                out.append((f"{self.body}.{comp}", self.stiffness[axis] * weight, self.damping[axis] * weight * w))
-        return out
-
     def base_gains(self) -> list[tuple[str, int, float, float]]:
         """(DOF, axis 0/1, k [N/m], c [N s/m]) of the foundation forcing ``k u_b + c u_b'`` along X and Y."""
         return [

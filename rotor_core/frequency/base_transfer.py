@@ -24,12 +24,11 @@ def base_transfer(system, freqs_hz: np.ndarray, dofs: np.ndarray, axis: int, lin
     C = lin.damping + omega * lin.gyroscopic
     k = np.zeros(system.n_dof)
     c = np.zeros(system.n_dof)
-    for support in system.supports:
-        for dof, ax, ks, cs in support.base_gains():
-            if ax == axis:
-                i = system.dofs.index(dof)
-                k[i] += ks
-                c[i] += cs
+    for dof, ax, ks, cs in system.foundation_gains():
+        if ax == axis:
+            i = system.dofs.index(dof)
+            k[i] += ks
+            c[i] += cs
     out = np.empty((len(freqs_hz), len(dofs)), dtype=complex)
     for j, f in enumerate(np.asarray(freqs_hz, float)):
         w = 2 * np.pi * f

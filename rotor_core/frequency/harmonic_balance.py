@@ -245,9 +245,8 @@ class HarmonicBalance:
 
             h = _unit(ks, self.names.index("f_base"))
             motion = BaseExcitation(A, float(base[self.names.index("f_base")]), self.p.base_direction)
-            for support in s.supports:
-                for name, sin_c, cos_c in support.base_load(motion):  # k y_s + c y_s' for y_s = A sin
-                    out[h, s.dofs.index(name)] += cos_c - 1j * sin_c
+            for name, sin_c, cos_c in s.base_load(motion):  # k y_s + c y_s' for y_s = A sin
+                out[h, s.dofs.index(name)] += cos_c - 1j * sin_c
         if "f_rot" in self.names:
             h = _unit(ks, self.names.index("f_rot"))
             ix, iy = s.unbalance_dofs()

@@ -50,6 +50,7 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     kind = "rayleigh_ratios"              # "rayleigh_ratios" (xi at at_hz)
     xi = [0.01, 0.01]
     at_hz = [50.0, 200.0]
+    # frame = "foundation" (default: alpha M damps velocity relative to the foundation) | "inertial" (the paper's)
 
     [[unbalance]]
     node = 2
@@ -384,13 +385,14 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
             Unbalance(_locate(where, t, shafts), num(where, t, "amount_kgm"), num(where, t, "phase_deg", 0.0))
         )
     if "damping" in data:
-        d = keys("damping", data["damping"], {"kind", "alpha_1_s", "beta_s", "xi", "at_hz"}, {"kind"})
+        d = keys("damping", data["damping"], {"kind", "alpha_1_s", "beta_s", "xi", "at_hz", "frame"}, {"kind"})
         damping = RotorDamping(
             str(d["kind"]),
             num("damping", d, "alpha_1_s", 0.0),
             num("damping", d, "beta_s", 0.0),
             tuple(pair("damping", d, "xi")) if "xi" in d else None,
             tuple(pair("damping", d, "at_hz")) if "at_hz" in d else None,
+            str(d.get("frame", "foundation")),
         )
     else:
         damping = base.damping if base else RotorDamping("none")

@@ -54,7 +54,7 @@ def paper_model(p) -> RotorModel:
         shafts=(Shaft("tube", (tube,)),),
         bearings=stations,
         unbalances=(Unbalance(p.unbalance_node_used, p.unbalance_kgm),),
-        damping=RotorDamping("rayleigh", alpha_1_s=ray["alpha"], beta_s=ray["beta"]),
+        damping=RotorDamping("rayleigh", alpha_1_s=ray["alpha"], beta_s=ray["beta"], frame=p.rotor_damping_frame),
         gravity_m_s2=p.gravity_m_s2,
         source="built-in",
         notes="The paper's machine (MODEL-NOTES section 3); Rayleigh ratios "

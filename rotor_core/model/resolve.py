@@ -29,7 +29,7 @@ MODEL_KNOBS = frozenset(name for name, f in FIELDS.items() if f.group in ("shaft
 }
 
 #: knobs set from a model (mirrored_values): they describe it in what the solvers derive
-MIRRORED = ("n_elements", "clearance_m", "b_n", "gravity_m_s2")
+MIRRORED = ("n_elements", "clearance_m", "b_n", "gravity_m_s2", "rotor_damping_frame")
 
 _cache: dict = {}
 
@@ -74,6 +74,7 @@ def mirrored_values(model: RotorModel) -> dict:
         clearance_m=max((b.clearance_m for b in balls), default=0.0),
         b_n=max((b.b_n for b in balls), default=None),  # the time step resolves the fastest VC tone
         gravity_m_s2=model.gravity_m_s2,
+        rotor_damping_frame=model.damping.frame,  # what alpha M damps (the shaken foundation's frame or inertial)
     )
 
 
@@ -144,11 +145,10 @@ def unused_knobs(values: dict) -> frozenset:
 def damping_text(model: RotorModel) -> str:
     d = model.damping
     if d.kind == "rayleigh_ratios":
-        return (
-            "Rayleigh " + "/".join(f"{100 * x:g}%" for x in d.xi) + " at " + "/".join(f"{f:g}" for f in d.at_hz) + " Hz"
-        )
+        text = "Rayleigh " + "/".join(f"{100 * x:g}%" for x in d.xi) + " at " + "/".join(f"{f:g}" for f in d.at_hz)
+        return text + f" Hz ({d.frame} frame)"
     if d.kind == "rayleigh":
-        return f"Rayleigh alpha {d.alpha_1_s:g} 1/s, beta {d.beta_s:g} s"
+        return f"Rayleigh alpha {d.alpha_1_s:g} 1/s, beta {d.beta_s:g} s ({d.frame} frame)"
     return "no rotor damping"
 
 

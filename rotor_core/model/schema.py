@@ -243,13 +243,21 @@ class Unbalance:
 class RotorDamping:
     """The rotor's own damping, as stated: ``C = alpha M_r + beta K_r`` on the rotor (shafts, disks,
     couplings, inner rings). ``kind``: "none", "rayleigh" (alpha, beta given) or "rayleigh_ratios" (ratios
-    ``xi`` at the two frequencies ``at_hz``, converted to alpha and beta)."""
+    ``xi`` at the two frequencies ``at_hz``, converted to alpha and beta).
+
+    ``frame``: what the mass-proportional part ``alpha M_r`` damps. "foundation" (the default): velocity
+    relative to the foundation, so a moving base drags nothing and a base that moves on after a shock leaves no
+    offset (Genta, *Dynamics of Rotating Systems*, 2005, sec. 4.9: non-rotating damping acts on motion
+    relative to the stator). "inertial": absolute velocity, the paper's eq. (14) as written, kept to
+    reproduce it. The stiffness-proportional part acts on the shaft's deformation in both (``K_r`` gives no
+    force on a rigid translation)."""
 
     kind: str = "none"
     alpha_1_s: float = 0.0
     beta_s: float = 0.0
     xi: tuple[float, float] | None = None
     at_hz: tuple[float, float] | None = None
+    frame: str = "foundation"
 
 
 @dataclass(frozen=True)
@@ -499,8 +507,13 @@ def _check_station(where: str, b: BearingStation, n_nodes: int) -> None:
             raise ModelFileError(f"{sw}.stiffness_n_m: a support needs a spring to the foundation")
 
 
+DAMPING_FRAMES = ("foundation", "inertial")
+
+
 def _check_damping(d: RotorDamping) -> None:
     where = "damping"
+    if d.frame not in DAMPING_FRAMES:
+        raise ModelFileError(f"{where}.frame: 'foundation' or 'inertial', got {d.frame!r}")
     if d.kind == "none":
         return
     if d.kind == "rayleigh":
