@@ -19,7 +19,7 @@ import scipy.linalg
 
 from .assembly import CoupledSystem, build_system
 from .elements.shaft import shaft_from_params
-from .model.resolve import ring_label
+from .model.resolve import ring_label, vc_ratio
 from .statics import StaticState, link_tangent, static_equilibrium
 
 
@@ -27,10 +27,13 @@ from .statics import StaticState, link_tangent, static_equilibrium
 class Modes:
     frequencies_hz: np.ndarray  # damped natural frequencies, ascending, one per whirl-pair member
     damping_ratios: np.ndarray  # -Re(lambda) / |lambda|; negative: the mode grows
-    whirl: list  # "forward" | "backward" | "planar" (no clear direction) | "rigid" | "relaxation" (listed last)
+    # "forward" | "backward" | "planar" (no clear direction) | "standstill" (at rest, symmetric C and K);
+    # "rigid" listed first, "overdamped" and "relaxation" after the vibration modes
+    whirl: list
     eigenvalues: np.ndarray  # lambda [1/s], Im >= 0
     shapes: np.ndarray  # displacement part of the eigenvectors, columns
     speed_rpm: float
+    warnings: list = field(default_factory=list)  # computed sentences on the eigenproblem's conditioning
 
     @property
     def stable(self) -> bool:
@@ -62,6 +65,7 @@ class Modes:
             damping_ratios=self.damping_ratios[k].tolist(),
             whirl=list(self.whirl[k]),
             stable=self.stable,
+            **({"warnings": list(self.warnings)} if self.warnings else {}),
         )
 
 
@@ -80,6 +84,18 @@ def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
 
 
 RIGID_SHIFT_RAD_S = 2 * np.pi * 0.01
+RIGID_STRAIN = 1e-8  # strain_fraction below which a mode strains nothing: a rigid-body mode
+KIND_ORDER = {"rigid": 0, None: 1, "overdamped": 2, "relaxation": 3}  # rigid-body modes (0 Hz) at the top
+
+
+def strain_fraction(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+    """Per column v of ``shapes``: |v^H K v| / (|v|^T |K| |v|), the strain energy against the largest it could
+    be from K's entries. Round-off (about 1e-13) for a mode in K's null space (rigid), 1e-3 or more for one
+    that bends anything, however stiff other parts of K are (a 1e12 N/m penalty spring that does not move
+    adds to both)."""
+    num = np.abs(np.einsum("ij,ik,kj->j", shapes.conj(), K, shapes))
+    den = np.einsum("ij,ik,kj->j", np.abs(shapes), np.abs(K), np.abs(shapes))
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
 
 
 def modes_of(
@@ -106,55 +122,101 @@ def modes_of(
         A[n:, :n] = -Minv @ Ks
         A[n:, n:] = -Minv @ C
         lam, vec = scipy.linalg.eig(A)
-    scale = float(np.max(np.abs(lam)))
-    zero_tol = max(1e-7 * scale, 3 * RIGID_SHIFT_RAD_S) if singular else 1e-7 * scale
-    rigid = np.abs(lam) < zero_tol
-    osc = (~rigid) & (lam.imag > zero_tol)
-    real_modes = (~rigid) & (np.abs(lam.imag) <= zero_tol)
+    v = vec[:n]
+    strain = strain_fraction(K, v)
+    # A rigid-body mode is one that strains nothing (its eigenvector in K's null space), whatever its
+    # eigenvalue's size next to the others': before, |lambda| under 1e-7 of the largest was taken as one, so a
+    # light shaft on 1e12 N/m penalty bearings lost its 10.7 Hz bending mode to "rigid".
+    rigid = strain < RIGID_STRAIN
+    osc = (~rigid) & (lam.imag > 1e-9 * np.abs(lam))
+    real_modes = (~rigid) & (np.abs(lam.imag) <= 1e-9 * np.abs(lam))
+    # A pair damped past 0.99 of critical (near-equal real roots LAPACK returns with a trace of imaginary
+    # part) vibrates no more than a real pair: listed with the overdamped roots.
+    heavy = osc & (-lam.real > 0.99 * np.abs(lam))
     relax = np.zeros_like(osc)
     if massless.any():
         # Massless DOFs (a ring's internal nodes) add first-order relaxation modes: real eigenvalues, one each,
         # not in pairs (and near-degenerate ones, left and right ring alike, may come as a pair with a trace of
-        # imaginary part: damping ratio above 0.99). Listed singly as "relaxation", after the vibration modes.
-        heavy = osc & (-lam.real > 0.99 * np.abs(lam))
+        # imaginary part). Listed singly as "relaxation", after the vibration modes.
         relax = real_modes | heavy
-        osc = osc & ~heavy
         real_modes = np.zeros_like(real_modes)
+        heavy = np.zeros_like(heavy)
+    osc = osc & ~relax & ~heavy
     sel_lam, sel_vec, kinds = [], [], []
     for i in np.flatnonzero(osc):
         sel_lam.append(lam[i])
-        sel_vec.append(vec[:n, i])
+        sel_vec.append(v[:, i])
         kinds.append(None)
+    for i in np.flatnonzero(heavy):
+        sel_lam.append(lam[i])
+        sel_vec.append(v[:, i])
+        kinds.append("overdamped")
     for j in np.flatnonzero(relax):
         sel_lam.append(complex(lam[j].real, 0.0))
-        sel_vec.append(vec[:n, j])
+        sel_vec.append(v[:, j])
         kinds.append("relaxation")
     # Real (overdamped) eigenvalues and rigid-body zeros come without partners: two make one mode.
-    for mask, kind in ((real_modes, "overdamped"), (rigid, "rigid")):
+    # (a rigid mode shifted to +-i sigma is a conjugate pair: its upper member stands for it)
+    singles = (
+        (real_modes, "overdamped", 2),
+        (rigid & (lam.imag == 0), "rigid", 2),
+        (rigid & (lam.imag > 0), "rigid", 1),
+    )
+    for mask, kind, step in singles:
         idx = np.flatnonzero(mask)
         idx = idx[np.argsort(np.abs(lam[idx]))]
-        for j in idx[::2]:
+        for j in idx[::step]:
             sel_lam.append(complex(0.0, 0.0) if kind == "rigid" else lam[j])
-            sel_vec.append(vec[:n, j])
+            sel_vec.append(v[:, j])
             kinds.append(kind)
     sel_lam = np.array(sel_lam)
     freqs = sel_lam.imag / (2 * np.pi)
     absl = np.abs(sel_lam)
     zeta = np.where(absl > 0, -sel_lam.real / np.where(absl > 0, absl, 1.0), 0.0)
-    order = np.lexsort((zeta, freqs, [k == "relaxation" for k in kinds]))
+    # the rigid-body modes, then the vibration modes, the overdamped roots and the relaxation poles
+    group = np.array([KIND_ORDER[k] for k in kinds], dtype=int)
+    order = np.lexsort((zeta, freqs, group))
     shapes = np.array(sel_vec).T[:, order] if sel_vec else np.zeros((n, 0))
+    # At rest with symmetric C and K (no spin, no circulatory term) nothing tells forward from backward: an
+    # isotropic pair is one mode's two halves, and the whirl LAPACK's pick shows is arbitrary. A circulatory
+    # term (the paper's skew ring) does tell them apart at rest.
+    at_rest = (
+        speed_rpm == 0.0
+        and np.allclose(C, C.T, rtol=0, atol=1e-12 * np.abs(C).max(initial=0.0))
+        and (np.allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max(initial=0.0)))
+    )
     whirl = []
     for k, i in enumerate(order):
-        whirl.append(
-            "rigid"
-            if kinds[i] == "rigid"
-            else kinds[i]
-            if kinds[i] == "relaxation"
-            else "planar"
-            if kinds[i] == "overdamped"
-            else _whirl(shapes[:, k], x_idx, y_idx)
-        )
-    return Modes(freqs[order], zeta[order], whirl, sel_lam[order], shapes, speed_rpm)
+        if kinds[i] is not None:
+            whirl.append(kinds[i])
+        elif at_rest:
+            whirl.append("standstill")
+        else:
+            whirl.append(_whirl(shapes[:, k], x_idx, y_idx))
+    modes = Modes(freqs[order], zeta[order], whirl, sel_lam[order], shapes, speed_rpm)
+    modes.warnings = conditioning_warnings(modes)
+    return modes
+
+
+def conditioning_warnings(modes: Modes) -> list[str]:
+    """A sentence when the eigenproblem spans so many decades that its slowest vibration modes may be
+    inaccurate: eigenvalues lambda^2 of M^-1 K carry an absolute error of about eps max|lambda|^2, so the
+    slowest mode's frequency is good to about eps (max|lambda| / min|lambda|)^2 / 2 relative (a backward
+    stable solver's bound; balancing often does better)."""
+    vib = [i for i, w in enumerate(modes.whirl) if w not in ("rigid", "relaxation", "overdamped")]
+    absl = np.abs(modes.eigenvalues)
+    if not vib or absl.max() == 0.0:
+        return []
+    slow = min(vib, key=lambda i: absl[i])
+    span = float(absl.max() / absl[slow])
+    bound = np.finfo(float).eps * span**2 / 2
+    if bound < 1e-6:
+        return []
+    return [
+        f"the eigenproblem spans {span:.2g}x in |lambda| ({absl[slow]:.4g} to {absl.max():.4g} 1/s): the slowest "
+        f"vibration mode ({modes.frequencies_hz[slow]:.4g} Hz) is good to about {bound:.1g} relative at worst "
+        "(a penalty or very stiff spring against a light part: check with a softer one)"
+    ]
 
 
 def _state_space_with_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray, massless: np.ndarray):
@@ -279,7 +341,7 @@ class CampbellDiagram:
     damping_ratios: np.ndarray
     whirl: list  # per speed, per mode
     stable: np.ndarray  # about the static equilibrium, per speed
-    b_n: float
+    b_n: float | None  # the VC line's slope; None without ball bearings
     closed_clearance_stable: np.ndarray | None = None
     closed_clearance_min_zeta: np.ndarray | None = None
     crossings_1x: list = field(default_factory=list)
@@ -322,7 +384,7 @@ def campbell(
         damping_ratios=np.array([m.damping_ratios[:n_modes] for m in rows]),
         whirl=[m.whirl[:n_modes] for m in rows],
         stable=np.array([m.stable for m in rows]),
-        b_n=p.b_n_used,
+        b_n=vc_ratio(p),
     )
 
 
@@ -375,7 +437,8 @@ def campbell_analysis(
     camp.closed_clearance_stable = np.array([m.stable for m in cc])
     camp.closed_clearance_min_zeta = np.array([float(np.min(m.damping_ratios)) for m in cc])
     camp.crossings_1x = campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, 1.0, camp.whirl)
-    camp.crossings_vc = campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, p.b_n_used, camp.whirl)
+    b_n = vc_ratio(p)  # no VC line without ball bearings
+    camp.crossings_vc = [] if b_n is None else campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, b_n, camp.whirl)
     return camp
 
 

@@ -6,7 +6,7 @@
 >>> result.settled, result.diverged
 (True, False)
 >>> round(result.pp("shaft[10].y") * 1e6)       # steady-state peak-to-peak at midspan [um]
-417
+422
 
 For streaming (the dashboard), :meth:`Simulation.advance` runs a given number of steps and returns what was
 recorded, keeping the state so the next call continues where this one stopped.

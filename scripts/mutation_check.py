@@ -21,6 +21,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a rigid-body mode told by its eigenvalue's size against the largest, not by its strain": (
+        "rotor_core/modal.py",
+        "    rigid = strain < RIGID_STRAIN\n",
+        "    rigid = np.abs(lam) < 1e-7 * float(np.max(np.abs(lam)))\n",
+    ),
+    "modes listed by frequency alone (overdamped roots' 0 Hz first)": (
+        "rotor_core/modal.py",
+        "    order = np.lexsort((zeta, freqs, group))",
+        "    order = np.lexsort((zeta, freqs, group * (group != 2)))",
+    ),
     "the rotor's damping on absolute velocity under a sampled base motion (its foundation gains left out)": (
         "rotor_core/simulate.py",
         "            gains = s.foundation_gains()",

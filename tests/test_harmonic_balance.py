@@ -389,8 +389,11 @@ def test_the_rotor_branch_folds_twice_in_amplitude_at_60_hz():
 def test_pp_is_the_maximum_over_the_torus_not_over_a_grid():
     """At 239 Hz the midspan x motion is rich in f_base harmonics: its p-p over a torus grid 8 times finer than
     the AFT's is 0.4% above the twice-finer grid's alone, and the polished p-p is at least the fine grid's (no
-    sample can exceed the true extreme) and within 0.1% of it."""
-    p = RotorParams.preset("passive", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=238.9)
+    sample can exceed the true extreme) and within 0.1% of it. (The case was chosen in the paper's damping
+    frame, inertial: there the coarse grid misses most; in the foundation frame by 0.03%.)"""
+    p = RotorParams.preset(
+        "passive", speed_rpm=4200.0, base_amplitude_m=2e-4, base_frequency_hz=238.9, rotor_damping_frame="inertial"
+    )
     hb = HarmonicBalance(p)
     sol = hb.solve(hb.linear_parts())
     j = p.middle_node

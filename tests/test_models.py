@@ -559,3 +559,93 @@ material = "tube"
     with pytest.raises(ModelFileError, match="not both"):
         path.write_text(_GOOD + disks.replace("width_m = 0.03", "width_m = 0.03\nmass_kg = 1.0"))
         load_model(path)
+
+
+JEFFCOTT = """
+name = "light-jeffcott"
+gravity_m_s2 = 0.0
+[materials.light]
+youngs_modulus_pa = 2.0e11
+density_kg_m3 = {density}
+poisson = 0.3
+[[shafts]]
+name = "s"
+[[shafts.sections]]
+length_m = 0.6
+outer_diameter_m = 0.012
+material = "light"
+n_elements = 6
+[[disks]]
+name = "disk"
+node = 3
+mass_kg = 10.0
+polar_inertia_kgm2 = 0.0
+diametral_inertia_kgm2 = 0.0
+[[bearings]]
+name = "a"
+node = 0
+rigid = {{}}
+[[bearings]]
+name = "b"
+node = 6
+rigid = {{}}
+"""
+
+
+def test_a_light_jeffcott_shaft_on_penalty_bearings_keeps_its_bending_mode_and_says_it_is_ill_conditioned(tmp_path):
+    """A 10 kg disk at the middle of a 12 mm, 0.6 m shaft of density 1 kg/m^3 on the default 1e12 N/m rigid
+    bearings: the Jeffcott closed form sqrt(48 E I / L^3 / m) gives 10.70 Hz, while the eigenvalues span 1.6e7x
+    (the penalty against the light shaft). Before, |lambda| under 1e-7 of the largest was called rigid and the
+    mode was listed as 0.00 Hz "rigid"; a rigid mode is now one that strains nothing. Catches: the magnitude
+    test back, the conditioning and unit warnings dropped."""
+    from rotor_core.modal import modes_at
+
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT.format(density=1.0))
+    system = build_model_system(load_model(path))
+    m = modes_at(system, 1000.0)
+    E, d, L = 2.0e11, 0.012, 0.6
+    exact_hz = np.sqrt(48 * E * np.pi * d**4 / 64 / L**3 / 10.0) / (2 * np.pi)
+    assert "rigid" not in m.whirl
+    assert m.frequencies_hz[0] == pytest.approx(exact_hz, rel=2e-3)
+    assert any("spans" in w for w in m.warnings)
+    proc = subprocess.run(
+        [sys.executable, "-m", "rotor_core", "modes", "--model", str(path)], capture_output=True, text=True
+    )
+    assert proc.returncode == 0
+    assert "density_kg_m3 = 1 is outside" in proc.stderr and "spans" in proc.stderr
+    assert proc.stdout.splitlines()[2].split()[1] == f"{exact_hz:.2f}"
+
+
+def test_overdamped_roots_come_after_the_vibration_modes_and_whirl_at_rest_is_standstill(tmp_path):
+    """The same rotor in steel with stiffness-proportional damping beta = 1e-4 s: every mode above
+    2 / beta = 2e4 rad/s is overdamped. The vibration modes are listed first (before, the overdamped roots'
+    0 Hz came first and filled the 16 printed rows), the overdamped ones after with their decay rates; at 0 rpm
+    no vibration mode is called forward or backward. Catches: the old frequency-first order, whirl guessed at
+    rest."""
+    from rotor_core.modal import modes_at
+
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT.format(density=7850.0) + '[damping]\nkind = "rayleigh"\nbeta_s = 1e-4\n')
+    system = build_model_system(load_model(path))
+    for rpm in (0.0, 3000.0):
+        m = modes_at(system, rpm)
+        kinds = ["vib" if w not in ("overdamped", "rigid", "relaxation") else w for w in m.whirl]
+        assert "overdamped" in kinds
+        first_over = kinds.index("overdamped")
+        assert set(kinds[:first_over]) == {"vib"} and set(kinds[first_over:]) == {"overdamped"}
+        over = np.array([lam for lam, k in zip(m.eigenvalues, kinds) if k != "vib"])
+        assert np.all(np.abs(over.real) > 0.99 * np.abs(over))  # at or past critical damping
+        vib = [w for w, k in zip(m.whirl, kinds) if k == "vib"]
+        assert (set(vib) == {"standstill"}) if rpm == 0.0 else ("standstill" not in vib)
+
+
+def test_a_model_without_ball_bearings_has_no_vc_line():
+    """VC vibration comes from a ball bearing's cage: a rigid- or linear-bearing model's Campbell diagram has
+    1X crossings only (before: the paper's geometric B_N 3.085 drew a VC line and listed its criticals)."""
+    from rotor_core.studies.engine import run_to_end, study_spec
+
+    p = bind_model(RotorParams(), str(MODELS / "linear_on_supports.toml"))
+    result = run_to_end(p, study_spec("campbell", 0.0, 20000.0, 5, n_modes=4))
+    assert result["meta"]["b_n"] is None
+    assert {c["line"] for c in result["meta"]["crossings"]} == {"1X"}

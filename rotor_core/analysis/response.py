@@ -76,7 +76,8 @@ def campbell_crossings(speeds_rpm: np.ndarray, frequencies_hz: np.ndarray, order
                     speed_rpm=float(s),
                     freq_hz=float(f),
                     order=order,
-                    whirl=None if labels is None else labels[i][j],
+                    # the label at the spinning end where the lower speed is standstill (0 rpm: no whirl sense)
+                    whirl=None if labels is None else labels[i + (labels[i][j] == "standstill")][j],
                 )
             )
     return sorted(out, key=lambda c: c["speed_rpm"])

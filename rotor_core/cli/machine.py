@@ -5,6 +5,7 @@ parameters or of a model file).
 from __future__ import annotations
 
 import math
+import sys
 
 from .. import paper
 from ..params import ModelError, RotorParams
@@ -70,11 +71,36 @@ def modes_command(args) -> int:
     return EXIT_OK
 
 
+NON_VIBRATING = ("overdamped", "rigid", "relaxation")
+
+
 def _print_modes(m) -> None:
-    """The first 16 modes, a line each: index, damped frequency, damping ratio, whirl."""
+    """The first 16 vibration modes, a line each: index, damped frequency, damping ratio, whirl; then the
+    overdamped roots, rigid-body modes and relaxation poles (listed after them) as counts with their rates."""
     print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
-    for i, (f, z, w) in enumerate(zip(m.frequencies_hz[:16], m.damping_ratios[:16], m.whirl[:16])):
-        print(f"{i:>3} {f:10.2f} {z:9.4f}  {w}")
+    vib = [i for i, w in enumerate(m.whirl) if w not in NON_VIBRATING]
+    for i in vib[:16]:
+        print(f"{i:>3} {m.frequencies_hz[i]:10.2f} {m.damping_ratios[i]:9.4f}  {m.whirl[i]}")
+    if len(vib) > 16:
+        print(
+            f"    ... {len(vib) - 16} more vibration modes up to {m.frequencies_hz[vib[-1]]:.1f} Hz (--json lists all)"
+        )
+    if not vib:
+        print("    no vibration mode")
+    for kind, what in (
+        ("overdamped", "overdamped roots"),
+        ("rigid", "rigid-body modes"),
+        ("relaxation", "relaxation poles"),
+    ):
+        idx = [i for i, w in enumerate(m.whirl) if w == kind]
+        if not idx:
+            continue
+        if kind == "rigid":
+            print(f"{len(idx)} {what} (no strain energy: 0 Hz)")
+            continue
+        rates = sorted(-float(m.eigenvalues[i].real) for i in idx)
+        shown = ", ".join(f"{r:.4g}" for r in rates[:6]) + (", ..." if len(rates) > 6 else "")
+        print(f"{len(idx)} {what}, decay rates {shown} 1/s")
 
 
 def model_facts(p: RotorParams, system_or_result) -> dict:
@@ -104,6 +130,13 @@ def _model_modes(p: RotorParams, args) -> int:
     m = modes_at(system, p.speed_rpm, lin)
     out = m.to_dict()
     out.update(model_facts(p, system))
+    from ..model.schema import implausible_values
+
+    warnings = implausible_values(system.model) + list(m.warnings)
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    if warnings:
+        out["warnings"] = warnings
     out["rayleigh"] = dict(system.rayleigh)
     cc = None
     if system.bearings:

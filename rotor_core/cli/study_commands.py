@@ -441,8 +441,13 @@ def campbell_command(args) -> int:
         print(json_text(result))
         return EXIT_OK
     rows, meta = result["rows"], result["meta"]
-    print(f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, B_N {meta['b_n']:g}")
-    for line, name in (("1X", "1X"), ("VC", f"VC ({meta['b_n']:g}X)")):
+    b_n = meta["b_n"]
+    print(
+        f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, "
+        + (f"B_N {b_n:g}" if b_n is not None else "no ball bearing (no VC line)")
+    )
+    lines = (("1X", "1X"),) + ((("VC", f"VC ({b_n:g}X)"),) if b_n is not None else ())
+    for line, name in lines:
         cr = [c for c in meta["crossings"] if c["line"] == line]
         print(
             f"  critical speeds, {name}: "

@@ -112,6 +112,14 @@ def check_bound(p) -> None:
         )
 
 
+def vc_ratio(p) -> float | None:
+    """B_N, the VC line's slope on a Campbell diagram, or None where the machine has no ball bearing (no VC
+    tone: a rigid- or linear-bearing model, which before drew the paper's geometric 3.085 as its VC line)."""
+    if p.model != PAPER and p.b_n is None:
+        return None
+    return p.b_n_used
+
+
 def machine_text(values) -> str:
     """A few words naming the machine a result is of: "ring skew" (the paper's) or "model 'name' (digest)"."""
     get = values.get if isinstance(values, dict) else (lambda k, d=None: getattr(values, k, d))

@@ -376,6 +376,39 @@ class RotorModel:
 #: (a modulus of 1e308 gave 0 Hz modes; a support of 1e300 kg ran into NaN), not a machine. Generous on purpose:
 #: the densest material (osmium) is 22,590 kg/m^3; the stiffest (diamond) 1.2e12 Pa, but a shaft made 1000x
 #: steel stands in for a rigid one (tests/test_models.py), so moduli go to 1e16 Pa.
+# Values a rotor can have but rarely does in the unit its key names (a unit slip, e.g. mm typed as m): warned
+# about, not refused. (low, high) per key, the section's or material's.
+PLAUSIBLE = {
+    "outer_diameter_m": (1e-3, 2.0),
+    "length_m": (1e-3, 20.0),
+    "density_kg_m3": (500.0, 2e4),
+    "youngs_modulus_pa": (1e8, 1e12),
+}
+
+
+def implausible_values(model: RotorModel) -> list[str]:
+    """One sentence per shaft section or material value outside :data:`PLAUSIBLE` (a likely unit slip)."""
+    out = []
+    seen = set()
+    for sh in model.shafts:
+        for j, sec in enumerate(sh.sections):
+            for key in ("outer_diameter_m", "length_m"):
+                lo, hi = PLAUSIBLE[key]
+                v = getattr(sec, key)
+                if not lo <= v <= hi:
+                    out.append(f"shaft {sh.name!r} section {j}: {key} = {v:g} is outside {lo:g}-{hi:g} (a unit slip?)")
+            mat = sec.material
+            if mat.name in seen:
+                continue
+            seen.add(mat.name)
+            for key in ("density_kg_m3", "youngs_modulus_pa"):
+                lo, hi = PLAUSIBLE[key]
+                v = getattr(mat, key)
+                if not lo <= v <= hi:
+                    out.append(f"material {mat.name!r}: {key} = {v:g} is outside {lo:g}-{hi:g} (a unit slip?)")
+    return out
+
+
 MAGNITUDE_LIMITS = {
     "youngs_modulus_pa": 1e16,
     "shear_modulus_pa": 1e16,

@@ -162,7 +162,8 @@ def campbell_plot(camp: dict, title: str, width=540, height=360, f_max_hz=300.0)
             legend_label="forward" if forward else "backward",
         )
     fig.line(s, s / 60, color="black", line_dash="dashed", legend_label="1X")
-    fig.line(s, camp["b_n"] * s / 60, color="#777", line_dash="dotted", legend_label=f"VC ({camp['b_n']:g}X)")
+    if camp.get("b_n") is not None:  # no VC line without ball bearings
+        fig.line(s, camp["b_n"] * s / 60, color="#777", line_dash="dotted", legend_label=f"VC ({camp['b_n']:g}X)")
     for cr, mk in ((camp["crossings_1x"], "circle"), (camp["crossings_vc"], "square")):
         if cr:
             fig.scatter([k["speed_rpm"] for k in cr], [k["freq_hz"] for k in cr], marker=mk, size=7, color="black")

@@ -198,15 +198,17 @@ def campbell_unstable_columns(rows: list) -> dict:
     return out
 
 
-def order_line_columns(speed_from: float, speed_to: float, b_n: float) -> dict:
-    """1X and the VC line (B_N x speed) over the range, as multi_line columns."""
+def order_line_columns(speed_from: float, speed_to: float, b_n: float | None) -> dict:
+    """1X and the VC line (B_N x speed; none without ball bearings, b_n None) over the range, as multi_line
+    columns."""
     s = [speed_from, speed_to]
-    return dict(
-        xs=[s, s],
-        ys=[[v / 60 for v in s], [b_n * v / 60 for v in s]],
-        label=["1X", f"VC ({b_n:.3g}X)"],
-        color=["black", "#777"],
-    )
+    cols = dict(xs=[s], ys=[[v / 60 for v in s]], label=["1X"], color=["black"])
+    if b_n is not None:
+        cols["xs"].append(s)
+        cols["ys"].append([b_n * v / 60 for v in s])
+        cols["label"].append(f"VC ({b_n:.3g}X)")
+        cols["color"].append("#777")
+    return cols
 
 
 def crossing_columns(crossings: list) -> dict:

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..analysis import campbell_crossings
 from ..live import StopRun
+from ..model.resolve import vc_ratio
 from ..params import RotorParams, assumptions
 from .engine import Context, StudyKind, finish, register
 from .events import StudyPoint, StudyStarted
@@ -31,16 +32,16 @@ class CampbellSpec(Spec):
             raise ValueError(f"modes: {self.n_modes} is outside the allowed range [1, 100]")
 
 
-def crossings_of(rows: list, b_n: float) -> list:
-    """Crossings of the rows' mode curves with 1X and the VC line (B_N x speed), each tagged with its line."""
+def crossings_of(rows: list, b_n: float | None) -> list:
+    """Crossings of the rows' mode curves with 1X and the VC line (B_N x speed; none without ball bearings),
+    each tagged with its line."""
     if len(rows) < 2:
         return []
     s = np.array([r["speed_rpm"] for r in rows])
     F = np.array([r["frequencies_hz"] for r in rows])
     whirl = [r["whirl"] for r in rows]
-    return [dict(c, line="1X") for c in campbell_crossings(s, F, 1.0, whirl)] + [
-        dict(c, line="VC") for c in campbell_crossings(s, F, b_n, whirl)
-    ]
+    vc = [] if b_n is None else [dict(c, line="VC") for c in campbell_crossings(s, F, b_n, whirl)]
+    return [dict(c, line="1X") for c in campbell_crossings(s, F, 1.0, whirl)] + vc
 
 
 class Campbell(StudyKind):
@@ -62,7 +63,7 @@ class Campbell(StudyKind):
             f"Campbell diagram {spec.start:g} to {spec.stop:g} rpm ({len(speeds)} speeds, {spec.n_modes} modes, "
             f"{p.ring_model} ring), about static equilibrium and with the clearance closed",
             assumptions(p),
-            dict(b_n=p.b_n_used),
+            dict(b_n=vc_ratio(p)),
         )
         rows = []
         stopped = False
@@ -86,7 +87,7 @@ class Campbell(StudyKind):
                 yield StudyPoint(self.name, len(rows), len(speeds), [row])
         except StopRun:
             stopped = True
-        meta = dict(b_n=p.b_n_used, crossings=crossings_of(rows, p.b_n_used))
+        meta = dict(b_n=vc_ratio(p), crossings=crossings_of(rows, vc_ratio(p)))
         yield finish(spec, p, rows, meta, stopped, t0)
 
     def table(self, result: dict) -> tuple[list[str], list[list]]:

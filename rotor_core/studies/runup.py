@@ -12,6 +12,7 @@ import numpy as np
 
 from ..analysis import amplitude_spectrum, peak_preserving, runup_envelope
 from ..live import StopRun
+from ..model.resolve import vc_ratio
 from ..params import RotorParams, assumptions
 from .engine import Context, StudyKind, finish, register
 from .events import StudyPoint, StudyStarted
@@ -109,7 +110,7 @@ class Runup(StudyKind):
             f"run-up {spec.start:g} to {spec.stop:g} rpm at {spec.accel_rad_s2:g} rad/s^2 ({duration:.3g} s "
             f"simulated, unbalance {q.unbalance_kgm:g} kg m, " + excitation,
             assumptions(q),
-            dict(b_n=q.b_n_used, f_max_hz=f_max, crossings=crossings, duration_s=duration),
+            dict(b_n=vc_ratio(q), f_max_hz=f_max, crossings=crossings, duration_s=duration),
         )
         rec = RunUpRecord(q)
         frame_s = duration / frames if spec.frame_s is None else spec.frame_s
