@@ -14,7 +14,7 @@ import numpy as np
 from .protocol import Block, Body
 
 if TYPE_CHECKING:
-    from ..excitation import BaseExcitation
+    pass
 
 
 @dataclass(frozen=True)
