@@ -7,14 +7,10 @@ only through the support's spring and damper, so the forcing on the support DOFs
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .protocol import Block, Body
-
-if TYPE_CHECKING:
-    pass
 
 
 @dataclass(frozen=True)
