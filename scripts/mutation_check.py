@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "Newmark's beta 0.3 instead of average acceleration's 0.25 (amplitude decay, another period)": (
+        "rotor_core/params.py",
+        "newmark_beta = param.Number(0.25, bounds",
+        "newmark_beta = param.Number(0.3, bounds",
+    ),
     "a rigid-body mode told by its eigenvalue's size against the largest, not by its strain": (
         "rotor_core/modal.py",
         "    rigid = strain < RIGID_STRAIN\n",

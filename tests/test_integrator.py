@@ -155,3 +155,25 @@ def test_a_speed_ramp_in_segments_is_one_call_bit_for_bit(monkeypatch):
 
     one = run(10**9)
     assert np.array_equal(run(333), one)
+
+
+@pytest.mark.parametrize("w_h", [0.05, 0.2, 0.6])
+def test_newmark_period_error_is_the_trapezoidal_rules_closed_form(w_h):
+    """An undamped oscillator (w = 2 pi 10 rad/s) stepped by the kernel with the project's default Newmark
+    constants (``RotorParams``: average acceleration, beta 1/4, gamma 1/2), started at x = 1 at rest. The
+    average-acceleration step maps each step to a rotation by exactly 2 arctan(w h / 2) with no amplitude
+    change (Hughes, *The Finite Element Method*, 2000, sec. 9.3), so x_n = cos(n * 2 arctan(w h / 2)): the
+    period is stretched by (w h / 2) / arctan(w h / 2) = 1 + (w h)^2 / 12 + O(h^4), second order. Checked
+    over 200 periods to 1e-9, and the stretch against its series. Catches: beta 0.3 (amplitude decay and
+    another period), gamma above 1/2 (numerical damping), a first-order step."""
+    p = RotorParams()
+    w = 2 * np.pi * 10.0
+    h = w_h / w
+    n = int(round(200 * 2 * np.pi / w_h))
+    M, K = np.array([[2.0]]), np.array([[2.0 * w * w]])
+    t, x, _, _ = _run(M, np.zeros((1, 1)), K, np.array([1.0]), n, h, beta=p.newmark_beta, gamma=p.newmark_gamma)
+    rotation = 2 * np.arctan(w_h / 2)
+    steps = np.round(t / h)  # the recorder keeps the state after each step
+    assert np.max(np.abs(x[:, 0] - np.cos(steps * rotation))) < 1e-9
+    stretch = w_h / rotation
+    assert stretch - 1 == pytest.approx(w_h**2 / 12, rel=w_h**2 / 5 + 1e-9)
