@@ -192,6 +192,14 @@ class BaseMotion:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         return self._tones_at(t, 2) + self._sampled_at(t, "acceleration")
 
+    def travel_m(self) -> float:
+        """The farthest the foundation goes from its start along any axis [m]: the sampled part's largest |u_b|
+        plus every tone's amplitude (a bound, reached or not)."""
+        out = sum(t.amplitude_m for t in self.tones)
+        if self.sampled is not None and self.sampled.displacement.size:
+            out += float(np.max(np.abs(self.sampled.displacement)))
+        return out
+
     def lasts_s(self) -> float | None:
         """How long the motion is defined [s]: None for tones and periodic records (forever)."""
         if self.sampled is None or self.sampled.periodic:
@@ -639,24 +647,31 @@ SHOCK_SHAPES = ("half-sine", "haversine")
 
 
 def shock_motion(
-    shape: str, peak_m_s2: float, pulse_s: float, total_s: float, dt_s: float, direction: str = "y"
+    shape: str,
+    peak_m_s2: float,
+    pulse_s: float,
+    total_s: float,
+    dt_s: float,
+    direction: str = "y",
+    start_s: float = 0.0,
 ) -> BaseMotion:
-    """A shock pulse of peak acceleration ``peak_m_s2`` lasting ``pulse_s`` from rest, on a grid of total_s."""
+    """A shock pulse of peak acceleration ``peak_m_s2`` lasting ``pulse_s``, from rest at ``start_s`` (the
+    foundation still before it), on a grid of total_s."""
     if shape not in SHOCK_SHAPES:
         raise MotionError(f"--base-shock: shape must be one of {', '.join(SHOCK_SHAPES)}, got {shape!r}")
     if not (math.isfinite(peak_m_s2) and 0 < peak_m_s2 <= 1e5):
         raise MotionError("--base-shock: peak acceleration must be in (0, 1e5] m/s^2")
-    if not (math.isfinite(pulse_s) and 10 * dt_s <= pulse_s <= total_s):
+    if not (math.isfinite(pulse_s) and 10 * dt_s <= pulse_s <= total_s - start_s):
         raise MotionError(
             f"--base-shock: the pulse must last at least 10 time steps ({10 * dt_s:.3g} s) and at most the run"
         )
     n = int(round(total_s / dt_s)) + 1
     _check_grid(n, "--base-shock")
-    t = np.arange(n) * dt_s
+    t = np.maximum(np.arange(n) * dt_s - start_s, 0.0)  # time since the pulse began (0 before it)
     A, T = peak_m_s2, pulse_s
     tt = np.minimum(t, T)
     if shape == "half-sine":
-        a = np.where(t < T, A * np.sin(np.pi * tt / T), 0.0)
+        a = np.where(t < T, A * np.sin(np.pi * tt / T), 0.0)  # sin(0) = 0 before the pulse too
         v = A * T / np.pi * (1 - np.cos(np.pi * tt / T))
         x = A * T / np.pi * (tt - T / np.pi * np.sin(np.pi * tt / T))
     else:
@@ -672,6 +687,7 @@ def shock_motion(
         "velocity_change_m_s": float(v[-1]),
         "axes": direction,
         "top_frequency_hz": 10.0 / T,
+        "start_s": float(start_s),
     }
     return BaseMotion(
         "shock", (), SampledMotion(dt_s, x[:, None] * axes, v[:, None] * axes, a[:, None] * axes, False), facts

@@ -190,7 +190,10 @@ def motion_from_spec(motion: dict, p, duration_s: float, discard_s: float) -> tu
         pulse = ms * 1e-3
         probe = BaseMotion("shock", (), None, {"top_frequency_hz": 10.0 / pulse})
         dt = time_step_for(p, probe)
-        return shock_motion(parts[0], peak_g * G_M_S2, pulse, discard_s + duration_s + 2 * dt, dt, direction), None
+        # the pulse starts where the lead-in ends, so the analysed record holds it (before: at t = 0, inside a
+        # discarded lead-in, and the reported peak was the ringing's tail)
+        total = discard_s + duration_s + 2 * dt
+        return shock_motion(parts[0], peak_g * G_M_S2, pulse, total, dt, direction, start_s=discard_s), None
     return tones_motion(tones), None
 
 
@@ -355,10 +358,11 @@ def _diverged(run: EnvironmentRun, sim: Simulation) -> dict:
         "diverged": True,
         "diverged_at_s": run.diverged_at_s,
         "divergence_bound_m": p.divergence_bound_m,
+        "divergence_reason": sim.divergence_reason(),
         "growth_rate_1_s": g,
         "growth_frequency_hz": f,
         "predicted_growth_mode": mode,
-        "explanation": divergence_explanation(p),
+        "explanation": divergence_explanation(p, f"the foundation's {sim.base_motion.kind} motion"),
         "solver_wall_s": run.wall_s,
         "node": run.node,
     }
@@ -417,7 +421,7 @@ def summary_text(out: dict) -> str:
         g = out["growth_rate_1_s"]
         mode = out["predicted_growth_mode"]
         lines.append(
-            f"diverged at t = {out['diverged_at_s']:.4f} s (a bearing passed {out['divergence_bound_m'] * 1e6:.4g} um)"
+            f"diverged at t = {out['diverged_at_s']:.4f} s ({out['divergence_reason']})"
             + (f"; growth {g:.1f} 1/s at {out['growth_frequency_hz']:.1f} Hz" if g is not None else "")
             + (
                 f"; the linearised closed-clearance {mode['whirl']} mode at {mode['freq_hz']:.1f} Hz grows at "
@@ -485,7 +489,9 @@ def _shock_lines(out: dict) -> list[str]:
     srs = sh["srs_m_s2"]
     k = max(range(len(srs)), key=srs.__getitem__)
     lines = [
-        f"input: peak {m['peak_m_s2']:.4g} m/s^2, velocity change {m['velocity_change_m_s']:.4g} m/s; SRS "
+        f"input: peak {m['peak_m_s2']:.4g} m/s^2 for {m['pulse_s'] * 1e3:.4g} ms "
+        f"from t = {m.get('start_s', 0.0):.4g} s, "
+        f"velocity change {m['velocity_change_m_s']:.4g} m/s; SRS "
         f"({sh['srs_method']}) peaks at {srs[k]:.4g} m/s^2 at {sh['srs_frequency_hz'][k]:.1f} Hz"
     ]
     for axis, item in out["midspan"].items():

@@ -23,13 +23,13 @@ def window_change(w1: np.ndarray, w2: np.ndarray, floor: float) -> float:
     return float(max(np.max(np.abs(pp2 - pp1) / ref), np.max(np.abs(w2.mean(axis=0) - w1.mean(axis=0)) / ref)))
 
 
-def divergence_explanation(params_values: object) -> str:
-    """What the model of a diverged run was: its ring law's energy balance (a property of the law) and the
-    excitations that were on. Growth rates and the linear prediction are reported beside it (analysis.steady)."""
-    get = (lambda k: getattr(params_values, k)) if hasattr(params_values, "ring_model") else params_values.get
-    ring = get("ring_model")
+def divergence_explanation(params_values: object, motion: str | None = None) -> str:
+    """What the model of a diverged run was: its ring laws' energy balance (a property of each law) and the
+    excitations that were on (``motion``: the foundation's motion in words, where it is not the knobs' sine).
+    Growth rates and the linear prediction are reported beside it (analysis.steady)."""
+    get = (lambda k: getattr(params_values, k, None)) if hasattr(params_values, "ring_model") else params_values.get
     amp, fb, unb = get("base_amplitude_m") or 0.0, get("base_frequency_hz") or 0.0, get("unbalance_kgm") or 0.0
-    parts = []
+    parts = [motion] if motion else []
     if amp > 0 and fb > 0:
         parts.append(f"base excitation {amp * 1e3:g} mm at {fb:g} Hz")
     if unb > 0:
@@ -41,6 +41,19 @@ def divergence_explanation(params_values: object) -> str:
     )
     from .elements.ring_laws import RING_LAWS, ring_law
 
+    if (get("model") or "paper") != "paper":  # a model's own rings, not the paper's knob
+        from .model.resolve import resolve_model
+
+        laws = sorted({b.ring.law for b in resolve_model(get("model")).bearings if b.ring is not None})
+        active = [n for n in laws if not ring_law(n).passive]
+        if not active:
+            rings = f"rings {', '.join(laws)}" if laws else "no rings"
+            return (
+                f"{forcing} Model {get('model')!r}: {rings}, passive (they dissipate for every orbit), so the growth "
+                "did not come from a ring; check the time step (dt_s) and parameters far outside the physical range."
+            )
+        return f"{forcing} Model {get('model')!r}: " + "; ".join(ring_law(n).energy for n in active) + "."
+    ring = get("ring_model")
     ring_law_ = ring_law(ring)
     if ring_law_.passive:
         law = (

@@ -116,10 +116,14 @@ class Simulation:
         self._kernel = kernel_for(groups)
         self._links = Links(*sparse_rows(s.selection), *stacked_data(groups))
         self._newton_tol = max(self.NEWTON_TOL_FRACTION * s.length_scale_m, 1e-15)
+        # The numerical guard bounds every DOF's excursion from where the foundation has taken it: a shock's
+        # foundation moves on at its velocity change (1.4 m/s after 20 g for 11 ms) and its travel is not
+        # runaway numerics (before, a 2 s shock run stopped at 1 m of travel and was called diverged).
+        self.guard_m = params.divergence_limit_m + (base_motion.travel_m() if base_motion is not None else 0.0)
         self._controls = Controls(
             params.newmark_beta,
             params.newmark_gamma,
-            params.divergence_limit_m,
+            self.guard_m,
             params.divergence_bound_m,
             self._newton_tol,
             self.NEWTON_MAX,
@@ -325,6 +329,18 @@ class Simulation:
         settled = self.status == Status.OK and change <= settle_tol
         return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
 
+    def divergence_reason(self) -> str | None:
+        """What stopped the run, in words with its bound (None while it runs on)."""
+        p = self.params
+        return {
+            Status.OK: None,
+            Status.DIVERGED: f"a bearing's relative displacement passed {p.divergence_clearances:g} clearances "
+            f"({p.divergence_bound_m * 1e6:.4g} um)",
+            Status.NUMERIC_GUARD: f"a displacement passed the numerical guard of {self.guard_m:.3g} m from the "
+            "foundation's travel, or became non-finite",
+            Status.NEWTON_FAILED: "the Newton iteration on the bearing forces failed",
+        }[self.status]
+
     def result_from(
         self, t: np.ndarray, values: np.ndarray, settled: bool, change: float, discard_s: float
     ) -> SimulationResult:
@@ -333,14 +349,9 @@ class Simulation:
         diverged = self.status != Status.OK
         reason = None
         if diverged:
-            what = {
-                Status.DIVERGED: f"a bearing's relative displacement passed {p.divergence_clearances:g} clearances "
-                f"({p.divergence_bound_m * 1e6:.4g} um)",
-                Status.NUMERIC_GUARD: f"a displacement passed the numerical guard of {p.divergence_limit_m:.3g} m or "
-                "became non-finite",
-                Status.NEWTON_FAILED: "the Newton iteration on the bearing forces failed",
-            }[self.status]
-            reason = f"diverged at t = {self.failed_at_s:.4f} s: {what}. " + divergence_explanation(p)
+            reason = f"diverged at t = {self.failed_at_s:.4f} s: {self.divergence_reason()}. " + divergence_explanation(
+                p
+            )
         return SimulationResult(
             t=t,
             values=values,

@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the numerical guard on absolute displacement (a shock's foundation travel taken for runaway numerics)": (
+        "rotor_core/simulate.py",
+        "base_motion.travel_m() if base_motion is not None else 0.0)",
+        "0.0 * base_motion.travel_m() if base_motion is not None else 0.0)",
+    ),
     "Newmark's beta 0.3 instead of average acceleration's 0.25 (amplitude decay, another period)": (
         "rotor_core/params.py",
         "newmark_beta = param.Number(0.25, bounds",

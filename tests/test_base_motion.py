@@ -324,3 +324,26 @@ def test_a_sweep_in_an_environment_gives_each_case_the_simulate_run(tmp_path, ca
     assert "line 3" in capsys.readouterr().err
     assert main(["sweep", "--f-base", "50,60", "--base-tones", "100:1e-5"]) == 2
     assert "no --amplitude or --f-base" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("ring", ["hysteretic", "viscous"])
+def test_the_pages_default_shock_runs_to_the_end_with_its_pulse_after_the_lead_in(ring):
+    """The environment view's defaults: a 20 g, 11 ms half-sine after a 0.5 s lead-in, 2 s analysed, on the
+    paper's machine with a passive ring. The foundation moves on at 1.37 m/s, 3.4 m by the end: before, the
+    numerical guard (1 m on any DOF) stopped the run at 0.73 s and it was reported as a divergence with a
+    growth rate. The run ends OK; the pulse starts where the lead-in ends, so the analysed record holds the
+    response (before, at t = 0 inside the discarded lead-in) and the text says when it came. Catches: the guard
+    back on absolute displacement, the pulse at t = 0."""
+    from rotor_core.environment import summary_text
+    from rotor_core.studies.engine import run_to_end, study_spec
+
+    p = RotorParams.preset("passive" if ring == "hysteretic" else "viscous")
+    spec = study_spec("environment", duration_s=2.0, max_discard_s=0.5, motion={"shock": "half-sine:20:11"})
+    result = run_to_end(p, spec)
+    meta = result["meta"]
+    assert not meta["diverged"]
+    assert meta["base_motion"]["start_s"] == 0.5
+    assert "from t = 0.5 s" in summary_text(meta)
+    # a 1.37 m/s step on the rings' isolation mode: the midspan's relative peak is a millimetre, not the
+    # micrometres of a tail
+    assert meta["midspan"]["y"]["peak_relative_to_base_m"] > 5e-4

@@ -119,6 +119,9 @@ class EnvironmentView(KindView):
         store.table_rows = e.result["rows"]
 
     def what(self, result: dict) -> str:
+        meta = result.get("meta") or {}
+        if meta.get("diverged"):  # said in the status, not only under the (empty) plots
+            return f"one run, DIVERGED at t = {meta['diverged_at_s']:.4g} s ({meta.get('divergence_reason')})"
         return "one run"
 
     def figures(self, view) -> list:
