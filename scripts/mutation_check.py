@@ -26,12 +26,12 @@ MUTATIONS = {
         "base_motion.travel_m() if base_motion is not None else 0.0)",
         "0.0 * base_motion.travel_m() if base_motion is not None else 0.0)",
     ),
-    "Newmark's beta 0.3 instead of average acceleration's 0.25 (amplitude decay, another period)": (
+    "Newmark's beta 0.3 instead of average acceleration's 0.25 (amplitude decay and another period)": (
         "rotor_core/params.py",
         "newmark_beta = param.Number(0.25, bounds",
         "newmark_beta = param.Number(0.3, bounds",
     ),
-    "a rigid-body mode told by its eigenvalue's size against the largest, not by its strain": (
+    "a rigid-body mode told by its eigenvalue's size against the largest instead of by its strain": (
         "rotor_core/modal.py",
         "    rigid = strain < RIGID_STRAIN\n",
         "    rigid = np.abs(lam) < 1e-7 * float(np.max(np.abs(lam)))\n",
