@@ -86,6 +86,7 @@ def _whirl(shape: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray) -> str:
 RIGID_SHIFT_RAD_S = 2 * np.pi * 0.01
 RIGID_STRAIN = 1e-8  # strain_fraction below which a mode strains nothing: a rigid-body mode
 KIND_ORDER = {"rigid": 0, None: 1, "overdamped": 2, "relaxation": 3}  # rigid-body modes (0 Hz) at the top
+NON_VIBRATING = ("rigid", "overdamped", "relaxation")  # the whirl labels of modes that do not vibrate
 
 
 def strain_fraction(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
@@ -203,7 +204,7 @@ def conditioning_warnings(modes: Modes) -> list[str]:
     inaccurate: eigenvalues lambda^2 of M^-1 K carry an absolute error of about eps max|lambda|^2, so the
     slowest mode's frequency is good to about eps (max|lambda| / min|lambda|)^2 / 2 relative (a backward
     stable solver's bound; balancing often does better)."""
-    vib = [i for i, w in enumerate(modes.whirl) if w not in ("rigid", "relaxation", "overdamped")]
+    vib = [i for i, w in enumerate(modes.whirl) if w not in NON_VIBRATING]
     absl = np.abs(modes.eigenvalues)
     if not vib or absl.max() == 0.0:
         return []

@@ -71,13 +71,12 @@ def modes_command(args) -> int:
     return EXIT_OK
 
 
-NON_VIBRATING = ("overdamped", "rigid", "relaxation")
-
-
 def _print_modes(m) -> None:
     """The first 16 vibration modes, a line each: index, damped frequency, damping ratio, whirl; then the
     overdamped roots, rigid-body modes and relaxation poles (listed after them) as counts with their rates."""
     print(f"{'#':>3} {'f [Hz]':>10} {'zeta':>9}  whirl")
+    from ..modal import NON_VIBRATING
+
     vib = [i for i, w in enumerate(m.whirl) if w not in NON_VIBRATING]
     for i in vib[:16]:
         print(f"{i:>3} {m.frequencies_hz[i]:10.2f} {m.damping_ratios[i]:9.4f}  {m.whirl[i]}")
