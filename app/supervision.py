@@ -48,11 +48,16 @@ class WorkerSupervision:
         return time.perf_counter() - self._idle_since
 
     def give_up_worker(self, why: str) -> None:
-        """Close this session's worker (the next run starts a new one)."""
+        """Close this session's worker (the next run starts a new one). The status keeps what the last run said
+        (its outcome, e.g. "run 1: done, settled") and adds the release: an idle session's worker taken for a
+        waiting one had replaced the line, so the run's outcome was gone from the page (stop 41, eight pages at
+        once beside a CPU hog)."""
         if self.worker is not None:
             self.pool.release(self)
             self.worker = None
-            self.status = f"worker released ({why}); the next run starts a new one"
+            said = (self.status or "").split("; worker released (")[0]  # one release note, the newest
+            note = f"worker released ({why}); the next run starts a new one"
+            self.status = f"{said}; {note}" if said else note
 
     def _send(self, request) -> None:
         """Send a run request now, or keep it until the pool grants a worker."""

@@ -232,8 +232,16 @@ def test_the_pool_caps_workers_queues_sessions_and_says_so():
     pool.idle_reclaim_s = 0.0  # b is idle (its run 'finished'): it yields to a newcomer
     b.running = False
     b._idle_since = 0.0
+    b.status = f"run {b.job}: done, settled"
     d = DashboardSession(pool=pool, start_worker=False)
-    assert d.start_worker() and b.worker is None and "released" in b.status
+    assert d.start_worker() and b.worker is None
+    # the page still says how its run ended, and that its worker went (once, however often it goes)
+    assert b.status == f"run {b.job}: done, settled; worker released (another session was waiting for a worker); " + (
+        "the next run starts a new one"
+    )
+    b.start_worker()
+    b.give_up_worker("test")
+    assert b.status == f"run {b.job}: done, settled; worker released (test); the next run starts a new one"
     for s in (b, c, d):
         s.close()
     assert len(pool) == 0 and not pool.queue
