@@ -400,3 +400,36 @@ def test_quasi_static_base_transmission_lags_by_inertia_alone_in_the_foundation_
         mid = system.dofs.indices([system.dofs.shaft_name(10, "y")])
         H = base_transfer(system, np.array([0.25, 0.5]), mid, axis=1)[:, 0]
         assert abs(H[1] - 1) / abs(H[0] - 1) == pytest.approx(ratio, rel=0.02)
+
+
+def test_the_ring_stiffness_printed_is_the_one_the_static_sag_and_a_forced_ring_show():
+    """Issue 37 item 5: a hysteretic ring given k1 sags more than a viscous one of the same k1 (its k1 is the
+    storage stiffness at reference_hz; to a steady load it is softer). The static stiffness `statics` and `modes`
+    print (cli.machine.ring_stiffnesses, from each ring's own matrices) must predict the sags the full static
+    solution gives: the same load goes through either ring (the rotor is symmetric and the bearings share it as a
+    statically determinate pair), so sag_hysteretic / sag_viscous = k_static_viscous / k_static_hysteretic. Catches
+    a printed stiffness that is the file's k1 and not what the assembled chain does (the hysteretic one would
+    read 1.5e6, the sag ratio says 1.45). The dynamic figure is held to the viscous closed form k1 + i w c_eq."""
+    from rotor_core.cli.machine import ring_stiffnesses
+    from rotor_core.statics import static_equilibrium, static_report
+
+    sag, printed = {}, {}
+    for law in ("viscous", "hysteretic"):
+        p = RotorParams.preset("paper")
+        p.param.update(ring_model=law, loss_factor=0.12, ring_reference_hz=75.0)
+        system = build_system(p)
+        out = static_report(system, static_equilibrium(system))
+        sag[law] = out["ring_y_m"][0] - out["support_y_m"][0]  # outer ring - support [m]
+        printed[law] = ring_stiffnesses(p, system)[0]
+    ratio = sag["hysteretic"] / sag["viscous"]
+    assert ratio == pytest.approx(printed["viscous"]["static_n_m"] / printed["hysteretic"]["static_n_m"], rel=1e-9)
+    assert 1.3 < ratio < 1.6  # the chain's relaxed stiffness, 0.69 k1 at eta 0.12
+    p = RotorParams.preset("paper")
+    at = {a["freq_hz"]: a for a in printed["viscous"]["at"]}
+    k1, c_eq = p.ring_stiffness, 0.12 * p.ring_stiffness / (2 * np.pi * 75.0)
+    f = p.f_rot_hz
+    assert at[f]["storage_n_m"] == pytest.approx(k1, rel=1e-12)
+    assert at[f]["loss_factor"] == pytest.approx(2 * np.pi * f * c_eq / k1, rel=1e-12)
+    hyst = {a["freq_hz"]: a for a in printed["hysteretic"]["at"]}
+    assert hyst[75.0]["storage_n_m"] == pytest.approx(p.ring_stiffness, rel=1e-3)  # k1 where the file states it
+    assert hyst[75.0]["loss_factor"] == pytest.approx(0.12, rel=0.01)

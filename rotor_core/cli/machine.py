@@ -102,6 +102,33 @@ def _print_modes(m) -> None:
         print(f"{len(idx)} {what}, decay rates {shown} 1/s")
 
 
+def ring_stiffnesses(p: RotorParams, system) -> list[dict | None]:
+    """Per bearing station (in ``system.stations``' order) the stiffnesses its ring implies (static; storage and
+    loss factor at the ring's reference frequency and at the running speed), None where it has no ring."""
+    from ..elements.ring_laws import ring_stiffness
+
+    rings = {e.side: e for e in system.elements if hasattr(e, "static_stiffness") and hasattr(e, "side")}
+    out = []
+    for key, _ in system.stations:
+        ring = rings.get(key)
+        out.append(None if ring is None else ring_stiffness(ring, [ring.reference_hz, p.f_rot_hz]))
+    return out
+
+
+def _print_ring_stiffnesses(names: list[str], stiffnesses: list[dict | None], p: RotorParams) -> None:
+    from ..elements.ring_laws import ring_stiffness_text
+
+    if not any(stiffnesses):
+        return
+    print(
+        f"  rings (stiffness to a steady load; storage and loss at each ring's reference frequency and at the "
+        f"running speed, {p.speed_rpm:g} rpm = {p.f_rot_hz:g} Hz):"
+    )
+    for name, st in zip(names, stiffnesses):
+        if st is not None:
+            print(f"    {name} {ring_stiffness_text(st)}")
+
+
 def model_facts(p: RotorParams, system_or_result) -> dict:
     """What a result on a model names: the model (name, digest, source), its DOF count and its bearings."""
     from ..model.resolve import resolve_model
@@ -137,6 +164,7 @@ def _model_modes(p: RotorParams, args) -> int:
     if warnings:
         out["warnings"] = warnings
     out["rayleigh"] = dict(system.rayleigh)
+    out["ring_stiffness"] = ring_stiffnesses(p, system)
     cc = None
     if system.bearings:
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
@@ -156,6 +184,7 @@ def _model_modes(p: RotorParams, args) -> int:
     )
     _print_modes(m)
     print("stable" if m.stable else "UNSTABLE: modes with negative damping")
+    _print_ring_stiffnesses([b.name for b in system.model.bearings], out["ring_stiffness"], p)
     if cc is not None:
         print(
             "with the clearance closed (ball bearings isotropic, "
@@ -196,6 +225,7 @@ def statics_command(args) -> int:
     if p.model != "paper":
         out.update(model_facts(p, system))
         del out["ring_model"]
+    out["ring_stiffness"] = ring_stiffnesses(p, system)
     if args.json:
         print(json_text(out))
         return EXIT_OK
@@ -220,4 +250,5 @@ def statics_command(args) -> int:
             where + f"outer ring ({um(out['ring_x_m'][k])}, {um(out['ring_y_m'][k])}) um, "
             f"support y {um(out['support_y_m'][k])} um"
         )
+    _print_ring_stiffnesses([b.name for b in system.model.bearings], out["ring_stiffness"], p)
     return EXIT_OK

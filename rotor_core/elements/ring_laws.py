@@ -83,6 +83,34 @@ def _linear(model: str) -> Callable:
     return make
 
 
+def ring_stiffness(ring, at_hz: list[float]) -> dict:
+    """The stiffnesses a ring element implies, from its own matrices: to a steady load (``static_n_m``), and the
+    storage stiffness and loss factor at each of ``at_hz`` [Hz]. What a model file's ``stiffness_n_m`` means
+    differs by law (the hysteretic ring's is its storage stiffness at ``reference_hz``, its static one lower)."""
+    at = []
+    for f in dict.fromkeys(float(f) for f in at_hz if f > 0):
+        z = complex(ring.complex_stiffness(f))
+        at.append(dict(freq_hz=f, storage_n_m=z.real, loss_factor=z.imag / z.real))
+    return dict(law=ring.model, static_n_m=float(ring.static_stiffness), at=at)
+
+
+def ring_spec_stiffness(spec, at_hz: list[float] = ()) -> dict:
+    """:func:`ring_stiffness` of a model file's ring (a :class:`~rotor_core.model.schema.RingSpec`), at its
+    reference frequency and at ``at_hz``."""
+    return ring_stiffness(ring_law(spec.law).make(spec, "ring"), [spec.reference_hz, *at_hz])
+
+
+def ring_stiffness_text(stiffness: dict) -> str:
+    """:func:`ring_stiffness` in one line."""
+    what = "no ring, a rigid fit" if stiffness["law"] == "none" else f"{stiffness['law']} ring"
+    parts = [f"{what}: static {stiffness['static_n_m']:.4g} N/m"]
+    parts += [
+        f"at {a['freq_hz']:g} Hz storage {a['storage_n_m']:.4g} N/m, loss factor {a['loss_factor']:.3g}"
+        for a in stiffness["at"]
+    ]
+    return "; ".join(parts)
+
+
 def _check_hysteretic(p: RotorParams) -> None:
     fit_chain(p.ring_stiffness, p.loss_factor, p.ring_reference_hz)
 

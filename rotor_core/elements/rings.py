@@ -62,3 +62,16 @@ class DampingRing:
     @property
     def equivalent_damping(self) -> float:
         return self.loss_factor * self.stiffness / (2.0 * np.pi * self.reference_hz)
+
+    @property
+    def static_stiffness(self) -> float:
+        """The ring's stiffness to a steady load [N/m] (from its stiffness matrix's direct term)."""
+        return float(self.stiffness_matrix()[0, 0])
+
+    def complex_stiffness(self, freq_hz: float) -> complex:
+        """Direct dynamic stiffness F/u at ``freq_hz`` [N/m] from the ring's matrices, ``K + i w C`` (the skew
+        form's ``k1 eta`` is a cross term, [[1, -eta], [eta, 1]]: for a circular forward whirl it acts as the
+        loss ``i k1 eta``, for a backward one as a gain; it is given here as the forward loss)."""
+        K, C = self.stiffness_matrix(), self.damping_matrix()
+        w = 2.0 * np.pi * freq_hz
+        return complex(K[0, 0] + 1j * (w * C[0, 0] + abs(K[1, 0])))
