@@ -248,6 +248,11 @@ MUTATIONS = {
         'e[d.shaft_indices("x")] = 1.0 - 2.0 * (z - z[0]) / length',
         'e[d.shaft_indices("x")] = 1.0',
     ),
+    "hysteretic ring static stiffness printed as k1": (
+        "rotor_core/elements/hysteretic_ring.py",
+        "return float(1.0 / np.sum(1.0 / self.chain.stiffness))",
+        "return float(self.stiffness)",
+    ),
 }
 
 
