@@ -13,7 +13,7 @@ from rotor_core.elements.ring_laws import ring_spec_stiffness, ring_stiffness_te
 from rotor_core.model.resolve import PAPER, resolve_model
 
 from .machines import EDITABLE
-from .text import plain
+from .text import plain, plain_markdown
 
 
 def station_fields(station) -> list[tuple[str, str, str, str, int | None, float]]:
@@ -93,8 +93,8 @@ class BearingPanel(pn.viewable.Viewer):
                 box.param.watch(self._edit_callback(station.name, part, field, index, value), ["value"])
                 inputs.append(box)
             if station.ring is not None:  # what the ring's stiffness_n_m means for its law, as numbers
-                said = plain(ring_stiffness_text(ring_spec_stiffness(station.ring)))
-                inputs.insert(0, pn.pane.Str(said, css_classes=[f"w-bearing-{station.key}-ring-stiffness"]))
+                said = plain_markdown(ring_stiffness_text(ring_spec_stiffness(station.ring)))
+                inputs.insert(0, pn.pane.Markdown(said, css_classes=[f"w-bearing-{station.key}-ring-stiffness"]))
             cards.append(pn.Card(*inputs, title=plain(_summary(station)), collapsed=True, sizing_mode="stretch_width"))
         self._layout.objects = [pn.pane.Markdown("### Bearings of the model"), *cards]
         self._layout.visible = True

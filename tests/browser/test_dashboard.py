@@ -203,6 +203,9 @@ def test_a_model_file_uploaded_in_the_page_is_edited_studied_and_not_put_in_a_li
         page.locator(".card-title", has_text="hanger 1: node").first.click()
         box = page.locator(".w-bearing-hanger_1-ball-clearance_m input").first
         box.wait_for(timeout=10000)
+        # the card says what its hysteretic ring's 1.5e6 N/m means: storage at 100 Hz, softer to a steady load
+        ring = page.locator(".w-bearing-hanger_1-ring-stiffness p").first.inner_text()
+        assert "hysteretic ring: static 6.881e+05 N/m; at 100 Hz storage 1.5e+06 N/m" in ring, ring
         box.fill("5e-6")
         box.press("Enter")
         page.locator(".w-modes", has_text="model 'tail-rotor drive line, edited'").first.wait_for(timeout=120000)
