@@ -7,9 +7,10 @@ outer ring; the shaft's nodes run between them. The DOF map lists the bodies in 
     outer_ring_right.{x,y}, [ring internals], support_right.{x,y}
 
 so that every matrix is banded (half-bandwidth 7 for the paper's machine), which keeps each time step cheap.
-The system is ``M X'' + (C + Omega G) X' + K X = F(t) + S^T g(S X, t)``: everything linear sits in M, C, G, K
-and F; the nonlinear links (the two Hertzian bearings) act through ``S``, whose rows pick each link
-coordinate ``x[plus] - x[minus]``. :class:`DofMap` does all index arithmetic; elements name DOFs only.
+The system is ``M X'' + (C + Omega G) X' + (K + Omega N) X = F(t) + S^T g(S X, t)``: everything linear sits in
+M, C, G, K, N and F (N, the circulatory matrix of rotating damping, only where a model states some); the
+nonlinear links (the two Hertzian bearings) act through ``S``, whose rows pick each link coordinate
+``x[plus] - x[minus]``. :class:`DofMap` does all index arithmetic; elements name DOFs only.
 """
 
 from __future__ import annotations
@@ -117,6 +118,19 @@ class DofMap:
                 q[idx] += b.gravity
         return M, C, G, K, q
 
+    def scatter_circulatory(self, blocks: list, n_dof: int | None = None) -> np.ndarray | None:
+        """The global circulatory matrix N (``K + Omega N`` at spin speed Omega) of the blocks that have one;
+        None when none has (no rotating damping: every solver then runs as before, bit for bit)."""
+        parts = [b for b in blocks if b.circulatory is not None]
+        if not parts:
+            return None
+        n = n_dof or len(self)
+        N = np.zeros((n, n))
+        for b in parts:
+            idx = self.indices(b.dofs)
+            N[np.ix_(idx, idx)] += b.circulatory
+        return N
+
 
 @dataclass
 class CoupledSystem:
@@ -138,10 +152,21 @@ class CoupledSystem:
     rayleigh: dict = field(default_factory=dict)
     model: object = None  # the RotorModel it was built from
     stations: list = field(default_factory=list)  # (station key, shaft node) of each bearing, in model order
+    # rotating (internal) damping's circulatory matrix, multiplied by Omega [rad/s] and added to the stiffness;
+    # None without rotating damping (its damping part is already in ``damping``)
+    circulatory: np.ndarray | None = None
 
     @property
     def n_dof(self) -> int:
         return self.mass.shape[0]
+
+    def stiffness_at(self, omega_rad_s: float) -> np.ndarray:
+        """The stiffness at spin speed Omega [rad/s]: ``K + Omega N`` (K itself without rotating damping)."""
+        return speed_stiffness(self.stiffness, self.circulatory, omega_rad_s)
+
+    def damping_at(self, omega_rad_s: float) -> np.ndarray:
+        """The velocity matrix at spin speed Omega [rad/s]: ``C + Omega G``."""
+        return self.damping + omega_rad_s * self.gyroscopic
 
     def of_type(self, cls: type) -> list:
         return [e for e in self.elements if isinstance(e, cls)]
@@ -208,6 +233,12 @@ class CoupledSystem:
     def link_forces(self, X: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Link forces g(S X) at time t (numpy reference laws), stacked as the rows of S."""
         return self.links.force(self.selection @ X, t, float(self.speed.angle(t)))
+
+
+def speed_stiffness(K: np.ndarray, N: np.ndarray | None, omega_rad_s: float) -> np.ndarray:
+    """``K + Omega N``: a stiffness with the circulatory term of rotating damping at spin speed Omega [rad/s]
+    (``K`` itself, not a copy, where N is None)."""
+    return K if N is None else K + omega_rad_s * N
 
 
 def chain_order(shaft: Shaft, stations: list[tuple[int, list]]) -> list[Body]:
@@ -304,7 +335,9 @@ def build_model_system(
         for st, (_, els) in zip(model.bearings, stations)
     ]
     elements = [rotor] + [e for k in range(3) for trio in parts if (e := trio[k]) is not None]
-    M, C, G, K, q = dofs.scatter([b for e in elements for b in e.blocks()])
+    blocks = [b for e in elements for b in e.blocks()]
+    M, C, G, K, q = dofs.scatter(blocks)
+    N = dofs.scatter_circulatory(blocks)
     links = LinkSet([e for e in elements if hasattr(e, "coordinates")])
     S = dofs.selection([pair for link in links.links for pair in link.coordinates()])
     if unbalance is None:
@@ -326,4 +359,5 @@ def build_model_system(
         rayleigh=dict(rotor.rayleigh),
         model=model,
         stations=[(st.key, st.node) for st in model.bearings],
+        circulatory=N,
     )

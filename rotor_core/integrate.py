@@ -2,11 +2,12 @@
 
 The integrator knows no rotordynamics. It solves
 
-    M a + (C + Omega(t) G) v + K x = f0 + sum_h (s_h sin(w_h t) + c_h cos(w_h t)) e_h
+    M a + (C + Omega(t) G) v + (K + Omega(t) N) x = f0 + sum_h (s_h sin(w_h t) + c_h cos(w_h t)) e_h
                                      + U (Omega^2 cos th + alpha sin th, Omega^2 sin th - alpha cos th) e_rot
                                      + S^T g(S x, t, th)
 
-with M, C, G, K banded (half-bandwidth ``bw``), a speed profile Omega(t) (constant or ramped) with shaft angle
+with M, C, G, K, N banded (half-bandwidth ``bw``; N, rotating damping's circulatory part, is zero unless a
+model states rotating damping), a speed profile Omega(t) (constant or ramped) with shaft angle
 th, harmonic and rotating loads, and a local nonlinear force ``g`` on the few coordinates ``r = S x``. ``g`` is
 a :class:`~rotor_core.elements.protocol.CompiledLaw` per group of links, bound as data
 (:mod:`rotor_core.elements.compiled`): numba compiles, and caches across processes, one kernel per combination of
@@ -14,7 +15,7 @@ laws, so a new law needs no edit here and costs no speed.
 
 Each step is implicit (Newmark, average acceleration by default). Because the nonlinearity lives in
 ``m = len(r)`` coordinates only, the step is solved exactly around one factorisation of the effective stiffness
-``K_hat = K + a0 M + a1 (C + Omega G)``:
+``K_hat = K + Omega N + a0 M + a1 (C + Omega G)``:
 
     x = x_lin + Z g(r),    r = S x_lin + A g(r),    Z = K_hat^-1 S^T,  A = S Z   (m x m)
 
@@ -28,8 +29,9 @@ contiguous sweep (figures: ``benchmarks/bench_models.py`` and the README). The M
 stored diagonal by diagonal so each diagonal is one contiguous vectorised sweep (``benchmarks/bench_solver.py``).
 The inverse is made once at constant speed. On a speed ramp it is remade
 whenever the speed has moved by more than ``refactor_tol`` times the top speed since the last one, so the
-gyroscopic term is within that fraction of its top-speed value of the exact ramp's (1e-3 by default: about 1000
-inversions over the paper's run-up; the unbalance force and the link laws follow the exact ramp every step).
+gyroscopic (and circulatory) term is within that fraction of its top-speed value of the exact ramp's (1e-3 by
+default: about 1000 inversions over the paper's run-up; the unbalance force and the link laws follow the exact
+ramp every step).
 The inverse (Gauss-Jordan) and the factors are written out rather than taken from LAPACK so they run in the
 calling thread on every machine, whatever BLAS threading is set.
 """
@@ -45,13 +47,14 @@ from .status import Status  # noqa: F401  (rotor_core.integrate.Status: what a c
 
 
 class Banded(NamedTuple):
-    """M, C, G, K in diagonal-major band storage ``B[k, i] = A[i, i + k - bw]`` (see :func:`to_band`)."""
+    """M, C, G, K, N in diagonal-major band storage ``B[k, i] = A[i, i + k - bw]`` (see :func:`to_band`)."""
 
     mass: np.ndarray
     damping: np.ndarray
     gyroscopic: np.ndarray
     stiffness: np.ndarray
     bw: int
+    circulatory: np.ndarray  # N, per unit spin speed; zeros without rotating damping
 
 
 class Loads(NamedTuple):
@@ -172,9 +175,12 @@ def bandwidth(*mats: np.ndarray) -> int:
     return bw
 
 
-def banded(M: np.ndarray, C: np.ndarray, G: np.ndarray, K: np.ndarray) -> Banded:
-    bw = bandwidth(M, C, G, K)
-    return Banded(to_band(M, bw), to_band(C, bw), to_band(G, bw), to_band(K, bw), bw)
+def banded(M: np.ndarray, C: np.ndarray, G: np.ndarray, K: np.ndarray, N: np.ndarray | None = None) -> Banded:
+    """The band storage of M, C, G, K and the circulatory N (None: zeros)."""
+    bw = bandwidth(M, C, G, K, *(() if N is None else (N,)))
+    Kb = to_band(K, bw)
+    Nb = np.zeros_like(Kb) if N is None else to_band(N, bw)
+    return Banded(to_band(M, bw), to_band(C, bw), to_band(G, bw), Kb, bw, Nb)
 
 
 def sparse_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -50,8 +50,9 @@ def _invert(A, out) -> None:
 
 @njit(cache=True)
 def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A, band) -> None:
-    """C_eff = C + omega G (band), then Z = K_hat^-1 S^T and A = S Z for this speed, through K_hat^-1 (dense,
-    ``Kinv``) or, where ``band.lower`` is sized n x bw, through K_hat's banded LU factors (see :func:`_band_lu`)."""
+    """C_eff = C + omega G (band), K_hat = K + omega N + a0 M + a1 C_eff, then Z = K_hat^-1 S^T and A = S Z for
+    this speed, through K_hat^-1 (dense, ``Kinv``) or, where ``band.lower`` is sized n x bw, through K_hat's
+    banded LU factors (see :func:`_band_lu`)."""
     bw = lin.bw
     nb, n = lin.mass.shape
     m = links.ptr.shape[0] - 1
@@ -63,7 +64,7 @@ def _factor(lin, omega, a0, a1, Ceff, Kinv, links, Z, A, band) -> None:
             Ceff[k, i] = lin.damping[k, i] + omega * lin.gyroscopic[k, i]
             j = i + k - bw
             if 0 <= j < n:
-                value = lin.stiffness[k, i] + a0 * lin.mass[k, i] + a1 * Ceff[k, i]
+                value = lin.stiffness[k, i] + omega * lin.circulatory[k, i] + a0 * lin.mass[k, i] + a1 * Ceff[k, i]
                 if use_band:
                     R[i, k] = value
                 else:

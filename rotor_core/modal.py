@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .assembly import CoupledSystem, build_system
+from .assembly import CoupledSystem, build_system, speed_stiffness
 from .elements.shaft import shaft_from_params
 from .model.resolve import ring_label, vc_ratio
 from .statics import StaticState, link_tangent, static_equilibrium
@@ -37,13 +37,18 @@ class Modes:
 
     @property
     def stable(self) -> bool:
-        """No eigenvalue with a positive real part (beyond round-off)."""
-        scale = max(float(np.max(np.abs(self.eigenvalues))), 1.0)
-        return bool(np.all(self.eigenvalues.real <= 1e-9 * scale))
+        """No eigenvalue with a positive real part (beyond round-off: :meth:`unstable_modes`)."""
+        return not self.unstable_modes()
 
     def unstable_modes(self) -> list[int]:
-        scale = max(float(np.max(np.abs(self.eigenvalues))), 1.0)
-        return [i for i, lam in enumerate(self.eigenvalues) if lam.real > 1e-9 * scale]
+        """Modes whose real part is positive beyond round-off: above 1e-9 of their own |lambda| and above 1e-12
+        of the largest (an eigenvalue's absolute error is about machine precision times the largest). Before,
+        1e-9 of the largest alone: on a light shaft against a 1e12 N/m penalty (|lambda| up to 9e10 1/s) a
+        forward whirl growing at +1.3 1/s was called stable."""
+        lam = self.eigenvalues
+        scale = max(float(np.max(np.abs(lam))), 1.0)
+        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)
+        return [int(i) for i in np.flatnonzero(lam.real > floor)]
 
     def unstable(self) -> list[dict]:
         """The growing modes: frequency, damping ratio, whirl and growth rate Re(lambda) [1/s]."""
@@ -100,9 +105,20 @@ def strain_fraction(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
 
 
 def modes_of(
-    M: np.ndarray, C: np.ndarray, K: np.ndarray, x_idx: np.ndarray, y_idx: np.ndarray, speed_rpm: float = 0.0
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    x_idx: np.ndarray,
+    y_idx: np.ndarray,
+    speed_rpm: float = 0.0,
+    rotating_damping: bool = False,
 ) -> Modes:
     """Modes of M X'' + C X' + K X = 0 from the first-order (state-space) eigenproblem.
+
+    ``rotating_damping``: the system has damping that spins with the shaft. A motion it damps past critical in
+    the rotating frame (a real root there, -sigma) is seen from the fixed frame at the spin frequency,
+    -sigma +- i Omega: such roots are listed with the overdamped ones, not as vibration modes at the running
+    speed's frequency.
 
     A singular K (free-free: rigid-body modes) makes zero a defective eigenvalue, which LAPACK resolves only
     to sqrt(round-off) (about 1 Hz here). So K is shifted by sigma^2 M (sigma = 0.01 Hz): the rigid modes move
@@ -134,6 +150,9 @@ def modes_of(
     # A pair damped past 0.99 of critical (near-equal real roots LAPACK returns with a trace of imaginary
     # part) vibrates no more than a real pair: listed with the overdamped roots.
     heavy = osc & (-lam.real > 0.99 * np.abs(lam))
+    spin = speed_rpm * 2 * np.pi / 60
+    turning = lam - 1j * spin  # the root seen from the rotating frame
+    rotating_heavy = osc & (-turning.real > 0.99 * np.abs(turning)) if rotating_damping and spin > 0 else None
     relax = np.zeros_like(osc)
     if massless.any():
         # Massless DOFs (a ring's internal nodes) add first-order relaxation modes: real eigenvalues, one each,
@@ -142,6 +161,8 @@ def modes_of(
         relax = real_modes | heavy
         real_modes = np.zeros_like(real_modes)
         heavy = np.zeros_like(heavy)
+    if rotating_heavy is not None:
+        heavy = heavy | (rotating_heavy & ~relax)
     osc = osc & ~relax & ~heavy
     sel_lam, sel_vec, kinds = [], [], []
     for i in np.flatnonzero(osc):
@@ -271,13 +292,20 @@ class LinearisedSystem:
     gyroscopic: np.ndarray
     bearing_stiffness: np.ndarray  # 4x4 averaged tangent, (left x, y, right x, y)
     static: StaticState
+    circulatory: np.ndarray | None = None  # rotating damping's N, per unit spin (None: none)
+
+    def stiffness_at(self, omega_rad_s: float) -> np.ndarray:
+        """``K + Omega N`` at spin speed Omega [rad/s]."""
+        return speed_stiffness(self.stiffness, self.circulatory, omega_rad_s)
 
 
 def linearise(system: CoupledSystem, static: StaticState | None = None) -> LinearisedSystem:
     static = static or static_equilibrium(system)
     T = link_tangent(system, static.displacement, averaged=True)
     S = system.selection
-    return LinearisedSystem(system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T, static)
+    return LinearisedSystem(
+        system.mass, system.damping, system.stiffness + S.T @ T @ S, system.gyroscopic, T, static, system.circulatory
+    )
 
 
 def coupled_modes(
@@ -300,10 +328,11 @@ def modes_at(system: CoupledSystem, speed_rpm: float, lin: LinearisedSystem | No
     return modes_of(
         lin.mass,
         lin.damping + omega * lin.gyroscopic,
-        lin.stiffness,
+        lin.stiffness_at(omega),
         d.shaft_indices("x"),
         d.shaft_indices("y"),
         speed_rpm,
+        rotating_damping=lin.circulatory is not None,
     )
 
 
@@ -314,10 +343,13 @@ def _speed_tabulated(system: CoupledSystem) -> bool:
 
 def model_modes(model, speed_rpm: float) -> Modes:
     """Modes of a :class:`~rotor_core.model.schema.RotorModel` at a speed [rpm]: its system built with the
-    bearings' coefficients at that speed, linearised about static equilibrium under the model's gravity."""
+    bearings' coefficients at that speed, linearised about static equilibrium under the model's gravity at that
+    speed (rotating damping moves it)."""
     from .assembly import build_model_system
+    from .excitation import SpeedProfile
 
-    system = build_model_system(model, coefficient_speed_rad_s=speed_rpm * 2 * np.pi / 60)
+    omega = speed_rpm * 2 * np.pi / 60
+    system = build_model_system(model, speed=SpeedProfile(omega), coefficient_speed_rad_s=omega)
     return modes_at(system, speed_rpm)
 
 
@@ -409,7 +441,7 @@ def closed_clearance_modes(
     S = system.selection
     rpm = p.speed_rpm if speed_rpm is None else speed_rpm
     d = system.dofs
-    K = system.stiffness + k_b * S.T @ S
+    K = system.stiffness_at(rpm * 2 * np.pi / 60) + k_b * S.T @ S
     return modes_of(
         system.mass,
         system.damping + rpm * 2 * np.pi / 60 * system.gyroscopic,
@@ -417,6 +449,7 @@ def closed_clearance_modes(
         d.shaft_indices("x"),
         d.shaft_indices("y"),
         rpm,
+        rotating_damping=system.circulatory is not None,
     ), k_b
 
 

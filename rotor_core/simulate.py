@@ -101,7 +101,7 @@ class Simulation:
         sampled = base_motion.sampled if base_motion is not None else None
         self.dt = sampled.dt_s if sampled is not None else time_step_for(params, base_motion)
 
-        self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness)
+        self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness, s.circulatory)
         if base_motion is None:
             harm_dof, harm_sin, harm_cos = s.base_load_coefficients()
             harm_w = np.full(len(harm_dof), 2 * np.pi * s.base.frequency_hz)
@@ -192,7 +192,7 @@ class Simulation:
     def _initial_acceleration(self) -> np.ndarray:
         s = self.system
         loads = self._loads
-        f = s.gravity_load + s.selection.T @ s.link_forces(self.x, 0.0) - s.stiffness @ self.x
+        f = s.gravity_load + s.selection.T @ s.link_forces(self.x, 0.0) - s.stiffness_at(s.speed.omega0) @ self.x
         np.add.at(f, loads.harm_dof, loads.harm_cos)  # cos(0) = 1, sin(0) = 0
         if loads.table_dof.shape[0]:
             np.add.at(

@@ -25,14 +25,22 @@ def link_tangent(system: CoupledSystem, X: np.ndarray, averaged: bool) -> np.nda
     return system.links.tangent(system.selection @ X, 0.0, 0.0, averaged)
 
 
+def static_stiffness(system: CoupledSystem) -> np.ndarray:
+    """The structure's stiffness the static load meets: ``K + Omega N`` at the system's starting speed."""
+    return system.stiffness_at(system.speed.omega0)
+
+
 def static_equilibrium(system: CoupledSystem, tol_n: float = 1e-9, max_iter: int = 100) -> StaticState:
     """Solve ``K X - S^T g(S X) = F_gravity`` by damped Newton.
+
+    K is the stiffness at the system's starting speed (``K + Omega N``): rotating damping turns a spinning
+    shaft's sag partly sideways, since the shaft sees the constant load rotate backwards through its material.
 
     Inside the clearance a shaft carried by one ball can slide sideways freely (the Jacobian is singular
     there), so each Newton step is the minimum-norm least-squares step: directions the equations do not fix
     keep their initial (centred) value.
     """
-    K, S, F = system.stiffness, system.selection, system.gravity_load
+    K, S, F = static_stiffness(system), system.selection, system.gravity_load
     scale = max(np.abs(F).sum(), 1.0)
     # Start from a linear solve with stiff bearings, shaft lowered by the clearance along gravity.
     k_guess = 1e8
@@ -83,7 +91,7 @@ def centre_free_directions(system: CoupledSystem, X: np.ndarray, rcond: float = 
     (each shaft end centred on its outer ring), which leaves the residual unchanged to first order and makes
     the equilibrium the same on every machine."""
     S = system.selection
-    J = system.stiffness + S.T @ link_tangent(system, X, averaged=False) @ S
+    J = static_stiffness(system) + S.T @ link_tangent(system, X, averaged=False) @ S
     N = scipy.linalg.null_space(J, rcond=rcond)
     if N.shape[1] == 0:
         return X

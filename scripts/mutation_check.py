@@ -253,6 +253,31 @@ MUTATIONS = {
         "return float(1.0 / np.sum(1.0 / self.chain.stiffness))",
         "return float(self.stiffness)",
     ),
+    "rotating damping's circulatory term with the opposite sign (backward whirl fed instead of forward)": (
+        "rotor_core/elements/rotating.py",
+        "    return -rotating_damping @ generator",
+        "    return rotating_damping @ generator",
+    ),
+    "rotating damping acting as stationary damping (no circulatory term)": (
+        "rotor_core/elements/shaft.py",
+        "            N = circulatory(C_r, rotation_generator(names))",
+        "            N = None",
+    ),
+    "the time integrator without rotating damping's circulatory stiffness": (
+        "rotor_core/kernel.py",
+        "value = lin.stiffness[k, i] + omega * lin.circulatory[k, i] + a0",
+        "value = lin.stiffness[k, i] + 0.0 * lin.circulatory[k, i] + a0",
+    ),
+    "the harmonic balance without rotating damping's circulatory stiffness": (
+        "rotor_core/frequency/harmonic_balance.py",
+        "            Kb = Kb + spin * self._circulatory_band",
+        "            Kb = Kb + 0.0 * self._circulatory_band",
+    ),
+    "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
+        "rotor_core/modal.py",
+        "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",
+        "        floor = 1e-9 * scale",
+    ),
 }
 
 

@@ -145,6 +145,27 @@ def model_facts(p: RotorParams, system_or_result) -> dict:
     )
 
 
+def stability_line(m, system) -> str:
+    """'stable', or the growing modes with their rates and, where the model states rotating damping and a
+    growing mode whirls forward slower than the shaft spins, that this is what feeds it (computed, per mode)."""
+    if m.stable:
+        return "stable"
+    from ..model.resolve import rotating_damping_text
+
+    spin_hz = m.speed_rpm / 60.0
+    rotating = rotating_damping_text(system.model) if system.model is not None else ""
+    parts = []
+    for u in m.unstable():
+        text = f"{u['freq_hz']:.2f} Hz {u['whirl']} grows at {u['growth_rate_1_s']:+.3g} 1/s"
+        if rotating and u["whirl"] == "forward" and u["freq_hz"] < spin_hz:
+            text += (
+                f" (forward whirl slower than the {spin_hz:.2f} Hz spin: the {rotating} takes energy from the "
+                "spin into it)"
+            )
+        parts.append(text)
+    return "UNSTABLE: " + "; ".join(parts)
+
+
 def _model_modes(p: RotorParams, args) -> int:
     """``modes --model``: the model's modes about its static equilibrium, and with the clearance closed where it
     has ball bearings."""
@@ -183,7 +204,7 @@ def _model_modes(p: RotorParams, args) -> int:
         f"{system.n_dof} DOFs, {len(system.stations)} bearings"
     )
     _print_modes(m)
-    print("stable" if m.stable else "UNSTABLE: modes with negative damping")
+    print(stability_line(m, system))
     _print_ring_stiffnesses([b.name for b in system.model.bearings], out["ring_stiffness"], p)
     if cc is not None:
         print(

@@ -22,6 +22,8 @@ class Coupling:
     lateral_damping_ns_m: float = 0.0
     angular_damping_nms_rad: float = 0.0
     name: str = ""
+    rotating_lateral_damping_ns_m: float = 0.0  # dampers spinning with the shafts (rotating.py)
+    rotating_angular_damping_nms_rad: float = 0.0
 
     def _pair(self, translation: float, rotation: float) -> np.ndarray:
         d = np.diag([translation, translation, rotation, rotation])
@@ -32,3 +34,12 @@ class Coupling:
         s = slice(DOFS_PER_NODE * self.node, DOFS_PER_NODE * (self.node + 2))
         K[s, s] += self._pair(self.lateral_stiffness_n_m, self.angular_stiffness_nm_rad)
         C[s, s] += self._pair(self.lateral_damping_ns_m, self.angular_damping_nms_rad)
+
+    @property
+    def has_rotating_damping(self) -> bool:
+        return self.rotating_lateral_damping_ns_m > 0.0 or self.rotating_angular_damping_nms_rad > 0.0
+
+    def add_rotating_to(self, C_r: np.ndarray) -> None:
+        """Add its rotating dampers to the rotor's rotating-damping matrix ``C_r``."""
+        s = slice(DOFS_PER_NODE * self.node, DOFS_PER_NODE * (self.node + 2))
+        C_r[s, s] += self._pair(self.rotating_lateral_damping_ns_m, self.rotating_angular_damping_nms_rad)

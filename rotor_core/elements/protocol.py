@@ -50,6 +50,9 @@ class Block:
     stiffness: np.ndarray | None = None
     gyroscopic: np.ndarray | None = None
     gravity: np.ndarray | None = None
+    # multiplied by the spin speed Omega [rad/s] and added to the stiffness: the fixed-frame image of damping
+    # that acts in the rotating frame (:func:`rotor_core.elements.rotating.circulatory`)
+    circulatory: np.ndarray | None = None
 
 
 def two_point(matrix2: np.ndarray) -> np.ndarray:

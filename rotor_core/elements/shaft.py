@@ -178,6 +178,7 @@ class ShaftMatrices:
     node_z_m: np.ndarray
     section: Section
     mass_kg: float
+    rotating_damping: np.ndarray | None = None  # C_r of sections with rotating_beta_s (rotating.py), else None
 
     @property
     def n_dof(self) -> int:
@@ -276,6 +277,8 @@ def assemble_line(model) -> ShaftMatrices:
     next shaft's first node follows the last; nothing joins them here: couplings are their own element)."""
     n = DOFS_PER_NODE * model.n_nodes
     M, K, G, q = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
+    rotating = any(sec.rotating_beta_s > 0.0 for shaft in model.shafts for sec in shaft.sections)
+    C_r = np.zeros((n, n)) if rotating else None
     z, node, mass = [0.0], 0, 0.0
     for i_shaft, shaft in enumerate(model.shafts):
         if i_shaft > 0:
@@ -291,12 +294,14 @@ def assemble_line(model) -> ShaftMatrices:
                 K[s, s] += e.stiffness
                 G[s, s] += e.gyroscopic
                 q[s] += e.gravity
+                if C_r is not None and sec.rotating_beta_s > 0.0:
+                    C_r[s, s] += sec.rotating_beta_s * e.stiffness
                 mass -= float(e.gravity[1] + e.gravity[5])  # the element's weight per unit g is its mass
                 node += 1
                 z.append(z[-1] + le)
     first = model.shafts[0].sections[0]
     section = hollow_section(first.inner_diameter_m / 2, first.outer_diameter_m / 2, first.material.poisson)
-    return ShaftMatrices(M, K, G, q, np.array(z), section, mass)
+    return ShaftMatrices(M, K, G, q, np.array(z), section, mass, C_r)
 
 
 def shaft_from_params(p: RotorParams) -> ShaftMatrices:
@@ -393,6 +398,8 @@ class Shaft:
                 c.lateral_damping_ns_m,
                 c.angular_damping_nms_rad,
                 c.name,
+                c.rotating_lateral_damping_ns_m,
+                c.rotating_angular_damping_nms_rad,
             )
             for c in model.couplings
         )
@@ -463,7 +470,25 @@ class Shaft:
         C = self.rayleigh["alpha"] * M + self.rayleigh["beta"] * K
         if C_own is not None:
             C = C + C_own
-        return [Block(names, mass=M, damping=C, stiffness=K, gyroscopic=G, gravity=q)]
+        C_r, N = self.rotating_damping_matrix(), None
+        if C_r is not None:  # rotating damping: its damping here, its circulatory part per unit spin in N
+            from .rotating import circulatory, rotation_generator
+
+            C = C + C_r
+            N = circulatory(C_r, rotation_generator(names))
+        return [Block(names, mass=M, damping=C, stiffness=K, gyroscopic=G, gravity=q, circulatory=N)]
+
+    def rotating_damping_matrix(self) -> np.ndarray | None:
+        """C_r of the damping that spins with the rotor (its sections' ``rotating_beta_s K_e``, its couplings'
+        rotating dampers), on the rotor's DOFs; None when it has none (:mod:`rotor_core.elements.rotating`)."""
+        rotating = [c for c in self.couplings if c.has_rotating_damping]
+        if self.matrices.rotating_damping is None and not rotating:
+            return None
+        own = self.matrices.rotating_damping
+        C_r = np.zeros_like(self.matrices.mass) if own is None else own.copy()
+        for c in rotating:
+            c.add_rotating_to(C_r)
+        return C_r
 
 
 def simply_supported_timoshenko_hz(

@@ -1,7 +1,7 @@
 """The linearised model's transfer from foundation motion to the rotor, and the random response it predicts.
 
 Linearised about static equilibrium (:func:`rotor_core.modal.linearise`: bearing tangents averaged over a
-ball pass), at the system's speed: ``(K - w^2 M + i w (C + Omega G)) X = sum over supports (k + i w c) U_b``
+ball pass), at the system's speed: ``(K + Omega N - w^2 M + i w (C + Omega G)) X = sum over supports (k + i w c) U_b``
 for a unit foundation displacement U_b along one axis. A stationary random foundation acceleration of
 one-sided PSD G_a(f) then gives a response PSD ``|H(f)|^2 G_a(f) / (2 pi f)^4``; its integral is the
 predicted variance. Its statistical bandwidth ``B_e = (int S)^2 / int S^2`` sets how well a record of length
@@ -22,6 +22,7 @@ def base_transfer(system, freqs_hz: np.ndarray, dofs: np.ndarray, axis: int, lin
     lin = lin or linearise(system)
     omega = system.speed.omega0
     C = lin.damping + omega * lin.gyroscopic
+    K = lin.stiffness_at(omega)
     k = np.zeros(system.n_dof)
     c = np.zeros(system.n_dof)
     for dof, ax, ks, cs in system.foundation_gains():
@@ -32,7 +33,7 @@ def base_transfer(system, freqs_hz: np.ndarray, dofs: np.ndarray, axis: int, lin
     out = np.empty((len(freqs_hz), len(dofs)), dtype=complex)
     for j, f in enumerate(np.asarray(freqs_hz, float)):
         w = 2 * np.pi * f
-        out[j] = np.linalg.solve(lin.stiffness - w * w * lin.mass + 1j * w * C, k + 1j * w * c)[dofs]
+        out[j] = np.linalg.solve(K - w * w * lin.mass + 1j * w * C, k + 1j * w * c)[dofs]
     return out
 
 

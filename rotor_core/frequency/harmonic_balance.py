@@ -156,7 +156,8 @@ class HarmonicBalance:
         self.groups = s.links.compiled_groups()
         self.law_params, self.law_work = stacked_data(self.groups)
         # the DOF matrices are banded in the chain's DOF order
-        self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + self.S.T @ self.S)
+        N = s.circulatory if s.circulatory is not None else 0.0
+        self._bw = _half_bandwidth(s.mass + s.damping + s.gyroscopic + s.stiffness + np.abs(N) + self.S.T @ self.S)
         # Without its bearings the shaft floats (K is singular at the mean harmonic): a reference stiffness
         # k_ref on the link coordinates goes into D and comes back out of the link force, g~ = g + k_ref u,
         # an exact rewriting. k_ref: the stiffest direction of the links' tangent at static equilibrium,
@@ -170,8 +171,10 @@ class HarmonicBalance:
         k = float(np.max(np.linalg.eigvalsh(0.5 * (T + T.T)))) if T.size else 0.0
         self.k_ref = max(k, 1.0) * np.eye(self.n_u)
         self.K_ref = s.stiffness + self.S.T @ self.k_ref @ self.S
-        # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them
+        # K_ref, M, C, G in banded storage, once: D(w) for each harmonic is a sum of them (and N, rotating
+        # damping's circulatory part, where the model has one: K + Omega N)
         self._banded = [_bands(X, self._bw) for X in (self.K_ref, s.mass, s.damping, s.gyroscopic)]
+        self._circulatory_band = None if s.circulatory is None else _bands(s.circulatory, self._bw)
         self._solved = None  # (frequencies and speed, the solves there): see linear_parts
 
     # ------------------------------------------------------------------ the operating point
@@ -217,11 +220,13 @@ class HarmonicBalance:
         rhs = np.hstack([np.zeros((n, 2)), self.S.T]).astype(complex)
         bw = self._bw
         Kb, Mb, Cb, Gb = self._banded
+        if self._circulatory_band is not None:
+            Kb = Kb + spin * self._circulatory_band
         CGb = Cb + spin * Gb
         ab = np.zeros((3 * bw + 1, n), complex)  # LAPACK gbsv's storage: bw extra rows for the pivoting
         band = ab[bw:]
         for h, w in enumerate(omegas):
-            np.multiply(Mb, -w * w, out=band.real)  # D(w) = K - w^2 M + i w (C + Omega G), in place
+            np.multiply(Mb, -w * w, out=band.real)  # D(w) = K + Omega N - w^2 M + i w (C + Omega G), in place
             band.real += Kb
             np.multiply(CGb, w, out=band.imag)
             rhs[:, 0] = at_rest[h]

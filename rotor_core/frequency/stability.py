@@ -304,7 +304,7 @@ def averaged_modes(
     _, dg = hb.grid_forces(u, hb.shaft_angles_on(grid))
     D = grid.spectrum(dg)  # (grid, n_u, n_u): Fourier coefficients of dg/du over the torus
     spin = 2 * math.pi * sol.lin.speed_rpm / 60.0
-    K = s.stiffness - hb.S.T @ D[0].real @ hb.S  # the links' tangent averaged over the torus (T = -dg)
+    K = s.stiffness_at(spin) - hb.S.T @ D[0].real @ hb.S  # the links' tangent averaged over the torus (T = -dg)
     A, B, out = state_space(s.mass, s.damping + spin * s.gyroscopic, K)
     lam, V = scipy.linalg.eig(A, check_finite=False)
     base_hz = sol.lin.base_hz
@@ -456,8 +456,8 @@ def averaged_stability(sol: HBSolution) -> dict:
     u = hb.gamma @ sol.c.reshape(n_u, n_c).T
     _, dg = hb.grid_forces(u)
     T = -dg.mean(axis=0)  # the links' stiffness averaged over the torus
-    K = s.stiffness + hb.S.T @ T @ hb.S
     rpm = sol.lin.speed_rpm
+    K = s.stiffness_at(rpm * 2 * np.pi / 60) + hb.S.T @ T @ hb.S
     modes = modes_of(
         s.mass,
         s.damping + rpm * 2 * np.pi / 60 * s.gyroscopic,
@@ -465,6 +465,7 @@ def averaged_stability(sol: HBSolution) -> dict:
         s.dofs.shaft_indices("x"),
         s.dofs.shaft_indices("y"),
         rpm,
+        rotating_damping=s.circulatory is not None,
     )
     lam = modes.eigenvalues
     j = int(np.argmax(lam.real))

@@ -21,11 +21,14 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     inner_diameter_m = 0.04
     material = "steel"
     n_elements = 4
+    # rotating_beta_s = 1e-5              # optional: rotating (internal) damping C_r = beta_r K_e [s]
 
     [[couplings]]
     upstream = "forward"                  # joins that shaft's last node to the next shaft's first
     lateral_stiffness_n_m = 1e7
     angular_stiffness_nm_rad = 2e3
+    # lateral_damping_ns_m, angular_damping_nms_rad: stationary dampers on the same motion;
+    # rotating_lateral_damping_ns_m, rotating_angular_damping_nms_rad: dampers spinning with the shafts
 
     [[disks]]                             # mass_kg and inertias, or outer_diameter_m, inner_diameter_m,
     shaft = "forward"                     # width_m and material; at a node: node = 4, or shaft + position_m
@@ -143,6 +146,7 @@ _SECTION_KEYS = {
     "material",
     "n_elements",
     "shear_coefficient",
+    "rotating_beta_s",
 }
 
 
@@ -176,6 +180,7 @@ def _shafts(data: dict, materials: dict) -> tuple[Shaft, ...]:
                     num(sw, st, "outer_diameter_right_m") if "outer_diameter_right_m" in st else None,
                     num(sw, st, "inner_diameter_right_m") if "inner_diameter_right_m" in st else None,
                     num(sw, st, "shear_coefficient") if "shear_coefficient" in st else None,
+                    rotating_beta_s=num(sw, st, "rotating_beta_s", 0.0),
                 )
             )
             check_section(sw, sections[-1])  # now: the nodes' positions below need sound lengths
@@ -350,6 +355,8 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
                 "angular_stiffness_nm_rad",
                 "lateral_damping_ns_m",
                 "angular_damping_nms_rad",
+                "rotating_lateral_damping_ns_m",
+                "rotating_angular_damping_nms_rad",
             },
             {"upstream", "lateral_stiffness_n_m", "angular_stiffness_nm_rad"},
         )
@@ -361,6 +368,8 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
                 num(where, t, "angular_stiffness_nm_rad"),
                 num(where, t, "lateral_damping_ns_m", 0.0),
                 num(where, t, "angular_damping_nms_rad", 0.0),
+                num(where, t, "rotating_lateral_damping_ns_m", 0.0),
+                num(where, t, "rotating_angular_damping_nms_rad", 0.0),
             )
         )
     disks = []

@@ -151,13 +151,32 @@ def unused_knobs(values: dict) -> frozenset:
 
 
 def damping_text(model: RotorModel) -> str:
+    """The rotor's stated damping in words: its stationary (Rayleigh) part, then any rotating damping."""
     d = model.damping
     if d.kind == "rayleigh_ratios":
         text = "Rayleigh " + "/".join(f"{100 * x:g}%" for x in d.xi) + " at " + "/".join(f"{f:g}" for f in d.at_hz)
-        return text + f" Hz ({d.frame} frame)"
-    if d.kind == "rayleigh":
-        return f"Rayleigh alpha {d.alpha_1_s:g} 1/s, beta {d.beta_s:g} s ({d.frame} frame)"
-    return "no rotor damping"
+        text += f" Hz ({d.frame} frame)"
+    elif d.kind == "rayleigh":
+        text = f"Rayleigh alpha {d.alpha_1_s:g} 1/s, beta {d.beta_s:g} s ({d.frame} frame)"
+    else:
+        text = "no rotor damping"
+    rotating = rotating_damping_text(model)
+    return f"{text}, {rotating}" if rotating else text
+
+
+def rotating_damping_text(model: RotorModel) -> str:
+    """The damping stated to spin with the rotor (sections' beta_r, couplings' rotating dampers), or ""."""
+    parts = []
+    betas = sorted({sec.rotating_beta_s for sh in model.shafts for sec in sh.sections if sec.rotating_beta_s > 0})
+    if betas:
+        parts.append("beta_r " + "/".join(f"{b:g}" for b in betas) + " s on shaft sections")
+    for c in model.couplings:
+        if c.rotating_lateral_damping_ns_m > 0 or c.rotating_angular_damping_nms_rad > 0:
+            parts.append(
+                f"{c.rotating_lateral_damping_ns_m:g} N s/m, {c.rotating_angular_damping_nms_rad:g} N m s/rad in "
+                f"coupling {c.name!r}"
+            )
+    return ("rotating damping " + "; ".join(parts)) if parts else ""
 
 
 def model_assumptions(v: dict) -> dict:

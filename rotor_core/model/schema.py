@@ -55,6 +55,9 @@ class ShaftSection:
     inner_diameter_right_m: float | None = None
     shear_coefficient: float | None = None  # None: Cowper's formula for the (mean) hollow section
     layers: tuple = ()  # further concentric (outer, inner, material) on the same elements, ROSS's layers
+    # rotating (internal) damping of its elements [s]: C_r = rotating_beta_s K_e acting in the frame that spins
+    # with the shaft (material hysteresis taken as viscous), see rotor_core/elements/rotating.py
+    rotating_beta_s: float = 0.0
 
     @property
     def diameters_right(self) -> tuple[float, float]:
@@ -92,6 +95,10 @@ class Coupling:
     angular_stiffness_nm_rad: float
     lateral_damping_ns_m: float = 0.0
     angular_damping_nms_rad: float = 0.0
+    # dampers that spin with the shafts (a bolted or disc coupling's joint friction taken as viscous), on the
+    # same relative motion, seen in the rotating frame (rotor_core/elements/rotating.py)
+    rotating_lateral_damping_ns_m: float = 0.0
+    rotating_angular_damping_nms_rad: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -323,9 +330,15 @@ class RotorModel:
                 raise ModelFileError(
                     f"{where}.upstream: {c.upstream!r} is not a shaft followed by another (shafts: {names})"
                 )
-            for f in ("lateral_stiffness_n_m", "angular_stiffness_nm_rad", "lateral_damping_ns_m"):
+            for f in (
+                "lateral_stiffness_n_m",
+                "angular_stiffness_nm_rad",
+                "lateral_damping_ns_m",
+                "angular_damping_nms_rad",
+                "rotating_lateral_damping_ns_m",
+                "rotating_angular_damping_nms_rad",
+            ):
                 _nonneg(where, f, getattr(c, f))
-            _nonneg(where, "angular_damping_nms_rad", c.angular_damping_nms_rad)
         joined = {c.upstream for c in self.couplings}
         if len(joined) != len(self.couplings):
             raise ModelFileError("couplings: two couplings follow the same shaft")
@@ -432,6 +445,9 @@ MAGNITUDE_LIMITS = {
     "damping_ns_m": 1e12,
     "lateral_damping_ns_m": 1e12,
     "angular_damping_nms_rad": 1e12,
+    "rotating_lateral_damping_ns_m": 1e12,
+    "rotating_angular_damping_nms_rad": 1e12,
+    "rotating_beta_s": 1.0,
     "amount_kgm": 1e3,
     "reference_hz": 1e5,
     "at_hz": 1e5,
@@ -485,6 +501,7 @@ def check_section(where: str, s: ShaftSection) -> None:
     _check_material(f"{where}.material", s.material)
     if s.shear_coefficient is not None and not 0.0 < _number(where, "shear_coefficient", s.shear_coefficient) <= 1:
         raise ModelFileError(f"{where}.shear_coefficient: must lie in (0, 1], got {s.shear_coefficient!r}")
+    _nonneg(where, "rotating_beta_s", s.rotating_beta_s)
     for k, (o, i, mat) in enumerate(s.layers):
         _positive(f"{where}.layers[{k}]", "outer_diameter_m", o)
         _nonneg(f"{where}.layers[{k}]", "inner_diameter_m", i)
