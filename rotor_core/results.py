@@ -90,6 +90,8 @@ class SimulationResult:
     b_n_geometric: float
     static_displacement: np.ndarray = field(repr=False, default=None)
     all_dof_names: list = field(repr=False, default_factory=list)
+    # where a run whose linearisation is stable went on past the bearing bound (simulate.BoundPasses.summary)
+    bearing_bound: dict | None = None
 
     def signal(self, name: str) -> np.ndarray:
         try:
@@ -130,6 +132,7 @@ class SimulationResult:
                 "f_vc_hz",
                 "b_n",
                 "b_n_geometric",
+                "bearing_bound",
             )
         }
         if hasattr(path, "write"):  # a file object (the dashboard's download, in memory)

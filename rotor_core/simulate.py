@@ -68,6 +68,12 @@ class Simulation:
     NEWTON_TOL_FRACTION = 1e-9  # Newton stops when |dr| < this x clearance (or 1e-15 m)
     NEWTON_MAX = 50
     REFACTOR_TOL = 1e-3  # on a speed ramp, remake K_hat^-1 when the speed moved 0.1% of the top speed
+    #: A run whose linearisation (about static equilibrium, and with the clearance closed) is stable goes on past
+    #: the bearing bound (``divergence_clearances``): what passes it is a start-up transient or a large steady
+    #: response, not a growing instability (a fan's start-up at 240 Hz passed 10 clearances and then settled
+    #: within it). Such a run still ends as diverged past this many times the bound (mm for a 20 um clearance:
+    #: no bearing works there, and a stable system's transient is bounded by its forcing well before).
+    RUNAWAY_FACTOR = 100.0
 
     def __init__(
         self,
@@ -142,6 +148,7 @@ class Simulation:
         self.status = Status.OK
         self.failed_at_s: float | None = None
         self.wall_s = 0.0
+        self.bound = BoundPasses(params.divergence_bound_m, self.RUNAWAY_FACTOR * params.divergence_bound_m)
 
     # ---------------------------------------------------------------- set-up helpers
     def _motion_loads(self, motion: BaseMotion):
@@ -230,6 +237,10 @@ class Simulation:
         t0 = time.perf_counter()
         done = n_rec = 0
         status = Status.OK
+        # each call starts at the bearing bound: a call in which it is passed again records it (the kept window of
+        # a run whose steady response is beyond the bound says so)
+        self._controls = self._controls._replace(link_limit=self.bound.bound_m)
+        self.bound.calls += 1
         # in segments: Python sees a Ctrl-C only between calls of the compiled kernel, and recording follows the
         # global step index, so segments give the same numbers as one call, bit for bit. A speed ramp refactors
         # its linear part as the speed moves, counted from this call's start (as it always was: its callers,
@@ -254,6 +265,8 @@ class Simulation:
             self.step += seg_done
             done += seg_done
             n_rec += seg_rec
+            if status == Status.DIVERGED and self._goes_on_past_bound():
+                status = Status.OK
         self.wall_s += time.perf_counter() - t0
         if status != Status.OK:
             self.status = Status(status)
@@ -329,9 +342,56 @@ class Simulation:
         settled = self.status == Status.OK and change <= settle_tol
         return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
 
+    def _goes_on_past_bound(self) -> bool:
+        """The link bound was just passed: go on (True, with the runaway bound for the rest of this call) when the
+        linearised system at this speed is stable and the runaway bound is not what was passed."""
+        b = self.bound
+        if self._controls.link_limit >= b.runaway_m:
+            b.runaway = True
+            return False
+        if b.linear is None:
+            b.linear = self.linear_verdict()
+        if not b.linear["stable"]:
+            return False
+        b.passed(self.t, self.bound.calls)
+        self._controls = self._controls._replace(link_limit=b.runaway_m)
+        return True
+
+    def linear_verdict(self) -> dict:
+        """The stability of the system linearised about its static equilibrium at the current speed, and with the
+        clearance closed (:mod:`rotor_core.modal`): ``{stable, speed_rpm, least_damped: {freq_hz, whirl,
+        growth_rate_1_s}}``, the least-damped vibration mode of the two linearisations."""
+        from .modal import closed_clearance_modes, linearise, modes_at
+
+        lin = linearise(self.system, self.static)
+        rpm = float(self.system.speed.omega(self.t)) * 60.0 / (2.0 * np.pi)
+        both = (modes_at(self.system, rpm, lin), closed_clearance_modes(self.params, rpm, self.system, lin)[0])
+        rows = [
+            (float(m.eigenvalues[i].real), float(m.frequencies_hz[i]), m.whirl[i])
+            for m in both
+            for i, w in enumerate(m.whirl)
+            if w not in ("rigid", "overdamped", "relaxation")
+        ]
+        stable = all(m.stable for m in both)
+        rate, freq, whirl = max(rows) if rows else (float("nan"), float("nan"), None)
+        return dict(
+            stable=bool(stable),
+            speed_rpm=rpm,
+            least_damped=dict(freq_hz=freq, whirl=whirl, growth_rate_1_s=rate),
+        )
+
     def divergence_reason(self) -> str | None:
         """What stopped the run, in words with its bound (None while it runs on)."""
         p = self.params
+        if self.status == Status.DIVERGED and self.bound.runaway:
+            lin = self.bound.linear["least_damped"]
+            return (
+                f"a bearing's relative displacement passed {self.RUNAWAY_FACTOR:g} times the bearing bound of "
+                f"{p.divergence_clearances:g} clearances ({self.bound.runaway_m * 1e6:.4g} um), which the run had "
+                f"gone on past at t = {self.bound.first_s:.4f} s because its linearisation is stable (least damped "
+                f"{lin['freq_hz']:.2f} Hz {lin['whirl']}, {lin['growth_rate_1_s']:.3g} 1/s): a growth the "
+                "linearisation does not have (parametric or nonlinear)"
+            )
         return {
             Status.OK: None,
             Status.DIVERGED: f"a bearing's relative displacement passed {p.divergence_clearances:g} clearances "
@@ -373,7 +433,63 @@ class Simulation:
             b_n_geometric=p.b_n_geometric,
             static_displacement=self.static.displacement.copy(),
             all_dof_names=list(self.system.dofs.names),
+            bearing_bound=self.bound.summary(float(t[0]) if len(t) else self.t),
         )
+
+
+@dataclass
+class BoundPasses:
+    """Where a run went past the bearing bound and on (:meth:`Simulation._goes_on_past_bound`)."""
+
+    bound_m: float  # the bearing bound [m] (divergence_clearances x clearance)
+    runaway_m: float  # past this a run ends as diverged even with a stable linearisation [m]
+    first_s: float | None = None  # when the bound was first passed [s]
+    last_s: float | None = None  # when last passed (at the start of the last call that passed it) [s]
+    last_call: int = 0  # which advance() call last passed it
+    calls: int = 0
+    linear: dict | None = None  # Simulation.linear_verdict(), once the bound was passed
+    runaway: bool = False
+
+    def passed(self, t: float, call: int) -> None:
+        if self.first_s is None:
+            self.first_s = t
+        if call != self.last_call:
+            self.last_s, self.last_call = t, call
+
+    def summary(self, kept_from_s: float) -> dict | None:
+        """The JSON form for a result whose kept window starts at ``kept_from_s`` [s]; None when never passed."""
+        if self.first_s is None:
+            return None
+        return dict(
+            bound_m=self.bound_m,
+            first_passed_s=self.first_s,
+            last_passed_s=self.last_s,
+            in_kept_window=self.last_s >= kept_from_s,
+            kept_from_s=kept_from_s,
+            runaway_bound_m=self.runaway_m,
+            linearisation=self.linear,
+        )
+
+
+def bound_text(summary: dict | None, clearances: float) -> str | None:
+    """The sentence a result prints about a bearing bound it went past (None when it did not)."""
+    if summary is None:
+        return None
+    lin = summary["linearisation"]["least_damped"]
+    head = (
+        f"a bearing's relative displacement passed the bound of {clearances:g} clearances "
+        f"({summary['bound_m'] * 1e6:.4g} um) at t = {summary['first_passed_s']:.4f} s; the linearised system is "
+        f"stable at {summary['linearisation']['speed_rpm']:.0f} rpm (least damped {lin['freq_hz']:.2f} Hz "
+        f"{lin['whirl']}, {lin['growth_rate_1_s']:.3g} 1/s), so the run went on"
+    )
+    if summary["in_kept_window"]:
+        return head + (
+            f"; the kept window passes it too (last at t = {summary['last_passed_s']:.4f} s): the steady response "
+            "is beyond the bound, a bearing overload rather than a growing whirl"
+        )
+    return head + (
+        f"; it was a start-up transient: the kept window (from t = {summary['kept_from_s']:.4f} s) stays within it"
+    )
 
 
 def _check_static_within_bounds(x0: np.ndarray, system: CoupledSystem, p: RotorParams) -> None:

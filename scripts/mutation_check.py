@@ -273,6 +273,16 @@ MUTATIONS = {
         "            Kb = Kb + spin * self._circulatory_band",
         "            Kb = Kb + 0.0 * self._circulatory_band",
     ),
+    "the bearing bound ends every run that passes it (a start-up transient called a divergence)": (
+        "rotor_core/simulate.py",
+        "            if status == Status.DIVERGED and self._goes_on_past_bound():",
+        "            if False:",
+    ),
+    "every run let past the bearing bound (an unstable linearisation too)": (
+        "rotor_core/simulate.py",
+        "        if not b.linear[\"stable\"]:\n            return False",
+        "        if False:\n            return False",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

@@ -35,7 +35,7 @@ from .machine import model_facts
 
 def simulate_command(args) -> int:
     from ..analysis import steady_state
-    from ..simulate import Simulation
+    from ..simulate import Simulation, bound_text
 
     p = params_from(args)
     node = parse_node(args.node, p)
@@ -67,6 +67,7 @@ def simulate_command(args) -> int:
     out = steady.to_dict()
     out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
     out["divergence_bound_m"] = p.divergence_bound_m
+    out["bearing_bound"] = result.bearing_bound
     out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
     if result.diverged:  # the linearised mode that should be growing, beside the measured growth
         from ..modal import modal_summary
@@ -102,6 +103,8 @@ def simulate_command(args) -> int:
             f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
         )
         print(f"assumptions: {assumption_text(p)}")
+        if result.bearing_bound is not None:
+            print(bound_text(result.bearing_bound, p.divergence_clearances))
         if result.diverged:
             print(result.divergence_reason)
             g, pred = out["growth_rate_1_s"], out["predicted_growth_mode"]
