@@ -168,6 +168,16 @@ class RunResults:
                 )
             )
             self.status = f"run {self.job}: done, {how}"
+            bound = getattr(e.result, "bearing_bound", None)
+            if bound is not None:
+                from rotor_core.simulate import bound_text
+
+                self.status += (
+                    "; the bearings passed the divergence bound in the kept window (an overload)"
+                    if bound["in_kept_window"]
+                    else "; the bearings passed the divergence bound in the start-up transient"
+                )
+                self.alert_text = bound_text(bound, self.rotor.divergence_clearances)
 
     def _on_batch_item(self, d: msg.BatchItem) -> None:
         x = (np.asarray(d.x) - np.mean(d.x)) * 1e6
