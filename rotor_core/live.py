@@ -203,7 +203,7 @@ def live_run(
     v_all = np.vstack(steady_v) if steady_v else np.zeros((0, len(names)))
     settled, change = False, float("inf")
     if len(t_all) >= 2 * window_n and sim.status == Status.OK and not stopped:
-        change = window_change(v_all[-2 * window_n : -window_n], v_all[-window_n:], 1e-3 * sim.system.length_scale_m)
+        change = window_change(v_all[-2 * window_n : -window_n], v_all[-window_n:], sim.settle_floor_m)
         settled = change <= o.settle_tol
     result = sim.result_from(t_all, v_all, settled, change, transient)
     yield RunDone(result, steady_state(result), sim.wall_s, stopped, sim.step / max(total, 1))

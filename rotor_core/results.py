@@ -92,6 +92,7 @@ class SimulationResult:
     all_dof_names: list = field(repr=False, default_factory=list)
     # where a run whose linearisation is stable went on past the bearing bound (simulate.BoundPasses.summary)
     bearing_bound: dict | None = None
+    base_rotation: dict | None = None  # the base's rotation the run was under (base_rotation.BaseRotation.to_dict)
 
     def signal(self, name: str) -> np.ndarray:
         try:
@@ -133,6 +134,7 @@ class SimulationResult:
                 "b_n",
                 "b_n_geometric",
                 "bearing_bound",
+                "base_rotation",
             )
         }
         if hasattr(path, "write"):  # a file object (the dashboard's download, in memory)

@@ -85,10 +85,15 @@ class Simulation:
         static: StaticState | None = None,
         linear_solver: str = "auto",
         base_motion: BaseMotion | None = None,
+        base_rotation=None,
     ) -> None:
         self.params = params
         self.system = system or build_system(params)
         self.base_motion = base_motion
+        self.base_rotation = base_rotation
+        rotation_rows = None
+        if base_rotation is not None:
+            self.system, rotation_rows = self._with_rotation(self.system, base_rotation)
         s = self.system
         self.node = params.middle_node if node is None else node
         if not 0 <= self.node <= params.n_elements:
@@ -106,6 +111,8 @@ class Simulation:
         # steps on it; tones alone take the paper's rule with their frequencies among the excitations
         sampled = base_motion.sampled if base_motion is not None else None
         self.dt = sampled.dt_s if sampled is not None else time_step_for(params, base_motion)
+        if base_rotation is not None and base_rotation.top_frequency_hz > 0 and sampled is None and params.dt_s is None:
+            self.dt = min(self.dt, 1.0 / (params.steps_per_period * base_rotation.top_frequency_hz))
 
         self._lin = banded(s.mass, s.damping, s.gyroscopic, s.stiffness, s.circulatory)
         if base_motion is None:
@@ -114,6 +121,10 @@ class Simulation:
             table = ()
         else:
             harm_dof, harm_sin, harm_cos, harm_w, table = self._motion_loads(base_motion)
+        if rotation_rows is not None:  # the base rotation's tones, after the foundation's
+            harm_dof, harm_sin, harm_cos, harm_w = (
+                np.concatenate([a, b]) for a, b in zip((harm_dof, harm_sin, harm_cos, harm_w), rotation_rows)
+            )
         self._loads = Loads(
             s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(), float(s.unbalance_kgm), *table
         )
@@ -151,6 +162,22 @@ class Simulation:
         self.bound = BoundPasses(params.divergence_bound_m, self.RUNAWAY_FACTOR * params.divergence_bound_m)
 
     # ---------------------------------------------------------------- set-up helpers
+    def _with_rotation(self, s: CoupledSystem, rotation):
+        """The system with a base rotation's steady load added to its constant one (it enters the static
+        equilibrium the run starts from, as gravity does) and the rotation's harmonic rows
+        (:mod:`rotor_core.base_rotation`)."""
+        from dataclasses import replace
+
+        from .base_rotation import RotationError, rotation_loads
+
+        rotation.check()
+        if s.speed.alpha > 0:
+            raise RotationError(
+                "base rotation: a run-up changes the spin its gyroscopic load is made with; run it at constant speed"
+            )
+        constant, rows = rotation_loads(s, rotation, s.speed.omega0)
+        return replace(s, gravity_load=s.gravity_load + constant), rows
+
     def _motion_loads(self, motion: BaseMotion):
         """The kernel's load arrays of a :class:`~rotor_core.base_motion.BaseMotion`: one harmonic row per
         tone and support DOF (``u_b = A sin(w t + phase)`` gives k A sin(w t + phase) + c A w cos(w t + phase)),
@@ -303,7 +330,7 @@ class Simulation:
         """
         if duration_s <= 0:
             raise ValueError(f"duration_s must be > 0, got {duration_s}")
-        floor = 1e-3 * self.system.length_scale_m
+        floor = self.settle_floor_m
         change = float("inf")
         if discard_s == "auto":
             prev = None
@@ -341,6 +368,13 @@ class Simulation:
                 progress(1.0)
         settled = self.status == Status.OK and change <= settle_tol
         return self.result_from(chunk.t, chunk.values, settled, change, discard_used)
+
+    @property
+    def settle_floor_m(self) -> float:
+        """The p-p below which a signal's change between windows does not count against settling [m]: 1e-3 of
+        the links' length scale (20 nm for the paper's clearance), and at least 1 nm (a model without nonlinear
+        links has no length scale: its noise-level signals, 1e-20 m, were 'NOT settled')."""
+        return max(1e-3 * self.system.length_scale_m, 1e-9)
 
     def _goes_on_past_bound(self) -> bool:
         """The link bound was just passed: go on (True, with the runaway bound for the rest of this call) when the
@@ -434,6 +468,7 @@ class Simulation:
             static_displacement=self.static.displacement.copy(),
             all_dof_names=list(self.system.dofs.names),
             bearing_bound=self.bound.summary(float(t[0]) if len(t) else self.t),
+            base_rotation=self.base_rotation.to_dict() if self.base_rotation is not None else None,
         )
 
 

@@ -283,6 +283,21 @@ MUTATIONS = {
         "        if not b.linear[\"stable\"]:\n            return False",
         "        if False:\n            return False",
     ),
+    "a base rotation's gyroscopic load with the wrong sign": (
+        "rotor_core/base_rotation.py",
+        "        gyro[axis] = -spin_rad_s * (system.gyroscopic @ e)",
+        "        gyro[axis] = spin_rad_s * (system.gyroscopic @ e)",
+    ),
+    "a base rotation without its angular acceleration's load (the Euler term)": (
+        "rotor_core/base_rotation.py",
+        "        inertia[axis] = -(system.mass @ e)",
+        "        inertia[axis] = 0.0 * (system.mass @ e)",
+    ),
+    "a base rotation turning the shaft's tilt the wrong way against its sideways motion": (
+        "rotor_core/base_rotation.py",
+        '    lateral, tilt, sign = ("y", "phi", -1.0) if axis == "x" else ("x", "psi", 1.0)',
+        '    lateral, tilt, sign = ("y", "phi", 1.0) if axis == "x" else ("x", "psi", 1.0)',
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

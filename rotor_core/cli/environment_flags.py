@@ -34,6 +34,52 @@ def add_flags(s, spectra: bool = True) -> None:
     )
     if spectra:
         s.add_argument("--spectra", metavar="FILE", help="environment runs: save the spectra and H1 to FILE.json")
+        s.add_argument(
+            "--base-rate",
+            metavar="P,Q",
+            help="the base turning at a steady angular velocity about X (pitch) and Y (yaw) [rad/s], e.g. 0.5,0 "
+            "(docs/base_motion.md, 'A turning base')",
+        )
+        s.add_argument(
+            "--base-rate-tones",
+            metavar="TONES",
+            help="angular-rate tones f_hz:amplitude_rad_s[:phase_deg[:x|y]],... of the base (about X unless named)",
+        )
+        s.add_argument(
+            "--base-pivot-m",
+            type=float,
+            default=0.0,
+            metavar="Z",
+            help="where on the shaft's axis the base turns about, z [m] in the model's coordinate (default 0)",
+        )
+
+
+def rotation_from(args, system):
+    """The base rotation the flags give (None without --base-rate or --base-rate-tones), its facts with the
+    size of the terms the first-order model leaves out against the system's first mode; RotationError (one line)."""
+    from ..base_rotation import BaseRotation, RotationError, neglected_ratio, parse_rate_tones
+
+    rate, tones = getattr(args, "base_rate", None), getattr(args, "base_rate_tones", None)
+    if not rate and not tones:
+        return None
+    pq = (0.0, 0.0)
+    if rate:
+        try:
+            pq = tuple(float(v) for v in rate.split(","))
+        except ValueError:
+            raise RotationError(f"--base-rate: write P,Q in rad/s, got {rate[:40]!r}") from None
+        if len(pq) != 2:
+            raise RotationError(f"--base-rate: write P,Q in rad/s (two numbers), got {rate[:40]!r}")
+    rotation = BaseRotation(pq, parse_rate_tones(tones) if tones else (), float(args.base_pivot_m)).check()
+    first_hz = float("nan")
+    if system.n_dof <= 600:  # the first mode, for the neglected terms' size (a bigger model is not solved for it)
+        from ..modal import modes_at
+
+        m = modes_at(system, float(system.speed.omega0) * 60 / (2 * 3.141592653589793))
+        vib = [f for f, w in zip(m.frequencies_hz, m.whirl) if w not in ("rigid", "overdamped", "relaxation")]
+        first_hz = min(vib) if vib else first_hz
+    rotation.facts.update(neglected_ratio=neglected_ratio(rotation, first_hz), first_mode_hz=first_hz)
+    return rotation
 
 
 def wanted(args) -> bool:
@@ -94,7 +140,10 @@ def prepare(args, p, discard: float):
             raise MotionError(f"the record lasts {lasts:.6g} s, under the --discard of {discard:g} s")
     system = build_system(p)
     node = p.middle_node if args.node == "mid" else int(args.node)
-    sim = Simulation(p, record=record_names(system, node), node=node, system=system, base_motion=motion)
+    rotation = rotation_from(args, system)
+    sim = Simulation(
+        p, record=record_names(system, node), node=node, system=system, base_motion=motion, base_rotation=rotation
+    )
     return sim, table, duration
 
 

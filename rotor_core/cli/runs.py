@@ -58,7 +58,15 @@ def simulate_command(args) -> int:
     confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
     nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
     record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
-    sim = Simulation(p, record=record, node=node)
+    from ..assembly import build_system
+    from ..base_rotation import RotationError
+
+    system = build_system(p)
+    try:
+        rotation = cli_environment.rotation_from(args, system)
+        sim = Simulation(p, record=record, node=node, system=system, base_rotation=rotation)
+    except RotationError as e:
+        raise BadInput(str(e)) from None
     bar = progress_bar(args, "simulate")
     result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
     if bar:
@@ -68,6 +76,7 @@ def simulate_command(args) -> int:
     out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
     out["divergence_bound_m"] = p.divergence_bound_m
     out["bearing_bound"] = result.bearing_bound
+    out["base_rotation"] = result.base_rotation
     out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
     if result.diverged:  # the linearised mode that should be growing, beside the measured growth
         from ..modal import modal_summary
@@ -103,6 +112,10 @@ def simulate_command(args) -> int:
             f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
         )
         print(f"assumptions: {assumption_text(p)}")
+        if rotation is not None:
+            from ..base_rotation import rotation_text
+
+            print(rotation_text(rotation))
         if result.bearing_bound is not None:
             print(bound_text(result.bearing_bound, p.divergence_clearances))
         if result.diverged:
@@ -150,7 +163,7 @@ def environment_command(args, p: RotorParams) -> int:
     discard = discard if isinstance(discard, float) else float_or_bad(discard, "--discard")
     try:
         sim, table, duration = cli_environment.prepare(args, p, discard)
-    except (MotionError, ValueError) as e:
+    except (MotionError, ValueError) as e:  # a RotationError is a ValueError
         raise BadInput(str(e)) from None
     confirm_cost(args, (duration + discard) / sim.dt, "this run")
     bar = progress_bar(args, "simulate")
@@ -163,6 +176,13 @@ def environment_command(args, p: RotorParams) -> int:
             bar.close()
     out = summarise(result, sim, table)
     out.update(assumptions=assumption_text(p), machine=machine_text(p))
+    if sim.base_rotation is not None:
+        from ..base_rotation import rotation_text
+
+        out.update(
+            base_rotation=sim.base_rotation.to_dict(),
+            assumptions=f"{out['assumptions']}; {rotation_text(sim.base_rotation)}",
+        )
     if args.spectra:
         cli_environment.write_spectra(args.spectra, out)
         out["spectra_file"] = args.spectra

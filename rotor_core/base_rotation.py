@@ -1,0 +1,202 @@
+"""The foundation turning (issue 37 item 3): a rotor on a base that pitches and yaws, as a tail boom does.
+
+The equations are written in the frame that turns with the base (the bearings and supports are fixed in it, and
+the rotor's spin Omega is relative to it, since the drive sits on the base). The base turns about an axis
+perpendicular to the shaft through the point ``pivot_z_m`` of the shaft's axis (z along the shaft, the model's
+own coordinate), at angular velocity ``w_b(t) = (p, q, 0)``: p about X (pitch of a boom along Z), q about Y
+(yaw). Its translation stays what :mod:`rotor_core.base_motion` already gives through the supports.
+
+In the turning frame a body at ``r = (x, y, z - z_p)`` has, beside its relative acceleration, the Euler
+acceleration ``w_b' x r`` and the centripetal ``w_b x (w_b x r)``; the Coriolis term ``2 w_b x v`` of lateral
+velocities is axial (not modelled). A spinning section's angular momentum ``H = (I_d (p + phi') + I_p Omega psi,
+I_d (q + psi') - I_p Omega phi, I_p Omega)`` turned at w_b needs ``w_b x H``. To first order in the base's rate
+(e.g. Duchemin, Berlioz and Ferraris, *J. Vib. Acoust.* 128 (2006) 576-585, for a rotor on a moving support),
+this adds a load and nothing else:
+
+    F_rot(t) = -M (e_X p'(t) + e_Y q'(t)) - Omega G (e_X p(t) + e_Y q(t)),
+
+where ``e_X`` is the rigid rotation about X through the pivot (``y = -(z - z_p)``, ``phi = 1`` on the shaft; the
+supports and outer rings at their stations' z), and ``e_Y`` about Y (``x = z - z_p``, ``psi = 1``). The first
+term is the base's angular acceleration acting on every mass and diametral inertia (a lateral acceleration
+growing with the distance from the pivot); the second is the gyroscopic moment of the spin turned with the base:
+a steady pitch rate p makes the bearings carry the couple ``I_p Omega p`` as forces along X, ``I_p Omega p / L``
+at a span L (``tests/test_base_rotation.py`` holds a run to that closed form). The centripetal terms are second
+order: a stiffness change of order ``m w_b^2`` against the rotor's ``m w_n^2``, ``(w_b / w_n)^2`` (1e-5 for
+1 rad/s against a 50 Hz mode); they are left out and every result says so with that ratio.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+AXIS_INDEX = {"x": 0, "y": 1}
+MAX_RATE_RAD_S = 10.0  # 573 deg/s: above any manoeuvre; the first-order model's (w_b / w_n)^2 grows with it
+
+
+class RotationError(ValueError):
+    """A base-rotation input that cannot be used, in one line."""
+
+
+@dataclass(frozen=True)
+class RateTone:
+    """An angular-rate tone ``rate = amplitude_rad_s sin(2 pi frequency_hz t + phase)`` about ``axis``."""
+
+    frequency_hz: float
+    amplitude_rad_s: float
+    phase_deg: float = 0.0
+    axis: str = "x"
+
+    def to_dict(self) -> dict:
+        return dict(
+            frequency_hz=self.frequency_hz,
+            amplitude_rad_s=self.amplitude_rad_s,
+            phase_deg=self.phase_deg,
+            axis=self.axis,
+        )
+
+
+@dataclass(frozen=True)
+class BaseRotation:
+    """The base's angular velocity [rad/s]: a constant part ``rate_rad_s`` (about X, about Y) plus ``tones``,
+    turning about the point ``pivot_z_m`` [m] of the shaft's axis."""
+
+    rate_rad_s: tuple[float, float] = (0.0, 0.0)
+    tones: tuple[RateTone, ...] = ()
+    pivot_z_m: float = 0.0
+    facts: dict = field(default_factory=dict)
+
+    def check(self) -> BaseRotation:
+        for name, v in (("rate about X", self.rate_rad_s[0]), ("rate about Y", self.rate_rad_s[1])):
+            if not (math.isfinite(v) and abs(v) <= MAX_RATE_RAD_S):
+                raise RotationError(f"base rotation: {name} {v!r} rad/s must be finite, at most {MAX_RATE_RAD_S:g}")
+        if not (math.isfinite(self.pivot_z_m) and abs(self.pivot_z_m) <= 1e3):
+            raise RotationError(f"base rotation: pivot_z_m {self.pivot_z_m!r} must be finite, within 1000 m")
+        for k, t in enumerate(self.tones):
+            where = f"base rotation tone {k + 1}"
+            if not (math.isfinite(t.frequency_hz) and 0.0 < t.frequency_hz <= 1e4):
+                raise RotationError(f"{where}: frequency must be in (0, 1e4] Hz")
+            if not (math.isfinite(t.amplitude_rad_s) and 0.0 <= t.amplitude_rad_s <= MAX_RATE_RAD_S):
+                raise RotationError(f"{where}: amplitude must be in [0, {MAX_RATE_RAD_S:g}] rad/s")
+            if not math.isfinite(t.phase_deg):
+                raise RotationError(f"{where}: phase must be finite")
+            if t.axis not in AXIS_INDEX:
+                raise RotationError(f"{where}: axis must be x or y")
+        return self
+
+    @property
+    def peak_rate_rad_s(self) -> float:
+        """A bound on |w_b| [rad/s]: the constant part's size plus every tone's amplitude."""
+        return math.hypot(*self.rate_rad_s) + sum(t.amplitude_rad_s for t in self.tones)
+
+    @property
+    def top_frequency_hz(self) -> float:
+        return max((t.frequency_hz for t in self.tones), default=0.0)
+
+    def rate(self, t) -> np.ndarray:
+        """(n, 2) angular velocity (about X, about Y) [rad/s] at times t."""
+        t = np.atleast_1d(np.asarray(t, float))
+        out = np.tile(np.asarray(self.rate_rad_s, float), (t.shape[0], 1))
+        for tone in self.tones:
+            arg = 2 * np.pi * tone.frequency_hz * t + np.deg2rad(tone.phase_deg)
+            out[:, AXIS_INDEX[tone.axis]] += tone.amplitude_rad_s * np.sin(arg)
+        return out
+
+    def to_dict(self) -> dict:
+        return dict(
+            rate_rad_s=list(self.rate_rad_s),
+            tones=[t.to_dict() for t in self.tones],
+            pivot_z_m=self.pivot_z_m,
+            **self.facts,
+        )
+
+
+def parse_rate_tones(text: str) -> tuple[RateTone, ...]:
+    """``"f_hz:amplitude_rad_s[:phase_deg[:x|y]],..."`` -> rate tones (axis x unless named)."""
+    tones = []
+    for k, item in enumerate(s.strip() for s in str(text)[:10_000].split(",")):
+        parts = item.split(":")
+        where = f"--base-rate-tones item {k + 1} ({item[:40]!r})"
+        if not 2 <= len(parts) <= 4:
+            raise RotationError(f"{where}: write f_hz:amplitude_rad_s[:phase_deg[:x|y]]")
+        try:
+            f, a = float(parts[0]), float(parts[1])
+            ph = float(parts[2]) if len(parts) > 2 and parts[2] else 0.0
+        except ValueError:
+            raise RotationError(f"{where}: frequency, amplitude and phase must be numbers") from None
+        axis = parts[3].strip().lower() if len(parts) > 3 else "x"
+        tones.append(RateTone(f, a, ph, axis))
+    return tuple(tones)
+
+
+def rigid_rotation(system, axis: str, pivot_z_m: float) -> np.ndarray:
+    """The system's DOFs under a unit rigid rotation of the base about X (``axis`` "x") or Y through the point
+    ``pivot_z_m`` of the shaft axis: the shaft's nodes and every station's bodies (outer ring, support) at their
+    node's z; bodies with no mass (a ring's internal coordinates) get 0, which their rows never weigh."""
+    d = system.dofs
+    z = system.shaft.node_z_m - pivot_z_m
+    e = np.zeros(len(d))
+    lateral, tilt, sign = ("y", "phi", -1.0) if axis == "x" else ("x", "psi", 1.0)
+    e[d.shaft_indices(lateral)] = sign * z
+    e[d.shaft_indices(tilt)] = 1.0
+    for key, node in system.stations:
+        for body in ("outer_ring", "support"):
+            name = f"{body}_{key}.{lateral}"
+            if name in d:
+                e[d.index(name)] = sign * z[node]
+    return e
+
+
+def rotation_loads(system, rotation: BaseRotation, spin_rad_s: float):
+    """The kernel's load rows of a base rotation at spin Omega [rad/s]: ``(constant [N] on every DOF, harmonic
+    (dof, sin, cos, w) rows)`` from ``F = -M (e_X p' + e_Y q') - Omega G (e_X p + e_Y q)``."""
+    n = system.n_dof
+    inertia = {}
+    gyro = {}
+    for axis in AXIS_INDEX:
+        e = rigid_rotation(system, axis, rotation.pivot_z_m)
+        inertia[axis] = -(system.mass @ e)  # per unit p' (or q') [N per rad/s^2]
+        gyro[axis] = -spin_rad_s * (system.gyroscopic @ e)  # per unit p (or q) [N per rad/s]
+    constant = np.zeros(n)
+    for axis, i in AXIS_INDEX.items():
+        constant += gyro[axis] * rotation.rate_rad_s[i]
+    dofs, sins, coss, ws = [], [], [], []
+    for tone in rotation.tones:
+        w = 2 * np.pi * tone.frequency_hz
+        ph = np.deg2rad(tone.phase_deg)
+        a = gyro[tone.axis] * tone.amplitude_rad_s  # times sin(w t + ph)
+        b = inertia[tone.axis] * tone.amplitude_rad_s * w  # times cos(w t + ph)
+        s_c = a * np.cos(ph) - b * np.sin(ph)
+        c_c = a * np.sin(ph) + b * np.cos(ph)
+        for j in np.flatnonzero((s_c != 0.0) | (c_c != 0.0)):
+            dofs.append(int(j))
+            sins.append(float(s_c[j]))
+            coss.append(float(c_c[j]))
+            ws.append(w)
+    return constant, (np.array(dofs, np.int64), np.array(sins), np.array(coss), np.array(ws))
+
+
+def neglected_ratio(rotation: BaseRotation, first_mode_hz: float) -> float:
+    """``(w_b / w_1)^2``: the size of the centripetal terms left out, against the first mode's stiffness."""
+    if not first_mode_hz > 0:
+        return math.nan
+    return (rotation.peak_rate_rad_s / (2 * np.pi * first_mode_hz)) ** 2
+
+
+def rotation_text(rotation: BaseRotation) -> str:
+    """The base rotation in words, for a result's assumptions."""
+    parts = []
+    p, q = rotation.rate_rad_s
+    if p or q:
+        parts.append(f"steady rate {p:g} rad/s about X, {q:g} rad/s about Y")
+    parts += [
+        f"{t.amplitude_rad_s:g} rad/s at {t.frequency_hz:g} Hz about {t.axis.upper()}"
+        + (f" (phase {t.phase_deg:g} deg)" if t.phase_deg else "")
+        for t in rotation.tones
+    ]
+    text = "; ".join(parts) or "no rate"
+    ratio = rotation.facts.get("neglected_ratio")
+    tail = f", centripetal terms left out ((w_b/w_1)^2 = {ratio:.2g})" if ratio is not None else ""
+    return f"base rotation {text}, about z = {rotation.pivot_z_m:g} m{tail}"
