@@ -280,7 +280,7 @@ MUTATIONS = {
     ),
     "every run let past the bearing bound (an unstable linearisation too)": (
         "rotor_core/simulate.py",
-        "        if not b.linear[\"stable\"]:\n            return False",
+        '        if not b.linear["stable"]:\n            return False',
         "        if False:\n            return False",
     ),
     "a base rotation's gyroscopic load with the wrong sign": (
