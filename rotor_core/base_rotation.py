@@ -66,9 +66,14 @@ class BaseRotation:
     rate_rad_s: tuple[float, float] = (0.0, 0.0)
     tones: tuple[RateTone, ...] = ()
     pivot_z_m: float = 0.0
+    roll_rad_s: float = 0.0  # a steady rate about the shaft's own axis (Z) [rad/s]: exact, see roll_matrices
     facts: dict = field(default_factory=dict)
 
     def check(self) -> BaseRotation:
+        if not (math.isfinite(self.roll_rad_s) and abs(self.roll_rad_s) <= MAX_RATE_RAD_S):
+            raise RotationError(
+                f"base rotation: roll rate {self.roll_rad_s!r} rad/s must be finite, at most {MAX_RATE_RAD_S:g}"
+            )
         for name, v in (("rate about X", self.rate_rad_s[0]), ("rate about Y", self.rate_rad_s[1])):
             if not (math.isfinite(v) and abs(v) <= MAX_RATE_RAD_S):
                 raise RotationError(f"base rotation: {name} {v!r} rad/s must be finite, at most {MAX_RATE_RAD_S:g}")
@@ -89,7 +94,7 @@ class BaseRotation:
     @property
     def peak_rate_rad_s(self) -> float:
         """A bound on |w_b| [rad/s]: the constant part's size plus every tone's amplitude."""
-        return math.hypot(*self.rate_rad_s) + sum(t.amplitude_rad_s for t in self.tones)
+        return math.hypot(*self.rate_rad_s, self.roll_rad_s) + sum(t.amplitude_rad_s for t in self.tones)
 
     @property
     def top_frequency_hz(self) -> float:
@@ -107,6 +112,7 @@ class BaseRotation:
     def to_dict(self) -> dict:
         return dict(
             rate_rad_s=list(self.rate_rad_s),
+            roll_rad_s=self.roll_rad_s,
             tones=[t.to_dict() for t in self.tones],
             pivot_z_m=self.pivot_z_m,
             **self.facts,
@@ -178,6 +184,27 @@ def rotation_loads(system, rotation: BaseRotation, spin_rad_s: float):
     return constant, (np.array(dofs, np.int64), np.array(sins), np.array(coss), np.array(ws))
 
 
+def roll_matrices(system, roll_rad_s: float, spin_rad_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(damping, stiffness) of the system seen from a base rolling at a steady ``r`` [rad/s] about the shaft's
+    axis, the spin ``Omega`` [rad/s] being relative to the base: ``C + 2 r M R + r G`` and
+    ``K + r (Omega + r) G R + r^2 M R^2`` (the integrator adds ``Omega G`` itself).
+
+    Exact for an axisymmetric rotor (its M, G and K commute with the turn's generator R, as
+    :mod:`rotor_core.elements.rotating` tests): with ``q_inertial = T(r t) q``, ``M q_in'' = M T (q'' + 2 r R q' +
+    r^2 R^2 q)`` (Coriolis and centripetal) and the spin is ``Omega + r`` in inertial space, so its gyroscopic
+    term ``(Omega + r) G (q' + r R q)``; the bearings, rings and supports are fixed in the base, their terms as
+    they were. So a rotor on isotropic supports whirls, seen from the base, at its inertial whirl frequencies
+    (at spin Omega + r) shifted by -r: forward ones lower, backward ones higher (tests/test_base_rotation.py)."""
+    from .elements.rotating import rotation_generator
+
+    R = rotation_generator(system.dofs.names)
+    r = float(roll_rad_s)
+    M, G = system.mass, system.gyroscopic
+    C = system.damping + 2 * r * (M @ R) + r * G
+    K = system.stiffness + r * (spin_rad_s + r) * (G @ R) + r * r * (M @ R @ R)
+    return C, K
+
+
 def neglected_ratio(rotation: BaseRotation, first_mode_hz: float) -> float:
     """``(w_b / w_1)^2``: the size of the centripetal terms left out, against the first mode's stiffness."""
     if not first_mode_hz > 0:
@@ -191,6 +218,8 @@ def rotation_text(rotation: BaseRotation) -> str:
     p, q = rotation.rate_rad_s
     if p or q:
         parts.append(f"steady rate {p:g} rad/s about X, {q:g} rad/s about Y")
+    if rotation.roll_rad_s:
+        parts.append(f"steady roll {rotation.roll_rad_s:g} rad/s about the shaft's axis (gravity fixed in the base)")
     parts += [
         f"{t.amplitude_rad_s:g} rad/s at {t.frequency_hz:g} Hz about {t.axis.upper()}"
         + (f" (phase {t.phase_deg:g} deg)" if t.phase_deg else "")
@@ -198,5 +227,10 @@ def rotation_text(rotation: BaseRotation) -> str:
     ]
     text = "; ".join(parts) or "no rate"
     ratio = rotation.facts.get("neglected_ratio")
-    tail = f", centripetal terms left out ((w_b/w_1)^2 = {ratio:.2g})" if ratio is not None else ""
+    pitch_yaw = any(rotation.rate_rad_s) or bool(rotation.tones)
+    tail = (
+        f", pitch and yaw to first order (their centripetal terms left out, (w_b/w_1)^2 = {ratio:.2g})"
+        if ratio is not None and pitch_yaw
+        else ""
+    )
     return f"base rotation {text}, about z = {rotation.pivot_z_m:g} m{tail}"

@@ -176,7 +176,13 @@ class Simulation:
                 "base rotation: a run-up changes the spin its gyroscopic load is made with; run it at constant speed"
             )
         constant, rows = rotation_loads(s, rotation, s.speed.omega0)
-        return replace(s, gravity_load=s.gravity_load + constant), rows
+        s = replace(s, gravity_load=s.gravity_load + constant)
+        if rotation.roll_rad_s:
+            from .base_rotation import roll_matrices
+
+            C, K = roll_matrices(s, rotation.roll_rad_s, s.speed.omega0)
+            s = replace(s, damping=C, stiffness=K)
+        return s, rows
 
     def _motion_loads(self, motion: BaseMotion):
         """The kernel's load arrays of a :class:`~rotor_core.base_motion.BaseMotion`: one harmonic row per

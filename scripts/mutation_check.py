@@ -298,6 +298,16 @@ MUTATIONS = {
         '    lateral, tilt, sign = ("y", "phi", -1.0) if axis == "x" else ("x", "psi", 1.0)',
         '    lateral, tilt, sign = ("y", "phi", 1.0) if axis == "x" else ("x", "psi", 1.0)',
     ),
+    "a rolling base's Coriolis term once instead of twice": (
+        "rotor_core/base_rotation.py",
+        "    C = system.damping + 2 * r * (M @ R) + r * G",
+        "    C = system.damping + r * (M @ R) + r * G",
+    ),
+    "a rolling base's spin taken as inertial (its gyroscopic term r G left out)": (
+        "rotor_core/base_rotation.py",
+        "    C = system.damping + 2 * r * (M @ R) + r * G",
+        "    C = system.damping + 2 * r * (M @ R)",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

@@ -141,3 +141,41 @@ def test_the_rigid_rotation_is_one_the_structure_does_not_resist_and_bad_input_i
     p.param.update(angular_accel_rad_s2=10.0, final_speed_rpm=8000.0)
     with pytest.raises(RotationError, match="run-up"):
         Simulation(p, base_rotation=BaseRotation(rate_rad_s=(0.1, 0.0)))
+
+
+def test_a_steady_roll_about_the_shaft_shifts_every_whirl_by_the_roll_rate(tmp_path):
+    """Rolling at r = 5 rad/s about the shaft's own axis (the helicopter's roll, along a tail drive line), on
+    isotropic bearings: seen from the base, each mode is the same rotor's inertial mode (spinning at Omega + r,
+    its base-fixed dampers turning at r) with its whirl frequency shifted by -r/(2 pi) if forward and
+    +r/(2 pi) if backward, and its decay rate unchanged, to 1e-6 (an axisymmetric rotor in a frame turning about
+    its axis). Catches:
+    the Coriolis term's factor 2 or sign, the spin taken relative to inertial space, the centripetal term, the
+    gyroscopic term's r G R left out."""
+    from rotor_core.base_rotation import roll_matrices
+    from rotor_core.modal import linearise, modes_of
+
+    path = tmp_path / "rigid.toml"
+    path.write_text(MODEL)
+    p = bind_model(RotorParams(), str(path))
+    sim = Simulation(p, record="node")
+    s = sim.system
+    r, spin = 5.0, SPIN_RPM * 2 * np.pi / 60
+    lin = linearise(s)
+    d = s.dofs
+    x, y = d.shaft_indices("x"), d.shaft_indices("y")
+    # the same rotor in inertial space: spinning at Omega + r, its bearings' and Rayleigh's dampers (fixed in the
+    # base) turning with the base at r, which is rotating damping's circulatory term (elements/rotating.py)
+    from rotor_core.elements.rotating import circulatory, rotation_generator
+
+    N = r * circulatory(lin.damping, rotation_generator(d.names))
+    inertial = modes_of(lin.mass, lin.damping + (spin + r) * lin.gyroscopic, lin.stiffness + N, x, y, SPIN_RPM)
+    C, K = roll_matrices(s, r, spin)
+    seen = modes_of(s.mass, C + spin * s.gyroscopic, K, x, y, SPIN_RPM)
+    shift = r / (2 * np.pi)
+    for i in range(6):
+        lam, whirl = inertial.eigenvalues[i], inertial.whirl[i]
+        assert whirl in ("forward", "backward")
+        f = inertial.frequencies_hz[i] + (-shift if whirl == "forward" else shift)
+        j = int(np.argmin(np.abs(seen.frequencies_hz - f)))
+        assert seen.frequencies_hz[j] == pytest.approx(f, rel=1e-6)
+        assert seen.eigenvalues[j].real == pytest.approx(lam.real, rel=1e-6)

@@ -36,9 +36,10 @@ def add_flags(s, spectra: bool = True) -> None:
         s.add_argument("--spectra", metavar="FILE", help="environment runs: save the spectra and H1 to FILE.json")
         s.add_argument(
             "--base-rate",
-            metavar="P,Q",
-            help="the base turning at a steady angular velocity about X (pitch) and Y (yaw) [rad/s], e.g. 0.5,0 "
-            "(docs/base_motion.md, 'A turning base')",
+            metavar="P,Q[,R]",
+            help="the base turning at a steady angular velocity about X and Y (pitch and yaw of a boom along the "
+            "shaft) and optionally R about the shaft's own axis (roll) [rad/s], e.g. 0.5,0 (docs/base_motion.md, "
+            "'A turning base')",
         )
         s.add_argument(
             "--base-rate-tones",
@@ -62,15 +63,20 @@ def rotation_from(args, system):
     rate, tones = getattr(args, "base_rate", None), getattr(args, "base_rate_tones", None)
     if not rate and not tones:
         return None
-    pq = (0.0, 0.0)
+    values = (0.0, 0.0)
     if rate:
         try:
-            pq = tuple(float(v) for v in rate.split(","))
+            values = tuple(float(v) for v in rate[:200].split(","))
         except ValueError:
-            raise RotationError(f"--base-rate: write P,Q in rad/s, got {rate[:40]!r}") from None
-        if len(pq) != 2:
-            raise RotationError(f"--base-rate: write P,Q in rad/s (two numbers), got {rate[:40]!r}")
-    rotation = BaseRotation(pq, parse_rate_tones(tones) if tones else (), float(args.base_pivot_m)).check()
+            raise RotationError(f"--base-rate: write P,Q[,R] in rad/s, got {rate[:40]!r}") from None
+        if len(values) not in (2, 3):
+            raise RotationError(f"--base-rate: write P,Q[,R] in rad/s (two or three numbers), got {rate[:40]!r}")
+    rotation = BaseRotation(
+        values[:2],
+        parse_rate_tones(tones) if tones else (),
+        float(args.base_pivot_m),
+        roll_rad_s=values[2] if len(values) == 3 else 0.0,
+    ).check()
     first_hz = float("nan")
     if system.n_dof <= 600:  # the first mode, for the neglected terms' size (a bigger model is not solved for it)
         from ..modal import modes_at
