@@ -59,6 +59,74 @@ class RateTone:
 
 
 @dataclass(frozen=True)
+class RateRecord:
+    """A recorded angular-rate history of the base: times [s] from 0 and rates (n, 2) about X and Y [rad/s]."""
+
+    t_s: np.ndarray
+    rate_rad_s: np.ndarray
+    source: str = ""
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t_s[-1])
+
+    def on_grid(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(rate, its time derivative), each (n, 2), at t = j dt_s over the record (a cubic spline through the
+        samples and its derivative; the record is not periodic, so a run may not outlast it)."""
+        from scipy.interpolate import CubicSpline
+
+        n = int(math.floor(self.duration_s / dt_s)) + 1
+        spline = CubicSpline(self.t_s, self.rate_rad_s, axis=0)
+        t = np.arange(n) * dt_s
+        return np.ascontiguousarray(spline(t)), np.ascontiguousarray(spline(t, 1))
+
+
+_RATE_COLUMNS = {"rate_x_rad_s": 0, "rate_y_rad_s": 1}
+
+
+def read_rate_record(path) -> RateRecord:
+    """A CSV of the base's angular rate: ``time_s`` and ``rate_x_rad_s`` and/or ``rate_y_rad_s`` (rate about X,
+    about Y); time increasing, every value finite, rates within the model's range; one line on any fault."""
+    from pathlib import Path
+
+    from .base_motion import MAX_FILE_BYTES, MotionError, csv_table
+
+    path = Path(path)
+    where = f"--base-rate-record {path.name}"
+    try:
+        size = path.stat().st_size
+    except OSError as e:
+        raise RotationError(f"{where}: cannot be read ({e.strerror})") from None
+    if size > MAX_FILE_BYTES:
+        raise RotationError(f"{where}: {size:,} bytes, above the {MAX_FILE_BYTES:,} taken")
+    try:
+        names, data, rows = csv_table(path.read_text(errors="replace"), where)
+    except MotionError as e:
+        raise RotationError(str(e)) from None
+    names = [n.lower() for n in names]
+    if "time_s" not in names or not any(n in _RATE_COLUMNS for n in names):
+        raise RotationError(f"{where}: the header must name time_s and rate_x_rad_s and/or rate_y_rad_s, got {names}")
+    unknown = [n for n in names if n != "time_s" and n not in _RATE_COLUMNS]
+    if unknown:
+        raise RotationError(f"{where}: unknown column {unknown[0]!r} (time_s, rate_x_rad_s, rate_y_rad_s)")
+    if data.shape[0] < 4:
+        raise RotationError(f"{where}: {data.shape[0]} rows; a record needs at least 4")
+    t = data[:, names.index("time_s")]
+    steps = np.diff(t)
+    if not np.all(steps > 0):
+        k = int(np.flatnonzero(~(steps > 0))[0]) + 1
+        raise RotationError(f"{where}: {rows[k]}: time does not increase")
+    rate = np.zeros((len(t), 2))
+    for name, i in _RATE_COLUMNS.items():
+        if name in names:
+            rate[:, i] = data[:, names.index(name)]
+    if np.max(np.abs(rate)) > MAX_RATE_RAD_S:
+        k = int(np.argmax(np.max(np.abs(rate), axis=1)))
+        raise RotationError(f"{where}: {rows[k]}: a rate above {MAX_RATE_RAD_S:g} rad/s")
+    return RateRecord(t - t[0], rate, path.name)
+
+
+@dataclass(frozen=True)
 class BaseRotation:
     """The base's angular velocity [rad/s]: a constant part ``rate_rad_s`` (about X, about Y) plus ``tones``,
     turning about the point ``pivot_z_m`` [m] of the shaft's axis."""
@@ -67,6 +135,7 @@ class BaseRotation:
     tones: tuple[RateTone, ...] = ()
     pivot_z_m: float = 0.0
     roll_rad_s: float = 0.0  # a steady rate about the shaft's own axis (Z) [rad/s]: exact, see roll_matrices
+    record: RateRecord | None = None  # a recorded rate history about X and Y, on top of the rest
     facts: dict = field(default_factory=dict)
 
     def check(self) -> BaseRotation:
@@ -94,7 +163,8 @@ class BaseRotation:
     @property
     def peak_rate_rad_s(self) -> float:
         """A bound on |w_b| [rad/s]: the constant part's size plus every tone's amplitude."""
-        return math.hypot(*self.rate_rad_s, self.roll_rad_s) + sum(t.amplitude_rad_s for t in self.tones)
+        recorded = float(np.max(np.abs(self.record.rate_rad_s))) if self.record is not None else 0.0
+        return math.hypot(*self.rate_rad_s, self.roll_rad_s) + sum(t.amplitude_rad_s for t in self.tones) + recorded
 
     @property
     def top_frequency_hz(self) -> float:
@@ -115,6 +185,9 @@ class BaseRotation:
             roll_rad_s=self.roll_rad_s,
             tones=[t.to_dict() for t in self.tones],
             pivot_z_m=self.pivot_z_m,
+            record=None
+            if self.record is None
+            else dict(source=self.record.source, duration_s=self.record.duration_s, samples=len(self.record.t_s)),
             **self.facts,
         )
 
@@ -155,16 +228,47 @@ def rigid_rotation(system, axis: str, pivot_z_m: float) -> np.ndarray:
     return e
 
 
+def rotation_gains(system, pivot_z_m: float, spin_rad_s: float) -> tuple[dict, dict]:
+    """Per axis ("x", "y"): the load [N] on every DOF per unit angular acceleration [rad/s^2], ``-M e``, and per
+    unit rate [rad/s], ``-Omega G e``."""
+    inertia, gyro = {}, {}
+    for axis in AXIS_INDEX:
+        e = rigid_rotation(system, axis, pivot_z_m)
+        inertia[axis] = -(system.mass @ e)  # per unit p' (or q') [N per rad/s^2]
+        gyro[axis] = -spin_rad_s * (system.gyroscopic @ e)  # per unit p (or q) [N per rad/s]
+    return inertia, gyro
+
+
+def record_table(system, rotation: BaseRotation, spin_rad_s: float, dt_s: float):
+    """The kernel's sampled-load table of a rate record (:class:`rotor_core.integrate.Loads`' ``table_*``): one
+    row per DOF and axis, ``load = gyro * rate + inertia * rate'`` with the rate and its derivative on the step
+    grid as the table's two columns."""
+    inertia, gyro = rotation_gains(system, rotation.pivot_z_m, spin_rad_s)
+    dofs, axes, ks, cs = [], [], [], []
+    for axis, i in AXIS_INDEX.items():
+        if not np.any(rotation.record.rate_rad_s[:, i]):
+            continue
+        for j in np.flatnonzero((gyro[axis] != 0.0) | (inertia[axis] != 0.0)):
+            dofs.append(int(j))
+            axes.append(i)
+            ks.append(float(gyro[axis][j]))
+            cs.append(float(inertia[axis][j]))
+    rate, rate_dot = rotation.record.on_grid(dt_s)
+    return (
+        np.array(dofs, np.int64),
+        np.array(axes, np.int64),
+        np.array(ks, float),
+        np.array(cs, float),
+        rate,
+        rate_dot,
+    )
+
+
 def rotation_loads(system, rotation: BaseRotation, spin_rad_s: float):
     """The kernel's load rows of a base rotation at spin Omega [rad/s]: ``(constant [N] on every DOF, harmonic
     (dof, sin, cos, w) rows)`` from ``F = -M (e_X p' + e_Y q') - Omega G (e_X p + e_Y q)``."""
     n = system.n_dof
-    inertia = {}
-    gyro = {}
-    for axis in AXIS_INDEX:
-        e = rigid_rotation(system, axis, rotation.pivot_z_m)
-        inertia[axis] = -(system.mass @ e)  # per unit p' (or q') [N per rad/s^2]
-        gyro[axis] = -spin_rad_s * (system.gyroscopic @ e)  # per unit p (or q) [N per rad/s]
+    inertia, gyro = rotation_gains(system, rotation.pivot_z_m, spin_rad_s)
     constant = np.zeros(n)
     for axis, i in AXIS_INDEX.items():
         constant += gyro[axis] * rotation.rate_rad_s[i]
@@ -220,6 +324,8 @@ def rotation_text(rotation: BaseRotation) -> str:
         parts.append(f"steady rate {p:g} rad/s about X, {q:g} rad/s about Y")
     if rotation.roll_rad_s:
         parts.append(f"steady roll {rotation.roll_rad_s:g} rad/s about the shaft's axis (gravity fixed in the base)")
+    if rotation.record is not None:
+        parts.append(f"the rate record {rotation.record.source} ({rotation.record.duration_s:g} s)")
     parts += [
         f"{t.amplitude_rad_s:g} rad/s at {t.frequency_hz:g} Hz about {t.axis.upper()}"
         + (f" (phase {t.phase_deg:g} deg)" if t.phase_deg else "")
@@ -227,7 +333,7 @@ def rotation_text(rotation: BaseRotation) -> str:
     ]
     text = "; ".join(parts) or "no rate"
     ratio = rotation.facts.get("neglected_ratio")
-    pitch_yaw = any(rotation.rate_rad_s) or bool(rotation.tones)
+    pitch_yaw = any(rotation.rate_rad_s) or bool(rotation.tones) or rotation.record is not None
     tail = (
         f", pitch and yaw to first order (their centripetal terms left out, (w_b/w_1)^2 = {ratio:.2g})"
         if ratio is not None and pitch_yaw

@@ -125,6 +125,17 @@ class Simulation:
             harm_dof, harm_sin, harm_cos, harm_w = (
                 np.concatenate([a, b]) for a, b in zip((harm_dof, harm_sin, harm_cos, harm_w), rotation_rows)
             )
+        self._rotation_steps = None
+        if base_rotation is not None and base_rotation.record is not None:
+            from .base_rotation import RotationError, record_table
+
+            if table:
+                raise RotationError(
+                    "base rotation: a rate record with a sampled foundation motion (record, random or shock) is not "
+                    "taken yet; give the translation as tones, or the rotation as steady rates and tones"
+                )
+            table = record_table(s, base_rotation, s.speed.omega0, self.dt)
+            self._rotation_steps = table[4].shape[0]
         self._loads = Loads(
             s.gravity_load, harm_dof, harm_sin, harm_cos, harm_w, s.unbalance_dofs(), float(s.unbalance_kgm), *table
         )
@@ -261,6 +272,13 @@ class Simulation:
         rec_t = np.empty(cap)
         if self.status != Status.OK or n_steps <= 0:
             return Chunk(rec_t[:0], rec[:0], self.dof_names, self.status, 0)
+        if self._rotation_steps is not None and self.step + n_steps >= self._rotation_steps:
+            from .base_rotation import RotationError
+
+            raise RotationError(
+                f"the base's rate record lasts {(self._rotation_steps - 1) * self.dt:.6g} s; a run to "
+                f"{(self.step + n_steps) * self.dt:.6g} s would outlast it"
+            )
         lasts = self.base_motion.lasts_s() if self.base_motion is not None else None
         if lasts is not None and self.step + n_steps >= self.base_motion.sampled.displacement.shape[0]:
             raise MotionError(

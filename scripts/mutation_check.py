@@ -308,6 +308,11 @@ MUTATIONS = {
         "    C = system.damping + 2 * r * (M @ R) + r * G",
         "    C = system.damping + 2 * r * (M @ R)",
     ),
+    "a base's rate record without its derivative (no Euler load)": (
+        "rotor_core/base_rotation.py",
+        "            cs.append(float(inertia[axis][j]))",
+        "            cs.append(0.0)",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

@@ -179,3 +179,25 @@ def test_a_steady_roll_about_the_shaft_shifts_every_whirl_by_the_roll_rate(tmp_p
         j = int(np.argmin(np.abs(seen.frequencies_hz - f)))
         assert seen.frequencies_hz[j] == pytest.approx(f, rel=1e-6)
         assert seen.eigenvalues[j].real == pytest.approx(lam.real, rel=1e-6)
+
+
+def test_a_recorded_rate_history_gives_the_run_its_tone_gives(tmp_path):
+    """The pitch tone of the distant-pivot test (0.5 rad/s, 2 Hz), written as a rate record sampled every
+    2 ms: the bearings' forces over 1-2 s equal the tone run's to 0.5 % of their amplitude (the spline's
+    rate and derivative against the closed form). A bad record is refused naming its line. Catches: the record's
+    derivative (the Euler term) or its rate (the gyroscopic term) dropped or swapped, its time offset."""
+    from rotor_core.base_rotation import read_rate_record
+
+    t = np.arange(0.0, 3.0 + 1e-9, 0.002)
+    csv = tmp_path / "pitch.csv"
+    csv.write_text("time_s,rate_x_rad_s\n" + "\n".join(f"{a:.6f},{0.5 * np.sin(4 * np.pi * a):.9f}" for a in t))
+    tone = BaseRotation(tones=(RateTone(2.0, 0.5, 0.0, "x"),), pivot_z_m=-5.0)
+    recorded = BaseRotation(record=read_rate_record(csv), pivot_z_m=-5.0)
+    _, f_tone, _ = _run(tmp_path, tone, seconds=1.0, discard=1.0)
+    _, f_rec, _ = _run(tmp_path, recorded, seconds=1.0, discard=1.0)
+    for key in f_tone:
+        scale = np.abs(f_tone[key]).max()
+        assert np.abs(f_rec[key] - f_tone[key]).max() < 5e-3 * scale
+    csv.write_text("time_s,rate_x_rad_s\n0,0\n0.1,0.1\n0.1,0.2\n0.3,0.1\n0.4,0\n")
+    with pytest.raises(RotationError, match="line 4: time does not increase"):
+        read_rate_record(csv)

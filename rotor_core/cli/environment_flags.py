@@ -47,6 +47,11 @@ def add_flags(s, spectra: bool = True) -> None:
             help="angular-rate tones f_hz:amplitude_rad_s[:phase_deg[:x|y]],... of the base (about X unless named)",
         )
         s.add_argument(
+            "--base-rate-record",
+            metavar="FILE",
+            help="a recorded angular rate of the base: CSV with time_s and rate_x_rad_s and/or rate_y_rad_s",
+        )
+        s.add_argument(
             "--base-pivot-m",
             type=float,
             default=0.0,
@@ -58,10 +63,11 @@ def add_flags(s, spectra: bool = True) -> None:
 def rotation_from(args, system):
     """The base rotation the flags give (None without --base-rate or --base-rate-tones), its facts with the
     size of the terms the first-order model leaves out against the system's first mode; RotationError (one line)."""
-    from ..base_rotation import BaseRotation, RotationError, neglected_ratio, parse_rate_tones
+    from ..base_rotation import BaseRotation, RotationError, neglected_ratio, parse_rate_tones, read_rate_record
 
     rate, tones = getattr(args, "base_rate", None), getattr(args, "base_rate_tones", None)
-    if not rate and not tones:
+    record_path = getattr(args, "base_rate_record", None)
+    if not rate and not tones and not record_path:
         return None
     values = (0.0, 0.0)
     if rate:
@@ -76,6 +82,7 @@ def rotation_from(args, system):
         parse_rate_tones(tones) if tones else (),
         float(args.base_pivot_m),
         roll_rad_s=values[2] if len(values) == 3 else 0.0,
+        record=read_rate_record(record_path) if record_path else None,
     ).check()
     first_hz = float("nan")
     if system.n_dof <= 600:  # the first mode, for the neglected terms' size (a bigger model is not solved for it)

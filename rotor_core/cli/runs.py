@@ -67,8 +67,18 @@ def simulate_command(args) -> int:
         sim = Simulation(p, record=record, node=node, system=system, base_rotation=rotation)
     except RotationError as e:
         raise BadInput(str(e)) from None
+    duration = args.duration
+    if rotation is not None and rotation.record is not None:  # a record is run from its start to at most its end
+        discard = 0.0 if discard == "auto" else discard
+        room = rotation.record.duration_s - discard - 2 * sim.dt
+        if room <= 0:
+            raise BadInput(
+                f"--base-rate-record: the record lasts {rotation.record.duration_s:g} s, under the --discard of "
+                f"{discard:g} s"
+            )
+        duration = min(duration, room)
     bar = progress_bar(args, "simulate")
-    result = sim.run(duration_s=args.duration, discard_s=discard, progress=bar.update_to if bar else None)
+    result = sim.run(duration_s=duration, discard_s=discard, progress=bar.update_to if bar else None)
     if bar:
         bar.close()
     steady = steady_state(result)
