@@ -313,6 +313,16 @@ MUTATIONS = {
         "            cs.append(float(inertia[axis][j]))",
         "            cs.append(0.0)",
     ),
+    "an amplification factor from the width at half the peak instead of 0.707 of it": (
+        "rotor_core/analysis/margins.py",
+        "    level = peak / math.sqrt(2.0)",
+        "    level = peak / 2.0",
+    ),
+    "API 617's required margin below the band with the above-band constant": (
+        "rotor_core/analysis/margins.py",
+        "        return min(16.0, term)",
+        "        return min(26.0, 10.0 + term)",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

@@ -14,7 +14,7 @@ from .common import EXIT_BAD_INPUT, EXIT_INTERNAL, BadInput
 from .machine import modes_command, statics_command
 from .parser import build_parser
 from .runs import reproduce_command, simulate_command, sweep_command
-from .study_commands import bifurcation_command, campbell_command, frc_command, runup_command
+from .study_commands import bifurcation_command, campbell_command, criticals_command, frc_command, runup_command
 
 COMMANDS = {
     "bifurcation": bifurcation_command,
@@ -25,6 +25,7 @@ COMMANDS = {
     "sweep": sweep_command,
     "runup": runup_command,
     "campbell": campbell_command,
+    "criticals": criticals_command,
     "reproduce": reproduce_command,
 }
 

@@ -68,6 +68,20 @@ def build_parser() -> argparse.ArgumentParser:
     ca.add_argument("--points", type=int, default=41, help="number of speeds from 0 (default 41)")
     ca.add_argument("--modes", type=int, default=8, help="modes per speed (default 8)")
 
+    cr = sub.add_parser(
+        "criticals", help="critical speeds against the operating band: amplification factors and API 617 margins"
+    )
+    add_common(cr, speed=False)
+    cr.add_argument("--band", required=True, metavar="MIN:MAX", help="the operating speed band [rpm], e.g. 4000:5000")
+    cr.add_argument(
+        "--to-rpm", type=float, help="highest speed searched for criticals [rpm] (default 1.5 x the band top)"
+    )
+    cr.add_argument(
+        "--unbalance-kgm",
+        type=float,
+        help="the unbalance at each mode's antinode [kg m] (default the standard 6350 W / N g mm, stated)",
+    )
+
     rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
     rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")
     rp.add_argument("--quick", action="store_true", help="shortened studies (fewer cases, shorter runs)")

@@ -467,3 +467,54 @@ def campbell_command(args) -> int:
         )
     )
     return EXIT_OK
+
+
+def criticals_command(args) -> int:
+    """``criticals``: each forward 1X critical up to --to-rpm with its amplification factor (half-power, from the
+    unbalance response at its mode's antinode), its separation margin from --band and the margin API 617
+    requires (rotor_core.analysis.margins); exit 0 whether or not they pass (the table says)."""
+    from ..analysis.margins import STANDARD
+    from ..assembly import build_system
+    from ..frequency.unbalance_response import critical_speeds
+
+    p = params_from(args)
+    try:
+        lo, hi = (float(v) for v in str(args.band).split(":"))
+    except ValueError:
+        raise BadInput(f"--band: write MIN:MAX in rpm, got {str(args.band)[:40]!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi <= 60000):
+        raise BadInput(f"--band: {lo:g}:{hi:g} must satisfy 0 < MIN < MAX <= 60000 rpm")
+    to_rpm = 1.5 * hi if args.to_rpm is None else args.to_rpm
+    if not (math.isfinite(to_rpm) and hi <= to_rpm <= 60000):
+        raise BadInput(f"--to-rpm: {to_rpm:g} must lie between the band's top ({hi:g}) and 60000 rpm")
+    u = args.unbalance_kgm
+    if u is not None and not (math.isfinite(u) and 0 < u <= 1.0):
+        raise BadInput(f"--unbalance-kgm: {u:g} must be in (0, 1] kg m")
+    system = build_system(p)
+    out = critical_speeds(p, system, (lo, hi), to_rpm, u)
+    out.update(standard=STANDARD, machine=machine_text(p), to_rpm=to_rpm)
+    if args.json:
+        print(json_text(out))
+        return EXIT_OK
+    print(f"critical speeds (forward, 1X) up to {to_rpm:g} rpm against the band {lo:g}-{hi:g} rpm, {machine_text(p)}")
+    amount = f"{out['unbalance_kgm'] * 1e6:.4g} g mm"
+    print(f"  rules: {STANDARD}; unbalance {amount} at each mode's antinode ({out['unbalance_rule']})")
+    print(f"  {'rpm':>7} {'mode Hz':>8} {'zeta':>7} {'AF':>6} {'margin %':>9} {'required %':>10}  verdict")
+    for r in out["criticals"]:
+        af = "-" if r["amplification_factor"] is None else f"{r['amplification_factor']:.2f}"
+        where = "inside the band" if r["separation_margin_pct"] < 0 else ""
+        verdict = "passes" if r["passes"] else "FAILS"
+        note = "" if r["af_method"] == "half-power" else f" (AF: {r['af_method']})"
+        shared = (
+            f"; AF read on the response peak at {r['response_peak_rpm']:.0f} rpm (node {r['node']})"
+            if abs(r["response_peak_rpm"] - r["speed_rpm"]) > 0.03 * r["speed_rpm"]
+            else ""
+        )
+        print(
+            f"  {r['speed_rpm']:7.0f} {r['mode_hz']:8.2f} {r['damping_ratio']:7.4f} {af:>6} "
+            f"{r['separation_margin_pct']:9.1f} {r['required_margin_pct']:10.1f}  "
+            f"{verdict} {where}{note}{shared}".rstrip()
+        )
+    if not out["criticals"]:
+        print("  none: no forward mode meets 1X below --to-rpm")
+    return EXIT_OK
