@@ -72,14 +72,12 @@ def build_parser() -> argparse.ArgumentParser:
         "criticals", help="critical speeds against the operating band: amplification factors and API 617 margins"
     )
     add_common(cr, speed=False)
+    add_flag(
+        cr, "unbalance_kgm", help="the unbalance at each mode's antinode [kg m] (default: the standard 6350 W / N g mm)"
+    )
     cr.add_argument("--band", required=True, metavar="MIN:MAX", help="the operating speed band [rpm], e.g. 4000:5000")
     cr.add_argument(
         "--to-rpm", type=float, help="highest speed searched for criticals [rpm] (default 1.5 x the band top)"
-    )
-    cr.add_argument(
-        "--unbalance-kgm",
-        type=float,
-        help="the unbalance at each mode's antinode [kg m] (default the standard 6350 W / N g mm, stated)",
     )
 
     rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")

@@ -471,7 +471,7 @@ def campbell_command(args) -> int:
 
 def criticals_command(args) -> int:
     """``criticals``: each forward 1X critical up to --to-rpm with its amplification factor (half-power, from the
-    unbalance response at its mode's antinode), its separation margin from --band and the margin API 617
+    unbalance response at its mode's antinode to --unbalance, or the standard's), its separation margin from --band and the margin API 617
     requires (rotor_core.analysis.margins); exit 0 whether or not they pass (the table says)."""
     from ..analysis.margins import STANDARD
     from ..assembly import build_system
@@ -487,9 +487,9 @@ def criticals_command(args) -> int:
     to_rpm = 1.5 * hi if args.to_rpm is None else args.to_rpm
     if not (math.isfinite(to_rpm) and hi <= to_rpm <= 60000):
         raise BadInput(f"--to-rpm: {to_rpm:g} must lie between the band's top ({hi:g}) and 60000 rpm")
-    u = args.unbalance_kgm
-    if u is not None and not (math.isfinite(u) and 0 < u <= 1.0):
-        raise BadInput(f"--unbalance-kgm: {u:g} must be in (0, 1] kg m")
+    u = args.unbalance_kgm  # --unbalance, checked with the parameters; none given: the standard's
+    if u is not None and not u > 0:
+        raise BadInput(f"--unbalance: {u:g} kg m; the criticals need one above 0 (or none: the standard's)")
     system = build_system(p)
     out = critical_speeds(p, system, (lo, hi), to_rpm, u)
     out.update(standard=STANDARD, machine=machine_text(p), to_rpm=to_rpm)
