@@ -471,8 +471,9 @@ def campbell_command(args) -> int:
 
 def criticals_command(args) -> int:
     """``criticals``: each forward 1X critical up to --to-rpm with its amplification factor (half-power, from the
-    unbalance response at its mode's antinode to --unbalance, or the standard's), its separation margin from --band and the margin API 617
-    requires (rotor_core.analysis.margins); exit 0 whether or not they pass (the table says)."""
+    unbalance response at its mode's antinode to --unbalance, or the standard's), its separation margin from
+    --band and the margin API 617 requires (rotor_core.analysis.margins); exit 0 whether or not they pass (the
+    table says)."""
     from ..analysis.margins import STANDARD
     from ..assembly import build_system
     from ..frequency.unbalance_response import critical_speeds
