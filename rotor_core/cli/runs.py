@@ -115,10 +115,16 @@ def simulate_command(args) -> int:
     if args.json:
         print(json_text(out))
     else:
+        from ..model.resolve import vc_ratio
+
         geometric = f", geometric {out['b_n_geometric']:.3f}" if p.model == "paper" else ""
+        vc = (
+            f"f_vc {out['f_vc_hz']:.1f} Hz, B_N {out['b_n']:g}{geometric}"
+            if vc_ratio(p) is not None
+            else "no ball bearing, no VC"
+        )
         print(
-            f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, f_vc {out['f_vc_hz']:.1f} Hz, "
-            f"B_N {out['b_n']:g}{geometric}), {machine_text(p)}, "
+            f"{p.speed_rpm:g} rpm (f_rot {out['f_rot_hz']:.2f} Hz, {vc}), {machine_text(p)}, "
             f"base {p.base_amplitude_m:g} m at {p.base_frequency_hz:g} Hz in {p.base_direction}"
         )
         print(f"assumptions: {assumption_text(p)}")
