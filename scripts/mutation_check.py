@@ -323,6 +323,11 @@ MUTATIONS = {
         "        return min(16.0, term)",
         "        return min(26.0, 10.0 + term)",
     ),
+    "a mode's energy shares from the mass matrix instead of the stiffness": (
+        "rotor_core/analysis/mode_shapes.py",
+        "                K[np.ix_(idx, idx)] += b.stiffness",
+        "                K[np.ix_(idx, idx)] += b.mass if b.mass is not None else 0.0",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

@@ -186,6 +186,15 @@ def _model_modes(p: RotorParams, args) -> int:
         out["warnings"] = warnings
     out["rayleigh"] = dict(system.rayleigh)
     out["ring_stiffness"] = ring_stiffnesses(p, system)
+    shapes = []
+    if getattr(args, "shapes", 0):
+        from ..analysis.mode_shapes import mode_shape
+
+        if not 1 <= args.shapes <= 50:
+            raise BadInput(f"--shapes: {args.shapes} must be in 1..50")
+        vib = [i for i, w in enumerate(m.whirl) if w not in ("rigid", "overdamped", "relaxation")]
+        shapes = [mode_shape(system, lin, m, i) for i in vib[: args.shapes]]
+        out["shapes"] = shapes
     cc = None
     if system.bearings:
         cc, k_b = closed_clearance_modes(p, system=system, lin=lin)
@@ -205,6 +214,12 @@ def _model_modes(p: RotorParams, args) -> int:
     )
     _print_modes(m)
     print(stability_line(m, system))
+    if shapes:
+        from ..analysis.mode_shapes import shape_text
+
+        for sh in shapes:
+            print(f"  mode {sh['index']}: {sh['freq_hz']:.2f} Hz {sh['whirl']}, zeta {sh['damping_ratio']:.4f}")
+            print(shape_text(sh))
     _print_ring_stiffnesses([b.name for b in system.model.bearings], out["ring_stiffness"], p)
     if cc is not None:
         print(

@@ -26,6 +26,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.0,
         help="with --shaft-only: isotropic spring at each end node [N/m] (0: free-free)",
     )
+    m.add_argument(
+        "--shapes",
+        type=int,
+        default=0,
+        metavar="N",
+        help="with --model: the first N vibration modes' shapes along the shaft (orbit size, whirl per node, strain "
+        "energy by element; --json: the normalised complex shapes)",
+    )
 
     st = sub.add_parser(
         "statics", help="the static equilibrium under gravity: sag, ring and support offsets, ball loads"

@@ -1,0 +1,90 @@
+"""Mode shapes as an engineer reads them (issue 38 item 2, command line and JSON): each mode's deflection along
+the shaft in both planes, its whirl orbit at every station, and where its strain energy is.
+
+From a mode's eigenvector v (complex: x(t) = Re(v e^{lambda t})), normalised so that the largest orbit's
+semi-major axis is 1 and its phase is 0 there. At each shaft node the orbit is an ellipse: semi-major ``a_f +
+a_b`` and semi-minor ``|a_f - a_b|`` with ``a_f = |X + i Y| / 2`` its forward circle and ``a_b = |X - i Y| / 2``
+its backward one; the node whirls forward where ``a_f > a_b``. The strain energy ``Re(v^H K_e v) / 2`` of each
+element's stiffness (the rotor: shafts and couplings; each bearing: its law's tangent about static equilibrium;
+each ring; each support's springs) as a share of their sum says what the mode is: a bending mode strains the
+shaft, a rigid-body mode on soft supports strains the bearings or rings.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _parts(system, lin) -> list[tuple[str, np.ndarray]]:
+    """(label, stiffness on every DOF) of each element: the rotor, each station's bearing, ring and support."""
+    from ..elements import Shaft
+
+    n = system.n_dof
+    out = []
+    for e in system.elements:
+        K = np.zeros((n, n))
+        for b in e.blocks():
+            if b.stiffness is not None:
+                idx = system.dofs.indices(b.dofs)
+                K[np.ix_(idx, idx)] += b.stiffness
+        label = "shaft" if isinstance(e, Shaft) else type(e).__name__
+        key = getattr(e, "side", None) or getattr(e, "key", None)
+        out.append((label if key is None else f"{label} {key}", K))
+    S = system.selection
+    start = 0
+    for link, sl in zip(system.links.links, system.links.slices):
+        T = np.zeros_like(lin.bearing_stiffness)
+        T[sl, sl] = lin.bearing_stiffness[sl, sl]
+        key = getattr(link, "side", None)
+        out.append((f"bearing {key}" if key is not None else f"link {start}", S.T @ T @ S))
+        start += 1
+    return out
+
+
+def mode_shape(system, lin, modes, index: int) -> dict:
+    """Mode ``index`` of ``modes`` as a shape: per shaft node (``node_z_m``), the normalised complex x and y,
+    the orbit's semi-major and semi-minor axes and whirl; the strain energy shares by element."""
+    d = system.dofs
+    v = modes.shapes[:, index]
+    X, Y = v[d.shaft_indices("x")], v[d.shaft_indices("y")]
+    a_f, a_b = 0.5 * np.abs(X + 1j * Y), 0.5 * np.abs(X - 1j * Y)
+    semi = a_f + a_b
+    k = int(np.argmax(semi))
+    scale = semi[k] * np.exp(1j * np.angle(X[k] if abs(X[k]) >= abs(Y[k]) else Y[k]))
+    if scale == 0:
+        scale = 1.0
+    X, Y = X / scale, Y / scale
+    a_f, a_b = a_f / abs(scale), a_b / abs(scale)
+    energies = []
+    for label, K in _parts(system, lin):
+        e = 0.5 * float(np.real(np.conj(v) @ K @ v))
+        energies.append((label, max(e, 0.0)))
+    total = sum(e for _, e in energies) or 1.0
+    shares = {label: e / total for label, e in energies if e > 1e-6 * total}
+    return dict(
+        index=int(index),
+        freq_hz=float(modes.frequencies_hz[index]),
+        damping_ratio=float(modes.damping_ratios[index]),
+        whirl=modes.whirl[index],
+        node_z_m=[float(z) for z in system.shaft.node_z_m],
+        x_re=X.real.tolist(),
+        x_im=X.imag.tolist(),
+        y_re=Y.real.tolist(),
+        y_im=Y.imag.tolist(),
+        semi_major=(a_f + a_b).tolist(),
+        semi_minor=np.abs(a_f - a_b).tolist(),
+        node_whirl=[
+            "forward" if f > b * (1 + 1e-6) else "backward" if b > f * (1 + 1e-6) else "planar"
+            for f, b in zip(a_f, a_b)
+        ],
+        strain_energy_share=shares,
+    )
+
+
+def shape_text(shape: dict) -> str:
+    """Two lines: the shape's semi-major axis along the shaft (node by node, largest 1) and its energy shares."""
+    along = " ".join(f"{a:.2f}" for a in shape["semi_major"])
+    shares = ", ".join(
+        f"{k} {100 * v:.1f}%" for k, v in sorted(shape["strain_energy_share"].items(), key=lambda kv: -kv[1])
+    )
+    return f"    orbit size along the shaft (node 0 ->): {along}\n    strain energy: {shares}"

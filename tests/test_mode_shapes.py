@@ -1,0 +1,83 @@
+"""Mode shapes (issue 38 item 2, command line): the deflected shape along the shaft and where the strain energy
+is, held to closed forms."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rotor_core.analysis.mode_shapes import mode_shape
+from rotor_core.assembly import build_system
+from rotor_core.modal import linearise, modes_at
+from rotor_core.model.resolve import bind_model
+from rotor_core.params import RotorParams
+
+MODEL = """
+name = "disk on a shaft"
+gravity_m_s2 = 0.0
+[materials.m]
+youngs_modulus_pa = {E}
+density_kg_m3 = 1.0
+poisson = 0.3
+[[shafts]]
+name = "s"
+[[shafts.sections]]
+length_m = 0.6
+outer_diameter_m = 0.012
+material = "m"
+n_elements = 6
+[[disks]]
+name = "disk"
+node = 3
+mass_kg = 10.0
+polar_inertia_kgm2 = 0.0
+diametral_inertia_kgm2 = 0.0
+[[bearings]]
+name = "a"
+node = 0
+linear = {{ kxx = {k}, kyy = {k} }}
+[[bearings]]
+name = "b"
+node = 6
+linear = {{ kxx = {k}, kyy = {k} }}
+"""
+
+
+def _first_shape(tmp_path, E, k):
+    path = tmp_path / f"m_{E}_{k}.toml"
+    path.write_text(MODEL.format(E=E, k=k))
+    p = bind_model(RotorParams(), str(path))
+    s = build_system(p)
+    lin = linearise(s)
+    m = modes_at(s, 1000.0, lin)
+    return mode_shape(s, lin, m, 0), path
+
+
+def test_a_light_shaft_bends_in_its_static_deflection_shape_and_a_stiff_one_rocks_on_its_bearings(tmp_path):
+    """A 10 kg disk at mid-span of a light shaft on stiff bearings: the first mode is the static deflection under a
+    mid-span load, z (3 L^2 - 4 z^2) / L^3 (0.481 and 0.852 at L/6 and L/3), within 1e-3, nearly all its strain
+    energy in the shaft; the same disk on a shaft 1e4 times stiffer on soft bearings (1e3 N/m) moves as a rigid
+    body: its orbit the same size at every node (1e-3) and its energy in the two bearings, half each. Catches:
+    shapes normalised on the wrong component, energy shares from the mass matrix, the bearings' part dropped."""
+    shape, path = _first_shape(tmp_path, 2.0e11, 1e9)
+    a = np.array(shape["semi_major"])
+    assert a[3] == pytest.approx(1.0)
+    assert a[1] == pytest.approx(26 / 54, abs=1e-3) and a[2] == pytest.approx(23 / 27, abs=1e-3)
+    assert shape["strain_energy_share"]["shaft"] > 0.999
+    rigid, _ = _first_shape(tmp_path, 2.0e15, 1e3)
+    assert np.allclose(rigid["semi_major"], 1.0, atol=1e-3)
+    shares = rigid["strain_energy_share"]
+    bearings = [v for k, v in shares.items() if k.startswith("LinearBearing")]
+    assert len(bearings) == 2 and all(v == pytest.approx(0.5, abs=1e-3) for v in bearings)
+    proc = subprocess.run(
+        [sys.executable, "-m", "rotor_core", "modes", "--model", str(path), "--shapes", "2", "--json"],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    shapes = json.loads(proc.stdout)["shapes"]
+    assert len(shapes) == 2 and shapes[0]["semi_major"][3] == pytest.approx(1.0)
