@@ -67,11 +67,11 @@ def test_a_light_shaft_bends_in_its_static_deflection_shape_and_a_stiff_one_rock
     a = np.array(shape["semi_major"])
     assert a[3] == pytest.approx(1.0)
     assert a[1] == pytest.approx(26 / 54, abs=1e-3) and a[2] == pytest.approx(23 / 27, abs=1e-3)
-    assert shape["strain_energy_share"]["shaft"] > 0.999
+    assert shape["strain_energy_share"]["rotor"] > 0.999
     rigid, _ = _first_shape(tmp_path, 2.0e15, 1e3)
     assert np.allclose(rigid["semi_major"], 1.0, atol=1e-3)
     shares = rigid["strain_energy_share"]
-    bearings = [v for k, v in shares.items() if k.startswith("LinearBearing")]
+    bearings = [v for k, v in shares.items() if k.startswith("bearing at")]
     assert len(bearings) == 2 and all(v == pytest.approx(0.5, abs=1e-3) for v in bearings)
     proc = subprocess.run(
         [sys.executable, "-m", "rotor_core", "modes", "--model", str(path), "--shapes", "2", "--json"],

@@ -15,10 +15,22 @@ from __future__ import annotations
 import numpy as np
 
 
-def _parts(system, lin) -> list[tuple[str, np.ndarray]]:
-    """(label, stiffness on every DOF) of each element: the rotor, each station's bearing, ring and support."""
-    from ..elements import Shaft
+def _kind(element) -> str:
+    from ..elements import Shaft, Support
 
+    if isinstance(element, Shaft):
+        return "rotor"
+    if isinstance(element, Support):
+        return "support"
+    name = type(element).__name__.lower()
+    return "bearing" if "bearing" in name else "ring" if "ring" in name else name  # "bearing" holds "ring"
+
+
+def _parts(system, lin) -> list[tuple[str, np.ndarray]]:
+    """(label, stiffness on every DOF) of each element: the rotor (shafts and couplings), and each station's
+    bearing (its linear part, and a nonlinear law's tangent about static equilibrium), ring and support, named by
+    the station."""
+    names = {st.key: st.name for st in system.model.bearings} if system.model is not None else {}
     n = system.n_dof
     out = []
     for e in system.elements:
@@ -27,17 +39,22 @@ def _parts(system, lin) -> list[tuple[str, np.ndarray]]:
             if b.stiffness is not None:
                 idx = system.dofs.indices(b.dofs)
                 K[np.ix_(idx, idx)] += b.stiffness
-        label = "shaft" if isinstance(e, Shaft) else type(e).__name__
-        key = getattr(e, "side", None) or getattr(e, "key", None)
-        out.append((label if key is None else f"{label} {key}", K))
+        key = getattr(e, "side", None)
+        kind = _kind(e)
+        out.append((kind if key is None else f"{kind} at {names.get(key, key)}", K))
     S = system.selection
-    start = 0
-    for link, sl in zip(system.links.links, system.links.slices):
+    for k, (link, sl) in enumerate(zip(system.links.links, system.links.slices)):
         T = np.zeros_like(lin.bearing_stiffness)
         T[sl, sl] = lin.bearing_stiffness[sl, sl]
         key = getattr(link, "side", None)
-        out.append((f"bearing {key}" if key is not None else f"link {start}", S.T @ T @ S))
-        start += 1
+        out.append((f"bearing at {names.get(key, key)}" if key is not None else f"link {k}", S.T @ T @ S))
+    return out
+
+
+def _merged(parts: list[tuple[str, float]]) -> dict:
+    out: dict = {}
+    for label, e in parts:
+        out[label] = out.get(label, 0.0) + e
     return out
 
 
@@ -55,12 +72,10 @@ def mode_shape(system, lin, modes, index: int) -> dict:
         scale = 1.0
     X, Y = X / scale, Y / scale
     a_f, a_b = a_f / abs(scale), a_b / abs(scale)
-    energies = []
-    for label, K in _parts(system, lin):
-        e = 0.5 * float(np.real(np.conj(v) @ K @ v))
-        energies.append((label, max(e, 0.0)))
-    total = sum(e for _, e in energies) or 1.0
-    shares = {label: e / total for label, e in energies if e > 1e-6 * total}
+    energies = _merged([(label, 0.5 * float(np.real(np.conj(v) @ K @ v))) for label, K in _parts(system, lin)])
+    energies = {k: max(e, 0.0) for k, e in energies.items()}
+    total = sum(energies.values()) or 1.0
+    shares = {label: e / total for label, e in energies.items() if e > 1e-6 * total}
     return dict(
         index=int(index),
         freq_hz=float(modes.frequencies_hz[index]),
