@@ -15,47 +15,16 @@ from rotor_core.assembly import build_system
 from rotor_core.frequency.unbalance_response import critical_speeds, unbalance_response
 from rotor_core.model.resolve import bind_model
 from rotor_core.params import RotorParams
+from tests.rotors import disk_on_shaft
 
 E, D, L, MASS = 2.0e11, 0.012, 0.6, 10.0
 W_N = np.sqrt(48 * E * (np.pi * D**4 / 64) / L**3 / MASS)  # 67.26 rad/s: 642 rpm
 
-JEFFCOTT = f"""
-name = "jeffcott"
-gravity_m_s2 = 0.0
-[materials.light]
-youngs_modulus_pa = {E}
-density_kg_m3 = 1.0
-poisson = 0.3
-[[shafts]]
-name = "s"
-[[shafts.sections]]
-length_m = {L}
-outer_diameter_m = {D}
-material = "light"
-n_elements = 6
-[[disks]]
-name = "disk"
-node = 3
-mass_kg = {MASS}
-polar_inertia_kgm2 = 0.0
-diametral_inertia_kgm2 = 0.0
-[[bearings]]
-name = "a"
-node = 0
-linear = {{ kxx = 1e9, kyy = 1e9 }}
-[[bearings]]
-name = "b"
-node = 6
-linear = {{ kxx = 1e9, kyy = 1e9 }}
-[damping]
-kind = "rayleigh"
-alpha_1_s = {{alpha}}
-"""
-
 
 def _jeffcott(tmp_path, zeta):
     path = tmp_path / f"jeffcott_{zeta}.toml"
-    path.write_text(JEFFCOTT.replace("{alpha}", repr(float(2 * zeta * W_N))))
+    damping = f'[damping]\nkind = "rayleigh"\nalpha_1_s = {float(2 * zeta * W_N)!r}'
+    path.write_text(disk_on_shaft(bearing="linear = { kxx = 1e9, kyy = 1e9 }", tail=damping))
     p = bind_model(RotorParams(), str(path))
     return p, build_system(p)
 

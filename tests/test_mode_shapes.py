@@ -15,41 +15,12 @@ from rotor_core.assembly import build_system
 from rotor_core.modal import linearise, modes_at
 from rotor_core.model.resolve import bind_model
 from rotor_core.params import RotorParams
-
-MODEL = """
-name = "disk on a shaft"
-gravity_m_s2 = 0.0
-[materials.m]
-youngs_modulus_pa = {E}
-density_kg_m3 = 1.0
-poisson = 0.3
-[[shafts]]
-name = "s"
-[[shafts.sections]]
-length_m = 0.6
-outer_diameter_m = 0.012
-material = "m"
-n_elements = 6
-[[disks]]
-name = "disk"
-node = 3
-mass_kg = 10.0
-polar_inertia_kgm2 = 0.0
-diametral_inertia_kgm2 = 0.0
-[[bearings]]
-name = "a"
-node = 0
-linear = {{ kxx = {k}, kyy = {k} }}
-[[bearings]]
-name = "b"
-node = 6
-linear = {{ kxx = {k}, kyy = {k} }}
-"""
+from tests.rotors import disk_on_shaft
 
 
 def _first_shape(tmp_path, E, k):
     path = tmp_path / f"m_{E}_{k}.toml"
-    path.write_text(MODEL.format(E=E, k=k))
+    path.write_text(disk_on_shaft(youngs_modulus_pa=E, bearing=f"linear = {{ kxx = {k!r}, kyy = {k!r} }}"))
     p = bind_model(RotorParams(), str(path))
     s = build_system(p)
     lin = linearise(s)

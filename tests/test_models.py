@@ -32,6 +32,7 @@ from rotor_core.model.schema import (
 )
 from rotor_core.params import ModelError, RotorParams
 from rotor_core.statics import static_equilibrium
+from tests.rotors import disk_on_shaft
 
 DATA = Path(__file__).parent / "data"
 ROSS = DATA / "ross"
@@ -561,35 +562,8 @@ material = "tube"
         load_model(path)
 
 
-JEFFCOTT = """
-name = "light-jeffcott"
-gravity_m_s2 = 0.0
-[materials.light]
-youngs_modulus_pa = 2.0e11
-density_kg_m3 = {density}
-poisson = 0.3
-[[shafts]]
-name = "s"
-[[shafts.sections]]
-length_m = 0.6
-outer_diameter_m = 0.012
-material = "light"
-n_elements = 6
-[[disks]]
-name = "disk"
-node = 3
-mass_kg = 10.0
-polar_inertia_kgm2 = 0.0
-diametral_inertia_kgm2 = 0.0
-[[bearings]]
-name = "a"
-node = 0
-rigid = {{}}
-[[bearings]]
-name = "b"
-node = 6
-rigid = {{}}
-"""
+def _jeffcott(density: float) -> str:
+    return disk_on_shaft(density_kg_m3=density, name="light-jeffcott")
 
 
 def test_a_light_jeffcott_shaft_on_penalty_bearings_keeps_its_bending_mode_and_says_it_is_ill_conditioned(tmp_path):
@@ -601,7 +575,7 @@ def test_a_light_jeffcott_shaft_on_penalty_bearings_keeps_its_bending_mode_and_s
     from rotor_core.modal import modes_at
 
     path = tmp_path / "jeffcott.toml"
-    path.write_text(JEFFCOTT.format(density=1.0))
+    path.write_text(_jeffcott(1.0))
     system = build_model_system(load_model(path))
     m = modes_at(system, 1000.0)
     E, d, L = 2.0e11, 0.012, 0.6
@@ -626,7 +600,7 @@ def test_overdamped_roots_come_after_the_vibration_modes_and_whirl_at_rest_is_st
     from rotor_core.modal import modes_at
 
     path = tmp_path / "jeffcott.toml"
-    path.write_text(JEFFCOTT.format(density=7850.0) + '[damping]\nkind = "rayleigh"\nbeta_s = 1e-4\n')
+    path.write_text(_jeffcott(7850.0) + '[damping]\nkind = "rayleigh"\nbeta_s = 1e-4\n')
     system = build_model_system(load_model(path))
     for rpm in (0.0, 3000.0):
         m = modes_at(system, rpm)

@@ -22,6 +22,7 @@ from rotor_core.modal import modes_at
 from rotor_core.model.files import load_model
 from rotor_core.model.resolve import bind_model
 from rotor_core.params import RotorParams
+from tests.rotors import disk_on_shaft
 
 E, D, L, MASS = 2.0e11, 0.012, 0.6, 10.0  # the Jeffcott rotor: a 10 kg disk at mid-span of a 12 mm, 0.6 m shaft
 K_SHAFT = 48 * E * (np.pi * D**4 / 64) / L**3  # [N/m] at mid-span, pinned ends
@@ -30,43 +31,21 @@ ALPHA = 6.7  # [1/s] mass-proportional (stationary) damping: c_s = ALPHA m
 BETA_R = 1.5e-3  # [s] rotating damping C_r = BETA_R K_e: c_r = BETA_R k at the disk
 ONSET_RPM = W_N * (1 + ALPHA * MASS / (BETA_R * K_SHAFT)) * 60 / (2 * np.pi)  # 1276.4 rpm
 
-JEFFCOTT = """
-name = "rotating-jeffcott"
-gravity_m_s2 = 0.0
-[materials.light]
-youngs_modulus_pa = {E}
-density_kg_m3 = 1.0
-poisson = 0.3
-[[shafts]]
-name = "s"
-[[shafts.sections]]
-length_m = {L}
-outer_diameter_m = {D}
-material = "light"
-n_elements = 6
-rotating_beta_s = {beta_r}
-[[disks]]
-name = "disk"
-node = 3
-mass_kg = {m}
-polar_inertia_kgm2 = 0.0
-diametral_inertia_kgm2 = 0.0
-[[bearings]]
-name = "a"
-node = 0
-rigid = {{}}
-[[bearings]]
-name = "b"
-node = 6
-rigid = {{}}
-[damping]
-kind = "rayleigh"
-alpha_1_s = {alpha}
-"""
+
+def jeffcott_text(beta_r=BETA_R, alpha=ALPHA) -> str:
+    return disk_on_shaft(
+        youngs_modulus_pa=E,
+        length_m=L,
+        diameter_m=D,
+        disk_kg=MASS,
+        section_extra=f"rotating_beta_s = {beta_r!r}",
+        tail=f'[damping]\nkind = "rayleigh"\nalpha_1_s = {alpha!r}',
+        name="rotating-jeffcott",
+    )
 
 
 def _jeffcott(tmp_path, beta_r=BETA_R, alpha=ALPHA, unbalance=0.0):
-    text = JEFFCOTT.format(E=E, L=L, D=D, m=MASS, beta_r=beta_r, alpha=alpha)
+    text = jeffcott_text(beta_r, alpha)
     if unbalance:
         text += f"[[unbalance]]\nnode = 3\namount_kgm = {unbalance}\n"
     path = tmp_path / f"jeffcott_{beta_r}_{alpha}_{unbalance}.toml"
@@ -262,12 +241,10 @@ def test_model_files_refuse_a_negative_or_misspelt_rotating_damping(tmp_path):
     from rotor_core.model.schema import ModelFileError
 
     bad = tmp_path / "bad.toml"
-    bad.write_text(JEFFCOTT.format(E=E, L=L, D=D, m=MASS, beta_r=-1e-4, alpha=ALPHA))
+    bad.write_text(jeffcott_text(-1e-4))
     with pytest.raises(ModelFileError, match="rotating_beta_s: must not be negative"):
         load_model(bad)
-    bad.write_text(
-        JEFFCOTT.format(E=E, L=L, D=D, m=MASS, beta_r=1e-4, alpha=ALPHA).replace("rotating_beta_s", "rotating_beta")
-    )
+    bad.write_text(jeffcott_text(1e-4).replace("rotating_beta_s", "rotating_beta"))
     with pytest.raises(ModelFileError, match="did you mean 'rotating_beta_s'"):
         load_model(bad)
 
@@ -315,7 +292,7 @@ def test_the_harmonic_balance_keeps_the_rotating_damper_idle_on_synchronous_whir
     balance's D(w) without Omega N."""
     from rotor_core.frequency.harmonic_balance import HarmonicBalance
 
-    text = JEFFCOTT.format(E=E, L=L, D=D, m=MASS, beta_r=BETA_R, alpha=ALPHA)
+    text = jeffcott_text()
     text = text.replace("gravity_m_s2 = 0.0", "gravity_m_s2 = 9.81").replace("rigid = {}", BALL_STATION)
     path = tmp_path / "jeffcott_ball.toml"
     path.write_text(text + "[[unbalance]]\nnode = 3\namount_kgm = 1e-5\n")
