@@ -170,15 +170,6 @@ class BaseRotation:
     def top_frequency_hz(self) -> float:
         return max((t.frequency_hz for t in self.tones), default=0.0)
 
-    def rate(self, t) -> np.ndarray:
-        """(n, 2) angular velocity (about X, about Y) [rad/s] at times t."""
-        t = np.atleast_1d(np.asarray(t, float))
-        out = np.tile(np.asarray(self.rate_rad_s, float), (t.shape[0], 1))
-        for tone in self.tones:
-            arg = 2 * np.pi * tone.frequency_hz * t + np.deg2rad(tone.phase_deg)
-            out[:, AXIS_INDEX[tone.axis]] += tone.amplitude_rad_s * np.sin(arg)
-        return out
-
     def to_dict(self) -> dict:
         return dict(
             rate_rad_s=list(self.rate_rad_s),

@@ -419,7 +419,7 @@ class Simulation:
         """The stability of the system linearised about its static equilibrium at the current speed, and with the
         clearance closed (:mod:`rotor_core.modal`): ``{stable, speed_rpm, least_damped: {freq_hz, whirl,
         growth_rate_1_s}}``, the least-damped vibration mode of the two linearisations."""
-        from .modal import closed_clearance_modes, linearise, modes_at
+        from .modal import NON_VIBRATING, closed_clearance_modes, linearise, modes_at
 
         lin = linearise(self.system, self.static)
         rpm = float(self.system.speed.omega(self.t)) * 60.0 / (2.0 * np.pi)
@@ -428,7 +428,7 @@ class Simulation:
             (float(m.eigenvalues[i].real), float(m.frequencies_hz[i]), m.whirl[i])
             for m in both
             for i, w in enumerate(m.whirl)
-            if w not in ("rigid", "overdamped", "relaxation")
+            if w not in NON_VIBRATING
         ]
         stable = all(m.stable for m in both)
         rate, freq, whirl = max(rows) if rows else (float("nan"), float("nan"), None)

@@ -4,6 +4,8 @@ these. The physics is in :mod:`rotor_core.base_motion` and :mod:`rotor_core.envi
 
 from __future__ import annotations
 
+import math
+
 from .common import json_text
 
 FLAGS = ("base_tones", "base_motion", "base_psd", "base_shock")
@@ -86,10 +88,10 @@ def rotation_from(args, system):
     ).check()
     first_hz = float("nan")
     if system.n_dof <= 600:  # the first mode, for the neglected terms' size (a bigger model is not solved for it)
-        from ..modal import modes_at
+        from ..modal import NON_VIBRATING, modes_at
 
-        m = modes_at(system, float(system.speed.omega0) * 60 / (2 * 3.141592653589793))
-        vib = [f for f, w in zip(m.frequencies_hz, m.whirl) if w not in ("rigid", "overdamped", "relaxation")]
+        m = modes_at(system, float(system.speed.omega0) * 60 / (2 * math.pi))
+        vib = [f for f, w in zip(m.frequencies_hz, m.whirl) if w not in NON_VIBRATING]
         first_hz = min(vib) if vib else first_hz
     rotation.facts.update(neglected_ratio=neglected_ratio(rotation, first_hz), first_mode_hz=first_hz)
     return rotation

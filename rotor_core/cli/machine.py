@@ -192,7 +192,9 @@ def _model_modes(p: RotorParams, args) -> int:
 
         if not 1 <= args.shapes <= 50:
             raise BadInput(f"--shapes: {args.shapes} must be in 1..50")
-        vib = [i for i, w in enumerate(m.whirl) if w not in ("rigid", "overdamped", "relaxation")]
+        from ..modal import NON_VIBRATING
+
+        vib = [i for i, w in enumerate(m.whirl) if w not in NON_VIBRATING]
         shapes = [mode_shape(system, lin, m, i) for i in vib[: args.shapes]]
         out["shapes"] = shapes
     cc = None

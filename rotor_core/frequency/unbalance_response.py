@@ -15,14 +15,14 @@ import numpy as np
 import scipy.linalg
 
 
-def _systems(system, speeds_rpm):
-    """(speed, system, linearisation) per speed: one linearisation, or one per speed where bearings are
-    tabulated against speed (their coefficients change with it)."""
+def _systems(system, speeds_rpm, lin=None):
+    """(speed, system, linearisation) per speed: one linearisation (``lin``, or made here), or one per speed where
+    bearings are tabulated against speed (their coefficients change with it)."""
     from ..assembly import build_model_system
     from ..modal import _speed_tabulated, linearise
 
     if not _speed_tabulated(system):
-        lin = linearise(system)
+        lin = lin or linearise(system)
         for rpm in speeds_rpm:
             yield rpm, system, lin
         return
@@ -31,17 +31,18 @@ def _systems(system, speeds_rpm):
         yield rpm, s, linearise(s)
 
 
-def unbalance_response(system, speeds_rpm, node: int, amount_kgm: float) -> dict:
+def unbalance_response(system, speeds_rpm, node: int, amount_kgm: float, lin=None) -> dict:
     """The response at every shaft node to ``amount_kgm`` at shaft node ``node``, per speed [rpm]:
-    ``{speeds_rpm, x, y (complex, speeds x nodes) [m], semi_major_m (speeds x nodes), node, amount_kgm}``."""
+    ``{speeds_rpm, x, y (complex, speeds x nodes) [m], semi_major_m (speeds x nodes), node, amount_kgm}``
+    (``lin``: the system's linearisation, where the caller has it)."""
     speeds = np.asarray(speeds_rpm, float)
     d = system.dofs
     xi, yi = d.shaft_indices("x"), d.shaft_indices("y")
     X = np.empty((len(speeds), len(xi)), complex)
     Y = np.empty_like(X)
-    for k, (rpm, s, lin) in enumerate(_systems(system, speeds)):
+    for k, (rpm, s, at) in enumerate(_systems(system, speeds, lin)):
         w = rpm * 2 * np.pi / 60
-        Z = lin.stiffness_at(w) - w * w * lin.mass + 1j * w * (lin.damping + w * lin.gyroscopic)
+        Z = at.stiffness_at(w) - w * w * at.mass + 1j * w * (at.damping + w * at.gyroscopic)
         F = np.zeros(s.n_dof, complex)
         F[s.dofs.shaft(node, "x")] = amount_kgm * w * w
         F[s.dofs.shaft(node, "y")] = -1j * amount_kgm * w * w
@@ -92,19 +93,19 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
         n0 = float(c["speed_rpm"])
         if n0 <= 0:
             continue
-        m = modes_at(system, n0)
+        m = modes_at(system, n0, lin)
         fwd = [i for i, w in enumerate(m.whirl) if w == "forward"]
         if not fwd:
             continue
         i = min(fwd, key=lambda j: abs(m.frequencies_hz[j] - n0 / 60.0))
         node = antinode(m, i, system)
         coarse = np.linspace(0.6 * n0, 1.4 * n0, 161)
-        r = unbalance_response(system, coarse, node, amount_kgm)
+        r = unbalance_response(system, coarse, node, amount_kgm, lin)
         first = half_power(coarse, r["semi_major_m"][:, node], near_rpm=n0)
         width = (first["n2_rpm"] - first["n1_rpm"]) if first["amplification_factor"] else 0.1 * n0
         centre = first["peak_rpm"]
         fine = np.linspace(max(centre - 2 * width, 1.0), centre + 2 * width, 241)
-        rf = unbalance_response(system, fine, node, amount_kgm)
+        rf = unbalance_response(system, fine, node, amount_kgm, lin)
         hp = half_power(fine, rf["semi_major_m"][:, node], near_rpm=centre)
         if hp["amplification_factor"] is None:  # the fine window cut a half-power point: the coarse sweep's
             hp = dict(first, peak_rpm=hp["peak_rpm"], peak_m=hp["peak_m"])
