@@ -152,7 +152,13 @@ def modes_of(
     heavy = osc & (-lam.real > 0.99 * np.abs(lam))
     spin = speed_rpm * 2 * np.pi / 60
     turning = lam - 1j * spin  # the root seen from the rotating frame
-    rotating_heavy = osc & (-turning.real > 0.99 * np.abs(turning)) if rotating_damping and spin > 0 else None
+    # heavily damped in the fixed frame too (zeta > 0.5): a lightly damped mode at its 1X critical also has
+    # Im(lambda) = Omega, and is a vibration mode
+    rotating_heavy = (
+        osc & (-turning.real > 0.99 * np.abs(turning)) & (-lam.real > 0.5 * np.abs(lam))
+        if rotating_damping and spin > 0
+        else None
+    )
     relax = np.zeros_like(osc)
     if massless.any():
         # Massless DOFs (a ring's internal nodes) add first-order relaxation modes: real eigenvalues, one each,

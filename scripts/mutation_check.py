@@ -328,6 +328,11 @@ MUTATIONS = {
         "                K[np.ix_(idx, idx)] += b.stiffness",
         "                K[np.ix_(idx, idx)] += b.mass if b.mass is not None else 0.0",
     ),
+    "a mode at its 1X critical taken for a root overdamped in the rotating frame": (
+        "rotor_core/modal.py",
+        "        osc & (-turning.real > 0.99 * np.abs(turning)) & (-lam.real > 0.5 * np.abs(lam))",
+        "        osc & (-turning.real > 0.99 * np.abs(turning))",
+    ),
     "a mode's growth judged against the largest eigenvalue alone (a slow growing mode called stable)": (
         "rotor_core/modal.py",
         "        floor = np.maximum(1e-9 * np.abs(lam), 1e-12 * scale)",

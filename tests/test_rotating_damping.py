@@ -306,3 +306,15 @@ def test_the_harmonic_balance_keeps_the_rotating_damper_idle_on_synchronous_whir
     expected = 1e-5 * W**2 / abs(K_SHAFT - MASS * W**2 + 1j * ALPHA * MASS * W)
     assert line["amplitude_x_m"] == pytest.approx(expected, rel=0.01)
     assert line["amplitude_y_m"] == pytest.approx(expected, rel=0.01)
+
+
+def test_a_lightly_damped_mode_at_its_critical_speed_stays_a_vibration_mode(tmp_path):
+    """At the speed where the forward mode's frequency equals the spin (its 1X critical), its root seen from the
+    rotating frame is nearly real, as an overdamped one's is: it must still be listed as a forward vibration mode
+    (a 4 % damped mode, not an overdamped root), or Campbell loses it at its own critical and labels the wrong
+    mode there. Catches: the rotating-frame test without the fixed-frame damping condition."""
+    system = build_model_system(load_model(_jeffcott(tmp_path)))
+    rpm = W_N * 60 / (2 * np.pi)
+    m = modes_at(system, rpm)
+    assert m.whirl[0] == "forward" or m.whirl[1] == "forward"
+    assert min(m.frequencies_hz[:2]) == pytest.approx(W_N / (2 * np.pi), rel=0.01)

@@ -71,7 +71,8 @@ def half_power(speeds_rpm: np.ndarray, amplitude: np.ndarray, near_rpm: float | 
         i = k + int(above[0])
         n2 = float(np.interp(level, [a[i], a[i - 1]], [s[i], s[i - 1]]))
     af = peak_rpm / (n2 - n1) if n1 is not None and n2 is not None and n2 > n1 else None
-    return dict(peak_rpm=peak_rpm, peak_m=peak, n1_rpm=n1, n2_rpm=n2, amplification_factor=af)
+    interior = bool(0 < k < len(a) - 1)  # a peak, not the speeds' edge the response rises towards
+    return dict(peak_rpm=peak_rpm, peak_m=peak, n1_rpm=n1, n2_rpm=n2, amplification_factor=af, interior=interior)
 
 
 def separation_margin_pct(critical_rpm: float, band_rpm: tuple[float, float]) -> float:

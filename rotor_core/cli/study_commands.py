@@ -508,7 +508,8 @@ def criticals_command(args) -> int:
         note = "" if r["af_method"] == "half-power" else f" (AF: {r['af_method']})"
         shared = (
             f"; AF read on the response peak at {r['response_peak_rpm']:.0f} rpm (node {r['node']})"
-            if abs(r["response_peak_rpm"] - r["speed_rpm"]) > 0.03 * r["speed_rpm"]
+            if r["response_peak_rpm"] is not None
+            and abs(r["response_peak_rpm"] - r["speed_rpm"]) > 0.03 * r["speed_rpm"]
             else ""
         )
         print(

@@ -69,7 +69,7 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
     unbalance_kgm, unbalance_rule, band_rpm}``."""
     from ..analysis import campbell_crossings
     from ..analysis.margins import half_power, judge, standard_unbalance_kgm
-    from ..modal import campbell, linearise, modes_at
+    from ..modal import NON_VIBRATING, campbell, linearise, modes_at
 
     lo, hi = band_rpm
     rule = "given"
@@ -94,10 +94,11 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
         if n0 <= 0:
             continue
         m = modes_at(system, n0, lin)
-        fwd = [i for i, w in enumerate(m.whirl) if w == "forward"]
-        if not fwd:
+        vib = [i for i, w in enumerate(m.whirl) if w not in NON_VIBRATING]
+        if not vib:
             continue
-        i = min(fwd, key=lambda j: abs(m.frequencies_hz[j] - n0 / 60.0))
+        # the mode that meets 1X there (its frequency is the speed's): its whirl is the crossing's, from Campbell
+        i = min(vib, key=lambda j: abs(m.frequencies_hz[j] - n0 / 60.0))
         node = antinode(m, i, system)
         coarse = np.linspace(0.6 * n0, 1.4 * n0, 161)
         r = unbalance_response(system, coarse, node, amount_kgm, lin)
@@ -110,10 +111,14 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
         if hp["amplification_factor"] is None:  # the fine window cut a half-power point: the coarse sweep's
             hp = dict(first, peak_rpm=hp["peak_rpm"], peak_m=hp["peak_m"])
         method = "half-power"
-        if hp["amplification_factor"] is None:  # merged with a neighbour's peak: the mode's own damping
+        if not first["interior"]:  # no peak of its own near the critical: the unbalance barely excites it
+            hp = dict(first, peak_rpm=None, peak_m=None, n1_rpm=None, n2_rpm=None, amplification_factor=None)
+            method = "1 / (2 zeta) of the mode (no response peak of its own within 0.6-1.4 x the critical)"
+        elif hp["amplification_factor"] is None:  # merged with a neighbour's peak
+            method = "1 / (2 zeta) of the mode (no half-power point before the next peak)"
+        if hp["amplification_factor"] is None:  # the mode's own damping
             zeta = float(m.damping_ratios[i])
             hp["amplification_factor"] = 1.0 / (2.0 * zeta) if zeta > 0 else None
-            method = "1 / (2 zeta) of the mode (no half-power point before the next peak)"
         row = judge(
             dict(
                 speed_rpm=n0,
