@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .analysis import environment as env
+from .analysis.measures import node_measures
 from .base_motion import G_M_S2, BaseMotion, MotionError, PsdTable, shock_response_spectrum
 from .elements import BallBearing
 from .simulate import Simulation
@@ -26,6 +27,7 @@ from .simulate import Simulation
 #: about the Hann window's first sidelobe): elsewhere (between tones, outside a table's band) both spectra are
 #: leakage and round-off, and their ratio means nothing
 INPUT_FLOOR = 1e-3
+SETTLE_TOL = 0.01  # the two halves' change below which a stationary record counts as settled (Simulation.run's)
 MAX_RECORDED_VALUES = 60_000_000  # samples x recorded DOFs kept in memory (480 MB of float64)
 
 
@@ -48,34 +50,54 @@ class EnvironmentRun:
     n_steps: int
     node: int
     static_midspan: np.ndarray  # the node's static (x, y) [m]: where excursions are measured from
+    values: np.ndarray | None = None  # every recorded DOF (n, len(sim.dof_names)) [m, rad]
+    # a lead-in that settled window by window (discard_s="auto"): whether two windows agreed, and their change
+    settled: bool | None = None
+    settle_change: float | None = None
 
     def after_lead_in(self) -> EnvironmentRun:
         """The record from ``discard_s`` on (what the spectra and statistics are taken over)."""
         keep = self.t > self.discard_s + 0.5 * self.dt_s
-        return EnvironmentRun(
-            self.t[keep],
-            self.base_displacement[keep],
-            self.base_acceleration[keep],
-            self.midspan[keep],
-            self.link_coordinates[keep],
-            self.dt_s,
-            self.discard_s,
-            self.status,
-            self.diverged_at_s,
-            self.wall_s,
-            self.n_steps,
-            self.node,
-            self.static_midspan,
+        return replace(
+            self,
+            t=self.t[keep],
+            base_displacement=self.base_displacement[keep],
+            base_acceleration=self.base_acceleration[keep],
+            midspan=self.midspan[keep],
+            link_coordinates=self.link_coordinates[keep],
+            values=None if self.values is None else self.values[keep],
         )
+
+    def to_result(self, sim: Simulation):
+        """The analysed record as a :class:`~rotor_core.results.SimulationResult` (what ``--out`` saves and a
+        run's report draws): the whole record for a run that diverged (its growth is fitted from it), else the
+        record after the lead-in; ``settled`` compares its two halves, as a run with a set lead-in does."""
+        from .results import window_change
+
+        run = self if self.status != "OK" else self.after_lead_in()
+        half = len(run.t) // 2
+        change = window_change(run.values[:half], run.values[half : 2 * half], sim.settle_floor_m)
+        stationary = sim.base_motion.kind != "shock"
+        settled = self.status == "OK" and stationary and change <= SETTLE_TOL
+        return sim.result_from(run.t, run.values, settled, change, self.discard_s)
 
 
 def run_environment(
     sim: Simulation,
     duration_s: float,
-    discard_s: float = 0.0,
+    discard_s: float | str = 0.0,
     progress: Callable[[float], None] | None = None,
 ) -> EnvironmentRun:
-    """Advance ``sim`` (made with ``base_motion``) by ``discard_s`` then record ``duration_s``."""
+    """Advance ``sim`` (made with ``base_motion``) by ``discard_s`` then record ``duration_s``.
+
+    ``discard_s="auto"`` (tones only: a periodic or quasi-periodic motion has a steady state): the lead-in of a
+    sine run, :meth:`Simulation.run`'s window-by-window settling, so tones and the knobs' sine give one run."""
+    if discard_s == "auto":
+        if sim.base_motion is None or sim.base_motion.sampled is not None:
+            raise ValueError("discard_s='auto' is for tones (a motion with a steady state); give the lead-in [s]")
+        result = sim.run(duration_s, "auto", progress=progress)
+        change = float(result.settle_change) if np.isfinite(result.settle_change) else None
+        return replace(collect(sim, [result], result.discard_s), settled=result.settled, settle_change=change)
     chunks: list = []
     for fraction in environment_steps(sim, duration_s, discard_s, chunks):
         if progress:
@@ -110,7 +132,8 @@ def environment_steps(sim: Simulation, duration_s: float, discard_s: float, chun
 
 
 def collect(sim: Simulation, chunks: list, discard_s: float) -> EnvironmentRun:
-    """The :class:`EnvironmentRun` of the chunks a run recorded."""
+    """The :class:`EnvironmentRun` of the chunks a run recorded (anything with ``t`` and ``values``: a
+    :class:`~rotor_core.simulate.Chunk` or a :class:`~rotor_core.results.SimulationResult`)."""
     t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
     values = np.concatenate([c.values for c in chunks]) if chunks else np.zeros((0, len(sim.rec_idx)))
     s = sim.system
@@ -130,6 +153,7 @@ def collect(sim: Simulation, chunks: list, discard_s: float) -> EnvironmentRun:
         n_steps=sim.step,
         node=sim.node,
         static_midspan=sim.static.displacement[s.dofs.indices([s.dofs.shaft_name(sim.node, c) for c in "xy"])],
+        values=values,
     )
 
 
@@ -197,10 +221,11 @@ def motion_from_spec(motion: dict, p, duration_s: float, discard_s: float) -> tu
     return tones_motion(tones), None
 
 
-def record_names(system, node: int) -> list[str]:
-    """The DOFs an environment run records: the node's x and y and every DOF a link coordinate reads."""
+def record_names(system, node: int, bearing_nodes=()) -> list[str]:
+    """The DOFs a run records (a sine run's and an environment run's alike, so both settle on the same signals):
+    the node's x and y, every DOF a link coordinate reads, and x and y at each of ``bearing_nodes``."""
     used = np.flatnonzero(np.any(system.selection != 0.0, axis=0))
-    names = [system.dofs.shaft_name(node, c) for c in "xy"]
+    names = [system.dofs.shaft_name(j, c) for j in dict.fromkeys([node, *bearing_nodes]) for c in "xy"]
     return names + [system.dofs.names[i] for i in used if system.dofs.names[i] not in names]
 
 
@@ -244,6 +269,8 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
         "status": run.status,
         "diverged": False,
         "solver_wall_s": run.wall_s,
+        "settled": run.settled,  # None: a set lead-in (random motion, a record, a shock)
+        "settle_change": run.settle_change,
         # a shock is a transient: peaks, contact and its SRS; spectra, RMS and H1 are for stationary motion
         "spectra": plan.to_dict() if stationary else None,
         "node": run.node,
@@ -270,19 +297,13 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
             item["realised_vs_table"]["rms_ratio"] = env.rms(own) / table.rms_m_s2()
         inputs["xy"[axis]] = item
     out["input"] = inputs
-    mid = {}
-    for axis in range(2):
-        y = run.midspan[:, axis]
-        rel = y - run.base_displacement[:, axis]
-        f, p = env.psd(y, plan)
-        # from the static position (the run starts there, foundation at rest): the excursion the motion causes
-        peak = float(np.max(np.abs(rel - run.static_midspan[axis]))) if len(rel) else None
-        mid["xy"[axis]] = {"peak_relative_to_base_m": peak}
-        if stationary:
-            mid["xy"[axis]].update(
-                rms_m=env.rms(y), rms_relative_to_base_m=env.rms(rel), psd_m2_hz=_series(f, p, f_show)
-            )
-    out["midspan"] = mid
+    # the node in the one vocabulary of every run (analysis.measures): a sine run's keys, the same numbers
+    measured = node_measures(run.midspan, run.base_displacement, run.static_midspan)
+    if not stationary:  # a transient's RMS depends on the window chosen: not a measure of it
+        measured.update({k: None for k in measured if k.startswith("rms_")})
+    out.update(measured)
+    # the node's response PSDs (absolute) for the spectra file and the figures
+    out["midspan"] = {c: {"psd_m2_hz": _series(*env.psd(run.midspan[:, k], plan), f_show)} for k, c in enumerate("xy")}
     bearings = []
     angle = sim.system.speed.angle(run.t)
     for link, sl in zip(s.links.links, s.links.slices):
@@ -327,28 +348,23 @@ def summarise(run: EnvironmentRun, sim: Simulation, table: PsdTable | None = Non
             "srs_method": "maximax absolute acceleration, damping ratio 0.05 (Q = 10), first-order-hold filters",
             "srs_frequency_hz": freqs.tolist(),
             "srs_m_s2": srs.tolist(),
-            "peak_midspan_relative_m": max(mid[c]["peak_relative_to_base_m"] or 0.0 for c in "xy"),
+            "peak_midspan_relative_m": max(measured[f"peak_{c}_relative_to_base_m"] or 0.0 for c in "xy"),
             "any_bearing_lost_contact": any(b.get("lost_contact", False) for b in bearings),
         }
     return out
 
 
 def _diverged(run: EnvironmentRun, sim: Simulation) -> dict:
-    """A run that left the bearings' bound: the growth fitted on its last record and the linearised mode that
-    should be growing (physics, not a time to a bound alone)."""
-    from .analysis import dominant_frequency, growth_rate
+    """A run that left the bearings' bound: the growth fitted on its record as a sine run's is (the median of
+    the shaft's recorded translations, analysis.steady) and the linearised mode that should be growing
+    (physics, not a time to a bound alone)."""
+    from .analysis import steady_state
     from .modal import modal_summary
     from .results import divergence_explanation
 
     p = sim.params
-    signal = np.hypot(run.midspan[:, 0] - run.midspan[0, 0], run.midspan[:, 1] - run.midspan[0, 1])
-    for sl in sim.system.links.slices:  # the largest relative motion anywhere watched
-        r = run.link_coordinates[:, sl]
-        cand = np.hypot(*(r - r[0]).T[:2]) if r.shape[1] >= 2 else np.abs(r[:, 0] - r[0, 0])
-        if len(cand) and np.max(cand) > np.max(signal, initial=0.0):
-            signal = cand
-    g = growth_rate(run.t, signal) if len(run.t) else None
-    f = dominant_frequency(run.t, signal) if len(run.t) else None
+    st = steady_state(run.to_result(sim))
+    g, f = st.growth_rate_1_s, st.growth_frequency_hz
     mode = modal_summary(p, sim.system, sim.static).predicted_growth(f)
     return {
         "base_motion": sim.base_motion.to_dict(),
@@ -361,6 +377,8 @@ def _diverged(run: EnvironmentRun, sim: Simulation) -> dict:
         "divergence_reason": sim.divergence_reason(),
         "growth_rate_1_s": g,
         "growth_frequency_hz": f,
+        "growth_phase": st.growth_phase,
+        "predicted_growth_rate_1_s": mode["growth_rate_1_s"] if mode else None,
         "predicted_growth_mode": mode,
         "explanation": divergence_explanation(p, f"the foundation's {sim.base_motion.kind} motion"),
         "solver_wall_s": run.wall_s,
@@ -400,14 +418,13 @@ def environment_rows(summary: dict) -> list[dict]:
                 "lost_contact": b.get("lost_contact"),
             }
         )
-    mid = summary["midspan"]
     rows.append(
         {
             "where": f"node {summary['node']} (relative to the foundation)",
-            "rms_x_m": mid["x"].get("rms_relative_to_base_m"),
-            "rms_y_m": mid["y"].get("rms_relative_to_base_m"),
-            "peak_x_m": mid["x"]["peak_relative_to_base_m"],
-            "peak_y_m": mid["y"]["peak_relative_to_base_m"],
+            "rms_x_m": summary["rms_x_relative_to_base_m"],
+            "rms_y_m": summary["rms_y_relative_to_base_m"],
+            "peak_x_m": summary["peak_x_relative_to_base_m"],
+            "peak_y_m": summary["peak_y_relative_to_base_m"],
         }
     )
     return rows
@@ -433,8 +450,14 @@ def summary_text(out: dict) -> str:
         lines.append(out["explanation"])
         return "\n".join(lines)
     sp = out["spectra"]
+    settling = ""
+    if out.get("settled") is not None:
+        change = out["settle_change"]
+        differ = f", last windows differ by {100 * change:.2g} %" if change is not None else ""
+        verdict = "settled" if out["settled"] else "NOT settled"
+        settling = f" ({verdict}: run window by window until two agree{differ})"
     lines.append(
-        f"analysed {out['duration_s']:.3g} s after {out['discard_s']:.3g} s of lead-in from rest"
+        f"analysed {out['duration_s']:.3g} s after {out['discard_s']:.3g} s of lead-in from rest{settling}"
         + (
             f"; spectra: {sp['method']}, {sp['resolution_hz']:.3g} Hz resolution, {sp['averages']} averages"
             if sp
@@ -455,10 +478,12 @@ def summary_text(out: dict) -> str:
                 f"{r['integral_ratio']:.3f}, mean line {r['mean_ratio']:.3f} +/- {r['ratio_std']:.2f}"
             )
         lines.append(text)
-    for axis, item in out["midspan"].items():
+    for c in "xy":
         lines.append(
-            f"node {out['node']} {axis}: RMS {item['rms_m'] * 1e6:.3g} um; relative to the foundation RMS "
-            f"{item['rms_relative_to_base_m'] * 1e6:.3g} um, peak {item['peak_relative_to_base_m'] * 1e6:.3g} um"
+            f"node {out['node']} {c}: p-p {out[f'pp_{c}_m'] * 1e6:.4g} um, RMS {out[f'rms_{c}_m'] * 1e6:.3g} um; "
+            f"relative to the foundation p-p {out[f'pp_{c}_relative_to_base_m'] * 1e6:.4g} um, RMS "
+            f"{out[f'rms_{c}_relative_to_base_m'] * 1e6:.3g} um, peak from static "
+            f"{out[f'peak_{c}_relative_to_base_m'] * 1e6:.3g} um"
         )
     for b in out["bearings"]:
         text = (
@@ -494,10 +519,10 @@ def _shock_lines(out: dict) -> list[str]:
         f"velocity change {m['velocity_change_m_s']:.4g} m/s; SRS "
         f"({sh['srs_method']}) peaks at {srs[k]:.4g} m/s^2 at {sh['srs_frequency_hz'][k]:.1f} Hz"
     ]
-    for axis, item in out["midspan"].items():
+    for c in "xy":
         lines.append(
-            f"node {out['node']} {axis}: peak displacement relative to the foundation "
-            f"{item['peak_relative_to_base_m'] * 1e6:.4g} um"
+            f"node {out['node']} {c}: peak displacement relative to the foundation, from static "
+            f"{out[f'peak_{c}_relative_to_base_m'] * 1e6:.4g} um"
         )
     for b in out["bearings"]:
         x, y = b["x"]["peak_m"] * 1e6, b["y"]["peak_m"] * 1e6

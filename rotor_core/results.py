@@ -93,6 +93,8 @@ class SimulationResult:
     # where a run whose linearisation is stable went on past the bearing bound (simulate.BoundPasses.summary)
     bearing_bound: dict | None = None
     base_rotation: dict | None = None  # the base's rotation the run was under (base_rotation.BaseRotation.to_dict)
+    # the foundation's displacement (n, 2) in X, Y at each of ``t`` [m] (None: a file saved before it was kept)
+    base_displacement: np.ndarray | None = field(repr=False, default=None)
 
     def signal(self, name: str) -> np.ndarray:
         try:
@@ -164,6 +166,7 @@ class SimulationResult:
             static_displacement=self.static_displacement,
             params_json=json.dumps(self.params),
             meta_json=json.dumps(meta),
+            **({} if self.base_displacement is None else {"base_displacement": self.base_displacement}),
         )
 
     @classmethod
@@ -177,5 +180,6 @@ class SimulationResult:
                 params=json.loads(str(z["params_json"])),
                 static_displacement=z["static_displacement"],
                 all_dof_names=[str(s) for s in z["all_dof_names"]],
+                base_displacement=z["base_displacement"] if "base_displacement" in z.files else None,
                 **meta,
             )

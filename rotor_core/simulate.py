@@ -438,6 +438,15 @@ class Simulation:
             least_damped=dict(freq_hz=freq, whirl=whirl, growth_rate_1_s=rate),
         )
 
+    def base_displacement(self, t: np.ndarray) -> np.ndarray:
+        """The foundation's displacement (n, 2) in X and Y at times ``t`` [m]: the run's motion, or the knobs'
+        sine when it has none."""
+        t = np.asarray(t, float)
+        if self.base_motion is not None:
+            return self.base_motion.displacement(t)
+        base = self.system.base
+        return base.displacement(t)[:, None] * base.axes[None, :]
+
     def divergence_reason(self) -> str | None:
         """What stopped the run, in words with its bound (None while it runs on)."""
         p = self.params
@@ -493,6 +502,7 @@ class Simulation:
             all_dof_names=list(self.system.dofs.names),
             bearing_bound=self.bound.summary(float(t[0]) if len(t) else self.t),
             base_rotation=self.base_rotation.to_dict() if self.base_rotation is not None else None,
+            base_displacement=self.base_displacement(t),
         )
 
 

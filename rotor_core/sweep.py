@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import param
 
+from .analysis.measures import measure_keys
 from .analysis.response import amplitude_ratio, transmissibility
 from .atomic import atomic_open, atomic_path
 from .cases import CasesInterrupted, backend_name, map_cases
@@ -32,7 +33,9 @@ from .params import RotorParams
 
 #: every case's outcome, whatever it ran in
 OUTCOME = ("diverged", "diverged_at_s", "growth_rate_1_s", "growth_frequency_hz", "wall_s", "n_steps")
-METRICS = ("pp_x_m", "pp_y_m", "amp_base_line_y_m", "settled", "settle_change") + OUTCOME
+#: a case's node in the one vocabulary of every run (analysis.measures: pp_x_m, pp_y_m, RMS, relative to the base)
+NODE_MEASURES = tuple(measure_keys())
+METRICS = NODE_MEASURES + ("amp_base_line_y_m", "settled", "settle_change") + OUTCOME
 
 
 def parse_values(text: str, name: str = "value") -> list:
@@ -115,8 +118,7 @@ def run_case(payload: dict) -> dict:
         st = steady_state(r)
         row.update(
             status=st.status,
-            pp_x_m=_nan(st.pp_x_m),
-            pp_y_m=_nan(st.pp_y_m),
+            **{k: _nan(st.measures[k]) for k in NODE_MEASURES},
             amp_base_line_y_m=_nan(st.base_line_y_m),
             settled=st.settled,
             settle_change=_nan(st.settle_change),
@@ -135,15 +137,8 @@ def run_case(payload: dict) -> dict:
 
 
 #: a sweep in a foundation environment (``run_sweep(motion=...)``): per case, from rotor_core.environment's
-#: summary; "rel" is the node relative to the foundation, the bearing columns the worst bearing's
-ENVIRONMENT_METRICS = (
-    "rms_rel_x_m",
-    "rms_rel_y_m",
-    "peak_rel_y_m",
-    "bearing_rms_y_max_m",
-    "clearance_open_max",
-    "peak_ball_load_max_n",
-) + OUTCOME
+#: summary: the node's measures as a sine case's, then the worst bearing's
+ENVIRONMENT_METRICS = NODE_MEASURES + ("bearing_rms_y_max_m", "clearance_open_max", "peak_ball_load_max_n") + OUTCOME
 
 
 def _nan(v) -> float:
@@ -165,7 +160,7 @@ def run_environment_case(payload: dict) -> dict:
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
         duration, discard = payload["duration_s"], payload["discard_s"]
-        motion, table = motion_from_spec(payload["motion"], p, duration, discard)
+        motion, table = motion_from_spec(payload["motion"], p, duration, 0.0 if discard == "auto" else discard)
         system = build_system(p)
         node = p.middle_node if payload.get("node") is None else payload["node"]
         sim = Simulation(p, record=record_names(system, node), node=node, system=system, base_motion=motion)
@@ -180,13 +175,11 @@ def run_environment_case(payload: dict) -> dict:
                 error=out["explanation"],
             )
         else:
-            mid, bearings = out["midspan"], out["bearings"]
+            bearings = out["bearings"]
             worst = lambda key: max((b[key] for b in bearings if b.get(key) is not None), default=None)  # noqa: E731
             row.update(
                 status="ok",
-                rms_rel_x_m=_nan(mid["x"].get("rms_relative_to_base_m")),
-                rms_rel_y_m=_nan(mid["y"].get("rms_relative_to_base_m")),
-                peak_rel_y_m=_nan(mid["y"]["peak_relative_to_base_m"]),
+                **{k: _nan(out[k]) for k in NODE_MEASURES},
                 bearing_rms_y_max_m=_nan(max((b["y"].get("rms_m") or 0.0 for b in bearings), default=None)),
                 clearance_open_max=_nan(worst("clearance_open_fraction")),
                 peak_ball_load_max_n=_nan(worst("peak_ball_load_n")),
@@ -387,7 +380,8 @@ def summary_text(res: SweepResult, limit: int = 12) -> str:
         f"{int((st == 'failed').sum())} failed"
     ]
     head = res.param_names + (
-        ["status", "rms_rel_y_m", "peak_rel_y_m", "clearance_open_max", "peak_ball_load_max_n"]
+        ["status", "rms_y_relative_to_base_m", "peak_y_relative_to_base_m"]
+        + ["clearance_open_max", "peak_ball_load_max_n"]
         if res.meta.get("motion")
         else ["status", "shaken_axis", "pp_x_m", "pp_y_m", "transmissibility", "amplitude_ratio", "settled"]
     )

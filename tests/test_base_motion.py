@@ -191,22 +191,20 @@ def test_linear_random_response_matches_the_frequency_domain_prediction():
     node = system.dofs.indices([system.dofs.shaft_name(p.middle_node, "y")])
     pred = predicted_random_response(system, table, (10.0, 400.0), node, axis=1)
     rms_pred, be = float(pred["rms_m"][0]), float(pred["bandwidth_hz"][0])
-    measured = out["midspan"]["y"]["rms_m"]
+    measured = out["rms_y_m"]
     assert measured == pytest.approx(rms_pred, rel=1.5 / np.sqrt(be * T))
     # the record's own lines (df = 1/T, amplitudes sqrt(2 G df)) give its periodic steady state's variance:
     # what is left is Newmark's period error and the lead-in's remnant (measured 0.1 %)
     lines = predicted_random_response(system, table, (10.0, 400.0), node, axis=1, line_spacing_hz=1 / T)
     assert measured == pytest.approx(float(lines["rms_m"][0]), rel=0.01)
     rel = predicted_random_response(system, table, (10.0, 400.0), node, axis=1, relative=True)
-    assert out["midspan"]["y"]["rms_relative_to_base_m"] == pytest.approx(
-        float(rel["rms_m"][0]), rel=1.5 / np.sqrt(be * T)
-    )
+    assert out["rms_y_relative_to_base_m"] == pytest.approx(float(rel["rms_m"][0]), rel=1.5 / np.sqrt(be * T))
     # the unshaken axis moves through the gyroscopic coupling at 4200 rpm (40 % of y here), as predicted
     nx = system.dofs.indices([system.dofs.shaft_name(p.middle_node, "x")])
     px = predicted_random_response(system, table, (10.0, 400.0), nx, axis=1)
     bx = float(px["bandwidth_hz"][0])
-    assert out["midspan"]["x"]["rms_m"] == pytest.approx(float(px["rms_m"][0]), rel=1.5 / np.sqrt(bx * T))
-    assert out["midspan"]["x"]["rms_m"] > 0.1 * measured
+    assert out["rms_x_m"] == pytest.approx(float(px["rms_m"][0]), rel=1.5 / np.sqrt(bx * T))
+    assert out["rms_x_m"] > 0.1 * measured
 
 
 def test_shock_pulses_have_their_closed_form_velocity_change_and_srs():
@@ -272,7 +270,7 @@ def test_simulate_sine_on_random_from_the_command_line(tmp_path, capsys):
     assert d["input"]["y"]["realised_vs_table"]["integral_ratio"] == pytest.approx(1.0, abs=0.05)
     assert {b["station"] for b in d["bearings"]} == {"left", "right"}
     assert all(0.0 <= b["clearance_open_fraction"] <= 1.0 and b["peak_ball_load_n"] > 0 for b in d["bearings"])
-    assert "psd_m2_hz" not in d["midspan"]["y"]  # arrays only in --spectra's file
+    assert "midspan" not in d  # its PSD arrays only in --spectra's file
     kept = json.loads(spectra.read_text())
     assert len(kept["midspan"]["y"]["psd_m2_hz"]["value"]) > 10
 
@@ -315,7 +313,7 @@ def test_a_sweep_in_an_environment_gives_each_case_the_simulate_run(tmp_path, ca
     assert main(["simulate", "--preset", "passive", "--speed-rpm", "4200", *motion, "--json"]) == 0
     one = json.loads(capsys.readouterr().out)
     row = rows[4200.0]
-    assert row["rms_rel_y_m"] == pytest.approx(one["midspan"]["y"]["rms_relative_to_base_m"], rel=1e-12)
+    assert row["rms_y_relative_to_base_m"] == pytest.approx(one["rms_y_relative_to_base_m"], rel=1e-12)
     opened = max(b["clearance_open_fraction"] for b in one["bearings"])
     assert row["clearance_open_max"] == pytest.approx(opened, rel=1e-12)
     assert row["peak_ball_load_max_n"] == pytest.approx(max(b["peak_ball_load_n"] for b in one["bearings"]), rel=1e-12)
@@ -346,4 +344,4 @@ def test_the_pages_default_shock_runs_to_the_end_with_its_pulse_after_the_lead_i
     assert "from t = 0.5 s" in summary_text(meta)
     # a 1.37 m/s step on the rings' isolation mode: the midspan's relative peak is a millimetre, not the
     # micrometres of a tail
-    assert meta["midspan"]["y"]["peak_relative_to_base_m"] > 5e-4
+    assert meta["peak_y_relative_to_base_m"] > 5e-4

@@ -21,6 +21,7 @@ from ..model.resolve import bearing_nodes, ring_label
 from ..params import assumptions
 from .combination import combination_table
 from .growth import dominant_frequency, growth_fit
+from .measures import node_measures
 from .spectrum import amplitude_spectrum, spectral_peaks
 
 #: keys of a combination-table row in JSON output
@@ -78,6 +79,8 @@ class SteadyState:
     growth_phase: dict | None = None  # ... the exponential phase that rate was fitted on (analysis.growth.GrowthFit)
     assumptions: dict = field(default_factory=dict)  # params.assumptions: ring, Rayleigh, imperfection, B_N, bound
     imperfection_m: float | None = None  # the deliberate initial offset the run started from [m]
+    # the node's measures in the one vocabulary of every run (analysis.measures; pp_x_m and pp_y_m among them)
+    measures: dict = field(default_factory=dict)
     spectrum: Spectrum | None = field(default=None, repr=False)
 
     @property
@@ -88,6 +91,7 @@ class SteadyState:
         """The JSON form (``simulate --json``): every field but the spectrum arrays."""
         out = asdict(self)
         out.pop("spectrum")
+        out.update(out.pop("measures"))
         out["combination_table"] = [{k: row[k] for k in TABLE_KEYS} for row in self.combination_table]
         return out
 
@@ -145,14 +149,20 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
     peaks_x, peaks_y, table = tone_table(spec, p, result.f_rot_hz, result.f_vc_hz, n_peaks) if spec else ([], [], [])
     has_base = p["base_amplitude_m"] > 0 and spec is not None
     window = float(result.t[-1] - result.t[0]) if len(result.t) > 1 else 0.0
+    j = result.node if node is None else node
+    measures = node_measures(
+        np.column_stack([x, y]) if ok else np.zeros((0, 2)),
+        result.base_displacement,
+        _static_xy(result, j),
+    )
     return SteadyState(
         f_rot_hz=result.f_rot_hz,
         f_vc_hz=result.f_vc_hz,
         b_n=result.b_n,
         b_n_geometric=result.b_n_geometric,
-        node=result.node if node is None else node,
-        pp_x_m=float(np.ptp(x)) if ok else None,
-        pp_y_m=float(np.ptp(y)) if ok else None,
+        node=j,
+        pp_x_m=measures["pp_x_m"],
+        pp_y_m=measures["pp_y_m"],
         peaks_x=peaks_x,
         peaks_y=peaks_y,
         combination_table=table,
@@ -177,18 +187,31 @@ def steady_state(result: SimulationResult, n_peaks: int = 12, node: int | None =
         ],
         assumptions=assumptions(p),
         imperfection_m=p.get("imperfection_m"),
+        measures=measures,
         **_growth(result),
     )
 
 
+def _static_xy(result: SimulationResult, node: int) -> tuple[float, float]:
+    """The node's static (x, y) [m] from the run's static displacement (0, 0 where it was not kept)."""
+    names, static = result.all_dof_names, result.static_displacement
+    if static is None or f"shaft[{node}].x" not in names:
+        return (0.0, 0.0)
+    return tuple(float(static[names.index(f"shaft[{node}].{c}")]) for c in "xy")
+
+
 def _growth(result: SimulationResult) -> dict:
-    """Growth rate and frequency of a diverged run's recorded signals: the exponential phase of the signal whose
-    rate is the median of those that grew (its span and saturation level as ``growth_phase``), and the median
-    frequency."""
+    """Growth rate and frequency of a diverged run's recorded shaft translations: the exponential phase of the
+    signal whose rate is the median of those that grew (its span and saturation level as ``growth_phase``),
+    and the median frequency."""
     if not result.diverged or len(result.t) < 128:
         return {}
-    fits = [f for k in range(result.values.shape[1]) if (f := growth_fit(result.t, result.values[:, k])) is not None]
-    freqs = [f for k in range(result.values.shape[1]) if (f := dominant_frequency(result.t, result.values[:, k]))]
+    # the shaft's recorded translations (a run records its links' and housings' DOFs too; the shaft's are the
+    # rotor's growth, whatever else was recorded)
+    cols = [k for k, n in enumerate(result.dof_names) if n.startswith("shaft[") and n[-2:] in (".x", ".y")]
+    cols = cols or list(range(result.values.shape[1]))
+    fits = [f for k in cols if (f := growth_fit(result.t, result.values[:, k])) is not None]
+    freqs = [f for k in cols if (f := dominant_frequency(result.t, result.values[:, k]))]
     median = sorted(fits, key=lambda f: f.rate_1_s)[(len(fits) - 1) // 2] if fits else None
     return dict(
         growth_rate_1_s=median.rate_1_s if median else None,

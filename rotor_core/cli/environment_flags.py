@@ -122,17 +122,20 @@ def check_sweep_motion(args, p) -> tuple[dict, float]:
     from ..base_motion import time_step_for
 
     spec = motion_spec(args)
-    motion, _ = motion_from_spec(spec, p, args.duration, float(args.discard))
+    motion, _ = motion_from_spec(spec, p, args.duration, 0.0 if args.discard == "auto" else float(args.discard))
     dt = motion.sampled.dt_s if motion.sampled is not None else time_step_for(p, motion)
     return spec, dt
 
 
 def lead_in_s(args) -> float | str:
-    """The lead-in from rest [s]: ``--discard``, or by default 0.5 s (a record or a shock is analysed whole);
-    the text of a --discard that is not a number is returned for the caller to refuse."""
+    """The lead-in from rest [s]: ``--discard``, or by default 0.5 s for random motion, the whole record or
+    shock analysed, and "auto" for tones alone (a sine run's settling: the knobs' sine given as a tone is the
+    same run); the text of a --discard that is not a number is returned for the caller to refuse."""
     if args.discard != "auto":
         return args.discard
-    return 0.0 if args.base_shock or args.base_motion else 0.5
+    if args.base_shock or args.base_motion:
+        return 0.0
+    return 0.5 if args.base_psd else "auto"
 
 
 def prepare(args, p, discard: float):
@@ -140,6 +143,7 @@ def prepare(args, p, discard: float):
     from ..assembly import build_system
     from ..base_motion import MotionError
     from ..environment import motion_from_spec, record_names
+    from ..model.resolve import bearing_nodes
     from ..simulate import Simulation
 
     if p.base_amplitude_m > 0:
@@ -156,9 +160,10 @@ def prepare(args, p, discard: float):
     system = build_system(p)
     node = p.middle_node if args.node == "mid" else int(args.node)
     rotation = rotation_from(args, system)
-    sim = Simulation(
-        p, record=record_names(system, node), node=node, system=system, base_motion=motion, base_rotation=rotation
-    )
+    record = record_names(system, node, bearing_nodes(p.values()))
+    if getattr(args, "out", None):  # --out saves every DOF, as a sine run's does
+        record += [n for n in system.dofs.names if n not in record]
+    sim = Simulation(p, record=record, node=node, system=system, base_motion=motion, base_rotation=rotation)
     return sim, table, duration
 
 
@@ -176,10 +181,11 @@ def printed(out: dict, p, as_json: bool) -> str:
 
 def compact(out: dict) -> dict:
     """The summary without its spectra's arrays (those go to --spectra FILE.json)."""
-    if isinstance(out, dict):
-        return {
+    if isinstance(out, dict):  # a block left empty without its arrays (the node's PSDs) goes too
+        kept = {
             k: compact(v) for k, v in out.items() if not (isinstance(v, dict) and "frequency_hz" in v and "value" in v)
         }
+        return {k: v for k, v in kept.items() if not (isinstance(v, dict) and v and all(x == {} for x in v.values()))}
     if isinstance(out, list):
         return [compact(v) for v in out]
     return out

@@ -43,12 +43,7 @@ def simulate_command(args) -> int:
     if cli_environment.wanted(args):
         return environment_command(args, p)
     discard = args.discard if args.discard == "auto" else float_or_bad(args.discard, "--discard")
-    check_output(args.out, ".npz", "--out")
-    check_output(args.report, ".html", "--report")
-    if args.pdf:
-        check_output(args.pdf, ".pdf", "--pdf")
-        check_pdf_printer()
-        args.report = args.report or args.pdf[:-4] + ".html"
+    check_run_outputs(args)
     dt = p.time_step()
     if args.duration < MIN_WINDOW_STEPS * dt:
         raise BadInput(
@@ -56,12 +51,15 @@ def simulate_command(args) -> int:
             "measure a steady state on"
         )
     confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
-    nodes = dict.fromkeys([node, 0, p.n_elements])  # the chosen node and both bearing nodes
-    record = "all" if args.out else [f"shaft[{j}].{c}" for j in nodes for c in "xy"]
     from ..assembly import build_system
     from ..base_rotation import RotationError
+    from ..environment import record_names
+    from ..model.resolve import bearing_nodes
 
     system = build_system(p)
+    # the node, its bearings' nodes and every link coordinate: what an environment run records, so a tone and
+    # the knobs' sine settle on the same signals and give one run
+    record = "all" if args.out else record_names(system, node, bearing_nodes(p.values()))
     try:
         rotation = cli_environment.rotation_from(args, system)
         sim = Simulation(p, record=record, node=node, system=system, base_rotation=rotation)
@@ -94,18 +92,7 @@ def simulate_command(args) -> int:
         mode = modal_summary(p, sim.system, sim.static).predicted_growth(steady.growth_frequency_hz)
         if mode:
             out.update(predicted_growth_rate_1_s=mode["growth_rate_1_s"], predicted_growth_mode=mode)
-    if args.out:
-        result.save(args.out)
-        out["out"] = args.out
-    if args.report:
-        from ..report import run_report
-
-        run_report(result, args.report, steady)
-        out["report"] = args.report
-        if args.pdf:
-            from ..report.pdf import html_to_pdf
-
-            out["pdf"] = html_to_pdf(args.report, args.pdf)
+    out.update(write_run_outputs(args, result, steady))
     if p.model != "paper":
         facts = model_facts(p, result)
         responses = {b["node"]: b for b in out.get("bearings", [])}  # each bearing's response, where recorded
@@ -166,7 +153,44 @@ def simulate_command(args) -> int:
                 )
                 print(f"  peaks {axis}: {tones}")
         print(f"{out['n_steps']} steps of {out['dt_s'] * 1e6:.2f} us in {out['solver_wall_s']:.2f} s")
+        if written_text(out):
+            print(written_text(out))
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def written_text(out: dict) -> str:
+    """The files a run wrote, one line (empty when none)."""
+    kinds = (("out", "record"), ("report", "report"), ("pdf", "PDF"))
+    files = [f"{what} {out[key]}" for key, what in kinds if key in out]
+    return ("wrote " + ", ".join(files)) if files else ""
+
+
+def check_run_outputs(args) -> None:
+    """--out, --report and --pdf checked before a run (a report is written beside a PDF)."""
+    check_output(args.out, ".npz", "--out")
+    check_output(args.report, ".html", "--report")
+    if args.pdf:
+        check_output(args.pdf, ".pdf", "--pdf")
+        check_pdf_printer()
+        args.report = args.report or args.pdf[:-4] + ".html"
+
+
+def write_run_outputs(args, result, steady, environment: dict | None = None) -> dict:
+    """What --out, --report and --pdf asked for, written; their paths for the JSON."""
+    written = {}
+    if args.out:
+        result.save(args.out)
+        written["out"] = args.out
+    if args.report:
+        from ..report import run_report
+
+        run_report(result, args.report, steady, environment=environment)
+        written["report"] = args.report
+        if args.pdf:
+            from ..report.pdf import html_to_pdf
+
+            written["pdf"] = html_to_pdf(args.report, args.pdf)
+    return written
 
 
 def environment_command(args, p: RotorParams) -> int:
@@ -175,13 +199,16 @@ def environment_command(args, p: RotorParams) -> int:
     from ..environment import run_environment, summarise
 
     check_output(args.spectra, ".json", "--spectra")
+    check_run_outputs(args)
     discard = cli_environment.lead_in_s(args)
-    discard = discard if isinstance(discard, float) else float_or_bad(discard, "--discard")
+    if discard != "auto":
+        discard = discard if isinstance(discard, float) else float_or_bad(discard, "--discard")
+    lead_in = 8.0 if discard == "auto" else discard  # at most, settling window by window
     try:
-        sim, table, duration = cli_environment.prepare(args, p, discard)
+        sim, table, duration = cli_environment.prepare(args, p, 0.0 if discard == "auto" else discard)
     except (MotionError, ValueError) as e:  # a RotationError is a ValueError
         raise BadInput(str(e)) from None
-    confirm_cost(args, (duration + discard) / sim.dt, "this run")
+    confirm_cost(args, (duration + lead_in) / sim.dt, "this run")
     bar = progress_bar(args, "simulate")
     try:
         result = run_environment(sim, duration, discard, progress=bar.update_to if bar else None)
@@ -192,6 +219,11 @@ def environment_command(args, p: RotorParams) -> int:
             bar.close()
     out = summarise(result, sim, table)
     out.update(assumptions=assumption_text(p), machine=machine_text(p))
+    if args.out or args.report:
+        from ..analysis import steady_state
+
+        run = result.to_result(sim)
+        out.update(write_run_outputs(args, run, steady_state(run), environment=out))
     if sim.base_rotation is not None:
         from ..base_rotation import rotation_text
 
@@ -203,6 +235,8 @@ def environment_command(args, p: RotorParams) -> int:
         cli_environment.write_spectra(args.spectra, out)
         out["spectra_file"] = args.spectra
     print(cli_environment.printed(out, p, args.json))
+    if not args.json and written_text(out):
+        print(written_text(out))
     return EXIT_DIVERGED if out["diverged"] else EXIT_OK
 
 
@@ -256,7 +290,7 @@ def sweep_command(args) -> int:
             motion, motion_dt = cli_environment.check_sweep_motion(args, first)
         except (MotionError, ValueError) as e:
             raise BadInput(str(e)) from None
-        discard = float(args.discard)
+        discard = args.discard if args.discard == "auto" else float(args.discard)  # "auto": tones settle
     try:
         cases = build_cases(swept, fixed, False if motion else None)
         base = RotorParams.preset(args.preset).values()

@@ -83,3 +83,20 @@ def environment_plots(input_src, table_src, response_src, width=560, height=340,
         fig.legend.click_policy = "hide"
         fig.add_tools(models.HoverTool(tooltips=[("", "@label")]))
     return fin, fout
+
+
+def environment_blocks(summary: dict) -> list:
+    """A report's environment section: the input and response PSD figures (stationary motion) and the run's
+    summary in words (:func:`rotor_core.environment.summary_text`)."""
+    import html
+
+    from ..environment import motion_text, summary_text
+    from .figures import div, source
+
+    blocks = []
+    if summary.get("spectra") and not summary.get("diverged"):
+        blocks += environment_plots(
+            source(**input_columns(summary)), source(**table_columns(summary)), source(**response_columns(summary))
+        )
+    said = html.escape(motion_text(summary["base_motion"])) + "<br>" + html.escape(summary_text(summary))
+    return blocks + [div("<p>" + said.replace("\n", "<br>") + "</p>")]

@@ -150,9 +150,11 @@ def _um(v) -> str:
     return "-" if v is None else f"{v * 1e6:.3f}"
 
 
-def run_report(result, path: str, steady=None) -> dict:
+def run_report(result, path: str, steady=None, environment: dict | None = None) -> dict:
     """One simulation's report: orbit, waveforms, spectra, combination table, summary and parameters (offline
-    HTML, and its data as JSON beside it). ``steady``: its SteadyState (made here if not given)."""
+    HTML, and its data as JSON beside it). ``steady``: its SteadyState (made here if not given);
+    ``environment``: a run in a foundation environment's summary (rotor_core.environment.summarise, with its
+    spectra), whose figures and measures the report shows too."""
     from ..analysis import peak_preserving, steady_state
 
     _, _, layouts = _bk()
@@ -173,6 +175,10 @@ def run_report(result, path: str, steady=None) -> dict:
         blocks.append(rotor_drawing(resolve_model(p["model"])))
     if result.diverged:
         blocks.append(div(f"<p style='color:#d62728'><b>{html.escape(result.divergence_reason or '')}</b></p>"))
+    if environment is not None:
+        from .environment_figures import environment_blocks
+
+        blocks += [div("<h3>Foundation environment</h3>"), *environment_blocks(environment)]
     if steady.spectrum is not None:
         xm, ym = (x - x.mean()) * 1e6, (y - y.mean()) * 1e6
         orbit = orbit_plot(source(x=xm, y=ym), "orbit at the node (about its mean)", 360, 360)
@@ -230,7 +236,8 @@ def run_report(result, path: str, steady=None) -> dict:
     write_html(layouts.column(*blocks), path, "rotor_core simulation")
     data_path = os.path.splitext(path)[0] + ".json"
     with atomic_open(data_path) as fh:
-        json.dump(jsonable(dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)), fh)
+        data = dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)
+        json.dump(jsonable(data if environment is None else dict(data, environment=environment)), fh)
     return dict(html=path, data=data_path)
 
 

@@ -119,20 +119,9 @@ class Environment(StudyKind):
     def figures(self, result: dict) -> list:
         if result["stopped"]:
             return []
-        import html
+        from ..report.environment_figures import environment_blocks
 
-        from ..environment import motion_text, summary_text
-        from ..report import environment_figures as ef
-        from ..report.figures import div, source
-
-        meta = result["meta"]
-        blocks = list(
-            ef.environment_plots(
-                source(**ef.input_columns(meta)), source(**ef.table_columns(meta)), source(**ef.response_columns(meta))
-            )
-        )
-        said = html.escape(motion_text(meta["base_motion"])) + "<br>" + html.escape(summary_text(meta))
-        return blocks + [div("<p>" + said.replace("\n", "<br>") + "</p>")]
+        return environment_blocks(result["meta"])
 
 
 register(Environment())
