@@ -21,6 +21,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a node's motion relative to the foundation with the foundation added instead of subtracted": (
+        "rotor_core/analysis/measures.py",
+        "            rel = xy[:, k] - np.asarray(base_xy_m, float)[:, k]",
+        "            rel = xy[:, k] + np.asarray(base_xy_m, float)[:, k]",
+    ),
+    "the peak excursion measured from zero instead of the static position": (
+        "rotor_core/analysis/measures.py",
+        "np.max(np.abs(rel - static[k]))",
+        "np.max(np.abs(rel))",
+    ),
+    "a sine run's foundation displacement on the other axis": (
+        "rotor_core/simulate.py",
+        "        return base.displacement(t)[:, None] * base.axes[None, :]",
+        "        return base.displacement(t)[:, None] * base.axes[None, ::-1]",
+    ),
     "the numerical guard on absolute displacement (a shock's foundation travel taken for runaway numerics)": (
         "rotor_core/simulate.py",
         "base_motion.travel_m() if base_motion is not None else 0.0)",

@@ -22,7 +22,8 @@ ZETA = 0.1
 
 def _jeffcott(tmp_path) -> str:
     """The disk on a light shaft, its bearings rigid on stiff, light, damped supports (the foundation moves the
-    rotor through them), Rayleigh damping 10 % at the first mode and at twice it."""
+    rotor through them), Rayleigh damping 10 % at the first mode and at twice it, and gravity: the disk sags
+    m g / k = 2.2 mm, eight times the motion a 1 mm tone makes relative to the foundation."""
     path = tmp_path / "jeffcott.toml"
     path.write_text(
         disk_on_shaft(
@@ -32,7 +33,7 @@ def _jeffcott(tmp_path) -> str:
             disk_kg=M,
             bearing="rigid = {}\nsupport = { mass_kg = 0.01, stiffness_n_m = [1e9, 1e9], damping_ns_m = [2e3, 2e3] }",
             tail=f'[damping]\nkind = "rayleigh_ratios"\nxi = [{ZETA}, {ZETA}]\nat_hz = [{FN_HZ!r}, {2 * FN_HZ!r}]\n',
-        )
+        ).replace("gravity_m_s2 = 0.0", "gravity_m_s2 = 9.81")
     )
     return str(path)
 
