@@ -81,7 +81,10 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     machine = pn.widgets.Select.from_param(
         session.param.machine, name="Machine", css_classes=["w-machine"], sizing_mode="stretch_width"
     )
-    ring.disabled = pn.bind(lambda m: m != "paper", session.param.machine)  # a reference: follows the machine
+    # a reference: follows the machine; the paper's ring choice, presets and Fig. 10 set are shown for it only
+    paper_only = pn.bind(lambda m: m == "paper", session.param.machine)
+    ring.disabled = pn.bind(lambda m: m != "paper", session.param.machine)
+    ring.visible = fig10.visible = paper_only
     session.param.watch(
         lambda e: setattr(ring, "value", next((k for k, v in RING_CHOICES.items() if v == e.new), ring.value)),
         ["preset"],
@@ -93,7 +96,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         refused=lambda reason: setattr(session, "status", reason),
     )
     controls = pn.Column(
-        pn.widgets.Select.from_param(session.param.preset),
+        pn.widgets.Select.from_param(session.param.preset, visible=paper_only),
         pn.widgets.Select.from_param(session.param.orbit_node, css_classes=["w-orbit-node"]),
         run_seconds.widget,
         pn.widgets.Checkbox.from_param(session.param.auto_run),

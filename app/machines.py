@@ -175,18 +175,19 @@ class MachineChoice:
             self.start_run()
 
     def node_choices(self) -> list[str]:
-        """The nodes the orbit can be drawn at: midspan and each bearing's."""
+        """The nodes the orbit can be drawn at: the paper's midspan and bearings; a model's midspan, each
+        bearing, disk and coupling by name, and every node (RotorModel.named_nodes)."""
         from rotor_core.model.resolve import PAPER, resolve_model
 
         if self.machine == PAPER:
             return list(NODE_CHOICES)
-        return ["midspan"] + [b.name for b in resolve_model(self.machine).bearings]
+        return ["midspan", *resolve_model(self.machine).named_nodes()]
 
     def node_index(self) -> int:
         from rotor_core.model.resolve import PAPER, resolve_model
 
         if self.machine != PAPER and self.orbit_node != "midspan":
-            return next(b.node for b in resolve_model(self.machine).bearings if b.name == self.orbit_node)
+            return resolve_model(self.machine).named_nodes()[self.orbit_node]
         n = NODE_CHOICES[self.orbit_node]
         return self.rotor.middle_node if n is None else (self.rotor.n_elements if n == -1 else n)
 

@@ -73,13 +73,18 @@ class RunResults:
             store.status = f"study {store.job}: stopped after {store.points} points"
 
     def _on_started(self, e: RunStarted) -> None:
+        from rotor_core.live import housing_text
+
         self.marks = dict(f_vc_hz=e.f_vc_hz, f_base_hz=e.f_base_hz)
         self.static_xy = (e.static_x_m, e.static_y_m)
+        self.drawn_pp_m = None  # the drawn orbit's p-p, from the run's spectra
+        self.drawn_against = housing_text(e.node, self.rotor) if e.relative_to_housing else ""
         self.steady_from_s = e.steady_from_s
         # at a bearing node the orbit is relative to its outer ring: the clearance circle, centred where the
         # rings are concentric (the orbit is drawn about static equilibrium)
-        at_bearing = e.node in (0, self.rotor.n_elements) and e.relative_to_housing
-        c = self.rotor.clearance_m * 1e6
+        c = _clearance_at(self.rotor, e.node)
+        at_bearing = c is not None and e.relative_to_housing
+        c = (c or 0.0) * 1e6
         self.clearance.data = (
             dict(x=[-e.static_x_m * 1e6], y=[-e.static_y_m * 1e6], r=[c]) if at_bearing else dict(x=[], y=[], r=[])
         )
@@ -102,6 +107,7 @@ class RunResults:
         self.status = f"run {self.job}: t = {c.sim_t:.3f} s ({self.progress}%)"
 
     def _on_spectrum(self, s: RunSpectrum) -> None:
+        self.drawn_pp_m = (s.pp_x_m, s.pp_y_m)
         self.spectrum.data = dict(f=np.asarray(s.f_hz), a_x=np.maximum(s.a_x_m, 1e-13), a_y=np.maximum(s.a_y_m, 1e-13))
         cols = table_columns(s.table)
         self.table_rows = [dict(zip(cols, row)) for row in zip(*cols.values())]
@@ -167,7 +173,7 @@ class RunResults:
                     else "too short to judge settling"
                 )
             )
-            self.status = f"run {self.job}: done, {how}"
+            self.status = f"run {self.job}: done, {how}" + _pp_text(st, self.drawn_pp_m, self.drawn_against)
             bound = getattr(e.result, "bearing_bound", None)
             if bound is not None:
                 from rotor_core.simulate import bound_text
@@ -186,3 +192,38 @@ class RunResults:
         self._add_overlay(x, y, label)
         self.progress = int(100 * (d.index + 1) / d.count)
         self.status = f"run {self.job}: comparison {d.index + 1}/{d.count}"
+
+
+def _clearance_at(rotor, node: int) -> float | None:
+    """The radial clearance of a ball bearing at ``node`` [m] (the orbit is drawn in it), None elsewhere."""
+    from rotor_core.model.resolve import PAPER, resolve_model
+    from rotor_core.model.schema import BallBearingLaw
+
+    if rotor.model == PAPER:
+        return rotor.clearance_m if node in (0, rotor.n_elements) else None
+    return next(
+        (
+            b.law.clearance_m
+            for b in resolve_model(rotor.model).bearings
+            if b.node == node and isinstance(b.law, BallBearingLaw)
+        ),
+        None,
+    )
+
+
+def _pp_text(st, drawn_pp_m, against: str) -> str:
+    """The run's p-p at its node [um]: the orbit as drawn (against its housing), absolute, and relative to the
+    foundation (analysis.measures), each named for its reference."""
+    m = st.measures
+    if not m or m.get("pp_y_m") is None:
+        return ""
+    um = lambda v: f"{v * 1e6:.4g}"  # noqa: E731
+    parts = []
+    if drawn_pp_m is not None and against:
+        parts.append(f"drawn, relative to {against}: x {um(drawn_pp_m[0])}, y {um(drawn_pp_m[1])}")
+    parts.append(f"absolute: x {um(m['pp_x_m'])}, y {um(m['pp_y_m'])}")
+    if m.get("pp_y_relative_to_base_m") is not None:
+        parts.append(
+            f"relative to the foundation: x {um(m['pp_x_relative_to_base_m'])}, y {um(m['pp_y_relative_to_base_m'])}"
+        )
+    return f"; node {st.node} p-p [um] " + "; ".join(parts)

@@ -202,14 +202,15 @@ class ParameterPanel(pn.viewable.Viewer):
 
     def _machine_knobs(self) -> None:
         """The paper's knobs (ring, loss factor, the shaft, bearing, ring and support boxes) describe the paper's
-        machine: with a model they are off (its file gives them)."""
+        machine: with a model they are off and hidden (its file gives them; the page shows only the knobs the
+        model in force has)."""
         off = self.session.machine != PAPER
         for name, w in self.widgets.items():
             if name in MODEL_KNOBS:
-                w.disabled = off
+                w.param.update(disabled=off, visible=not off)
         for name, box in self.inputs.items():
             if name in MODEL_KNOBS:
-                box.widget.disabled = off
+                box.widget.param.update(disabled=off, visible=not off)
 
     def __panel__(self):
         return pn.Column(*self.widgets.values())
@@ -242,12 +243,20 @@ class OrbitView(pn.viewable.Viewer):
         )
         self.poincare.renderers = []
         self.poincare.scatter("x", "y", source=session.poincare, size=6, color=figures.COLORS[1])
-        session.param.watch(lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job"])
+        session.param.watch(
+            lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job", "machine"]
+        )
 
     def _title(self) -> str:
+        from rotor_core.live import housing_text
+
         node = self.session.orbit_node
-        housing = "its outer ring" if node != "midspan" else "the supports"
-        return f"orbit at the {node} relative to {housing}, about static equilibrium (um)"
+        try:
+            housing = housing_text(self.session.node_index(), self.session.rotor)
+        except (KeyError, StopIteration):  # a machine switch not yet through: its node choices come next
+            return f"orbit at {node} (um)"
+        against = f"relative to {housing}" if housing else "absolute (no supports)"
+        return f"orbit at {node}, {against}, about static (um)"
 
     def __panel__(self):
         return pn.Row(pn.pane.Bokeh(self.figure), pn.pane.Bokeh(self.poincare))

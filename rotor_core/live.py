@@ -124,6 +124,25 @@ def housing_names(node: int, params) -> list[str]:
     return [f"support_{b.key}.{c}" for b in stations if b.support is not None for c in "xy"]
 
 
+def housing_text(node: int, params) -> str:
+    """What :func:`housing_names` measures the node against, in words ("" where it is drawn absolute)."""
+    names = housing_names(node, params)
+    if not names:
+        return ""
+    if names[0].startswith("outer_ring_"):
+        return "its outer ring"
+    supports = len(names) // 2
+    if supports == 1:
+        return "its support" if _bearing_at(node, params) else "the support"
+    return f"the mean of the {supports} supports"
+
+
+def _bearing_at(node: int, params) -> bool:
+    from .model.resolve import bearing_nodes
+
+    return node in bearing_nodes(params.values())
+
+
 def _drawn(values: np.ndarray, relative: bool) -> np.ndarray:
     """(samples, 2): columns 0-1 are the node, the rest its housing's supports (x, y pairs): node - mean."""
     if not relative:

@@ -624,3 +624,43 @@ def test_an_uploaded_model_and_its_bearing_edits_run_as_files_and_no_link_carrie
         other.close()
     finally:
         s.close()
+
+
+def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk():
+    """An engineer's overhung fan uploaded: the paper's knobs (loss factor, clearance box) are hidden, not only
+    disabled; the orbit can be drawn at the overhung impeller (before: midspan and the bearings only), and the
+    run is made there; the title names what the orbit is relative to (no outer ring at the disk: the mean of
+    the fan's two supports), and the run's status gives the p-p three ways, each named for its reference."""
+    from pathlib import Path
+
+    from rotor_dashboard.views import OrbitView, ParameterPanel
+
+    from rotor_core.model.resolve import resolve_model
+
+    s = DashboardSession()
+    panel = ParameterPanel(s)
+    try:
+        wait_for(s, lambda: s.worker.ready)
+        s.auto_run = False
+        fan = Path(__file__).parent / "data" / "models" / "overhung_fan.toml"
+        assert s.load_model_file(fan.read_bytes(), "fan.toml") is None
+        assert not panel.widgets["loss_factor"].visible and not panel.inputs["clearance_m"].widget.visible
+        assert panel.widgets["speed_rpm"].visible
+        model = resolve_model(s.machine)
+        disk = model.disks[0].node
+        assert (
+            "disk impeller" in s.param.orbit_node.objects and f"node {model.n_nodes - 1}" in s.param.orbit_node.objects
+        )
+        view = OrbitView(s)
+        s.param.update(orbit_node="disk impeller", run_seconds=0.6)
+        assert "impeller" in view.figure.title.text and "the mean of the 2 supports" in view.figure.title.text
+        s.run_now()
+        wait_for(s, lambda: not s.running and s.last_done is not None and "done" in s.status, timeout=120)
+        assert s.last_result.node == disk, s.status
+        st = s.last_done.steady
+        assert f"node {disk} p-p [um]" in s.status and "relative to the mean of the 2 supports" in s.status
+        assert f"absolute: x {st.pp_x_m * 1e6:.4g}, y {st.pp_y_m * 1e6:.4g}" in s.status
+        s.machine = "paper"
+        assert panel.widgets["loss_factor"].visible and s.orbit_node == "midspan"
+    finally:
+        s.close()

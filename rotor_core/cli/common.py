@@ -220,12 +220,23 @@ def params_from(args) -> RotorParams:
 
 
 def parse_node(text: str, p: RotorParams) -> int:
+    """--node: 'mid', a node's index, or on a model a station's name ('fan drive end', 'disk impeller',
+    'coupling c1': RotorModel.named_nodes)."""
     if text == "mid":
         return p.middle_node
+    named = {}
+    if p.model != "paper":
+        from ..model.resolve import resolve_model
+
+        named = resolve_model(p.model).named_nodes()
+        if text in named:
+            return named[text]
     try:
         node = int(text)
     except ValueError:
-        raise BadInput(f"--node: must be 'mid' or an integer in [0, {p.n_elements}], got {text!r}") from None
+        stations = [k for k in named if not k.startswith("node ")]
+        also = f", or a station: {', '.join(repr(k) for k in stations[:12])}" if stations else ""
+        raise BadInput(f"--node: must be 'mid' or an integer in [0, {p.n_elements}]{also}; got {text[:60]!r}") from None
     if not 0 <= node <= p.n_elements:
         raise BadInput(f"--node: {node} is outside the allowed range [0, {p.n_elements}]")
     return node

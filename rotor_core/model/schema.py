@@ -296,6 +296,19 @@ class RotorModel:
             first += s.n_elements + 1
         return out
 
+    def named_nodes(self) -> dict[str, int]:
+        """Each named station's shaft node: the bearings by their names, ``disk NAME``, ``coupling NAME`` (the
+        last node of the shaft it follows), then ``node K`` for every node (what an orbit can be drawn at)."""
+        out = {b.name: b.node for b in self.bearings}
+        for d in self.disks:
+            out.setdefault(f"disk {d.name}", d.node)
+        ends = {sh.name: last for sh, (_, last) in zip(self.shafts, self.shaft_node_ranges())}
+        for c in self.couplings:
+            out.setdefault(c.name if c.name.startswith("coupling") else f"coupling {c.name}", ends[c.upstream])
+        for k in range(self.n_nodes):
+            out.setdefault(f"node {k}", k)
+        return out
+
     def digest(self) -> str:
         """A short hash of the description (what results cite beside the name): the same machine gives the same
         digest whichever file or path it came from."""

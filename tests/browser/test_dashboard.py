@@ -174,7 +174,7 @@ def test_report_download_opens_offline(server, browser, tmp_path):
 
 def test_a_link_opens_the_tail_rotor_drive_line_drawn_and_run(server, browser):
     """`?machine=tail-rotor-driveline`: the page draws the drive line (its title names the model, five bearings)
-    and its first run on it finishes, with the modes line naming the model and the ring choice disabled."""
+    and its first run on it finishes, with the modes line naming the model and the paper's ring choice hidden."""
     page = open_dashboard(browser, server["url"] + "?machine=tail-rotor-driveline")
     title = page.evaluate(
         "() => Bokeh.documents[0].all_models ? [...Bokeh.documents[0].all_models].map(m => m.text)"
@@ -182,7 +182,7 @@ def test_a_link_opens_the_tail_rotor_drive_line_drawn_and_run(server, browser):
     )
     assert title and "5 bearings" in title[0]
     page.locator(".w-modes", has_text="model 'tail-rotor drive line'").first.wait_for(timeout=60000)
-    assert page.locator(".w-ring-choice button").first.is_disabled()
+    assert not page.locator(".w-ring-choice").first.is_visible()  # the paper's ring choice: not this machine's
     assert "done" in status_text(page)
     page.close()
 
