@@ -25,6 +25,7 @@ from rotor_core.model.schema import BearingStation, ModelFileError, RotorModel
 from rotor_core.model.writer import extension_text
 
 from .loop import on_loop
+from .session_settings import OPERATING_POINT
 from .uploads import safe_stem, store
 
 #: an uploaded model file above this is refused (the drive line's file is 7 kB; ROSS's example 20 kB)
@@ -145,7 +146,8 @@ class MachineChoice:
         edit = self._keep_operating_point
         if not edit:
             self._edit_base, self._edits, self._edit_changes = None, None, None
-        kept = {k: getattr(self.rotor, k) for k in ("unbalance_kgm", "unbalance_node")}
+        # an edit keeps the page's operating point whole; another machine takes its file's [operating] table
+        kept = {k: getattr(self.rotor, k) for k in ("unbalance_kgm", "unbalance_node", *OPERATING_POINT)}
         shaken = ""
         job = self.job
         with param.parameterized.batch_call_watchers(self.rotor):
@@ -168,7 +170,15 @@ class MachineChoice:
         if not (edit and self.orbit_node in choices):
             self.orbit_node = "midspan"
         if self.job == job:  # else the run a changed knob started says what it runs
-            self.status = f"{self.machine_name()}" + ("; edited" if edit else "") + f"; operating point kept{shaken}"
+            stated = {} if edit or event.new == PAPER else resolve_model(event.new).operating.knobs()
+            where = (
+                "operating point from its file's [operating] table ("
+                + ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in stated.items())
+                + ")"
+                if stated
+                else "operating point kept"
+            )
+            self.status = f"{self.machine_name()}" + ("; edited" if edit else "") + f"; {where}{shaken}"
         if shaken:  # stays at the top of the page: the operating point shown is not the one asked for
             self.link_notice = f"{self.machine_name()}{shaken}."
         if self.auto_run and self.view == "single run" and self.job == job:  # (a changed knob started one)

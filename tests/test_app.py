@@ -664,3 +664,26 @@ def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk():
         assert panel.widgets["loss_factor"].visible and s.orbit_node == "midspan"
     finally:
         s.close()
+
+
+def test_a_model_with_an_operating_table_opens_the_page_at_its_duty_point():
+    """The fan's file with [operating] (2950 rpm, 60 Hz, 50 um) uploaded: the page's operating point is the
+    file's and the status says where it came from; a bearing edit then keeps the page's speed (an edit is the
+    same machine at the point the user is looking at)."""
+    from pathlib import Path
+
+    fan = Path(__file__).parent / "data" / "models" / "overhung_fan.toml"
+    text = fan.read_text() + "\n[operating]\nspeed_rpm = 2950\nbase_frequency_hz = 60\nbase_amplitude_m = 5e-5\n"
+    s = DashboardSession()
+    try:
+        wait_for(s, lambda: s.worker.ready)
+        s.auto_run = False
+        assert s.rotor.speed_rpm == 4200.0
+        assert s.load_model_file(text.encode(), "fan.toml") is None
+        assert (s.rotor.speed_rpm, s.rotor.base_frequency_hz, s.rotor.base_amplitude_m) == (2950.0, 60.0, 5e-5)
+        assert "from its file's [operating] table (speed_rpm 2950" in s.status
+        s.rotor.speed_rpm = 3100.0
+        assert s.edit_bearing("fan drive end", "ring", "loss_factor", 0.3) is None
+        assert s.rotor.speed_rpm == 3100.0
+    finally:
+        s.close()

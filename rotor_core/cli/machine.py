@@ -8,6 +8,7 @@ import math
 import sys
 
 from .. import paper
+from ..model.resolve import speed_text
 from ..params import ModelError, RotorParams
 from .common import EXIT_OK, MAX_END_STIFFNESS, BadInput, json_text, params_from
 
@@ -122,7 +123,9 @@ def _print_ring_stiffnesses(names: list[str], stiffnesses: list[dict | None], p:
         return
     print(
         f"  rings (stiffness to a steady load; storage and loss at each ring's reference frequency and at the "
-        f"running speed, {p.speed_rpm:g} rpm = {p.f_rot_hz:g} Hz):"
+        f"running speed, {p.speed_rpm:g} rpm = {p.f_rot_hz:g} Hz"
+        + (f", {speed_text(p)}" if speed_text(p) else "")
+        + "):"
     )
     for name, st in zip(names, stiffnesses):
         if st is not None:
@@ -211,8 +214,9 @@ def _model_modes(p: RotorParams, args) -> int:
         return EXIT_OK
     facts = out["rotor_model"]
     print(
-        f"modes of model {facts['name']!r} ({facts['digest']}, {facts['source']}) at {p.speed_rpm:g} rpm, "
-        f"{system.n_dof} DOFs, {len(system.stations)} bearings"
+        f"modes of model {facts['name']!r} ({facts['digest']}, {facts['source']}) at {p.speed_rpm:g} rpm"
+        + (f" ({speed_text(p)})" if speed_text(p) else "")
+        + f", {system.n_dof} DOFs, {len(system.stations)} bearings"
     )
     _print_modes(m)
     print(stability_line(m, system))

@@ -83,7 +83,11 @@ def build_parser() -> argparse.ArgumentParser:
     add_flag(
         cr, "unbalance_kgm", help="the unbalance at each mode's antinode [kg m] (default: the standard 6350 W / N g mm)"
     )
-    cr.add_argument("--band", required=True, metavar="MIN:MAX", help="the operating speed band [rpm], e.g. 4000:5000")
+    cr.add_argument(
+        "--band",
+        metavar="MIN:MAX",
+        help="the operating speed band [rpm], e.g. 4000:5000 (default: the model file's [operating] band_rpm)",
+    )
     cr.add_argument(
         "--to-rpm", type=float, help="highest speed searched for criticals [rpm] (default 1.5 x the band top)"
     )

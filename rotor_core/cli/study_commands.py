@@ -479,6 +479,13 @@ def criticals_command(args) -> int:
     from ..frequency.unbalance_response import critical_speeds
 
     p = params_from(args)
+    if args.band is None:
+        from ..model.resolve import PAPER, resolve_model
+
+        band = resolve_model(p.model).operating.band_rpm if p.model != PAPER else None
+        if band is None:
+            raise BadInput("--band: give the operating band MIN:MAX [rpm] (or band_rpm in the model's [operating])")
+        args.band = f"{band[0]!r}:{band[1]!r}"
     try:
         lo, hi = (float(v) for v in str(args.band).split(":"))
     except ValueError:

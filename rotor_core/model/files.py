@@ -59,6 +59,12 @@ The format, every key with its unit (``docs/models.md`` has the whole reference 
     node = 2
     amount_kgm = 1e-5
 
+    [operating]                           # optional: where it runs (the commands' and the page's start)
+    speed_rpm = 3000
+    band_rpm = [2800, 3200]               # the operating band (criticals' separation margins)
+    base_frequency_hz = 60                # the foundation's sine; base_direction = "y" | "x" | "xy"
+    base_amplitude_m = 5e-5
+
 Every table is checked for unknown keys (a misspelt key is refused with the closest known one), and the
 whole description by :meth:`RotorModel.check`; errors name the entry and the field.
 """
@@ -78,6 +84,7 @@ from .schema import (
     Disk,
     Material,
     ModelFileError,
+    Operating,
     RingSpec,
     RotorDamping,
     RotorModel,
@@ -327,7 +334,39 @@ _TOP_KEYS = {
     "bearings",
     "damping",
     "unbalance",
+    "operating",
 }
+
+#: the bounds an [operating] table's numbers are held to: the operating-point knobs' (params.RotorParams)
+MAX_SPEED_RPM, MAX_BASE_HZ, MAX_BASE_M = 60_000.0, 1e4, 0.05
+
+
+def _operating(data: dict, base: RotorModel | None) -> Operating:
+    """The file's [operating] table (a file that extends another keeps the base's unless it gives one)."""
+    if "operating" not in data:
+        return base.operating if base else Operating()
+    t = keys(
+        "operating",
+        data["operating"],
+        {"speed_rpm", "band_rpm", "base_frequency_hz", "base_amplitude_m", "base_direction"},
+    )
+    speed = num("operating", t, "speed_rpm") if "speed_rpm" in t else None
+    if speed is not None and not 0 <= speed <= MAX_SPEED_RPM:
+        raise ModelFileError(f"operating.speed_rpm: {speed:g} is outside [0, {MAX_SPEED_RPM:g}] rpm")
+    band = tuple(pair("operating", t, "band_rpm")) if "band_rpm" in t else None
+    if band is not None and not 0 < band[0] < band[1] <= MAX_SPEED_RPM:
+        raise ModelFileError(
+            f"operating.band_rpm: [{band[0]:g}, {band[1]:g}] must satisfy 0 < MIN < MAX <= {MAX_SPEED_RPM:g} rpm"
+        )
+    f_base = num("operating", t, "base_frequency_hz") if "base_frequency_hz" in t else None
+    amp = num("operating", t, "base_amplitude_m") if "base_amplitude_m" in t else None
+    for key, v, top in (("base_frequency_hz", f_base, MAX_BASE_HZ), ("base_amplitude_m", amp, MAX_BASE_M)):
+        if v is not None and not 0 <= v <= top:
+            raise ModelFileError(f"operating.{key}: {v:g} is outside [0, {top:g}]")
+    direction = t.get("base_direction")
+    if direction is not None and direction not in ("x", "y", "xy"):
+        raise ModelFileError(f"operating.base_direction: one of 'x', 'y', 'xy', got {str(direction)[:20]!r}")
+    return Operating(speed, band, f_base, amp, direction)
 
 
 def model_from_dict(data: dict, name: str = "model", source: str = "", base: RotorModel | None = None) -> RotorModel:
@@ -414,6 +453,7 @@ def model_from_dict(data: dict, name: str = "model", source: str = "", base: Rot
         unbalances=tuple(unbalances) if unbalances or not base else base.unbalances,
         damping=damping,
         gravity_m_s2=num("model file", data, "gravity_m_s2", base.gravity_m_s2 if base else 9.81),
+        operating=_operating(data, base),
         source=source,
         notes=" ".join(
             filter(None, [str(data.get("notes", "")), f"Extends {base.name} ({base.notes})." if base else ""])

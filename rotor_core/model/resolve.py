@@ -5,10 +5,10 @@ value is a built-in model's name (:data:`~.builtin.NAMES`) or a model file's pat
 ``Rotor.save()`` file): the machine is then the file's, and the knobs that describe the paper's machine (the
 shaft, bearing, ring and support groups, and gravity) are not used. :func:`bind_model` sets the knobs that
 mirror the model (its node count, largest clearance, B_N, gravity), so that what is derived from the parameters
-(the time step, the midspan node, the divergence bound, f_vc) is the model's, and takes the model's unbalance
-as the operating point's (``--unbalance`` may change its amount: the unbalance force comes from the parameters,
-at the model's unbalance node); the command line refuses a paper knob given beside a model
-(:data:`MODEL_KNOBS`).
+(the time step, the midspan node, the divergence bound, f_vc) is the model's, takes the file's ``[operating]``
+speed and foundation sine where it states them, and takes the model's unbalance as the operating point's
+(``--unbalance`` may change its amount: the unbalance force comes from the parameters, at the model's unbalance
+node); the command line refuses a paper knob given beside a model (:data:`MODEL_KNOBS`).
 """
 
 from __future__ import annotations
@@ -91,8 +91,22 @@ def bind_model(p, spec: str):
         unbalance_kgm=unbalance.amount_kgm if unbalance else 0.0,
         unbalance_node=unbalance.node if unbalance else None,
         **mirrored_values(model),
+        **model.operating.knobs(),  # the file's own operating point, where it states one
     )
     return p
+
+
+def speed_text(p) -> str:
+    """Where the speed a result is at came from, in words: the model file's [operating] speed, or the default
+    (the paper's) where a model states none; "" where it was given (a flag, a slider)."""
+    if p.model == PAPER:
+        return ""
+    stated = resolve_model(p.model).operating.speed_rpm
+    if stated is not None and stated == p.speed_rpm:
+        return "the model's operating speed"
+    if stated is None and p.speed_rpm == type(p).param["speed_rpm"].default:
+        return "the default, the paper's: the model file states no [operating] speed_rpm"
+    return ""
 
 
 def check_bound(p) -> None:

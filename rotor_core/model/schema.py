@@ -268,6 +268,24 @@ class RotorDamping:
 
 
 @dataclass(frozen=True)
+class Operating:
+    """The machine's own operating point, as its file states it (``[operating]``; every entry optional): the
+    speed [rpm], the operating band [rpm] (what critical speeds are held clear of), and the foundation's sine
+    (frequency [Hz], amplitude [m], direction). What it leaves out is the command's or page's default."""
+
+    speed_rpm: float | None = None
+    band_rpm: tuple[float, float] | None = None
+    base_frequency_hz: float | None = None
+    base_amplitude_m: float | None = None
+    base_direction: str | None = None
+
+    def knobs(self) -> dict:
+        """The operating-point knobs (RotorParams names) it sets."""
+        names = ("speed_rpm", "base_frequency_hz", "base_amplitude_m", "base_direction")
+        return {k: getattr(self, k) for k in names if getattr(self, k) is not None}
+
+
+@dataclass(frozen=True)
 class RotorModel:
     name: str
     shafts: tuple[Shaft, ...]
@@ -277,6 +295,7 @@ class RotorModel:
     unbalances: tuple[Unbalance, ...] = ()
     damping: RotorDamping = RotorDamping()
     gravity_m_s2: float = 9.81
+    operating: Operating = Operating()  # the file's [operating] table (speed, band, foundation sine)
     source: str = ""  # where the description came from (a file path, "built-in", "python")
     notes: str = ""  # the file's stated assumptions
 
@@ -314,6 +333,7 @@ class RotorModel:
         digest whichever file or path it came from."""
         described = asdict(self)
         described.pop("source")  # where it was read from is not what it is
+        described.pop("operating")  # nor where it runs: the machine at another duty point is the same machine
         text = json.dumps(described, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
