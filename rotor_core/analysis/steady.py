@@ -201,15 +201,12 @@ def _static_xy(result: SimulationResult, node: int) -> tuple[float, float]:
 
 
 def _growth(result: SimulationResult) -> dict:
-    """Growth rate and frequency of a diverged run's recorded shaft translations: the exponential phase of the
-    signal whose rate is the median of those that grew (its span and saturation level as ``growth_phase``),
+    """Growth rate and frequency of a diverged run's recorded signals: the exponential phase of the signal whose
+    rate is the median of those that grew (its span and saturation level as ``growth_phase``),
     and the median frequency."""
     if not result.diverged or len(result.t) < 128:
         return {}
-    # the shaft's recorded translations (a run records its links' and housings' DOFs too; the shaft's are the
-    # rotor's growth, whatever else was recorded)
-    cols = [k for k, n in enumerate(result.dof_names) if n.startswith("shaft[") and n[-2:] in (".x", ".y")]
-    cols = cols or list(range(result.values.shape[1]))
+    cols = range(result.values.shape[1])
     fits = [f for k in cols if (f := growth_fit(result.t, result.values[:, k])) is not None]
     freqs = [f for k in cols if (f := dominant_frequency(result.t, result.values[:, k]))]
     median = sorted(fits, key=lambda f: f.rate_1_s)[(len(fits) - 1) // 2] if fits else None
