@@ -9,6 +9,7 @@ import json
 import math
 import os
 import sys
+import time
 from typing import Never
 
 import param
@@ -20,6 +21,7 @@ SWEEP_ALIASES = {flag: name for flag, name in flag_params().items() if flag != "
 
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
+EXIT_INCOMPLETE = 4  # a curve ran, but some of its points have no answer (the harmonic balance did not converge)
 
 
 def plain_json(obj, default=float):
@@ -252,16 +254,35 @@ def study_result(args, p: RotorParams, spec, desc: str, ctx=None, bar=None) -> d
     except ValueError as e:
         raise BadInput(str(e)) from None
     bar = bar or progress_bar(args, desc)
+    # piped or redirected (no terminal for a bar): one line a point on stderr, so a long study shows it is alive
+    lines = bar is None and not getattr(args, "no_progress", False) and not sys.stderr.isatty()
+    t0 = time.perf_counter()
 
     def seen(e) -> None:
         if bar and isinstance(e, StudyPoint):
             bar.update_to(e.done / max(e.total, 1))
+        elif lines and isinstance(e, StudyPoint) and e.rows:
+            said = "; ".join(point_text(r) for r in e.rows[:3]) + ("; ..." if len(e.rows) > 3 else "")
+            print(f"{desc}: {e.done}/{e.total} after {time.perf_counter() - t0:.1f} s: {said}", file=sys.stderr)
 
     try:
         return run_to_end(p, spec, ctx, on_event=seen)
     finally:
         if bar:
             bar.close()
+
+
+def point_text(row: dict) -> str:
+    """A study point in a few words for a progress line: its swept value, and whether it converged, its
+    verdict or status."""
+    key, value = next(iter(row.items()))
+    head = f"{key} {value:.6g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else f"{key} {value}"
+    if row.get("converged") is False:
+        return f"{head} NOT CONVERGED (residual {row.get('residual', float('nan')):.2g})"
+    if "stable" in row:
+        verdict = {True: "stable", False: "UNSTABLE", None: "no verdict"}.get(row["stable"], str(row["stable"]))
+        return f"{head} {verdict}"
+    return f"{head} {row['status']}" if "status" in row else head
 
 
 def progress_bar(args, desc):

@@ -17,6 +17,7 @@ from . import environment_flags as cli_environment
 from .common import (
     CHECK_DURATION_S,
     EXIT_DIVERGED,
+    EXIT_INCOMPLETE,
     EXIT_OK,
     LARGE_STEPS,
     MAX_RUNUP_WINDOWS,
@@ -170,14 +171,20 @@ def frc_command(args) -> int:
             f"this curve ({n} points, {n_harmonics} harmonics) is estimated at about {estimate_s / 60:.3g} min "
             "on one core; pass --yes to run it"
         )
-    if estimate_s > 30 and not args.json:
-        print(f"frc: {n} points, estimated at about {estimate_s:.0f} s on one core", file=sys.stderr)
+    print(
+        f"frc: {n} points, {n_harmonics} harmonics, estimated at about {estimate_s:.3g} s on one core",
+        file=sys.stderr,
+    )
     # an arclength curve comes whole: its bar moves with the continuation's own progress
     bar = progress_bar(args, "frc") if args.arclength else None
     out = study_result(args, p, spec, "frc", Context(progress=bar.update_to if bar else None), bar=bar)
     points, meta = out["rows"], out["meta"]
     out["n_points"] = len(points)
     key = row_key(name)
+    failed = [pt for pt in points if not pt["converged"]]
+    out["n_not_converged"] = len(failed)
+    out["not_converged_advice"] = not_converged_advice(failed, key, meta) if failed else None
+    code = EXIT_INCOMPLETE if failed else EXIT_OK
     if args.out:
         with atomic_path(args.out) as tmp:
             np.savez_compressed(
@@ -193,7 +200,7 @@ def frc_command(args) -> int:
         out["out"] = args.out
     if args.json:
         print(json_text(out))
-        return EXIT_OK
+        return code
     orders_text = ", ".join(f"{k} {v}" for k, v in meta["harmonics"]["orders"].items())
     print(f"frc over {name} ({meta['method']}, orders {orders_text}; {out['assumption_text']})")
     shaken, ref = meta["axis"], meta["reference_pp_m"]
@@ -258,8 +265,8 @@ def frc_command(args) -> int:
         predicted = c["predicted_growth_rate_1_s"]
         print(
             f"check at {c['value']:.5g}: harmonic balance "
-            + ("stable" if c["stable"] else "unstable")
-            + (f" ({predicted:.3g} 1/s)" if predicted is not None else "")
+            + {True: "stable", False: "unstable", None: "with no verdict"}[c["stable"]]
+            + (f" ({predicted:.3g} 1/s)" if predicted is not None and math.isfinite(predicted) else "")
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
             + ("; THE CHECK DISAGREES with the verdict" if c["agrees"] is False else "")
             + (
@@ -285,7 +292,27 @@ def frc_command(args) -> int:
         f"{len(points)} point{plural} in {curve_s + rows_s:.1f} s (curve {curve_s:.1f} s, stability and p-p "
         f"{rows_s:.1f} s)" + (f"; checks {meta['check_s']:.1f} s" if meta["checks"] else "")
     )
-    return EXIT_OK
+    if failed:
+        print(out["not_converged_advice"])
+    return code
+
+
+def not_converged_advice(failed: list, key: str, meta: dict) -> str:
+    """The points without an answer, in one paragraph: where, their residuals, and what may get them one (from
+    what is known of them: a jump or fold near them, the truncation in force)."""
+    where = ", ".join(f"{pt[key]:.5g}" for pt in failed[:8]) + (", ..." if len(failed) > 8 else "")
+    worst = max(pt["residual"] for pt in failed)
+    near = sorted({f["value"] for f in (meta["jumps"] or []) + (meta["folds"] or [])})
+    orders = ",".join(f"{k}={min(v + 4, 32)}" for k, v in meta["harmonics"]["orders"].items())
+    tips = ["a finer grid there (each point starts from its neighbour's solution)"]
+    if near:
+        tips.insert(0, "--arclength (jumps or folds near " + ", ".join(f"{v:.5g}" for v in near[:4]) + ")")
+    tips.append(f"a higher truncation, e.g. --harmonics {orders}")
+    tips.append("or simulate at those points (a time run needs no convergence)")
+    return (
+        f"NO ANSWER at {len(failed)} point{'s' if len(failed) != 1 else ''} ({where}): the harmonic balance did not "
+        f"converge (largest residual {worst:.2g} of the clearance); try " + ", ".join(tips) + " (exit status 4)"
+    )
 
 
 def bifurcation_command(args) -> int:
