@@ -43,12 +43,18 @@ class SessionFiles:
             raise RuntimeError(answer.error)
 
     def export_params(self, path: str) -> None:
-        """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read)."""
+        """Every parameter in force as JSON (what ``rotor-core ... --params FILE`` and the upload read); on a
+        model, without the paper's knobs its file gives."""
         import json
 
         from .uploads import public
 
+        from rotor_core.model.resolve import unused_knobs
+
         saved = json.loads(self.rotor.to_json())
+        # a model's file gives its shaft, bearings, rings and supports: the paper's knobs for them are left out
+        unused = unused_knobs(saved["parameters"])
+        saved["parameters"] = {k: v for k, v in saved["parameters"].items() if k not in unused}
         with atomic_open(path, "w") as fh:  # an upload's model by its file name (run beside it), no server path
             fh.write(json.dumps(public(saved), indent=1))
 

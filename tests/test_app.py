@@ -1,5 +1,6 @@
 """The dashboard's session state without a browser: params in, runs started and cancelled, data streamed."""
 
+import json
 import os
 import time
 
@@ -626,9 +627,9 @@ def test_an_uploaded_model_and_its_bearing_edits_run_as_files_and_no_link_carrie
         s.close()
 
 
-def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk():
+def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk(tmp_path):
     """An engineer's overhung fan uploaded: the paper's knobs (loss factor, clearance box) are hidden, not only
-    disabled; the orbit can be drawn at the overhung impeller (before: midspan and the bearings only), and the
+    disabled, and left out of the parameters download; the orbit can be drawn at the overhung impeller (before: midspan and the bearings only), and the
     run is made there; the title names what the orbit is relative to (no outer ring at the disk: the mean of
     the fan's two supports), and the run's status gives the p-p three ways, each named for its reference."""
     from pathlib import Path
@@ -660,6 +661,10 @@ def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk():
         st = s.last_done.steady
         assert f"node {disk} p-p [um]" in s.status and "relative to the mean of the 2 supports" in s.status
         assert f"absolute: x {st.pp_x_m * 1e6:.4g}, y {st.pp_y_m * 1e6:.4g}" in s.status
+        s.export_params(str(tmp_path / "p.json"))  # the model in force: no paper's shaft or balls, no server path
+        saved = json.loads((tmp_path / "p.json").read_text())["parameters"]
+        assert "length_m" not in saved and "n_balls" not in saved and saved["model"] == "fan.toml"
+        assert saved["speed_rpm"] == s.rotor.speed_rpm
         s.machine = "paper"
         assert panel.widgets["loss_factor"].visible and s.orbit_node == "midspan"
     finally:
