@@ -47,9 +47,9 @@ class SessionFiles:
         model, without the paper's knobs its file gives."""
         import json
 
-        from .uploads import public
-
         from rotor_core.model.resolve import unused_knobs
+
+        from .uploads import public
 
         saved = json.loads(self.rotor.to_json())
         # a model's file gives its shaft, bearings, rings and supports: the paper's knobs for them are left out

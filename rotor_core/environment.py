@@ -389,6 +389,7 @@ def _diverged(run: EnvironmentRun, sim: Simulation) -> dict:
 #: an environment's table: one row per bearing (then the node), what the dashboard and the study's CSV show
 ROW_COLUMNS = (
     "where",
+    "measured",
     "rms_x_m",
     "rms_y_m",
     "peak_x_m",
@@ -397,6 +398,11 @@ ROW_COLUMNS = (
     "peak_ball_load_n",
     "lost_contact",
 )
+
+
+#: what each row's RMS and peak are of, said in the row: a bearing's in its clearance, the node's excursion
+BEARING_MEASURED = "shaft relative to its outer ring (the clearance's own coordinate, static offset included)"
+NODE_MEASURED = "relative to the foundation; peak from the static position"
 
 
 def environment_rows(summary: dict) -> list[dict]:
@@ -409,6 +415,7 @@ def environment_rows(summary: dict) -> list[dict]:
         rows.append(
             {
                 "where": f"bearing {b['station']}",
+                "measured": BEARING_MEASURED,
                 "rms_x_m": b["x"].get("rms_m"),
                 "rms_y_m": b["y"].get("rms_m"),
                 "peak_x_m": b["x"]["peak_m"],
@@ -420,7 +427,8 @@ def environment_rows(summary: dict) -> list[dict]:
         )
     rows.append(
         {
-            "where": f"node {summary['node']} (relative to the foundation)",
+            "where": f"node {summary['node']}",
+            "measured": NODE_MEASURED,
             "rms_x_m": summary["rms_x_relative_to_base_m"],
             "rms_y_m": summary["rms_y_relative_to_base_m"],
             "peak_x_m": summary["peak_x_relative_to_base_m"],

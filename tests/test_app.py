@@ -629,9 +629,10 @@ def test_an_uploaded_model_and_its_bearing_edits_run_as_files_and_no_link_carrie
 
 def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk(tmp_path):
     """An engineer's overhung fan uploaded: the paper's knobs (loss factor, clearance box) are hidden, not only
-    disabled, and left out of the parameters download; the orbit can be drawn at the overhung impeller (before: midspan and the bearings only), and the
-    run is made there; the title names what the orbit is relative to (no outer ring at the disk: the mean of
-    the fan's two supports), and the run's status gives the p-p three ways, each named for its reference."""
+    disabled, and left out of the parameters download; the orbit can be drawn at the overhung impeller (before:
+    midspan and the bearings only), and the run is made there; the title names what the orbit is relative to
+    (no outer ring at the disk: the mean of the fan's two supports), and the run's status gives the p-p three
+    ways, each named for its reference."""
     from pathlib import Path
 
     from rotor_dashboard.views import OrbitView, ParameterPanel

@@ -8,8 +8,7 @@ import json
 
 import pytest
 
-from rotor_core.cli import main
-from rotor_core.cli import study_commands
+from rotor_core.cli import main, study_commands
 
 RUN = ["frc", "--preset", "passive", "--f-base", "90:100:2", "--amplitude", "2e-4", "--stability", "none"]
 

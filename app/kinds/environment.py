@@ -22,6 +22,7 @@ MOTION_KINDS = ("random", "tones", "shock", "record")
 #: the table's columns: (row key, heading, scale to the unit shown)
 TABLE = (
     ("where", "where", None),
+    ("measured", "measured", None),
     ("rms_x_m", "RMS x [um]", 1e6),
     ("rms_y_m", "RMS y [um]", 1e6),
     ("peak_x_m", "peak x [um]", 1e6),
