@@ -80,3 +80,22 @@ def test_where_a_machine_runs_is_not_what_it_is(tmp_path):
     duty = load_model(path)
     assert duty.operating.speed_rpm == 2950.0 and base.operating.speed_rpm is None
     assert duty.digest() == base.digest()
+
+
+def test_a_sweep_runs_at_the_models_operating_point_and_tones_replace_its_sine(tmp_path, capsys):
+    """A sweep's cases carry the table's speed and sine (before: the paper's 4200 rpm, the table read by the
+    single-run commands only); --base-tones replace the table's sine (a default, not a flag: before, the run
+    was refused as if --amplitude had been given) and, as that same sine, give its numbers."""
+    path = _fan_at(tmp_path, "speed_rpm = 2950\nbase_frequency_hz = 60\nbase_amplitude_m = 5e-5")
+    args = ["sweep", "--model", str(path), "--f-base", "50,60", "--duration", "0.1", "--workers", "1"]
+    assert main([*args, "--json", "--no-progress"]) == 0
+    rows = [r for r in json.loads(capsys.readouterr().out) if not r["is_reference"]]
+    assert {r["speed_rpm"] for r in rows} == {2950.0} and {r["base_amplitude_m"] for r in rows} == {5e-5}
+    run = ["simulate", "--model", str(path), "--duration", "0.1", "--discard", "0.1", "--json"]
+    assert main([*run, "--base-tones", "60:5e-5"]) == 0
+    tone = json.loads(capsys.readouterr().out)
+    assert main(run) == 0
+    sine = json.loads(capsys.readouterr().out)
+    assert tone["base_motion"]["kind"] == "tones" and tone["pp_y_m"] == pytest.approx(sine["pp_y_m"], rel=1e-9)
+    assert main([*run, "--base-tones", "60:5e-5", "--amplitude", "1e-4"]) == 2  # a sine given beside them
+    assert "give one or the other" in capsys.readouterr().err

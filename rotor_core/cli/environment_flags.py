@@ -144,12 +144,18 @@ def prepare(args, p, discard: float):
     from ..base_motion import MotionError
     from ..environment import motion_from_spec, record_names
     from ..model.resolve import bearing_nodes
+    from ..params import RotorParams
     from ..simulate import Simulation
 
     if p.base_amplitude_m > 0:
-        raise ValueError(
-            "--amplitude/--f-base give the single sine; the --base-* flags replace it: give one or the other"
-        )
+        given = any(getattr(args, k, None) is not None for k in ("base_amplitude_m", "base_frequency_hz"))
+        if given or p.model == "paper":
+            raise ValueError(
+                "--amplitude/--f-base give the single sine; the --base-* flags replace it: give one or the other"
+            )
+        # the model file's [operating] sine is a default: the motion the flags give replaces it (the output's
+        # foundation motion says which ran)
+        p = RotorParams(**dict(p.values(), base_amplitude_m=0.0))
     motion, table = motion_from_spec(motion_spec(args), p, args.duration, discard)
     duration = args.duration
     lasts = motion.lasts_s()
@@ -158,7 +164,9 @@ def prepare(args, p, discard: float):
         if duration <= 0:
             raise MotionError(f"the record lasts {lasts:.6g} s, under the --discard of {discard:g} s")
     system = build_system(p)
-    node = p.middle_node if args.node == "mid" else int(args.node)
+    from .common import parse_node
+
+    node = parse_node(args.node, p)
     rotation = rotation_from(args, system)
     record = record_names(system, node, bearing_nodes(p.values()))
     if getattr(args, "out", None):  # --out saves every DOF, as a sine run's does

@@ -274,10 +274,17 @@ def sweep_command(args) -> int:
     for k in swept:
         fixed.pop(k, None)
     if args.model is not None and args.model != "paper":
-        from ..model.resolve import MIRRORED, MODEL_KNOBS
+        from ..model.resolve import MIRRORED, MODEL_KNOBS, resolve_model
 
         bound = bind_to(RotorParams.preset(args.preset), args.model, sorted(set(grid) & MODEL_KNOBS))
-        carried = ("model", *MIRRORED, "unbalance_kgm", "unbalance_node")  # what a case's parameters need of it
+        # what a case's parameters need of it: its mirrors, its unbalance, its [operating] point unless swept
+        # (an environment's motion replaces the table's sine)
+        operating = [
+            k
+            for k in resolve_model(bound.model).operating.knobs()
+            if not (cli_environment.wanted(args) and k.startswith("base_"))
+        ]
+        carried = ("model", *MIRRORED, "unbalance_kgm", "unbalance_node", *operating)
         fixed = {k: getattr(bound, k) for k in carried if k not in swept} | fixed
     motion = None
     if cli_environment.wanted(args):
