@@ -105,6 +105,12 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         value=session.param.progress, max=100, sizing_mode="stretch_width", css_classes=["w-progress"]
     )
     status = pn.pane.Str(pn.bind(plain, session.param.status), css_classes=["rotor-status", "w-status"])
+    measures = pn.pane.Markdown(
+        pn.bind(plain_markdown, session.param.measures_text),
+        visible=session.param.measures_text.rx.bool(),
+        sizing_mode="stretch_width",
+        css_classes=["w-measures"],
+    )
     warning = pn.pane.Alert(
         pn.bind(plain_markdown, session.param.alert_text),
         alert_type="danger",
@@ -177,6 +183,7 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     session.param.watch(redraw, ["machine"])
     single = pn.Column(
         pn.Row(status, progress, sizing_mode="stretch_width"),
+        measures,
         warning,
         drawing,
         modes,

@@ -78,6 +78,7 @@ class RunResults:
         self.marks = dict(f_vc_hz=e.f_vc_hz, f_base_hz=e.f_base_hz)
         self.static_xy = (e.static_x_m, e.static_y_m)
         self.drawn_pp_m = None  # the drawn orbit's p-p, from the run's spectra
+        self.measures_text = ""
         self.drawn_against = housing_text(e.node, self.rotor) if e.relative_to_housing else ""
         self.steady_from_s = e.steady_from_s
         # at a bearing node the orbit is relative to its outer ring: the clearance circle, centred where the
@@ -173,7 +174,8 @@ class RunResults:
                     else "too short to judge settling"
                 )
             )
-            self.status = f"run {self.job}: done, {how}" + _pp_text(st, self.drawn_pp_m, self.drawn_against)
+            self.status = f"run {self.job}: done, {how}"
+            self.measures_text = _pp_text(st, self.drawn_pp_m, self.drawn_against)
             bound = getattr(e.result, "bearing_bound", None)
             if bound is not None:
                 from rotor_core.simulate import bound_text
@@ -226,4 +228,4 @@ def _pp_text(st, drawn_pp_m, against: str) -> str:
         parts.append(
             f"relative to the foundation: x {um(m['pp_x_relative_to_base_m'])}, y {um(m['pp_y_relative_to_base_m'])}"
         )
-    return f"; node {st.node} p-p [um] " + "; ".join(parts)
+    return f"Node {st.node} p-p [um], after the start-up transient: " + "; ".join(parts) + "."

@@ -87,6 +87,7 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
     input_error = param.String("", doc="Why the last value typed into a parameter box was refused (empty: none)")
     link_notice = param.String("", doc="Values a shared link or an uploaded file carried and the page refused")
     modes_text = param.String("modal summary: waiting for the first run")
+    measures_text = param.String("", doc="The last run's p-p at its node, each named for its reference")
     runs_started = param.Integer(0)
     runs_cancelled = param.Integer(0)
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")

@@ -19,9 +19,18 @@ from . import downloads
 from .session import LIVE_PARAMS, DashboardSession
 from .text import plain_markdown
 
+
+def _three_digits():
+    """A new formatter for each slider (a Bokeh model belongs to one document): 2e-05, 0.0002. Numbro's
+    "0.0[0]e+0" showed a model's 2e-5 kg m unbalance as "+0.0"."""
+    from bokeh.models import PrintfTickFormatter
+
+    return PrintfTickFormatter(format="%.3g")
+
+
 SLIDER_FORMAT = {
-    "base_amplitude_m": "0.0[000]e+0",
-    "unbalance_kgm": "0.0[0]e+0",
+    "base_amplitude_m": _three_digits,
+    "unbalance_kgm": _three_digits,
     "loss_factor": "0.00",
     "speed_rpm": "0",
     "base_frequency_hz": "0.0",
@@ -163,7 +172,9 @@ class ParameterPanel(pn.viewable.Viewer):
             par = session.rotor.param[name]
             kw = dict(name=label(name), sizing_mode="stretch_width", css_classes=[f"w-{name}"])
             if name in SLIDER_FORMAT:
-                w = pn.widgets.FloatSlider.from_param(par, format=SLIDER_FORMAT[name], step=FIELDS[name].step, **kw)
+                fmt = SLIDER_FORMAT[name]
+                fmt = fmt() if callable(fmt) else fmt
+                w = pn.widgets.FloatSlider.from_param(par, format=fmt, step=FIELDS[name].step, **kw)
             else:
                 w = pn.widgets.Select.from_param(par, **kw)
             self.widgets[name] = w
@@ -256,7 +267,7 @@ class OrbitView(pn.viewable.Viewer):
         except (KeyError, StopIteration):  # a machine switch not yet through: its node choices come next
             return f"orbit at {node} (um)"
         against = f"relative to {housing}" if housing else "absolute (no supports)"
-        return f"orbit at {node}, {against}, about static (um)"
+        return f"{node}, {against}"  # about static equilibrium [um]: the axes say the unit, the help the origin
 
     def __panel__(self):
         return pn.Row(pn.pane.Bokeh(self.figure), pn.pane.Bokeh(self.poincare))

@@ -134,7 +134,7 @@ def housing_text(node: int, params) -> str:
     supports = len(names) // 2
     if supports == 1:
         return "its support" if _bearing_at(node, params) else "the support"
-    return f"the mean of the {supports} supports"
+    return f"the {supports} supports' mean"
 
 
 def _bearing_at(node: int, params) -> bool:

@@ -631,8 +631,8 @@ def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk(tmp_path
     """An engineer's overhung fan uploaded: the paper's knobs (loss factor, clearance box) are hidden, not only
     disabled, and left out of the parameters download; the orbit can be drawn at the overhung impeller (before:
     midspan and the bearings only), and the run is made there; the title names what the orbit is relative to
-    (no outer ring at the disk: the mean of the fan's two supports), and the run's status gives the p-p three
-    ways, each named for its reference."""
+    (no outer ring at the disk: the fan's two supports' mean), and the run's line under the status gives the p-p
+    three ways, each named for its reference."""
     from pathlib import Path
 
     from rotor_dashboard.views import OrbitView, ParameterPanel
@@ -655,13 +655,13 @@ def test_an_uploaded_models_page_shows_its_own_knobs_and_draws_its_disk(tmp_path
         )
         view = OrbitView(s)
         s.param.update(orbit_node="disk impeller", run_seconds=0.6)
-        assert "impeller" in view.figure.title.text and "the mean of the 2 supports" in view.figure.title.text
+        assert "impeller" in view.figure.title.text and "the 2 supports' mean" in view.figure.title.text
         s.run_now()
         wait_for(s, lambda: not s.running and s.last_done is not None and "done" in s.status, timeout=120)
         assert s.last_result.node == disk, s.status
         st = s.last_done.steady
-        assert f"node {disk} p-p [um]" in s.status and "relative to the mean of the 2 supports" in s.status
-        assert f"absolute: x {st.pp_x_m * 1e6:.4g}, y {st.pp_y_m * 1e6:.4g}" in s.status
+        assert f"Node {disk} p-p [um]" in s.measures_text and "relative to the 2 supports' mean" in s.measures_text
+        assert f"absolute: x {st.pp_x_m * 1e6:.4g}, y {st.pp_y_m * 1e6:.4g}" in s.measures_text
         s.export_params(str(tmp_path / "p.json"))  # the model in force: no paper's shaft or balls, no server path
         saved = json.loads((tmp_path / "p.json").read_text())["parameters"]
         assert "length_m" not in saved and "n_balls" not in saved and saved["model"] == "fan.toml"
