@@ -263,11 +263,21 @@ def frc_command(args) -> int:
             + (" (to where it reached the runs' round-off floor)" if c.get("floor_reached") else "")
         )
         predicted = c["predicted_growth_rate_1_s"]
+        slowest = c.get("predicted_slowest_rate_1_s")
+        rate_said = ""
+        if c.get("rate_agrees") is not None:
+            off = 100 * (rate - slowest) / abs(slowest)
+            rate_said = (
+                f"; the verdict's slowest exponent is {slowest:.3g} 1/s"
+                + (" (a relaxation pole)" if slowest != predicted else "")
+                + f": the runs' rate {'is within' if c['rate_agrees'] else 'is NOT within'} 25 % of it ({off:+.0f} %)"
+            )
         print(
             f"check at {c['value']:.5g}: harmonic balance "
             + {True: "stable", False: "unstable", None: "with no verdict"}[c["stable"]]
             + (f" ({predicted:.3g} 1/s)" if predicted is not None and math.isfinite(predicted) else "")
             + f"; a {c['perturbation_m'] * 1e9:g} nm perturbation between twin Newmark runs from its state {seen}"
+            + rate_said
             + ("; THE CHECK DISAGREES with the verdict" if c["agrees"] is False else "")
             + (
                 f"; they contradicted Hill's verdict, so the orbit's Lyapunov exponent "

@@ -378,6 +378,17 @@ def verdict_by(st: dict) -> str | None:
     return str(method)
 
 
+def slowest_rate(st: dict) -> float:
+    """The slowest exponent a perturbation of the point shows [1/s]: the verdict's least stable oscillatory
+    one, or its relaxation pole (a ring's internal state) where that is slower. A perturbation decays at this
+    rate once the faster ones have gone, so it is what a time run from a perturbed state measures."""
+    rate = float(st.get("growth_rate_1_s", float("nan")))
+    relaxation = st.get("relaxation")
+    if relaxation is not None and np.isfinite(rate):
+        rate = max(rate, float(relaxation["growth_rate_1_s"]))
+    return rate
+
+
 def curve_rows(
     curve: Curve,
     p,
@@ -390,7 +401,8 @@ def curve_rows(
 ) -> list[dict]:
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
-    hill-converged, averaged or None) with the least stable exponent and how it was reached (``verdict_by``;
+    hill-converged, averaged or None) with the least stable oscillatory exponent (the margin), the slowest
+    exponent a perturbation shows (:func:`slowest_rate`, relaxation poles included) and how it was reached (``verdict_by``;
     with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``: the method whose
     verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common period a monodromy
     verdict is taken over (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
@@ -415,6 +427,7 @@ def curve_rows(
                 transmissibility=pp[axis] / (2 * A) if A > 0 else float("nan"),
                 stable=st["stable"],
                 growth_rate_1_s=float(st["growth_rate_1_s"]),
+                slowest_rate_1_s=slowest_rate(st),
                 least_stable_mode_hz=float(st["mode_hz"]),
                 least_stable_whirl=st["whirl"],
                 verdict_by=verdict_by(st),

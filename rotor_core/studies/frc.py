@@ -48,6 +48,16 @@ DEFAULT_HARMONICS = 69
 SECONDS_PER_MONODROMY_STEP = 0.31e-3 / (208**2 * 6)
 #: the longest common period a monodromy may be asked over [s]: 10 s is ten minutes of steps for the drive line
 MONODROMY_PERIOD_MAX_S = 10.0
+#: a check's measured rate agrees with the slowest exponent when within this fraction of it (issue 36: 25 %)
+RATE_AGREEMENT = 0.25
+
+
+def rate_agrees(measured: float | None, predicted: float | None) -> bool | None:
+    """Whether a check's runs decay or grow at the rate the verdict says a perturbation shows: within
+    :data:`RATE_AGREEMENT` of it (None where either is missing)."""
+    if measured is None or predicted is None or not math.isfinite(predicted):
+        return None
+    return abs(measured - predicted) <= RATE_AGREEMENT * abs(predicted)
 
 
 @dataclass
@@ -332,7 +342,7 @@ class Frc(StudyKind):
         (:func:`rotor_core.frequency.shooting.lyapunov_stability`) becomes the point's verdict, Hill's beside it:
         the runs only call for it; its value is its own."""
         from ..frequency.check import perturbed_growth
-        from ..frequency.continuation import verdict_by, verdict_method
+        from ..frequency.continuation import slowest_rate, verdict_by, verdict_method
         from ..frequency.shooting import lyapunov_stability
         from ..frequency.stability import hill_converged
 
@@ -347,6 +357,7 @@ class Frc(StudyKind):
                 rows[i].update(
                     stable=st["stable"],
                     growth_rate_1_s=st["growth_rate_1_s"],
+                    slowest_rate_1_s=slowest_rate(st),
                     least_stable_mode_hz=st["mode_hz"],
                     least_stable_whirl=st["whirl"],
                     verdict_by=verdict_by(st),
@@ -370,6 +381,7 @@ class Frc(StudyKind):
                     rows[i].update(
                         stable=st["stable"],
                         growth_rate_1_s=st["growth_rate_1_s"],
+                        slowest_rate_1_s=st["growth_rate_1_s"],  # the leading Lyapunov exponent, whatever it is
                         least_stable_mode_hz=st["mode_hz"],
                         least_stable_whirl=None,
                         verdict_by=verdict_by(st),
@@ -380,6 +392,9 @@ class Frc(StudyKind):
                     value=rows[i][key],
                     stable=rows[i]["stable"],
                     predicted_growth_rate_1_s=rows[i]["growth_rate_1_s"],
+                    # what the perturbation should show, and whether the runs' rate is within RATE_AGREEMENT of it
+                    predicted_slowest_rate_1_s=rows[i]["slowest_rate_1_s"],
+                    rate_agrees=rate_agrees(rate, rows[i]["slowest_rate_1_s"]),
                     newmark_growth_rate_1_s=rate,
                     newmark_freq_hz=run["freq_hz"],
                     fit_from_s=run["fit_from_s"],
