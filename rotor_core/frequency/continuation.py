@@ -402,9 +402,9 @@ def curve_rows(
     """One row per point: the parameter, the node's p-p, the amplitude ratio against ``ref_pp`` and the
     transmissibility p-p / 2A along ``axis`` (0: x, 1: y), the stability verdict (``stability_method`` hill,
     hill-converged, averaged or None) with the least stable oscillatory exponent (the margin), the slowest
-    exponent a perturbation shows (:func:`slowest_rate`, relaxation poles included) and how it was reached (``verdict_by``;
-    with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``: the method whose
-    verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common period a monodromy
+    exponent a perturbation shows (:func:`slowest_rate`, relaxation poles included) and how it was reached
+    (``verdict_by``; with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``:
+    the method whose verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common period a monodromy
     verdict is taken over (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
     rows = []
     for pt in curve.points:
