@@ -404,8 +404,8 @@ def curve_rows(
     hill-converged, averaged or None) with the least stable oscillatory exponent (the margin), the slowest
     exponent a perturbation shows (:func:`slowest_rate`, relaxation poles included) and how it was reached
     (``verdict_by``; with hill-converged also ``hill_convergence``, the ladder of truncations; ``verdict_method``:
-    the method whose verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common period a monodromy
-    verdict is taken over (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
+    the method whose verdict it is), and the solver's own figures. ``monodromy_period_s``: the longest common
+    period a monodromy verdict is taken over (None: :data:`rotor_core.frequency.shooting.MAX_PERIOD_S`)."""
     rows = []
     for pt in curve.points:
         sol = pt.solution
