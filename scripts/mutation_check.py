@@ -21,6 +21,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the slowest exponent without the relaxation pole (the oscillatory margin taken for what a perturbation shows)": (
+        "rotor_core/frequency/continuation.py",
+        "    if relaxation is not None and np.isfinite(rate):",
+        "    if False and relaxation is not None and np.isfinite(rate):",
+    ),
+    "a model file's [operating] table read but not applied": (
+        "rotor_core/model/resolve.py",
+        "        **model.operating.knobs(),  # the file's own operating point, where it states one",
+        "        **{},",
+    ),
     "a node's motion relative to the foundation with the foundation added instead of subtracted": (
         "rotor_core/analysis/measures.py",
         "            rel = xy[:, k] - np.asarray(base_xy_m, float)[:, k]",
@@ -189,9 +199,9 @@ MUTATIONS = {
         "G += 2 * w * rhoIp * (np.outer(a_phi, a_psi) - np.outer(a_psi, a_phi))",
     ),
     "base c*y' dropped": (
-        "rotor_core/elements/support.py",
-        "self.damping[axis] * weight * w))",
-        "0.0 * self.damping[axis] * weight * w))",
+        "rotor_core/assembly.py",
+        "                out.append((dof, k * weight, c * weight * w))",
+        "                out.append((dof, k * weight, 0.0 * c * weight * w))",
     ),
     "skew sign flipped": (
         "rotor_core/elements/rings.py",
