@@ -21,6 +21,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a ball bearing's relative orbit by its semi-minor axis (the clearance check's p-p)": (
+        "rotor_core/frequency/unbalance_response.py",
+        "        bearing_semi_major_m=0.5 * (np.abs(rx + 1j * ry) + np.abs(rx - 1j * ry)),",
+        "        bearing_semi_major_m=0.5 * np.abs(np.abs(rx + 1j * ry) - np.abs(rx - 1j * ry)),",
+    ),
+    "the clearance check against the radial clearance instead of the diametral": (
+        "rotor_core/analysis/margins.py",
+        "    limit = CLEARANCE_FRACTION * 2.0 * radial_clearance_m",
+        "    limit = CLEARANCE_FRACTION * radial_clearance_m",
+    ),
     "the slowest exponent without the relaxation pole (the oscillatory margin taken for what a perturbation shows)": (
         "rotor_core/frequency/continuation.py",
         "    if relaxation is not None and np.isfinite(rate):",

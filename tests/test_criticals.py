@@ -107,3 +107,56 @@ def test_the_unbalance_response_is_the_jeffcott_closed_form(tmp_path):
         expected = 1e-5 * w**2 / abs(k - MASS * w**2 + 1j * 2 * 0.02 * W_N * MASS * w)
         assert r["semi_major_m"][0, 3] == pytest.approx(expected, rel=0.005)
         assert abs(r["x"][0, 3] - 1j * r["y"][0, 3]) < 1e-9 * abs(r["x"][0, 3])  # a forward circle
+
+
+BALL = (
+    "outer_ring_mass_kg = 0.05\nball = { n_balls = 9, clearance_m = 10e-6, contact_stiffness_n_m15 = 8e9, "
+    'damping_ns_m = 200.0, ball_diameter_m = 0.0095, pitch_diameter_m = 0.0525 }\nring = { law = "none" }\n'
+    "support = { mass_kg = 0.05, stiffness_n_m = [1e12, 1e12], damping_ns_m = [1e3, 1e3] }"
+)
+
+
+def test_a_ball_bearings_relative_orbit_is_the_shaft_node_orbit_when_its_housing_is_rigid(tmp_path):
+    """The Jeffcott disk on ball bearings whose outer rings sit in rigid fits on near-rigid supports: the
+    shaft's orbit relative to each outer ring (from the links' selection rows, what the clearance check
+    reads) is the shaft node's own orbit within 1 % at every speed, and the same at both ends (the rotor is
+    symmetric). Catches: the semi-minor axis, one axis only, another station's rows, a factor 2."""
+    path = tmp_path / "jeffcott_balls.toml"
+    text = disk_on_shaft(bearing=BALL, tail='[damping]\nkind = "rayleigh"\nalpha_1_s = 6.0\n')
+    path.write_text(text.replace("gravity_m_s2 = 0.0", "gravity_m_s2 = 9.81"))
+    p = bind_model(RotorParams(), str(path))
+    s = build_system(p)
+    r = unbalance_response(s, [300.0, 640.0, 900.0], 3, 1e-4)
+    rel = r["bearing_semi_major_m"]
+    assert [b["station"] for b in r["bearings"]] == ["a", "b"]
+    np.testing.assert_allclose(rel[:, 0], r["semi_major_m"][:, 0], rtol=0.01)
+    np.testing.assert_allclose(rel[:, 1], r["semi_major_m"][:, 6], rtol=0.01)
+    np.testing.assert_allclose(rel[:, 0], rel[:, 1], rtol=1e-6)
+
+
+def test_an_iso_grade_sets_the_unbalance_and_the_clearance_check_scales_with_it(tmp_path, capsys):
+    """`criticals --grade G`: U = 9549 G m / n g mm (m the rotor's mass, n the band's top); the response, and so
+    each ball bearing's p-p in the clearance check, is linear in U (G6.3 gives 6.3 / 2.5 of G2.5's), the AF and
+    margins not at all; used_pct is the p-p over the diametral clearance. Catches: the grade's U taken per
+    bearing or in kg mm, a clearance p-p that does not follow the unbalance, the diametral clearance taken as
+    the radial one."""
+    from rotor_core.cli import main
+
+    fan = "tests/data/models/overhung_fan.toml"
+    rows = {}
+    for grade in ("G2.5", "6.3"):
+        assert main(["criticals", "--model", fan, "--band", "3000:4000", "--grade", grade, "--json"]) == 0
+        rows[grade] = json.loads(capsys.readouterr().out)
+    s = build_system(bind_model(RotorParams(), fan))
+    mass = s.elements[0].mass_kg
+    assert rows["G2.5"]["unbalance_kgm"] == pytest.approx(9549 * 2.5 * mass / 4000 * 1e-6, rel=1e-12)
+    (a,) = rows["G2.5"]["criticals"]
+    (b,) = rows["6.3"]["criticals"]
+    assert a["amplification_factor"] == pytest.approx(b["amplification_factor"], rel=1e-9)
+    assert [c["station"] for c in a["clearance"]] == ["fan_drive_end", "fan_non_drive_end"]
+    for ca, cb in zip(a["clearance"], b["clearance"]):
+        assert cb["peak_pp_m"] == pytest.approx(6.3 / 2.5 * ca["peak_pp_m"], rel=1e-9)
+        assert ca["used_pct"] == pytest.approx(100 * ca["peak_pp_m"] / 20e-6, rel=1e-12)  # 10 um radial
+        assert ca["limit_m"] == pytest.approx(15e-6) and ca["passes"] == (ca["peak_pp_m"] <= 15e-6)
+    assert main(["criticals", "--model", fan, "--band", "3000:4000", "--grade", "G2.5", "--unbalance", "1e-5"]) == 2
+    assert "give one" in capsys.readouterr().err

@@ -12,6 +12,12 @@ API RP 684 (2nd ed., 2005); this module is not a certification, and each figure 
   distance to the nearer edge, counted against it).
 * **Required margin**: none where ``AF < 2.5`` (critically damped); otherwise below the band
   ``min(16, 17 (1 - 1 / (AF - 1.5)))`` % and above it ``min(26, 10 + 17 (1 - 1 / (AF - 1.5)))`` %.
+* **Balance quality grade** (``--grade G``, ISO 21940-11:2016): the permissible residual unbalance
+  ``U = 9549 G m / n`` g mm for a grade G [mm/s], m the rotor's mass [kg] and n the maximum service speed
+  (the band's top) [rpm]; placed whole at the mode's antinode (the grade's total, not split over planes).
+* **Clearance check** (API 617 practice): at each ball bearing the shaft's peak-to-peak displacement relative
+  to its outer ring, from the unbalance response round each critical, must stay within 75 % of the
+  bearing's diametral clearance (2 x the radial clearance the model states).
 * **Standard unbalance** (where none is given): ``U = 6350 W / N`` g mm, W the journal static load in kg (here
   the rotor's mass over its bearings' count, stated) and N the maximum continuous speed (the band's top), placed
   at the antinode of the mode it is to excite. AF and the margins do not depend on its amount (the response is
@@ -32,6 +38,23 @@ def standard_unbalance_kgm(rotor_mass_kg: float, n_bearings: int, max_speed_rpm:
     """``U = 6350 W / N`` [g mm] as kg m, W the mean journal load [kg] (rotor mass over bearings)."""
     w = rotor_mass_kg / max(n_bearings, 1)
     return 6350.0 * w / max_speed_rpm * 1e-6
+
+
+#: the clearance check's fraction of the diametral clearance (API 617)
+CLEARANCE_FRACTION = 0.75
+
+
+def grade_unbalance_kgm(grade_mm_s: float, rotor_mass_kg: float, max_speed_rpm: float) -> float:
+    """ISO 21940-11's permissible residual unbalance ``U = 9549 G m / n`` [g mm], as kg m."""
+    return 9549.0 * grade_mm_s * rotor_mass_kg / max_speed_rpm * 1e-6
+
+
+def clearance_check(peak_pp_m: float, radial_clearance_m: float) -> dict:
+    """A bearing's peak-to-peak relative displacement against :data:`CLEARANCE_FRACTION` of its diametral
+    clearance: ``{peak_pp_m, limit_m, used_pct, passes}``."""
+    limit = CLEARANCE_FRACTION * 2.0 * radial_clearance_m
+    used = 100.0 * peak_pp_m / (2.0 * radial_clearance_m) if radial_clearance_m > 0 else math.inf
+    return dict(peak_pp_m=float(peak_pp_m), limit_m=float(limit), used_pct=float(used), passes=bool(peak_pp_m <= limit))
 
 
 def half_power(speeds_rpm: np.ndarray, amplitude: np.ndarray, near_rpm: float | None = None) -> dict:

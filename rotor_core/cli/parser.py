@@ -91,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     cr.add_argument(
         "--to-rpm", type=float, help="highest speed searched for criticals [rpm] (default 1.5 x the band top)"
     )
+    cr.add_argument(
+        "--grade",
+        metavar="G",
+        help="an ISO 21940-11 balance quality grade, e.g. G2.5 or 6.3 [mm/s]: the unbalance is its permissible "
+        "residual 9549 G m / n g mm (instead of --unbalance or the API 617 standard's)",
+    )
 
     rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
     rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")

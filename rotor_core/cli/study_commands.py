@@ -535,8 +535,11 @@ def criticals_command(args) -> int:
     u = args.unbalance_kgm  # --unbalance, checked with the parameters; none given: the standard's
     if u is not None and not u > 0:
         raise BadInput(f"--unbalance: {u:g} kg m; the criticals need one above 0 (or none: the standard's)")
+    grade = _balance_grade(args.grade)
+    if grade is not None and u is not None:
+        raise BadInput("--grade and --unbalance both give the unbalance: give one")
     system = build_system(p)
-    out = critical_speeds(p, system, (lo, hi), to_rpm, u)
+    out = critical_speeds(p, system, (lo, hi), to_rpm, u, grade)
     out.update(standard=STANDARD, machine=machine_text(p), to_rpm=to_rpm)
     if args.json:
         print(json_text(out))
@@ -563,4 +566,31 @@ def criticals_command(args) -> int:
         )
     if not out["criticals"]:
         print("  none: no forward mode meets 1X below --to-rpm")
+    for r in out["criticals"]:  # the worst ball bearing round each critical, and whether every one passes
+        if not r["clearance"]:
+            continue
+        c = max(r["clearance"], key=lambda b: b["used_pct"])
+        failing = [b["station"] for b in r["clearance"] if not b["passes"]]
+        print(
+            f"  clearance round {r['speed_rpm']:.0f} rpm: the largest at {c['station']}, p-p "
+            f"{c['peak_pp_m'] * 1e6:.3g} um = {c['used_pct']:.3g} % of its diametral clearance (limit 75 %): "
+            + (f"FAILS at {', '.join(failing)}" if failing else f"all {len(r['clearance'])} ball bearings pass")
+        )
     return EXIT_OK
+
+
+def _balance_grade(text: str | None) -> float | None:
+    """--grade: "G2.5", "g6.3" or "2.5" -> 2.5 [mm/s]; None when not given; BadInput when not a grade."""
+    if text is None:
+        return None
+    body = str(text)[:20].strip()
+    body = body[1:] if body[:1] in "Gg" else body
+    try:
+        grade = float(body)
+    except ValueError:
+        raise BadInput(
+            f"--grade: write an ISO 21940-11 grade such as G2.5 or 6.3 [mm/s], got {str(text)[:20]!r}"
+        ) from None
+    if not (math.isfinite(grade) and 0.01 <= grade <= 4000):
+        raise BadInput(f"--grade: G{grade:g} is outside ISO 21940-11's grades (G0.4 to G4000; at least 0.01 here)")
+    return grade

@@ -40,6 +40,8 @@ def unbalance_response(system, speeds_rpm, node: int, amount_kgm: float, lin=Non
     xi, yi = d.shaft_indices("x"), d.shaft_indices("y")
     X = np.empty((len(speeds), len(xi)), complex)
     Y = np.empty_like(X)
+    balls = _ball_bearings(system)
+    rel = np.empty((len(speeds), len(balls), 2), complex)  # each ball bearing's shaft minus outer ring (x, y)
     for k, (rpm, s, at) in enumerate(_systems(system, speeds, lin)):
         w = rpm * 2 * np.pi / 60
         Z = at.stiffness_at(w) - w * w * at.mass + 1j * w * (at.damping + w * at.gyroscopic)
@@ -48,8 +50,33 @@ def unbalance_response(system, speeds_rpm, node: int, amount_kgm: float, lin=Non
         F[s.dofs.shaft(node, "y")] = -1j * amount_kgm * w * w
         sol = scipy.linalg.solve(Z, F, check_finite=False)
         X[k], Y[k] = sol[xi], sol[yi]
+        for j, (_, _, rows) in enumerate(balls):
+            rel[k, j] = system.selection[rows] @ sol
     semi = 0.5 * (np.abs(X + 1j * Y) + np.abs(X - 1j * Y))
-    return dict(speeds_rpm=speeds, x=X, y=Y, semi_major_m=semi, node=int(node), amount_kgm=float(amount_kgm))
+    rx, ry = rel[..., 0], rel[..., 1]
+    return dict(
+        speeds_rpm=speeds,
+        x=X,
+        y=Y,
+        semi_major_m=semi,
+        node=int(node),
+        amount_kgm=float(amount_kgm),
+        # each ball bearing's relative orbit's semi-major axis (speeds x bearings) [m]: what its clearance holds
+        bearing_semi_major_m=0.5 * (np.abs(rx + 1j * ry) + np.abs(rx - 1j * ry)),
+        bearings=[dict(station=key, radial_clearance_m=c) for key, c, _ in balls],
+    )
+
+
+def _ball_bearings(system) -> list[tuple[str, float, slice]]:
+    """(station, radial clearance [m], its rows of the selection) of each ball bearing in the system."""
+    from ..elements import BallBearing
+
+    keys = {n: k for k, n in system.stations}
+    return [
+        (str(keys.get(link.node, f"node {link.node}")), float(link.clearance_m), sl)
+        for link, sl in zip(system.links.links, system.links.slices)
+        if isinstance(link, BallBearing)
+    ]
 
 
 def antinode(modes, index: int, system) -> int:
@@ -60,20 +87,36 @@ def antinode(modes, index: int, system) -> int:
     return int(np.argmax(amp))
 
 
-def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amount_kgm: float | None = None):
+def critical_speeds(
+    p,
+    system,
+    band_rpm: tuple[float, float],
+    to_rpm: float,
+    amount_kgm: float | None = None,
+    grade_mm_s: float | None = None,
+):
     """The forward 1X critical speeds up to ``to_rpm`` judged against the operating band (analysis.margins):
     each crossing of a forward mode with 1X (Campbell, 81 speeds) is a critical speed (its margin is counted
     from it); its mode's antinode carries the unbalance (``amount_kgm``, default the standard 6350 W / N g mm),
     and the response there, refined round its peak nearest the crossing, gives the AF by the half-power method
     (two modes whose peaks merge share one hump: each row says which peak it read). Returns ``{criticals: [rows],
-    unbalance_kgm, unbalance_rule, band_rpm}``."""
+    unbalance_kgm, unbalance_rule, band_rpm}``; each row's ``clearance`` holds each ball bearing's largest
+    relative p-p round the critical against 75 % of its diametral clearance (analysis.margins.clearance_check).
+    ``grade_mm_s``: the unbalance is ISO 21940-11's for that grade instead."""
     from ..analysis import campbell_crossings
-    from ..analysis.margins import half_power, judge, standard_unbalance_kgm
+    from ..analysis.margins import clearance_check, grade_unbalance_kgm, half_power, judge, standard_unbalance_kgm
     from ..modal import NON_VIBRATING, campbell, linearise, modes_at
 
     lo, hi = band_rpm
     rule = "given"
-    if amount_kgm is None:
+    if grade_mm_s is not None:  # ISO 21940-11's permissible residual unbalance for the grade
+        rotor = system.elements[0]
+        amount_kgm = grade_unbalance_kgm(grade_mm_s, rotor.mass_kg, hi)
+        rule = (
+            f"ISO 21940-11 grade G{grade_mm_s:g}: 9549 G m / n g mm, m = rotor mass {rotor.mass_kg:.4g} kg, "
+            f"n = {hi:g} rpm"
+        )
+    elif amount_kgm is None:
         rotor = system.elements[0]
         amount_kgm = standard_unbalance_kgm(rotor.mass_kg, max(len(system.stations), 1), hi)
         rule = (
@@ -108,6 +151,12 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
         fine = np.linspace(max(centre - 2 * width, 1.0), centre + 2 * width, 241)
         rf = unbalance_response(system, fine, node, amount_kgm, lin)
         hp = half_power(fine, rf["semi_major_m"][:, node], near_rpm=centre)
+        # each ball bearing's largest relative p-p over both sweeps round this critical, against its clearance
+        worst = np.maximum(r["bearing_semi_major_m"].max(axis=0), rf["bearing_semi_major_m"].max(axis=0))
+        clearances = [
+            dict(station=b["station"], **clearance_check(2.0 * float(w), b["radial_clearance_m"]))
+            for b, w in zip(r["bearings"], worst)
+        ]
         if hp["amplification_factor"] is None:  # the fine window cut a half-power point: the coarse sweep's
             hp = dict(first, peak_rpm=hp["peak_rpm"], peak_m=hp["peak_m"])
         method = "half-power"
@@ -135,6 +184,8 @@ def critical_speeds(p, system, band_rpm: tuple[float, float], to_rpm: float, amo
             ),
             band_rpm,
         )
+        row["clearance"] = clearances
+        row["clearance_passes"] = all(c["passes"] for c in clearances)
         rows.append(row)
     rows.sort(key=lambda q: q["speed_rpm"])
     return dict(criticals=rows, unbalance_kgm=float(amount_kgm), unbalance_rule=rule, band_rpm=list(band_rpm))
