@@ -121,7 +121,13 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         pn.bind(markdown_values, session.param.modes_text), sizing_mode="stretch_width", css_classes=["w-modes"]
     )
     share = pn.pane.Markdown(
-        pn.bind(lambda query, machine: _share_text(session), session.param.share_query, session.param.machine),
+        pn.bind(
+            lambda *_: _share_text(session),
+            session.param.share_query,
+            session.param.machine,
+            session.param.orbit_node,
+            session.param.job,  # a run started: every knob in force, the advanced ones too
+        ),
         css_classes=["w-share"],
     )
     fail = session.export_failed
@@ -285,12 +291,17 @@ def _load_upload(session: DashboardSession, files: dict) -> None:
 
 def _share_text(session: DashboardSession) -> str:
     query = session.share_query
+    try:  # the single run from the command line (its words are shell-quoted: no markup in them)
+        line = f"\n\nThe single run from the command line: `{session.command_line()}`"
+    except (KeyError, ValueError):  # a machine switch not yet through (its node choices come next)
+        line = ""
     if session.machine_shareable():
-        return f"[Link to this view]({query}) (the operating point, model and run length; copy it to share)"
+        return f"[Link to this view]({query}) (the operating point, model and run length; copy it to share){line}"
     machine = plain_markdown(session.machine_name())
     return (
         f"[Link to this operating point]({query}): it cannot carry {machine}, an uploaded or edited model kept "
         "on this server only (it opens the paper's machine); send its model file (the Model file download) with it"
+        + line
     )
 
 

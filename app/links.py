@@ -100,6 +100,19 @@ class SharedLink:
             values.update({f"{kind}.{k}": getattr(store, k) for k in shared_fields(kind)})
         self.share_query = "?" + urlencode({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in values.items()})
 
+    def command_line(self) -> str:
+        """The single run shown, as the ``rotor-core simulate`` line that reproduces it (its parameters to the
+        last bit, its node, the page's lead-in and window; an upload named by its file name)."""
+        from pathlib import Path
+
+        from rotor_core.model.builtin import NAMES
+        from rotor_core.model.resolve import PAPER
+        from rotor_core.report.command_line import simulate_line
+
+        transient = min(0.5, self.run_seconds / 3)  # the page's run drops this start-up (rotor_core.live)
+        named = None if self.machine in (PAPER, *NAMES) else Path(self.machine).name
+        return simulate_line(self.rotor, self.preset, self.node_index(), transient, self.run_seconds - transient, named)
+
     def apply_query(self, args: dict) -> list[str]:
         """Set parameters from a shared link's query (``{name: [bytes or str]}``, as Panel gives them): each
         checked like a typed value; returns the reasons for the ones refused (the rest are applied)."""

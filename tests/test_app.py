@@ -693,3 +693,30 @@ def test_a_model_with_an_operating_table_opens_the_page_at_its_duty_point():
         assert s.rotor.speed_rpm == 3100.0
     finally:
         s.close()
+
+
+def test_the_pages_command_line_reproduces_its_run(capsys):
+    """The line the page shows for its single run, run from the command line, measures what the page's run
+    measured: the same p-p at the node, absolute, to the last bit (measured: equal)."""
+    import shlex
+
+    from rotor_core.cli import main
+
+    s = DashboardSession()
+    try:
+        wait_for(s, lambda: s.worker.ready)
+        s.auto_run = False
+        s.param.update(run_seconds=0.9, orbit_node="left bearing")
+        s.rotor.param.update(speed_rpm=3900.0, base_frequency_hz=95.0)
+        s.run_now()
+        wait_for(s, lambda: not s.running and s.last_done is not None and "done" in s.status, timeout=120)
+        line = s.command_line()
+        assert "--node 0" in line and "--discard 0.3" in line and "--duration 0.6" in line
+        assert main([*shlex.split(line)[1:], "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        page = s.last_done.steady
+        assert out["node"] == page.node == 0
+        assert out["pp_y_m"] == pytest.approx(page.pp_y_m, rel=1e-12)
+        assert out["pp_x_m"] == pytest.approx(page.pp_x_m, rel=1e-12)
+    finally:
+        s.close()
