@@ -21,13 +21,12 @@ from .analysis import environment as env
 from .analysis.measures import node_measures
 from .base_motion import G_M_S2, BaseMotion, MotionError, PsdTable, shock_response_spectrum
 from .elements import BallBearing
-from .simulate import Simulation
+from .simulate import SETTLE_TOL, Simulation
 
 #: H1 is read only where the foundation's acceleration PSD is above this fraction of its largest line (30 dB,
 #: about the Hann window's first sidelobe): elsewhere (between tones, outside a table's band) both spectra are
 #: leakage and round-off, and their ratio means nothing
 INPUT_FLOOR = 1e-3
-SETTLE_TOL = 0.01  # the two halves' change below which a stationary record counts as settled (Simulation.run's)
 MAX_RECORDED_VALUES = 60_000_000  # samples x recorded DOFs kept in memory (480 MB of float64)
 
 

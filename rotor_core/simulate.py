@@ -57,6 +57,10 @@ class Chunk:
     steps: int
 
 
+#: two windows (or a record's two halves) whose change is below this count as settled (results.window_change)
+SETTLE_TOL = 0.01
+
+
 class Simulation:
     """The coupled model set up for time integration from its static equilibrium under gravity.
 
@@ -340,7 +344,7 @@ class Simulation:
         duration_s: float = 1.0,
         discard_s: float | str = "auto",
         max_discard_s: float = 8.0,
-        settle_tol: float = 0.01,
+        settle_tol: float = SETTLE_TOL,
         progress: Callable[[float], None] | None = None,
     ) -> SimulationResult:
         """Discard a transient, then record ``duration_s`` of steady state.

@@ -86,9 +86,11 @@ def test_bad_bytes_in_a_query_are_refused_not_fatal(server, browser):
 
 def test_markup_typed_into_every_box_runs_nothing(server, browser):
     page = open_dashboard(browser, server["url"])
-    page.get_by_text("Advanced parameters (Run to apply)").click()
+    # each card's boxes are built when it first opens (147 models on the server's loop): on CI's two shared cores
+    # beside another browser test a click waited past Playwright's 30 s default (a CPU hog beside it, this stop)
+    page.get_by_text("Advanced parameters (Run to apply)").click(timeout=90_000)
     for group in GROUPS:  # each component's card
-        page.get_by_text(group.capitalize(), exact=True).first.click()
+        page.get_by_text(group.capitalize(), exact=True).first.click(timeout=90_000)
     page.wait_for_timeout(500)
     typed = 0
     for name in FIELDS:
