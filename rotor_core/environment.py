@@ -220,6 +220,40 @@ def motion_from_spec(motion: dict, p, duration_s: float, discard_s: float) -> tu
     return tones_motion(tones), None
 
 
+def environment_simulation(
+    p,
+    motion: dict,
+    duration_s: float,
+    discard_s: float,
+    node: int,
+    system=None,
+    rotation=None,
+    record_all: bool = False,
+) -> tuple[Simulation, PsdTable | None, float]:
+    """(Simulation, PSD table or None, record length [s]) for the motion description ``motion``
+    (:func:`motion_from_spec`) on ``p`` (whose own sine must be off: the motion replaces it), recording the
+    node, its bearings' nodes and every link coordinate (``record_all``: every DOF). A record is analysed to its
+    end: the length is cut to what it holds after the lead-in. MotionError or ValueError (one line)."""
+    from .assembly import build_system
+    from .model.resolve import bearing_nodes
+
+    if p.base_amplitude_m > 0:
+        raise ValueError("the parameters' own sine is on: set base_amplitude_m = 0 (the motion replaces it)")
+    base, table = motion_from_spec(motion, p, duration_s, discard_s)
+    duration = duration_s
+    lasts = base.lasts_s()
+    if motion.get("record_path") and duration + discard_s > lasts:
+        duration = lasts - discard_s - 2 * base.sampled.dt_s
+        if duration <= 0:
+            raise MotionError(f"the record lasts {lasts:.6g} s, under the lead-in (--discard) of {discard_s:g} s")
+    system = system or build_system(p)
+    record = record_names(system, node, bearing_nodes(p.values()))
+    if record_all:
+        record += [n for n in system.dofs.names if n not in record]
+    sim = Simulation(p, record=record, node=node, system=system, base_motion=base, base_rotation=rotation)
+    return sim, table, duration
+
+
 def record_names(system, node: int, bearing_nodes=()) -> list[str]:
     """The DOFs a run records (a sine run's and an environment run's alike, so both settle on the same signals):
     the node's x and y, every DOF a link coordinate reads, and x and y at each of ``bearing_nodes``."""

@@ -21,6 +21,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the notebook API's sine along y whatever direction it names (the operating point's adapter)": (
+        "rotor_core/api.py",
+        "base_amplitude_m=t.amplitude_m, base_direction=t.direction)",
+        "base_amplitude_m=t.amplitude_m, base_direction=\"y\")",
+    ),
+    "a tone's phase taken in radians (the kernel's load rows of the foundation's tones)": (
+        "rotor_core/simulate.py",
+        "            ph = np.deg2rad(tone.phase_deg)",
+        "            ph = tone.phase_deg",
+    ),
     "a ball bearing's relative orbit by its semi-minor axis (the clearance check's p-p)": (
         "rotor_core/frequency/unbalance_response.py",
         "        bearing_semi_major_m=0.5 * (np.abs(rx + 1j * ry) + np.abs(rx - 1j * ry)),",

@@ -141,11 +141,9 @@ def lead_in_s(args) -> float | str:
 def prepare(args, p, discard: float):
     """(Simulation, PSD table or None, record length [s]) of the flags; MotionError or ValueError (one line)."""
     from ..assembly import build_system
-    from ..base_motion import MotionError
-    from ..environment import motion_from_spec, record_names
-    from ..model.resolve import bearing_nodes
+    from ..environment import environment_simulation
     from ..params import RotorParams
-    from ..simulate import Simulation
+    from .common import parse_node
 
     if p.base_amplitude_m > 0:
         given = any(getattr(args, k, None) is not None for k in ("base_amplitude_m", "base_frequency_hz"))
@@ -156,23 +154,18 @@ def prepare(args, p, discard: float):
         # the model file's [operating] sine is a default: the motion the flags give replaces it (the output's
         # foundation motion says which ran)
         p = RotorParams(**dict(p.values(), base_amplitude_m=0.0))
-    motion, table = motion_from_spec(motion_spec(args), p, args.duration, discard)
-    duration = args.duration
-    lasts = motion.lasts_s()
-    if args.base_motion and duration + discard > lasts:  # a record is analysed to its end
-        duration = lasts - discard - 2 * motion.sampled.dt_s
-        if duration <= 0:
-            raise MotionError(f"the record lasts {lasts:.6g} s, under the --discard of {discard:g} s")
     system = build_system(p)
-    from .common import parse_node
-
-    node = parse_node(args.node, p)
     rotation = rotation_from(args, system)
-    record = record_names(system, node, bearing_nodes(p.values()))
-    if getattr(args, "out", None):  # --out saves every DOF, as a sine run's does
-        record += [n for n in system.dofs.names if n not in record]
-    sim = Simulation(p, record=record, node=node, system=system, base_motion=motion, base_rotation=rotation)
-    return sim, table, duration
+    return environment_simulation(
+        p,
+        motion_spec(args),
+        args.duration,
+        discard,
+        parse_node(args.node, p),
+        system=system,
+        rotation=rotation,
+        record_all=bool(getattr(args, "out", None)),  # --out saves every DOF, as a sine run's does
+    )
 
 
 def write_spectra(path: str, out: dict) -> None:

@@ -155,7 +155,7 @@ def run_report(result, path: str, steady=None, environment: dict | None = None) 
     HTML, and its data as JSON beside it). ``steady``: its SteadyState (made here if not given);
     ``environment``: a run in a foundation environment's summary (rotor_core.environment.summarise, with its
     spectra), whose figures and measures the report shows too."""
-    from ..analysis import peak_preserving, steady_state
+    from ..analysis import steady_state
 
     _, _, layouts = _bk()
     steady = steady or steady_state(result)
@@ -166,8 +166,54 @@ def run_report(result, path: str, steady=None, environment: dict | None = None) 
             f"<h1>rotor_core simulation report</h1><p>{html.escape(code_version())}, "
             f"{_dt.datetime.now().isoformat(timespec='seconds')}; assumptions: "
             f"{html.escape(assumption_text(p))}</p>"
-        )
+        ),
+        *run_figures(result, steady, environment),
     ]
+    if steady.bearings:
+        rows = "".join(
+            f"<tr><td>{b['node']}</td><td>{_um(b['pp_x_m'])}</td><td>{_um(b['pp_y_m'])}</td><td>"
+            + html.escape(
+                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_x"][:4])
+            )
+            + "</td><td>"
+            + html.escape(
+                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_y"][:4])
+            )
+            + "</td></tr>"
+            for b in steady.bearings
+        )
+        blocks.append(
+            div(
+                "<h3>Bearing nodes</h3><table border=1 cellpadding=3><tr><th>node</th><th>p-p X [um]</th>"
+                f"<th>p-p Y [um]</th><th>peaks X</th><th>peaks Y</th></tr>{rows}</table>"
+            )
+        )
+    summary = steady.to_dict()
+    facts = "".join(
+        f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>"
+        for k, v in summary.items()
+        if not isinstance(v, (list, dict))
+    )
+    blocks.append(div(f"<h3>Summary</h3><table border=1 cellpadding=3>{facts}</table>"))
+    blocks.append(sec.params_block(p, param_docs(), "Parameters"))
+    write_html(layouts.column(*blocks), path, "rotor_core simulation")
+    data_path = os.path.splitext(path)[0] + ".json"
+    with atomic_open(data_path) as fh:
+        data = dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)
+        json.dump(jsonable(data if environment is None else dict(data, environment=environment)), fh)
+    return dict(html=path, data=data_path)
+
+
+def run_figures(result, steady, environment: dict | None = None) -> list:
+    """One simulation's figures, as its report draws them (Bokeh models): the model's drawing, a divergence's
+    cause, the foundation environment's figures, the node's orbit and waveforms, its spectra with the f_vc and
+    f_base marks, the combination-resonance table. ``steady``: the run's SteadyState."""
+    from ..analysis import peak_preserving
+
+    _, _, layouts = _bk()
+    x, y = result.orbit()
+    p = result.params
+    blocks = []
     if p.get("model", "paper") != "paper":
         from ..model.resolve import resolve_model
         from .figures import rotor_drawing
@@ -206,39 +252,7 @@ def run_report(result, path: str, steady=None, environment: dict | None = None) 
             div("<h3>Combination-resonance table</h3>"),
             tone_datatable(source(**table_columns(steady.combination_table)), 700, 300),
         ]
-    if steady.bearings:
-        rows = "".join(
-            f"<tr><td>{b['node']}</td><td>{_um(b['pp_x_m'])}</td><td>{_um(b['pp_y_m'])}</td><td>"
-            + html.escape(
-                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_x"][:4])
-            )
-            + "</td><td>"
-            + html.escape(
-                ", ".join(f"{pk['freq_hz']:.1f} Hz {pk['amplitude_m'] * 1e6:.3g} um" for pk in b["peaks_y"][:4])
-            )
-            + "</td></tr>"
-            for b in steady.bearings
-        )
-        blocks.append(
-            div(
-                "<h3>Bearing nodes</h3><table border=1 cellpadding=3><tr><th>node</th><th>p-p X [um]</th>"
-                f"<th>p-p Y [um]</th><th>peaks X</th><th>peaks Y</th></tr>{rows}</table>"
-            )
-        )
-    summary = steady.to_dict()
-    facts = "".join(
-        f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>"
-        for k, v in summary.items()
-        if not isinstance(v, (list, dict))
-    )
-    blocks.append(div(f"<h3>Summary</h3><table border=1 cellpadding=3>{facts}</table>"))
-    blocks.append(sec.params_block(p, param_docs(), "Parameters"))
-    write_html(layouts.column(*blocks), path, "rotor_core simulation")
-    data_path = os.path.splitext(path)[0] + ".json"
-    with atomic_open(data_path) as fh:
-        data = dict(summary=summary, params=p, version=code_version(), t=result.t, x=x, y=y)
-        json.dump(jsonable(data if environment is None else dict(data, environment=environment)), fh)
-    return dict(html=path, data=data_path)
+    return blocks
 
 
 def cell_text(v) -> str:

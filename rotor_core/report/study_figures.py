@@ -173,6 +173,52 @@ def response_plots(src, bad_src, variable: str, width=520, height=320, hb_src=No
 
 
 # ---------------------------------------------------------------------------------------------- Campbell
+def frc_columns(rows: list, key: str, scale: float = 1.0) -> dict:
+    """A harmonic-balance curve's p-p [um] in x and y along ``key`` (times ``scale``), as stable and unstable
+    lines (NaN where the other is; a point where the verdict changes is on both), and its points without a
+    converged answer (at 0)."""
+    out = {c: [] for c in ("value", "x_stable", "x_unstable", "y_stable", "y_unstable")}
+    failed = dict(value=[], zero=[])
+    rows = sorted(rows, key=lambda r: r[key])
+    for i, r in enumerate(rows):
+        if not r["converged"]:
+            failed["value"].append(r[key] * scale)
+            failed["zero"].append(0.0)
+        stable = r["stable"] is not False
+        before = rows[i - 1]["stable"] is not False if i else stable
+        out["value"].append(r[key] * scale)
+        for axis in "xy":
+            v = _f(r[f"pp_{axis}_m"]) * 1e6 if r["converged"] else math.nan
+            out[f"{axis}_stable"].append(v if stable or before else math.nan)
+            out[f"{axis}_unstable"].append(v if not stable or not before else math.nan)
+    return dict(curve=out, failed=failed)
+
+
+def frc_plot(columns: dict, x_label: str, width=640, height=340, **fig_kw):
+    """The harmonic-balance curve (:func:`frc_columns`): p-p y and x, solid where stable, dashed where not
+    (the verdict :mod:`rotor_core.studies.frc` states), points without a converged answer as x at 0."""
+    plotting, models, _ = _bk()
+    fig = plotting.figure(
+        title="harmonic balance: p-p at the node (solid: stable, dashed: unstable; x at 0: not converged)",
+        x_axis_label=x_label,
+        y_axis_label="p-p [um]",
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    src = models.ColumnDataSource(columns["curve"])
+    for axis, color in (("y", COLORS[0]), ("x", COLORS[2])):
+        fig.line("value", f"{axis}_stable", source=src, color=color, line_width=2, legend_label=f"p-p {axis}")
+        fig.line("value", f"{axis}_unstable", source=src, color=color, line_width=2, line_dash="dashed")
+    if columns["failed"]["value"]:
+        fig.scatter(
+            "value", "zero", source=models.ColumnDataSource(columns["failed"]), marker="x", size=12, color=COLORS[1]
+        )
+    fig.legend.location = "top_left"
+    return fig
+
+
 def campbell_columns(rows: list) -> dict:
     """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, whirl and its colour."""
     out = dict(speed=[], freq=[], zeta=[], whirl=[], color=[])

@@ -459,5 +459,12 @@ class Frc(StudyKind):
             )
         return "; ".join(parts) + f" ({assumption_text(RotorParams(**result['params']))})"
 
+    def figures(self, result: dict) -> list:
+        from ..report import study_figures as sf
+
+        variable = result["meta"]["variable"]
+        label, scale = sf.VARIABLE_AXIS.get(variable, ("speed [rpm]", 1.0))
+        return [sf.frc_plot(sf.frc_columns(result["rows"], row_key(variable), scale), label)]
+
 
 register(Frc())
