@@ -60,7 +60,7 @@ def test_the_cost_estimate_counts_the_monodromy_of_each_periodic_point():
     expected = [4 * 44800 // gcd(f, 224) if gcd(f, 224) >= 4 else 0 for f in range(50, 151)]
     assert spec.monodromy_steps(p) == expected and sum(1 for s in expected if s) == 35
     hill = FrcSpec(start=50.0, stop=150.0, n=101, stability="hill")
-    assert spec.estimated_s(69, p) > 20 * hill.estimated_s(69, p) and hill.estimated_s(69, p) == hill.estimated_s(69)
+    assert spec.estimated_s(69, p) > 20 * hill.estimated_s(69, p)
     # a longer period allowed: 150 Hz (T = 0.5 s, 89,600 steps) with the monodromy alone, not under the default's cap
     longer = dict(start=150.0, stop=150.0, n=1, monodromy_period_s=0.5)
     assert FrcSpec(**longer, stability="monodromy").monodromy_steps(p) == [89600]

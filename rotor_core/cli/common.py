@@ -257,19 +257,37 @@ def study_result(args, p: RotorParams, spec, desc: str, ctx=None, bar=None) -> d
     # piped or redirected (no terminal for a bar): one line a point on stderr, so a long study shows it is alive
     lines = bar is None and not getattr(args, "no_progress", False) and not sys.stderr.isatty()
     t0 = time.perf_counter()
+    first: list = []  # (points, seconds) at the first point: what the rest's pace is measured from
 
     def seen(e) -> None:
         if bar and isinstance(e, StudyPoint):
             bar.update_to(e.done / max(e.total, 1))
         elif lines and isinstance(e, StudyPoint) and e.rows:
             said = "; ".join(point_text(r) for r in e.rows[:3]) + ("; ..." if len(e.rows) > 3 else "")
-            print(f"{desc}: {e.done}/{e.total} after {time.perf_counter() - t0:.1f} s: {said}", file=sys.stderr)
+            now = time.perf_counter() - t0
+            print(
+                f"{desc}: {e.done}/{e.total} after {now:.1f} s: {said}{to_go_text(first, e.done, e.total, now)}",
+                file=sys.stderr,
+            )
 
     try:
         return run_to_end(p, spec, ctx, on_event=seen)
     finally:
         if bar:
             bar.close()
+
+
+def to_go_text(first: list, done: int, total: int, now_s: float) -> str:
+    """ ", about N s to go" from the pace of the points after the first (the first holds a curve's solve from
+    rest, up to a hundred later points' cost), or "" at the first point (which it records in ``first``)."""
+    if not first:
+        first.append((done, now_s))
+        return ""
+    done0, t_first = first[0]
+    if done <= done0 or done >= total:
+        return ""
+    left = (now_s - t_first) / (done - done0) * (total - done)
+    return f"; about {left:.0f} s to go" if left < 600 else f"; about {left / 60:.0f} min to go"
 
 
 def point_text(row: dict) -> str:

@@ -153,12 +153,15 @@ class FrcSpec(Spec):
         return text
 
     def estimated_s(self, n_harmonics: int, p: RotorParams | None = None) -> float:
-        """Wall time on one core, from the measured cost per point scaled by the lattice's size; with ``p``, plus
-        the monodromy matrices the stability takes (at each value whose frequencies have a common period:
-        seconds each, where a point otherwise takes milliseconds)."""
-        per_point = SECONDS_PER_POINT * (1.0 if self.stability.startswith("hill") else 0.4)
-        total = int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
-        if p is not None and self.stability in ("hill+monodromy", "monodromy"):
+        """Wall time on one core: without ``p``, the paper's measured cost per point scaled by the lattice's
+        size; with it, a point measured on ``p``'s machine (:func:`probed_point_s`, a verdict's cost: up to
+        seconds) times the points, plus the monodromy matrices the stability takes (at each value whose
+        frequencies have a common period: seconds each, where a point otherwise takes milliseconds)."""
+        if p is None:
+            per_point = SECONDS_PER_POINT * (1.0 if self.stability.startswith("hill") else 0.4)
+            return int(self.n) * per_point * n_harmonics / DEFAULT_HARMONICS
+        total = int(self.n) * probed_point_s(self.harmonic_balance(p), self.stability)
+        if self.stability in ("hill+monodromy", "monodromy"):
             total += sum(self.monodromy_steps(p)) * SECONDS_PER_MONODROMY_STEP * _monodromy_size(self.start_params(p))
         return total
 
@@ -178,6 +181,35 @@ class FrcSpec(Spec):
             steps = 0 if period is None else int(round(period / at.time_step())) * SUBSTEPS
             out.append(0 if self.stability == "hill+monodromy" and steps > MONODROMY_MAX_STEPS else steps)
         return out
+
+
+#: Newton matrices (link forces, their Jacobian and its LU) a curve's point takes, on average: 4.6 on the paper's
+#: passive ring over 10-300 Hz, 2.5 on the drive line over 60-80 Hz (0.11 and 0.24 s a point measured, against
+#: 24 and 98 ms a matrix); a point near a resonance takes more (the fan's 20-300 Hz: 25)
+NEWTON_MATRICES_PER_POINT = 4.0
+
+
+def probed_point_s(hb, stability: str) -> float:
+    """A point's cost on ``hb``'s machine [s], measured on one probe at the start's linear guess: one Newton
+    matrix (times :data:`NEWTON_MATRICES_PER_POINT`) and the verdict the stability takes there (Hill's method,
+    or the averaged linearisation). Why a probe: the cost grows with the link coordinates, the lattice and the
+    averaged modes below Hill's cutoff (158 on the drive line, 52 on the paper's machine) at powers a size
+    model missed by 70x (0.7 s estimated for the drive line's 50 s)."""
+    from ..frequency.harmonic_balance import HBSolution
+    from ..frequency.stability import averaged_stability, hill_stability
+
+    lin = hb.linear_parts()
+    c0 = hb.linear_guess(lin)
+    t0 = time.perf_counter()
+    hb._newton_matrix(c0, lin)
+    t1 = time.perf_counter()
+    probe = HBSolution(hb, lin, c0, True, 0, 0.0)
+    if stability.startswith("hill"):
+        hill_stability(probe)
+    elif stability == "averaged":
+        averaged_stability(probe)
+    t2 = time.perf_counter()
+    return NEWTON_MATRICES_PER_POINT * (t1 - t0) + (t2 - t1)
 
 
 def _monodromy_size(p: RotorParams) -> float:
