@@ -28,7 +28,17 @@ from pathlib import Path
 from .base_motion import BaseTone, parse_tones
 from .params import RotorParams
 
-__all__ = ["ModesResult", "OperatingPoint", "Rotor", "Run", "StudyResult", "load_rotor", "sine", "tones"]
+__all__ = [
+    "CriticalsResult",
+    "ModesResult",
+    "OperatingPoint",
+    "Rotor",
+    "Run",
+    "StudyResult",
+    "load_rotor",
+    "sine",
+    "tones",
+]
 
 
 def sine(frequency_hz: float, amplitude_m: float, direction: str = "y", phase_deg: float = 0.0) -> BaseTone:
@@ -267,9 +277,13 @@ class StudyResult(_Shown):
 
 @dataclass
 class ModesResult(_Shown):
-    """The damped modes about the static equilibrium at one speed (:class:`~rotor_core.modal.Modes`)."""
+    """The damped modes about the static equilibrium at one speed (:class:`~rotor_core.modal.Modes`), with
+    the system and linearisation their shapes are read from."""
 
     modes: object
+    system: object = None
+    lin: object = None
+    params: object = None
 
     @property
     def table(self):
@@ -285,14 +299,57 @@ class ModesResult(_Shown):
     def stable(self) -> bool:
         return self.modes.stable
 
-    def figures(self) -> list:
-        return []
+    def shapes(self, n: int = 6) -> list[dict]:
+        """The first ``n`` vibration modes' shapes (:func:`rotor_core.analysis.mode_shapes.mode_shape`)."""
+        from .analysis.mode_shapes import vibrating_shapes
+
+        return vibrating_shapes(self.system, self.lin, self.modes, n)
+
+    def figures(self, n: int = 6) -> list:
+        """The first ``n`` vibration modes' shapes along the shaft, the bearing stations marked."""
+        from .report.figures import mode_shape_plot
+
+        z = self.system.shaft.node_z_m
+        stations = [float(z[node]) for _, node in self.system.stations]
+        return [mode_shape_plot(sh, stations) for sh in self.shapes(n)]
+
+    def report(self, path: str, n: int = 6) -> dict:
+        """The offline report ``modes --report`` writes: the shapes, the table."""
+        from .report.html import modes_report
+
+        return modes_report(self.params, self.system, self.modes, self.shapes(n), str(path))
 
     def __repr__(self) -> str:
         m = self.modes
         return (
             f"ModesResult({len(m.frequencies_hz)} modes at {m.speed_rpm:g} rpm, {'stable' if m.stable else 'UNSTABLE'})"
         )
+
+
+@dataclass
+class CriticalsResult(_Shown):
+    """Each forward 1X critical speed against an operating band: amplification factor (half-power), separation
+    margin and the margin API 617 requires, and the clearance check at each ball bearing
+    (:func:`rotor_core.frequency.unbalance_response.critical_speeds`)."""
+
+    data: dict
+
+    @property
+    def rows(self) -> list[dict]:
+        return self.data["criticals"]
+
+    @property
+    def table(self):
+        cols = ["speed_rpm", "mode_hz", "damping_ratio", "amplification_factor", "separation_margin_pct"]
+        cols += ["required_margin_pct", "passes", "af_method", "node"]
+        return _frame(cols, [[r.get(c) for c in cols] for r in self.rows])
+
+    def figures(self) -> list:
+        return []
+
+    def __repr__(self) -> str:
+        failing = [r for r in self.rows if not r["passes"]]
+        return f"CriticalsResult({len(self.rows)} criticals, {len(failing)} failing the margin)"
 
 
 class Rotor:
@@ -367,7 +424,36 @@ class Rotor:
 
         p = self.params(op)
         system = build_system(p)
-        return ModesResult(modes_at(system, p.speed_rpm, linearise(system)))
+        lin = linearise(system)
+        return ModesResult(modes_at(system, p.speed_rpm, lin), system, lin, p)
+
+    def criticals(
+        self,
+        op: OperatingPoint | None = None,
+        band_rpm: tuple[float, float] | None = None,
+        to_rpm: float | None = None,
+        unbalance_kgm: float | None = None,
+        grade_mm_s: float | None = None,
+    ) -> CriticalsResult:
+        """The forward 1X criticals up to ``to_rpm`` (default 1.5 times the band's top) against ``band_rpm``
+        (default the model's [operating] band), with the unbalance ``unbalance_kgm`` or ISO 21940-11 grade
+        ``grade_mm_s`` at each mode's antinode (neither: API 617's standard unbalance), as ``criticals`` does."""
+        from .analysis.margins import STANDARD
+        from .assembly import build_system
+        from .frequency.unbalance_response import critical_speeds
+
+        band = band_rpm or self.model.operating.band_rpm
+        if band is None:
+            raise ValueError("criticals: give band_rpm=(MIN, MAX) (the model states no [operating] band_rpm)")
+        lo, hi = float(band[0]), float(band[1])
+        if not 0 < lo < hi:
+            raise ValueError(f"criticals: band_rpm {band!r} must satisfy 0 < MIN < MAX")
+        if unbalance_kgm is not None and grade_mm_s is not None:
+            raise ValueError("criticals: unbalance_kgm and grade_mm_s both give the unbalance: give one")
+        p = self.params(op)
+        top = 1.5 * hi if to_rpm is None else float(to_rpm)
+        out = critical_speeds(p, build_system(p), (lo, hi), top, unbalance_kgm, grade_mm_s)
+        return CriticalsResult(dict(out, standard=STANDARD, to_rpm=top))
 
     def simulate(
         self,

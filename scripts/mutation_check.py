@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a mode shape's quarter period drawn with the wrong sign (the report's whirl sense reversed)": (
+        "rotor_core/report/figures.py",
+        '        x_later=[-v for v in shape["x_im"]],\n        y_later=[-v for v in shape["y_im"]],',
+        '        x_later=[v for v in shape["x_im"]],\n        y_later=[v for v in shape["y_im"]],',
+    ),
     "the notebook API's sine along y whatever direction it names (the operating point's adapter)": (
         "rotor_core/api.py",
         "base_amplitude_m=t.amplitude_m, base_direction=t.direction)",

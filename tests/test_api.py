@@ -133,3 +133,30 @@ def test_the_paper_machine_through_the_api_is_the_preset():
     )
     assert p.values() == q.values()
     assert rotor.model.n_nodes == q.n_elements + 1
+
+
+def test_modes_and_criticals_through_the_api_are_the_commands():
+    """A rotor's modes and criticals are the ``modes`` and ``criticals`` commands' on the same file (to 1e-9:
+    the eigensolver's threads round differently from call to call); its mode figures are the first vibration
+    modes' shapes."""
+    rotor = rc.load_rotor(BLOWER)
+    modes = rotor.modes()
+
+    def command(*argv):
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            assert main([*argv, "--model", str(BLOWER), "--json"]) == 0
+        return json.loads(out.getvalue())
+
+    cli = command("modes")
+    assert modes.table["frequency_hz"].tolist() == pytest.approx(cli["frequencies_hz"], rel=1e-9)
+    assert modes.table["damping_ratio"].tolist() == pytest.approx(cli["damping_ratios"], rel=1e-9, abs=1e-12)
+    figs = modes.figures(3)
+    assert [f.title.text.split(":")[0] for f in figs] == [f"mode {sh['index']}" for sh in modes.shapes(3)]
+    crit = rotor.criticals()  # the file's [operating] band, 3300-3900 rpm
+    rows = command("criticals")["criticals"]
+    assert len(crit.rows) == len(rows) > 0
+    for mine, theirs in zip(crit.rows, rows):
+        for key in ("speed_rpm", "amplification_factor", "separation_margin_pct", "required_margin_pct"):
+            assert mine[key] == pytest.approx(theirs[key], rel=1e-9), key
+        assert mine["passes"] == theirs["passes"] and mine["speed_rpm"] > 3900

@@ -52,3 +52,38 @@ def test_a_light_shaft_bends_in_its_static_deflection_shape_and_a_stiff_one_rock
     assert proc.returncode == 0, proc.stderr
     shapes = json.loads(proc.stdout)["shapes"]
     assert len(shapes) == 2 and shapes[0]["semi_major"][3] == pytest.approx(1.0)
+
+
+def test_the_report_draws_each_shape_a_quarter_period_apart_turning_with_its_whirl(tmp_path):
+    """``modes --report``: each drawn shape's two phases (0 and a quarter period on) are conjugate
+    semi-diameters of the node's orbit (their squares sum to a^2 + b^2, Apollonius) and turn from the first to
+    the second the way the node whirls (counter-clockwise forward). Catches the quarter period drawn with the
+    wrong sign or from the wrong part of the eigenvector."""
+    from bokeh.models import ColumnDataSource
+
+    from rotor_core.report.figures import mode_shape_plot
+
+    _, path = _first_shape(tmp_path, 2.0e11, 1e9)
+    report = tmp_path / "modes.html"
+    proc = subprocess.run(
+        [sys.executable, "-m", "rotor_core", "modes", "--model", str(path), "--shapes", "4", "--report", str(report)],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert f"wrote report {report}" in proc.stdout and report.stat().st_size > 100_000
+    shapes = json.loads(report.with_suffix(".json").read_text())["shapes"]
+    assert len(shapes) == 4
+    turned = 0
+    for shape in shapes:
+        fig = mode_shape_plot(shape)
+        d = next(r.data_source.data for r in fig.renderers if isinstance(r.data_source, ColumnDataSource))
+        x, y, x4, y4 = (np.array(d[k]) for k in ("x", "y", "x_later", "y_later"))
+        a, b = np.array(shape["semi_major"]), np.array(shape["semi_minor"])
+        np.testing.assert_allclose(x**2 + y**2 + x4**2 + y4**2, a**2 + b**2, rtol=1e-6, atol=1e-9)  # JSON: 7 digits
+        for k, whirl in enumerate(shape["node_whirl"]):
+            if b[k] > 0.05 * a[k]:  # an orbit with an area: its sense is the cross product's sign
+                cross = x[k] * y4[k] - y[k] * x4[k]
+                assert (cross > 0) == (whirl == "forward"), (shape["index"], k, whirl)
+                turned += 1
+    assert turned > 0

@@ -96,6 +96,14 @@ def mode_shape(system, lin, modes, index: int) -> dict:
     )
 
 
+def vibrating_shapes(system, lin, modes, n: int) -> list[dict]:
+    """The first ``n`` vibration modes' shapes (rigid, overdamped and relaxation modes left out)."""
+    from ..modal import NON_VIBRATING
+
+    vib = [i for i, w in enumerate(modes.whirl) if w not in NON_VIBRATING]
+    return [mode_shape(system, lin, modes, i) for i in vib[:n]]
+
+
 def shape_text(shape: dict) -> str:
     """Two lines: the shape's semi-major axis along the shaft (node by node, largest 1) and its energy shares."""
     along = " ".join(f"{a:.2f}" for a in shape["semi_major"])

@@ -8,15 +8,19 @@ import math
 import sys
 
 from .. import paper
+from ..analysis.mode_shapes import vibrating_shapes
 from ..model.resolve import speed_text
 from ..params import ModelError, RotorParams
-from .common import EXIT_OK, MAX_END_STIFFNESS, BadInput, json_text, params_from
+from .common import EXIT_OK, MAX_END_STIFFNESS, BadInput, check_output, json_text, params_from
 
 
 def modes_command(args) -> int:
     from ..modal import modal_summary, shaft_modes
 
     p = params_from(args)
+    if getattr(args, "shapes", 0) and not 1 <= args.shapes <= 50:
+        raise BadInput(f"--shapes: {args.shapes} must be in 1..50")
+    check_output(getattr(args, "report", None), ".html", "--report")
     if args.end_stiffness < 0 or not math.isfinite(args.end_stiffness):
         raise BadInput(f"--end-stiffness: must be a finite number >= 0 [N/m], got {args.end_stiffness}")
     if args.end_stiffness > MAX_END_STIFFNESS:
@@ -29,6 +33,8 @@ def modes_command(args) -> int:
             raise BadInput("--shaft-only: the paper's bare tube; with --model the modes are the model's as a whole")
         return _model_modes(p, args)
     if args.shaft_only:
+        if getattr(args, "report", None):
+            raise BadInput("--report: the modes of the machine as a whole, not with --shaft-only")
         m = shaft_modes(p, args.end_stiffness)
         out = m.to_dict()
         out.update(model="shaft-only", end_stiffness_n_m=args.end_stiffness)
@@ -43,6 +49,10 @@ def modes_command(args) -> int:
         out = summary.to_dict()
         out["paper_first_natural_hz"] = paper.FIRST_NATURAL_HZ
         out["critical_rayleigh_xi"] = critical_rayleigh_xi(p, system, lin)
+        shapes = vibrating_shapes(system, lin, m, args.shapes) if getattr(args, "shapes", 0) else []
+        if shapes:
+            out["shapes"] = shapes
+        out.update(write_modes_report(args, p, system, lin, m, shapes))
     if args.json:
         print(json_text(out))
         return EXIT_OK
@@ -69,7 +79,19 @@ def modes_command(args) -> int:
                 )
             )
         )
+    if "report" in out:
+        print(f"wrote report {out['report']}")
     return EXIT_OK
+
+
+def write_modes_report(args, p, system, lin, m, shapes: list) -> dict:
+    """``--report``: the modes and their shapes (the --shapes ones, or the first 6) as an offline report."""
+    if not getattr(args, "report", None):
+        return {}
+    from ..report.html import modes_report
+
+    modes_report(p, system, m, shapes or vibrating_shapes(system, lin, m, 6), args.report)
+    return {"report": args.report}
 
 
 def _print_modes(m) -> None:
@@ -191,14 +213,7 @@ def _model_modes(p: RotorParams, args) -> int:
     out["ring_stiffness"] = ring_stiffnesses(p, system)
     shapes = []
     if getattr(args, "shapes", 0):
-        from ..analysis.mode_shapes import mode_shape
-
-        if not 1 <= args.shapes <= 50:
-            raise BadInput(f"--shapes: {args.shapes} must be in 1..50")
-        from ..modal import NON_VIBRATING
-
-        vib = [i for i, w in enumerate(m.whirl) if w not in NON_VIBRATING]
-        shapes = [mode_shape(system, lin, m, i) for i in vib[: args.shapes]]
+        shapes = vibrating_shapes(system, lin, m, args.shapes)
         out["shapes"] = shapes
     cc = None
     if system.bearings:
@@ -209,6 +224,7 @@ def _model_modes(p: RotorParams, args) -> int:
         out["critical_rayleigh"] = dict(xi=critical_rayleigh_xi(p, system, lin), at_hz=list(at_hz))
     except ModelError as e:
         out["critical_rayleigh"] = dict(xi=None, at_hz=None, why=str(e))
+    out.update(write_modes_report(args, p, system, lin, m, shapes))
     if args.json:
         print(json_text(out))
         return EXIT_OK
@@ -253,6 +269,8 @@ def _model_modes(p: RotorParams, args) -> int:
             + ", ".join(f"{100 * x:.3g}%" for x in system.model.damping.xi)
             + ")"
         )
+    if "report" in out:
+        print(f"wrote report {out['report']}")
     return EXIT_OK
 
 

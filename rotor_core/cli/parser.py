@@ -31,8 +31,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=0,
         metavar="N",
-        help="with --model: the first N vibration modes' shapes along the shaft (orbit size, whirl per node, strain "
+        help="the first N vibration modes' shapes along the shaft (orbit size, whirl per node, strain "
         "energy by element; --json: the normalised complex shapes)",
+    )
+    m.add_argument(
+        "--report",
+        metavar="FILE.html",
+        help="write an offline report: the modes table and the first vibrating modes' shapes (--shapes N of "
+        "them, default 6), with the machine drawn (a model)",
     )
 
     st = sub.add_parser(

@@ -308,3 +308,43 @@ def rotor_drawing(model, width=1000, height=260):
     fig.add_tools(models.HoverTool(tooltips=[("bearing", "@name"), ("parts", "@parts"), ("z [m]", "@z")]))
     fig.y_range = models.Range1d(-3.2 * r_max, 3.2 * r_max)
     return fig
+
+
+def mode_shape_plot(shape: dict, bearing_z_m=(), width=620, height=240):
+    """One mode's shape (:func:`rotor_core.analysis.mode_shapes.mode_shape`) along the shaft: its x and y
+    deflection at phase 0 and a quarter period later (so a whirling mode's two planes show), and the orbit's
+    semi-major axis as the envelope (largest 1), the bearing stations marked; the title names its frequency,
+    whirl, damping and its largest strain-energy shares."""
+    plotting, models, _ = _bk()
+    shares = sorted(shape["strain_energy_share"].items(), key=lambda kv: -kv[1])[:3]
+    energy = ", ".join(f"{k} {100 * v:.0f}%" for k, v in shares)
+    fig = plotting.figure(
+        title=f"mode {shape['index']}: {shape['freq_hz']:.2f} Hz {shape['whirl']}, zeta {shape['damping_ratio']:.4f}",
+        width=width,
+        height=height,
+        x_axis_label="axial position [m]",
+        y_axis_label="deflection (largest orbit 1)",
+        tools=TOOLS,
+    )
+    src = source(
+        z=shape["node_z_m"],
+        x=shape["x_re"],
+        y=shape["y_re"],
+        x_later=[-v for v in shape["x_im"]],
+        y_later=[-v for v in shape["y_im"]],
+        envelope=shape["semi_major"],
+        below=[-v for v in shape["semi_major"]],
+    )
+    fig.varea("z", "below", "envelope", source=src, color="#cccccc", alpha=0.5, legend_label="orbit size")
+    fig.line("z", "x", source=src, color=COLORS[0], line_width=2, legend_label="x")
+    fig.line("z", "y", source=src, color=COLORS[1], line_width=2, legend_label="y")
+    fig.line("z", "x_later", source=src, color=COLORS[0], line_dash="dashed", legend_label="x, 1/4 period on")
+    fig.line("z", "y_later", source=src, color=COLORS[1], line_dash="dashed", legend_label="y, 1/4 period on")
+    if len(bearing_z_m):
+        fig.scatter(list(bearing_z_m), [-1.05] * len(bearing_z_m), marker="triangle", size=11, color="black")
+    fig.add_layout(models.Title(text=f"strain energy: {energy}", text_font_size="9pt"), "above")
+    legend = fig.legend[0]
+    legend.label_text_font_size = "8pt"
+    legend.click_policy = "hide"
+    fig.add_layout(legend, "right")  # beside the axes, off the curves
+    return fig

@@ -255,6 +255,46 @@ def run_figures(result, steady, environment: dict | None = None) -> list:
     return blocks
 
 
+def modes_report(p: RotorParams, system, modes, shapes: list, path: str) -> dict:
+    """The modes at one speed as an offline report: what they rest on, the machine drawn (a model), each shape
+    given (:func:`mode_shape_plot`), then the table (frequency, damping, whirl, growth rate); their data as JSON
+    beside it."""
+    from .figures import grid, mode_shape_plot, rotor_drawing
+
+    _, _, layouts = _bk()
+    blocks = [
+        div(
+            f"<h1>rotor_core modes at {modes.speed_rpm:g} rpm</h1><p>{html.escape(code_version())}, "
+            f"{_dt.datetime.now().isoformat(timespec='seconds')}; assumptions: "
+            f"{html.escape(assumption_text(p))}; about the static equilibrium, the bearings' tangent there</p>"
+        )
+    ]
+    if system.model is not None and p.model != "paper":
+        blocks.append(rotor_drawing(system.model))
+    if shapes:
+        z = system.shaft.node_z_m
+        stations = [float(z[node]) for _, node in system.stations]
+        blocks += [div("<h3>Mode shapes</h3>"), grid([mode_shape_plot(sh, stations) for sh in shapes], 2)]
+    rows = "".join(
+        f"<tr><td>{k}</td><td>{f:.3f}</td><td>{z:.4f}</td><td>{html.escape(str(w))}</td><td>{lam.real:.4g}</td></tr>"
+        for k, (f, z, w, lam) in enumerate(
+            zip(modes.frequencies_hz, modes.damping_ratios, modes.whirl, modes.eigenvalues)
+        )
+    )
+    blocks.append(
+        div(
+            "<h3>Modes</h3><table border=1 cellpadding=3><tr><th>mode</th><th>frequency [Hz]</th><th>zeta</th>"
+            f"<th>whirl</th><th>growth rate [1/s]</th></tr>{rows}</table>"
+        )
+    )
+    blocks.append(sec.params_block(p.values(), param_docs(), "Parameters"))
+    write_html(layouts.column(*blocks), path, "rotor_core modes")
+    data_path = os.path.splitext(path)[0] + ".json"
+    with atomic_open(data_path) as fh:
+        json.dump(jsonable(dict(modes=modes.to_dict(), shapes=shapes, params=p.values(), version=code_version())), fh)
+    return dict(html=path, data=data_path)
+
+
 def cell_text(v) -> str:
     """A table cell: floats to 5 digits, None and non-finite as -."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
