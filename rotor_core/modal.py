@@ -393,6 +393,20 @@ class CampbellDiagram:
         return out
 
 
+def speed_modes(
+    p: RotorParams, speed_rpm: float, system: CoupledSystem, lin: LinearisedSystem
+) -> tuple[Modes, CoupledSystem, LinearisedSystem]:
+    """The modes at ``speed_rpm`` with the system and linearisation they are of: ``system``'s own, or where its
+    bearings are tabulated against speed, the system rebuilt at that speed (its own coefficients and statics)."""
+    if _speed_tabulated(system):
+        from .assembly import build_model_system
+
+        at = build_model_system(system.model, coefficient_speed_rad_s=speed_rpm * 2 * np.pi / 60)
+        lin_at = linearise(at)
+        return modes_at(at, speed_rpm, lin_at), at, lin_at
+    return coupled_modes(p, speed_rpm, system, lin), system, lin
+
+
 def campbell(
     p: RotorParams,
     speeds_rpm: np.ndarray,
@@ -407,16 +421,7 @@ def campbell(
     """
     system = system or build_system(p)
     lin = lin or linearise(system)
-    if _speed_tabulated(system):
-        # bearings tabulated against speed: the system at each speed has its own coefficients (and statics)
-        from .assembly import build_model_system
-
-        def at(rpm):
-            return build_model_system(system.model, coefficient_speed_rad_s=rpm * 2 * np.pi / 60)
-
-        rows = [modes_at(sys_s, s) for s, sys_s in ((s, at(s)) for s in speeds_rpm)]
-    else:
-        rows = [coupled_modes(p, s, system, lin) for s in speeds_rpm]
+    rows = [speed_modes(p, s, system, lin)[0] for s in speeds_rpm]
     return CampbellDiagram(
         speeds_rpm=np.asarray(speeds_rpm, float),
         frequencies_hz=np.array([m.frequencies_hz[:n_modes] for m in rows]),

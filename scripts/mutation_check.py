@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a streamed Campbell point mapped to its row within the chunk (the tapped mode shape another speed's)": (
+        "app/kinds/campbell.py",
+        "        store.src.stream(sf.campbell_columns(e.rows, len(store.rows) - len(e.rows)))",
+        "        store.src.stream(sf.campbell_columns(e.rows, 0))",
+    ),
     "a mode shape's quarter period drawn with the wrong sign (the report's whirl sense reversed)": (
         "rotor_core/report/figures.py",
         '        x_later=[-v for v in shape["x_im"]],\n        y_later=[-v for v in shape["y_im"]],',

@@ -4,6 +4,7 @@ import json
 import os
 import time
 
+import numpy as np
 import pytest
 
 pytest.importorskip("panel")
@@ -720,3 +721,42 @@ def test_the_pages_command_line_reproduces_its_run(capsys):
         assert out["pp_x_m"] == pytest.approx(page.pp_x_m, rel=1e-12)
     finally:
         s.close()
+
+
+def test_a_campbell_mode_tapped_draws_its_shape_along_the_shaft():
+    """The Campbell view: a point tapped while the study streams draws that speed's mode (the row and mode
+    behind the point, not another's), the same shape as the modes at that speed give directly; its title names
+    it with its strain energy; a new study clears it. Catches a streamed point mapped to the wrong row (its index
+    counted within the chunk instead of the study)."""
+    from rotor_dashboard.study_views import StudyView
+
+    from rotor_core.analysis.mode_shapes import mode_shape
+    from rotor_core.assembly import build_system
+    from rotor_core.modal import coupled_modes, linearise
+    from rotor_core.studies import run_study, study_spec
+
+    s = DashboardSession(start_worker=False)
+    view = StudyView(s, "campbell")
+    store = s.studies["campbell"]
+    fig = view.figures[1]
+    spec = study_spec("campbell", start=0.0, stop=3000.0, n=4, n_modes=6)
+    store.begin(1, spec, 0, "this process")
+    events = run_study(s.rotor, spec)
+    for e in events:
+        store.on_event(e)
+        if len(store.rows) == 3:  # tap while streaming: the third speed's fifth mode
+            break
+    data = store.src.data
+    tap = next(i for i, (r, m) in enumerate(zip(data["row"], data["mode"])) if (r, m) == (2, 4))
+    store.src.selected.indices = [tap]
+    system = build_system(s.rotor)
+    lin = linearise(system)
+    speed = store.rows[2]["speed_rpm"]
+    direct = mode_shape(system, lin, coupled_modes(s.rotor, speed, system, lin), 4)
+    np.testing.assert_allclose(store.shape_src.data["envelope"], direct["semi_major"], rtol=1e-9)
+    assert store.shape_src.data["z"] == pytest.approx(direct["node_z_m"])
+    assert fig.title.text.startswith(f"mode 4: {direct['freq_hz']:.2f} Hz {direct['whirl']}")
+    assert fig.above[0].text.startswith("strain energy: ")
+    events.close()
+    store.begin(2, spec, 0, "this process")
+    assert store.shape_src.data["z"] == [] and fig.title.text.startswith("mode shape: tap a mode")

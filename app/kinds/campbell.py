@@ -1,9 +1,10 @@
 """The Campbell view: natural frequencies against speed about static equilibrium, coloured by whirl, with the
-modes that lose damping when the clearance is closed."""
+modes that lose damping when the clearance is closed; a mode tapped draws its shape along the shaft below."""
 
 from __future__ import annotations
 
 from rotor_core.report import study_figures as sf
+from rotor_core.report.figures import mode_shape_columns, mode_shape_figure, mode_shape_titles
 
 from .base import KindView, register
 
@@ -15,7 +16,8 @@ class CampbellView(KindView):
     title = "Campbell diagram and stability"
     help = (
         "Natural frequencies against speed for the ring chosen on the left, about static equilibrium (colour: "
-        "whirl); red crosses: modes with negative damping when the clearance is closed."
+        "whirl); red crosses: modes with negative damping when the clearance is closed. Tap a mode to draw its "
+        "shape along the shaft (x and y now and a quarter period on, its strain energy by element)."
     )
     fields = {"start": "From [rpm]", "stop": "To [rpm]", "n": "Speeds"}
     defaults = {"start": 0.0, "stop": 20000.0, "n": 41}
@@ -26,6 +28,7 @@ class CampbellView(KindView):
             "extra_src": ("unstable", sf.campbell_unstable_columns([])),
             "lines_src": ("lines", sf.order_line_columns(0.0, 0.0, 1.0)),
             "cross_src": ("crossings", sf.crossing_columns([])),
+            "shape_src": ("shape", mode_shape_columns(None)),
         }
 
     def started(self, store, e) -> None:
@@ -33,7 +36,7 @@ class CampbellView(KindView):
         store.lines_src.data = sf.order_line_columns(spec.start, spec.stop, e.meta["b_n"])
 
     def points(self, store, e) -> None:
-        store.src.stream(sf.campbell_columns(e.rows))
+        store.src.stream(sf.campbell_columns(e.rows, len(store.rows) - len(e.rows)))
         store.extra_src.stream(sf.campbell_unstable_columns(e.rows))
 
     def done(self, store, e) -> None:
@@ -52,4 +55,26 @@ class CampbellView(KindView):
                 fig.y_range.end = 1.15 * max(freqs)
 
         s.param.watch(frequency_range, ["points"])
-        return [fig]
+        shape = mode_shape_figure(s.shape_src, mode_shape_titles(None), sizing_mode="stretch_width")
+
+        def titled(shown: dict | None) -> None:
+            shape.title.text, shape.above[0].text = mode_shape_titles(shown)
+
+        def tapped(attr, old, new) -> None:
+            data = s.src.data
+            if not new or new[0] >= len(data["row"]):
+                return
+            row, mode = data["row"][new[0]], data["mode"][new[0]]
+            shapes = s.rows[row].get("shapes") if row < len(s.rows) else None
+            if not shapes or mode >= len(shapes):
+                return
+            s.shape_src.data = mode_shape_columns(shapes[mode], s.meta["node_z_m"])
+            titled(shapes[mode])
+
+        def emptied(attr, old, new) -> None:
+            if not new.get("z"):  # a new study started: its rows are not the tapped one's
+                titled(None)
+
+        s.src.selected.on_change("indices", tapped)
+        s.shape_src.on_change("data", emptied)
+        return [fig, shape]

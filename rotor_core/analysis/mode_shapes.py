@@ -26,7 +26,7 @@ def _kind(element) -> str:
     return "bearing" if "bearing" in name else "ring" if "ring" in name else name  # "bearing" holds "ring"
 
 
-def _parts(system, lin) -> list[tuple[str, np.ndarray]]:
+def element_stiffnesses(system, lin) -> list[tuple[str, np.ndarray]]:
     """(label, stiffness on every DOF) of each element: the rotor (shafts and couplings), and each station's
     bearing (its linear part, and a nonlinear law's tangent about static equilibrium), ring and support, named by
     the station."""
@@ -58,9 +58,22 @@ def _merged(parts: list[tuple[str, float]]) -> dict:
     return out
 
 
-def mode_shape(system, lin, modes, index: int) -> dict:
+def energy_shares(parts: list, V: np.ndarray) -> list[dict]:
+    """Each column of ``V`` (mode shapes)'s strain energy Re(v^H K_e v) / 2 by element, as shares of their sum
+    (those above 1e-6 of it); all columns at once, a product a part."""
+    energies = [(label, 0.5 * np.real(np.einsum("ij,ij->j", np.conj(V), K @ V))) for label, K in parts]
+    out = []
+    for j in range(V.shape[1]):
+        e = {k: max(float(v), 0.0) for k, v in _merged([(label, col[j]) for label, col in energies]).items()}
+        total = sum(e.values()) or 1.0
+        out.append({label: x / total for label, x in e.items() if x > 1e-6 * total})
+    return out
+
+
+def mode_shape(system, lin, modes, index: int, parts: list | None = None) -> dict:
     """Mode ``index`` of ``modes`` as a shape: per shaft node (``node_z_m``), the normalised complex x and y,
-    the orbit's semi-major and semi-minor axes and whirl; the strain energy shares by element."""
+    the orbit's semi-major and semi-minor axes and whirl; the strain energy shares by element. ``parts``: the
+    elements' stiffnesses (:func:`element_stiffnesses`), to make once for many modes of one system."""
     d = system.dofs
     v = modes.shapes[:, index]
     X, Y = v[d.shaft_indices("x")], v[d.shaft_indices("y")]
@@ -72,10 +85,8 @@ def mode_shape(system, lin, modes, index: int) -> dict:
         scale = 1.0
     X, Y = X / scale, Y / scale
     a_f, a_b = a_f / abs(scale), a_b / abs(scale)
-    energies = _merged([(label, 0.5 * float(np.real(np.conj(v) @ K @ v))) for label, K in _parts(system, lin)])
-    energies = {k: max(e, 0.0) for k, e in energies.items()}
-    total = sum(energies.values()) or 1.0
-    shares = {label: e / total for label, e in energies.items() if e > 1e-6 * total}
+    parts = element_stiffnesses(system, lin) if parts is None else parts
+    shares = energy_shares(parts, v[:, None])[0]
     return dict(
         index=int(index),
         freq_hz=float(modes.frequencies_hz[index]),
@@ -101,7 +112,8 @@ def vibrating_shapes(system, lin, modes, n: int) -> list[dict]:
     from ..modal import NON_VIBRATING
 
     vib = [i for i, w in enumerate(modes.whirl) if w not in NON_VIBRATING]
-    return [mode_shape(system, lin, modes, i) for i in vib[:n]]
+    parts = element_stiffnesses(system, lin)
+    return [mode_shape(system, lin, modes, i, parts) for i in vib[:n]]
 
 
 def shape_text(shape: dict) -> str:

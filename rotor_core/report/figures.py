@@ -310,30 +310,48 @@ def rotor_drawing(model, width=1000, height=260):
     return fig
 
 
-def mode_shape_plot(shape: dict, bearing_z_m=(), width=620, height=240):
-    """One mode's shape (:func:`rotor_core.analysis.mode_shapes.mode_shape`) along the shaft: its x and y
-    deflection at phase 0 and a quarter period later (so a whirling mode's two planes show), and the orbit's
-    semi-major axis as the envelope (largest 1), the bearing stations marked; the title names its frequency,
-    whirl, damping and its largest strain-energy shares."""
-    plotting, models, _ = _bk()
-    shares = sorted(shape["strain_energy_share"].items(), key=lambda kv: -kv[1])[:3]
-    energy = ", ".join(f"{k} {100 * v:.0f}%" for k, v in shares)
-    fig = plotting.figure(
-        title=f"mode {shape['index']}: {shape['freq_hz']:.2f} Hz {shape['whirl']}, zeta {shape['damping_ratio']:.4f}",
-        width=width,
-        height=height,
-        x_axis_label="axial position [m]",
-        y_axis_label="deflection (largest orbit 1)",
-        tools=TOOLS,
-    )
-    src = source(
-        z=shape["node_z_m"],
+def mode_shape_columns(shape: dict | None, node_z_m=None) -> dict:
+    """A mode shape's (:func:`rotor_core.analysis.mode_shapes.mode_shape`) columns for
+    :func:`mode_shape_figure`: x and y at phase 0 and a quarter period on (x(t) = Re(X e^{i w t}): -Im X at
+    w t = pi / 2), the orbit's semi-major axis as the envelope; ``node_z_m`` where the shape does not carry it
+    (a Campbell row's); None: empty."""
+    keys = ("z", "x", "y", "x_later", "y_later", "envelope", "below")
+    if shape is None:
+        return {k: [] for k in keys}
+    return dict(
+        z=list(shape.get("node_z_m", node_z_m)),
         x=shape["x_re"],
         y=shape["y_re"],
         x_later=[-v for v in shape["x_im"]],
         y_later=[-v for v in shape["y_im"]],
         envelope=shape["semi_major"],
         below=[-v for v in shape["semi_major"]],
+    )
+
+
+def mode_shape_titles(shape: dict | None) -> tuple[str, str]:
+    """(title, subtitle) of a shape: its index, frequency, whirl and damping; its largest strain-energy shares."""
+    if shape is None:
+        return "mode shape: tap a mode on the Campbell diagram", ""
+    shares = sorted(shape["strain_energy_share"].items(), key=lambda kv: -kv[1])[:3]
+    energy = ", ".join(f"{k} {100 * v:.0f}%" for k, v in shares)
+    head = f"mode {shape['index']}: {shape['freq_hz']:.2f} Hz {shape['whirl']}, zeta {shape['damping_ratio']:.4f}"
+    return head, f"strain energy: {energy}"
+
+
+def mode_shape_figure(src, titles: tuple[str, str], bearing_z_m=(), width=620, height=240, **fig_kw):
+    """A mode shape from ``src`` (:func:`mode_shape_columns`): x and y at phase 0 (solid) and a quarter period
+    on (dashed), the orbit's size as the envelope (largest 1), the bearing stations marked; ``titles``:
+    :func:`mode_shape_titles` (the figure's ``title`` and its second title, ``above[0]``)."""
+    plotting, models, _ = _bk()
+    fig = plotting.figure(
+        title=titles[0],
+        width=width,
+        height=height,
+        x_axis_label="axial position [m]",
+        y_axis_label="deflection (largest orbit 1)",
+        tools=TOOLS,
+        **fig_kw,
     )
     fig.varea("z", "below", "envelope", source=src, color="#cccccc", alpha=0.5, legend_label="orbit size")
     fig.line("z", "x", source=src, color=COLORS[0], line_width=2, legend_label="x")
@@ -342,9 +360,14 @@ def mode_shape_plot(shape: dict, bearing_z_m=(), width=620, height=240):
     fig.line("z", "y_later", source=src, color=COLORS[1], line_dash="dashed", legend_label="y, 1/4 period on")
     if len(bearing_z_m):
         fig.scatter(list(bearing_z_m), [-1.05] * len(bearing_z_m), marker="triangle", size=11, color="black")
-    fig.add_layout(models.Title(text=f"strain energy: {energy}", text_font_size="9pt"), "above")
+    fig.add_layout(models.Title(text=titles[1], text_font_size="9pt"), "above")
     legend = fig.legend[0]
     legend.label_text_font_size = "8pt"
     legend.click_policy = "hide"
     fig.add_layout(legend, "right")  # beside the axes, off the curves
     return fig
+
+
+def mode_shape_plot(shape: dict, bearing_z_m=(), width=620, height=240):
+    """One mode's shape along the shaft, drawn at once (the report's): :func:`mode_shape_figure`."""
+    return mode_shape_figure(source(**mode_shape_columns(shape)), mode_shape_titles(shape), bearing_z_m, width, height)

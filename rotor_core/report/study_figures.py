@@ -219,11 +219,14 @@ def frc_plot(columns: dict, x_label: str, width=640, height=340, **fig_kw):
     return fig
 
 
-def campbell_columns(rows: list) -> dict:
-    """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, whirl and its colour."""
-    out = dict(speed=[], freq=[], zeta=[], whirl=[], color=[])
-    for r in rows:
-        for f, z, w in zip(r["frequencies_hz"], r["damping_ratios"], r["whirl"]):
+def campbell_columns(rows: list, first_row: int = 0) -> dict:
+    """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, whirl and its colour, and
+    which row and mode it is (``first_row``: the rows' index in the whole study, for rows streamed later)."""
+    out = dict(speed=[], freq=[], zeta=[], whirl=[], color=[], row=[], mode=[])
+    for i, r in enumerate(rows):
+        for k, (f, z, w) in enumerate(zip(r["frequencies_hz"], r["damping_ratios"], r["whirl"])):
+            out["row"].append(first_row + i)
+            out["mode"].append(k)
             out["speed"].append(r["speed_rpm"])
             out["freq"].append(f)
             out["zeta"].append(z)
@@ -276,7 +279,7 @@ def campbell_live_plot(src, unstable_src, lines_src, cross_src, width=640, heigh
         y_range=(0, f_max_hz),
         width=width,
         height=height,
-        tools=TOOLS,
+        tools=TOOLS + ",tap",
         **fig_kw,
     )
     modes = fig.scatter("speed", "freq", source=src, color="color", size=5, legend_field="whirl")

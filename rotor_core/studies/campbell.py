@@ -32,6 +32,15 @@ class CampbellSpec(Spec):
             raise ValueError(f"modes: {self.n_modes} is outside the allowed range [1, 100]")
 
 
+#: what a Campbell row keeps of each mode's shape (its node positions are the study's, in meta)
+SHAPE_KEYS = ("index", "freq_hz", "damping_ratio", "whirl", "x_re", "x_im", "y_re", "y_im", "semi_major")
+SHAPE_KEYS += ("semi_minor", "strain_energy_share")
+
+
+def _compact(shape: dict) -> dict:
+    return {k: shape[k] for k in SHAPE_KEYS}
+
+
 def crossings_of(rows: list, b_n: float | None) -> list:
     """Crossings of the rows' mode curves with 1X and the VC line (B_N x speed; none without ball bearings),
     each tagged with its line."""
@@ -50,34 +59,44 @@ class Campbell(StudyKind):
     spec = CampbellSpec
 
     def run(self, p: RotorParams, spec: CampbellSpec, ctx: Context) -> Iterator:
+        from ..analysis.mode_shapes import element_stiffnesses, mode_shape
         from ..assembly import build_system
-        from ..modal import campbell, closed_clearance_modes, linearise
+        from ..modal import closed_clearance_modes, linearise, speed_modes
 
         t0 = time.perf_counter()
         speeds = spec.values()
         system = build_system(p)
         lin = linearise(system)
+        z = system.shaft.node_z_m
+        # where the rows' shapes are drawn: the shaft's nodes and the bearing stations along it [m]
+        shape_meta = dict(node_z_m=[float(v) for v in z], bearing_z_m=[float(z[node]) for _, node in system.stations])
         yield StudyStarted(
             self.name,
             len(speeds),
             f"Campbell diagram {spec.start:g} to {spec.stop:g} rpm ({len(speeds)} speeds, {spec.n_modes} modes, "
             f"{p.ring_model} ring), about static equilibrium and with the clearance closed",
             assumptions(p),
-            dict(b_n=vc_ratio(p)),
+            dict(b_n=vc_ratio(p), **shape_meta),
         )
         rows = []
         stopped = False
         try:
+            parts = None
             for s in speeds:
-                camp = campbell(p, [s], spec.n_modes, system, lin)
+                m, at, lin_at = speed_modes(p, s, system, lin)
                 cc, k_b = closed_clearance_modes(p, s, system, lin)
                 unstable = cc.unstable()
+                k = int(spec.n_modes)
+                if parts is None or at is not system:  # rebuilt at each speed where its bearings are tabulated
+                    parts = element_stiffnesses(at, lin_at)
                 row = dict(
                     speed_rpm=float(s),
-                    frequencies_hz=camp.frequencies_hz[0].tolist(),
-                    damping_ratios=camp.damping_ratios[0].tolist(),
-                    whirl=list(camp.whirl[0]),
-                    stable=bool(camp.stable[0]),
+                    frequencies_hz=m.frequencies_hz[:k].tolist(),
+                    damping_ratios=m.damping_ratios[:k].tolist(),
+                    whirl=list(m.whirl[:k]),
+                    stable=bool(m.stable),
+                    # each mode's shape (a tapped Campbell point draws it): the figure's arrays and its facts
+                    shapes=[_compact(mode_shape(at, lin_at, m, i, parts)) for i in range(len(m.frequencies_hz[:k]))],
                     closed_clearance_stable=not unstable,
                     closed_clearance_min_zeta=float(np.min(cc.damping_ratios)),
                     closed_clearance_unstable=unstable,
@@ -87,7 +106,7 @@ class Campbell(StudyKind):
                 yield StudyPoint(self.name, len(rows), len(speeds), [row])
         except StopRun:
             stopped = True
-        meta = dict(b_n=vc_ratio(p), crossings=crossings_of(rows, vc_ratio(p)))
+        meta = dict(b_n=vc_ratio(p), crossings=crossings_of(rows, vc_ratio(p)), **shape_meta)
         yield finish(spec, p, rows, meta, stopped, t0)
 
     def table(self, result: dict) -> tuple[list[str], list[list]]:
