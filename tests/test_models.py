@@ -17,6 +17,7 @@ import pytest
 from rotor_core.assembly import build_model_system, build_system
 from rotor_core.elements.shaft import element_matrices, hollow_section, tapered_element_matrices
 from rotor_core.modal import model_modes
+from rotor_core.model.builtin import FILES
 from rotor_core.model.files import load_model
 from rotor_core.model.resolve import bind_model
 from rotor_core.model.ross import read_ross
@@ -79,12 +80,13 @@ def test_a_tapered_element_with_equal_ends_is_the_uniform_element():
 
 
 def test_the_paper_written_as_a_model_file_is_the_paper():
-    """tests/data/models/paper_as_file.toml states the paper's machine field by field; its system must equal
-    build_system(paper) to round-off. Catches a reader that takes diameters for radii, swaps a support's x and
-    y, drops the inner rings, misplaces a station's bodies or converts Rayleigh ratios wrongly."""
+    """The built-in paper-machine (rotor_core/model/builtin/paper_machine.toml) states the paper's machine field
+    by field; its system must equal build_system(paper) to round-off. Catches a reader that takes diameters for
+    radii, swaps a support's x and y, drops the inner rings, misplaces a station's bodies or converts Rayleigh
+    ratios wrongly."""
     p = RotorParams.preset("paper")
     a = build_system(p)
-    b = build_model_system(load_model(MODELS / "paper_as_file.toml"), a.base, a.speed)
+    b = build_model_system(load_model(FILES["paper-machine"]), a.base, a.speed)
     assert a.dofs.names == b.dofs.names
     for f in ("mass", "damping", "gyroscopic", "stiffness", "gravity_load", "selection"):
         x, y = getattr(a, f), getattr(b, f)
@@ -99,7 +101,7 @@ def test_a_models_critical_rayleigh_ratio_replaces_its_own_damping_at_its_stated
     from rotor_core.modal import critical_rayleigh_xi
 
     paper = critical_rayleigh_xi(RotorParams.preset("paper"), tol=1e-5)
-    file_params = bind_model(RotorParams.preset("paper"), str(MODELS / "paper_as_file.toml"))
+    file_params = bind_model(RotorParams.preset("paper"), str(FILES["paper-machine"]))
     as_file = critical_rayleigh_xi(file_params, tol=1e-5)
     assert 0.01 < paper < 0.1
     assert as_file == pytest.approx(paper, abs=2e-5)
@@ -231,7 +233,7 @@ def _write(tmp_path: Path, text: str) -> Path:
     return path
 
 
-_GOOD = (MODELS / "paper_as_file.toml").read_text()
+_GOOD = (FILES["paper-machine"]).read_text()
 
 
 @pytest.mark.parametrize(

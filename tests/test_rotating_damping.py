@@ -9,8 +9,6 @@ computed from E, I, L, m and the stated coefficients, not from the model's matri
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -257,9 +255,10 @@ def test_the_harmonic_balance_carries_rotating_damping_and_agrees_with_a_time_ru
     D(w) without Omega N (or with it at the wrong speed) while the integrator has it."""
     from rotor_core.analysis import steady_state
     from rotor_core.frequency.harmonic_balance import HarmonicBalance
+    from rotor_core.model.builtin import FILES
     from rotor_core.simulate import Simulation
 
-    source = (Path(__file__).parent / "data" / "models" / "paper_as_file.toml").read_text()
+    source = FILES["paper-machine"].read_text()
     text = source.replace('law = "skew"', 'law = "viscous"')
     pp = {}
     for beta_r in (6e-5, 0.0):
