@@ -69,7 +69,9 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
     )
     machine = param.Selector(
         default="paper",
-        objects=list(MACHINES),
+        # the paper's machine as a file is for extending (the ring designer's files); the page has the paper's
+        # own, with its knobs, and takes an uploaded file that extends paper-machine
+        objects=[m for m in MACHINES if m != "paper-machine"],
         doc="The machine: the paper's (its knobs in the advanced parameters) or a built-in model (its file gives "
         "the shafts, bearings, rings and supports; the page runs it at the operating point set here)",
     )
