@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the ring designer's candidates without their loss factor (every design the model's own damping)": (
+        "rotor_core/studies/ring_design.py",
+        "replace(b.ring, stiffness_n_m=k, loss_factor=eta, ",
+        "replace(b.ring, stiffness_n_m=k, ",
+    ),
     "a streamed Campbell point mapped to its row within the chunk (the tapped mode shape another speed's)": (
         "app/kinds/campbell.py",
         "        store.src.stream(sf.campbell_columns(e.rows, len(store.rows) - len(e.rows)))",

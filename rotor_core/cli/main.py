@@ -14,7 +14,14 @@ from .common import EXIT_BAD_INPUT, EXIT_INTERNAL, BadInput
 from .machine import modes_command, statics_command
 from .parser import build_parser
 from .runs import reproduce_command, simulate_command, sweep_command
-from .study_commands import bifurcation_command, campbell_command, criticals_command, frc_command, runup_command
+from .study_commands import (
+    bifurcation_command,
+    campbell_command,
+    criticals_command,
+    design_rings_command,
+    frc_command,
+    runup_command,
+)
 
 COMMANDS = {
     "bifurcation": bifurcation_command,
@@ -26,6 +33,7 @@ COMMANDS = {
     "runup": runup_command,
     "campbell": campbell_command,
     "criticals": criticals_command,
+    "design-rings": design_rings_command,
     "reproduce": reproduce_command,
 }
 

@@ -104,6 +104,27 @@ def build_parser() -> argparse.ArgumentParser:
         "residual 9549 G m / n g mm (instead of --unbalance or the API 617 standard's)",
     )
 
+    dr = sub.add_parser(
+        "design-rings",
+        help="search the damping rings' stiffness and loss factor for the least worst response over a band, "
+        "stable throughout (harmonic balance), and write the design as a model file",
+    )
+    add_common(dr)
+    add_flag(dr, "base_amplitude_m")
+    add_flag(dr, "unbalance_kgm")
+    dr.add_argument("--f-base", default="10:300:30", metavar="A:B[:N]", help="the band [Hz] (default 10:300:30)")
+    dr.add_argument("--stiffness", default="3e5:3e6", metavar="MIN:MAX", help="k1 bounds [N/m] (default 3e5:3e6)")
+    dr.add_argument("--loss", default="0.05:0.5", metavar="MIN:MAX", help="loss-factor bounds (default 0.05:0.5)")
+    dr.add_argument("--grid", default="5x4", metavar="KxE", help="stiffnesses x loss factors searched first (5x4)")
+    dr.add_argument("--refine", type=int, default=12, help="Nelder-Mead evaluations after the grid (default 12)")
+    dr.add_argument("--objective", default="transmissibility", choices=("transmissibility", "response"))
+    dr.add_argument("--law", help="the rings' law for the design (default: each ring's own)")
+    dr.add_argument("--out", metavar="FILE.toml", help="write the best design as a model file extending the model")
+    dr.add_argument("--report", metavar="FILE.html", help="write the search as an offline report")
+    dr.add_argument("--workers", type=int, help="local processes for the grid (default: every core)")
+    dr.add_argument("--yes", action="store_true", help="run a search estimated above 10 minutes")
+    dr.add_argument("--no-progress", action="store_true", help="no progress on stderr")
+
     rp = sub.add_parser("reproduce", help="run the paper's Figs. 6-14 and Table 1 and write an offline HTML report")
     rp.add_argument("--out", required=True, help="output directory (report.html, report_data.json)")
     rp.add_argument("--quick", action="store_true", help="shortened studies (fewer cases, shorter runs)")

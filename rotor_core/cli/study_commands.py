@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 
 import numpy as np
@@ -594,3 +595,85 @@ def _balance_grade(text: str | None) -> float | None:
     if not (math.isfinite(grade) and 0.01 <= grade <= 4000):
         raise BadInput(f"--grade: G{grade:g} is outside ISO 21940-11's grades (G0.4 to G4000; at least 0.01 here)")
     return grade
+
+
+def _bounds(text: str, flag: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in str(text).split(":"))
+    except ValueError:
+        raise BadInput(f"{flag}: write MIN:MAX, got {str(text)[:40]!r}") from None
+    return lo, hi
+
+
+def design_rings_command(args) -> int:
+    """``design-rings``: the ring designer (rotor_core.studies.ring_design) on a model; the best design written
+    as a model file that extends it (--out), the search as a report (--report)."""
+    from ..studies import Context, study_report, study_spec
+    from ..studies.frc import FrcSpec
+
+    p = params_from(args)
+    check_output(args.out, ".toml", "--out")
+    check_output(args.report, ".html", "--report")
+    start, stop, n = _frc_range(args.f_base, "--f-base", 0.1, 5000.0)
+    k_lo, k_hi = _bounds(args.stiffness, "--stiffness")
+    e_lo, e_hi = _bounds(args.loss, "--loss")
+    try:
+        n_k, n_e = (int(v) for v in str(args.grid).lower().split("x"))
+    except ValueError:
+        raise BadInput(
+            f"--grid: write KxE (stiffnesses x loss factors), e.g. 5x4, got {str(args.grid)[:20]!r}"
+        ) from None
+    fields = dict(stiffness_min_n_m=k_lo, stiffness_max_n_m=k_hi, loss_min=e_lo, loss_max=e_hi, n_stiffness=n_k)
+    fields.update(n_loss=n_e, refine_evaluations=args.refine, objective=args.objective, law=args.law)
+    spec = study_spec("ring-design", start, stop, n, **fields)
+    try:
+        spec.check(p)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if workers < 1:
+        raise BadInput(f"--workers: {workers} must be at least 1")
+    # a candidate costs a harmonic-balance curve over the band, measured on this machine by one probe point
+    curve_s = FrcSpec(start=start, stop=stop, n=n, stability="hill").estimated_s(0, p)
+    grid_n = n_k * n_e
+    estimate_s = curve_s * (1 + math.ceil(grid_n / workers) + args.refine)
+    if estimate_s > 600 and not args.yes:
+        raise BadInput(
+            f"this search ({1 + grid_n + args.refine} curves of {n} points) is estimated at about "
+            f"{estimate_s / 60:.3g} min; pass --yes to run it"
+        )
+    print(
+        f"design-rings: {1 + grid_n} curves ({workers} processes for the grid) and at most {args.refine} more, "
+        f"estimated at about {estimate_s:.3g} s",
+        file=sys.stderr,
+    )
+    result = study_result(args, p, spec, "design-rings", Context(workers=None if workers > 1 else 1))
+    meta = result["meta"]
+    if args.out and meta["design_text"]:
+        from ..atomic import atomic_open
+
+        with atomic_open(args.out, "w", encoding="utf-8") as fh:
+            fh.write(meta["design_text"])
+        result["design_file"] = args.out
+    if args.report:
+        study_report(result, args.report)
+        result["report"] = args.report
+    if args.json:
+        print(json_text(result))
+        return EXIT_OK
+    from ..studies import kind_of
+
+    print(f"ring design, {machine_text(p)}: {kind_of('ring-design').summary(result)}")
+    print(f"  not searched: {'; '.join(meta['not_searched'])}")
+    for r in meta["front"]:
+        print(
+            f"  front: k1 {r['stiffness_n_m']:.4g} N/m, loss {r['loss_factor']:.3g}: {r['objective']:.4g} at "
+            f"{r['at_hz']:.4g} Hz"
+        )
+    if "design_file" in result:
+        print(f"wrote design {args.out} (extends the model; rotor-core frc --model {args.out} ... reproduces it)")
+    elif args.out:
+        print(f"no feasible design: {args.out} not written")
+    if "report" in result:
+        print(f"wrote report {args.report}")
+    return EXIT_OK

@@ -406,3 +406,57 @@ def runup_plots(env_src, cascade_src, lines_src, cross_src, f_max_hz: float, wid
     cas.scatter("speed", "freq", source=cross_src, marker="circle", size=9, fill_alpha=0, line_color="white")
     cas.add_layout(models.ColorBar(color_mapper=mapper, title="log10 um"), "right")
     return env, cas
+
+
+# ---------------------------------------------------------------------------------------------- ring design
+def ring_design_plot(rows: list, meta: dict, width=640, height=360, **fig_kw):
+    """The ring designer's evaluations: objective against the rings' k1 (log), coloured by loss factor, feasible
+    candidates as circles and infeasible ones (an unstable or unsolved point in the band) as crosses at their
+    peak; the Pareto front as a line, the baseline as a dashed level, the best design as a star."""
+    plotting, models, _ = _bk()
+    what = meta["objective"]
+    scale = 1.0 if what == "transmissibility" else 1e6
+    fig = plotting.figure(
+        title=f"ring design: worst {what} over the band (x: a point unstable or unsolved)",
+        x_axis_label="ring k1 [N/m]",
+        y_axis_label=what if what == "transmissibility" else "p-p y [um]",
+        x_axis_type="log",
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    cands = [r for r in rows if r["stage"] != "baseline" and r["objective"] is not None]
+    mapper = models.LinearColorMapper(
+        palette="Viridis256",
+        low=min((r["loss_factor"] for r in cands), default=0.0),
+        high=max((r["loss_factor"] for r in cands), default=1.0),
+    )
+    for feasible, marker in ((True, "circle"), (False, "x")):
+        part = [r for r in cands if r["feasible"] is feasible]
+        src = models.ColumnDataSource(
+            dict(
+                k=[r["stiffness_n_m"] for r in part],
+                v=[r["objective"] * scale for r in part],
+                eta=[r["loss_factor"] for r in part],
+                at=[r["at_hz"] for r in part],
+                stage=[r["stage"] for r in part],
+            )
+        )
+        fig.scatter("k", "v", source=src, marker=marker, size=9, color={"field": "eta", "transform": mapper})
+    front = meta["front"]
+    if front:
+        fig.line([r["stiffness_n_m"] for r in front], [r["objective"] * scale for r in front], color="black")
+    base = meta["baseline"]
+    if base["objective"] is not None:
+        fig.add_layout(models.Span(location=base["objective"] * scale, dimension="width", line_dash="dashed"))
+    best = meta["best"]
+    if best is not None:
+        fig.scatter([best["stiffness_n_m"]], [best["objective"] * scale], marker="star", size=18, color=COLORS[1])
+    fig.add_layout(models.ColorBar(color_mapper=mapper, title="loss factor"), "right")
+    fig.add_tools(
+        models.HoverTool(
+            tooltips=[("k1", "@k{0.000a} N/m"), ("loss", "@eta{0.000}"), ("worst", "@v{0.000}"), ("at", "@at Hz")]
+        )
+    )
+    return fig
