@@ -22,7 +22,7 @@ def designed(tmp_path_factory):
     out = folder / "design.toml"
     argv = ["design-rings", "--model", "paper-machine", *BAND, "--grid", "2x2", "--refine", "3"]
     argv += ["--law", "hysteretic", "--stiffness", "3e5:3e6", "--loss", "0.05:0.5", "--workers", "1"]
-    argv += ["--out", str(out), "--json", "--no-progress"]
+    argv += ["--out", str(out), "--json", "--no-progress", "--yes"]
     text = io.StringIO()
     with contextlib.redirect_stdout(text):
         assert main(argv) == 0

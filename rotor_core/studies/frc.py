@@ -200,6 +200,7 @@ def probed_point_s(hb, stability: str) -> float:
 
     lin = hb.linear_parts()
     c0 = hb.linear_guess(lin)
+    hb._newton_matrix(c0, lin)  # once untimed: the links' compiled laws load (or compile) on their first call
     t0 = time.perf_counter()
     hb._newton_matrix(c0, lin)
     t1 = time.perf_counter()
