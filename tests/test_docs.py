@@ -25,10 +25,15 @@ def test_module_doctests(name):
     assert failures == 0
 
 
-def test_readme_python_api_block_runs():
+def test_readme_python_api_blocks_run():
+    """The Python API section's blocks after the first (the notebook's, run in its folder by
+    tests/test_api.py): the paper's machine by its parameters."""
     text = (ROOT / "README.md").read_text()
-    block = re.search(r"## Python API\s+```python\n(.*?)```", text, re.S).group(1)
-    exec(compile(block, "README.md", "exec"), {})
+    section = text[text.index("## Python API\n") :].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) >= 2
+    for block in blocks[1:]:
+        exec(compile(block, "README.md", "exec"), {})
 
 
 def test_docs_link_only_inside_the_repository():
