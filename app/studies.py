@@ -36,6 +36,7 @@ class StudyStore(param.Parameterized):
     job = param.Integer(0)
     points = param.Integer(0, doc="Points received")
     summary = param.String("", doc="What the finished study found, in computed words")
+    snippet = param.String("", doc="The notebook API's code that runs the finished study again")
     kind_view = None  # the kind's KindView: set on the kind's subclass (StudyStore.of)
 
     @classmethod
@@ -85,6 +86,7 @@ class StudyStore(param.Parameterized):
     def begin(self, job: int, spec: Spec, steps: int, backend: str) -> None:
         self.job, self.running, self.progress, self.points = job, True, 0, 0
         self.result, self.rows, self.meta, self.started, self.summary = None, [], {}, None, ""
+        self.snippet = ""
         self.curve_rows, self.table_rows = [], []
         for attr in self.kind_view.sources():
             getattr(self, attr).data = self.kind_view.empty(attr, self)
@@ -113,6 +115,9 @@ class StudyStore(param.Parameterized):
             self.meta = e.result["meta"]
             self.kind_view.done(self, e)  # the whole study once more: what was streamed, in full and in order
             self.summary = kind_of(self.kind).summary(e.result)
+            from rotor_core.report.command_line import result_snippet
+
+            self.snippet = result_snippet(e.result)
             how = "stopped" if e.stopped else "done"
             what = self.kind_view.what(e.result)
             self.status = f"study {self.job}: {how}, {what} in {e.wall_s:.1f} s; it can be exported"

@@ -7,6 +7,8 @@ the single-run view.
 
 from __future__ import annotations
 
+import html
+
 import panel as pn
 import param
 
@@ -63,6 +65,14 @@ class StudyView(pn.viewable.Viewer):
             css_classes=[f"w-{kind}-summary"],
             sizing_mode="stretch_width",
         )
+        snippet = pn.pane.HTML(  # HTML escaped once, not Markdown: a file's name could close a code fence
+            pn.bind(
+                lambda text: f"<p>Reproduce in Python:</p><pre>{html.escape(text)}</pre>" if text else "",
+                store.param.snippet,
+            ),
+            css_classes=[f"w-{kind}-snippet"],
+            sizing_mode="stretch_width",
+        )
         fail = session.export_failed
         downloads = pn.FlexBox(
             *(
@@ -86,6 +96,7 @@ class StudyView(pn.viewable.Viewer):
             *[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
             *view.extra_panes(self),
             summary,
+            snippet,
             downloads,
             sizing_mode="stretch_width",
             css_classes=[f"w-view-{kind}"],

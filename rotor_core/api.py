@@ -254,6 +254,13 @@ class StudyResult(_Shown):
         cols, rows = study_table(self.data)
         return _frame(cols, rows)
 
+    @property
+    def snippet(self) -> str:
+        """This API's code that runs the study again (its parameters to the last bit)."""
+        from .report.command_line import result_snippet
+
+        return result_snippet(self.data)
+
     def figures(self) -> list:
         from .studies import kind_of
 

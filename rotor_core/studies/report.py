@@ -37,6 +37,10 @@ def study_report(result: dict, path: str) -> dict:
     )
     heads = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     blocks.append(div(f"<h3>Points</h3><table border=1 cellpadding=3><tr>{heads}</tr>{body}</table>"))
+    from ..report.command_line import result_snippet
+
+    snippet = html.escape(result_snippet(result))
+    blocks.append(div(f"<h3>Reproduce in Python</h3><pre class='snippet'>{snippet}</pre>"))
     blocks.append(sec.params_block(result["params"], param_docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, f"rotor_core {kind.name} study")
     data_path = os.path.splitext(path)[0] + ".json"
