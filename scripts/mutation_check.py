@@ -39,7 +39,7 @@ MUTATIONS = {
     "the notebook API's sine along y whatever direction it names (the operating point's adapter)": (
         "rotor_core/api.py",
         "base_amplitude_m=t.amplitude_m, base_direction=t.direction)",
-        "base_amplitude_m=t.amplitude_m, base_direction=\"y\")",
+        'base_amplitude_m=t.amplitude_m, base_direction="y")',
     ),
     "a tone's phase taken in radians (the kernel's load rows of the foundation's tones)": (
         "rotor_core/simulate.py",
