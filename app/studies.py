@@ -115,7 +115,7 @@ class StudyStore(param.Parameterized):
             self.meta = e.result["meta"]
             self.kind_view.done(self, e)  # the whole study once more: what was streamed, in full and in order
             self.summary = kind_of(self.kind).summary(e.result)
-            from rotor_core.report.command_line import result_snippet
+            from rotor_core.studies.snippet import result_snippet
 
             self.snippet = result_snippet(e.result)
             how = "stopped" if e.stopped else "done"

@@ -257,7 +257,7 @@ class StudyResult(_Shown):
     @property
     def snippet(self) -> str:
         """This API's code that runs the study again (its parameters to the last bit)."""
-        from .report.command_line import result_snippet
+        from .studies.snippet import result_snippet
 
         return result_snippet(self.data)
 

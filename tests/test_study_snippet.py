@@ -9,8 +9,8 @@ import rotor_core as rc
 from rotor_core.api import Rotor
 from rotor_core.model.resolve import bind_model
 from rotor_core.params import RotorParams
-from rotor_core.report.command_line import study_snippet
 from rotor_core.studies import run_to_end, study_spec
+from rotor_core.studies.snippet import study_snippet
 
 
 def _ran(snippet: str, monkeypatch) -> tuple:
@@ -79,8 +79,8 @@ def test_the_report_and_the_page_show_the_snippet(tmp_path):
     from rotor_dashboard.session import DashboardSession
     from rotor_dashboard.study_views import StudyView
 
-    from rotor_core.report.command_line import result_snippet
     from rotor_core.studies import run_study, study_report
+    from rotor_core.studies.snippet import result_snippet
 
     model = tmp_path / "fan <a>.toml"
     model.write_text(open("docs/examples/blower.toml").read())

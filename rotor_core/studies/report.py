@@ -37,7 +37,7 @@ def study_report(result: dict, path: str) -> dict:
     )
     heads = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     blocks.append(div(f"<h3>Points</h3><table border=1 cellpadding=3><tr>{heads}</tr>{body}</table>"))
-    from ..report.command_line import result_snippet
+    from .snippet import result_snippet
 
     snippet = html.escape(result_snippet(result))
     blocks.append(div(f"<h3>Reproduce in Python</h3><pre class='snippet'>{snippet}</pre>"))
