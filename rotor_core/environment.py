@@ -438,6 +438,12 @@ BEARING_MEASURED = "shaft relative to its outer ring (the clearance's own coordi
 NODE_MEASURED = "relative to the foundation; peak from the static position"
 
 
+def bearing_text(station: str) -> str:
+    """A bearing station as a row or line names it: "bearing left", but "fan-side bearing" as it is (a station
+    whose name says bearing is not called "bearing fan-side bearing")."""
+    return station if "bearing" in station.lower() else f"bearing {station}"
+
+
 def environment_rows(summary: dict) -> list[dict]:
     """The summary's per-place numbers as rows (each bearing's relative displacement; the node's relative
     to the foundation); a diverged run has none."""
@@ -447,7 +453,7 @@ def environment_rows(summary: dict) -> list[dict]:
     for b in summary["bearings"]:
         rows.append(
             {
-                "where": f"bearing {b['station']}",
+                "where": bearing_text(b["station"]),
                 "measured": BEARING_MEASURED,
                 "rms_x_m": b["x"].get("rms_m"),
                 "rms_y_m": b["y"].get("rms_m"),
@@ -527,9 +533,8 @@ def summary_text(out: dict) -> str:
             f"{out[f'peak_{c}_relative_to_base_m'] * 1e6:.3g} um"
         )
     for b in out["bearings"]:
-        text = (
-            f"bearing {b['station']}: relative RMS x {b['x']['rms_m'] * 1e6:.3g} um, y {b['y']['rms_m'] * 1e6:.3g} um"
-        )
+        rms_x, rms_y = b["x"]["rms_m"] * 1e6, b["y"]["rms_m"] * 1e6
+        text = f"{bearing_text(b['station'])}: relative RMS x {rms_x:.3g} um, y {rms_y:.3g} um"
         if b.get("clearance_open_fraction") is not None:
             text += (
                 f"; clearance open {100 * b['clearance_open_fraction']:.3g} % of the time, peak ball load "
@@ -567,7 +572,7 @@ def _shock_lines(out: dict) -> list[str]:
         )
     for b in out["bearings"]:
         x, y = b["x"]["peak_m"] * 1e6, b["y"]["peak_m"] * 1e6
-        text = f"bearing {b['station']}: peak relative x {x:.4g} um, y {y:.4g} um"
+        text = f"{bearing_text(b['station'])}: peak relative x {x:.4g} um, y {y:.4g} um"
         if b.get("clearance_open_fraction") is not None:
             text += (
                 f"; clearance open {100 * b['clearance_open_fraction']:.3g} % of the time, peak ball load "

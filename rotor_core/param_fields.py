@@ -67,14 +67,15 @@ FIELDS: dict[str, Field] = {
     "speed_rpm": Field("Shaft speed", "rpm", "excitation", step=50.0, flag="--speed-rpm", live=True),
     "angular_accel_rad_s2": Field("Run-up acceleration", "rad/s^2", "excitation", step=1.0),
     "final_speed_rpm": Field("Run-up final speed", "rpm", "excitation", step=100.0),
+    # motion in um and the unbalance in g mm on the page (issue 38 item 7); the command line's flags stay SI
     "base_amplitude_m": Field(
-        "Base excitation amplitude A", "m", "excitation", step=1e-5, flag="--amplitude", live=True
+        "Base excitation amplitude A", "um", "excitation", scale=1e6, step=10.0, flag="--amplitude", live=True
     ),
     "base_frequency_hz": Field(
         "Base excitation frequency f_base", "Hz", "excitation", step=1.0, flag="--f-base", live=True
     ),
     "base_direction": Field("Base excitation direction", "-", "excitation", flag="--direction", live=True),
-    "unbalance_kgm": Field("Unbalance U", "kg m", "excitation", step=1e-6, flag="--unbalance", live=True),
+    "unbalance_kgm": Field("Unbalance U", "g mm", "excitation", scale=1e6, step=1.0, flag="--unbalance", live=True),
     "unbalance_node": Field("Unbalance node (empty: middle)", "-", "excitation", step=1),
     "gravity_m_s2": Field("Gravity", "m/s^2", "excitation", step=0.01),
     "steps_per_period": Field("Steps per shortest period", "-", "solver", step=10),

@@ -345,3 +345,21 @@ def test_the_pages_default_shock_runs_to_the_end_with_its_pulse_after_the_lead_i
     # a 1.37 m/s step on the rings' isolation mode: the midspan's relative peak is a millimetre, not the
     # micrometres of a tail
     assert meta["peak_y_relative_to_base_m"] > 5e-4
+
+
+def test_a_station_named_for_its_bearing_is_printed_once():
+    """Issue 38 item 7: "fan-side bearing", not "bearing fan-side bearing"; a station named otherwise keeps the
+    word in front ("bearing left")."""
+    from rotor_core.environment import environment_rows
+
+    side = {"rms_m": 1e-6, "peak_m": 2e-6}
+    summary = dict(
+        diverged=False,
+        node=3,
+        bearings=[dict(station="fan-side bearing", x=side, y=side), dict(station="left", x=side, y=side)],
+        rms_x_relative_to_base_m=1e-6,
+        rms_y_relative_to_base_m=1e-6,
+        peak_x_relative_to_base_m=2e-6,
+        peak_y_relative_to_base_m=2e-6,
+    )
+    assert [r["where"] for r in environment_rows(summary)] == ["fan-side bearing", "bearing left", "node 3"]

@@ -75,7 +75,10 @@ def test_more_loss_lowers_the_peak_at_each_stiffness_and_the_front_trades_stiffn
 @pytest.mark.parametrize(
     "extra, words",
     [
-        (["--model", "paper"], "takes a model file: --model paper-machine"),
+        (
+            ["--model", "paper"],
+            "takes a model (a built-in or a model file): the paper's machine as a file is the built-in paper-machine",
+        ),
         (["--model", "paper-machine", "--stiffness", "3e6:3e5"], "stiffness: 3e+06:300000 must satisfy"),
         (["--model", "paper-machine", "--grid", "5by4"], "--grid: write KxE"),
         (["--model", "paper-machine", "--law", "rubber"], "law: one of"),

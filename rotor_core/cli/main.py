@@ -10,6 +10,7 @@ import threading
 import time
 
 from ..errors import ModelError, excerpt
+from .any_study import study_command
 from .common import EXIT_BAD_INPUT, EXIT_INTERNAL, BadInput
 from .machine import modes_command, statics_command
 from .parser import build_parser
@@ -35,6 +36,7 @@ COMMANDS = {
     "criticals": criticals_command,
     "design-rings": design_rings_command,
     "reproduce": reproduce_command,
+    "study": study_command,
 }
 
 

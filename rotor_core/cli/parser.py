@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..params import RotorParams
+from ..params import RotorParams, flag_params
 from . import environment_flags as cli_environment
+from .any_study import add_compare_flags
 from .common import SWEEP_ALIASES, Parser, add_common, add_flag, add_model
 
 
@@ -60,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--report", help="write a static offline HTML report of this run to FILE.html (+ FILE.json)")
     s.add_argument("--pdf", help="also print the report to FILE.pdf (headless Chromium; the HTML beside it)")
     s.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    add_compare_flags(s)
     cli_environment.add_flags(s)
 
     ru = sub.add_parser("runup", help="speed ramp with unbalance: amplitude envelope vs speed and its peaks")
@@ -224,6 +226,34 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--out", help="save the curve to FILE.npz")
     fr.add_argument("--no-progress", action="store_true", help="no progress bar")
     fr.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+
+    sy = sub.add_parser(
+        "study",
+        help="any study of the engine by its kind (frc, response, runup, campbell, bifurcation, environment, "
+        "ring-design) with its fields, as the page's study views run them; --compare: a configuration B beside it",
+    )
+    sy.add_argument(
+        "kind", help="the study's kind: frc, response, runup, campbell, bifurcation, environment, ring-design"
+    )
+    add_common(sy)
+    for flag, name in flag_params().items():
+        if flag not in sy._option_string_actions:
+            add_flag(sy, name)
+    sy.add_argument(
+        "--field",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="one of the study spec's fields (SI units), e.g. --field start=10 --field stop=300 --field n=20; "
+        "VALUE is JSON (numbers, true, null, lists, objects) or plain text (repeatable)",
+    )
+    sy.add_argument("--out", metavar="FILE.csv", help="write the study's rows as CSV")
+    sy.add_argument("--report", metavar="FILE.html", help="write an offline report (with --compare: of both)")
+    sy.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    sy.add_argument("--scheduler", help="Dask scheduler address")
+    sy.add_argument("--no-progress", action="store_true", help="no progress on stderr")
+    sy.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    add_compare_flags(sy)
 
     w = sub.add_parser("sweep", help="every combination of parameter values, in parallel, as one table")
     w.add_argument("--preset", default="paper", choices=sorted(RotorParams.PRESETS))

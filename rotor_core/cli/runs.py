@@ -11,6 +11,7 @@ import sys
 from ..model.resolve import machine_text
 from ..params import RotorParams, assumption_text, time_step_of
 from . import environment_flags as cli_environment
+from .any_study import compared_params
 from .common import (
     EXIT_DIVERGED,
     EXIT_OK,
@@ -34,75 +35,25 @@ from .machine import model_facts
 
 
 def simulate_command(args) -> int:
-    from ..analysis import steady_state
-    from ..simulate import Simulation, bound_text
-
     p = params_from(args)
     node = parse_node(args.node, p)
     check_duration(args.duration)
+    q = compared_params(args)
     if cli_environment.wanted(args):
+        if q is not None:
+            raise BadInput("--compare: compares runs under the foundation's single sine (not a foundation environment)")
         return environment_command(args, p)
     discard = args.discard if args.discard == "auto" else float_or_bad(args.discard, "--discard")
     check_run_outputs(args)
-    dt = p.time_step()
-    if args.duration < MIN_WINDOW_STEPS * dt:
-        raise BadInput(
-            f"--duration: {args.duration:g} s is under {MIN_WINDOW_STEPS} time steps (dt {dt:.3g} s): nothing to "
-            "measure a steady state on"
-        )
-    confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
-    from ..assembly import build_system
-    from ..base_rotation import RotationError
-    from ..environment import record_names
-    from ..model.resolve import bearing_nodes
-
-    system = build_system(p)
-    # the node, its bearings' nodes and every link coordinate: what an environment run records, so a tone and
-    # the knobs' sine settle on the same signals and give one run
-    record = "all" if args.out else record_names(system, node, bearing_nodes(p.values()))
-    try:
-        rotation = cli_environment.rotation_from(args, system)
-        sim = Simulation(p, record=record, node=node, system=system, base_rotation=rotation)
-    except RotationError as e:
-        raise BadInput(str(e)) from None
-    duration = args.duration
-    if rotation is not None and rotation.record is not None:  # a record is run from its start to at most its end
-        discard = 0.0 if discard == "auto" else discard
-        room = rotation.record.duration_s - discard - 2 * sim.dt
-        if room <= 0:
-            raise BadInput(
-                f"--base-rate-record: the record lasts {rotation.record.duration_s:g} s, under the --discard of "
-                f"{discard:g} s"
-            )
-        duration = min(duration, room)
-    bar = progress_bar(args, "simulate")
-    result = sim.run(duration_s=duration, discard_s=discard, progress=bar.update_to if bar else None)
-    if bar:
-        bar.close()
-    steady = steady_state(result)
-    out = steady.to_dict()
-    out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
-    out["divergence_bound_m"] = p.divergence_bound_m
-    out["bearing_bound"] = result.bearing_bound
-    out["base_rotation"] = result.base_rotation
-    out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
-    if result.diverged:  # the linearised mode that should be growing, beside the measured growth
-        from ..modal import modal_summary
-
-        mode = modal_summary(p, sim.system, sim.static).predicted_growth(steady.growth_frequency_hz)
-        if mode:
-            out.update(predicted_growth_rate_1_s=mode["growth_rate_1_s"], predicted_growth_mode=mode)
-    out.update(write_run_outputs(args, result, steady))
-    if p.model != "paper":
-        facts = model_facts(p, result)
-        responses = {b["node"]: b for b in out.get("bearings", [])}  # each bearing's response, where recorded
-        for b in facts["bearings"]:
-            b.update({k: v for k, v in responses.get(b["node"], {}).items() if k != "node"})
-        out.update(facts)
+    if q is not None:
+        return _compare_command(args, p, q, node, discard)
+    out, result, rotation = _simulate(args, p, node, discard)
+    out.update(write_run_outputs(args, result, out.pop("_steady")))
     if args.json:
         print(json_text(out))
     else:
         from ..model.resolve import vc_ratio
+        from ..simulate import bound_text
 
         geometric = f", geometric {out['b_n_geometric']:.3f}" if p.model == "paper" else ""
         vc = (
@@ -156,6 +107,119 @@ def simulate_command(args) -> int:
         if written_text(out):
             print(written_text(out))
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def _simulate(args, p: RotorParams, node: int, discard, desc: str = "simulate"):
+    """One run of ``simulate``'s flags on ``p`` at ``node``: its JSON (``_steady``: the SteadyState, for the
+    outputs), the result and the base rotation."""
+    from ..analysis import steady_state
+    from ..simulate import Simulation
+
+    dt = p.time_step()
+    if args.duration < MIN_WINDOW_STEPS * dt:
+        raise BadInput(
+            f"--duration: {args.duration:g} s is under {MIN_WINDOW_STEPS} time steps (dt {dt:.3g} s): nothing to "
+            "measure a steady state on"
+        )
+    confirm_cost(args, p.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "this run")
+    from ..assembly import build_system
+    from ..base_rotation import RotationError
+    from ..environment import record_names
+    from ..model.resolve import bearing_nodes
+
+    system = build_system(p)
+    # the node, its bearings' nodes and every link coordinate: what an environment run records, so a tone and
+    # the knobs' sine settle on the same signals and give one run
+    record = "all" if args.out else record_names(system, node, bearing_nodes(p.values()))
+    try:
+        rotation = cli_environment.rotation_from(args, system)
+        sim = Simulation(p, record=record, node=node, system=system, base_rotation=rotation)
+    except RotationError as e:
+        raise BadInput(str(e)) from None
+    duration = args.duration
+    if rotation is not None and rotation.record is not None:  # a record is run from its start to at most its end
+        discard = 0.0 if discard == "auto" else discard
+        room = rotation.record.duration_s - discard - 2 * sim.dt
+        if room <= 0:
+            raise BadInput(
+                f"--base-rate-record: the record lasts {rotation.record.duration_s:g} s, under the --discard of "
+                f"{discard:g} s"
+            )
+        duration = min(duration, room)
+    bar = progress_bar(args, desc)
+    result = sim.run(duration_s=duration, discard_s=discard, progress=bar.update_to if bar else None)
+    if bar:
+        bar.close()
+    steady = steady_state(result)
+    out = steady.to_dict()
+    out["rayleigh_xi"] = [p.rayleigh_xi1, p.rayleigh_xi2]
+    out["divergence_bound_m"] = p.divergence_bound_m
+    out["bearing_bound"] = result.bearing_bound
+    out["base_rotation"] = result.base_rotation
+    out["predicted_growth_rate_1_s"] = out["predicted_growth_mode"] = None
+    if result.diverged:  # the linearised mode that should be growing, beside the measured growth
+        from ..modal import modal_summary
+
+        mode = modal_summary(p, sim.system, sim.static).predicted_growth(steady.growth_frequency_hz)
+        if mode:
+            out.update(predicted_growth_rate_1_s=mode["growth_rate_1_s"], predicted_growth_mode=mode)
+    if p.model != "paper":
+        facts = model_facts(p, result)
+        responses = {b["node"]: b for b in out.get("bearings", [])}  # each bearing's response, where recorded
+        for b in facts["bearings"]:
+            b.update({k: v for k, v in responses.get(b["node"], {}).items() if k != "node"})
+        out.update(facts)
+    out["_steady"] = steady
+    return out, result, rotation
+
+
+def _compare_command(args, p: RotorParams, q: RotorParams, node: int, discard) -> int:
+    """simulate --compare: A's run and B's, then what differs and their measures as A, B and B - A."""
+    from ..analysis.compare import measure_rows
+    from ..analysis.measures import measure_keys
+    from ..model.diff import configuration_differences
+    from .any_study import compare_labels, differences_text
+
+    if args.out:
+        raise BadInput("--out: with --compare, write --report (both runs and B - A) or --json")
+    confirm_cost(args, q.estimated_steps(args.duration, 8.0 if discard == "auto" else discard), "run B")
+    if not 0 <= node <= q.n_elements:
+        raise BadInput(f"--node: {node} is outside B's nodes [0, {q.n_elements}]")
+    runs = [_simulate(args, r, node, discard, desc) for r, desc in ((p, "simulate A"), (q, "simulate B"))]
+    (out_a, res_a, _), (out_b, res_b, _) = runs
+    steady_a, steady_b = out_a.pop("_steady"), out_b.pop("_steady")
+    keys = [*measure_keys(), "settled", "growth_rate_1_s", "f_rot_hz", "f_vc_hz"]
+    measures = measure_rows(out_a, out_b, keys)
+    differences = configuration_differences(p.values(), q.values())
+    labels = compare_labels(args)
+    written = {}
+    if args.report:
+        from ..report.compare import run_comparison_report
+
+        run_comparison_report(args.report, res_a, steady_a, res_b, steady_b, measures, differences, labels)
+        written["report"] = args.report
+        if args.pdf:
+            from ..report.pdf import html_to_pdf
+
+            written["pdf"] = html_to_pdf(args.report, args.pdf)
+    if args.json:
+        print(json_text(dict(a=out_a, b=out_b, differences=differences, measures=measures, **written)))
+    else:
+        print(f"node {node}, A: {labels[0]}; B: {labels[1]}")
+        print("what differs:")
+        print("\n".join(differences_text(differences)))
+        for run, name in ((res_a, "A"), (res_b, "B")):
+            if run.diverged:
+                print(f"{name} DIVERGED: {run.divergence_reason}")
+        print(f"  {'measure':34s} {'A':>12s} {'B':>12s} {'B - A':>12s}")
+        for m in measures:
+            um = m["name"].endswith("_m")
+            f = (lambda v: f"{v * 1e6:12.4g}") if um else (lambda v: f"{v:12.4g}")
+            name = m["name"][:-2] + " [um]" if um else m["name"]
+            print(f"  {name:34s} {f(m['a'])} {f(m['b'])} {f(m['difference'])}")
+        if written_text(written):
+            print(written_text(written))
+    return EXIT_DIVERGED if res_a.diverged or res_b.diverged else EXIT_OK
 
 
 def written_text(out: dict) -> str:

@@ -484,13 +484,18 @@ def campbell_command(args) -> int:
         f"Campbell diagram, 0 -> {args.to_rpm:g} rpm, {machine_text(p)}, "
         + (f"B_N {b_n:g}" if b_n is not None else "no ball bearing (no VC line)")
     )
-    lines = (("1X", "1X"),) + ((("VC", f"VC ({b_n:g}X)"),) if b_n is not None else ())
-    for line, name in lines:
-        cr = [c for c in meta["crossings"] if c["line"] == line]
-        print(
-            f"  critical speeds, {name}: "
-            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cr) or "none")
-        )
+    cross = meta["crossings"]
+    print(f"  critical speeds (the mode lines' crossings with 1X{'' if b_n is None else f' and VC ({b_n:g}X)'}):")
+    if cross:
+        heads = f"{'speed [rpm]':>11s} {'f [Hz]':>8s} {'whirl there':>12s} {'mode (tracked)':>15s} {'zeta':>8s}"
+        print(f"    {'line':4s} {heads}")
+        for c in cross:
+            print(
+                f"    {c['line']:4s} {c['speed_rpm']:11.0f} {c['freq_hz']:8.1f} {c['whirl']:>12s} "
+                f"{c.get('line_whirl', c['whirl']):>15s} {c['damping_ratio']:8.4f}"
+            )
+    else:
+        print("    none in range")
     bad = [r["speed_rpm"] for r in rows if not r["stable"]]
     bad_cc = [r["speed_rpm"] for r in rows if not r["closed_clearance_stable"]]
     print(
@@ -545,7 +550,10 @@ def criticals_command(args) -> int:
     if args.json:
         print(json_text(out))
         return EXIT_OK
-    print(f"critical speeds (forward, 1X) up to {to_rpm:g} rpm against the band {lo:g}-{hi:g} rpm, {machine_text(p)}")
+    print(
+        f"critical speeds (1X, forward or planar modes) up to {to_rpm:g} rpm against the band {lo:g}-{hi:g} rpm, "
+        f"{machine_text(p)}"
+    )
     amount = f"{out['unbalance_kgm'] * 1e6:.4g} g mm"
     print(f"  rules: {STANDARD}; unbalance {amount} at each mode's antinode ({out['unbalance_rule']})")
     print(f"  {'rpm':>7} {'mode Hz':>8} {'zeta':>7} {'AF':>6} {'margin %':>9} {'required %':>10}  verdict")

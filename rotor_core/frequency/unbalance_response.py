@@ -95,14 +95,15 @@ def critical_speeds(
     amount_kgm: float | None = None,
     grade_mm_s: float | None = None,
 ):
-    """The forward 1X critical speeds up to ``to_rpm`` judged against the operating band (analysis.margins):
-    each crossing of a forward mode with 1X (Campbell, 81 speeds) is a critical speed (its margin is counted
-    from it); its mode's antinode carries the unbalance (``amount_kgm``, default the standard 6350 W / N g mm),
-    and the response there, refined round its peak nearest the crossing, gives the AF by the half-power method
-    (two modes whose peaks merge share one hump: each row says which peak it read). Returns ``{criticals: [rows],
-    unbalance_kgm, unbalance_rule, band_rpm}``; each row's ``clearance`` holds each ball bearing's largest
-    relative p-p round the critical against 75 % of its diametral clearance (analysis.margins.clearance_check).
-    ``grade_mm_s``: the unbalance is ISO 21940-11's for that grade instead."""
+    """The 1X critical speeds up to ``to_rpm`` judged against the operating band (analysis.margins): each
+    crossing of a forward or planar mode (a split critical of anisotropic bearings) with 1X (Campbell, 81
+    speeds) is a critical speed (its margin is counted from it); its mode's antinode carries the unbalance
+    (``amount_kgm``, default the standard 6350 W / N g mm), and the response there, refined round its peak
+    nearest the crossing, gives the AF by the half-power method (two modes whose peaks merge share one hump:
+    each row says which peak it read). Returns ``{criticals: [rows], unbalance_kgm, unbalance_rule, band_rpm}``;
+    each row's ``clearance`` holds each ball bearing's largest relative p-p round the critical against 75 % of
+    its diametral clearance (analysis.margins.clearance_check). ``grade_mm_s``: the unbalance is ISO
+    21940-11's for that grade instead."""
     from ..analysis import campbell_crossings
     from ..analysis.margins import clearance_check, grade_unbalance_kgm, half_power, judge, standard_unbalance_kgm
     from ..modal import NON_VIBRATING, campbell, linearise, modes_at
@@ -129,7 +130,9 @@ def critical_speeds(
     crossings = [
         c
         for c in campbell_crossings(camp.speeds_rpm, camp.frequencies_hz, 1.0, camp.whirl)
-        if c.get("whirl") == "forward"
+        # a rotating unbalance drives forward whirl, and a planar mode (anisotropic bearings or supports: the
+        # split criticals) through its forward half; a backward mode it barely excites
+        if c.get("whirl") in ("forward", "planar")
     ]
     rows = []
     for c in crossings:
@@ -179,7 +182,7 @@ def critical_speeds(
                 af_method=method,
                 mode_hz=float(m.frequencies_hz[i]),
                 damping_ratio=float(m.damping_ratios[i]),
-                whirl="forward",
+                whirl=c["whirl"],
                 node=node,
             ),
             band_rpm,

@@ -33,21 +33,27 @@ def simulate_line(
 ) -> str:
     """``rotor-core simulate ...`` running ``p`` at ``node`` with ``discard_s`` of lead-in and ``duration_s``
     analysed; ``model_arg``: how the command names the model (a file name beside it; default ``p.model``)."""
-    start = start_of(preset, p.model)
-    flags = {name: flag for flag, name in flag_params().items()}
-    words = ["rotor-core", "simulate", "--preset", preset]
-    if p.model != "paper":
-        words += ["--model", model_arg or p.model]
-    for name, value in p.values().items():
-        if name == "model" or value == start.values()[name]:
-            continue
-        text = repr(value) if isinstance(value, float) else str(value)
-        if value is None:
-            text = "none"
-        words += [flags[name], text] if name in flags else ["--set", f"{name}={text}"]
+    words = ["rotor-core", "simulate", *parameter_words(p, preset, model_arg)]
     # the windows to 12 digits (0.6, not 0.6000000000000001): the step counts they round to are the same
     words += ["--node", str(node), "--discard", f"{discard_s:.12g}", "--duration", f"{duration_s:.12g}"]
     return " ".join(shlex.quote(w) for w in words)
+
+
+def parameter_words(p: RotorParams, preset: str, model_arg: str | None = None, skip=()) -> list[str]:
+    """The words that give a command ``p``'s parameters: ``--preset``, ``--model`` and a flag (or ``--set``) for
+    each value that differs from where they start (:func:`start_of`); ``skip``: names left out (a model's
+    unused paper knobs)."""
+    start = start_of(preset, p.model).values()
+    flags = {name: flag for flag, name in flag_params().items()}
+    words = ["--preset", preset]
+    if p.model != "paper":
+        words += ["--model", model_arg or p.model]
+    for name, value in p.values().items():
+        if name == "model" or name in skip or value == start[name]:
+            continue
+        text = "none" if value is None else repr(value) if isinstance(value, float) else str(value)
+        words += [flags[name], text] if name in flags else ["--set", f"{name}={text}"]
+    return words
 
 
 def shown_model(model: str) -> str:

@@ -35,11 +35,13 @@ def table_columns(summary: dict | None) -> dict:
 
 def response_columns(summary: dict | None) -> dict:
     """Response PSD lines [um^2/Hz]: the node's x and y (absolute), each bearing's relative y."""
+    from ..environment import bearing_text
+
     out = dict(xs=[], ys=[], label=[], color=[])
     if not summary or summary.get("diverged") or not summary.get("spectra"):
         return out
     lines = [(f"node {summary['node']} {c}", summary["midspan"][c].get("psd_m2_hz")) for c in "yx"]
-    lines += [(f"bearing {b['station']} y (relative)", b["y"].get("psd_m2_hz")) for b in summary["bearings"]]
+    lines += [(f"{bearing_text(b['station'])} y (relative)", b["y"].get("psd_m2_hz")) for b in summary["bearings"]]
     for k, (label, series) in enumerate(lines):
         if not series:
             continue
@@ -85,6 +87,32 @@ def environment_plots(input_src, table_src, response_src, width=560, height=340,
     return fin, fout
 
 
+def srs_columns(summary: dict | None) -> dict:
+    """A shock's response spectrum (``summary["shock"]``): natural frequency [Hz] and the maximax absolute
+    acceleration [g] of a 5 % damped oscillator on the foundation; empty for any other motion."""
+    sh = (summary or {}).get("shock") or {}
+    return dict(f=list(sh.get("srs_frequency_hz", [])), a=[v / 9.80665 for v in sh.get("srs_m_s2", [])])
+
+
+def srs_plot(src, width=560, height=340, **fig_kw):
+    """The shock response spectrum, log-log (issue 38 item 7: a shock's SRS drawn, not only said)."""
+    plotting, models, _ = _bk()
+    fig = plotting.figure(
+        title="shock response spectrum of the foundation's pulse (maximax, 5 % damping)",
+        x_axis_label="natural frequency [Hz]",
+        y_axis_label="peak acceleration [g]",
+        x_axis_type="log",
+        y_axis_type="log",
+        width=width,
+        height=height,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    fig.line("f", "a", source=src, color=COLORS[0], line_width=2)
+    fig.add_tools(models.HoverTool(tooltips=[("f", "@f{0.0} Hz"), ("peak", "@a{0.00} g")]))
+    return fig
+
+
 def environment_blocks(summary: dict) -> list:
     """A report's environment section: the input and response PSD figures (stationary motion) and the run's
     summary in words (:func:`rotor_core.environment.summary_text`)."""
@@ -98,5 +126,7 @@ def environment_blocks(summary: dict) -> list:
         blocks += environment_plots(
             source(**input_columns(summary)), source(**table_columns(summary)), source(**response_columns(summary))
         )
+    if summary.get("shock"):
+        blocks.append(srs_plot(source(**srs_columns(summary))))
     said = html.escape(motion_text(summary["base_motion"])) + "<br>" + html.escape(summary_text(summary))
     return blocks + [div("<p>" + said.replace("\n", "<br>") + "</p>")]

@@ -27,6 +27,12 @@ def source(**columns):
     return models.ColumnDataSource({k: list(v) if not isinstance(v, np.ndarray) else v for k, v in columns.items()})
 
 
+def subtitle(fig, text: str) -> None:
+    """A line of detail under a figure's title (issue 38 item 7: titles that fit, the detail beneath)."""
+    _, models, _ = _bk()
+    fig.add_layout(models.Title(text=text, text_font_size="8pt", text_font_style="italic"), "above")
+
+
 def div(text: str, width: int = 1100):
     _, models, _ = _bk()
     return models.Div(text=text, width=width)
@@ -254,7 +260,8 @@ def grid(figs, ncols):
 # ---------------------------------------------------------------------------------------------- the machine
 def rotor_drawing(model, width=1000, height=260):
     """The machine as an engineer checks it first: shaft sections to scale (outer and inner radius, mirrored
-    about the axis), disks (bars at their nodes: a disk is its inertia, not a shape), couplings (dashed), and
+    about the axis), disks (bars at their nodes as tall as the uniform disk of their mass and polar inertia: a
+    disk is its inertia, not a shape), couplings (dashed), and
     each bearing station below its node, named (its parts, law, ring and support, on hover). Axial position [m]
     against radius [mm]."""
     plotting, models, _ = _bk()
@@ -283,14 +290,33 @@ def rotor_drawing(model, width=1000, height=260):
                 fig.patch([z0, z1, z1, z0], [outer[0], outer[1], inner[1], inner[0]], color="#8c8c8c", alpha=0.8)
             r_max = max(r_max, 500 * sec.outer_diameter_m, 500 * o_r)
             node += sec.n_elements
+    length = z[-1] - z[0] or 1.0
+    disks = dict(left=[], right=[], bottom=[], top=[], name=[], radius=[], mass=[])
     for d in model.disks:
-        h = max(2.0 * r_max, 1.0)
-        w = 0.01 * (z[-1] - z[0] or 1.0)
-        fig.quad(left=z[d.node] - w / 2, right=z[d.node] + w / 2, bottom=-h, top=h, color=COLORS[3], alpha=0.7)
+        # to scale: the uniform disk of its mass and polar inertia (I_p = m r^2 / 2); a point mass (no inertia)
+        # as a bar twice the shaft's largest radius (issue 38 item 7: a 350 mm impeller was a 100 mm bar)
+        r_disk = 1e3 * math.sqrt(2.0 * d.polar_inertia_kgm2 / d.mass_kg) if d.mass_kg > 0 else 0.0
+        h = r_disk if r_disk > 0 else max(2.0 * r_max, 1.0)
+        w = 0.01 * length
+        disks["left"].append(z[d.node] - w / 2)
+        disks["right"].append(z[d.node] + w / 2)
+        disks["bottom"].append(-h)
+        disks["top"].append(h)
+        disks["name"].append(d.name)
+        disks["radius"].append(f"{r_disk:.4g} mm (uniform disk of its I_p)" if r_disk > 0 else "a point mass")
+        disks["mass"].append(d.mass_kg)
+    reach = max([r_max, *disks["top"]])  # the largest radius drawn [mm]
+    if disks["name"]:
+        bars = fig.quad("left", "right", "top", "bottom", source=source(**disks), color=COLORS[3], alpha=0.7)
+        fig.add_tools(
+            models.HoverTool(
+                tooltips=[("disk", "@name"), ("radius", "@radius"), ("mass", "@mass kg")], renderers=[bars]
+            )
+        )
     last = {s.name: b for s, (_, b) in zip(model.shafts, model.shaft_node_ranges())}
     for c in model.couplings:
         zc = z[last[c.upstream]]
-        fig.line([zc, zc], [-2.5 * r_max, 2.5 * r_max], color=COLORS[4], line_width=3, line_dash="dashed")
+        fig.line([zc, zc], [-1.2 * reach, 1.2 * reach], color=COLORS[4], line_width=3, line_dash="dashed")
     rows = dict(z=[], y=[], name=[], parts=[])
     for b in model.bearings:
         parts = [b.law.kind + " bearing"]
@@ -299,14 +325,20 @@ def rotor_drawing(model, width=1000, height=260):
         if b.support is not None:
             parts.append("support")
         rows["z"].append(z[b.node])
-        rows["y"].append(-1.6 * r_max)
+        rows["y"].append(-1.3 * reach)
         rows["name"].append(b.name)
         rows["parts"].append(", ".join(parts))
     src = source(**rows)
-    fig.scatter("z", "y", source=src, marker="triangle", size=14, color=COLORS[0])
-    fig.add_layout(models.LabelSet(x="z", y="y", text="name", source=src, y_offset=-22, text_font_size="8pt"))
-    fig.add_tools(models.HoverTool(tooltips=[("bearing", "@name"), ("parts", "@parts"), ("z [m]", "@z")]))
-    fig.y_range = models.Range1d(-3.2 * r_max, 3.2 * r_max)
+    marks = fig.scatter("z", "y", source=src, marker="triangle", size=14, color=COLORS[0])
+    # every label inside the frame: centred under its station, the ranges padded for them
+    fig.add_layout(
+        models.LabelSet(x="z", y="y", text="name", source=src, y_offset=-20, text_font_size="8pt", text_align="center")
+    )
+    fig.add_tools(
+        models.HoverTool(tooltips=[("bearing", "@name"), ("parts", "@parts"), ("z [m]", "@z")], renderers=[marks])
+    )
+    fig.y_range = models.Range1d(-2.3 * reach, 1.4 * reach)
+    fig.x_range = models.Range1d(z[0] - 0.06 * length, z[-1] + 0.06 * length)
     return fig
 
 

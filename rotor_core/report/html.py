@@ -189,11 +189,13 @@ def run_report(result, path: str, steady=None, environment: dict | None = None) 
             )
         )
     summary = steady.to_dict()
-    facts = "".join(
-        f"<tr><td>{k}</td><td>{html.escape(str(v))}</td></tr>"
-        for k, v in summary.items()
-        if not isinstance(v, (list, dict))
-    )
+    facts = ""
+    for k, v in summary.items():  # motion in um (shown_column); the JSON beside keeps SI
+        if isinstance(v, (list, dict)):
+            continue
+        head, scale = shown_column(k)
+        text = cell_text(v * scale) if isinstance(v, float) else str(v)
+        facts += f"<tr><td>{html.escape(head)}</td><td>{html.escape(text)}</td></tr>"
     blocks.append(div(f"<h3>Summary</h3><table border=1 cellpadding=3>{facts}</table>"))
     blocks.append(sec.params_block(p, param_docs(), "Parameters"))
     write_html(layouts.column(*blocks), path, "rotor_core simulation")
@@ -293,6 +295,33 @@ def modes_report(p: RotorParams, system, modes, shapes: list, path: str) -> dict
     with atomic_open(data_path) as fh:
         json.dump(jsonable(dict(modes=modes.to_dict(), shapes=shapes, params=p.values(), version=code_version())), fh)
     return dict(html=path, data=data_path)
+
+
+#: the motion quantities (SI metres) a report's tables show in um (issue 38 item 7: one unit per kind of value)
+MOTION_PREFIXES = ("pp_", "rms_", "peak_", "amp_", "semi_", "response_peak_", "growth_")
+
+
+def shown_column(name: str) -> tuple[str, float]:
+    """A table column's heading and scale as a report shows it: a motion [m] in um, an unbalance [kg m] in g mm;
+    any other as it is (the JSON beside the report keeps SI)."""
+    if name.endswith("_kgm"):
+        return name[:-4] + " [g mm]", 1e6
+    if name.endswith("_m") and name.startswith(MOTION_PREFIXES):
+        return name[:-2] + " [um]", 1e6
+    return name, 1.0
+
+
+def shown_table(cols: list, rows: list) -> tuple[list, list]:
+    """``cols`` and ``rows`` in the units a report shows (:func:`shown_column`)."""
+    shown = [shown_column(str(c)) for c in cols]
+    scaled = [
+        [
+            v * k if isinstance(v, (int, float)) and not isinstance(v, bool) and k != 1.0 else v
+            for v, (_, k) in zip(r, shown)
+        ]
+        for r in rows
+    ]
+    return [h for h, _ in shown], scaled
 
 
 def cell_text(v) -> str:

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .figures import COLORS, TOOLS, _bk
+from .figures import COLORS, TOOLS, _bk, subtitle
 
 KIND_COLORS = {
     "periodic": COLORS[2],
@@ -219,19 +219,48 @@ def frc_plot(columns: dict, x_label: str, width=640, height=340, **fig_kw):
     return fig
 
 
-def campbell_columns(rows: list, first_row: int = 0) -> dict:
-    """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, whirl and its colour, and
-    which row and mode it is (``first_row``: the rows' index in the whole study, for rows streamed later)."""
-    out = dict(speed=[], freq=[], zeta=[], whirl=[], color=[], row=[], mode=[])
-    for i, r in enumerate(rows):
-        for k, (f, z, w) in enumerate(zip(r["frequencies_hz"], r["damping_ratios"], r["whirl"])):
-            out["row"].append(first_row + i)
-            out["mode"].append(k)
+#: a tracked mode's marker by its line's whirl (analysis.mode_tracking.line_whirl)
+WHIRL_MARKERS = {"forward": "triangle", "backward": "inverted_triangle"}
+#: the damping ratio's colour scale on the Campbell lines: red at or below 0 (growing), green at 20 % and above
+ZETA_RANGE = (0.0, 0.2)
+
+
+def campbell_columns(rows: list) -> dict:
+    """One point per mode and speed: speed [rpm], frequency [Hz], damping ratio, its whirl at that speed, the
+    tracked line it belongs to (``analysis.mode_tracking``), that line's whirl and marker, and which row and mode
+    of the study it is."""
+    from ..analysis.mode_tracking import track_modes
+
+    out = dict(speed=[], freq=[], zeta=[], whirl=[], line=[], line_whirl=[], marker=[], row=[], mode=[])
+    for k, line in enumerate(track_modes(rows)):
+        for i, j in line["points"]:
+            r = rows[i]
+            out["row"].append(i)
+            out["mode"].append(j)
             out["speed"].append(r["speed_rpm"])
-            out["freq"].append(f)
-            out["zeta"].append(z)
-            out["whirl"].append(w)
-            out["color"].append(WHIRL_COLORS.get(w, "#888"))
+            out["freq"].append(r["frequencies_hz"][j])
+            out["zeta"].append(r["damping_ratios"][j])
+            out["whirl"].append(r["whirl"][j])
+            out["line"].append(k)
+            out["line_whirl"].append(line["whirl"])
+            out["marker"].append(WHIRL_MARKERS.get(line["whirl"], "circle"))
+    return out
+
+
+def campbell_segment_columns(points: dict) -> dict:
+    """The tracked lines as segments between consecutive speeds of each (``points``: :func:`campbell_columns`),
+    each coloured by the mean damping ratio of its ends."""
+    out = dict(x0=[], y0=[], x1=[], y1=[], zeta=[], line_whirl=[])
+    n = len(points["line"])
+    for a in range(n - 1):
+        b = a + 1
+        if points["line"][a] == points["line"][b]:
+            out["x0"].append(points["speed"][a])
+            out["y0"].append(points["freq"][a])
+            out["x1"].append(points["speed"][b])
+            out["y1"].append(points["freq"][b])
+            out["zeta"].append(0.5 * (points["zeta"][a] + points["zeta"][b]))
+            out["line_whirl"].append(points["line_whirl"][a])
     return out
 
 
@@ -266,14 +295,39 @@ def crossing_columns(crossings: list) -> dict:
         freq=[c["freq_hz"] for c in crossings],
         line=[c["line"] for c in crossings],
         whirl=[c.get("whirl") or "" for c in crossings],
+        line_whirl=[c.get("line_whirl") or c.get("whirl") or "" for c in crossings],
+        zeta=[c.get("damping_ratio", float("nan")) for c in crossings],
         zero=[0.0] * len(crossings),
     )
 
 
-def campbell_live_plot(src, unstable_src, lines_src, cross_src, width=640, height=400, f_max_hz=400.0, **fig_kw):
+def crossing_table(src, width=560, height=200):
+    """The critical speeds (the mode lines' crossings with 1X and the VC line) as a table."""
+    _, models, _ = _bk()
+    number = lambda f: models.NumberFormatter(format=f)  # noqa: E731
+    cols = [
+        models.TableColumn(field="line", title="line", width=60),
+        models.TableColumn(field="speed", title="speed [rpm]", formatter=number("0"), width=90),
+        models.TableColumn(field="freq", title="frequency [Hz]", formatter=number("0.0"), width=100),
+        models.TableColumn(field="line_whirl", title="mode (tracked)", width=110),
+        models.TableColumn(field="zeta", title="damping ratio", formatter=number("0.0000"), width=100),
+    ]
+    return models.DataTable(source=src, columns=cols, width=width, height=height, index_position=None)
+
+
+def campbell_live_plot(
+    src, unstable_src, lines_src, cross_src, width=640, height=400, f_max_hz=400.0, seg_src=None, **fig_kw
+):
+    """The Campbell diagram as ROSS users read it: each mode followed across speeds as a line coloured by its
+    damping ratio (``seg_src``: :func:`campbell_segment_columns`), its points marked by the line's whirl
+    (triangle forward, inverted backward, circle planar), 1X and the VC line in the legend, crossings circled,
+    red crosses where a mode grows with the clearance closed."""
     plotting, models, _ = _bk()
+    from bokeh.palettes import RdYlGn11
+    from bokeh.transform import linear_cmap
+
     fig = plotting.figure(
-        title="Campbell diagram: modes about static equilibrium (colour: whirl); x: unstable with the clearance closed",
+        title="Campbell diagram about static equilibrium",
         x_axis_label="speed [rpm]",
         y_axis_label="frequency [Hz]",
         y_range=(0, f_max_hz),
@@ -282,15 +336,41 @@ def campbell_live_plot(src, unstable_src, lines_src, cross_src, width=640, heigh
         tools=TOOLS + ",tap",
         **fig_kw,
     )
-    modes = fig.scatter("speed", "freq", source=src, color="color", size=5, legend_field="whirl")
+    subtitle(fig, "colour: damping ratio; marker: the mode's whirl; x: unstable with the clearance closed")
+    lo, hi = ZETA_RANGE
+    palette = tuple(reversed(RdYlGn11))  # red (little or negative damping) to green
+    cmap = linear_cmap("zeta", palette, lo, hi, low_color="#67001f", high_color=palette[-1])
+    if seg_src is not None:
+        fig.segment("x0", "y0", "x1", "y1", source=seg_src, line_color=cmap, line_width=2.5)
+    modes = fig.scatter(
+        "speed",
+        "freq",
+        source=src,
+        marker="marker",
+        fill_color=cmap,
+        line_color="#333",
+        size=7,
+        legend_field="line_whirl",
+    )
     bad = fig.scatter("speed", "freq", source=unstable_src, marker="x", size=11, line_width=2, color="red")
-    fig.multi_line("xs", "ys", source=lines_src, color="color", line_dash="dashed", line_width=1.5)
+    fig.multi_line(
+        "xs", "ys", source=lines_src, color="color", line_dash="dashed", line_width=1.5, legend_field="label"
+    )
     fig.scatter("speed", "freq", source=cross_src, marker="circle", size=9, fill_alpha=0, line_color="black")
     fig.add_tools(
         models.HoverTool(
-            tooltips=[("speed", "@speed{0} rpm"), ("f", "@freq{0.0} Hz"), ("zeta", "@zeta{0.0000}"), ("", "@whirl")],
+            tooltips=[
+                ("speed", "@speed{0} rpm"),
+                ("f", "@freq{0.0} Hz"),
+                ("zeta", "@zeta{0.0000}"),
+                ("whirl here", "@whirl"),
+                ("mode", "@line_whirl"),
+            ],
             renderers=[modes, bad],
         )
+    )
+    fig.add_layout(
+        models.ColorBar(color_mapper=cmap["transform"], title="damping ratio", width=10, location=(0, 0)), "right"
     )
     fig.legend.location = "top_left"
     return fig
@@ -460,3 +540,90 @@ def ring_design_plot(rows: list, meta: dict, width=640, height=360, **fig_kw):
         )
     )
     return fig
+
+
+# ---------------------------------------------------------------------------------------------- criticals
+def bode_columns(meta: dict | None) -> dict:
+    """The unbalance response of a criticals study (``meta["bode"]``): speed [rpm], semi-major axis, x and y
+    amplitudes [um] and phases [deg], and x as a point of the polar plot [um]."""
+    b = (meta or {}).get("bode")
+    if not b:
+        return dict(speed=[], semi=[], amp_x=[], amp_y=[], phase_x=[], phase_y=[], re=[], im=[])
+    um = lambda v: [1e6 * q for q in v]  # noqa: E731
+    return dict(
+        speed=list(b["speed_rpm"]),
+        semi=um(b["semi_major_m"]),
+        amp_x=um(b["amp_x_m"]),
+        amp_y=um(b["amp_y_m"]),
+        phase_x=list(b["phase_x_deg"]),
+        phase_y=list(b["phase_y_deg"]),
+        re=um(b["x_re_m"]),
+        im=um(b["x_im_m"]),
+    )
+
+
+def criticals_columns(rows: list, meta: dict | None) -> dict:
+    """Each critical speed where the Bode magnitude draws it (its orbit's semi-major axis there [um]), with its
+    verdict as a label; and the operating band (``lo``, ``hi`` [rpm], one row) in ``band_*``."""
+    b = (meta or {}).get("bode")
+    speeds = [r["speed_rpm"] for r in rows]
+    y = list(np.interp(speeds, b["speed_rpm"], np.asarray(b["semi_major_m"]) * 1e6)) if b and speeds else []
+    text = [
+        f"{r['speed_rpm']:.0f} rpm, AF {r['amplification_factor']:.3g}: {'passes' if r['passes'] else 'FAILS'}"
+        if r.get("amplification_factor") is not None
+        else f"{r['speed_rpm']:.0f} rpm"
+        for r in rows
+    ]
+    color = [COLORS[2] if r["passes"] else "#d62728" for r in rows]
+    dy = [4 + 12 * (i % 2) for i in range(len(rows))]  # neighbouring criticals' labels one above the other
+    return dict(speed=speeds, semi=y, text=text, color=color, dy=dy)
+
+
+def bode_plots(bode_src, crit_src, band_rpm, band_src=None, **fig_kw) -> list:
+    """Bode magnitude (the orbit's semi-major axis, log) and phase against speed, the operating band shaded and
+    each critical marked with its verdict; the polar plot of x (real against imaginary, equal aspect)."""
+    plotting, models, _ = _bk()
+    band_src = band_src or models.ColumnDataSource(dict(lo=[band_rpm[0]], hi=[band_rpm[1]]))
+    kw = dict(width=640, height=300, tools=TOOLS, **fig_kw)
+    mag = plotting.figure(
+        title="unbalance response (Bode)",
+        x_axis_label="speed [rpm]",
+        y_axis_label="semi-major axis [um]",
+        y_axis_type="log",
+        **kw,
+    )
+    subtitle(mag, "the orbit's semi-major axis at the node; shaded: the operating band")
+    mag.vstrip(x0="lo", x1="hi", source=band_src, fill_color="orange", fill_alpha=0.15, line_alpha=0)
+    mag.line("speed", "semi", source=bode_src, color=COLORS[0], legend_label="semi-major")
+    mag.line("speed", "amp_y", source=bode_src, color=COLORS[1], line_dash="dashed", legend_label="|y|")
+    mag.scatter("speed", "semi", source=crit_src, marker="diamond", size=12, color="color")
+    mag.add_layout(
+        models.LabelSet(
+            x="speed", y="semi", text="text", source=crit_src, x_offset=6, y_offset="dy", text_font_size="8pt"
+        )
+    )
+    mag.legend.location = "top_left"
+    phase = plotting.figure(
+        title="phase lag of x and y behind the unbalance",
+        x_axis_label="speed [rpm]",
+        y_axis_label="phase lag [deg]",
+        x_range=mag.x_range,
+        **kw,
+    )
+    phase.vstrip(x0="lo", x1="hi", source=band_src, fill_color="orange", fill_alpha=0.15, line_alpha=0)
+    phase.line("speed", "phase_x", source=bode_src, color=COLORS[0], legend_label="x")
+    phase.line("speed", "phase_y", source=bode_src, color=COLORS[1], line_dash="dashed", legend_label="y")
+    phase.legend.location = "top_left"
+    polar = plotting.figure(
+        title="polar plot of x (speed along the curve)",
+        x_axis_label="Re x [um]",
+        y_axis_label="Im x [um]",
+        match_aspect=True,
+        width=380,
+        height=380,
+        tools=TOOLS,
+        **fig_kw,
+    )
+    polar.line("re", "im", source=bode_src, color=COLORS[0])
+    polar.add_tools(models.HoverTool(tooltips=[("speed", "@speed{0} rpm"), ("|x|", "@amp_x{0.000} um")]))
+    return [mag, phase, polar]

@@ -12,7 +12,7 @@
 The CLI, the offline report and the dashboard's worker all run studies through :func:`run_study`.
 """
 
-from . import bifurcation, campbell, environment, frc, response, ring_design, runup  # noqa: F401  (each registers its kind)
+from . import bifurcation, campbell, criticals, environment, frc, response, ring_design, runup  # noqa: F401  (registers)
 from .engine import KINDS, Context, StudyKind, kind_of, register, run_study, run_to_end, spec_fields, study_spec
 from .events import StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
 from .export import study_csv, study_npz, study_table

@@ -43,14 +43,26 @@ def _compact(shape: dict) -> dict:
 
 def crossings_of(rows: list, b_n: float | None) -> list:
     """Crossings of the rows' mode curves with 1X and the VC line (B_N x speed; none without ball bearings),
-    each tagged with its line."""
+    each tagged with its line, its damping ratio there (interpolated between the bracketing speeds) and the
+    whirl of the tracked mode line it lies on (``line_whirl``: analysis.mode_tracking, one label per line)."""
+    from ..analysis.mode_tracking import track_modes
+
     if len(rows) < 2:
         return []
     s = np.array([r["speed_rpm"] for r in rows])
     F = np.array([r["frequencies_hz"] for r in rows])
+    Z = np.array([r["damping_ratios"] for r in rows])
     whirl = [r["whirl"] for r in rows]
     vc = [] if b_n is None else [dict(c, line="VC") for c in campbell_crossings(s, F, b_n, whirl)]
-    return [dict(c, line="1X") for c in campbell_crossings(s, F, 1.0, whirl)] + vc
+    out = [dict(c, line="1X") for c in campbell_crossings(s, F, 1.0, whirl)] + vc
+    line_of = {pt: line["whirl"] for line in track_modes(rows) for pt in line["points"]}
+    for c in out:
+        i = int(np.searchsorted(s, c["speed_rpm"]) - 1)  # the bracketing speeds i, i + 1
+        i = min(max(i, 0), len(s) - 2)
+        w = (c["speed_rpm"] - s[i]) / (s[i + 1] - s[i]) if s[i + 1] != s[i] else 0.0
+        c["damping_ratio"] = float((1 - w) * Z[i, c["mode"]] + w * Z[i + 1, c["mode"]])
+        c["line_whirl"] = line_of.get((i + 1, c["mode"]), c["whirl"])
+    return sorted(out, key=lambda c: c["speed_rpm"])
 
 
 class Campbell(StudyKind):
@@ -128,9 +140,16 @@ class Campbell(StudyKind):
             return "no points"
         cross = meta["crossings"]
         unstable = [(r["speed_rpm"], u) for r in rows for u in r["closed_clearance_unstable"]]
-        text = "critical speeds: " + (
-            ", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
-            or "none in range"
+        # the unbalance's criticals: 1X meeting a forward or planar mode line (a backward one it barely drives)
+        driven = [c for c in cross if c["line"] == "1X" and c.get("line_whirl", c["whirl"]) in ("forward", "planar")]
+        text = (
+            "unbalance critical speeds (1X on a forward or planar mode): "
+            + (", ".join(f"{c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz)" for c in driven) or "none in range")
+            + "; every crossing with 1X and VC: "
+            + (
+                ", ".join(f"{c['line']} {c['speed_rpm']:.0f} rpm ({c['freq_hz']:.1f} Hz, {c['whirl']})" for c in cross)
+                or "none in range"
+            )
         )
         if unstable:
             s0, s1 = min(s for s, _ in unstable), max(s for s, _ in unstable)
@@ -148,13 +167,17 @@ class Campbell(StudyKind):
         from ..report.figures import source
 
         rows, meta, spec = result["rows"], result["meta"], result["spec"]
+        points = sf.campbell_columns(rows)
+        cross = source(**sf.crossing_columns(meta["crossings"]))
         return [
             sf.campbell_live_plot(
-                source(**sf.campbell_columns(rows)),
+                source(**points),
                 source(**sf.campbell_unstable_columns(rows)),
                 source(**sf.order_line_columns(spec["start"], spec["stop"], meta["b_n"])),
-                source(**sf.crossing_columns(meta["crossings"])),
-            )
+                cross,
+                seg_src=source(**sf.campbell_segment_columns(points)),
+            ),
+            sf.crossing_table(cross),
         ]
 
 

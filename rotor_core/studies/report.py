@@ -20,7 +20,7 @@ def study_report(result: dict, path: str) -> dict:
     from ..report import code_version, jsonable
     from ..report import sections as sec
     from ..report.figures import _bk, div
-    from ..report.html import cell_text, param_docs, write_html
+    from ..report.html import cell_text, param_docs, shown_table, write_html
 
     _, _, layouts = _bk()
     kind = kind_of(result["kind"])
@@ -31,7 +31,7 @@ def study_report(result: dict, path: str) -> dict:
         f"{len(rows)} points in {result['wall_s']:.1f} s" + (" (stopped early)" if result["stopped"] else "") + "</p>"
     )
     blocks = [div(head), *kind.figures(result)]
-    cols, table = kind.report_table(result)
+    cols, table = shown_table(*kind.report_table(result))  # motion in um, unbalance in g mm
     body = "".join(
         "<tr>" + "".join(f"<td>{html.escape(cell_text(v))}</td>" for v in row) + "</tr>" for row in table[:REPORT_ROWS]
     )
@@ -47,3 +47,58 @@ def study_report(result: dict, path: str) -> dict:
     with atomic_open(data_path) as fh:
         json.dump(jsonable(dict(result, version=code_version())), fh)
     return dict(html=path, data=data_path)
+
+
+def study_differences(a: dict, b: dict) -> list:
+    """What differs between two studies' configurations: their parameters and machines
+    (:func:`~rotor_core.model.diff.configuration_differences`), then their specs' fields (``study: NAME``)."""
+    from ..analysis.compare import value_differences
+    from ..model.diff import configuration_differences
+
+    out = configuration_differences(a["params"], b["params"])
+    return out + [dict(d, name=f"study: {d['name']}") for d in value_differences(a["spec"], b["spec"])]
+
+
+def study_comparison(a: dict, b: dict) -> dict:
+    """Two studies of one kind compared: what differs, and their report tables' B - A at the swept values both
+    have (columns and rows)."""
+    from ..analysis.compare import table_difference
+
+    if a["kind"] != b["kind"]:
+        raise ValueError(f"a {a['kind']} study and a {b['kind']} study cannot be compared point by point")
+    kind = kind_of(a["kind"])
+    (cols, rows_a), (_, rows_b) = kind.report_table(a), kind.report_table(b)
+    dcols, drows = table_difference(cols, rows_a, rows_b)
+    return dict(differences=study_differences(a, b), difference_columns=dcols, difference_rows=drows)
+
+
+def study_comparison_report(a: dict, b: dict, path: str, label_a: str = "A", label_b: str = "B") -> dict:
+    """Two studies of one kind as one offline report: B's figures with A's beneath in grey, what differs, B - A
+    at the values both have; both results as JSON beside it."""
+    from ..report.compare import comparison_report
+
+    kind = kind_of(a["kind"])
+    compared = study_comparison(a, b)
+    return comparison_report(
+        path,
+        f"{kind.title}",
+        label_a,
+        label_b,
+        (a["assumption_text"], b["assumption_text"]),
+        compared["differences"],
+        kind.figures(a),
+        kind.figures(b),
+        [("B - A at the values both studies have", *_shown_difference(compared))],
+        dict(a=a, b=b, difference_columns=compared["difference_columns"], difference_rows=compared["difference_rows"]),
+    )
+
+
+def _shown_difference(compared: dict) -> tuple[list, list]:
+    """The B - A table in the units the report shows (its columns are "NAME: B - A")."""
+    from ..report.html import shown_column
+
+    cols, rows = compared["difference_columns"], compared["difference_rows"]
+    parts = [c.rsplit(": B - A", 1) for c in cols]
+    scales = [shown_column(p[0])[1] for p in parts]
+    heads = [shown_column(p[0])[0] + (": B - A" if len(p) > 1 else "") for p in parts]
+    return heads, [[v * k if isinstance(v, float) else v for v, k in zip(r, scales)] for r in rows]

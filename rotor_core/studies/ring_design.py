@@ -68,7 +68,8 @@ class RingDesignSpec(Spec):
 
         if p.model == PAPER:
             raise ValueError(
-                "the ring designer takes a model file: --model paper-machine is the paper's machine as one"
+                "the ring designer takes a model (a built-in or a model file): the paper's machine as a file is "
+                "the built-in paper-machine (--model paper-machine, or an uploaded file that extends it)"
             )
         if not any(b.ring is not None for b in resolve_model(p.model).bearings):
             raise ValueError(f"model {p.model!r} has no damping ring to design")
