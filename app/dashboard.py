@@ -19,6 +19,7 @@ from rotor_dashboard.bearing_panel import BearingPanel
 from rotor_dashboard.heap import freeze_startup_heap
 from rotor_dashboard.links import link_location
 from rotor_dashboard.machines import MAX_MODEL_BYTES
+from rotor_dashboard.results import strip_html
 from rotor_dashboard.session import MAX_UPLOAD_BYTES, DashboardSession
 from rotor_dashboard.studies import VIEWS
 from rotor_dashboard.study_views import StudyView
@@ -31,6 +32,7 @@ from rotor_dashboard.views import (
     SpectrumView,
     ToneTable,
     WaveformView,
+    copy_button,
     download_button,
 )
 
@@ -105,11 +107,24 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         value=session.param.progress, max=100, sizing_mode="stretch_width", css_classes=["w-progress"]
     )
     status = pn.pane.Str(pn.bind(plain, session.param.status), css_classes=["rotor-status", "w-status"])
+    strip = pn.pane.HTML(  # every value escaped (rotor_dashboard.results.strip_html)
+        pn.bind(strip_html, session.param.results_strip), sizing_mode="stretch_width", css_classes=["w-strip"]
+    )
     measures = pn.pane.Markdown(
         pn.bind(plain_markdown, session.param.measures_text),
         visible=session.param.measures_text.rx.bool(),
         sizing_mode="stretch_width",
         css_classes=["w-measures"],
+    )
+    pin = pn.widgets.Button(label="Pin as A", css_classes=["w-pin-run"])
+    pin.on_click(lambda e: session.pin_run())
+    unpin = pn.widgets.Button(label="Clear A", css_classes=["w-clear-pin"])
+    unpin.on_click(lambda e: session.clear_run_pin())
+    comparison = pn.pane.Markdown(  # composed of escaped values (comparison.differences_markdown)
+        session.param.comparison_text,
+        visible=session.param.comparison_text.rx.bool(),
+        sizing_mode="stretch_width",
+        css_classes=["w-comparison"],
     )
     warning = pn.pane.Alert(
         pn.bind(plain_markdown, session.param.alert_text),
@@ -130,6 +145,18 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         ),
         css_classes=["w-share"],
     )
+    copy = copy_button(
+        "Copy the run as a command",
+        "w-copy-command",
+        pn.bind(
+            lambda *_: _command_text(session),
+            session.param.share_query,
+            session.param.machine,
+            session.param.orbit_node,
+            session.param.job,
+            session.param.run_seconds,
+        ),
+    )
     fail = session.export_failed
     downloads = pn.FlexBox(
         download_button("Data (CSV)", "w-csv", lambda path: session.export("csv", path), "rotor_run.csv", fail),
@@ -140,6 +167,15 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         ),
         sizing_mode="stretch_width",
     )
+    compare_report = download_button(
+        "Comparison report (A and B, HTML)",
+        "w-compare-report",
+        lambda path: session.export("compare", path),
+        "rotor_comparison.html",
+        fail,
+    )
+    compare_report.visible = pn.bind(lambda _: session.pinned_run is not None, session.param.pin_job)
+    downloads.append(compare_report)
     # FileDropper checks the size in the browser (a file above it is never sent: a 20 MB file through FileInput
     # dropped the page's websocket without a word) and uploads in chunks
     upload = pn.widgets.FileDropper(
@@ -159,24 +195,42 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         "Model file (TOML)", "w-model-file", lambda path: _copy_model_file(session, path), "rotor_model.toml", fail
     )
     model_download.visible = pn.bind(lambda m: m != "paper", session.param.machine)
-    sidebar = pn.Column(
-        pn.pane.Markdown("### Model"),
-        machine,
+    # grouped as Machine, Operating point and Run, Run and Stop at the top, the upload boxes in cards opened by a
+    # click (issue 38 item 7)
+    model_card = pn.Card(
         pn.pane.Markdown(
-            f"Open a model file (TOML: a model file or a ROSS `Rotor.save()` file, at most {MAX_MODEL_BYTES // 1000} "
-            "kB; `docs/models.md`):"
+            f"A model file or a ROSS `Rotor.save()` file (TOML, at most {MAX_MODEL_BYTES // 1000} kB; "
+            "`docs/models.md`):"
         ),
         model_upload,
+        title="Open a model file",
+        collapsed=True,
+        sizing_mode="stretch_width",
+        css_classes=["w-model-card"],
+    )
+    params_card = pn.Card(
+        pn.pane.Markdown(f"A JSON file saved from here (at most {MAX_UPLOAD_BYTES // 1000} kB):"),
+        upload,
+        title="Load parameters",
+        collapsed=True,
+        sizing_mode="stretch_width",
+        css_classes=["w-params-card"],
+    )
+    sidebar = pn.Column(
+        pn.Row(run, stop),
+        pn.pane.Markdown("### Machine"),
+        machine,
+        model_card,
         model_download,
         BearingPanel(session),
         ring,
         pn.pane.Markdown("### Operating point"),
         panel,
-        pn.Row(run, stop),
+        pn.pane.Markdown("### Run"),
         controls,
         share,
-        pn.pane.Markdown(f"Load parameters (a JSON file saved from here, at most {MAX_UPLOAD_BYTES // 1000} kB):"),
-        upload,
+        copy,
+        params_card,
         panel.advanced,
         width=340,
     )
@@ -189,7 +243,10 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
     session.param.watch(redraw, ["machine"])
     single = pn.Column(
         pn.Row(status, progress, sizing_mode="stretch_width"),
+        strip,
         measures,
+        pn.Row(pin, unpin),
+        comparison,
         warning,
         drawing,
         modes,
@@ -287,6 +344,14 @@ def _load_upload(session: DashboardSession, files: dict) -> None:
     """The dropped file ({name: bytes or text}, one at most) into the session's parameters."""
     for data in files.values():
         session.load_params(data.encode() if isinstance(data, str) else data)
+
+
+def _command_text(session: DashboardSession) -> str:
+    """The single run as its ``rotor-core simulate`` line ("" while a machine switch is not yet through)."""
+    try:
+        return session.command_line()
+    except (KeyError, ValueError):
+        return ""
 
 
 def _share_text(session: DashboardSession) -> str:

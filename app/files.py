@@ -20,7 +20,8 @@ from .worker import write_export
 
 class SessionFiles:
     def export(self, kind: str, path: str, study: str | None = None) -> None:
-        """Write the last finished run's (or study's) ``kind`` file ("csv", "npz", "report") at ``path``; called
+        """Write the last finished run's (or study's) ``kind`` file ("csv", "npz", "report"; "compare": the
+        comparison report of the result pinned as A and this one) at ``path``; called
         from an export's thread. The worker, which holds the same result, writes it: this process only waits on
         the pipe, so its loop and GIL stay free (a 35 MB CSV formatted on a thread here held /liveness 2.6 s
         under Panel 1.11). A worker started since that run (the old one was lost) is sent the result first."""
@@ -28,11 +29,16 @@ class SessionFiles:
         source, job = (store.result, store.job) if store else (self.last_result, self.last_result_job)
         if source is None:
             raise LookupError(f"no finished {'study' if study else 'run'} yet")
-        if self.worker is None:
-            write_export(kind, source, path, study=store is not None)  # no worker (tests): here, on this thread
+        pinned = None
+        if kind == "compare":  # A goes with the request: the worker holds B (the last result) only
+            pinned = store.pinned if store else (self.pinned_run or {}).get("result")
+            if pinned is None:
+                raise LookupError("nothing pinned as A: pin a finished result first")
+        if self.worker is None:  # no worker (tests): here, on this thread
+            write_export(kind, source, path, study=store is not None, pinned=pinned)
             return
         self._export_token += 1
-        request = msg.ExportRequest(f"export-{self._export_token}", kind, path, job, study)
+        request = msg.ExportRequest(f"export-{self._export_token}", kind, path, job, study, pinned=pinned)
         answer = self.worker.request_export(request, EXPORT_TIMEOUT_S)
         if answer is not None and answer.missing:
             request.source = source

@@ -54,11 +54,12 @@ class ExportRequest:
     process only waits on the pipe (formatting a 35 MB CSV on a server thread held /liveness 2.6 s)."""
 
     token: str
-    kind: str  # "csv", "npz" or "report"
+    kind: str  # "csv", "npz", "report" or "compare" (A's and B's report)
     path: str  # written whole or not at all (rotor_core.atomic)
     job: int  # the run's (or study's) job: the worker writes only the result of that job
     study: str | None = None  # a study kind: that study's result; None: the run's
     source: object = None  # the result itself, when the worker said it does not hold that job's (a new worker)
+    pinned: object = None  # kind "compare": the result pinned as A (B is the job's)
 
 
 @dataclass

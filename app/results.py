@@ -79,6 +79,7 @@ class RunResults:
         self.static_xy = (e.static_x_m, e.static_y_m)
         self.drawn_pp_m = None  # the drawn orbit's p-p, from the run's spectra
         self.measures_text = ""
+        self.results_strip = dict(self.results_strip, motion=None, state="running")
         self.drawn_against = housing_text(e.node, self.rotor) if e.relative_to_housing else ""
         self.steady_from_s = e.steady_from_s
         # at a bearing node the orbit is relative to its outer ring: the clearance circle, centred where the
@@ -113,7 +114,7 @@ class RunResults:
         cols = table_columns(s.table)
         self.table_rows = [dict(zip(cols, row)) for row in zip(*cols.values())]
         self.spectrum_resolution_hz = s.resolution_hz
-        labelled = sorted((r for r in s.table if r["relation"]), key=lambda r: -r["amplitude_m"])[:10]
+        labelled = _spread_labels(s.table, s.f_hz)
         self.peak_labels.data = dict(
             f=[r["freq_hz"] for r in labelled],
             a=[max(r["amplitude_m"], 1e-13) for r in labelled],
@@ -145,6 +146,13 @@ class RunResults:
             paper_line = f" Paper: first natural frequency {paper.FIRST_NATURAL_HZ:g} Hz."
         else:
             what, paper_line = assumption_text(self.rotor.values()), ""
+        first = flexible[0] if flexible else None
+        self.results_strip = dict(
+            self.results_strip,
+            verdict=verdict,
+            closed=("stable" if not unstable else "UNSTABLE"),
+            first_mode=None if first is None else f"{first[0]:.1f} Hz ({first[2]}, zeta {first[1]:.3f})",
+        )
         self.modes_text = (
             f"**Modes** ({what}, linearised about static equilibrium): {freqs}; {verdict}. With the clearance "
             f"closed (bearings {cc['bearing_stiffness_n_m']:.2g} N/m): {cc_text}.{paper_line}"
@@ -163,6 +171,7 @@ class RunResults:
         elif st.diverged:
             self.alert_text = st.divergence_reason or "diverged"
             self.status = f"run {self.job}: DIVERGED at t = {st.diverged_at_s:.3f} s"
+            self.results_strip = dict(self.results_strip, motion=None, state=f"DIVERGED at {st.diverged_at_s:.3f} s")
         else:
             change = e.result.settle_change
             how = (
@@ -176,6 +185,16 @@ class RunResults:
             )
             self.status = f"run {self.job}: done, {how}"
             self.measures_text = _pp_text(st, self.drawn_pp_m, self.drawn_against)
+            drawn = self.drawn_pp_m if self.drawn_pp_m is not None and self.drawn_against else None
+            pp = drawn or (st.measures.get("pp_x_m"), st.measures.get("pp_y_m"))
+            self.results_strip = dict(
+                self.results_strip,
+                motion=None if pp[1] is None else (pp[0] * 1e6, pp[1] * 1e6),
+                reference=f"relative to {self.drawn_against}" if drawn else "absolute",
+                node=st.node,
+                state="settled" if st.settled else "not settled",
+            )
+            self.compare_run()
             bound = getattr(e.result, "bearing_bound", None)
             if bound is not None:
                 from rotor_core.simulate import bound_text
@@ -194,6 +213,53 @@ class RunResults:
         self._add_overlay(x, y, label)
         self.progress = int(100 * (d.index + 1) / d.count)
         self.status = f"run {self.job}: comparison {d.index + 1}/{d.count}"
+
+
+#: the spectrum's peak labels: at most this many, none closer to a stronger labelled peak than this share of the
+#: plotted frequency range (issue 38 item 7: the labels round f_base drew over each other)
+MAX_PEAK_LABELS, LABEL_SPACING = 10, 0.025
+
+
+def _spread_labels(table: list, f_hz) -> list:
+    """The strongest explained peaks to label, strongest first, each at least LABEL_SPACING of the range from a
+    stronger one already labelled."""
+    f = np.asarray(f_hz, float)
+    span = float(f.max() - f.min()) if f.size > 1 else 1.0
+    out: list = []
+    for r in sorted((r for r in table if r["relation"]), key=lambda r: -r["amplitude_m"]):
+        if all(abs(r["freq_hz"] - q["freq_hz"]) >= LABEL_SPACING * span for q in out):
+            out.append(r)
+        if len(out) == MAX_PEAK_LABELS:
+            break
+    return out
+
+
+def strip_html(strip: dict) -> str:
+    """The results strip: the run's p-p at its node (its reference), settled or not, the stability verdicts and
+    the first mode, each a computed value with its unit (an empty part is left out)."""
+    import html
+
+    cards = []
+    motion = strip.get("motion")
+    if motion is not None:
+        where = f"node {strip.get('node')}, {strip.get('reference', '')}"
+        cards.append((f"p-p y {motion[1]:.4g} um", f"x {motion[0]:.4g} um; {where}"))
+    if strip.get("state"):
+        cards.append((strip["state"], "the run"))
+    if strip.get("verdict"):
+        cards.append((strip["verdict"], f"about static equilibrium; clearance closed: {strip.get('closed', '?')}"))
+    if strip.get("first_mode"):
+        cards.append((strip["first_mode"], "first vibration mode"))
+    if not cards:
+        return ""
+    return (
+        "<div class='rotor-strip'>"
+        + "".join(
+            f"<div class='rotor-card'><b>{html.escape(head)}</b><br><small>{html.escape(sub)}</small></div>"
+            for head, sub in cards
+        )
+        + "</div>"
+    )
 
 
 def _clearance_at(rotor, node: int) -> float | None:

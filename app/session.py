@@ -30,6 +30,7 @@ from rotor_core.model.builtin import NAMES as MACHINES
 from rotor_core.model.resolve import PAPER, mirrored_values, resolve_model
 
 from . import protocol as msg
+from .comparison import RunComparison
 from .files import SessionFiles
 from .links import SharedLink
 from .loop import on_loop
@@ -58,7 +59,9 @@ from .supervision import WorkerSupervision
 from .worker import WorkerPool, default_pool
 
 
-class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, MachineChoice, param.Parameterized):
+class DashboardSession(
+    SharedLink, WorkerSupervision, RunResults, SessionFiles, MachineChoice, RunComparison, param.Parameterized
+):
     """State of one dashboard session (testable without a browser)."""
 
     preset = param.Selector(
@@ -90,11 +93,14 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
     link_notice = param.String("", doc="Values a shared link or an uploaded file carried and the page refused")
     modes_text = param.String("modal summary: waiting for the first run")
     measures_text = param.String("", doc="The last run's p-p at its node, each named for its reference")
+    results_strip = param.Dict({}, doc="The results strip's values: p-p and reference, settled, verdicts, first mode")
     runs_started = param.Integer(0)
     runs_cancelled = param.Integer(0)
     table_rows = param.List([], doc="Combination-resonance table of the last spectrum: one dict per peak")
     marks = param.Dict(dict(f_vc_hz=None, f_base_hz=None), doc="Frequencies marked on the spectrum [Hz]")
     share_query = param.String("", doc="URL query that opens this view with the same parameters")
+    pin_job = param.Integer(0, doc="Counts pins and clears of the single run's A (the views redraw A on it)")
+    comparison_text = param.String("", doc="A against B (the run shown): what differs, the measures")
     edit_refusals = param.Integer(0, doc="Bearing-panel edits refused (the panel shows the values in force again)")
 
     def __init__(
@@ -127,6 +133,7 @@ class DashboardSession(SharedLink, WorkerSupervision, RunResults, SessionFiles, 
         self.static_xy = (0.0, 0.0)
         self.last_result = None
         self.last_done: RunDone | None = None
+        self.pinned_run: dict | None = None  # the single run pinned as A (comparison.RunComparison)
         self.chunks_received = 0
         self.worker_cancelled_jobs: list = []  # jobs the worker confirmed it dropped
         self.first_points_s: float | None = None

@@ -37,6 +37,9 @@ class StudyStore(param.Parameterized):
     points = param.Integer(0, doc="Points received")
     summary = param.String("", doc="What the finished study found, in computed words")
     snippet = param.String("", doc="The notebook API's code that runs the finished study again")
+    command = param.String("", doc="The shell command that runs the finished study again")
+    pin_job = param.Integer(0, doc="Counts pins and clears of A (the view redraws A on it)")
+    comparison_text = param.String("", doc="A against B (the last study): what differs")
     kind_view = None  # the kind's KindView: set on the kind's subclass (StudyStore.of)
 
     @classmethod
@@ -58,6 +61,8 @@ class StudyStore(param.Parameterized):
             raise TypeError(f"make a study store with StudyStore.of({kind!r}), which declares its kind's fields")
         self.param.update(**view.defaults)
         self.result: dict | None = None
+        self.pinned: dict | None = None  # a finished study pinned as A
+        self.pinned_job = 0
         self.rows: list = []
         self.meta: dict = {}
         self.started: StudyStarted | None = None
@@ -86,7 +91,7 @@ class StudyStore(param.Parameterized):
     def begin(self, job: int, spec: Spec, steps: int, backend: str) -> None:
         self.job, self.running, self.progress, self.points = job, True, 0, 0
         self.result, self.rows, self.meta, self.started, self.summary = None, [], {}, None, ""
-        self.snippet = ""
+        self.snippet = self.command = ""
         self.curve_rows, self.table_rows = [], []
         for attr in self.kind_view.sources():
             getattr(self, attr).data = self.kind_view.empty(attr, self)
@@ -115,12 +120,35 @@ class StudyStore(param.Parameterized):
             self.meta = e.result["meta"]
             self.kind_view.done(self, e)  # the whole study once more: what was streamed, in full and in order
             self.summary = kind_of(self.kind).summary(e.result)
-            from rotor_core.studies.snippet import result_snippet
+            from rotor_core.studies.snippet import result_line, result_snippet
 
-            self.snippet = result_snippet(e.result)
+            from .comparison import study_comparison_text
+            from .uploads import public
+
+            # a record by its file name (the model is named by its file name by the writers themselves: its
+            # parameters must still name the file they were read from)
+            shown = dict(e.result, spec=public(e.result["spec"]))
+            self.snippet, self.command = result_snippet(shown), result_line(shown)
+            self.comparison_text = study_comparison_text(self)
             how = "stopped" if e.stopped else "done"
             what = self.kind_view.what(e.result)
             self.status = f"study {self.job}: {how}, {what} in {e.wall_s:.1f} s; it can be exported"
+
+    def pin(self) -> str | None:
+        """The finished study as A (the reason if there is none)."""
+        from .comparison import study_comparison_text
+
+        if self.result is None or self.running:
+            self.comparison_text = "Nothing to pin yet: pin a finished study."
+            return self.comparison_text
+        self.pinned, self.pinned_job = self.result, self.job
+        self.pin_job += 1
+        self.comparison_text = study_comparison_text(self)
+        return None
+
+    def clear_pin(self) -> None:
+        self.pinned, self.comparison_text = None, ""
+        self.pin_job += 1
 
     def failed(self, text: str) -> None:
         self.running = False

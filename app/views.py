@@ -16,21 +16,13 @@ from rotor_core.params import FIELDS, GROUPS
 from rotor_core.report import figures
 
 from . import downloads
+from .comparison import pin_figures
 from .session import LIVE_PARAMS, DashboardSession
 from .text import plain_markdown
 
-
-def _three_digits():
-    """A new formatter for each slider (a Bokeh model belongs to one document): 2e-05, 0.0002. Numbro's
-    "0.0[0]e+0" showed a model's 2e-5 kg m unbalance as "+0.0"."""
-    from bokeh.models import PrintfTickFormatter
-
-    return PrintfTickFormatter(format="%.3g")
-
-
 SLIDER_FORMAT = {
-    "base_amplitude_m": _three_digits,
-    "unbalance_kgm": _three_digits,
+    "base_amplitude_m": "0.[0]",  # um
+    "unbalance_kgm": "0.[0]",  # g mm
     "loss_factor": "0.00",
     "speed_rpm": "0",
     "base_frequency_hz": "0.0",
@@ -40,7 +32,9 @@ ADVANCED = [name for name in FIELDS if name not in LIVE_PARAMS]
 
 def label(name: str) -> str:
     f = FIELDS[name]
-    return f.label if f.unit == "-" else f"{f.label} [{_si_unit(name)}]"
+    if f.unit == "-":
+        return f.label
+    return f"{f.label} [{f.unit if name in SLIDER_FORMAT else _si_unit(name)}]"  # a slider shows its display unit
 
 
 def _si_unit(name: str) -> str:
@@ -161,6 +155,42 @@ class AdvancedInput(ParamBox):
         return float(v) / self.scale
 
 
+class ScaledSlider:
+    """A slider in a parameter's display unit (FIELDS: um for motion, g mm for unbalance) bound both ways to its
+    SI value: a release sets the parameter (value / scale), a change made elsewhere (a link, a preset, a file)
+    moves the slider; a value that maps back to the one in force is not set again (0.0002 m shows as 200 um,
+    and 200 um is 0.0002 m, not 0.00020000000000000004)."""
+
+    def __init__(self, obj, field: str, fmt, **kw) -> None:
+        f = FIELDS[field]
+        par = obj.param[field]
+        lo, hi = par.softbounds or par.bounds
+        self.obj, self.name, self.scale = obj, field, f.scale
+        self._moving = False
+        self.widget = pn.widgets.FloatSlider(
+            start=lo * f.scale, end=hi * f.scale, step=f.step, value=self._shown(), format=fmt, **kw
+        )
+        self.widget.param.watch(self._released, ["value"])
+        obj.param.watch(lambda e: self._follow(), [field])
+
+    def _shown(self) -> float:
+        return float(f"{getattr(self.obj, self.name) * self.scale:.12g}")
+
+    def _released(self, event) -> None:
+        if self._moving:
+            return
+        si = float(f"{event.new / self.scale:.12g}")
+        if si != getattr(self.obj, self.name):
+            setattr(self.obj, self.name, si)
+
+    def _follow(self) -> None:
+        self._moving = True
+        try:
+            self.widget.value = self._shown()
+        finally:
+            self._moving = False
+
+
 class ParameterPanel(pn.viewable.Viewer):
     """Sliders and selectors for the live parameters; advanced parameters grouped by component."""
 
@@ -171,7 +201,9 @@ class ParameterPanel(pn.viewable.Viewer):
         for name in LIVE_PARAMS:
             par = session.rotor.param[name]
             kw = dict(name=label(name), sizing_mode="stretch_width", css_classes=[f"w-{name}"])
-            if name in SLIDER_FORMAT:
+            if name in SLIDER_FORMAT and FIELDS[name].scale != 1.0:  # shown in its display unit
+                w = ScaledSlider(session.rotor, name, SLIDER_FORMAT[name], **kw).widget
+            elif name in SLIDER_FORMAT:
                 fmt = SLIDER_FORMAT[name]
                 fmt = fmt() if callable(fmt) else fmt
                 w = pn.widgets.FloatSlider.from_param(par, format=fmt, step=FIELDS[name].step, **kw)
@@ -249,13 +281,18 @@ class OrbitView(pn.viewable.Viewer):
         )
         self.figure.legend.location = "top_left"
         self.figure.legend.label_text_font_size = "8pt"
-        self.poincare = figures.orbit_plot(
-            figures.source(x=[], y=[]), "Poincare section (once per base period)", 300, 300, equal_aspect=True
-        )
+        self.poincare = figures.orbit_plot(figures.source(x=[], y=[]), "Poincare section", 300, 300, equal_aspect=True)
+        figures.subtitle(self.poincare, "one point per base period")  # the title fits its 300 px
         self.poincare.renderers = []
         self.poincare.scatter("x", "y", source=session.poincare, size=6, color=figures.COLORS[1])
         session.param.watch(
             lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job", "machine"]
+        )
+        session.param.watch(
+            lambda e: pin_figures(
+                [self.figure], session.pinned_run is not None, session.pinned_label(), [session.orbit]
+            ),
+            ["pin_job"],
         )
 
     def _title(self) -> str:
@@ -277,6 +314,7 @@ class WaveformView(pn.viewable.Viewer):
     def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)", sizing_mode="stretch_width")
+        self.figure.xaxis.ticker.desired_num_ticks = 4  # a narrow figure: "0.20.40.60.81" ran together at 1280 px
 
     def __panel__(self):
         return pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
@@ -319,10 +357,21 @@ class SpectrumView(pn.viewable.Viewer):
         self.scale = pn.widgets.RadioButtonGroup(
             options=["log", "linear"], value="log", css_classes=["w-spectrum-scale"], color="light"
         )
+        for k, f in self.figures.items():
+            f.visible = k == "log"
         self.panes = {
             k: pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()
         }
         self.scale.param.watch(self._scale, ["value"])
+        session.param.watch(
+            lambda e: pin_figures(
+                list(self.figures.values()),
+                session.pinned_run is not None,
+                session.pinned_label(),
+                [session.spectrum],
+            ),
+            ["pin_job"],
+        )
         session.param.watch(self._marks, ["marks"])
         session.param.watch(self._retitle, ["table_rows"])
 
@@ -336,7 +385,8 @@ class SpectrumView(pn.viewable.Viewer):
 
     def _scale(self, event) -> None:
         for k, pane in self.panes.items():
-            pane.visible = k == event.new
+            # the figure itself too: a Bokeh pane built hidden still drew its figure (both spectra were shown)
+            pane.visible = self.figures[k].visible = k == event.new
 
     def _marks(self, event) -> None:
         for pairs in self.marks.values():
@@ -384,14 +434,19 @@ class OverlayView(pn.viewable.Viewer):
         legend = Legend(items=[], location="top_left", label_text_font_size="8pt")
         fig.add_layout(legend)
 
+        # shown once it holds an orbit (an empty figure says nothing; hiding it did not quiet Bokeh's "could not
+        # set initial ranges" warnings, which come from the figures' empty start: 67 on a first view, measured)
+        self.pane = pn.pane.Bokeh(fig, visible=bool(session.overlays.data["xs"]))
+
         def relabel(attr, old, new) -> None:
             legend.items = [LegendItem(label=lab, renderers=[r], index=i) for i, lab in enumerate(new.get("label", []))]
+            self.pane.visible = bool(new.get("xs"))
 
         session.overlays.on_change("data", relabel)
         self.figure = fig
 
     def __panel__(self):
-        return pn.pane.Bokeh(self.figure)
+        return self.pane
 
 
 def parameter_widgets(session: DashboardSession) -> dict:
@@ -410,6 +465,32 @@ if (cb_obj.value) {
   a.remove();
 }
 """
+
+
+# the text of a hidden box to the clipboard: the Clipboard API where the page is a secure context (localhost,
+# https), else a selected textarea and the copy command (a page served on a LAN address over http)
+_COPY_JS = """
+const text = src.value;
+if (navigator.clipboard && window.isSecureContext) {
+  navigator.clipboard.writeText(text);
+} else {
+  const a = document.createElement('textarea');
+  a.value = text;
+  document.body.appendChild(a);
+  a.select();
+  document.execCommand('copy');
+  a.remove();
+}
+"""
+
+
+def copy_button(label: str, css: str, text) -> pn.Column:
+    """A button that copies ``text`` (a string, or a parameter or bound function giving one) to the
+    clipboard in the browser, with no round trip to the server."""
+    box = pn.widgets.TextInput(value=text, visible=False, css_classes=[f"{css}-text"])
+    button = pn.widgets.Button(label=label, css_classes=[css], color="light")
+    button.js_on_click(args=dict(src=box), code=_COPY_JS)
+    return pn.Column(button, box, margin=0)
 
 
 def download_button(label: str, css: str, write, filename: str, on_error) -> pn.Column:

@@ -79,7 +79,7 @@ class _Runner:
             self.send(msg.Exported(m.token, missing=True))
             return
         try:
-            write_export(m.kind, source, m.path, study=m.study is not None)
+            write_export(m.kind, source, m.path, study=m.study is not None, pinned=m.pinned)
         except Exception as e:  # a full disk, a figure that fails: said in the page; the worker lives on
             self.send(msg.Exported(m.token, error=f"{type(e).__name__}: {e}"))
             return
@@ -179,21 +179,25 @@ class _Runner:
                 self.send(msg.Failed(m.job, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=3)}"))
 
 
-def write_export(kind: str, source, path: str, study: bool = False) -> None:
-    """A run's (``SimulationResult``) or study's (result dict) file of ``kind`` ("csv", "npz", "report") at ``path``,
-    written whole or not at all. Reports are made in the worker, not the server: a Panel server process adds
-    Panel's CDN stylesheets to every Bokeh document it renders, which breaks offline use."""
+def write_export(kind: str, source, path: str, study: bool = False, pinned=None) -> None:
+    """A run's (``SimulationResult``) or study's (result dict) file of ``kind`` ("csv", "npz", "report";
+    "compare": the comparison report of ``pinned``, A, and ``source``, B) at ``path``, written whole or not at
+    all. Reports are made in the worker, not the server: a Panel server process adds Panel's CDN stylesheets to
+    every Bokeh document it renders, which breaks offline use."""
     from dataclasses import replace
 
     from rotor_core.atomic import atomic_open
 
     from .uploads import public, scrub_text
 
-    if kind == "report":  # drawn from the server's files (the model), then their paths cut to file names
-        from rotor_core.report import run_report
-        from rotor_core.studies import study_report
+    if kind in ("report", "compare"):  # drawn from the server's files (the model), then their paths cut to names
+        if kind == "compare":
+            _comparison_report(pinned, source, path, study)
+        else:
+            from rotor_core.report import run_report
+            from rotor_core.studies import study_report
 
-        (study_report if study else run_report)(source, path)
+            (study_report if study else run_report)(source, path)
         with open(path, encoding="utf-8") as fh:
             text = fh.read()
         if scrub_text(text) != text:
@@ -216,6 +220,26 @@ def write_export(kind: str, source, path: str, study: bool = False) -> None:
         source.save(path)
     else:
         raise ValueError(f"no export of kind {kind!r}")
+
+
+def _comparison_report(a, b, path: str, study: bool) -> None:
+    """The page's comparison report: A (pinned) and B (the result shown), both runs or both studies."""
+    if study:
+        from rotor_core.studies.report import study_comparison_report
+
+        study_comparison_report(a, b, path, "pinned", "the last study")
+        return
+    from rotor_core.analysis import steady_state
+    from rotor_core.analysis.compare import measure_rows
+    from rotor_core.model.diff import configuration_differences
+    from rotor_core.report.compare import run_comparison_report
+
+    from .comparison import RUN_MEASURES
+
+    sa, sb = steady_state(a), steady_state(b)
+    measures = measure_rows(sa.to_dict(), sb.to_dict(), RUN_MEASURES)
+    differences = configuration_differences(a.params, b.params)
+    run_comparison_report(path, a, sa, b, sb, measures, differences, ("pinned", "the run shown"))
 
 
 def worker_main(conn, nice: int = 0) -> None:

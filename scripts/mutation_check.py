@@ -21,15 +21,50 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "the Bode phase drawn as a lead instead of the lag behind the unbalance": (
+        "rotor_core/studies/criticals.py",
+        "        phase_x_deg=(-np.degrees(np.unwrap(np.angle(x)))).tolist(),",
+        "        phase_x_deg=(np.degrees(np.unwrap(np.angle(x)))).tolist(),",
+    ),
+    "planar modes (anisotropic bearings' split criticals) left out of the critical speeds": (
+        "rotor_core/frequency/unbalance_response.py",
+        '        if c.get("whirl") in ("forward", "planar")',
+        '        if c.get("whirl") == "forward"',
+    ),
+    "an A/B difference taken as A - B (simulate --compare and the page)": (
+        "rotor_core/analysis/compare.py",
+        "        d = float(vb) - float(va)",
+        "        d = float(va) - float(vb)",
+    ),
+    "B built without A's --set values (--compare)": (
+        "rotor_core/cli/any_study.py",
+        "    b = copy.copy(args)",
+        "    b = copy.copy(args)\n    b.set = []",
+    ),
+    "a pinned figure sharing B's source instead of a copy of A's data": (
+        "rotor_core/report/compare.py",
+        "models.GlyphRenderer(data_source=models.ColumnDataSource(data), glyph=glyph",
+        "models.GlyphRenderer(data_source=r.data_source, glyph=glyph",
+    ),
+    "a study's shell command dropping a field at its spec default that is not the default": (
+        "rotor_core/studies/snippet.py",
+        '    return {k: v for k, v in spec.items() if k != "kind" and (k not in defaults or v != defaults[k])}',
+        '    return {k: v for k, v in spec.items() if k != "kind" and k not in defaults}',
+    ),
     "the ring designer's candidates without their loss factor (every design the model's own damping)": (
         "rotor_core/studies/ring_design.py",
         "replace(b.ring, stiffness_n_m=k, loss_factor=eta, ",
         "replace(b.ring, stiffness_n_m=k, ",
     ),
-    "a streamed Campbell point mapped to its row within the chunk (the tapped mode shape another speed's)": (
+    "the page's Campbell diagram redrawn from the newest speeds alone (a tapped point another speed's mode)": (
         "app/kinds/campbell.py",
-        "        store.src.stream(sf.campbell_columns(e.rows, len(store.rows) - len(e.rows)))",
-        "        store.src.stream(sf.campbell_columns(e.rows, 0))",
+        "        self._draw(store, store.rows)",
+        "        self._draw(store, e.rows)",
+    ),
+    "Campbell modes paired from speed to speed by frequency alone (no MAC of their shapes)": (
+        "rotor_core/analysis/mode_tracking.py",
+        "    if sa and sb and len(sa) == len(fa) and len(sb) == len(fb):",
+        "    if False:",
     ),
     "a mode shape's quarter period drawn with the wrong sign (the report's whirl sense reversed)": (
         "rotor_core/report/figures.py",
@@ -454,6 +489,10 @@ def run_suite(mutation: tuple | None, pytest_args: list) -> tuple[int, float, li
         copy_repo(d)
         if mutation:
             apply(d, *mutation)
+        # the dashboard is the installed package rotor_dashboard (app/ under that name): the copy's app/ by that
+        # name on the path ahead of the editable install, so an edit to app/ is the one tested (beside app/: the
+        # dashboard finds assets/ from its own folder)
+        os.symlink(os.path.join(d, "app"), os.path.join(d, "rotor_dashboard"))
         env = dict(os.environ, PYTHONPATH=d, NUMBA_CACHE_DIR=os.path.join(d, ".numba"))
         t0 = time.perf_counter()
         proc = subprocess.run(

@@ -1,9 +1,10 @@
-"""Screenshots of every dashboard view for the README, and the latencies seen doing it.
+"""Screenshots of every dashboard view for the README (issue 38 item 6), and the latencies seen doing it.
 
 Serves the dashboard on loopback (as the browser suite does), opens it in headless Chromium, waits for the
-first run, then starts each study with its default range and waits for it to finish, saving
-``docs/screenshots/<view>.png`` and printing: page open to the first run finished, and per study Start to its
-first point and to done. Run by hand (about 2 minutes): ``.venv/bin/python scripts/screenshots.py``.
+first run, then starts each study with its default range and waits for it to finish, saving each view at a
+1280 and a 1920 px wide window (``docs/screenshots/<view>_<width>.png``, the whole page) and printing: page open
+to the first run finished, and per study Start to its first point and to done. One command refreshes them all
+(about 3 minutes): ``.venv/bin/python scripts/screenshots.py``. The ring designer needs a model and is not shot.
 """
 
 from __future__ import annotations
@@ -20,7 +21,21 @@ from browser_helpers import CHROMIUM_ARGS, open_dashboard, start_server, stop_se
 from test_studies import SOURCE_LEN_JS, open_view, start, study_status  # noqa: E402
 
 STUDIES = [("frequency response", "response", "response_source"), ("run-up", "runup", "runup_source")]
-STUDIES += [("Campbell", "campbell", "campbell_source"), ("bifurcation", "bifurcation", "bifurcation_source")]
+STUDIES += [("Campbell", "campbell", "campbell_source"), ("critical speeds", "criticals", "criticals_bode")]
+STUDIES += [
+    ("bifurcation", "bifurcation", "bifurcation_source"),
+    ("environment", "environment", "environment_input_psd"),
+]
+WIDTHS = (1280, 1920)
+
+
+def shoot(page, out: str, name: str) -> None:
+    """The page as it is, at each of WIDTHS (the window resized, the layout given time to settle)."""
+    for width in WIDTHS:
+        page.set_viewport_size({"width": width, "height": 1000})
+        page.wait_for_timeout(800)
+        page.screenshot(path=os.path.join(out, f"{name}_{width}.png"), full_page=True)
+    page.set_viewport_size({"width": WIDTHS[0], "height": 1000})
 
 
 def main() -> int:
@@ -35,8 +50,7 @@ def main() -> int:
             t0 = time.time()
             page = open_dashboard(browser, srv["url"])
             print(f"single run: page open to the first run finished {time.time() - t0:.1f} s")
-            page.wait_for_timeout(500)
-            page.screenshot(path=os.path.join(out, "single_run.png"), full_page=True)
+            shoot(page, out, "single_run")
             for tab, kind, source in STUDIES:
                 open_view(page, tab)
                 t0 = time.time()
@@ -50,8 +64,7 @@ def main() -> int:
                     f"{tab}: Start to first point {first:.1f} s, to done {time.time() - t0:.1f} s "
                     f"({study_status(page, kind)})"
                 )
-                page.wait_for_timeout(500)
-                page.screenshot(path=os.path.join(out, f"{kind}.png"), full_page=True)
+                shoot(page, out, kind)
             browser.close()
     finally:
         stop_server(srv)

@@ -11,18 +11,9 @@ pytest.importorskip("panel")
 
 from rotor_dashboard.session import DashboardSession  # noqa: E402
 from rotor_dashboard.views import parameter_widgets  # noqa: E402
+from session_helpers import wait_for  # noqa: E402
 
 from rotor_core import SimulationResult  # noqa: E402
-
-
-def wait_for(session, cond, timeout=60.0):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        session.poll()
-        if cond():
-            return time.time() - t0
-        time.sleep(0.02)
-    raise AssertionError(f"timed out; status: {session.status!r}, alert: {session.alert_text!r}")
 
 
 @pytest.fixture(scope="module")
@@ -738,7 +729,7 @@ def test_a_campbell_mode_tapped_draws_its_shape_along_the_shaft():
     s = DashboardSession(start_worker=False)
     view = StudyView(s, "campbell")
     store = s.studies["campbell"]
-    fig = view.figures[1]
+    fig = view.figures[1]  # the shape, under the diagram
     spec = study_spec("campbell", start=0.0, stop=3000.0, n=4, n_modes=6)
     store.begin(1, spec, 0, "this process")
     events = run_study(s.rotor, spec)
@@ -760,3 +751,41 @@ def test_a_campbell_mode_tapped_draws_its_shape_along_the_shaft():
     events.close()
     store.begin(2, spec, 0, "this process")
     assert store.shape_src.data["z"] == [] and fig.title.text.startswith("mode shape: tap a mode")
+
+
+def test_motion_is_typed_in_um_and_unbalance_in_g_mm_while_the_solver_stays_si():
+    """Issue 38 item 7: the amplitude slider reads um and the unbalance slider g mm; a release sets the SI
+    parameter (350 um is 3.5e-4 m, 25 g mm is 2.5e-5 kg m, exactly as typed), and a value set elsewhere (a link,
+    a file) moves the slider in its unit."""
+    s = DashboardSession(start_worker=False)
+    s.auto_run = False
+    w = parameter_widgets(s)
+    amp, unb = w["base_amplitude_m"], w["unbalance_kgm"]
+    assert amp.name.endswith("[um]") and unb.name.endswith("[g mm]")
+    assert amp.value == pytest.approx(s.rotor.base_amplitude_m * 1e6)
+    lo, hi = s.rotor.param["base_amplitude_m"].softbounds
+    assert (amp.start, amp.end) == (lo * 1e6, hi * 1e6)
+    amp.value = 350.0
+    unb.value = 25.0
+    assert s.rotor.base_amplitude_m == 3.5e-4 and s.rotor.unbalance_kgm == 2.5e-5
+    s.rotor.base_amplitude_m = 1.2e-4
+    assert amp.value == 120.0
+
+
+def test_spectrum_labels_keep_their_distance_strongest_first():
+    """Issue 38 item 7: the peak labels round f_base drew over each other. Labels go to the strongest explained
+    peaks, none nearer a stronger labelled one than 2.5 % of the plotted range (17.5 Hz of 700 Hz here); an
+    unexplained peak gets none."""
+    from rotor_dashboard.results import _spread_labels
+
+    f = np.linspace(0.0, 700.0, 1401)
+    table = [
+        dict(freq_hz=100.0, amplitude_m=1e-4, relation="f_base"),
+        dict(freq_hz=124.0, amplitude_m=5e-7, relation="f_vc - f_base"),
+        dict(freq_hz=76.0, amplitude_m=2e-6, relation="3 f_base - f_vc"),
+        dict(freq_hz=130.0, amplitude_m=9e-7, relation="2 f_vc - 3 f_base"),
+        dict(freq_hz=500.0, amplitude_m=1e-6, relation="5 f_base"),
+        dict(freq_hz=300.0, amplitude_m=1e-3, relation=""),
+    ]
+    labelled = [r["freq_hz"] for r in _spread_labels(table, f)]
+    assert labelled == [100.0, 76.0, 500.0, 130.0]  # 124 Hz is 6 Hz from 130 Hz's stronger label

@@ -2,7 +2,7 @@
 page lists them. A kind added elsewhere registers its own :class:`KindView` the same way."""
 
 # isort: off
-from . import response, runup, campbell, bifurcation, environment  # noqa: F401  (registers, in this order)
+from . import response, runup, campbell, criticals, bifurcation, environment, ring_design  # noqa: F401  (registers)
 
 # isort: on
 from .base import KIND_VIEWS, KindView, kind_view, register

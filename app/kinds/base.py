@@ -94,8 +94,18 @@ class KindView:
     def extra_inputs(self, view) -> list:
         return []
 
+    def applies(self, store, name: str | None) -> bool:
+        """Whether the input of field ``name`` (None: the kind's extra inputs) applies to what the store holds
+        now; one that does not is hidden (issue 38 item 7: only the inputs that apply)."""
+        return True
+
     def extra_panes(self, view) -> list:
         """Panes shown after the figures (a table)."""
+        return []
+
+    def downloads(self, store) -> list:
+        """The kind's own downloads beside the common ones: ``(label, css class, write(path), file name)``,
+        ``write`` called on a thread (LookupError: nothing to write yet, said in the page)."""
         return []
 
 

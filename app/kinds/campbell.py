@@ -15,9 +15,11 @@ class CampbellView(KindView):
     view_name = "Campbell"
     title = "Campbell diagram and stability"
     help = (
-        "Natural frequencies against speed for the ring chosen on the left, about static equilibrium (colour: "
-        "whirl); red crosses: modes with negative damping when the clearance is closed. Tap a mode to draw its "
-        "shape along the shaft (x and y now and a quarter period on, its strain energy by element)."
+        "Natural frequencies against speed for the ring chosen on the left, about static equilibrium: each mode "
+        "followed across speeds as a line coloured by its damping ratio, marked by its whirl (triangle forward, "
+        "inverted backward); red crosses: modes with negative damping when the clearance is closed. The table "
+        "lists the critical speeds. Tap a mode to draw its shape along the shaft (x and y now and a quarter "
+        "period on, its strain energy by element)."
     )
     fields = {"start": "From [rpm]", "stop": "To [rpm]", "n": "Speeds"}
     defaults = {"start": 0.0, "stop": 20000.0, "n": 41}
@@ -25,6 +27,7 @@ class CampbellView(KindView):
     def sources(self) -> dict:
         return {
             "src": ("source", sf.campbell_columns([])),
+            "seg_src": ("lines_by_mode", sf.campbell_segment_columns(sf.campbell_columns([]))),
             "extra_src": ("unstable", sf.campbell_unstable_columns([])),
             "lines_src": ("lines", sf.order_line_columns(0.0, 0.0, 1.0)),
             "cross_src": ("crossings", sf.crossing_columns([])),
@@ -36,18 +39,26 @@ class CampbellView(KindView):
         store.lines_src.data = sf.order_line_columns(spec.start, spec.stop, e.meta["b_n"])
 
     def points(self, store, e) -> None:
-        store.src.stream(sf.campbell_columns(e.rows, len(store.rows) - len(e.rows)))
+        # the whole diagram again: a new speed can re-pair the modes of the last (tracked lines)
+        self._draw(store, store.rows)
         store.extra_src.stream(sf.campbell_unstable_columns(e.rows))
+
+    def _draw(self, store, rows) -> None:
+        points = sf.campbell_columns(rows)
+        store.src.data = points
+        store.seg_src.data = sf.campbell_segment_columns(points)
 
     def done(self, store, e) -> None:
         store.cross_src.data = sf.crossing_columns(store.meta["crossings"])
         rows = e.result["rows"]
-        store.src.data = sf.campbell_columns(rows)
+        self._draw(store, rows)
         store.extra_src.data = sf.campbell_unstable_columns(rows)
 
     def figures(self, view) -> list:
         s = view.store
-        fig = sf.campbell_live_plot(s.src, s.extra_src, s.lines_src, s.cross_src, sizing_mode="stretch_width")
+        fig = sf.campbell_live_plot(
+            s.src, s.extra_src, s.lines_src, s.cross_src, seg_src=s.seg_src, sizing_mode="stretch_width"
+        )
 
         def frequency_range(event) -> None:
             freqs = s.src.data["freq"]
@@ -78,3 +89,45 @@ class CampbellView(KindView):
         s.src.selected.on_change("indices", tapped)
         s.shape_src.on_change("data", emptied)
         return [fig, shape]
+
+    def extra_panes(self, view) -> list:
+        """The critical speeds as an escaped HTML table (a Bokeh DataTable in a tab not yet shown fails to lay
+        out: the environment view's note)."""
+        import panel as pn
+
+        store = view.store
+        return [
+            pn.pane.HTML(
+                pn.bind(lambda summary: crossings_html(store.meta.get("crossings") or []), store.param.summary),
+                sizing_mode="stretch_width",
+                css_classes=["w-campbell-criticals"],
+            )
+        ]
+
+
+def crossings_html(crossings: list) -> str:
+    """The critical speeds (the tracked mode lines' crossings with 1X and VC) as an HTML table."""
+    import html
+
+    if not crossings:
+        return ""
+    heads = ("line", "speed [rpm]", "frequency [Hz]", "mode (tracked)", "whirl there", "damping ratio")
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td>{html.escape(v)}</td>"
+            for v in (
+                c["line"],
+                f"{c['speed_rpm']:.0f}",
+                f"{c['freq_hz']:.1f}",
+                str(c.get("line_whirl") or ""),
+                str(c.get("whirl") or ""),
+                f"{c.get('damping_ratio', float('nan')):.4f}",
+            )
+        )
+        + "</tr>"
+        for c in crossings
+    )
+    head = "".join(f"<th>{h}</th>" for h in heads)
+    title = "Crossings with 1X and VC (on a forward or planar mode, 1X is an unbalance critical speed)"
+    return f"<p><b>{title}</b></p><table class='rotor-table'><tr>{head}</tr>{body}</table>"

@@ -88,11 +88,20 @@ class EnvironmentView(KindView):
             record_name=param.String("", doc="The uploaded record's name, as shown"),
         )
 
+    #: the motion's own inputs (the others are hidden): tones go on random motion too
+    APPLIES = {"tones": ("tones", "random"), "psd_csv": ("random",), "seed": ("random",), "shock": ("shock",)}
+
+    def applies(self, store, name: str | None) -> bool:
+        if name is None:  # the record's upload box
+            return store.motion_kind == "record"
+        return store.motion_kind in self.APPLIES.get(name, MOTION_KINDS)
+
     def sources(self) -> dict:
         return {
             "input_src": ("input_psd", ef.input_columns(None)),
             "table_src": ("psd_table", ef.table_columns(None)),
             "response_src": ("response_psd", ef.response_columns(None)),
+            "srs_src": ("srs", ef.srs_columns(None)),
         }
 
     def form(self, store) -> dict:
@@ -117,6 +126,7 @@ class EnvironmentView(KindView):
         store.input_src.data = ef.input_columns(store.meta)
         store.table_src.data = ef.table_columns(store.meta)
         store.response_src.data = ef.response_columns(store.meta)
+        store.srs_src.data = ef.srs_columns(store.meta)
         store.table_rows = e.result["rows"]
 
     def what(self, result: dict) -> str:
@@ -127,7 +137,18 @@ class EnvironmentView(KindView):
 
     def figures(self, view) -> list:
         s = view.store
-        return [*ef.environment_plots(s.input_src, s.table_src, s.response_src, sizing_mode="stretch_width")]
+        psds = ef.environment_plots(s.input_src, s.table_src, s.response_src, sizing_mode="stretch_width")
+        srs = ef.srs_plot(s.srs_src, sizing_mode="stretch_width")
+
+        def shown(event=None) -> None:  # a shock: its SRS, not empty PSD axes; any other motion: the PSDs
+            shock = bool(s.srs_src.data["f"])
+            srs.visible = shock
+            for fig in psds:
+                fig.visible = not shock
+
+        s.param.watch(shown, ["summary"])
+        shown()
+        return [*psds, srs]
 
     def extra_inputs(self, view) -> list:
         """The record's upload box: the file is checked as it arrives (refusals in the view's status)."""

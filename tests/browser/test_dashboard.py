@@ -198,6 +198,7 @@ def test_a_model_file_uploaded_in_the_page_is_edited_studied_and_not_put_in_a_li
     errors = []
     page = open_dashboard(browser, server["url"], errors)
     try:
+        page.locator(".card-title", has_text="Open a model file").first.click()  # the box's card, opened
         page.locator(".w-model-upload input[type=file]").first.set_input_files(str(path))
         page.locator(".w-modes", has_text="model 'tail-rotor drive line'").first.wait_for(timeout=120000)
         page.locator(".card-title", has_text="hanger 1: node").first.click()

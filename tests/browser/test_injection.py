@@ -108,6 +108,7 @@ def test_markup_typed_into_every_box_runs_nothing(server, browser):
 
 def test_an_uploaded_file_with_markup_in_a_key_and_a_value_runs_nothing(server, browser, tmp_path):
     page = open_dashboard(browser, server["url"])
+    page.locator(".card-title", has_text="Load parameters").first.click()  # the box's card, opened
     box = page.locator(".w-params-upload input[type=file]").first
     big = tmp_path / "big.json"
     big.write_text("[" * 20_000_000)  # 20 MB: refused in the browser, never sent (it dropped the websocket)

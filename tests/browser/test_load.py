@@ -284,6 +284,7 @@ def test_a_record_bomb_uploaded_in_the_page_is_refused_fast_with_the_server_flat
 
     try:
         open_view(page, "environment")
+        page.locator(".w-environment-motion_kind select").first.select_option("record")  # its upload box shows
         box = page.locator(".w-environment-record input[type=file]").first
         box.wait_for(state="attached", timeout=30000)
         rss0 = proc.memory_info().rss

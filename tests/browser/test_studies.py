@@ -211,12 +211,23 @@ def test_the_environment_view_runs_random_motion_a_shock_and_a_record(server, br
         text = wait_new_status(page, before)
         assert "done" in text, text
         assert "SRS" in environment_summary(page)
+        # a shock's SRS is drawn (60 natural frequencies), in place of the PSD axes a pulse has no use for
+        assert page.evaluate(SOURCE_LEN_JS, "environment_srs") == 60
+        shown = """() => { const out = {}; for (const m of Bokeh.documents[0]._all_models.values())
+          if (m.type === 'Figure' && m.title) out[m.title.text.slice(0, 14)] = m.visible; return out }"""
+        figs = page.evaluate(shown)
+        assert figs["shock response"] and not figs["foundation acc"] and not figs["response PSDs "], figs
         # a record, uploaded
         path = tmp_path / "flight.csv"
         lines = ["time_s,accel_y_g"] + [
             f"{k * 1e-4:.4f},{0.1 * math.sin(2 * math.pi * 80 * k * 1e-4):.6f}" for k in range(2001)
         ]
         path.write_text("\n".join(lines) + "\n")
+        # the upload box is shown once the motion is a record (each motion shows its own inputs)
+        assert not page.locator(".w-environment-record").first.is_visible()
+        page.locator(".w-environment-motion_kind select").first.select_option("record")
+        page.locator(".w-environment-record").first.wait_for(state="visible", timeout=15000)
+        page.locator(".w-environment-shock input").first.wait_for(state="hidden", timeout=15000)
         page.locator(".w-environment-record input[type=file]").first.set_input_files(str(path))
         page.locator(".w-environment-record-name", has_text="flight.csv").first.wait_for(timeout=30000)
         set_inputs(page, "environment", dict(duration_s=0.15, max_discard_s=0))
