@@ -15,6 +15,7 @@ import param
 from rotor_core.report.compare import plots
 
 from .comparison import pin_figures
+from .displayed import displayed_pane
 from .kinds import kind_view
 from .session import DashboardSession
 from .text import markdown_values, plain
@@ -141,7 +142,7 @@ class StudyView(pn.viewable.Viewer):
             pn.Row(status, progress, sizing_mode="stretch_width"),
             pn.Row(pin, unpin),
             comparison,
-            *[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+            *[displayed_pane(f, sizing_mode="stretch_width") for f in self.figures],  # once it has data
             *view.extra_panes(self),
             summary,
             snippet,

@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import asyncio
 
+import numpy as np
 import panel as pn
 import param
-from bokeh.models import Legend, LegendItem
+from bokeh.models import Legend, LegendItem, Range1d
 
 from rotor_core.model.resolve import MODEL_KNOBS, PAPER
 from rotor_core.params import FIELDS, GROUPS
@@ -17,6 +18,7 @@ from rotor_core.report import figures
 
 from . import downloads
 from .comparison import pin_figures
+from .displayed import displayed_pane, want
 from .session import LIVE_PARAMS, DashboardSession
 from .text import plain_markdown
 
@@ -281,10 +283,16 @@ class OrbitView(pn.viewable.Viewer):
         )
         self.figure.legend.location = "top_left"
         self.figure.legend.label_text_font_size = "8pt"
-        self.poincare = figures.orbit_plot(figures.source(x=[], y=[]), "Poincare section", 300, 300, equal_aspect=True)
+        # the section's axes set here, square about its points: with data ranges (and match_aspect) BokehJS lost
+        # them at each change of tab (NaN, a console warning each time) though its points were unchanged
+        self.poincare = figures.orbit_plot(
+            figures.source(x=[], y=[]), "Poincare section", 300, 300, x_range=Range1d(-1, 1), y_range=Range1d(-1, 1)
+        )
         figures.subtitle(self.poincare, "one point per base period")  # the title fits its 300 px
         self.poincare.renderers = []
         self.poincare.scatter("x", "y", source=session.poincare, size=6, color=figures.COLORS[1])
+        session.poincare.on_change("data", lambda attr, old, new: self._square(new))
+        self._row = pn.Row(displayed_pane(self.figure), displayed_pane(self.poincare))  # each once it has data
         session.param.watch(
             lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job", "machine"]
         )
@@ -306,8 +314,20 @@ class OrbitView(pn.viewable.Viewer):
         against = f"relative to {housing}" if housing else "absolute (no supports)"
         return f"{node}, {against}"  # about static equilibrium [um]: the axes say the unit, the help the origin
 
+    def _square(self, data: dict) -> None:
+        """The section's ranges: one span for both axes, about the points' centre, 10 % beyond the farthest."""
+        x, y = np.asarray(data.get("x", []), float), np.asarray(data.get("y", []), float)
+        keep = np.isfinite(x) & np.isfinite(y)
+        if not keep.any():
+            return
+        x, y = x[keep], y[keep]
+        cx, cy = (x.max() + x.min()) / 2, (y.max() + y.min()) / 2
+        half = 0.55 * max(np.ptp(x), np.ptp(y)) or 1.0  # one point: +-1 um about it
+        for rng, c in ((self.poincare.x_range, cx), (self.poincare.y_range, cy)):  # the reset tool's too
+            rng.update(start=c - half, end=c + half, reset_start=c - half, reset_end=c + half)
+
     def __panel__(self):
-        return pn.Row(pn.pane.Bokeh(self.figure), pn.pane.Bokeh(self.poincare))
+        return self._row
 
 
 class WaveformView(pn.viewable.Viewer):
@@ -315,9 +335,10 @@ class WaveformView(pn.viewable.Viewer):
         super().__init__(**params)
         self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)", sizing_mode="stretch_width")
         self.figure.xaxis.ticker.desired_num_ticks = 4  # a narrow figure: "0.20.40.60.81" ran together at 1280 px
+        self._pane = displayed_pane(self.figure, sizing_mode="stretch_width")
 
     def __panel__(self):
-        return pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
+        return self._pane
 
 
 class SpectrumView(pn.viewable.Viewer):
@@ -358,9 +379,9 @@ class SpectrumView(pn.viewable.Viewer):
             options=["log", "linear"], value="log", css_classes=["w-spectrum-scale"], color="light"
         )
         for k, f in self.figures.items():
-            f.visible = k == "log"
+            want(f, k == "log")
         self.panes = {
-            k: pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()
+            k: displayed_pane(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()
         }
         self.scale.param.watch(self._scale, ["value"])
         session.param.watch(
@@ -386,7 +407,8 @@ class SpectrumView(pn.viewable.Viewer):
     def _scale(self, event) -> None:
         for k, pane in self.panes.items():
             # the figure itself too: a Bokeh pane built hidden still drew its figure (both spectra were shown)
-            pane.visible = self.figures[k].visible = k == event.new
+            pane.visible = k == event.new
+            want(self.figures[k], k == event.new)
 
     def _marks(self, event) -> None:
         for pairs in self.marks.values():
@@ -434,9 +456,8 @@ class OverlayView(pn.viewable.Viewer):
         legend = Legend(items=[], location="top_left", label_text_font_size="8pt")
         fig.add_layout(legend)
 
-        # shown once it holds an orbit (an empty figure says nothing; hiding it did not quiet Bokeh's "could not
-        # set initial ranges" warnings, which come from the figures' empty start: 67 on a first view, measured)
-        self.pane = pn.pane.Bokeh(fig, visible=bool(session.overlays.data["xs"]))
+        # shown once it holds an orbit (an empty figure says nothing), and drawn from then on (app.displayed)
+        self.pane = displayed_pane(fig, visible=bool(session.overlays.data["xs"]))
 
         def relabel(attr, old, new) -> None:
             legend.items = [LegendItem(label=lab, renderers=[r], index=i) for i, lab in enumerate(new.get("label", []))]

@@ -21,6 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a figure put into the page with a band alone (its other axis empty: BokehJS warns at each view)": (
+        "app/displayed.py",
+        "        spans = [r.data_source for r in glyphs if type(r.glyph).__name__ not in _ONE_AXIS]",
+        "        spans = [r.data_source for r in glyphs]",
+    ),
     "the Bode phase drawn as a lead instead of the lag behind the unbalance": (
         "rotor_core/studies/criticals.py",
         "        phase_x_deg=(-np.degrees(np.unwrap(np.angle(x)))).tolist(),",

@@ -53,6 +53,9 @@ class CampbellView(KindView):
         rows = e.result["rows"]
         self._draw(store, rows)
         store.extra_src.data = sf.campbell_unstable_columns(rows)
+        if not store.shape_src.data.get("z") and store.src.data["row"]:
+            # none tapped: the first point's shape (a figure with nothing to draw is not displayed, app.displayed)
+            store.src.selected.indices = [0]
 
     def figures(self, view) -> list:
         s = view.store

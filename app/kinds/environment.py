@@ -11,6 +11,7 @@ import param
 
 from rotor_core.report import environment_figures as ef
 
+from ..displayed import want
 from ..text import plain
 from .base import KindView, register
 
@@ -142,9 +143,9 @@ class EnvironmentView(KindView):
 
         def shown(event=None) -> None:  # a shock: its SRS, not empty PSD axes; any other motion: the PSDs
             shock = bool(s.srs_src.data["f"])
-            srs.visible = shock
+            want(srs, shock)
             for fig in psds:
-                fig.visible = not shock
+                want(fig, not shock)
 
         s.param.watch(shown, ["summary"])
         shown()
