@@ -234,10 +234,13 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         panel.advanced,
         width=340,
     )
-    drawing = pn.pane.Bokeh(_drawing(session.machine), visible=session.machine != "paper", css_classes=["w-drawing"])
+    # shown and hidden by a column around the pane: a Bokeh pane's own ``visible`` set makes Panel copy its
+    # figure's stylesheets, which the template's design has made objects, and refuse them (a TypeError)
+    drawing_pane = pn.pane.Bokeh(_drawing(session.machine))
+    drawing = pn.Column(drawing_pane, visible=session.machine != "paper", css_classes=["w-drawing"])
 
     def redraw(event) -> None:
-        drawing.object = _drawing(event.new)
+        drawing_pane.object = _drawing(event.new)
         drawing.visible = event.new != "paper"
 
     session.param.watch(redraw, ["machine"])
@@ -250,11 +253,8 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         warning,
         drawing,
         modes,
-        pn.Row(
-            OrbitView(session),
-            pn.Column(WaveformView(session), sizing_mode="stretch_width"),
-            sizing_mode="stretch_width",
-        ),
+        OrbitView(session),
+        WaveformView(session),  # its own row: beside the orbits it had 185 px of a 1280 px window
         SpectrumView(session),
         # stacked, not side by side: the table (600 px) beside the kept orbits (430 px) is wider than the view at
         # a 1280 px window, and a Tabulator inside a wrapping FlexBox never finished rendering (no onload, no run)
@@ -304,14 +304,25 @@ def build(session: DashboardSession) -> pn.viewable.Viewable:
         sizing_mode="stretch_width",
     )
     main = pn.Column(
-        pn.pane.Markdown(
-            "## Rotor on ball bearings and damping rings under base excitation", css_classes=["rotor-header"]
-        ),
         notice,
         tabs,
         sizing_mode="stretch_width",
     )
     return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+#: the page's header
+TITLE = "Rotor on ball bearings and damping rings under base excitation"
+
+
+def page(layout: pn.Row) -> pn.template.BootstrapTemplate:
+    """``build``'s sidebar and views in Panel's Bootstrap template: a header with the title and a busy indicator, the
+    sidebar collapsible from it. (Bootstrap rather than the Fast templates: served by `panel serve` it asked for
+    nothing beyond this server, measured in headless Chromium, and it adds no design system of its own.)"""
+    sidebar, main = layout
+    return pn.template.BootstrapTemplate(
+        title=TITLE, sidebar=[sidebar], main=[main], sidebar_width=370, header_background="#1f4e79"
+    )
 
 
 def _drawing(machine: str):
@@ -417,4 +428,4 @@ def serve_session():
 if pn.state.served:
     freeze_startup_heap()  # before the first session's objects exist: full collections then skip the imports
     layout, location = serve_session()
-    layout.servable(title="rotor_core dashboard", location=location if location is not None else True)
+    page(layout).servable(title="rotor_core dashboard", location=location if location is not None else True)

@@ -1,14 +1,18 @@
-"""Figures put into the page once they have something to draw.
+"""Figures hidden until they first have something to draw.
 
-BokehJS warns "could not set initial ranges" when it creates the view of a figure whose data ranges span
-nothing, again after each layout of an equal-aspect one (the orbits), and "could not determine minimum data
-value for log axis" for an empty log axis: 66 + 12 warnings on a first view at 1280 px, measured in the
-browser's console, from the single run's six figures before their first samples. Hiding such a figure
-(``visible``, of the figure or of its pane) did not quiet them: a hidden view is created and laid out all the
-same. So a figure's pane here holds nothing until one of the figure's glyph renderers holds data (a pinned "A"
-copy included) while its view wants it shown; from then on the figure stays in the page (a new run's cleared
-sources do not make the page jump) and ``wanted`` alone hides it (the spectrum's log/linear choice, the
-environment's SRS or PSDs). A view calls :func:`want`, never sets ``fig.visible``.
+BokehJS warns "could not set initial ranges" when it paints a figure whose data ranges span nothing, again after
+each layout of an equal-aspect one, and "could not determine minimum data value for log axis" for an empty log
+axis: 78 warnings on a first view at 1280 px (the browser's console), from the single run's figures before their
+first samples and mostly from the kept-orbits figure, painted though empty (its pane's ``visible`` alone did not
+stop BokehJS painting it). So each figure here is hidden (the figure's own ``visible``) until one of its glyph
+renderers first holds data that span both axes (a pinned "A" copy included; a band alone does not), and from
+then on only while its view wants it shown (the spectrum's log/linear choice, the environment's SRS or PSDs): a
+new run's cleared sources do not make the page jump. A view calls :func:`want`, never sets ``fig.visible``.
+Measured after: 19 warnings on a first view, each from BokehJS making the view of a hidden empty figure.
+
+The figures are in the page from the start. Putting a figure into the page only when its data came (a pane given
+it then) left no warning at all, but gave "reference p1771 isn't known" errors in the browser under load (3 of 4
+runs of the study tests beside two CPU hogs): a source's update reached the browser before the figure holding it.
 """
 
 from __future__ import annotations
@@ -22,8 +26,6 @@ from rotor_core.report.compare import plots
 #: each block's rule, and the wishes said before its pane was made (a kind view's figures come first)
 _RULES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _WISHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 #: glyphs with an extent on one axis only
 _ONE_AXIS = ("VStrip", "HStrip", "VSpan", "HSpan")
 
@@ -33,10 +35,11 @@ def _has_rows(src) -> bool:
 
 
 class Displayed:
-    """One Bokeh block (a figure or a layout of figures) and the pane that shows it once it has data."""
+    """One Bokeh block (a figure or a layout of figures): its figures hidden until the block first has data,
+    then shown while wanted."""
 
-    def __init__(self, block, pane: pn.pane.Bokeh, wanted: bool = True) -> None:
-        self.block, self.pane, self._wanted, self._watched = block, pane, wanted, set()
+    def __init__(self, block, wanted: bool = True) -> None:
+        self.block, self._wanted, self._watched, self.drawn = block, wanted, set(), False
         self.figures = plots(block)
         for fig in self.figures:
             fig.on_change("renderers", self._update)  # a pinned copy added or removed
@@ -59,13 +62,14 @@ class Displayed:
             if src.id not in self._watched:
                 self._watched.add(src.id)
                 src.on_change("data", self._update)
-        for fig in self.figures:
-            if fig.visible != self._wanted:
-                fig.visible = self._wanted
         # data that span both axes: a band (VStrip) alone leaves the other axis empty
-        spans = [r.data_source for r in glyphs if type(r.glyph).__name__ not in _ONE_AXIS]
-        if self.pane.object is None and self._wanted and any(_has_rows(s) for s in spans):
-            self.pane.object = self.block
+        self.drawn = self.drawn or any(
+            _has_rows(r.data_source) for r in glyphs if type(r.glyph).__name__ not in _ONE_AXIS
+        )
+        shown = self._wanted and self.drawn
+        for fig in self.figures:
+            if fig.visible != shown:
+                fig.visible = shown
 
 
 def want(block, wanted: bool) -> None:
@@ -77,11 +81,10 @@ def want(block, wanted: bool) -> None:
         rule.wanted = wanted
 
 
-def displayed_pane(block, **pane_params) -> pn.pane.Bokeh:
-    """A Bokeh pane that shows ``block`` once it has data (and while it is wanted)."""
-    pane = pn.pane.Bokeh(None, **pane_params)
-    _RULES[block] = Displayed(block, pane, _WISHES.pop(block, True))
-    return pane
+def placeholder(block, **pane_params) -> pn.pane.Bokeh:
+    """A Bokeh pane of ``block``, its figures hidden until it has data (and while it is not wanted)."""
+    _RULES[block] = Displayed(block, _WISHES.pop(block, True))
+    return pn.pane.Bokeh(block, **pane_params)
 
 
 def rule(block) -> Displayed | None:

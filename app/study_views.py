@@ -15,7 +15,7 @@ import param
 from rotor_core.report.compare import plots
 
 from .comparison import pin_figures
-from .displayed import displayed_pane
+from .displayed import placeholder
 from .kinds import kind_view
 from .session import DashboardSession
 from .text import markdown_values, plain
@@ -142,7 +142,7 @@ class StudyView(pn.viewable.Viewer):
             pn.Row(status, progress, sizing_mode="stretch_width"),
             pn.Row(pin, unpin),
             comparison,
-            *[displayed_pane(f, sizing_mode="stretch_width") for f in self.figures],  # once it has data
+            *[placeholder(f, sizing_mode="stretch_width") for f in self.figures],  # once it has data
             *view.extra_panes(self),
             summary,
             snippet,

@@ -18,7 +18,7 @@ from rotor_core.report import figures
 
 from . import downloads
 from .comparison import pin_figures
-from .displayed import displayed_pane, want
+from .displayed import placeholder, want
 from .session import LIVE_PARAMS, DashboardSession
 from .text import plain_markdown
 
@@ -292,7 +292,7 @@ class OrbitView(pn.viewable.Viewer):
         self.poincare.renderers = []
         self.poincare.scatter("x", "y", source=session.poincare, size=6, color=figures.COLORS[1])
         session.poincare.on_change("data", lambda attr, old, new: self._square(new))
-        self._row = pn.Row(displayed_pane(self.figure), displayed_pane(self.poincare))  # each once it has data
+        self._row = pn.Row(placeholder(self.figure), placeholder(self.poincare))  # each once it has data
         session.param.watch(
             lambda e: setattr(self.figure.title, "text", self._title()), ["orbit_node", "job", "machine"]
         )
@@ -334,8 +334,7 @@ class WaveformView(pn.viewable.Viewer):
     def __init__(self, session: DashboardSession, **params) -> None:
         super().__init__(**params)
         self.figure = figures.waveform_plot(session.wave, "waveforms (scrolling)", sizing_mode="stretch_width")
-        self.figure.xaxis.ticker.desired_num_ticks = 4  # a narrow figure: "0.20.40.60.81" ran together at 1280 px
-        self._pane = displayed_pane(self.figure, sizing_mode="stretch_width")
+        self._pane = placeholder(self.figure, sizing_mode="stretch_width")
 
     def __panel__(self):
         return self._pane
@@ -380,8 +379,9 @@ class SpectrumView(pn.viewable.Viewer):
         )
         for k, f in self.figures.items():
             want(f, k == "log")
-        self.panes = {
-            k: displayed_pane(f, sizing_mode="stretch_width", visible=k == "log") for k, f in self.figures.items()
+        self.panes = {  # a column each, shown and hidden: not the Bokeh pane's own visible (dashboard's drawing)
+            k: pn.Column(placeholder(f, sizing_mode="stretch_width"), visible=k == "log", sizing_mode="stretch_width")
+            for k, f in self.figures.items()
         }
         self.scale.param.watch(self._scale, ["value"])
         session.param.watch(
@@ -457,7 +457,7 @@ class OverlayView(pn.viewable.Viewer):
         fig.add_layout(legend)
 
         # shown once it holds an orbit (an empty figure says nothing), and drawn from then on (app.displayed)
-        self.pane = displayed_pane(fig, visible=bool(session.overlays.data["xs"]))
+        self.pane = pn.Column(placeholder(fig), visible=bool(session.overlays.data["xs"]))  # (as the spectra's)
 
         def relabel(attr, old, new) -> None:
             legend.items = [LegendItem(label=lab, renderers=[r], index=i) for i, lab in enumerate(new.get("label", []))]

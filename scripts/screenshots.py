@@ -27,12 +27,22 @@ STUDIES += [
     ("environment", "environment", "environment_input_psd"),
 ]
 WIDTHS = (1280, 1920)
+#: the height the page's content needs: the header and the taller of the sidebar and the main area [px]
+TALL_JS = """() => {
+  const h = (id) => { const e = document.getElementById(id); return e ? e.scrollHeight : 0; };
+  const head = document.getElementById('header');
+  return Math.ceil((head ? head.offsetHeight : 0) + Math.max(h('sidebar'), h('main'), document.body.scrollHeight));
+}"""
 
 
 def shoot(page, out: str, name: str) -> None:
     """The page as it is, at each of WIDTHS (the window resized, the layout given time to settle)."""
     for width in WIDTHS:
         page.set_viewport_size({"width": width, "height": 1000})
+        page.wait_for_timeout(800)
+        # the template scrolls its sidebar and main area inside a window-high page: a window as tall as they are
+        tall = page.evaluate(TALL_JS)
+        page.set_viewport_size({"width": width, "height": max(1000, tall)})
         page.wait_for_timeout(800)
         page.screenshot(path=os.path.join(out, f"{name}_{width}.png"), full_page=True)
     page.set_viewport_size({"width": WIDTHS[0], "height": 1000})

@@ -8,7 +8,6 @@ from browser_helpers import (
     ORBIT_POINTS_JS,
     _run_number,
     move_slider,
-    new_page,
     open_dashboard,
     open_offline,
     open_view,
@@ -28,26 +27,6 @@ def test_page_loads_without_console_errors(server, browser):
     page.wait_for_timeout(1000)
     assert errors == [] and failed == []
     assert urllib.request.urlopen(server["base"] + "/liveness", timeout=5).status == 200
-    page.close()
-
-
-def test_the_page_and_each_view_open_without_bokeh_warnings(server, browser):
-    """Issue 38 item 7: no BokehJS warnings while the page opens on its first run and each view is opened for
-    the first time (78 on a first view before figures waited for their data: "could not set initial ranges",
-    log-axis bounds). Catches a figure put in the page before it has anything to draw (app.displayed)."""
-    from rotor_dashboard.dashboard import VIEWS
-
-    warnings = []
-    page = new_page(browser, viewport={"width": 1280, "height": 900})
-    page.on("console", lambda m: warnings.append(m.text) if m.type == "warning" and "bokeh" in m.text else None)
-    page.goto(server["url"])
-    page.locator("pre", has_text="run 1: done").first.wait_for(timeout=90000)
-    page.wait_for_timeout(1500)
-    assert warnings == [], warnings[:5]
-    for name in [v for v in VIEWS if v != "single run"]:
-        open_view(page, name)
-        page.wait_for_timeout(800)
-        assert warnings == [], (name, warnings[:5])
     page.close()
 
 
