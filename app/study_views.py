@@ -136,7 +136,7 @@ class StudyView(pn.viewable.Viewer):
             ["pin_job"],
         )
         self.layout = pn.Column(
-            pn.pane.Markdown(f"### {view.title}\n{view.help}", sizing_mode="stretch_width"),
+            pn.pane.Markdown(f"#### {view.title}\n{view.help}", sizing_mode="stretch_width"),
             self.inputs,
             pn.Row(start, stop),
             pn.Row(status, progress, sizing_mode="stretch_width"),
