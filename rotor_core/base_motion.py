@@ -222,6 +222,17 @@ def tones_motion(tones: tuple[BaseTone, ...]) -> BaseMotion:
     return BaseMotion("tones", tuple(tones))
 
 
+def with_sine(motion: BaseMotion, amplitude_m: float, frequency_hz: float, direction: str) -> BaseMotion:
+    """``motion`` with the sine ``amplitude_m sin(2 pi frequency_hz t)`` along ``direction`` as its first tone:
+    one foundation motion where a study sweeps a sine and the motion rides on it (issue 34 item 2). With no sine
+    (amplitude 0) the motion is returned as it is."""
+    if amplitude_m <= 0:
+        return motion
+    facts = dict(motion.facts, swept_sine=dict(frequency_hz=frequency_hz, amplitude_m=amplitude_m))
+    sine = BaseTone(float(frequency_hz), float(amplitude_m), 0.0, direction)
+    return BaseMotion(motion.kind, (sine, *motion.tones), motion.sampled, facts)
+
+
 def time_step_for(params, motion: BaseMotion | None) -> float:
     """The integration step [s] of ``params`` with ``motion`` as the foundation's: the paper's rule
     (1/steps_per_period of the fastest excitation period, capped at max_dt_s) with the motion's top frequency

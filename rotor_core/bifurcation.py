@@ -30,7 +30,12 @@ def run_poincare_case(payload: dict) -> dict:
     node = p.middle_node if payload.get("node") is None else payload["node"]
     out = dict(f_base_hz=p.base_frequency_hz)
     try:
-        sim = Simulation(p, node=node)
+        motion = None
+        if payload.get("motion"):  # a foundation motion on top of the swept sine (rotor_core.environment)
+            from .environment import study_motion
+
+            motion = study_motion(payload["motion"], p, payload["duration_s"], "bifurcation", steady=True)
+        sim = Simulation(p, node=node, base_motion=motion)
         r = sim.run(duration_s=payload["duration_s"], max_discard_s=payload.get("max_discard_s", 8.0))
     except ValueError as e:
         return dict(out, kind="failed", error=str(e), diverged=False)
@@ -77,15 +82,22 @@ def run_poincare_case(payload: dict) -> dict:
 
 
 def poincare_payloads(
-    p: RotorParams, f_base_hz: list[float], duration_s: float, node: int | None = None, max_discard_s: float = 8.0
+    p: RotorParams,
+    f_base_hz: list[float],
+    duration_s: float,
+    node: int | None = None,
+    max_discard_s: float = 8.0,
+    motion: dict | None = None,
 ) -> list[dict]:
-    """One :func:`run_poincare_case` payload per f_base, the rest of ``p`` as it is."""
+    """One :func:`run_poincare_case` payload per f_base, the rest of ``p`` as it is; ``motion``: a foundation
+    motion described as :func:`rotor_core.environment.motion_from_spec` takes it, on top of the swept sine."""
     return [
         dict(
             values=dict(p.values(), base_frequency_hz=float(f)),
             duration_s=duration_s,
             node=node,
             max_discard_s=max_discard_s,
+            **({"motion": dict(motion)} if motion else {}),
         )
         for f in f_base_hz
     ]

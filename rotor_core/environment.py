@@ -220,6 +220,42 @@ def motion_from_spec(motion: dict, p, duration_s: float, discard_s: float) -> tu
     return tones_motion(tones), None
 
 
+#: what a study whose steady state is measured (frequency response, bifurcation) takes on top of its swept sine
+STEADY_MOTIONS = ("tones", "random")
+
+
+def motion_kind_of(motion: dict) -> str:
+    """The kind a description asks for: "random", "record", "shock" or "tones" ("" for none)."""
+    if motion.get("psd_csv") or motion.get("psd_path"):
+        return "random"
+    if motion.get("record_path"):
+        return "record"
+    return "shock" if motion.get("shock") else ("tones" if motion.get("tones") else "")
+
+
+def study_motion(motion: dict, p, duration_s: float, what: str, steady: bool) -> BaseMotion | None:
+    """The foundation motion a study's case runs in on top of the sine of ``p`` (None: no motion described).
+
+    ``steady``: the study measures a steady state in windows of ``duration_s`` (a frequency response, a
+    bifurcation diagram): tones, or random motion periodic in that window (every window then sees the same
+    realisation, so a run settles and its p-p is the realisation's); a shock or a record is a transient, refused.
+    Otherwise (a run-up of ``duration_s``) any motion, a shock at t = 0, a record at least as long as the run.
+    MotionError (one line naming ``what``) for anything it cannot use."""
+    if not motion:
+        return None
+    kind = motion_kind_of(motion)
+    if steady and kind not in STEADY_MOTIONS:
+        raise MotionError(
+            f"{what}: a {kind or 'motion'} is a transient, not a steady state; give tones or random motion here "
+            "(a shock or a record is one run: simulate or the environment view)"
+        )
+    made, _ = motion_from_spec(dict(motion), p, duration_s, 0.0)
+    lasts = made.lasts_s()
+    if not steady and lasts is not None and lasts < duration_s:
+        raise MotionError(f"{what}: the record lasts {lasts:.6g} s, shorter than the {duration_s:.6g} s run")
+    return made
+
+
 def environment_simulation(
     p,
     motion: dict,

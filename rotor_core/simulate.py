@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import CoupledSystem, build_system
-from .base_motion import BaseMotion, MotionError, time_step_for
+from .base_motion import BaseMotion, MotionError, time_step_for, with_sine
 from .elements.protocol import stacked_data
 from .excitation import BaseExcitation, unbalance_force
 from .integrate import (
@@ -93,6 +93,12 @@ class Simulation:
     ) -> None:
         self.params = params
         self.system = system or build_system(params)
+        if base_motion is not None and params.base_amplitude_m > 0:
+            # the knobs' sine and a motion on top of it: one foundation motion, the sine its first tone (its load
+            # rows are the knobs' own, bit for bit: _motion_loads takes a zero-phase tone's as they are)
+            base_motion = with_sine(
+                base_motion, params.base_amplitude_m, params.base_frequency_hz, params.base_direction
+            )
         self.base_motion = base_motion
         self.base_rotation = base_rotation
         rotation_rows = None
@@ -204,8 +210,6 @@ class Simulation:
         tone and support DOF (``u_b = A sin(w t + phase)`` gives k A sin(w t + phase) + c A w cos(w t + phase)),
         and the sampled part's table of gains."""
         s = self.system
-        if s.base.amplitude_m > 0:
-            raise ValueError("base_motion replaces the parameters' base sine: set base_amplitude_m = 0")
         if not s.supports and any(motion.axes_used):
             raise ModelError(
                 f"base motion: model {getattr(s.model, 'name', '?')!r} has no supports, and the foundation moves "
@@ -655,6 +659,9 @@ class RunUp:
     dt_s: float
     wall_s: float
     window_s: float
+    # what the amplitudes are measured from: "fixed ground" on a fixed foundation (the paper's run-ups), "the
+    # foundation" when the foundation moves (a shock's travel, tones' own amplitude are not the rotor's whirl)
+    relative_to: str = "fixed ground"
 
     @property
     def status(self) -> str:
@@ -671,6 +678,7 @@ class RunUp:
             dt_s=self.dt_s,
             wall_s=self.wall_s,
             window_s=self.window_s,
+            relative_to=self.relative_to,
             max_amp_y_m=float(np.max(self.amp_y_m)) if len(self.amp_y_m) else None,
         )
         if arrays:
@@ -680,10 +688,12 @@ class RunUp:
 
 class RunUpRecord:
     """A speed ramp recorded chunk by chunk (the node's X and Y every ``record_every`` steps), so a live view
-    can draw it as it goes; :meth:`result` makes the :class:`RunUp` of what was recorded."""
+    can draw it as it goes; :meth:`result` makes the :class:`RunUp` of what was recorded. With a ``base_motion``
+    the node's X and Y are recorded relative to the foundation (an absolute envelope would be the foundation's
+    own travel: 2 m after 1.5 s behind a 20 g 11 ms shock)."""
 
-    def __init__(self, p: RotorParams, record_every: int = 10) -> None:
-        self.sim = Simulation(p, record_every=record_every)
+    def __init__(self, p: RotorParams, record_every: int = 10, base_motion: BaseMotion | None = None) -> None:
+        self.sim = Simulation(p, record_every=record_every, base_motion=base_motion)
         self._t0 = time.perf_counter()
         self.ts: list = []
         self.xs: list = []
@@ -691,10 +701,12 @@ class RunUpRecord:
 
     def chunks(self, duration_s: float, chunk_s: float = 1.0) -> Iterator[Chunk]:
         """Advance and record in chunks of ``chunk_s`` simulated seconds until ``duration_s`` or a failure."""
+        moving = self.sim.base_motion is not None
         for c in self.sim.stream(duration_s, chunk_s=chunk_s):
+            xy = c.values[:, :2] - self.sim.base_displacement(c.t) if moving else c.values[:, :2]
             self.ts.append(c.t)
-            self.xs.append(c.values[:, 0])
-            self.ys.append(c.values[:, 1])
+            self.xs.append(xy[:, 0])
+            self.ys.append(xy[:, 1])
             yield c
 
     def result(self, window_s: float = 0.05) -> RunUp:
@@ -718,6 +730,7 @@ class RunUpRecord:
             sim.dt,
             time.perf_counter() - self._t0,
             window_s,
+            "the foundation" if sim.base_motion is not None else "fixed ground",
         )
 
 

@@ -5,17 +5,19 @@ from __future__ import annotations
 
 from rotor_core.report import study_figures as sf
 
+from . import motion as mo
 from .base import KindView, register
 
 
 @register
-class BifurcationView(KindView):
+class BifurcationView(mo.OnTop, KindView):
     kind = "bifurcation"
     view_name = "bifurcation"
     title = "Bifurcation diagram"
     help = (
         "One steady run per f_base: its Poincare samples (once per base period) stacked against f_base, each run "
-        "classified by the stated test. Tap a point to open that run."
+        "classified by the stated test; tones or random motion may ride on the sine (the section still samples "
+        "its period). Tap a point to open that run."
     )
     fields = {
         "start": "From f_base [Hz]",
@@ -23,7 +25,9 @@ class BifurcationView(KindView):
         "n": "Runs",
         "duration_s": "Steady window per run [s]",
         "max_discard_s": "Longest start-up discarded [s]",
+        **mo.FIELDS,
     }
+    widgets = mo.WIDGETS
     defaults = {"start": 60.0, "stop": 140.0, "n": 17, "duration_s": 1.0, "max_discard_s": 4.0}
 
     def opens(self, store) -> str:

@@ -13,12 +13,9 @@ from rotor_core.report import environment_figures as ef
 
 from ..displayed import want
 from ..text import plain
+from . import motion as mo
 from .base import KindView, register
 
-#: the environment view's first PSD table: assets/environments/helicopter_like_psd.csv's (a stated, helicopter-like
-#: profile, not a standard's), with the 4/rev and 8/rev tones of a 5.4 Hz main rotor on top
-DEFAULT_PSD = "frequency_hz,psd_g2_hz\n10,0.002\n40,0.02\n300,0.02\n500,0.004\n"
-DEFAULT_TONES = "21.6:2.66e-4,43.2:4.0e-5"
 MOTION_KINDS = ("random", "tones", "shock", "record")
 #: the table's columns: (row key, heading, scale to the unit shown)
 TABLE = (
@@ -65,37 +62,27 @@ class EnvironmentView(KindView):
         "fraction of time its clearance is open and its peak ball load (docs/base_motion.md)."
     )
     fields = {
+        **mo.FIELDS,
         "motion_kind": "Motion",
-        "tones": "Tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],...",
-        "psd_csv": "PSD table (CSV: frequency_hz,psd_g2_hz)",
-        "seed": "Seed",
-        "shock": "Shock SHAPE:PEAK_G:MS",
         "duration_s": "Record [s]",
         "max_discard_s": "Lead-in from rest [s]",
     }
     # no range: one run in the motion the view describes; the record and the lead-in from rest
     defaults = {"start": 0.0, "stop": 0.0, "n": 1, "duration_s": 2.0, "max_discard_s": 0.5}
-    widgets = {"psd_csv": lambda p, **kw: pn.widgets.TextAreaInput.from_param(p, height=120, **kw)}
-    shared = ("motion_kind", "tones", "seed", "shock")  # a link carries neither the PSD table nor an upload
+    widgets = mo.WIDGETS
+    shared = mo.SHARED  # a link carries neither the PSD table nor an upload
 
     def parameters(self) -> dict:
         return dict(
-            motion_kind=param.Selector(default="random", objects=list(MOTION_KINDS), doc="The kind of motion"),
-            tones=param.String(DEFAULT_TONES, doc="Tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... (on random too)"),
-            psd_csv=param.String(DEFAULT_PSD, doc="The acceleration PSD table (CSV: frequency_hz,psd_g2_hz)"),
-            seed=param.Integer(1, bounds=(0, 2**31 - 1), doc="The random motion's seed"),
-            shock=param.String("half-sine:20:11", doc="A shock SHAPE:PEAK_G:MS (half-sine or haversine)"),
+            mo.parameters(MOTION_KINDS, "random"),
             record_path=param.String("", doc="The uploaded record's file on this server (set by the upload)"),
             record_name=param.String("", doc="The uploaded record's name, as shown"),
         )
 
-    #: the motion's own inputs (the others are hidden): tones go on random motion too
-    APPLIES = {"tones": ("tones", "random"), "psd_csv": ("random",), "seed": ("random",), "shock": ("shock",)}
-
     def applies(self, store, name: str | None) -> bool:
         if name is None:  # the record's upload box
             return store.motion_kind == "record"
-        return store.motion_kind in self.APPLIES.get(name, MOTION_KINDS)
+        return mo.applies(store, name, MOTION_KINDS)
 
     def sources(self) -> dict:
         return {
@@ -107,18 +94,7 @@ class EnvironmentView(KindView):
 
     def form(self, store) -> dict:
         """The motion the view describes (rotor_core.environment.motion_from_spec)."""
-        tones = store.tones.strip()
-        if store.motion_kind == "tones":
-            motion = {"tones": tones}
-        elif store.motion_kind == "random":
-            motion = {"psd_csv": store.psd_csv, "seed": int(store.seed), **({"tones": tones} if tones else {})}
-        elif store.motion_kind == "shock":
-            motion = {"shock": store.shock.strip()}
-        elif store.record_path:
-            motion = {"record_path": store.record_path}
-        else:
-            raise ValueError("record: upload a recorded acceleration (CSV or NPZ) first")
-        return {"motion": motion}
+        return {"motion": mo.described(store)}
 
     def points(self, store, e) -> str:
         return f"study {store.job}: running, {store.progress}%"

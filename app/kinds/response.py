@@ -8,6 +8,7 @@ import param
 
 from rotor_core.report import study_figures as sf
 
+from . import motion as mo
 from .base import KindView, register
 
 #: the range per swept quantity, in the unit the view shows: f_base [Hz] or A [mm]
@@ -17,14 +18,15 @@ VARIABLE_NAMES = {"f_base (Fig. 11/13)": "base_frequency_hz", "A (Fig. 14)": "ba
 
 
 @register
-class ResponseView(KindView):
+class ResponseView(mo.OnTop, KindView):
     kind = "response"
     view_name = "frequency response"
     title = "Frequency response (the paper's Figs. 11, 13, 14)"
     help = (
         "First the harmonic-balance curve (solid stable, dashed unstable, diamonds where it jumps: a fold), then "
         "one steady time simulation per value at the parameters on the left, plus a fixed-foundation reference for "
-        "the amplitude ratio; cases without a steady state are marked with their growth. Tap a point to open it."
+        "the amplitude ratio; cases without a steady state are marked with their growth. Tones or random motion "
+        "may ride on the sine (the harmonic balance then says it is not drawn). Tap a point to open it."
     )
     fields = {
         "variable": "Swept quantity",
@@ -34,14 +36,16 @@ class ResponseView(KindView):
         "duration_s": "Steady window per case [s]",
         "max_discard_s": "Longest start-up discarded [s]",
         "harmonic_balance": "Harmonic-balance curve first",
+        **mo.FIELDS,
     }
     defaults = dict(zip(("start", "stop", "n"), RANGES["base_frequency_hz"]))
-    widgets = {"variable": lambda p, **kw: pn.widgets.Select.from_param(p, options=VARIABLE_NAMES, **kw)}
+    widgets = {"variable": lambda p, **kw: pn.widgets.Select.from_param(p, options=VARIABLE_NAMES, **kw), **mo.WIDGETS}
 
     def parameters(self) -> dict:
         return dict(
             variable=param.Selector(default="base_frequency_hz", objects=list(RANGES), doc="Swept quantity"),
             harmonic_balance=param.Boolean(True, doc="The harmonic-balance curve first"),
+            **self.motion_parameters(),
         )
 
     def opens(self, store) -> str:

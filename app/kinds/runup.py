@@ -7,17 +7,20 @@ import param
 
 from rotor_core.report import study_figures as sf
 
+from . import motion as mo
 from .base import KindView, register
 
 
 @register
-class RunupView(KindView):
+class RunupView(mo.OnTop, KindView):
     kind = "runup"
     view_name = "run-up"
     title = "Run-up (the paper's Figs. 7, 8)"
     help = (
         "A speed ramp with unbalance: the amplitude envelope against speed, and the cascade of spectra with the "
-        "1X and VC (B_N x speed) lines; triangles and circles mark where the Campbell diagram crosses them."
+        "1X and VC (B_N x speed) lines; triangles and circles mark where the Campbell diagram crosses them. A "
+        "foundation motion (tones, random, a shock at t = 0) may shake it; the amplitudes are then measured from "
+        "the foundation."
     )
     fields = {
         "start": "From [rpm]",
@@ -26,14 +29,18 @@ class RunupView(KindView):
         "accel_rad_s2": "Acceleration [rad/s^2]",
         "unbalance_g_mm": "Unbalance [g mm]",
         "with_base_excitation": "With the base excitation",
+        **mo.FIELDS,
     }
     defaults = {"start": 0.0, "stop": 10000.0, "n": 50}
+    widgets = mo.WIDGETS
+    motion_kinds = (mo.NONE, "tones", "random", "shock")  # a shock at t = 0
 
     def parameters(self) -> dict:
         return dict(
             accel_rad_s2=param.Number(200.0, bounds=(1e-3, 1e5), doc="Run-up acceleration [rad/s^2]"),
             unbalance_g_mm=param.Number(10.0, bounds=(0.0, 1e6), doc="Run-up unbalance [g mm] (paper: 10)"),
             with_base_excitation=param.Boolean(False, doc="Run-up with the base excitation (the paper's have none)"),
+            **self.motion_parameters(),
         )
 
     def form(self, store) -> dict:
@@ -41,6 +48,7 @@ class RunupView(KindView):
             accel_rad_s2=float(store.accel_rad_s2),
             unbalance_kgm=float(store.unbalance_g_mm) * 1e-6,  # typed in g mm
             with_base_excitation=bool(store.with_base_excitation),
+            motion=mo.described(store),
         )
 
     def sources(self) -> dict:

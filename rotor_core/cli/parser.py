@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     ru.add_argument("--window", type=float, default=0.05, help="envelope window [s] (default 0.05)")
     ru.add_argument("--out", help="save the envelope (speed, amplitudes) to FILE.npz")
     ru.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(ru, spectra=False)  # a foundation motion during the ramp (a shock at t = 0)
 
     ca = sub.add_parser("campbell", help="Campbell diagram: modes vs speed, critical speeds, stability vs speed")
     add_common(ca, speed=False)
@@ -150,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("--out", help="save the points to FILE.json")
     bf.add_argument("--no-progress", action="store_true", help="no progress bar")
     bf.add_argument("--yes", action="store_true", help="run even when the cost estimate is large")
+    cli_environment.add_flags(bf, spectra=False)  # tones or random motion on top of the swept sine
 
     fr = sub.add_parser(
         "frc", help="frequency-response curve by multi-frequency harmonic balance (f_base, A or speed), with stability"

@@ -12,8 +12,9 @@ import numpy as np
 
 from ..atomic import atomic_open, atomic_path
 from ..model.resolve import machine_text
-from ..params import RotorParams, time_step_of
+from ..params import RotorParams
 from ..results import divergence_explanation
+from ..studies.spec import step_ratio
 from . import environment_flags as cli_environment
 from .common import (
     CHECK_DURATION_S,
@@ -37,7 +38,6 @@ from .common import (
     set_param,
     study_result,
 )
-from .runs import environment_command
 
 
 def _truncation_said(check: dict) -> str:
@@ -333,8 +333,6 @@ def bifurcation_command(args) -> int:
     p = params_from(args)
     node = parse_node(args.node, p)
     check_duration(args.duration)
-    if cli_environment.wanted(args):
-        return environment_command(args, p)
     check_output(args.out, ".json", "--out")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise BadInput(f"--workers: {args.workers} is outside the allowed range [1, 256]")
@@ -352,9 +350,6 @@ def bifurcation_command(args) -> int:
                 raise ValueError(f"--f-base: {f:g} is outside the allowed range (0, {hi:g}] Hz")
     except ValueError as e:
         raise BadInput(str(e)) from None
-    base = p.values()
-    steps = sum(math.ceil((args.duration + 8.0) / time_step_of(dict(base, base_frequency_hz=f))) for f in freqs)
-    confirm_cost(args, steps, f"this diagram ({len(freqs)} runs)")
     # the values as given (a list or a range), each its run; 8 s at most to settle, as the paper's studies
     spec = study_spec(
         "bifurcation",
@@ -365,7 +360,18 @@ def bifurcation_command(args) -> int:
         duration_s=args.duration,
         max_discard_s=8.0,
         node=node,
+        motion=cli_environment.motion_spec(args) if cli_environment.wanted(args) else {},
     )
+    try:
+        motion = spec.motion_at(p)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    base = p.values()
+    steps = sum(
+        math.ceil(step_ratio(q, motion) * math.ceil((args.duration + 8.0) / q.time_step()))
+        for q in (RotorParams(**dict(base, base_frequency_hz=f)) for f in freqs)
+    )
+    confirm_cost(args, steps, f"this diagram ({len(freqs)} runs)")
     out = study_result(args, p, spec, "bifurcation", Context(workers=args.workers, scheduler=args.scheduler))
     out["n_points"] = len(out["rows"])
     if args.out:
@@ -414,9 +420,11 @@ def runup_command(args) -> int:
         unbalance_kgm=p.unbalance_kgm,
         with_base_excitation=True,  # the CLI's run-up keeps what the flags give (--amplitude 0 by default)
         window_s=args.window,
+        motion=cli_environment.motion_spec(args) if cli_environment.wanted(args) else {},
     )
     try:
         q = spec.ramped(p)
+        motion = spec.motion_at(p)
     except ValueError as e:
         raise BadInput(str(e)) from None
     duration = spec.duration_s()
@@ -440,21 +448,27 @@ def runup_command(args) -> int:
                 amp_y_m=np.array(env["amp_y_m"]),
                 params_json=json_text(result["params"]),
             )
+    from ..environment import motion_text
+
+    said = motion_text(motion.to_dict()) if motion is not None else ""
     if args.json:
         print(json_text(result))
     else:
         print(
             f"run-up {args.from_rpm:g} -> {args.to_rpm:g} rpm at {args.alpha:g} rad/s^2 ({duration:.1f} s, "
             f"{meta['n_steps']} steps in {meta['simulation_wall_s']:.1f} s), {machine_text(q)}, "
-            f"U {q.unbalance_kgm:g} kg m"
+            f"U {q.unbalance_kgm:g} kg m" + (f"; foundation motion: {said}" if said else "")
         )
         if meta["diverged"]:
             print(
                 f"DIVERGED at t = {meta['diverged_at_s']:.3f} s ({meta['divergence_speed_rpm']:.0f} rpm). "
-                + divergence_explanation(q)
+                + divergence_explanation(q, said or None)
             )
         for pk in meta["peaks"][:5]:
-            print(f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm")
+            print(
+                f"  peak: Y single amplitude {pk['amplitude_m'] * 1e6:.2f} um at {pk['speed_rpm']:.0f} rpm "
+                f"(from {meta['relative_to']})"
+            )
         one_x = [c for c in meta["crossings"] if c["line"] == "1X"]
         print(
             "  1X critical speeds (Campbell, about static equilibrium): "

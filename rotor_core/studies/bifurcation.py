@@ -4,9 +4,10 @@ growth rate. Each case is :func:`rotor_core.bifurcation.run_poincare_case`."""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -14,7 +15,7 @@ from ..live import StopRun
 from ..params import RotorParams, assumptions
 from .engine import Context, StudyKind, finish, register
 from .events import StudyPoint, StudyStarted, StudyTick
-from .spec import Spec, check_window
+from .spec import Spec, check_window, motion_said, step_ratio, study_motion
 
 
 @dataclass
@@ -26,6 +27,9 @@ class BifurcationSpec(Spec):
     max_discard_s: float = 4.0  # longest start-up discarded while waiting to settle [s]
     node: int | None = None  # shaft node sampled (None: midspan)
     values_hz: list | None = None  # the f_base values themselves [Hz], in this order (start..stop then unused)
+    # a foundation motion on top of the swept sine (tones or random motion, as rotor_core.environment's
+    # motion_from_spec takes it; {}: the sine alone); the section still samples the sine's period
+    motion: dict = field(default_factory=dict)
 
     def values(self) -> list[float]:
         return [float(v) for v in self.values_hz] if self.values_hz else super().values()
@@ -38,9 +42,15 @@ class BifurcationSpec(Spec):
             raise ValueError("base excitation amplitude: must be > 0 (the section samples the base period)")
         if self.node is not None and not 0 <= int(self.node) <= p.n_elements:
             raise ValueError(f"node: {self.node} is outside the allowed range [0, {p.n_elements}]")
+        self.motion_at(p)
+
+    def motion_at(self, p: RotorParams):
+        """The motion on top of the sine, made for ``p`` (None: none); ValueError (one line)."""
+        return study_motion(self.motion, p, self.duration_s, "bifurcation", steady=True)
 
     def estimated_steps(self, p: RotorParams) -> int:
-        return p.estimated_steps(self.duration_s + self.max_discard_s) * len(self.values())
+        ratio = step_ratio(p, self.motion_at(p))
+        return math.ceil(ratio * p.estimated_steps(self.duration_s + self.max_discard_s)) * len(self.values())
 
 
 class Bifurcation(StudyKind):
@@ -54,17 +64,18 @@ class Bifurcation(StudyKind):
 
         t0 = time.perf_counter()
         values = spec.values()
-        payloads = poincare_payloads(p, values, spec.duration_s, spec.node, spec.max_discard_s)
+        payloads = poincare_payloads(p, values, spec.duration_s, spec.node, spec.max_discard_s, spec.motion)
+        motion = spec.motion_at(p)
         test = classify(np.zeros(0), np.zeros(0))["test"]
         node = p.middle_node if spec.node is None else int(spec.node)
         yield StudyStarted(
             self.name,
             len(values),
             f"bifurcation diagram over f_base {spec.start:g} to {spec.stop:g} Hz ({len(values)} runs, "
-            f"A = {p.base_amplitude_m * 1e3:g} mm, {p.speed_rpm:g} rpm, {spec.duration_s:g} s steady window); "
-            f"{test}",
+            f"A = {p.base_amplitude_m * 1e3:g} mm, {p.speed_rpm:g} rpm, {spec.duration_s:g} s steady window"
+            f"{motion_said(motion)}); {test}",
             assumptions(p),
-            dict(test=test, node=node),
+            dict(test=test, node=node, **({"motion": motion.to_dict()} if motion else {})),
         )
         rows = []
         stopped = False
@@ -81,7 +92,8 @@ class Bifurcation(StudyKind):
         finally:
             cases.close()
         rows.sort(key=lambda r: r["f_base_hz"])
-        yield finish(spec, p, rows, dict(test=test, node=node), stopped, t0)
+        meta = dict(test=test, node=node, **({"motion": motion.to_dict()} if motion else {}))
+        yield finish(spec, p, rows, meta, stopped, t0)
 
     def table(self, result: dict) -> tuple[list[str], list[list]]:
         """One row per Poincare sample (a run without samples: one row)."""

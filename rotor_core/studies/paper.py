@@ -36,7 +36,12 @@ def run_trace_case(payload: dict) -> dict:
     try:
         p = RotorParams.preset(payload["preset"], **payload["overrides"])
         nodes = dict.fromkeys([p.middle_node, 0, p.n_elements])  # midspan and both bearing nodes
-        r = Simulation(p, record=[f"shaft[{j}].{c}" for j in nodes for c in "xy"]).run(
+        motion = None
+        if payload.get("motion"):  # a foundation motion on top of the case's sine (rotor_core.environment)
+            from ..environment import study_motion
+
+            motion = study_motion(payload["motion"], p, payload["duration_s"], "frequency response", steady=True)
+        r = Simulation(p, record=[f"shaft[{j}].{c}" for j in nodes for c in "xy"], base_motion=motion).run(
             duration_s=payload["duration_s"],
             discard_s=payload.get("discard_s", "auto"),
             max_discard_s=payload.get("max_discard_s", 8.0),

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..analysis import amplitude_ratio
 from ..analysis import transmissibility as transmissibility_of
@@ -20,7 +20,7 @@ from ..live import StopRun
 from ..params import RotorParams, assumptions
 from .engine import Context, StudyKind, finish, register, run_study
 from .events import StudyCurve, StudyDone, StudyPoint, StudyStarted, StudyTick
-from .spec import Spec, check_window
+from .spec import Spec, check_window, motion_said, step_ratio, study_motion
 
 #: what a response sweep varies, in words with its unit
 VARIABLES = {"base_frequency_hz": "base excitation frequency f_base [Hz]", "base_amplitude_m": "A [m]"}
@@ -51,6 +51,9 @@ class ResponseSpec(Spec):
     hb_points: int = 60  # points of that curve
     hb_order: int | None = None  # one lattice order for all (None: frequency.default_orders)
     hb_budget_s: float = 60.0  # wall time the curve may take; past it the time simulations go on alone
+    # a foundation motion on top of the swept sine (tones or random motion, as rotor_core.environment's
+    # motion_from_spec takes it; {}: the sine alone); the fixed-foundation reference has none
+    motion: dict = field(default_factory=dict)
 
     def swept_name(self) -> str:
         return self.variable
@@ -63,9 +66,15 @@ class ResponseSpec(Spec):
             raise ValueError(f"from: the swept {VARIABLES[self.variable]} must be > 0, got {self.start:g}")
         if self.variable == "base_frequency_hz" and p.base_amplitude_m <= 0:
             raise ValueError("base excitation amplitude: must be > 0 for a sweep over f_base")
+        self.motion_at(p)
+
+    def motion_at(self, p: RotorParams):
+        """The motion on top of the sine, made for ``p`` (None: none); ValueError (one line)."""
+        return study_motion(self.motion, p, self.duration_s, "frequency response", steady=True)
 
     def estimated_steps(self, p: RotorParams) -> int:
-        return p.estimated_steps(self.duration_s + self.max_discard_s) * (int(self.n) + 1)  # + the reference
+        ratio = step_ratio(p, self.motion_at(p))
+        return math.ceil(ratio * p.estimated_steps(self.duration_s + self.max_discard_s)) * (int(self.n) + 1)
 
 
 def response_axis(p: RotorParams) -> str:
@@ -89,7 +98,9 @@ class Response(StudyKind):
         base = dict(p.values())
         base.pop("name", None)
 
-        def payload(i, overrides):
+        motion = spec.motion_at(p)
+
+        def payload(i, overrides, moved=True):
             return dict(
                 key=i,
                 preset="paper",  # every value is in the overrides: the preset only names the defaults replaced
@@ -98,15 +109,16 @@ class Response(StudyKind):
                 discard_s="auto",
                 max_discard_s=spec.max_discard_s,
                 traces=False,
+                **({"motion": dict(spec.motion)} if spec.motion and moved else {}),
             )
 
-        payloads = [payload(0, dict(base, base_amplitude_m=0.0))]
+        payloads = [payload(0, dict(base, base_amplitude_m=0.0), moved=False)]  # the fixed foundation's
         payloads += [payload(i + 1, dict(base, **{spec.variable: v})) for i, v in enumerate(values)]
         fixed = (
             f"A = {p.base_amplitude_m * 1e3:g} mm"
             if spec.variable == "base_frequency_hz"
             else f"f_base = {p.base_frequency_hz:g} Hz"
-        )
+        ) + motion_said(motion)
         yield StudyStarted(
             self.name,
             len(values),
@@ -114,18 +126,27 @@ class Response(StudyKind):
             f"cases, {fixed}, {p.speed_rpm:g} rpm, {spec.duration_s:g} s steady window), plus a fixed-foundation "
             f"reference; amplitude ratio on {axis}",
             assumptions(p),
-            dict(variable=spec.variable, axis=axis, values=values),
+            dict(variable=spec.variable, axis=axis, values=values, **({"motion": motion.to_dict()} if motion else {})),
         )
         rows, waiting, ref = [], [], None
         stopped = False
         curve: list = []
         jumps: list = []
+        hb_said = ""  # what the harmonic-balance curve last said of itself (its orders, or where and why it stopped)
         cases = None
         try:
-            if spec.harmonic_balance:
+            if spec.harmonic_balance and motion is not None:
+                # said, not dropped: the lattice's base frequencies are the sine's, the VC's and the speed's
+                hb_said = (
+                    "harmonic balance: not drawn: the foundation motion on top of the swept sine is not in its "
+                    "lattice (its frequencies are f_base, f_vc and f_rot); the time simulations carry it"
+                )
+                yield StudyCurve("response", [], True, [], hb_said)
+            elif spec.harmonic_balance:
                 for event in hb_curve(p, spec, axis, ctx.interrupt):
                     curve += event.rows
                     jumps = event.jumps
+                    hb_said = event.text
                     yield event
             cases = ctx.cases(run_trace_case, payloads)
             for item in cases:
@@ -154,8 +175,10 @@ class Response(StudyKind):
         meta = dict(
             variable=spec.variable,
             axis=axis,
+            **({"motion": motion.to_dict()} if motion else {}),
             harmonic_balance=curve,
             hb_jumps=jumps,
+            hb_said=hb_said,
             reference=None
             if ref is None
             else dict(status=ref.get("status"), pp_x_m=ref.get("pp_x_m"), pp_y_m=ref.get("pp_y_m")),
@@ -195,6 +218,9 @@ class Response(StudyKind):
                 f"{len(bad)} of {len(rows)} without a steady state: "
                 + "; ".join(f"{r['value'] * scale:.4g} {unit} {why_no_steady_state(r)}" for r in bad[:6])
             )
+        if meta.get("hb_said"):
+            curve = meta.get("harmonic_balance") or []
+            parts.append(f"{meta['hb_said']} ({len(curve)} points drawn)")
         return "; ".join(parts)
 
     def figures(self, result: dict) -> list:

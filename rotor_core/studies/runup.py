@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -16,7 +16,7 @@ from ..model.resolve import vc_ratio
 from ..params import RotorParams, assumptions
 from .engine import Context, StudyKind, finish, register
 from .events import StudyPoint, StudyStarted
-from .spec import Spec, check_window
+from .spec import Spec, check_window, motion_said, step_ratio, study_motion
 
 #: speeds of the Campbell diagram whose crossings mark the run-up
 CAMPBELL_SPEEDS = 41
@@ -36,6 +36,9 @@ class RunupSpec(Spec):
     # a frame's simulated length [s] (None: the run-up in n frames). The ramp refactors its linear part frame by
     # frame, so the frames' length moves the numbers by about 1e-7 (the CLI's are 1 s, as run_up's chunks)
     frame_s: float | None = None
+    # a foundation motion during the ramp (any kind rotor_core.environment's motion_from_spec takes: tones,
+    # random, a shock at t = 0, a record as long as the run-up; {}: none), on top of the base sine if kept
+    motion: dict = field(default_factory=dict)
 
     def check_kind(self, p: RotorParams) -> None:
         if self.start < 0:
@@ -49,6 +52,11 @@ class RunupSpec(Spec):
         check_window("envelope window", self.window_s, 10.0)
         if self.frame_s is not None:
             check_window("frame", self.frame_s, 100.0)
+        self.motion_at(p)
+
+    def motion_at(self, p: RotorParams):
+        """The foundation motion of the ramp of ``p`` (None: none); ValueError (one line)."""
+        return study_motion(self.motion, self.ramped(p), self.duration_s(), "run-up", steady=False)
 
     def values(self) -> list[float]:
         return [self.start, self.stop]
@@ -76,7 +84,8 @@ class RunupSpec(Spec):
         return (self.stop - self.start) * 2 * math.pi / 60 / self.accel_rad_s2
 
     def estimated_steps(self, p: RotorParams) -> int:
-        return self.ramped(p).estimated_steps(self.duration_s())
+        q = self.ramped(p)
+        return math.ceil(step_ratio(q, self.motion_at(p)) * q.estimated_steps(self.duration_s()))
 
 
 class Runup(StudyKind):
@@ -95,24 +104,36 @@ class Runup(StudyKind):
         system = build_system(q)
         speeds = np.linspace(spec.start, spec.stop, CAMPBELL_SPEEDS)
         camp = campbell_analysis(q, speeds, spec.n_modes, system, linearise(system))
-        f_max = 1.25 * q.b_n_used * spec.stop / 60
+        motion = spec.motion_at(p)
+        # the cascade reaches past the VC line at the top speed, and past the foundation motion's top frequency
+        f_max = 1.25 * max(q.b_n_used * spec.stop / 60, motion.top_frequency_hz if motion is not None else 0.0)
         crossings = [dict(c, line="1X") for c in camp.crossings_1x]
         crossings += [dict(c, line="VC") for c in camp.crossings_vc]
         frames = int(spec.n) if spec.frame_s is None else max(1, math.ceil(duration / spec.frame_s - 1e-9))
         excitation = (
-            f"A = {q.base_amplitude_m * 1e3:g} mm at {q.base_frequency_hz:g} Hz)"
+            f"A = {q.base_amplitude_m * 1e3:g} mm at {q.base_frequency_hz:g} Hz"
             if q.base_amplitude_m > 0
-            else "fixed foundation)"
+            else ("" if motion is not None else "fixed foundation")
         )
+        if motion is not None:
+            said = motion_said(motion)[2:]  # "foundation motion on top: ..."
+            excitation = f"{excitation}, {said}" if excitation else said.replace(" on top", "")
+        excitation += ")"
         yield StudyStarted(
             self.name,
             frames,
             f"run-up {spec.start:g} to {spec.stop:g} rpm at {spec.accel_rad_s2:g} rad/s^2 ({duration:.3g} s "
             f"simulated, unbalance {q.unbalance_kgm:g} kg m, " + excitation,
             assumptions(q),
-            dict(b_n=vc_ratio(q), f_max_hz=f_max, crossings=crossings, duration_s=duration),
+            dict(
+                b_n=vc_ratio(q),
+                f_max_hz=f_max,
+                crossings=crossings,
+                duration_s=duration,
+                **({"motion": motion.to_dict()} if motion else {}),
+            ),
         )
-        rec = RunUpRecord(q)
+        rec = RunUpRecord(q, base_motion=motion)
         frame_s = duration / frames if spec.frame_s is None else spec.frame_s
         spec_s = min(max(frame_s, 0.1), duration)  # the cascade's window: at least 0.1 s (10 Hz resolution)
         rows = []
@@ -130,7 +151,7 @@ class Runup(StudyKind):
                 else:  # a frame too early for a spectrum (short run-ups cut in many frames): none drawn
                     f, a = np.zeros(0), np.zeros(0)
                 rpm = rec.sim.system.speed.rpm(c.t)
-                s_env, a_env = runup_envelope(c.t, c.values[:, 1], rpm, spec.window_s)
+                s_env, a_env = runup_envelope(c.t, rec.ys[-1], rpm, spec.window_s)  # as recorded (relative)
                 row = dict(
                     speed_rpm=float(np.mean(rpm)),
                     t_s=float(c.t[-1]),
@@ -156,6 +177,7 @@ class Runup(StudyKind):
             duration_s=duration,
             envelope=dict(speed_rpm=res.speed_rpm.tolist(), amp_x_m=res.amp_x_m.tolist(), amp_y_m=res.amp_y_m.tolist()),
             simulation_wall_s=res.wall_s,
+            **({"motion": motion.to_dict()} if motion else {}),
             **ramp,
         )
         yield finish(spec, q, rows, meta, stopped, t0)

@@ -76,3 +76,37 @@ class Spec:
 def check_window(name: str, value_s: float, high_s: float) -> None:
     if not 0 < value_s <= high_s:
         raise ValueError(f"{name}: {value_s:g} s is outside the allowed range (0, {high_s:g}] s")
+
+
+def study_motion(motion: dict, p: RotorParams, duration_s: float, what: str, steady: bool):
+    """The foundation motion a study's ``motion`` field describes, on top of its sine (None: none described);
+    ValueError (one line) when it cannot be used (:func:`rotor_core.environment.study_motion`)."""
+    if not motion:
+        return None
+    from ..base_motion import MotionError
+    from ..environment import study_motion as made
+
+    try:
+        return made(dict(motion), p, duration_s, what, steady)
+    except MotionError as e:
+        raise ValueError(str(e)) from None
+
+
+def step_ratio(p: RotorParams, motion) -> float:
+    """How many more time steps a run of ``p`` takes in ``motion`` than on its sine alone (>= 1: the motion's
+    top frequency or its sampled grid may ask for a finer step)."""
+    if motion is None:
+        return 1.0
+    from ..base_motion import time_step_for
+
+    dt = motion.sampled.dt_s if motion.sampled is not None else time_step_for(p, motion)
+    return max(1.0, p.time_step() / dt)
+
+
+def motion_said(motion) -> str:
+    """The motion on top of a study's sine, in words for its start line ("" for none)."""
+    if motion is None:
+        return ""
+    from ..environment import motion_text
+
+    return f"; foundation motion on top: {motion_text(motion.to_dict())}"
