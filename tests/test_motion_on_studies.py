@@ -1,7 +1,8 @@
-"""One foundation motion for the run-up, frequency-response and bifurcation studies (issue 34 item 2): a motion
-described as the environment's (tones, random; a shock for a run-up) rides on a study's own sine, as one
-BaseMotion whose first tone is that sine. Each test would fail on a motion dropped on its way to the case runner,
-added with the wrong phase or axis, or measured from the wrong reference."""
+"""One foundation motion for the run-up, frequency-response, bifurcation and harmonic-balance studies (issue 34
+item 2): a motion described as the environment's (tones, random; a shock for a run-up) rides on a study's own
+sine, as one BaseMotion whose first tone is that sine; in the harmonic balance each tone is a base frequency of
+the lattice. Each test would fail on a motion dropped on its way to the case runner, added with the wrong phase
+or axis, or measured from the wrong reference."""
 
 from __future__ import annotations
 
@@ -54,15 +55,53 @@ def test_a_tone_in_phase_with_the_swept_sine_is_the_sine_at_twice_the_amplitude(
     assert on_top["meta"]["motion"]["tones"][0]["frequency_hz"] == 100.0  # the result states the motion
 
 
-def test_the_harmonic_balance_says_it_does_not_carry_a_motion_on_top():
-    """The frequency response's harmonic-balance curve is not drawn with a motion on top (its lattice has f_base,
-    f_vc and f_rot), and the result says so rather than drawing the sine's curve as if it were the answer."""
+def test_the_response_curve_puts_tones_in_its_lattice_and_says_random_motion_is_not_in_it():
+    """With tones on top, the frequency response's harmonic-balance curve has a base frequency per tone (f_t1)
+    and is drawn; with random motion it is not drawn, and the result says so rather than drawing the sine's
+    curve as if it were the answer."""
     p = passive(base_amplitude_m=1e-4)
-    res = run_to_end(
-        p, study_spec("response", 100.0, 100.0, 1, duration_s=0.2, max_discard_s=0.4, motion={"tones": "37:1e-5"})
-    )
-    assert res["meta"]["harmonic_balance"] == []
-    assert "not drawn" in res["meta"]["hb_said"]
+    common = dict(duration_s=0.2, max_discard_s=0.4, hb_points=2)
+    tones = run_to_end(p, study_spec("response", 100.0, 110.0, 1, motion={"tones": "37:1e-5"}, **common))
+    assert len(tones["meta"]["harmonic_balance"]) == 2
+    assert "f_t1" in tones["meta"]["hb_said"]
+    psd = "frequency_hz,psd_g2_hz\n10,0.001\n200,0.001\n"
+    rand = run_to_end(p, study_spec("response", 100.0, 110.0, 1, motion={"psd_csv": psd}, **common))
+    assert rand["meta"]["harmonic_balance"] == []
+    assert "not drawn: random motion" in rand["meta"]["hb_said"]
+
+
+def _hb_pp_and_time_pp(p, tone):
+    from rotor_core.frequency import HarmonicBalance
+    from rotor_core.frequency.continuation import solve_from_rest
+
+    hb = HarmonicBalance(p, tones=(tone,))
+    sol = solve_from_rest(hb, hb.linear_parts())
+    assert sol.converged and hb.names == ["f_base", "f_t1", "f_vc"]
+    run = sol.simulation(record="node").run(duration_s=1.0, discard_s=2.0)
+    x, y = run.orbit()
+    return sol.pp(), (np.ptp(x), np.ptp(y))
+
+
+@pytest.mark.parametrize(
+    "tone",
+    [BaseTone(37.3, 5e-5, 0.0, "y"), BaseTone(50.0, 5e-5, 30.0, "y")],
+    ids=["incommensurate", "half f_base at 30 degrees"],
+)
+def test_a_harmonic_balance_with_a_foundation_tone_is_the_time_run_in_the_same_motion(tone):
+    """The sine at 100 Hz, 0.2 mm with a foundation tone on top: the harmonic balance (the tone its own base
+    frequency) against a settled time run in the same motion, p-p y within 1.5 %. At 37.3 Hz the trajectory
+    covers the torus; at 50 Hz it is a closed curve on it, and the p-p is the curve's (the torus's was 619 um
+    against the run's 568). A tone's phase turned the wrong way gives 533 um there, a tone dropped 420 um."""
+    hb_pp, run_pp = _hb_pp_and_time_pp(passive(base_amplitude_m=2e-4, base_frequency_hz=100.0), tone)
+    assert hb_pp[1] == pytest.approx(run_pp[1], rel=0.015)
+
+
+def test_frc_takes_tones_only():
+    p = passive(base_amplitude_m=2e-4)
+    with pytest.raises(ValueError, match="takes foundation tones, not random"):
+        study_spec("frc", 60.0, 70.0, 2, motion={"psd_csv": "frequency_hz,psd_g2_hz\n10,1e-3\n99,1e-3\n"}).check(p)
+    with pytest.raises(ValueError, match="frequencies are f_base, f_rot, f_t1, f_vc"):
+        study_spec("frc", 60.0, 70.0, 2, motion={"tones": "37:1e-5"}, orders={"f_t2": 2}).check(p)
 
 
 def test_an_incommensurate_tone_on_the_sine_turns_a_period_one_orbit_quasi_periodic():
@@ -112,3 +151,7 @@ def test_the_commands_take_the_motion_flags_or_refuse_them_in_one_line(capsys, t
     ramp = ["runup", "--preset", "passive", "--to-rpm", "1500", "--alpha", "200", "--base-tones", "150:5e-5"]
     assert main([*ramp, "--json"]) == 0
     assert '"relative_to": "the foundation"' in capsys.readouterr().out
+    curve = ["frc", "--preset", "passive", "--amplitude", "2e-4", "--f-base", "100:110:2", "--check", "0"]
+    assert main([*curve, "--base-tones", "37.3:5e-5", "--stability", "hill", "--harmonics", "f_t1=1"]) == 0
+    printed = capsys.readouterr().out
+    assert "orders f_base 16, f_t1 1, f_vc 4" in printed and "37.3 Hz" in printed

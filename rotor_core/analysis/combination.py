@@ -15,9 +15,10 @@ def _term(coef: int, name: str) -> str:
     return name if abs(coef) == 1 else f"{abs(coef)} {name}"
 
 
-def relation_text(m: int, n: int, k: int) -> str:
-    """E.g. (m, n, k) = (-2, 1, 0) -> 'f_vc - 2 f_base'; positive terms first, in the order f_vc, f_base, f_rot."""
-    terms = [(n, "f_vc"), (m, "f_base"), (k, "f_rot")]
+def relation_text(m: int, n: int, k: int, extra: tuple | list = ()) -> str:
+    """E.g. (m, n, k) = (-2, 1, 0) -> 'f_vc - 2 f_base'; positive terms first, in the order f_vc, f_base, f_rot,
+    then ``extra`` (coefficient, name) pairs (a harmonic balance's foundation tones f_t1, ...)."""
+    terms = [(n, "f_vc"), (m, "f_base"), (k, "f_rot"), *extra]
     pos = [_term(c, nm) for c, nm in terms if c > 0]
     neg = [_term(c, nm) for c, nm in terms if c < 0]
     text = " + ".join(pos)

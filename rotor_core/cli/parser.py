@@ -181,6 +181,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="lattice orders: one H for every frequency (|k|_1 <= H) or per frequency, e.g. f_base=16,f_vc=4 "
         "(default: rotor_core.frequency.default_orders, f_base=16,f_vc=4 for the base-excitation curves)",
     )
+    fr.add_argument(
+        "--base-tones",
+        metavar="TONES",
+        help="foundation tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... on top of the sine (along --direction "
+        "unless named), fixed along the curve: each a base frequency of the lattice (f_t1, f_t2, ...; orders by "
+        "--harmonics f_t1=H)",
+    )
     fr.add_argument("--node", default="mid", help="shaft node for p-p and tones: 'mid' or an index 0..NE")
     fr.add_argument("--arclength", action="store_true", help="pseudo-arclength continuation (follows folds)")
     fr.add_argument(

@@ -75,6 +75,8 @@ def _frc_range(text: str, flag: str, lo: float, hi: float) -> tuple[float, float
 
 def _frc_orders(text: str | None) -> tuple[int | None, dict]:
     """--harmonics: 'H' (one order for all) or 'f_base=16,f_vc=4'; None: the defaults."""
+    from ..frequency.harmonic_balance import is_tone
+
     if text is None:
         return None, {}
     text = str(text).strip()
@@ -86,9 +88,12 @@ def _frc_orders(text: str | None) -> tuple[int | None, dict]:
             orders = {k.strip(): int(v) for k, v in (item.split("=") for item in text.split(","))}
     except ValueError:
         raise BadInput(f"--harmonics: expected H or NAME=H,... (whole numbers), got {text!r}") from None
-    unknown = set(orders) - {"f_base", "f_vc", "f_rot"}
+    unknown = {k for k in orders if k not in ("f_base", "f_vc", "f_rot") and not is_tone(k)}
     if unknown:
-        raise BadInput(f"--harmonics: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+        raise BadInput(
+            f"--harmonics: frequencies are f_base, f_t1.. (the --base-tones), f_vc and f_rot, got "
+            f"{', '.join(sorted(unknown))}"
+        )
     for h in ([order] if order is not None else []) + list(orders.values()):
         if not 1 <= h <= 32:
             raise BadInput(f"--harmonics: {h} is outside the allowed range [1, 32]")
@@ -160,6 +165,7 @@ def frc_command(args) -> int:
         checks=args.check,
         check_duration_s=CHECK_DURATION_S,
         lyapunov_on_disagreement=not args.no_lyapunov,
+        motion={"tones": args.base_tones} if args.base_tones else {},
     )
     try:
         spec.check(p)
@@ -204,6 +210,10 @@ def frc_command(args) -> int:
         return code
     orders_text = ", ".join(f"{k} {v}" for k, v in meta["harmonics"]["orders"].items())
     print(f"frc over {name} ({meta['method']}, orders {orders_text}; {out['assumption_text']})")
+    if meta.get("motion"):
+        from ..environment import motion_text
+
+        print(f"  on top of the sine, fixed along the curve: foundation {motion_text(meta['motion'])}")
     shaken, ref = meta["axis"], meta["reference_pp_m"]
     axis = "xy".index(shaken)
     has_base = any(np.isfinite(pt["transmissibility"]) for pt in points)

@@ -29,12 +29,11 @@ def newmark_from(sol: HBSolution, duration_s: float = 0.5, node: int | None = No
     against the solution's own p-p."""
     from ..analysis import growth_rate
     from ..integrate import Status
-    from ..simulate import Simulation
 
     p = sol.params()  # the solution's own operating point, not the HarmonicBalance's starting one
     j = p.middle_node if node is None else node
     # its own system: the base excitation and speed live in it
-    sim = Simulation(p, record=[f"shaft[{j}].x", f"shaft[{j}].y"])
+    sim = sol.simulation(record=[f"shaft[{j}].x", f"shaft[{j}].y"])
     _start(sim, sol)
     chunks = list(sim.stream(duration_s, chunk_s=0.05))
     t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
@@ -92,13 +91,13 @@ def perturbed_growth(
     distance_m, pp_m, bounded, perturbation_m, seed}."""
     from ..analysis.spectrum import amplitude_spectrum
     from ..integrate import Status
-    from ..simulate import Simulation, imperfection_shape
+    from ..simulate import imperfection_shape
 
     p = sol.params()
     reach = np.abs(sol.dof_harmonics()).max(axis=0) > 0  # DOFs the motion reaches (not clamped ones)
     runs = []
     for k in range(2):
-        sim = Simulation(p, record="all")
+        sim = sol.simulation(record="all")
         offset = None
         if k:
             rng = np.random.default_rng(seed)

@@ -171,7 +171,7 @@ def solve_from_rest(hb: HarmonicBalance, lin, tol: float = 1e-10, deadline=None)
         **dict(hb.p.values(), base_frequency_hz=f_base, speed_rpm=lin.speed_rpm, base_amplitude_m=lin.amplitude_m)
     )
     path = continuation(
-        HarmonicBalance(small, orders=hb.orders, system=hb.system),
+        HarmonicBalance(small, orders=hb.orders, system=hb.system, tones=hb.tones),
         "amplitude",
         0.05 * lin.amplitude_m,
         lin.amplitude_m,
@@ -304,7 +304,8 @@ def _jump_confirmed(hb: HarmonicBalance, parameter: str, prev: list, v: float, s
 
 def reference_pp(hb: HarmonicBalance, node: int | None = None) -> tuple | None:
     """The fixed-foundation steady state's midspan (or ``node``) p-p (x, y) [m], the amplitude ratio's
-    denominator, with the same lattice orders as ``hb``; None if it does not converge."""
+    denominator, with the same lattice orders as ``hb`` (no sine and none of its foundation tones); None if it
+    does not converge."""
     from ..params import RotorParams
 
     fixed = HarmonicBalance(

@@ -44,6 +44,12 @@ def default_orders(names: list[str]) -> dict:
     simulation where |k|_1 <= 6 was 2.6 % off (benchmarks/bench_frc.py). The others, not measured to that
     standard, keep the Newton problem near the same size: f_vc alone 8; f_vc with f_rot 4 and 8; all three 8,
     2 and 4."""
+    tones = [n for n in names if is_tone(n)]
+    if tones:  # foundation tones beside the sine: each its own dimension, few harmonics (not measured to the
+        # paper's standard); alone, the first closes the clearance once a cycle as f_base does
+        rest = default_orders([n for n in names if not is_tone(n)])
+        each = 2 if "f_base" in names else 8
+        return {n: rest[n] if n in rest else each for n in names}
     present = set(names)
     if present == {"f_base", "f_vc"}:
         table = {"f_base": 16, "f_vc": 4}
@@ -54,6 +60,20 @@ def default_orders(names: list[str]) -> dict:
     else:
         table = {"f_base": 8, "f_vc": 2, "f_rot": 4}
     return {n: table[n] for n in names}
+
+
+#: the longest common period [s] over which a solution with foundation tones takes its p-p along the time
+#: trajectory (HBSolution._trajectory_pp); beyond it the torus's
+TRAJECTORY_PERIOD_S = 2.0
+
+
+def tone_name(i: int) -> str:
+    """The lattice's name of the foundation's ``i``-th fixed tone (0-based): f_t1, f_t2, ..."""
+    return f"f_t{i + 1}"
+
+
+def is_tone(name: str) -> bool:
+    return name.startswith("f_t") and name[3:].isdigit()
 
 
 @dataclass
@@ -100,7 +120,9 @@ def memory_estimate_bytes(n_harmonics: int, n_frequencies: int, n_unknowns: int)
 class HarmonicBalance:
     """The model ``p`` in the frequency domain at its operating point (speed, base excitation, unbalance).
 
-    The frequencies present: f_base when A > 0, f_vc always, f_rot when there is unbalance. ``orders``: the
+    The frequencies present: f_base when A > 0, one per foundation tone in ``tones`` (fixed tones riding on the
+    sine: BaseTone, named f_t1, f_t2, ...; each a dimension of the torus, so any set of tones is a lattice, periodic
+    or quasi-periodic), f_vc always, f_rot when there is unbalance. ``orders``: the
     truncation per frequency (``{"f_base": 16, "f_vc": 4}``: sum_j |k_j| / H_j <= 1, see :mod:`.lattice`);
     ``order``: one order for every frequency not in ``orders`` (|k|_1 <= order); with neither,
     :func:`default_orders`. ``points``: torus grid points per dimension.
@@ -113,20 +135,26 @@ class HarmonicBalance:
         points: int | None = None,
         system=None,
         orders: dict | None = None,
+        tones: tuple = (),
     ) -> None:
         from ..assembly import build_system
         from ..elements.protocol import stacked_data
 
         self.p = p
         self.system = s = system or build_system(p)
+        self.tones = tuple(t for t in tones if t.amplitude_m > 0)
         self.names = ["f_base"] if p.base_amplitude_m > 0 else []
+        self.names += [tone_name(i) for i in range(len(self.tones))]
         self.names.append("f_vc")
         if p.unbalance_kgm > 0:
             self.names.append("f_rot")
+        # orders of frequencies this one does not have are ignored (a fixed-foundation reference takes a curve's)
         orders = dict(orders or {})
-        unknown = set(orders) - {"f_base", "f_vc", "f_rot"}
+        unknown = {n for n in orders if n not in ("f_base", "f_vc", "f_rot") and not is_tone(n)}
         if unknown:
-            raise ValueError(f"orders: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+            raise ValueError(
+                f"orders: frequencies are f_base, f_t1.. (tones), f_vc and f_rot, got {', '.join(sorted(unknown))}"
+            )
         fallback = default_orders(self.names) if order is None else dict.fromkeys(self.names, order)
         self.orders = {n: int(orders.get(n, fallback[n])) for n in self.names}
         self.lattice = Lattice(len(self.names), tuple(self.orders.values()), points)
@@ -183,7 +211,15 @@ class HarmonicBalance:
         f_rot = (p.speed_rpm if speed_rpm is None else speed_rpm) / 60.0
         freq = {"f_base": p.base_frequency_hz if f_base_hz is None else f_base_hz, "f_vc": p.b_n_used * f_rot}
         freq["f_rot"] = f_rot
+        freq.update({tone_name(i): t.frequency_hz for i, t in enumerate(self.tones)})
         return np.array([freq[n] for n in self.names])
+
+    def motion(self):
+        """The foundation tones beside the sine as a BaseMotion (None without), for the time runs that check
+        or test a solution: the same motion, the sine added by the run's parameters."""
+        from ..base_motion import tones_motion
+
+        return tones_motion(self.tones) if self.tones else None
 
     def linear_parts(
         self, f_base_hz: float | None = None, amplitude_m: float | None = None, speed_rpm: float | None = None
@@ -252,6 +288,14 @@ class HarmonicBalance:
             motion = BaseExcitation(A, float(base[self.names.index("f_base")]), self.p.base_direction)
             for name, sin_c, cos_c in s.base_load(motion):  # k y_s + c y_s' for y_s = A sin
                 out[h, s.dofs.index(name)] += cos_c - 1j * sin_c
+        for i, tone in enumerate(self.tones):  # fixed: in every A's loads (the per-metre part is the sine's)
+            from ..excitation import BaseExcitation
+
+            h = _unit(ks, self.names.index(tone_name(i)))
+            turn = np.exp(1j * np.deg2rad(tone.phase_deg))  # u_b = a sin(theta + phase)
+            unit = BaseExcitation(tone.amplitude_m, tone.frequency_hz, tone.direction)
+            for name, sin_c, cos_c in s.base_load(unit):
+                out[h, s.dofs.index(name)] += (cos_c - 1j * sin_c) * turn
         if "f_rot" in self.names:
             h = _unit(ks, self.names.index("f_rot"))
             ix, iy = s.unbalance_dofs()
@@ -468,6 +512,13 @@ class HBSolution:
             values["base_frequency_hz"] = float(self.lin.base_hz[self.hb.names.index("f_base")])
         return RotorParams(**values)
 
+    def simulation(self, **kw):
+        """A time run at this solution's operating point, in its foundation motion (the sine from
+        :meth:`params`, the harmonic balance's fixed tones on top): what checks and time-domain verdicts run."""
+        from ..simulate import Simulation
+
+        return Simulation(self.params(), base_motion=self.hb.motion(), **kw)
+
     def link_harmonics(self) -> np.ndarray:
         """(n_h, n_u) complex."""
         return self.hb._complex(self.c)
@@ -493,11 +544,33 @@ class HBSolution:
         (the sampled extreme alone is up to 0.7% low in x, where the high harmonics are strong)."""
         p = self.hb.p
         j = p.middle_node if node is None else node
+        if self.hb.tones:
+            line = self._trajectory_pp(j)
+            if line is not None:
+                return line
         Z = self.dof_harmonics(self.hb.system.dofs.indices([f"shaft[{j}].x", f"shaft[{j}].y"]))
         coefs = self.hb._real_vector(Z).reshape(2, -1)
         both = np.vstack([coefs, -coefs])  # maxima of x, y and of -x, -y (their minima)
         top = _polished(self.hb, both, self.hb.fine_basis() @ both.T)
         return float(top[0] + top[2]), float(top[1] + top[3])
+
+    def _trajectory_pp(self, j: int) -> tuple | None:
+        """p-p (x, y) [m] of shaft node ``j`` along the time trajectory over one common period of the base
+        frequencies, where they have one up to :data:`TRAJECTORY_PERIOD_S` (None: none). There the trajectory
+        is a closed curve on the torus, not dense on it, and the torus's extremes overstate it: a foundation tone
+        at f_base / 2 with a 30 degree phase gave 619 um on the torus against 568 um from a time run, 568 along
+        the curve. Sampled at 40 points per period of the fastest harmonic. Taken with tones only: the sine's
+        own commensurate points (f_base with f_vc) keep their torus p-p, whose y is within 0.01 % of the curve's
+        on the paper's machine (its x, a few um of VC modulation, is up to 2x the curve's: CHANGELOG)."""
+        from .lattice import common_period
+
+        period = common_period(self.lin.base_hz, TRAJECTORY_PERIOD_S)
+        if period is None:
+            return None
+        top = float(np.max(np.abs(self.lin.omegas))) / (2 * np.pi)
+        n = int(min(max(2000, 40 * period * top), 400_000))
+        xy = self.signals([f"shaft[{j}].x", f"shaft[{j}].y"], np.linspace(0.0, period, n, endpoint=False))
+        return float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1]))
 
     def tones(self, node: int | None = None, min_amplitude_m: float = 1e-9) -> list[dict]:
         """The harmonics of a shaft node, strongest first: each lattice vector ``k``, its frequency |k . f|
@@ -517,17 +590,18 @@ class HBSolution:
                 k = dict(zip(self.hb.names, (int(v) for v in self.hb.lattice.ks[h])))
                 sign = 1 if freqs[h] >= 0 else -1  # the table names each tone with the sign that makes it positive
                 m, n, r = (sign * k.get(name, 0) for name in ("f_base", "f_vc", "f_rot"))
+                tone_terms = [(sign * v, name) for name, v in k.items() if is_tone(name) and v]
                 out.append(
                     dict(
                         k=k,
                         freq_hz=float(abs(freqs[h])),
                         amplitude_x_m=float(ax),
                         amplitude_y_m=float(ay),
-                        relation=relation_text(m, n, r),
+                        relation=relation_text(m, n, r, tone_terms),
                         m=m,
                         n=n,
                         k_rot=r,
-                        order=abs(m) + abs(n) + abs(r),
+                        order=abs(m) + abs(n) + abs(r) + sum(abs(c) for c, _ in tone_terms),
                     )
                 )
         return sorted(out, key=lambda d: -max(d["amplitude_x_m"], d["amplitude_y_m"]))

@@ -20,7 +20,9 @@ which the Jacobian and Hill's method read at sums and differences of harmonics.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -107,3 +109,32 @@ class Lattice:
     def full(self) -> np.ndarray:
         """(2 n_h - 1, dims): the lattice with both signs, [0, k..., -k...] (Hill's method needs them all)."""
         return np.vstack([self.ks, -self.ks[1:]])
+
+
+#: a frequency ratio f_j / f_1 is taken as rational p/q when |f_1 p/q - f_j| <= this times f_j, q at most
+#: MAX_DENOMINATOR
+RATIONAL_TOL = 1e-9
+MAX_DENOMINATOR = 1000
+
+
+def common_period(freqs_hz, max_period_s: float = 0.25) -> float | None:
+    """The shortest T [s] with every f_j T an integer (f_j > 0 [Hz]), or None when there is none up to
+    ``max_period_s`` (ratios f_j / f_1 not rational to :data:`RATIONAL_TOL` with denominators up to
+    :data:`MAX_DENOMINATOR`, or a common period longer than that).
+
+    The ratios decide it, not the frequencies themselves: with B_N = 3.2, f_vc = 16/5 f_rot at every speed, so
+    the response is periodic with T = 5 / f_rot however irrational f_rot is (1234.5678 rpm: T = 0.243 s)."""
+    freqs = [float(f) for f in freqs_hz]
+    if not freqs or any(not math.isfinite(f) or f <= 0 for f in freqs):
+        return None
+    ratios = []
+    for f in freqs:
+        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)
+        if abs(float(q) * freqs[0] - f) > RATIONAL_TOL * f:
+            return None
+        ratios.append(q)
+    # f_j = f_1 p_j / q_j = (f_1 / Q) n_j with Q = lcm(q_j), n_j = p_j Q / q_j: the common f_0 = f_1 gcd(n_j) / Q
+    lcm_den = math.lcm(*(q.denominator for q in ratios))
+    g = math.gcd(*(q.numerator * (lcm_den // q.denominator) for q in ratios))
+    period = lcm_den / (g * freqs[0])
+    return period if period <= max_period_s * (1 + 1e-12) else None

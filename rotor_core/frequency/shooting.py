@@ -41,13 +41,13 @@ verdict where its time runs contradict Hill's.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
 import numpy as np
 import scipy.linalg
 from numba import njit
 
 from .harmonic_balance import HBSolution
+from .lattice import common_period
 
 #: the longest common period tried [s]: beyond it the product of step matrices is long and the point is called
 #: quasi-periodic for this purpose (a 0.25 s period at 2e-5 s steps is 12,500 steps, a few seconds)
@@ -60,34 +60,7 @@ SETTLE_PERIODS = 3
 #: monodromy steps per integrator step (the orbit straight between the integrator's records): at the
 #: integrator's own step the half-step product differed by up to 6 1/s (paper's ring, 112 Hz)
 SUBSTEPS = 4
-#: a frequency ratio f_j / f_1 is taken as rational p/q when |f_1 p/q - f_j| <= this times f_j, q at most
-#: MAX_DENOMINATOR
-RATIONAL_TOL = 1e-9
-MAX_DENOMINATOR = 1000
 CHUNK_STEPS = 512  # even, so that the half-step pairs never straddle two chunks; the tangents a chunk at a time
-
-
-def common_period(freqs_hz, max_period_s: float = MAX_PERIOD_S) -> float | None:
-    """The shortest T [s] with every f_j T an integer (f_j > 0 [Hz]), or None when there is none up to
-    ``max_period_s`` (ratios f_j / f_1 not rational to :data:`RATIONAL_TOL` with denominators up to
-    :data:`MAX_DENOMINATOR`, or a common period longer than that).
-
-    The ratios decide it, not the frequencies themselves: with B_N = 3.2, f_vc = 16/5 f_rot at every speed, so
-    the response is periodic with T = 5 / f_rot however irrational f_rot is (1234.5678 rpm: T = 0.243 s)."""
-    freqs = [float(f) for f in freqs_hz]
-    if not freqs or any(not math.isfinite(f) or f <= 0 for f in freqs):
-        return None
-    ratios = []
-    for f in freqs:
-        q = Fraction(f / freqs[0]).limit_denominator(MAX_DENOMINATOR)
-        if abs(float(q) * freqs[0] - f) > RATIONAL_TOL * f:
-            return None
-        ratios.append(q)
-    # f_j = f_1 p_j / q_j = (f_1 / Q) n_j with Q = lcm(q_j), n_j = p_j Q / q_j: the common f_0 = f_1 gcd(n_j) / Q
-    lcm_den = math.lcm(*(q.denominator for q in ratios))
-    g = math.gcd(*(q.numerator * (lcm_den // q.denominator) for q in ratios))
-    period = lcm_den / (g * freqs[0])
-    return period if period <= max_period_s * (1 + 1e-12) else None
 
 
 def monodromy_stability(
@@ -112,7 +85,6 @@ def monodromy_stability(
     largest moduli; ``orbit_closure``: how far the kept period is from closing (displacements, relative to their
     range over it); ``states``: the averaged system's, every one kept. ``max_steps``: a period that takes more
     monodromy steps than this gets no verdict either (its cost: about 0.3 ms a step for 208 states)."""
-    from ..simulate import Simulation
     from .check import _start
     from .stability import _default_orders, averaged_modes
 
@@ -126,7 +98,7 @@ def monodromy_stability(
         longer = common_period(base_hz, LONGEST_STATED_S)
         said = f"; theirs is {longer:.4g} s (--monodromy-period)" if longer is not None else ""
         return dict(out, stable=None, reason=f"no common period up to {max_period_s:g} s ({freqs}){said}")
-    sim = Simulation(sol.params(), record="all")
+    sim = sol.simulation(record="all")
     steps = int(round(period / sim.dt))
     if steps < 32 or abs(steps * sim.dt - period) > 1e-9 * period:
         return dict(out, stable=None, reason=f"the time step {sim.dt:.6g} s does not divide the period {period:.6g} s")
@@ -359,14 +331,13 @@ def lyapunov_stability(
     sign is then not in doubt from the run's length). ``mode_hz``: the leading direction's dominant frequency at
     the link coordinates over the run's second half."""
     from ..analysis.spectrum import amplitude_spectrum
-    from ..simulate import Simulation
     from .check import _start
     from .harmonic_balance import past
     from .stability import _default_orders, averaged_modes
 
     hb = sol.hb
     p = sol.params()
-    sim = Simulation(p, record="all")
+    sim = sol.simulation(record="all")
     _start(sim, sol)
     sim.advance(int(round(settle_s / sim.dt)))
     mid = [sim.dof_names.index(f"shaft[{p.middle_node}].{c}") for c in "xy"]

@@ -82,9 +82,34 @@ class FrcSpec(Spec):
     # where a check's runs contradict Hill's verdict, the orbit's Lyapunov exponent replaces it (seconds to a minute)
     lyapunov_on_disagreement: bool = True
     budget_s: float | None = None  # wall time the curve may take (None: no budget)
+    # foundation tones on top of the sine ({"tones": "f:A[:phase[:dir]],..."}, as rotor_core.environment's
+    # motion_from_spec takes them; {}: none): each a base frequency of the lattice (f_t1, f_t2, ...), fixed
+    # while the curve moves f_base, A or the speed
+    motion: dict = field(default_factory=dict)
 
     def swept_name(self) -> str:
         return self.variable
+
+    def tones(self, p: RotorParams) -> tuple:
+        """The foundation tones of ``motion`` (directions default to ``p``'s); ValueError (one line) for a
+        motion with no harmonic balance (random, a shock, a record) or a bad tone."""
+        if not self.motion:
+            return ()
+        from ..base_motion import MotionError, parse_tones
+        from ..environment import MOTION_KEYS, motion_kind_of
+
+        unknown = set(self.motion) - set(MOTION_KEYS)
+        kind = motion_kind_of(self.motion)
+        if unknown or kind != "tones":
+            what = ", ".join(sorted(unknown)) if unknown else (kind or "an empty motion")
+            raise ValueError(
+                f"motion: the harmonic balance takes foundation tones, not {what} (a steady state of random motion, "
+                "a shock or a record is a time simulation's: the response or environment study)"
+            )
+        try:
+            return parse_tones(self.motion["tones"], p.base_direction)
+        except MotionError as e:
+            raise ValueError(str(e)) from None
 
     def check_kind(self, p: RotorParams) -> None:
         if self.variable not in PARAMETERS:
@@ -117,9 +142,13 @@ class FrcSpec(Spec):
             )
         if not 0 <= int(self.checks) <= 50:
             raise ValueError(f"checks: {self.checks} is outside the allowed range [0, 50]")
-        unknown = set(self.orders) - {"f_base", "f_vc", "f_rot"}
+        from ..frequency.harmonic_balance import tone_name
+
+        tones = self.tones(p)
+        known = {"f_base", "f_vc", "f_rot", *(tone_name(i) for i in range(len(tones)))}
+        unknown = set(self.orders) - known
         if unknown:
-            raise ValueError(f"harmonics: frequencies are f_base, f_vc and f_rot, got {', '.join(sorted(unknown))}")
+            raise ValueError(f"harmonics: frequencies are {', '.join(sorted(known))}, got {', '.join(sorted(unknown))}")
         for h in ([self.order] if self.order is not None else []) + list(self.orders.values()):
             if not 1 <= h <= 32:
                 raise ValueError(f"harmonics: {h} is outside the allowed range [1, 32]")
@@ -136,7 +165,7 @@ class FrcSpec(Spec):
     def harmonic_balance(self, p: RotorParams):
         from ..frequency import HarmonicBalance
 
-        return HarmonicBalance(self.start_params(p), order=self.order, orders=dict(self.orders))
+        return HarmonicBalance(self.start_params(p), order=self.order, orders=dict(self.orders), tones=self.tones(p))
 
     def stability_method(self) -> str | None:
         if self.stability == "none":
@@ -173,7 +202,7 @@ class FrcSpec(Spec):
         from ..frequency.harmonic_balance import HarmonicBalance
         from ..frequency.shooting import SUBSTEPS, common_period
 
-        hb = HarmonicBalance(self.start_params(p), order=1)  # its base frequencies only
+        hb = HarmonicBalance(self.start_params(p), order=1, tones=self.tones(p))  # its base frequencies only
         out = []
         for v in np.linspace(self.start, self.stop, int(self.n)):
             at = self.params_at(p, float(v))
@@ -273,6 +302,7 @@ class Frc(StudyKind):
 
     def run(self, p: RotorParams, spec: FrcSpec, ctx: Context) -> Iterator:
         from ..frequency.continuation import Curve, curve_rows, reference_pp
+        from ..frequency.harmonic_balance import is_tone
 
         t0 = time.perf_counter()
         q = spec.start_params(p)
@@ -285,13 +315,24 @@ class Frc(StudyKind):
         key = row_key(spec.variable)
         orders = ", ".join(f"{k} {v}" for k, v in hb.orders.items())
         how = "pseudo-arclength" if spec.arclength else "natural continuation"
+        motion = hb.motion()
+        tones = "".join(
+            f"; foundation tone {name} = {t.frequency_hz:g} Hz, {t.amplitude_m:.3g} m at {t.phase_deg:g} deg along "
+            f"{t.direction}"
+            for name, t in zip([n for n in hb.names if is_tone(n)], hb.tones)
+        )
         yield StudyStarted(
             self.name,
             int(spec.n),
             f"harmonic balance over {spec.variable} {spec.start:g} to {spec.stop:g} ({how}, {int(spec.n)} points, "
-            f"orders {orders}); stability: {spec.stability_text()}",
+            f"orders {orders}{tones}); stability: {spec.stability_text()}",
             assumptions(q),
-            dict(variable=spec.variable, orders=hb.orders, reference_pp_m=ref),
+            dict(
+                variable=spec.variable,
+                orders=hb.orders,
+                reference_pp_m=ref,
+                **({"motion": motion.to_dict()} if motion is not None else {}),
+            ),
         )
 
         def must_stop() -> bool:  # the budget, or the caller's Stop (looked at every continuation step)
@@ -356,6 +397,7 @@ class Frc(StudyKind):
                 grid_points=list(hb.lattice.shape),
             ),
             reference_pp_m=ref,
+            **({"motion": motion.to_dict()} if motion is not None else {}),
             tones_at_last=last.tones(node)[:12] if last is not None else [],
             node=node,
             method=how,

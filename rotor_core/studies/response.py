@@ -135,11 +135,11 @@ class Response(StudyKind):
         hb_said = ""  # what the harmonic-balance curve last said of itself (its orders, or where and why it stopped)
         cases = None
         try:
-            if spec.harmonic_balance and motion is not None:
+            if spec.harmonic_balance and motion is not None and motion.kind != "tones":
                 # said, not dropped: the lattice's base frequencies are the sine's, the VC's and the speed's
                 hb_said = (
-                    "harmonic balance: not drawn: the foundation motion on top of the swept sine is not in its "
-                    "lattice (its frequencies are f_base, f_vc and f_rot); the time simulations carry it"
+                    f"harmonic balance: not drawn: {motion.kind} motion has no lattice (tones do: each a base "
+                    "frequency); the time simulations carry it"
                 )
                 yield StudyCurve("response", [], True, [], hb_said)
             elif spec.harmonic_balance:
@@ -257,6 +257,7 @@ def hb_curve(p: RotorParams, spec: ResponseSpec, axis: str, interrupt=None) -> I
         order=spec.hb_order,
         budget_s=spec.hb_budget_s,
         stability="hill",
+        motion=dict(spec.motion),  # tones: each a base frequency of the lattice
     )
     key = row_key(spec.variable)
     text, jumps = "", []
