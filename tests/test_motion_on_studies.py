@@ -155,3 +155,31 @@ def test_the_commands_take_the_motion_flags_or_refuse_them_in_one_line(capsys, t
     assert main([*curve, "--base-tones", "37.3:5e-5", "--stability", "hill", "--harmonics", "f_t1=1"]) == 0
     printed = capsys.readouterr().out
     assert "orders f_base 16, f_t1 1, f_vc 4" in printed and "37.3 Hz" in printed
+
+
+def test_tones_on_one_fundamental_share_a_dimension_and_match_a_time_run():
+    """Foundation tones at 50 and 100 Hz (the second at 40 degrees) with no sine: one lattice dimension at 50 Hz,
+    the tones at its harmonics 1 and 2 (a dimension per tone would make the torus's grid 16 times larger and
+    its p-p the torus's, not the trajectory's); the p-p matches a time run in the same motion within 1.5 %.
+    A second tone put at harmonic 1, or with its phase dropped, moves the p-p by more."""
+    from rotor_core.frequency import HarmonicBalance
+    from rotor_core.frequency.continuation import solve_from_rest
+
+    p = passive(base_amplitude_m=0.0)
+    hb = HarmonicBalance(p, tones=(BaseTone(50.0, 1e-4), BaseTone(100.0, 5e-5, 40.0)))
+    assert hb.names == ["f_t1", "f_vc"] and hb.tone_groups[0][0] == 50.0
+    assert [n for _, n in hb.tone_groups[0][1]] == [1, 2]
+    sol = solve_from_rest(hb, hb.linear_parts())
+    run = sol.simulation(record="node").run(duration_s=1.0, discard_s=2.0)
+    x, y = run.orbit()
+    assert sol.pp()[1] == pytest.approx(np.ptp(y), rel=0.015)
+
+
+def test_a_lattice_too_large_for_memory_is_refused_before_it_is_made():
+    """Two incommensurate tones beside the sine, the VC and the unbalance: a five-dimensional torus grid of two
+    million points, refused in one line naming its size (before, the page's worker grew past 2 GB)."""
+    from rotor_core.frequency import HarmonicBalance
+
+    p = passive(base_amplitude_m=1e-4, unbalance_kgm=1e-5)
+    with pytest.raises(ValueError, match=r"32x16x16x16x16 grid, .* fewer incommensurate frequencies"):
+        HarmonicBalance(p, tones=(BaseTone(21.6, 1e-4), BaseTone(37.3, 4e-5)))

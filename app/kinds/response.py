@@ -26,7 +26,8 @@ class ResponseView(mo.OnTop, KindView):
         "First the harmonic-balance curve (solid stable, dashed unstable, diamonds where it jumps: a fold), then "
         "one steady time simulation per value at the parameters on the left, plus a fixed-foundation reference for "
         "the amplitude ratio; cases without a steady state are marked with their growth. Tones or random motion "
-        "may ride on the sine (the harmonic balance then says it is not drawn). Tap a point to open it."
+        "may ride on the sine (in the harmonic balance each tone is a base frequency; under random motion it says it "
+        "is not drawn). Tap a point to open it."
     )
     fields = {
         "variable": "Swept quantity",

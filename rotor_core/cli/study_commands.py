@@ -392,6 +392,10 @@ def bifurcation_command(args) -> int:
         print(json_text(out))
         return EXIT_OK
     print(f"bifurcation over f_base at node {out['meta']['node']} ({out['assumption_text']}); {out['meta']['test']}")
+    if out["meta"].get("motion"):
+        from ..environment import motion_text
+
+        print(f"  on top of the sine: foundation motion {motion_text(out['meta']['motion'])}")
     for pt in out["rows"]:
         what = pt["kind"] + (f", period {pt['period']}" if pt.get("period") else "")
         if pt.get("k_01") is not None:

@@ -76,6 +76,36 @@ def is_tone(name: str) -> bool:
     return name.startswith("f_t") and name[3:].isdigit()
 
 
+#: the highest harmonic of a shared fundamental a foundation tone is put at (tones at 21.6 and 43.2 Hz: one
+#: dimension at 21.6 Hz, harmonics 1 and 2); tones with no such fundamental take a dimension each
+MAX_TONE_HARMONIC = 8
+
+
+def tone_groups(tones) -> list[tuple[float, list]]:
+    """The foundation tones as lattice dimensions: ``[(fundamental [Hz], [(tone, harmonic), ...]), ...]``,
+    tones whose frequencies are whole multiples (up to :data:`MAX_TONE_HARMONIC`) of one fundamental sharing its
+    dimension (a periodic set of tones is one dimension; each incommensurate one adds one: a quasi-periodic
+    lattice). Every dimension is a torus angle, so the shared fundamental costs one grid axis, not one per tone
+    (two tones of a 5-dimensional lattice on a rotor with unbalance needed 2 GB)."""
+    from .lattice import common_period
+
+    groups: list[list] = []
+    for tone in sorted(tones, key=lambda t: t.frequency_hz):
+        for g in groups:
+            freqs = [t.frequency_hz for t in g] + [tone.frequency_hz]
+            period = common_period(freqs, 1e3)
+            if period is not None and max(f * period for f in freqs) <= MAX_TONE_HARMONIC + 1e-9:
+                g.append(tone)
+                break
+        else:
+            groups.append([tone])
+    out = []
+    for g in groups:
+        period = common_period([t.frequency_hz for t in g], 1e3)
+        out.append((1.0 / period, [(t, int(round(t.frequency_hz * period))) for t in g]))
+    return out
+
+
 @dataclass
 class LinearParts:
     """The linear model at one operating point, per harmonic: how the links' forces and the loads move the
@@ -108,13 +138,15 @@ def past(deadline) -> bool:
 MAX_MEMORY_BYTES = 4 * 2**30
 
 
-def memory_estimate_bytes(n_harmonics: int, n_frequencies: int, n_unknowns: int) -> float:
+def memory_estimate_bytes(n_harmonics: int, n_frequencies: int, n_unknowns: int, grid_points: int = 0) -> float:
     """The largest arrays of a harmonic balance, in bytes: the harmonic pair tables (k_p - k_q and k_p + k_q,
-    made with n_frequencies int64 components each) and Newton's dense real matrix over the bearing coordinates'
-    harmonics (a few copies: the matrix, its factors, the Jacobian)."""
+    made with n_frequencies int64 components each), Newton's dense real matrix over the bearing coordinates'
+    harmonics (a few copies: the matrix, its factors, the Jacobian) and the torus grid's: the basis and the
+    projection (grid points x coefficients each) and the links' forces and tangents at every grid point."""
     pairs = n_harmonics**2 * (2 * n_frequencies * 8 + 2 * 8)
     newton = 3 * (2 * n_harmonics * n_unknowns) ** 2 * 8
-    return float(pairs + newton)
+    grid = grid_points * (2 * (2 * n_harmonics - 1) + 4 * n_unknowns * (n_unknowns + 1)) * 8
+    return float(pairs + newton + grid)
 
 
 class HarmonicBalance:
@@ -143,8 +175,9 @@ class HarmonicBalance:
         self.p = p
         self.system = s = system or build_system(p)
         self.tones = tuple(t for t in tones if t.amplitude_m > 0)
+        self.tone_groups = tone_groups(self.tones)
         self.names = ["f_base"] if p.base_amplitude_m > 0 else []
-        self.names += [tone_name(i) for i in range(len(self.tones))]
+        self.names += [tone_name(i) for i in range(len(self.tone_groups))]
         self.names.append("f_vc")
         if p.unbalance_kgm > 0:
             self.names.append("f_rot")
@@ -156,14 +189,25 @@ class HarmonicBalance:
                 f"orders: frequencies are f_base, f_t1.. (tones), f_vc and f_rot, got {', '.join(sorted(unknown))}"
             )
         fallback = default_orders(self.names) if order is None else dict.fromkeys(self.names, order)
+        for i, (_, members) in enumerate(self.tone_groups):  # a dimension holds its tones' highest harmonic
+            fallback[tone_name(i)] = max(fallback[tone_name(i)], max(n for _, n in members))
         self.orders = {n: int(orders.get(n, fallback[n])) for n in self.names}
+        for i, (f0, members) in enumerate(self.tone_groups):
+            top = max(n for _, n in members)
+            if self.orders[tone_name(i)] < top:
+                raise ValueError(
+                    f"orders: {tone_name(i)} (fundamental {f0:g} Hz) holds a tone at its harmonic {top}; its order "
+                    f"must be at least {top}, got {self.orders[tone_name(i)]}"
+                )
         self.lattice = Lattice(len(self.names), tuple(self.orders.values()), points)
         ks = self.lattice.ks
-        need = memory_estimate_bytes(len(ks), len(self.names), s.selection.shape[0])
+        need = memory_estimate_bytes(len(ks), len(self.names), s.selection.shape[0], int(np.prod(self.lattice.shape)))
         if need > MAX_MEMORY_BYTES:
+            grid = "x".join(map(str, self.lattice.shape))
             raise ValueError(
-                f"harmonics: orders {self.orders} give {len(ks):,} harmonics, about {need / 2**30:.3g} GiB for the "
-                f"harmonic balance (at most {MAX_MEMORY_BYTES / 2**30:g} GiB); use lower orders"
+                f"harmonics: orders {self.orders} give {len(ks):,} harmonics on a {grid} grid, about "
+                f"{need / 2**30:.3g} GiB for the harmonic balance (at most {MAX_MEMORY_BYTES / 2**30:g} GiB); use "
+                "lower orders or fewer incommensurate frequencies"
             )
         self._i_minus = self.lattice.index(ks[:, None, :] - ks[None, :, :])  # k_p - k_q
         self._i_plus = self.lattice.index(ks[:, None, :] + ks[None, :, :])  # k_p + k_q
@@ -211,7 +255,7 @@ class HarmonicBalance:
         f_rot = (p.speed_rpm if speed_rpm is None else speed_rpm) / 60.0
         freq = {"f_base": p.base_frequency_hz if f_base_hz is None else f_base_hz, "f_vc": p.b_n_used * f_rot}
         freq["f_rot"] = f_rot
-        freq.update({tone_name(i): t.frequency_hz for i, t in enumerate(self.tones)})
+        freq.update({tone_name(i): f0 for i, (f0, _) in enumerate(self.tone_groups)})
         return np.array([freq[n] for n in self.names])
 
     def motion(self):
@@ -288,14 +332,15 @@ class HarmonicBalance:
             motion = BaseExcitation(A, float(base[self.names.index("f_base")]), self.p.base_direction)
             for name, sin_c, cos_c in s.base_load(motion):  # k y_s + c y_s' for y_s = A sin
                 out[h, s.dofs.index(name)] += cos_c - 1j * sin_c
-        for i, tone in enumerate(self.tones):  # fixed: in every A's loads (the per-metre part is the sine's)
-            from ..excitation import BaseExcitation
+        for i, (_, members) in enumerate(self.tone_groups):  # fixed: in every A's loads (the per-metre part is
+            from ..excitation import BaseExcitation  # the sine's)
 
-            h = _unit(ks, self.names.index(tone_name(i)))
-            turn = np.exp(1j * np.deg2rad(tone.phase_deg))  # u_b = a sin(theta + phase)
-            unit = BaseExcitation(tone.amplitude_m, tone.frequency_hz, tone.direction)
-            for name, sin_c, cos_c in s.base_load(unit):
-                out[h, s.dofs.index(name)] += (cos_c - 1j * sin_c) * turn
+            for tone, n in members:
+                h = _unit(ks, self.names.index(tone_name(i)), n)
+                turn = np.exp(1j * np.deg2rad(tone.phase_deg))  # u_b = a sin(n theta + phase)
+                unit = BaseExcitation(tone.amplitude_m, tone.frequency_hz, tone.direction)
+                for name, sin_c, cos_c in s.base_load(unit):
+                    out[h, s.dofs.index(name)] += (cos_c - 1j * sin_c) * turn
         if "f_rot" in self.names:
             h = _unit(ks, self.names.index("f_rot"))
             ix, iy = s.unbalance_dofs()
@@ -608,9 +653,10 @@ class HBSolution:
 
 
 # ---------------------------------------------------------------------------------------------- helpers
-def _unit(ks: np.ndarray, j: int) -> int:
+def _unit(ks: np.ndarray, j: int, n: int = 1) -> int:
+    """The row of ``ks`` that is ``n`` times the unit vector of dimension ``j``."""
     e = np.zeros(ks.shape[1], int)
-    e[j] = 1
+    e[j] = n
     return int(np.flatnonzero((ks == e).all(axis=1))[0])
 
 

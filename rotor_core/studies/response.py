@@ -143,11 +143,16 @@ class Response(StudyKind):
                 )
                 yield StudyCurve("response", [], True, [], hb_said)
             elif spec.harmonic_balance:
-                for event in hb_curve(p, spec, axis, ctx.interrupt):
-                    curve += event.rows
-                    jumps = event.jumps
-                    hb_said = event.text
-                    yield event
+                try:
+                    for event in hb_curve(p, spec, axis, ctx.interrupt):
+                        curve += event.rows
+                        jumps = event.jumps
+                        hb_said = event.text
+                        yield event
+                except ValueError as e:  # a lattice refused (its memory) or a tone it cannot take: said, and the
+                    # time simulations follow
+                    hb_said = f"harmonic balance: not drawn: {e}"
+                    yield StudyCurve("response", [], True, list(jumps), hb_said)
             cases = ctx.cases(run_trace_case, payloads)
             for item in cases:
                 if item is None:
