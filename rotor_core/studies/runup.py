@@ -191,7 +191,8 @@ class Runup(StudyKind):
     def summary(self, result: dict) -> str:
         meta = result["meta"]
         peaks = meta.get("peaks", [])
-        text = "envelope peaks: " + (
+        measured = "" if meta.get("relative_to", "fixed ground") == "fixed ground" else f" (from {meta['relative_to']})"
+        text = f"envelope peaks{measured}: " + (
             ", ".join(f"{pk['amplitude_m'] * 1e6:.3g} um at {pk['speed_rpm']:.0f} rpm" for pk in peaks[:4]) or "none"
         )
         if meta.get("diverged"):
