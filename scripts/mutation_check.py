@@ -21,6 +21,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # name: (file, exact text, replacement) -- each a physically wrong model
 MUTATIONS = {
+    "a harmonic balance's foundation tone loaded with its phase turned the wrong way": (
+        "rotor_core/frequency/harmonic_balance.py",
+        "                turn = np.exp(1j * np.deg2rad(tone.phase_deg))  # u_b = a sin(n theta + phase)",
+        "                turn = np.exp(-1j * np.deg2rad(tone.phase_deg))  # u_b = a sin(n theta + phase)",
+    ),
+    "a motion on top of a study's sine dropped by the case runner (the frequency response's)": (
+        "rotor_core/studies/paper.py",
+        '        if payload.get("motion"):  # a foundation motion on top of the case\'s sine (rotor_core.environment)',
+        '        if False:  # a foundation motion on top of the case\'s sine (rotor_core.environment)',
+    ),
+    "a run-up in a moving foundation measured from fixed ground": (
+        "rotor_core/simulate.py",
+        "        moving = self.sim.base_motion is not None",
+        "        moving = False",
+    ),
     "a figure put into the page with a band alone (its other axis empty: BokehJS warns at each view)": (
         "app/displayed.py",
         "        spans = [r.data_source for r in glyphs if type(r.glyph).__name__ not in _ONE_AXIS]",
