@@ -183,3 +183,16 @@ def test_a_lattice_too_large_for_memory_is_refused_before_it_is_made():
     p = passive(base_amplitude_m=1e-4, unbalance_kgm=1e-5)
     with pytest.raises(ValueError, match=r"32x16x16x16x16 grid, .* fewer incommensurate frequencies"):
         HarmonicBalance(p, tones=(BaseTone(21.6, 1e-4), BaseTone(37.3, 4e-5)))
+
+
+def test_the_ring_designer_carries_tones_to_every_candidate_and_refuses_other_motion():
+    from rotor_core.model.resolve import bind_model
+    from rotor_core.studies.ring_design import _payload
+
+    p = bind_model(RotorParams(), "tail-rotor-driveline")
+    p.base_amplitude_m = 1e-4
+    spec = study_spec("ring-design", 40.0, 80.0, 3, motion={"tones": "21.6:1e-5"})
+    spec.check(p)
+    assert _payload(p, spec, 1e6, 0.2)["motion"] == {"tones": "21.6:1e-5"}
+    with pytest.raises(ValueError, match="takes foundation tones, not shock"):
+        study_spec("ring-design", 40.0, 80.0, 3, motion={"shock": "half-sine:20:11"}).check(p)

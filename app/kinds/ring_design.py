@@ -10,6 +10,7 @@ import param
 
 from rotor_core.report import study_figures as sf
 
+from . import motion as mo
 from .base import KindView, register
 
 #: the law selector's entry that keeps each ring's own law
@@ -23,7 +24,7 @@ def _laws() -> list[str]:
 
 
 @register
-class RingDesignView(KindView):
+class RingDesignView(mo.OnTop, KindView):
     kind = "ring-design"
     view_name = "ring designer"
     title = "Ring designer: the rings' stiffness and loss factor for the least worst response"
@@ -34,7 +35,8 @@ class RingDesignView(KindView):
         "direction from the left); it counts only where every point converged and is stable (Hill's method). "
         "Shown: each evaluation (circle: feasible, x: a point unstable or unsolved) against k1, coloured by loss "
         "factor, the Pareto front (a stiffer ring sags less), the baseline (dashed) and the best (star). Not "
-        "searched: each ring on its own, the supports, the clearance-open fraction, flight motion. Needs a model "
+        "searched: each ring on its own, the supports, the clearance-open fraction, flight motion beyond tones on "
+        "top of the sine. Needs a model "
         "(a built-in or an uploaded file; the paper's machine as a file is paper-machine, which an upload can "
         "extend)."
     )
@@ -51,8 +53,11 @@ class RingDesignView(KindView):
         "refine_evaluations": "Nelder-Mead evaluations after the grid",
         "objective": "Objective",
         "law": "Rings' law",
+        **mo.FIELDS,
     }
     defaults = {"start": 10.0, "stop": 300.0, "n": 12}
+    widgets = mo.WIDGETS
+    motion_kinds = (mo.NONE, "tones")  # the harmonic balance's: each tone a base frequency of the lattice
 
     def parameters(self) -> dict:
         return dict(
@@ -67,12 +72,13 @@ class RingDesignView(KindView):
                 default="transmissibility", objects=["transmissibility", "response"], doc="What is minimised"
             ),
             law=param.Selector(default=OWN_LAW, objects=_laws(), doc="The rings' law in the design"),
+            **self.motion_parameters(),
         )
 
     def form(self, store) -> dict:
-        fields = {name: getattr(store, name) for name in self.own_fields}
+        fields = {name: getattr(store, name) for name in self.own_fields if name not in mo.FIELDS}
         fields["law"] = None if store.law == OWN_LAW else store.law
-        return fields
+        return dict(fields, motion=mo.described(store))
 
     def what(self, result: dict) -> str:
         return f"{len(result['rows']) - 1} candidates and the baseline"

@@ -122,6 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     dr.add_argument("--refine", type=int, default=12, help="Nelder-Mead evaluations after the grid (default 12)")
     dr.add_argument("--objective", default="transmissibility", choices=("transmissibility", "response"))
     dr.add_argument("--law", help="the rings' law for the design (default: each ring's own)")
+    dr.add_argument(
+        "--base-tones",
+        metavar="TONES",
+        help="foundation tones f_hz:amplitude_m[:phase_deg[:x|y|xy]],... on top of the band's sine, in every "
+        "candidate's curve (as frc --base-tones)",
+    )
     dr.add_argument("--out", metavar="FILE.toml", help="write the best design as a model file extending the model")
     dr.add_argument("--report", metavar="FILE.html", help="write the search as an offline report")
     dr.add_argument("--workers", type=int, help="local processes for the grid (default: every core)")

@@ -661,6 +661,7 @@ def design_rings_command(args) -> int:
         ) from None
     fields = dict(stiffness_min_n_m=k_lo, stiffness_max_n_m=k_hi, loss_min=e_lo, loss_max=e_hi, n_stiffness=n_k)
     fields.update(n_loss=n_e, refine_evaluations=args.refine, objective=args.objective, law=args.law)
+    fields.update(motion={"tones": args.base_tones} if args.base_tones else {})
     spec = study_spec("ring-design", start, stop, n, **fields)
     try:
         spec.check(p)

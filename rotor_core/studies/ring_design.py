@@ -25,7 +25,7 @@ import os
 import tempfile
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -39,7 +39,7 @@ NOT_SEARCHED = (
     "each ring on its own (one design for every ring)",
     "the supports' stiffness and damping",
     "the clearance-open fraction",
-    "flight motion other than the band's sine",
+    "flight motion other than the band's sine and the tones given on top of it",
 )
 
 
@@ -61,6 +61,9 @@ class RingDesignSpec(Spec):
     refine_evaluations: int = 12
     objective: str = "transmissibility"
     law: str | None = None
+    # foundation tones on top of the band's sine ({"tones": ...}, as the frc study's motion): every candidate's
+    # curve carries them (each a base frequency of its lattice)
+    motion: dict = field(default_factory=dict)
 
     def check_kind(self, p: RotorParams) -> None:
         from ..elements.ring_laws import RING_LAWS
@@ -90,6 +93,9 @@ class RingDesignSpec(Spec):
             raise ValueError(f"objective: one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
         if self.law is not None and self.law not in RING_LAWS:
             raise ValueError(f"law: one of {', '.join(RING_LAWS)}, got {self.law!r}")
+        from .frc import FrcSpec
+
+        FrcSpec(self.start, self.stop, 2, motion=dict(self.motion)).tones(p)  # tones only, each one valid
 
     def values_checked(self) -> list[float]:
         return [self.start, self.stop]
@@ -133,7 +139,8 @@ def evaluate(payload: dict) -> dict:
             fh.write(text)
         p = RotorParams(**dict(payload["params"], model=path))  # the mirrored knobs are the same machine's
         start, stop, n = payload["band"]
-        curve = run_to_end(p, FrcSpec(start=start, stop=stop, n=n, stability="hill", checks=0))
+        motion = dict(payload.get("motion") or {})
+        curve = run_to_end(p, FrcSpec(start=start, stop=stop, n=n, stability="hill", checks=0, motion=motion))
     finally:
         os.unlink(path)
     rows = curve["rows"]
@@ -170,6 +177,7 @@ def _payload(p: RotorParams, spec: RingDesignSpec, k: float, eta: float, keep_la
         band=(spec.start, spec.stop, int(spec.n)),
         objective=spec.objective,
         name="ring design",
+        motion=dict(spec.motion),
     )
 
 
@@ -293,7 +301,8 @@ class RingDesign(StudyKind):
         base, best = meta["baseline"], meta["best"]
         what = meta["objective"]
         unit = (lambda v: f"{v:.4g}") if what == "transmissibility" else (lambda v: f"{v * 1e6:.4g} um")
-        head = (
+        tones = (result.get("spec") or {}).get("motion", {}).get("tones")
+        head = (f"with foundation tones {tones} on the band's sine; " if tones else "") + (
             f"baseline {what} {unit(base['objective'])} at {base['at_hz']:.4g} Hz"
             + ("" if base["feasible"] else f" ({base['n_unstable']} unstable, {base['n_not_converged']} unsolved)")
             if base["objective"] is not None
