@@ -29,7 +29,7 @@ MUTATIONS = {
     "a motion on top of a study's sine dropped by the case runner (the frequency response's)": (
         "rotor_core/studies/paper.py",
         '        if payload.get("motion"):  # a foundation motion on top of the case\'s sine (rotor_core.environment)',
-        '        if False:  # a foundation motion on top of the case\'s sine (rotor_core.environment)',
+        "        if False:  # a foundation motion on top of the case's sine (rotor_core.environment)",
     ),
     "a run-up in a moving foundation measured from fixed ground": (
         "rotor_core/simulate.py",
